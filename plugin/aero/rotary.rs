@@ -1,0 +1,113 @@
+//! Drag of inducers carried round an axle: the tail's aerodynamic torque.
+
+use super::{Air, Inducer};
+
+/// An inducer on a tail, at a lever from the axle, its face normal along the direction of travel.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TipInducer {
+    /// The face.
+    pub inducer: Inducer,
+    /// Distance from the axle to the inducer's origin (its centre), m.
+    pub lever_m: f64,
+}
+
+/// The drag torque of a set of inducers turning about one axle: `τ_drag = −K ω |ω|`, with
+/// `K = k_positive` for `ω > 0` and `k_negative` for `ω < 0` (front and back coefficients).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct RotaryDrag {
+    /// Coefficient for `ω >= 0`, N·m·s² (front faces lead).
+    pub k_positive: f64,
+    /// Coefficient for `ω < 0`, N·m·s² (back faces lead).
+    pub k_negative: f64,
+}
+
+impl RotaryDrag {
+    /// The sum over inducers of the lumped (eq. 13) or strip-integrated (eq. 12) coefficients.
+    pub fn from_inducers(inducers: &[TipInducer], air: Air) -> Self {
+        let mut out = Self::default();
+        for t in inducers {
+            out.k_positive += t
+                .inducer
+                .rotary_coefficient(t.lever_m, t.inducer.cd.front, air);
+            out.k_negative += t
+                .inducer
+                .rotary_coefficient(t.lever_m, t.inducer.cd.back, air);
+        }
+        out
+    }
+
+    /// The same coefficient both ways, N·m·s².
+    pub const fn symmetric(k: f64) -> Self {
+        Self {
+            k_positive: k,
+            k_negative: k,
+        }
+    }
+
+    /// The coefficient that applies at tail speed `omega` (rad/s).
+    #[inline]
+    pub fn coefficient(&self, omega: f64) -> f64 {
+        if omega >= 0.0 {
+            self.k_positive
+        } else {
+            self.k_negative
+        }
+    }
+
+    /// The aerodynamic torque `τ_aero = K ω |ω|` (N·m) that resists a tail turning at `omega`
+    /// (rad/s); the tail feels `−τ_aero`.
+    #[inline]
+    pub fn torque(&self, omega: f64) -> f64 {
+        self.coefficient(omega) * omega * omega.abs()
+    }
+
+    /// `∂τ_aero/∂ω = 2 K |ω|`, N·m·s.
+    #[inline]
+    pub fn torque_derivative(&self, omega: f64) -> f64 {
+        2.0 * self.coefficient(omega) * omega.abs()
+    }
+
+    /// The speed (rad/s) at which drag balances a motor torque `tau` (N·m): `sign(τ) √(|τ|/K)`.
+    /// This is the massless AeroTail's algebraic constraint. Zero when the drag is zero.
+    #[inline]
+    pub fn speed_for_torque(&self, tau: f64) -> f64 {
+        let k = if tau >= 0.0 {
+            self.k_positive
+        } else {
+            self.k_negative
+        };
+        if k <= 0.0 {
+            return 0.0;
+        }
+        tau.signum() * (tau.abs() / k).sqrt()
+    }
+
+    /// `true` when neither direction has any drag.
+    pub fn is_zero(&self) -> bool {
+        self.k_positive == 0.0 && self.k_negative == 0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn two_table_one_inducers_give_k_and_terminal_speed() {
+        let tip = TipInducer {
+            inducer: Inducer::default(),
+            lever_m: 0.05,
+        };
+        let drag = RotaryDrag::from_inducers(&[tip, tip], Air::default());
+        let k = 1.225 * 2.0 * 5e-4 * 0.05f64.powi(3);
+        assert_relative_eq!(drag.k_positive, k, max_relative = 1e-12);
+        // √(τ/k) for 0.01 N·m: 255.55 rad/s (SCIENCE.md).
+        assert_relative_eq!(drag.speed_for_torque(0.01), 255.551, max_relative = 1e-5);
+        assert_relative_eq!(
+            drag.torque(drag.speed_for_torque(-0.01)),
+            -0.01,
+            max_relative = 1e-12
+        );
+    }
+}

@@ -1,0 +1,11 @@
+//! # aerotail
+//!
+//! Aerodynamic drag on rapier rigid bodies, applied per *drag inducer* (a flat face fixed to a
+//! body), and the AeroTail balancing robot of Sun & Zhou (ICAC 2023) on an exact planar model.
+//!
+//! - [`aero`]: the drag law, engine-agnostic (one formula for every engine).
+//! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
+//! - [`control`]: the computed-torque balance controller shared by both engines.
+#![warn(missing_docs)]
+
+pub mod aero;
