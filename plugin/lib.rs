@@ -9,3 +9,4 @@
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod planar;
