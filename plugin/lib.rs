@@ -9,4 +9,5 @@
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod control;
 pub mod planar;

@@ -74,7 +74,7 @@ impl GustWind {
             z ^= z >> 31;
             (z >> 11) as f64 / (1u64 << 53) as f64
         };
-        let mut unit = move |u: f64, v: f64| {
+        let unit = move |u: f64, v: f64| {
             let z = 2.0 * u - 1.0;
             let a = std::f64::consts::TAU * v;
             let r = (1.0 - z * z).max(0.0).sqrt();

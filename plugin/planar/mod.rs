@@ -18,6 +18,10 @@
 //! two rows above are its difference and second row. The massless AeroTail makes it singular:
 //! its limit is taken exactly, as an algebraic constraint, never with a tiny mass.
 
+mod dynamics;
 mod params;
+#[cfg(test)]
+mod tests;
 
+pub use dynamics::{Integrator, PlanarModel, PlanarState, Sample};
 pub use params::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};

@@ -1,0 +1,316 @@
+//! Equations of motion, integrators and the simulation loop.
+
+use super::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};
+
+/// The planar robot's state.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PlanarState {
+    /// Leg angle from hanging, rad (upright = π).
+    pub theta1: f64,
+    /// Leg angular velocity, rad/s.
+    pub omega1: f64,
+    /// Tail angle relative to the leg, rad.
+    pub theta2: f64,
+    /// Tail absolute angular velocity `φ̇ = ω1 + ω2`, rad/s. For the massless AeroTail it is not a
+    /// state but the algebraic `sign(τ)√(|τ|/K)` of the current motor torque.
+    pub tail_speed: f64,
+    /// `∫ |τ_motor ω2| dt`, J.
+    pub energy_abs: f64,
+    /// `∫ τ_motor ω2 dt`, J.
+    pub energy_signed: f64,
+}
+
+impl PlanarState {
+    /// Motor shaft speed `ω2 = φ̇ − ω1`, rad/s.
+    pub fn motor_speed(&self) -> f64 {
+        self.tail_speed - self.omega1
+    }
+
+    /// At rest at `theta1` (rad), tail aligned with the leg.
+    pub fn at_rest(theta1: f64) -> Self {
+        Self {
+            theta1,
+            ..Default::default()
+        }
+    }
+}
+
+/// Time-stepping scheme.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Explicit (forward) Euler: the paper's scheme. Order 1.
+    Euler,
+    /// Semi-implicit (symplectic) Euler: velocities first, then positions with the new velocities. Order 1.
+    SemiImplicitEuler,
+    /// Classical fourth-order Runge–Kutta. Order 4. Default.
+    #[default]
+    Rk4,
+}
+
+/// One recorded instant of a run (the columns of the CSV files).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Leg angle from hanging, rad (upright = π).
+    pub theta1: f64,
+    /// Leg angular velocity, rad/s.
+    pub omega1: f64,
+    /// Tail angle relative to the leg, rad.
+    pub theta2: f64,
+    /// Motor shaft speed `ω2 = φ̇ − ω1`, rad/s.
+    pub omega2: f64,
+    /// Tail absolute speed `φ̇`, rad/s.
+    pub tail_speed: f64,
+    /// Motor torque on the tail (its reaction on the body), N·m.
+    pub tau_motor: f64,
+    /// Aerodynamic torque resisting the tail, `τ_aero = K φ̇|φ̇|`, N·m.
+    pub tau_aero: f64,
+    /// `∫ |τ ω2| dt` so far, J.
+    pub energy_abs: f64,
+    /// `∫ τ ω2 dt` so far, J.
+    pub energy_signed: f64,
+}
+
+/// The planar model ready to step: parameters validated and constants computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanarModel {
+    params: RobotParams,
+    jb: f64,
+    it: f64,
+    /// `true` when the body is held fixed (the stand-alone tail tests: motor fixed to the world).
+    body_fixed: bool,
+}
+
+/// The time derivative of the integrated part of the state.
+#[derive(Clone, Copy, Debug)]
+struct Rates {
+    d_theta1: f64,
+    d_omega1: f64,
+    d_theta2: f64,
+    d_tail_speed: f64,
+    power_abs: f64,
+    power_signed: f64,
+}
+
+impl PlanarModel {
+    /// A model of the robot of `params` (validated).
+    pub fn new(params: RobotParams) -> Result<Self, PlanarError> {
+        params.validate()?;
+        Ok(Self {
+            jb: params.body_inertia_kg_m2(),
+            it: params.tail_inertia_kg_m2(),
+            params,
+            body_fixed: false,
+        })
+    }
+
+    /// A tail alone, its motor fixed to the world (the paper's stand-alone tests, Fig. 3–5).
+    pub fn standalone(tail: TailParams) -> Result<Self, PlanarError> {
+        tail.validate()?;
+        let params = RobotParams {
+            leg_mass_kg: 0.0,
+            leg_half_length_m: 1.0,
+            body_mass_kg: 1.0,
+            gravity_m_s2: 0.0,
+            tail,
+            equations: EquationSet::Corrected,
+        };
+        Ok(Self {
+            jb: f64::INFINITY,
+            it: params.tail_inertia_kg_m2(),
+            params,
+            body_fixed: true,
+        })
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &RobotParams {
+        &self.params
+    }
+
+    /// `Jb`, kg·m² (infinite for a stand-alone tail).
+    pub fn body_inertia_kg_m2(&self) -> f64 {
+        self.jb
+    }
+
+    /// `It`, kg·m² (0 for the massless AeroTail).
+    pub fn tail_inertia_kg_m2(&self) -> f64 {
+        self.it
+    }
+
+    /// Whether the tail is the massless algebraic AeroTail.
+    pub fn is_massless_tail(&self) -> bool {
+        self.params.tail.kind == TailKind::Aerotail
+    }
+
+    /// The aerodynamic torque `K φ̇|φ̇|` at tail speed `tail_speed`, N·m.
+    pub fn aero_torque(&self, tail_speed: f64) -> f64 {
+        self.params.tail.drag.torque(tail_speed)
+    }
+
+    /// Mechanical energy `½ Jb ω1² + ½ It φ̇² + U(θ1)`, J (corrected equations, robot mode).
+    pub fn mechanical_energy_j(&self, s: &PlanarState) -> f64 {
+        0.5 * self.jb * s.omega1 * s.omega1
+            + 0.5 * self.it * s.tail_speed * s.tail_speed
+            + self.params.potential_energy_j(s.theta1)
+    }
+
+    /// The massless tail's speed for motor torque `tau` and the tail speed in `s` otherwise.
+    #[inline]
+    fn tail_speed_for(&self, s: &PlanarState, tau: f64) -> f64 {
+        if self.is_massless_tail() {
+            self.params.tail.drag.speed_for_torque(tau)
+        } else {
+            s.tail_speed
+        }
+    }
+
+    #[inline]
+    fn rates(&self, s: &PlanarState, tau: f64) -> Rates {
+        let tail_speed = self.tail_speed_for(s, tau);
+        let d_omega1 = if self.body_fixed {
+            0.0
+        } else {
+            (self.params.gravity_torque_nm(s.theta1) - tau) / self.jb
+        };
+        let d_tail_speed = if self.is_massless_tail() {
+            0.0
+        } else {
+            (tau - self.aero_torque(tail_speed)) / self.it
+        };
+        let motor_speed = tail_speed - s.omega1;
+        let power = tau * motor_speed;
+        Rates {
+            d_theta1: s.omega1,
+            d_omega1,
+            d_theta2: motor_speed,
+            d_tail_speed,
+            power_abs: power.abs(),
+            power_signed: power,
+        }
+    }
+
+    fn advance(s: &PlanarState, r: &Rates, h: f64) -> PlanarState {
+        PlanarState {
+            theta1: s.theta1 + h * r.d_theta1,
+            omega1: s.omega1 + h * r.d_omega1,
+            theta2: s.theta2 + h * r.d_theta2,
+            tail_speed: s.tail_speed + h * r.d_tail_speed,
+            energy_abs: s.energy_abs + h * r.power_abs,
+            energy_signed: s.energy_signed + h * r.power_signed,
+        }
+    }
+
+    /// One step of length `dt` (s) with the motor torque given by `torque(state)` (N·m), evaluated
+    /// at every stage (a continuous-time controller).
+    pub fn step<F: FnMut(&PlanarState) -> f64>(
+        &self,
+        s: &PlanarState,
+        dt: f64,
+        integrator: Integrator,
+        mut torque: F,
+    ) -> PlanarState {
+        let mut next = match integrator {
+            Integrator::Euler => {
+                let r = self.rates(s, torque(s));
+                Self::advance(s, &r, dt)
+            }
+            Integrator::SemiImplicitEuler => {
+                let tau = torque(s);
+                let r = self.rates(s, tau);
+                let mut n = *s;
+                n.omega1 += dt * r.d_omega1;
+                n.tail_speed = self.tail_speed_for(s, tau) + dt * r.d_tail_speed;
+                let motor_speed = n.tail_speed - n.omega1;
+                n.theta1 += dt * n.omega1;
+                n.theta2 += dt * motor_speed;
+                n.energy_abs += dt * (tau * motor_speed).abs();
+                n.energy_signed += dt * tau * motor_speed;
+                n
+            }
+            Integrator::Rk4 => {
+                let k1 = self.rates(s, torque(s));
+                let s2 = Self::advance(s, &k1, 0.5 * dt);
+                let k2 = self.rates(&s2, torque(&s2));
+                let s3 = Self::advance(s, &k2, 0.5 * dt);
+                let k3 = self.rates(&s3, torque(&s3));
+                let s4 = Self::advance(s, &k3, dt);
+                let k4 = self.rates(&s4, torque(&s4));
+                let w = |a: f64, b: f64, c: f64, d: f64| (a + 2.0 * b + 2.0 * c + d) / 6.0;
+                let r = Rates {
+                    d_theta1: w(k1.d_theta1, k2.d_theta1, k3.d_theta1, k4.d_theta1),
+                    d_omega1: w(k1.d_omega1, k2.d_omega1, k3.d_omega1, k4.d_omega1),
+                    d_theta2: w(k1.d_theta2, k2.d_theta2, k3.d_theta2, k4.d_theta2),
+                    d_tail_speed: w(
+                        k1.d_tail_speed,
+                        k2.d_tail_speed,
+                        k3.d_tail_speed,
+                        k4.d_tail_speed,
+                    ),
+                    power_abs: w(k1.power_abs, k2.power_abs, k3.power_abs, k4.power_abs),
+                    power_signed: w(
+                        k1.power_signed,
+                        k2.power_signed,
+                        k3.power_signed,
+                        k4.power_signed,
+                    ),
+                };
+                Self::advance(s, &r, dt)
+            }
+        };
+        if self.body_fixed {
+            next.theta1 = s.theta1;
+            next.omega1 = 0.0;
+        }
+        next
+    }
+
+    /// The recorded sample of state `s` under motor torque `tau` (N·m) at time `t` (s); for the
+    /// massless tail the speed is the algebraic one of `tau`.
+    pub fn sample(&self, t: f64, s: &PlanarState, tau: f64) -> Sample {
+        let tail_speed = self.tail_speed_for(s, tau);
+        Sample {
+            t,
+            theta1: s.theta1,
+            omega1: s.omega1,
+            theta2: s.theta2,
+            omega2: tail_speed - s.omega1,
+            tail_speed,
+            tau_motor: tau,
+            tau_aero: self.aero_torque(tail_speed),
+            energy_abs: s.energy_abs,
+            energy_signed: s.energy_signed,
+        }
+    }
+
+    /// Runs from `initial` for `duration` s at step `dt` s, recording every step.
+    pub fn simulate<F: FnMut(&PlanarState) -> f64>(
+        &self,
+        initial: PlanarState,
+        duration: f64,
+        dt: f64,
+        integrator: Integrator,
+        mut torque: F,
+    ) -> Vec<Sample> {
+        let steps = (duration / dt).round() as usize;
+        let mut out = Vec::with_capacity(steps + 1);
+        let mut s = initial;
+        if self.is_massless_tail() {
+            s.tail_speed = self.tail_speed_for(&s, torque(&s));
+        }
+        for i in 0..=steps {
+            let tau = torque(&s);
+            out.push(self.sample(i as f64 * dt, &s, tau));
+            if i == steps {
+                break;
+            }
+            s = self.step(&s, dt, integrator, &mut torque);
+            if self.is_massless_tail() {
+                s.tail_speed = self.tail_speed_for(&s, torque(&s));
+            }
+        }
+        out
+    }
+}

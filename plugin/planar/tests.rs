@@ -1,0 +1,227 @@
+//! Physics checks of the planar model against closed forms and invariants.
+
+use super::*;
+use crate::aero::{Air, Inducer, RotaryDrag, TipInducer};
+use crate::control::{BalanceController, BodyReading, ControlModel, PdGains};
+use std::f64::consts::PI;
+
+fn table1_drag() -> RotaryDrag {
+    let tip = TipInducer {
+        inducer: Inducer::default(),
+        lever_m: 0.05,
+    };
+    RotaryDrag::from_inducers(&[tip, tip], Air::default())
+}
+
+fn tail(kind: TailKind, mass: f64) -> TailParams {
+    TailParams {
+        kind,
+        mass_kg: mass,
+        half_length_m: 0.05,
+        rotor_mass_kg: 0.0,
+        rotor_inertia_kg_m2: 0.0,
+        drag: if kind == TailKind::Rw {
+            RotaryDrag::default()
+        } else {
+            table1_drag()
+        },
+    }
+}
+
+fn robot(tail: TailParams) -> RobotParams {
+    RobotParams {
+        leg_mass_kg: 0.0,
+        leg_half_length_m: 0.0406,
+        body_mass_kg: 0.020,
+        gravity_m_s2: 9.81,
+        tail,
+        equations: EquationSet::Corrected,
+    }
+}
+
+fn balance(
+    model: &PlanarModel,
+    correction_deg: f64,
+    duration: f64,
+    dt: f64,
+    integrator: Integrator,
+) -> Vec<Sample> {
+    let ctl = BalanceController::new(
+        PdGains {
+            kp: 16.34,
+            kd: 3.99,
+        },
+        ControlModel::of(model.params()),
+    );
+    let start = PlanarState::at_rest(PI - correction_deg.to_radians());
+    model.simulate(start, duration, dt, integrator, |s| {
+        ctl.motor_torque(&BodyReading {
+            theta1: s.theta1,
+            omega1: s.omega1,
+            motor_speed: s.motor_speed(),
+        })
+    })
+}
+
+#[test]
+fn dragged_tail_reaches_terminal_speed_along_tanh() {
+    let mut t = tail(TailKind::MassDrag, 0.010);
+    t.rotor_inertia_kg_m2 = 2.5e-7;
+    let model = PlanarModel::standalone(t).unwrap();
+    let tau = 0.01;
+    let k = table1_drag().k_positive;
+    let w_inf = (tau / k).sqrt();
+    assert!((w_inf - 255.55).abs() < 0.01, "sqrt(tau/k) = {w_inf}");
+    let tc = model.tail_inertia_kg_m2() / (tau * k).sqrt();
+    let run = model.simulate(PlanarState::default(), 3.0, 1e-4, Integrator::Rk4, |_| tau);
+    let last = run.last().unwrap();
+    assert!(
+        (last.tail_speed - 255.55).abs() / 255.55 < 1e-3,
+        "final {}",
+        last.tail_speed
+    );
+    let worst = run
+        .iter()
+        .map(|s| (s.tail_speed - w_inf * (s.t / tc).tanh()).abs() / w_inf)
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6, "largest departure from tanh: {worst}");
+}
+
+#[test]
+fn passive_pendulum_keeps_its_energy_with_rk4() {
+    let mut p = robot(tail(TailKind::Rw, 0.010));
+    p.leg_mass_kg = 0.004;
+    let model = PlanarModel::new(p).unwrap();
+    let start = PlanarState {
+        theta1: 2.0,
+        omega1: 0.5,
+        tail_speed: 30.0,
+        ..Default::default()
+    };
+    let e0 = model.mechanical_energy_j(&start);
+    let mut s = start;
+    let mut worst: f64 = 0.0;
+    for _ in 0..30_000 {
+        s = model.step(&s, 1e-4, Integrator::Rk4, |_| 0.0);
+        worst = worst.max(((model.mechanical_energy_j(&s) - e0) / e0).abs());
+    }
+    assert!(worst < 1e-6, "relative energy drift {worst}");
+}
+
+#[test]
+fn computed_torque_gives_the_same_body_trajectory_for_both_tails() {
+    let rw = PlanarModel::new(robot(tail(TailKind::Rw, 0.010))).unwrap();
+    let aero = PlanarModel::new(robot(tail(TailKind::Aerotail, 0.0))).unwrap();
+    let a = balance(&rw, 90.0, 3.0, 1e-4, Integrator::Rk4);
+    let b = balance(&aero, 90.0, 3.0, 1e-4, Integrator::Rk4);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x.theta1 - y.theta1).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "body trajectories differ by {worst} rad");
+    // ...while the torques do differ (the RW carries its own mass).
+    assert!((a[0].tau_motor - b[0].tau_motor).abs() > 1e-3);
+}
+
+#[test]
+fn massless_aerotail_speed_is_the_algebraic_root_at_every_step() {
+    let model = PlanarModel::new(robot(tail(TailKind::Aerotail, 0.0))).unwrap();
+    let k = table1_drag().k_positive;
+    let run = balance(&model, 90.0, 3.0, 1e-4, Integrator::Rk4);
+    for s in &run {
+        let expect = s.tau_motor.signum() * (s.tau_motor.abs() / k).sqrt();
+        assert!(
+            (s.tail_speed - expect).abs() <= 1e-12 * expect.abs().max(1.0),
+            "t = {}",
+            s.t
+        );
+        assert!((s.tau_aero - s.tau_motor).abs() <= 1e-15 + 1e-12 * s.tau_motor.abs());
+    }
+    // The paper's 355 rad/s example peak (SCIENCE.md §4 fits l1 to it).
+    let peak = run.iter().map(|s| s.tail_speed.abs()).fold(0.0, f64::max);
+    assert!((peak - 355.0).abs() < 1.0, "peak tail speed {peak}");
+}
+
+#[test]
+fn mass_drag_tail_tends_to_the_massless_aerotail() {
+    let ideal = balance(
+        &PlanarModel::new(robot(tail(TailKind::Aerotail, 0.0))).unwrap(),
+        90.0,
+        1.0,
+        1e-5,
+        Integrator::Rk4,
+    );
+    let mut errors = Vec::new();
+    for mass in [1e-3, 1e-4, 1e-5] {
+        let model = PlanarModel::new(robot(tail(TailKind::MassDrag, mass))).unwrap();
+        let run = balance(&model, 90.0, 1.0, 1e-5, Integrator::Rk4);
+        // RMS over the run: near a torque reversal the ideal speed √(|τ|/K) has an infinite
+        // slope, so the massive tail lags most there, but only briefly.
+        let sq: f64 = run
+            .iter()
+            .zip(&ideal)
+            .map(|(s, i)| (s.tail_speed - i.tail_speed).powi(2))
+            .sum();
+        errors.push((sq / run.len() as f64).sqrt());
+    }
+    // The lag shrinks like √m (t_c = It/√(τK) ∝ m): a factor ≈ √10 per decade of mass.
+    assert!(
+        errors[0] / errors[1] > 2.5 && errors[1] / errors[2] > 2.5,
+        "{errors:?}"
+    );
+    assert!(
+        errors[2] < 5.0,
+        "1e-5 kg tail departs by {} rad/s RMS ({errors:?})",
+        errors[2]
+    );
+}
+
+#[test]
+fn integrators_converge_at_their_orders() {
+    let model = PlanarModel::new(robot(tail(TailKind::Rw, 0.010))).unwrap();
+    let reference = balance(&model, 90.0, 1.0, 1e-5, Integrator::Rk4)
+        .last()
+        .unwrap()
+        .theta1;
+    let err = |dt: f64, i: Integrator| {
+        (balance(&model, 90.0, 1.0, dt, i).last().unwrap().theta1 - reference).abs()
+    };
+    for (integrator, order, dt) in [
+        (Integrator::Euler, 1.0, 1e-3),
+        (Integrator::SemiImplicitEuler, 1.0, 1e-3),
+        (Integrator::Rk4, 4.0, 2e-2),
+    ] {
+        let observed = (err(dt, integrator) / err(dt / 2.0, integrator)).log2();
+        assert!(
+            (observed - order).abs() < 0.15,
+            "{integrator:?}: order {observed}"
+        );
+    }
+}
+
+#[test]
+fn bad_parameters_are_rejected_naming_the_field() {
+    let mut p = robot(tail(TailKind::Rw, 0.010));
+    p.body_mass_kg = -1.0;
+    assert!(PlanarModel::new(p)
+        .unwrap_err()
+        .to_string()
+        .contains("robot.body_mass_kg"));
+    let mut p = robot(tail(TailKind::Rw, 0.010));
+    p.leg_half_length_m = 0.0;
+    assert!(PlanarModel::new(p)
+        .unwrap_err()
+        .to_string()
+        .contains("leg_half_length_m"));
+    let mut p = robot(tail(TailKind::Rw, f64::NAN));
+    assert!(PlanarModel::new(p)
+        .unwrap_err()
+        .to_string()
+        .contains("tail.mass_kg"));
+    p.tail = tail(TailKind::Aerotail, 0.01);
+    assert!(PlanarModel::new(p)
+        .unwrap_err()
+        .to_string()
+        .contains("massless"));
+}
