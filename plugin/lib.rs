@@ -10,4 +10,7 @@
 
 pub mod aero;
 pub mod control;
+pub mod experiments;
 pub mod planar;
+pub mod report;
+pub mod scene;

@@ -1,0 +1,12 @@
+//! The paper's experiments on the planar model, their metrics and summary.
+//!
+//! The experiments are the scene files of `scenes/paper/` (built into the binary, so the
+//! reproduction needs no files at run time); [`paper::run`] runs them all for one parameter set,
+//! every case in parallel, and gathers the `summary.json` numbers.
+
+mod metrics;
+pub mod paper;
+mod sets;
+
+pub use metrics::{Metrics, SETTLE_BAND_DEG};
+pub use sets::ParamSet;

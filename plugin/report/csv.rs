@@ -1,0 +1,75 @@
+//! CSV files: trajectories (the columns other tools read) and sweep tables.
+
+use crate::planar::Sample;
+use std::io::Write;
+use std::path::Path;
+
+/// The trajectory columns, in order (ARCHITECTURE.md).
+pub const TRAJECTORY_COLUMNS: &str =
+    "t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed";
+
+fn row(s: &Sample) -> String {
+    format!(
+        "{},{},{},{},{},{},{},{},{},{}",
+        s.t,
+        s.theta1,
+        s.omega1,
+        s.theta2,
+        s.omega2,
+        s.tail_speed,
+        s.tau_motor,
+        s.tau_aero,
+        s.energy_abs,
+        s.energy_signed
+    )
+}
+
+/// Writes a trajectory, every `stride`-th sample (and always the last).
+pub fn write_trajectory_csv(path: &Path, samples: &[Sample], stride: usize) -> std::io::Result<()> {
+    write_labelled_trajectories_csv(path, &[("", samples)], stride)
+}
+
+/// Writes several trajectories into one file with a leading `tail` column (or none when the
+/// single label is empty).
+pub fn write_labelled_trajectories_csv(
+    path: &Path,
+    runs: &[(&str, &[Sample])],
+    stride: usize,
+) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let labelled = !(runs.len() == 1 && runs[0].0.is_empty());
+    if labelled {
+        write!(f, "tail,")?;
+    }
+    writeln!(f, "{TRAJECTORY_COLUMNS}")?;
+    let stride = stride.max(1);
+    for (label, samples) in runs {
+        for (i, s) in samples.iter().enumerate() {
+            if i % stride == 0 || i + 1 == samples.len() {
+                if labelled {
+                    write!(f, "{label},")?;
+                }
+                writeln!(f, "{}", row(s))?;
+            }
+        }
+    }
+    f.flush()
+}
+
+/// Writes a table: a header and rows of numbers (`None` is written empty).
+pub fn write_table_csv(
+    path: &Path,
+    header: &[&str],
+    rows: &[Vec<Option<f64>>],
+) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(f, "{}", header.join(","))?;
+    for r in rows {
+        let cells: Vec<String> = r
+            .iter()
+            .map(|c| c.map(|v| v.to_string()).unwrap_or_default())
+            .collect();
+        writeln!(f, "{}", cells.join(","))?;
+    }
+    f.flush()
+}

@@ -1,0 +1,11 @@
+//! Reports: CSV trajectories and tables, PNG figures, summary.json and report.md.
+
+mod csv;
+mod paper;
+mod plot;
+
+pub use csv::{
+    write_labelled_trajectories_csv, write_table_csv, write_trajectory_csv, TRAJECTORY_COLUMNS,
+};
+pub use paper::{paper_table, write_paper, ReportError};
+pub use plot::*;

@@ -1,0 +1,487 @@
+//! Scene files (TOML): one experiment, or a sweep of it, on named tails.
+//!
+//! The schema is documented in `scenes/README.md`; [`SceneFile`] is its exact form. Parsing names
+//! the file, the key path and what was expected in a one-line error; values are then checked
+//! (finite, in range) with the key they came from. A scene resolves into [`Case`]s, one per
+//! (sweep value, tail), each a ready-to-run planar model with its drive.
+
+mod schema;
+
+pub use schema::*;
+
+use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
+use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
+use crate::experiments::ParamSet;
+use crate::planar::{
+    Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailKind, TailParams,
+};
+use std::path::{Path, PathBuf};
+
+/// Error in a scene file: always names the file and the key.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed, has an unknown or missing key, or a value of the wrong type.
+    #[error("{file}:{line}:{column}: key `{key}`: {message}")]
+    Parse {
+        /// The file.
+        file: PathBuf,
+        /// The key path (`run.duration_s`), or `(top level)`.
+        key: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What went wrong and what was expected.
+        message: String,
+    },
+    /// A value is out of range or a combination is inconsistent.
+    #[error("{file}: key `{key}` = {value}: expected {expected}")]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// The key path.
+        key: String,
+        /// The value given.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+}
+
+/// A parsed scene and where it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The file (or a label for built-in scenes).
+    pub file: PathBuf,
+    /// Its content.
+    pub content: SceneFile,
+}
+
+/// How the motor is driven in a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// The computed-torque balance law.
+    Balance(BalanceController),
+    /// A constant torque, N·m.
+    Constant(f64),
+}
+
+impl Drive {
+    /// The motor torque in planar state `s`, N·m.
+    #[inline]
+    pub fn torque(&self, s: &PlanarState) -> f64 {
+        match self {
+            Drive::Balance(c) => c.motor_torque(&BodyReading {
+                theta1: s.theta1,
+                omega1: s.omega1,
+                motor_speed: s.motor_speed(),
+            }),
+            Drive::Constant(t) => *t,
+        }
+    }
+}
+
+/// One run of a scene: a tail, at one sweep value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// The tail's name in the scene.
+    pub tail_name: String,
+    /// The tail's kind.
+    pub tail_kind: TailKind,
+    /// The sweep value of this case, in the sweep parameter's unit.
+    pub sweep_value: Option<f64>,
+    /// The planar model.
+    pub model: PlanarModel,
+    /// The motor drive.
+    pub drive: Drive,
+    /// Initial state.
+    pub initial: PlanarState,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Step, s.
+    pub dt_s: f64,
+    /// Scheme.
+    pub integrator: Integrator,
+}
+
+impl Case {
+    /// Runs it on the planar model, recording every step.
+    pub fn run_planar(&self) -> Vec<Sample> {
+        self.model.simulate(
+            self.initial,
+            self.duration_s,
+            self.dt_s,
+            self.integrator,
+            |s| self.drive.torque(s),
+        )
+    }
+}
+
+/// Reads and parses a scene file.
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    parse(path, &text)
+}
+
+/// Parses scene text; `file` names it in errors.
+pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
+    let parse_err = |key: String, span: Option<std::ops::Range<usize>>, message: &str| {
+        let offset = span.map(|s| s.start).unwrap_or(0).min(text.len());
+        let before = &text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before
+            .rsplit('\n')
+            .next()
+            .map(|l| l.chars().count())
+            .unwrap_or(0)
+            + 1;
+        SceneError::Parse {
+            file: file.to_path_buf(),
+            key,
+            line,
+            column,
+            message: message.replace('\n', " ").trim().to_string(),
+        }
+    };
+    let de = toml::Deserializer::parse(text)
+        .map_err(|e| parse_err("(top level)".into(), e.span(), e.message()))?;
+    let content: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        let key = if key == "." {
+            "(top level)".to_string()
+        } else {
+            key
+        };
+        let inner = e.into_inner();
+        parse_err(key, inner.span(), inner.message())
+    })?;
+    Ok(Scene {
+        file: file.to_path_buf(),
+        content,
+    })
+}
+
+/// Value checks that name the scene key.
+struct Checker<'a> {
+    file: &'a Path,
+}
+
+impl Checker<'_> {
+    fn invalid(&self, key: &str, value: impl ToString, expected: &str) -> SceneError {
+        SceneError::Invalid {
+            file: self.file.to_path_buf(),
+            key: key.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
+    fn num(
+        &self,
+        key: &str,
+        v: Option<f64>,
+        default: f64,
+        min: f64,
+        strict: bool,
+    ) -> Result<f64, SceneError> {
+        let x = v.unwrap_or(default);
+        let ok = x.is_finite() && if strict { x > min } else { x >= min };
+        if ok {
+            Ok(x)
+        } else {
+            let expected = format!("a finite number {} {min}", if strict { ">" } else { ">=" });
+            Err(self.invalid(key, x, &expected))
+        }
+    }
+}
+
+impl Scene {
+    /// The scene's name: its `name` key, else the file stem.
+    pub fn name(&self) -> String {
+        self.content.name.clone().unwrap_or_else(|| {
+            self.file
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into())
+        })
+    }
+
+    /// The parameter set: `set_override` if given, else the scene's, else `reference`.
+    pub fn param_set(&self, set_override: Option<ParamSet>) -> ParamSet {
+        set_override.or(self.content.set).unwrap_or_default()
+    }
+
+    /// Resolves the scene into cases: for each sweep value (or once), each tail in name order.
+    pub fn cases(&self, set_override: Option<ParamSet>) -> Result<Vec<Case>, SceneError> {
+        let c = Checker { file: &self.file };
+        let s = &self.content;
+        let set = self.param_set(set_override);
+        if s.tails.is_empty() {
+            return Err(c.invalid("tails", "{}", "at least one [tails.NAME] table"));
+        }
+        let values: Vec<Option<f64>> = match &s.sweep {
+            Some(sw) if sw.values.is_empty() => {
+                return Err(c.invalid("sweep.values", "[]", "at least one value"))
+            }
+            Some(sw) => {
+                for (i, v) in sw.values.iter().enumerate() {
+                    if !v.is_finite() || *v < 0.0 {
+                        return Err(c.invalid(
+                            &format!("sweep.values[{i}]"),
+                            v,
+                            "a finite number >= 0",
+                        ));
+                    }
+                }
+                sw.values.iter().map(|&v| Some(v)).collect()
+            }
+            None => vec![None],
+        };
+        let mut out = Vec::new();
+        for value in values {
+            for (name, tail) in &s.tails {
+                out.push(self.case(&c, set, name, tail, value)?);
+            }
+        }
+        Ok(out)
+    }
+
+    fn case(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+    ) -> Result<Case, SceneError> {
+        let s = &self.content;
+        let param = s.sweep.as_ref().map(|sw| sw.parameter);
+        let sweep = |p: SweepParameter| if param == Some(p) { value } else { None };
+        let r = &s.robot;
+        let body_mass = match sweep(SweepParameter::BodyMassKg) {
+            Some(v) => v,
+            None => c.num("robot.body_mass_kg", r.body_mass_kg, 0.020, 0.0, false)?,
+        };
+        let key = |k: &str| format!("tails.{name}.{k}");
+        let air = Air {
+            density_kg_m3: c.num(
+                "air.density_kg_m3",
+                s.air.density_kg_m3,
+                crate::aero::AIR_DENSITY_SEA_LEVEL,
+                0.0,
+                false,
+            )?,
+        };
+        let half_length = c.num(&key("half_length_m"), t.half_length_m, 0.05, 0.0, true)?;
+        let mass = match (t.kind, t.mass_kg, t.mass_ratio_to_body) {
+            (TailKind::Aerotail, Some(m), _) if m != 0.0 => {
+                return Err(c.invalid(
+                    &key("mass_kg"),
+                    m,
+                    "no mass: the aerotail is the massless limit (use kind = \"mass-drag\")",
+                ))
+            }
+            (_, Some(_), Some(_)) => {
+                return Err(c.invalid(
+                    &key("mass_ratio_to_body"),
+                    "set",
+                    "only one of mass_kg and mass_ratio_to_body",
+                ))
+            }
+            (TailKind::Rw, _, _) if sweep(SweepParameter::RwMassPct).is_some() => {
+                sweep(SweepParameter::RwMassPct).unwrap_or(0.0) / 100.0 * body_mass
+            }
+            (_, Some(m), None) => c.num(&key("mass_kg"), Some(m), 0.0, 0.0, false)?,
+            (_, None, Some(ratio)) => {
+                c.num(&key("mass_ratio_to_body"), Some(ratio), 0.0, 0.0, false)? * body_mass
+            }
+            (TailKind::Aerotail, None, None) => 0.0,
+            (_, None, None) => {
+                return Err(c.invalid(
+                    &key("mass_kg"),
+                    "missing",
+                    "a tail mass (mass_kg or mass_ratio_to_body)",
+                ))
+            }
+        };
+        let drag = if t.kind == TailKind::Rw {
+            if let Some(a) = t.inducer_area_m2 {
+                return Err(c.invalid(
+                    &key("inducer_area_m2"),
+                    a,
+                    "no inducers on an rw tail (use kind = \"mass-drag\")",
+                ));
+            }
+            RotaryDrag::default()
+        } else {
+            let area = c.num(&key("inducer_area_m2"), t.inducer_area_m2, 5e-4, 0.0, true)?;
+            let cd = DragCoefficients {
+                front: c.num(&key("cd_front"), t.cd_front, 2.0, 0.0, true)?,
+                back: c.num(&key("cd_back"), t.cd_back, 2.0, 0.0, true)?,
+            };
+            let count = t.inducer_count.unwrap_or(2);
+            if count == 0 {
+                return Err(c.invalid(&key("inducer_count"), count, "at least 1 inducer"));
+            }
+            let (span_m, lever_m) = match t.inducer_span_m {
+                None => (None, half_length),
+                Some(span) => {
+                    let span = c.num(&key("inducer_span_m"), Some(span), 0.0, 0.0, true)?;
+                    if span > half_length {
+                        return Err(c.invalid(
+                            &key("inducer_span_m"),
+                            span,
+                            "a span no longer than half_length_m",
+                        ));
+                    }
+                    (Some(span), half_length - 0.5 * span)
+                }
+            };
+            let tip = TipInducer {
+                inducer: Inducer {
+                    area_m2: area,
+                    cd,
+                    span_m,
+                    span_samples: 4,
+                },
+                lever_m,
+            };
+            RotaryDrag::from_inducers(&vec![tip; count as usize], air)
+        };
+        let tail = TailParams {
+            kind: t.kind,
+            mass_kg: mass,
+            half_length_m: half_length,
+            rotor_mass_kg: c.num(&key("rotor_mass_kg"), t.rotor_mass_kg, 0.0, 0.0, false)?,
+            rotor_inertia_kg_m2: c.num(
+                &key("rotor_inertia_kg_m2"),
+                t.rotor_inertia_kg_m2,
+                0.0,
+                0.0,
+                false,
+            )?,
+            drag,
+        };
+        let run = &s.run;
+        let mode = run.mode.unwrap_or_default();
+        let params = RobotParams {
+            leg_mass_kg: c.num(
+                "robot.leg_mass_kg",
+                r.leg_mass_kg,
+                set.leg_mass_kg(),
+                0.0,
+                false,
+            )?,
+            leg_half_length_m: c.num(
+                "robot.leg_half_length_m",
+                r.leg_half_length_m,
+                set.leg_half_length_m(),
+                0.0,
+                true,
+            )?,
+            body_mass_kg: body_mass,
+            gravity_m_s2: c.num("robot.gravity_m_s2", r.gravity_m_s2, 9.81, 0.0, false)?,
+            tail,
+            equations: r.equations.unwrap_or(set.equations()),
+        };
+        let model = match mode {
+            RunMode::Balance => PlanarModel::new(params),
+            RunMode::Standalone => PlanarModel::standalone(tail),
+        }
+        .map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
+        let ctl = &s.controller;
+        let limits = MotorLimits {
+            max_torque_nm: ctl
+                .max_torque_nm
+                .map(|v| c.num("controller.max_torque_nm", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+            max_speed_rad_s: ctl
+                .max_speed_rad_s
+                .map(|v| c.num("controller.max_speed_rad_s", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+        };
+        let drive = match ctl.kind.unwrap_or_default() {
+            ControllerKind::ComputedTorque => {
+                if mode == RunMode::Standalone {
+                    return Err(c.invalid(
+                        "controller.kind",
+                        "computed-torque",
+                        "constant-torque in standalone mode (there is no body to balance)",
+                    ));
+                }
+                let g = set.gains();
+                let gains = PdGains {
+                    kp: c.num("controller.kp", ctl.kp, g.kp, 0.0, false)?,
+                    kd: c.num("controller.kd", ctl.kd, g.kd, 0.0, false)?,
+                };
+                let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
+                b.limits = limits;
+                Drive::Balance(b)
+            }
+            ControllerKind::ConstantTorque => {
+                let torque = ctl.torque_nm.ok_or_else(|| {
+                    c.invalid(
+                        "controller.torque_nm",
+                        "missing",
+                        "a torque in N m for constant-torque",
+                    )
+                })?;
+                if !torque.is_finite() {
+                    return Err(c.invalid(
+                        "controller.torque_nm",
+                        torque,
+                        "a finite torque in N m",
+                    ));
+                }
+                Drive::Constant(torque)
+            }
+        };
+        let correction = match sweep(SweepParameter::CorrectionDeg) {
+            Some(v) => v,
+            None => c.num("run.correction_deg", run.correction_deg, 90.0, 0.0, false)?,
+        };
+        if correction > 360.0 {
+            return Err(c.invalid(
+                "run.correction_deg",
+                correction,
+                "a correction angle between 0 and 360 degrees",
+            ));
+        }
+        let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
+        let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
+        if duration_s / dt_s > 1e8 {
+            return Err(c.invalid("run.dt_s", dt_s, "at most 1e8 steps (duration_s / dt_s)"));
+        }
+        let initial = match mode {
+            RunMode::Balance => {
+                PlanarState::at_rest(std::f64::consts::PI - correction.to_radians())
+            }
+            RunMode::Standalone => PlanarState::default(),
+        };
+        Ok(Case {
+            tail_name: name.to_string(),
+            tail_kind: t.kind,
+            sweep_value: value,
+            model,
+            drive,
+            initial,
+            duration_s,
+            dt_s,
+            integrator: run.integrator.unwrap_or_default(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests;

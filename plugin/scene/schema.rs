@@ -1,0 +1,163 @@
+//! The scene file's schema (TOML). Every table rejects unknown keys.
+
+use crate::experiments::ParamSet;
+use crate::planar::{EquationSet, Integrator, TailKind};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// A scene: one experiment (or a sweep of it) on one or more named tails.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Short name (used for output files). Default: the file stem.
+    pub name: Option<String>,
+    /// One line on what the scene shows.
+    pub description: Option<String>,
+    /// Parameter set giving every default not written here. Default `reference`.
+    pub set: Option<ParamSet>,
+    /// The robot (ignored in `standalone` mode).
+    #[serde(default)]
+    pub robot: RobotSection,
+    /// The tails to run, by name (each runs the same experiment).
+    pub tails: BTreeMap<String, TailSection>,
+    /// The air.
+    #[serde(default)]
+    pub air: AirSection,
+    /// The motor's controller.
+    #[serde(default)]
+    pub controller: ControllerSection,
+    /// What to run.
+    pub run: RunSection,
+    /// An optional sweep over one parameter.
+    pub sweep: Option<SweepSection>,
+}
+
+/// `[robot]`: the double-rod robot. Unset keys come from the parameter set.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSection {
+    /// Leg mass `m1`, kg. Default: the set's (0).
+    pub leg_mass_kg: Option<f64>,
+    /// Half leg length `l1`, m. Default: the set's.
+    pub leg_half_length_m: Option<f64>,
+    /// Body mass `m3`, kg. Default 0.020.
+    pub body_mass_kg: Option<f64>,
+    /// Gravity, m/s². Default 9.81.
+    pub gravity_m_s2: Option<f64>,
+    /// `corrected` or `as-printed`. Default: the set's.
+    pub equations: Option<EquationSet>,
+}
+
+/// `[tails.NAME]`: one tail.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TailSection {
+    /// `rw`, `aerotail` (massless) or `mass-drag`.
+    pub kind: TailKind,
+    /// Rod mass, kg (not allowed for `aerotail`). One of this or `mass_ratio_to_body` for `rw`/`mass-drag`.
+    pub mass_kg: Option<f64>,
+    /// Rod mass as a fraction of the body mass (Test 1 uses 0.5 for the RW tail).
+    pub mass_ratio_to_body: Option<f64>,
+    /// Half length `l2`, m. Default 0.05.
+    pub half_length_m: Option<f64>,
+    /// Rotor mass, kg. Default 0.
+    pub rotor_mass_kg: Option<f64>,
+    /// Rotor inertia about the axle, kg·m². Default 0.
+    pub rotor_inertia_kg_m2: Option<f64>,
+    /// Area of each inducer, m². Default 5e-4 (not allowed for `rw`).
+    pub inducer_area_m2: Option<f64>,
+    /// Number of inducers, at the tail's ends. Default 2.
+    pub inducer_count: Option<u32>,
+    /// Drag coefficient when the inducers' front faces lead. Default 2.0.
+    pub cd_front: Option<f64>,
+    /// Drag coefficient when their back faces lead. Default 2.0.
+    pub cd_back: Option<f64>,
+    /// Radial span of each inducer, m, ending at the tip (strip integration, eq. 12). Default: lumped at the tip (eq. 13).
+    pub inducer_span_m: Option<f64>,
+}
+
+/// `[air]`.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AirSection {
+    /// Density, kg/m³. Default 1.225.
+    pub density_kg_m3: Option<f64>,
+}
+
+/// Controller kinds.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControllerKind {
+    /// The computed-torque PD balance law (default).
+    #[default]
+    ComputedTorque,
+    /// A constant motor torque (the stand-alone tests).
+    ConstantTorque,
+}
+
+/// `[controller]`.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSection {
+    /// `computed-torque` (default) or `constant-torque`.
+    pub kind: Option<ControllerKind>,
+    /// `Kp`, 1/s². Default: the set's.
+    pub kp: Option<f64>,
+    /// `Kd`, 1/s. Default: the set's.
+    pub kd: Option<f64>,
+    /// The torque of `constant-torque`, N·m (required there).
+    pub torque_nm: Option<f64>,
+    /// Motor torque limit, N·m. Default none.
+    pub max_torque_nm: Option<f64>,
+    /// Motor speed limit, rad/s. Default none.
+    pub max_speed_rad_s: Option<f64>,
+}
+
+/// Run modes.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunMode {
+    /// Balance the robot from a tilt (default).
+    #[default]
+    Balance,
+    /// A tail alone with its motor fixed to the world.
+    Standalone,
+}
+
+/// `[run]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RunSection {
+    /// `balance` (default) or `standalone`.
+    pub mode: Option<RunMode>,
+    /// Correction angle `π − θ1(0)`, degrees (balance mode; 90 = horizontal). Default 90.
+    pub correction_deg: Option<f64>,
+    /// Duration, s (required).
+    pub duration_s: f64,
+    /// Time step, s (required).
+    pub dt_s: f64,
+    /// `euler`, `semi-implicit-euler` or `rk4` (default).
+    pub integrator: Option<Integrator>,
+}
+
+/// Swept parameters.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepParameter {
+    /// `robot.body_mass_kg` (tails with `mass_ratio_to_body` follow it).
+    BodyMassKg,
+    /// `run.correction_deg`.
+    CorrectionDeg,
+    /// The mass of every `rw` tail as a percentage of the body mass.
+    RwMassPct,
+}
+
+/// `[sweep]`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSection {
+    /// `body_mass_kg`, `correction_deg` or `rw_mass_pct`.
+    pub parameter: SweepParameter,
+    /// The values, in the parameter's unit.
+    pub values: Vec<f64>,
+}

@@ -1,0 +1,110 @@
+//! Scene parsing and bad input.
+
+use super::*;
+use crate::experiments::paper::PAPER_SCENES;
+
+fn err(text: &str) -> String {
+    match parse(Path::new("scenes/bad.toml"), text).and_then(|s| s.cases(None)) {
+        Ok(_) => panic!("expected an error for:\n{text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+const GOOD: &str = r#"
+[tails.rw]
+kind = "rw"
+mass_kg = 0.010
+[run]
+duration_s = 1.0
+dt_s = 1e-3
+"#;
+
+#[test]
+fn every_paper_scene_parses_and_resolves() {
+    for (name, text) in PAPER_SCENES {
+        let scene = parse(Path::new(name), text).unwrap_or_else(|e| panic!("{e}"));
+        for set in ParamSet::ALL {
+            assert!(!scene
+                .cases(Some(set))
+                .unwrap_or_else(|e| panic!("{e}"))
+                .is_empty());
+        }
+        // The files on disk are the ones built in.
+        let disk = std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenes/paper")
+                .join(name),
+        )
+        .unwrap();
+        assert_eq!(disk, text);
+    }
+}
+
+#[test]
+fn minimal_scene_takes_the_set_defaults() {
+    let cases = parse(Path::new("x.toml"), GOOD)
+        .unwrap()
+        .cases(Some(ParamSet::AsPrinted))
+        .unwrap();
+    assert_eq!(cases.len(), 1);
+    assert_eq!(cases[0].model.params().leg_half_length_m, 0.0552);
+}
+
+#[test]
+fn negative_mass_names_file_and_key() {
+    let e = err(&GOOD.replace("mass_kg = 0.010", "mass_kg = -0.010"));
+    assert!(
+        e.contains("scenes/bad.toml") && e.contains("tails.rw.mass_kg") && e.contains(">= 0"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1);
+}
+
+#[test]
+fn missing_field_names_file_and_key() {
+    let e = err(&GOOD.replace("dt_s = 1e-3", ""));
+    assert!(
+        e.contains("scenes/bad.toml") && e.contains("run") && e.contains("dt_s"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1);
+}
+
+#[test]
+fn unknown_key_names_file_key_and_the_expected_ones() {
+    let e = err(&GOOD.replace("mass_kg = 0.010", "mass_kg = 0.010\nmas = 3"));
+    assert!(
+        e.contains("scenes/bad.toml:")
+            && e.contains("tails.rw")
+            && e.contains("mas")
+            && e.contains("expected"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1);
+}
+
+#[test]
+fn non_numeric_value_names_file_key_and_type() {
+    let e = err(&GOOD.replace("duration_s = 1.0", "duration_s = \"long\""));
+    assert!(
+        e.contains("scenes/bad.toml:") && e.contains("run.duration_s") && e.contains("f64"),
+        "{e}"
+    );
+    assert_eq!(e.lines().count(), 1);
+}
+
+#[test]
+fn malformed_toml_gives_line_and_column() {
+    let e = err("[run\nduration_s = 1");
+    assert!(e.starts_with("scenes/bad.toml:1:"), "{e}");
+}
+
+#[test]
+fn zero_step_and_aerotail_mass_are_rejected() {
+    assert!(err(&GOOD.replace("dt_s = 1e-3", "dt_s = 0")).contains("run.dt_s"));
+    let e = err(&GOOD.replace("kind = \"rw\"", "kind = \"aerotail\""));
+    assert!(
+        e.contains("tails.rw.mass_kg") && e.contains("massless"),
+        "{e}"
+    );
+}
