@@ -83,10 +83,10 @@ impl ControlModel {
         }
     }
 
-    /// The model's gravity torque at `theta1`, N·m.
+    /// The model's gravity torque for `sin θ1`, N·m.
     #[inline]
-    pub fn gravity_torque_nm(&self, theta1: f64) -> f64 {
-        let g = self.gravity_coefficient_nm * theta1.sin();
+    pub fn gravity_torque_nm(&self, sin_theta1: f64) -> f64 {
+        let g = self.gravity_coefficient_nm * sin_theta1;
         match self.equations {
             EquationSet::Corrected => -g,
             EquationSet::AsPrinted => g,
@@ -131,7 +131,13 @@ impl BalanceController {
     /// The motor torque on the tail, N·m (its reaction `−τ` acts on the body).
     #[inline]
     pub fn motor_torque(&self, r: &BodyReading) -> f64 {
-        let tau = self.model.gravity_torque_nm(r.theta1)
+        self.motor_torque_with_sin(r, r.theta1.sin())
+    }
+
+    /// [`Self::motor_torque`] with `sin θ1` already computed (the planar engine shares it with its dynamics).
+    #[inline]
+    pub fn motor_torque_with_sin(&self, r: &BodyReading, sin_theta1: f64) -> f64 {
+        let tau = self.model.gravity_torque_nm(sin_theta1)
             - self.model.body_inertia_kg_m2 * self.commanded_acceleration(r);
         self.limits.apply(tau, r.motor_speed)
     }

@@ -98,7 +98,10 @@ mod tests {
             .map(|(i, &e)| sample(i as f64, e))
             .collect();
         let m = Metrics::of(&run).unwrap();
-        assert_eq!(m.overshoots_deg, vec![15.0, -2.5]);
+        assert_eq!(m.overshoots_deg.len(), 2);
+        assert!(
+            (m.overshoots_deg[0] - 15.0).abs() < 1e-9 && (m.overshoots_deg[1] + 2.5).abs() < 1e-9
+        );
         assert_eq!(m.settle_time_s, Some(6.0));
         assert!((m.final_error_deg - 0.2).abs() < 1e-9);
     }

@@ -167,13 +167,23 @@ impl PlanarModel {
         }
     }
 
+    /// The gravity torque on joint 1 given `sin θ1`, N·m.
     #[inline]
-    fn rates(&self, s: &PlanarState, tau: f64) -> Rates {
+    fn gravity_torque(&self, sin_theta1: f64) -> f64 {
+        let g = self.params.gravity_coefficient_nm() * sin_theta1;
+        match self.params.equations {
+            EquationSet::Corrected => -g,
+            EquationSet::AsPrinted => g,
+        }
+    }
+
+    #[inline]
+    fn rates(&self, s: &PlanarState, sin_theta1: f64, tau: f64) -> Rates {
         let tail_speed = self.tail_speed_for(s, tau);
         let d_omega1 = if self.body_fixed {
             0.0
         } else {
-            (self.params.gravity_torque_nm(s.theta1) - tau) / self.jb
+            (self.gravity_torque(sin_theta1) - tau) / self.jb
         };
         let d_tail_speed = if self.is_massless_tail() {
             0.0
@@ -203,23 +213,39 @@ impl PlanarModel {
         }
     }
 
-    /// One step of length `dt` (s) with the motor torque given by `torque(state)` (N·m), evaluated
-    /// at every stage (a continuous-time controller).
-    pub fn step<F: FnMut(&PlanarState) -> f64>(
+    /// One step of length `dt` (s) with the motor torque given by `torque(state, sin θ1)` (N·m),
+    /// evaluated at every stage (a continuous-time controller). `sin θ1` is passed so that the
+    /// law and the dynamics share one evaluation.
+    pub fn step<F: FnMut(&PlanarState, f64) -> f64>(
         &self,
         s: &PlanarState,
         dt: f64,
         integrator: Integrator,
         mut torque: F,
     ) -> PlanarState {
+        let sin = s.theta1.sin();
+        let tau = torque(s, sin);
+        self.step_from(s, sin, tau, dt, integrator, torque)
+    }
+
+    /// [`Self::step`] when the torque at `s` (and `sin θ1`) is already known.
+    fn step_from<F: FnMut(&PlanarState, f64) -> f64>(
+        &self,
+        s: &PlanarState,
+        sin: f64,
+        tau: f64,
+        dt: f64,
+        integrator: Integrator,
+        mut torque: F,
+    ) -> PlanarState {
+        let mut stage = |x: &PlanarState| {
+            let sin = x.theta1.sin();
+            self.rates(x, sin, torque(x, sin))
+        };
         let mut next = match integrator {
-            Integrator::Euler => {
-                let r = self.rates(s, torque(s));
-                Self::advance(s, &r, dt)
-            }
+            Integrator::Euler => Self::advance(s, &self.rates(s, sin, tau), dt),
             Integrator::SemiImplicitEuler => {
-                let tau = torque(s);
-                let r = self.rates(s, tau);
+                let r = self.rates(s, sin, tau);
                 let mut n = *s;
                 n.omega1 += dt * r.d_omega1;
                 n.tail_speed = self.tail_speed_for(s, tau) + dt * r.d_tail_speed;
@@ -231,13 +257,10 @@ impl PlanarModel {
                 n
             }
             Integrator::Rk4 => {
-                let k1 = self.rates(s, torque(s));
-                let s2 = Self::advance(s, &k1, 0.5 * dt);
-                let k2 = self.rates(&s2, torque(&s2));
-                let s3 = Self::advance(s, &k2, 0.5 * dt);
-                let k3 = self.rates(&s3, torque(&s3));
-                let s4 = Self::advance(s, &k3, dt);
-                let k4 = self.rates(&s4, torque(&s4));
+                let k1 = self.rates(s, sin, tau);
+                let k2 = stage(&Self::advance(s, &k1, 0.5 * dt));
+                let k3 = stage(&Self::advance(s, &k2, 0.5 * dt));
+                let k4 = stage(&Self::advance(s, &k3, dt));
                 let w = |a: f64, b: f64, c: f64, d: f64| (a + 2.0 * b + 2.0 * c + d) / 6.0;
                 let r = Rates {
                     d_theta1: w(k1.d_theta1, k2.d_theta1, k3.d_theta1, k4.d_theta1),
@@ -285,8 +308,9 @@ impl PlanarModel {
         }
     }
 
-    /// Runs from `initial` for `duration` s at step `dt` s, recording every step.
-    pub fn simulate<F: FnMut(&PlanarState) -> f64>(
+    /// Runs from `initial` for `duration` s at step `dt` s, recording every step; the motor torque
+    /// is `torque(state, sin θ1)` (N·m).
+    pub fn simulate<F: FnMut(&PlanarState, f64) -> f64>(
         &self,
         initial: PlanarState,
         duration: f64,
@@ -297,19 +321,17 @@ impl PlanarModel {
         let steps = (duration / dt).round() as usize;
         let mut out = Vec::with_capacity(steps + 1);
         let mut s = initial;
-        if self.is_massless_tail() {
-            s.tail_speed = self.tail_speed_for(&s, torque(&s));
-        }
         for i in 0..=steps {
-            let tau = torque(&s);
+            let sin = s.theta1.sin();
+            let tau = torque(&s, sin);
+            if self.is_massless_tail() {
+                s.tail_speed = self.tail_speed_for(&s, tau);
+            }
             out.push(self.sample(i as f64 * dt, &s, tau));
             if i == steps {
                 break;
             }
-            s = self.step(&s, dt, integrator, &mut torque);
-            if self.is_massless_tail() {
-                s.tail_speed = self.tail_speed_for(&s, torque(&s));
-            }
+            s = self.step_from(&s, sin, tau, dt, integrator, &mut torque);
         }
         out
     }

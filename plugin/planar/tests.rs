@@ -54,7 +54,7 @@ fn balance(
         ControlModel::of(model.params()),
     );
     let start = PlanarState::at_rest(PI - correction_deg.to_radians());
-    model.simulate(start, duration, dt, integrator, |s| {
+    model.simulate(start, duration, dt, integrator, |s, _| {
         ctl.motor_torque(&BodyReading {
             theta1: s.theta1,
             omega1: s.omega1,
@@ -73,7 +73,13 @@ fn dragged_tail_reaches_terminal_speed_along_tanh() {
     let w_inf = (tau / k).sqrt();
     assert!((w_inf - 255.55).abs() < 0.01, "sqrt(tau/k) = {w_inf}");
     let tc = model.tail_inertia_kg_m2() / (tau * k).sqrt();
-    let run = model.simulate(PlanarState::default(), 3.0, 1e-4, Integrator::Rk4, |_| tau);
+    let run = model.simulate(
+        PlanarState::default(),
+        3.0,
+        1e-4,
+        Integrator::Rk4,
+        |_, _| tau,
+    );
     let last = run.last().unwrap();
     assert!(
         (last.tail_speed - 255.55).abs() / 255.55 < 1e-3,
@@ -102,7 +108,7 @@ fn passive_pendulum_keeps_its_energy_with_rk4() {
     let mut s = start;
     let mut worst: f64 = 0.0;
     for _ in 0..30_000 {
-        s = model.step(&s, 1e-4, Integrator::Rk4, |_| 0.0);
+        s = model.step(&s, 1e-4, Integrator::Rk4, |_, _| 0.0);
         worst = worst.max(((model.mechanical_energy_j(&s) - e0) / e0).abs());
     }
     assert!(worst < 1e-6, "relative energy drift {worst}");

@@ -75,15 +75,18 @@ pub enum Drive {
 }
 
 impl Drive {
-    /// The motor torque in planar state `s`, N·m.
+    /// The motor torque in planar state `s` (with `sin θ1`), N·m.
     #[inline]
-    pub fn torque(&self, s: &PlanarState) -> f64 {
+    pub fn torque(&self, s: &PlanarState, sin_theta1: f64) -> f64 {
         match self {
-            Drive::Balance(c) => c.motor_torque(&BodyReading {
-                theta1: s.theta1,
-                omega1: s.omega1,
-                motor_speed: s.motor_speed(),
-            }),
+            Drive::Balance(c) => c.motor_torque_with_sin(
+                &BodyReading {
+                    theta1: s.theta1,
+                    omega1: s.omega1,
+                    motor_speed: s.motor_speed(),
+                },
+                sin_theta1,
+            ),
             Drive::Constant(t) => *t,
         }
     }
@@ -120,7 +123,7 @@ impl Case {
             self.duration_s,
             self.dt_s,
             self.integrator,
-            |s| self.drive.torque(s),
+            |s, sin| self.drive.torque(s, sin),
         )
     }
 }
