@@ -1,0 +1,204 @@
+//! The command line: files written, schema kept, bad input reported on one line without a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn aerotail() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_aerotail"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("aerotail-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let out = aerotail().args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{n}` not in: {err}");
+    }
+}
+
+#[test]
+fn paper_writes_the_summary_schema_csvs_and_figures() {
+    let dir = temp("paper");
+    let out = aerotail()
+        .args(["paper", "--out"])
+        .arg(&dir)
+        .args(["--set", "as-printed"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["set"], "as-printed");
+    for key in [
+        "terminal_speed_rad_s",
+        "t95_s",
+        "duration_s",
+        "aerotail_energy_abs_j",
+        "rw_energy_abs_j",
+    ] {
+        assert!(summary["standalone"][key].is_number(), "standalone.{key}");
+    }
+    for tail in ["rw", "aerotail"] {
+        for key in [
+            "peak_torque_nm",
+            "peak_speed_rad_s",
+            "peak_tail_speed_rad_s",
+            "energy_abs_j",
+            "energy_signed_j",
+            "settle_time_s",
+            "final_error_deg",
+        ] {
+            assert!(
+                summary["example"][tail][key].is_number(),
+                "example.{tail}.{key}"
+            );
+        }
+        assert!(summary["example"][tail]["overshoots_deg"].is_array());
+    }
+    for (test, keys) in [
+        (
+            "test1",
+            &[
+                "body_mass_kg",
+                "rw_peak_torque_nm",
+                "aerotail_peak_torque_nm",
+                "mean_reduction_pct",
+            ][..],
+        ),
+        (
+            "test2",
+            &[
+                "correction_deg",
+                "rw_peak_speed_rad_s",
+                "aerotail_peak_speed_rad_s",
+                "reduction_at_120_pct",
+            ][..],
+        ),
+        (
+            "test3",
+            &[
+                "rw_mass_pct",
+                "rw_energy_abs_j",
+                "rw_energy_signed_j",
+                "aerotail_energy_abs_j",
+                "aerotail_energy_signed_j",
+                "crossing_pct_abs",
+                "crossing_pct_signed",
+            ][..],
+        ),
+        (
+            "test4",
+            &[
+                "correction_deg",
+                "rw_energy_abs_j",
+                "rw_energy_signed_j",
+                "aerotail_energy_abs_j",
+                "aerotail_energy_signed_j",
+            ][..],
+        ),
+    ] {
+        for key in keys {
+            assert!(summary[test].get(*key).is_some(), "{test}.{key}");
+        }
+    }
+    for f in [
+        "report.md",
+        "fig4.csv",
+        "fig5.csv",
+        "example.csv",
+        "test1.csv",
+        "test2.csv",
+        "test3.csv",
+        "test4.csv",
+    ] {
+        assert!(std::fs::metadata(dir.join(f)).unwrap().len() > 100, "{f}");
+    }
+    for f in ["fig4", "fig5", "fig6", "fig7a", "fig7b", "fig7c", "fig7d"] {
+        let png = std::fs::read(dir.join(format!("{f}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}.png");
+    }
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(
+        report.contains("4.05 J")
+            && report.contains("inconsistencies")
+            && report.contains("`reference`")
+    );
+}
+
+#[test]
+fn run_writes_the_trajectory_columns() {
+    let dir = temp("run");
+    let scene = dir.join("one.toml");
+    std::fs::write(
+        &scene,
+        "[tails.aerotail]\nkind = \"aerotail\"\n[run]\nduration_s = 0.5\ndt_s = 1e-3\n",
+    )
+    .unwrap();
+    let out = aerotail()
+        .arg("run")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.join("planar.csv")).unwrap();
+    assert!(csv.starts_with(
+        "t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed\n"
+    ));
+    assert_eq!(csv.lines().count(), 502);
+}
+
+#[test]
+fn bad_scenes_fail_on_one_line_naming_file_and_key() {
+    let dir = temp("bad");
+    let cases = [
+        ("negative.toml", "[tails.rw]\nkind = \"rw\"\nmass_kg = -1\n[run]\nduration_s = 1\ndt_s = 1e-3\n", "tails.rw.mass_kg"),
+        ("missing.toml", "[tails.rw]\nkind = \"rw\"\nmass_kg = 0.01\n[run]\nduration_s = 1\n", "dt_s"),
+        ("unknown.toml", "[tails.rw]\nkind = \"rw\"\nmass_kg = 0.01\ncolour = 3\n[run]\nduration_s = 1\ndt_s = 1e-3\n", "colour"),
+        ("type.toml", "[tails.rw]\nkind = \"rw\"\nmass_kg = \"heavy\"\n[run]\nduration_s = 1\ndt_s = 1e-3\n", "tails.rw.mass_kg"),
+    ];
+    for (name, text, key) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let p = path.to_str().unwrap();
+        fails_with(&["run", p, "--out", dir.to_str().unwrap()], &[name, key]);
+        let out = aerotail().args(["run", p]).output().unwrap();
+        assert_eq!(
+            String::from_utf8_lossy(&out.stderr).trim().lines().count(),
+            1,
+            "{name}"
+        );
+    }
+    fails_with(
+        &["run", "does/not/exist.toml"],
+        &["does/not/exist.toml", "cannot read"],
+    );
+}
+
+#[test]
+fn bad_arguments_are_refused() {
+    fails_with(
+        &["paper", "--set", "best"],
+        &["--set", "reference", "as-printed"],
+    );
+    fails_with(&["run"], &["SCENE"]);
+    fails_with(&["frobnicate"], &["frobnicate"]);
+    assert!(Path::new(env!("CARGO_BIN_EXE_aerotail")).exists());
+}
