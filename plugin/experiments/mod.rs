@@ -4,9 +4,11 @@
 //! reproduction needs no files at run time); [`paper::run`] runs them all for one parameter set,
 //! every case in parallel, and gathers the `summary.json` numbers.
 
+mod compare;
 mod metrics;
 pub mod paper;
 mod sets;
 
+pub use compare::{interpolate, Comparison, RelativeDifference};
 pub use metrics::{Metrics, SETTLE_BAND_DEG};
 pub use sets::ParamSet;
