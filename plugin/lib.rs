@@ -6,8 +6,10 @@
 //! - [`aero`]: the drag law, engine-agnostic (one formula for every engine).
 //! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
 //! - [`control`]: the computed-torque balance controller shared by both engines.
+//! - [`report`]: PNG figures (panels of labelled line/point series) with a bundled font.
 #![warn(missing_docs)]
 
 pub mod aero;
 pub mod control;
 pub mod planar;
+pub mod report;
