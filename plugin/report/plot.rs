@@ -99,7 +99,8 @@ pub struct Figure {
     pub title: String,
     /// The panels, row-major.
     pub panels: Vec<Panel>,
-    /// Grid columns (0 is treated as 1); rows follow from the number of panels.
+    /// Grid columns; rows follow from the number of panels. 0 is treated as 1, and more columns
+    /// than panels as one row of the panels at full width.
     pub columns: usize,
     /// Image width in pixels (1..=[`MAX_SIDE_PX`]).
     pub width_px: u32,
@@ -146,9 +147,9 @@ pub enum PlotError {
 
 /// Render `figure` and write it as a PNG to `path` (any extension; the content is PNG).
 ///
-/// Never panics on data: empty panels or series and non-finite points are fine. Typical cost for
-/// a 1200×800 figure of four panels is tens of milliseconds (release build), most of it PNG
-/// encoding; it is safe to call from several threads at once.
+/// Never panics on data: empty panels or series and non-finite points are fine. Typical cost of a
+/// 1200×800 figure (release build): about 5 ms of PNG encoding plus 2–20 ms of drawing for two
+/// to four panels of up to some 10⁵ points each. It is safe to call from several threads at once.
 pub fn write_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
     let (w, h) = (figure.width_px, figure.height_px);
     if w == 0 || h == 0 || w > MAX_SIDE_PX || h > MAX_SIDE_PX {
@@ -255,7 +256,9 @@ fn draw_figure<DB: DrawingBackend>(
     let (aw, ah) = area.dim_in_pixel();
     let cell_w = f64::from(aw) / cols as f64;
     let cell_h = f64::from(ah) / rows as f64;
-    let base = (cell_w.min(cell_h * 1.4) / 34.0).clamp(9.0, 20.0);
+    // ~15 px for a 600x380 cell (1200x800, 2x2), ~12 px for 300x300, at most 20 px.
+    let (cw, ch) = (cell_w.min(2.0 * cell_h), cell_h.min(2.0 * cell_w));
+    let base = (6.0 + (cw * ch).sqrt() / 50.0).clamp(9.0, 20.0);
 
     let cells = area.split_evenly((rows, cols));
     for (panel, cell) in figure.panels.iter().zip(cells.iter()) {
@@ -367,30 +370,55 @@ fn draw_panel<DB: DrawingBackend>(
         .axis_style(BLACK.mix(0.8))
         .draw()?;
 
-    let line_w = if base >= 12.0 { 2 } else { 1 };
-    let marker = (line_w + 1) as i32;
+    let line_w: u32 = if base >= 15.0 {
+        3
+    } else if base >= 11.0 {
+        2
+    } else {
+        1
+    };
+    let marker = line_w as i32 + 1;
+    // Lines are drawn 1 px wide, once per pixel offset: a 2 px line is three passes (shifted right
+    // and down by one pixel), a 3 px line five (a plus sign). plotters rasterises wider lines as
+    // one polygon per path, which is slow for long noisy paths and spikes at sharp reversals.
+    let (dx_per_px, dy_per_px) = {
+        let (a, b) = (
+            chart.backend_coord(&(x0, y0)),
+            chart.backend_coord(&(x1, y1)),
+        );
+        let (w_px, h_px) = (f64::from((b.0 - a.0).max(1)), f64::from((a.1 - b.1).max(1)));
+        ((x1 - x0) / w_px, (y1 - y0) / h_px)
+    };
+    let offsets: &[(f64, f64)] = match line_w {
+        1 => &[(0.0, 0.0)],
+        2 => &[(0.0, 0.0), (1.0, 0.0), (0.0, 1.0)],
+        _ => &[(0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)],
+    };
     let mut any_named = false;
     for p in &prepared {
         let line = p.color.stroke_width(line_w);
+        let thin = p.color.stroke_width(1);
         let fill = p.color.filled();
-        match p.style {
-            SeriesStyle::Line | SeriesStyle::LinePoints => {
-                for run in &p.runs {
-                    chart.draw_series(LineSeries::new(run.iter().copied(), line))?;
+        if p.style != SeriesStyle::Points {
+            let dash = (base * 0.6).max(4.0) as u32;
+            for run in &p.runs {
+                let run = thin_to_pixels(run, |c| chart.backend_coord(c));
+                for &(ox, oy) in offsets {
+                    let shifted = run
+                        .iter()
+                        .map(move |&(x, y)| (x + ox * dx_per_px, y - oy * dy_per_px));
+                    if p.style == SeriesStyle::Dashed {
+                        chart.draw_series(DashedLineSeries::new(
+                            shifted,
+                            dash,
+                            dash * 2 / 3,
+                            thin,
+                        ))?;
+                    } else {
+                        chart.draw_series(LineSeries::new(shifted, thin))?;
+                    }
                 }
             }
-            SeriesStyle::Dashed => {
-                let dash = (base * 0.6).max(4.0) as u32;
-                for run in &p.runs {
-                    chart.draw_series(DashedLineSeries::new(
-                        run.iter().copied(),
-                        dash,
-                        dash * 2 / 3,
-                        line,
-                    ))?;
-                }
-            }
-            SeriesStyle::Points => {}
         }
         if matches!(p.style, SeriesStyle::LinePoints | SeriesStyle::Points) {
             chart.draw_series(
@@ -405,25 +433,26 @@ fn draw_panel<DB: DrawingBackend>(
         }
         any_named = true;
         // The legend entry hangs off an empty series so it does not depend on the data.
+        let g = (base * 1.7) as i32; // glyph length, px
         let entry = chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
         entry.label(p.name);
         match p.style {
             SeriesStyle::Line => {
-                entry.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], line))
+                entry.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + g, y)], line))
             }
             SeriesStyle::LinePoints => entry.legend(move |(x, y)| {
                 EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (22, 0)], line)
-                    + Circle::new((11, 0), marker, fill)
+                    + PathElement::new(vec![(0, 0), (g, 0)], line)
+                    + Circle::new((g / 2, 0), marker, fill)
             }),
             SeriesStyle::Dashed => entry.legend(move |(x, y)| {
                 EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (6, 0)], line)
-                    + PathElement::new(vec![(10, 0), (16, 0)], line)
-                    + PathElement::new(vec![(20, 0), (24, 0)], line)
+                    + PathElement::new(vec![(0, 0), (g / 4, 0)], line)
+                    + PathElement::new(vec![(g * 3 / 8, 0), (g * 5 / 8, 0)], line)
+                    + PathElement::new(vec![(g * 3 / 4, 0), (g, 0)], line)
             }),
             SeriesStyle::Points => {
-                entry.legend(move |(x, y)| Circle::new((x + 11, y), marker, fill))
+                entry.legend(move |(x, y)| Circle::new((x + g / 2, y), marker, fill))
             }
         };
     }
@@ -433,13 +462,57 @@ fn draw_panel<DB: DrawingBackend>(
             .configure_series_labels()
             .position(legend_corner(&prepared, (x0, x1), (y0, y1)))
             .margin((base * 0.6) as u32)
-            .legend_area_size((base * 2.0) as u32)
+            .legend_area_size((base * 2.4) as u32)
             .label_font(font(tick_size))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.4))
             .draw()?;
     }
     Ok(())
+}
+
+/// Per group of consecutive points in the same pixel column (as mapped by `to_px`), keep only the
+/// first, highest, lowest and last, dropping repeats of a pixel: M4 decimation at screen
+/// resolution. A 1 px line through the result looks the same as through all points.
+fn thin_to_pixels(
+    run: &[(f64, f64)],
+    to_px: impl Fn(&(f64, f64)) -> (i32, i32),
+) -> Vec<(f64, f64)> {
+    type Px = ((f64, f64), (i32, i32));
+    fn flush(group: &mut Vec<Px>, kept: &mut Vec<Px>) {
+        if group.is_empty() {
+            return;
+        }
+        let (mut lo, mut hi) = (0, 0);
+        for (i, g) in group.iter().enumerate() {
+            if g.1 .1 < group[lo].1 .1 {
+                lo = i;
+            }
+            if g.1 .1 > group[hi].1 .1 {
+                hi = i;
+            }
+        }
+        let mut idx = [0, lo, hi, group.len() - 1];
+        idx.sort_unstable();
+        for i in idx {
+            let g = group[i];
+            if kept.last().is_none_or(|k| k.1 != g.1) {
+                kept.push(g);
+            }
+        }
+        group.clear();
+    }
+    let mut kept: Vec<Px> = Vec::with_capacity(run.len().min(8192));
+    let mut group: Vec<Px> = Vec::new();
+    for c in run {
+        let p = to_px(c);
+        if group.last().is_some_and(|g| g.1 .0 != p.0) {
+            flush(&mut group, &mut kept);
+        }
+        group.push((*c, p));
+    }
+    flush(&mut group, &mut kept);
+    kept.into_iter().map(|k| k.0).collect()
 }
 
 /// Width in pixels of `text`, measured with the font, or estimated if that fails.
@@ -552,7 +625,7 @@ impl TickFormat {
             _ => (hi - lo).abs() / hint.max(1) as f64,
         };
         let magnitude = lo.abs().max(hi.abs());
-        let scientific = magnitude >= 1e5 || magnitude < 1e-3;
+        let scientific = !(1e-3..1e5).contains(&magnitude);
         let mut fmt = TickFormat {
             scientific,
             precision: 0,
@@ -732,9 +805,7 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    #[test]
-    fn nan_empty_and_constant_data_do_not_panic() {
-        let dir = temp_dir("nan");
+    fn nan_figure() -> Figure {
         let nan_panel = Panel {
             title: "NaN and empty".into(),
             x_label: "x (m)".into(),
@@ -786,15 +857,20 @@ mod tests {
                 },
             ],
         };
-        let figure = Figure {
+        Figure {
             title: String::new(),
             panels: vec![nan_panel, only_bad, constant, Panel::default()],
             columns: 3,
             width_px: 900,
             height_px: 600,
-        };
+        }
+    }
+
+    #[test]
+    fn nan_empty_and_constant_data_do_not_panic() {
+        let dir = temp_dir("nan");
         let path = dir.join("nan.png");
-        write_png(&figure, &path).unwrap();
+        write_png(&nan_figure(), &path).unwrap();
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (900, 600));
 
         // No panels at all, and zero columns.
@@ -850,6 +926,33 @@ mod tests {
     }
 
     #[test]
+    fn lines_are_thinned_per_pixel_column() {
+        let px = |c: &(f64, f64)| ((c.0 * 10.0) as i32, (c.1 * 10.0) as i32);
+        // Distinct columns are kept; a repeated pixel collapses.
+        let run = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (2.0, 1.0),
+            (2.0, 1.0),
+            (0.5, 1.2),
+            (0.0, 3.0),
+        ];
+        let mut expected = run.to_vec();
+        expected.remove(3);
+        assert_eq!(thin_to_pixels(&run, px), expected);
+        assert_eq!(thin_to_pixels(&run[..1], px), run[..1].to_vec());
+        assert!(thin_to_pixels(&[], px).is_empty());
+        // 1000 points in one pixel column keep first, extremes and last.
+        let dense: Vec<(f64, f64)> = (0..1000)
+            .map(|i| (0.01 + i as f64 * 1e-5, ((i * 37) % 101) as f64))
+            .collect();
+        let kept = thin_to_pixels(&dense, px);
+        assert!(kept.len() <= 4, "{}", kept.len());
+        assert!(kept.contains(&dense[0]) && kept.contains(&dense[999]));
+        assert!(kept.iter().any(|p| p.1 == 0.0) && kept.iter().any(|p| p.1 == 100.0));
+    }
+
+    #[test]
     fn ranges_are_padded_and_never_degenerate() {
         assert_eq!(axis_range(None), (0.0, 1.0));
         let (lo, hi) = axis_range(Some((0.0, 0.0)));
@@ -873,6 +976,25 @@ mod tests {
         );
     }
 
+    /// Writes sample figures to `<temp>/aerotail-plot-preview/` for a visual check (run with
+    /// `--ignored`).
+    #[test]
+    #[ignore]
+    fn preview() {
+        let dir = std::env::temp_dir().join("aerotail-plot-preview");
+        std::fs::create_dir_all(&dir).unwrap();
+        write_png(&two_panel_figure(), &dir.join("two_panels.png")).unwrap();
+        let mut four = two_panel_figure();
+        four.panels.extend(four.panels.clone());
+        four.panels[2].series[0].points = sine(200_000, 3.0, 0.0);
+        four.panels[3].series[0].points =
+            vec![(0.0, 2.0e6), (1.0, 2.5e6), (f64::NAN, 0.0), (2.0, 2.2e6)];
+        four.panels[3].y_label = "force (N)".into();
+        write_png(&four, &dir.join("four_panels.png")).unwrap();
+        write_png(&nan_figure(), &dir.join("nan.png")).unwrap();
+        eprintln!("wrote {}", dir.display());
+    }
+
     /// Writes a large figure and reports the time (run with `--ignored --nocapture`).
     #[test]
     #[ignore]
@@ -887,7 +1009,54 @@ mod tests {
         for _ in 0..10 {
             write_png(&fig, &path).unwrap();
         }
-        eprintln!("write_png 1200x800, 4 panels: {:?} each", t.elapsed() / 10);
+        eprintln!(
+            "write_png 1200x800, 4 panels, one of 200k points: {:?} each",
+            t.elapsed() / 10
+        );
+        let blank = Figure {
+            panels: vec![],
+            ..fig.clone()
+        };
+        let t = std::time::Instant::now();
+        for _ in 0..10 {
+            write_png(&blank, &path).unwrap();
+        }
+        eprintln!("write_png 1200x800, blank: {:?} each", t.elapsed() / 10);
+        let small = two_panel_figure();
+        let t = std::time::Instant::now();
+        for _ in 0..10 {
+            write_png(&small, &path).unwrap();
+        }
+        eprintln!("write_png 1200x800, 2 panels: {:?} each", t.elapsed() / 10);
+        // Realistic: 4 panels x 3 series x 20k points of a smooth signal with noise.
+        let mut noisy = two_panel_figure();
+        noisy.panels.extend(noisy.panels.clone());
+        let mut seed = 1u64;
+        for panel in &mut noisy.panels {
+            panel.series.truncate(3);
+            for (k, s) in panel.series.iter_mut().enumerate() {
+                s.style = SeriesStyle::Line;
+                s.points = (0..20_000)
+                    .map(|i| {
+                        seed = seed
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
+                        let r = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                        let t = i as f64 * 1e-3;
+                        (t, (t + k as f64).sin() + 0.05 * r)
+                    })
+                    .collect();
+            }
+        }
+        write_png(&noisy, &dir.join("noisy.png")).unwrap();
+        let t = std::time::Instant::now();
+        for _ in 0..10 {
+            write_png(&noisy, &path).unwrap();
+        }
+        eprintln!(
+            "write_png 1200x800, 4x3 noisy 20k series: {:?} each",
+            t.elapsed() / 10
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
