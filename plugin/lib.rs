@@ -6,6 +6,8 @@
 //! - [`aero`]: the drag law, engine-agnostic (one formula for every engine).
 //! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
 //! - [`control`]: the computed-torque balance controller shared by both engines.
+//! - [`rapier`]: drag inducers on rapier rigid bodies, implicit and stable at game time steps.
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod rapier;

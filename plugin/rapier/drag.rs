@@ -1,0 +1,548 @@
+//! [`DragInducerSet`]: drag inducers attached to rapier bodies, applied once per step.
+
+use std::collections::HashMap;
+
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector6};
+use rapier3d::dynamics::{RigidBody, RigidBodyHandle, RigidBodySet};
+use rapier3d::math::{Pose, Vector};
+use rapier3d::pipeline::PhysicsWorld;
+
+use super::solve::{solve_body, BodySolve, BodyState, InducerEval, PlacedInducer, SolveOptions};
+use super::telemetry::{ApplyReport, InducerTelemetry};
+use crate::aero::{Air, Inducer, InducerError, NoWind, WindField};
+
+/// Error when adding an inducer or stepping drag, naming the field and what was expected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DragError {
+    /// The inducer's geometry or coefficients are invalid.
+    #[error("invalid inducer: {0}")]
+    Inducer(#[from] InducerError),
+    /// The inducer frame is not finite.
+    #[error("invalid frame_local: expected a finite pose (translation in m, unit rotation)")]
+    Frame,
+    /// A step parameter is non-finite or out of range.
+    #[error("invalid {field} = {value}: expected {expected}")]
+    Step {
+        /// The parameter's name.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+}
+
+/// A handle to an inducer in a [`DragInducerSet`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct InducerHandle {
+    index: u32,
+    generation: u32,
+}
+
+/// An inducer as attached to a body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttachedInducer {
+    /// The body carrying the face.
+    pub body: RigidBodyHandle,
+    /// The inducer frame relative to the body's pose (its origin, not its centre of mass); the
+    /// frame's `+z` is the face normal, its `x` the span. Translation in m.
+    pub frame_local: Pose,
+    /// The face: area, drag coefficients, optional span.
+    pub inducer: Inducer,
+}
+
+/// The air the inducers move through: density and wind.
+pub struct Atmosphere {
+    /// Density. Default [`Air::default`] (1.225 kg/m³).
+    pub air: Air,
+    /// The wind, m/s, world frame, as a function of position and time. Default [`NoWind`].
+    pub wind: Box<dyn WindField>,
+}
+
+impl Default for Atmosphere {
+    fn default() -> Self {
+        Self {
+            air: Air::default(),
+            wind: Box::new(NoWind),
+        }
+    }
+}
+
+impl std::fmt::Debug for Atmosphere {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Atmosphere")
+            .field("air", &self.air)
+            .finish_non_exhaustive()
+    }
+}
+
+#[derive(Clone, Debug)]
+struct Slot {
+    generation: u32,
+    entry: Option<(AttachedInducer, InducerTelemetry)>,
+}
+
+/// What drag wrote into a body's user force for the step in flight, to be taken out after it.
+#[derive(Clone, Copy, Debug)]
+struct Pending {
+    user_force: Vector,
+    user_torque: Vector,
+    written_force: Vector,
+    written_torque: Vector,
+    drag_force: Vector,
+    drag_torque: Vector,
+}
+
+#[derive(Clone, Debug)]
+struct BodyGroup {
+    body: RigidBodyHandle,
+    members: Vec<u32>,
+    pending: Option<Pending>,
+    missing: bool,
+}
+
+/// Drag inducers attached to rapier rigid bodies, with the air they move through.
+///
+/// Call [`apply`](Self::apply) right before `PhysicsPipeline::step` and
+/// [`finish`](Self::finish) right after it (or [`step_world`](Self::step_world) for a
+/// `PhysicsWorld`). `apply` adds each body's drag to its user force and torque; `finish` puts the
+/// user's own force and torque back exactly as they were (bit for bit), so forces you add or reset
+/// between steps are never disturbed. See the [module docs](super) for the integration scheme.
+#[derive(Debug, Default)]
+pub struct DragInducerSet {
+    /// The air and the wind.
+    pub atmosphere: Atmosphere,
+    /// Integration scheme and Newton options. Default [`SolveOptions::default`].
+    pub options: SolveOptions,
+    /// Simulation time used by [`step_world`](Self::step_world), s; advanced by each call.
+    pub time_s: f64,
+    slots: Vec<Slot>,
+    free: Vec<u32>,
+    groups: Vec<BodyGroup>,
+    group_of: HashMap<RigidBodyHandle, u32>,
+    missing: Vec<RigidBodyHandle>,
+    scratch_placed: Vec<PlacedInducer>,
+    scratch_evals: Vec<InducerEval>,
+}
+
+#[inline]
+fn to_na(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+#[inline]
+fn to_glam(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+fn rotation_matrix(pose: &Pose) -> Matrix3<f64> {
+    let q = pose.rotation;
+    let uq = UnitQuaternion::new_normalize(Quaternion::new(
+        q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+    ));
+    uq.to_rotation_matrix().into_inner()
+}
+
+fn pose_is_valid(p: &Pose) -> bool {
+    p.translation.is_finite() && p.rotation.is_finite() && p.rotation.length_squared() > 0.5
+}
+
+impl DragInducerSet {
+    /// An empty set in still sea-level air.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// An empty set in the given air (density checked) and wind.
+    pub fn with_atmosphere(air: Air, wind: Box<dyn WindField>) -> Result<Self, DragError> {
+        let air = Air::new(air.density_kg_m3)?;
+        Ok(Self {
+            atmosphere: Atmosphere { air, wind },
+            ..Self::default()
+        })
+    }
+
+    /// Sets the air density, kg/m³, checked to be finite and non-negative.
+    pub fn set_density(&mut self, density_kg_m3: f64) -> Result<(), DragError> {
+        self.atmosphere.air = Air::new(density_kg_m3)?;
+        Ok(())
+    }
+
+    /// Sets the wind field (m/s, world frame).
+    pub fn set_wind(&mut self, wind: Box<dyn WindField>) {
+        self.atmosphere.wind = wind;
+    }
+
+    /// Attaches `inducer` to `body`, its frame at `frame_local` relative to the body's pose (not
+    /// its centre of mass; the frame's `+z` is the face normal). Checks the inducer.
+    pub fn add(
+        &mut self,
+        body: RigidBodyHandle,
+        frame_local: Pose,
+        inducer: Inducer,
+    ) -> Result<InducerHandle, DragError> {
+        inducer.validate()?;
+        if !pose_is_valid(&frame_local) {
+            return Err(DragError::Frame);
+        }
+        let mut frame_local = frame_local;
+        frame_local.rotation = frame_local.rotation.normalize();
+        let attached = AttachedInducer {
+            body,
+            frame_local,
+            inducer,
+        };
+        let index = match self.free.pop() {
+            Some(i) => {
+                self.slots[i as usize].entry = Some((attached, InducerTelemetry::default()));
+                i
+            }
+            None => {
+                self.slots.push(Slot {
+                    generation: 0,
+                    entry: Some((attached, InducerTelemetry::default())),
+                });
+                (self.slots.len() - 1) as u32
+            }
+        };
+        let group = match self.group_of.get(&body) {
+            Some(&g) => g,
+            None => {
+                self.groups.push(BodyGroup {
+                    body,
+                    members: Vec::new(),
+                    pending: None,
+                    missing: false,
+                });
+                let g = (self.groups.len() - 1) as u32;
+                self.group_of.insert(body, g);
+                g
+            }
+        };
+        self.groups[group as usize].members.push(index);
+        Ok(InducerHandle {
+            index,
+            generation: self.slots[index as usize].generation,
+        })
+    }
+
+    /// Detaches an inducer. Its drag leaves the body at the next [`finish`](Self::finish) (or
+    /// the next [`apply`](Self::apply) if the step is not in flight).
+    pub fn remove(&mut self, handle: InducerHandle) -> Option<AttachedInducer> {
+        let slot = self.slots.get_mut(handle.index as usize)?;
+        if slot.generation != handle.generation {
+            return None;
+        }
+        let (attached, _) = slot.entry.take()?;
+        slot.generation = slot.generation.wrapping_add(1);
+        self.free.push(handle.index);
+        if let Some(&g) = self.group_of.get(&attached.body) {
+            self.groups[g as usize]
+                .members
+                .retain(|&m| m != handle.index);
+        }
+        Some(attached)
+    }
+
+    /// The inducer behind `handle`, if it is still attached.
+    pub fn get(&self, handle: InducerHandle) -> Option<&AttachedInducer> {
+        self.entry(handle).map(|(a, _)| a)
+    }
+
+    /// What the inducer did in the last step.
+    pub fn telemetry(&self, handle: InducerHandle) -> Option<&InducerTelemetry> {
+        self.entry(handle).map(|(_, t)| t)
+    }
+
+    /// Every attached inducer with its last step's telemetry, in a deterministic order.
+    pub fn iter(
+        &self,
+    ) -> impl Iterator<Item = (InducerHandle, &AttachedInducer, &InducerTelemetry)> + '_ {
+        self.slots.iter().enumerate().filter_map(|(i, s)| {
+            s.entry.as_ref().map(|(a, t)| {
+                (
+                    InducerHandle {
+                        index: i as u32,
+                        generation: s.generation,
+                    },
+                    a,
+                    t,
+                )
+            })
+        })
+    }
+
+    /// Number of attached inducers.
+    pub fn len(&self) -> usize {
+        self.slots.len() - self.free.len()
+    }
+
+    /// `true` when no inducer is attached.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Bodies that carried inducers and were found removed from the `RigidBodySet`, each listed
+    /// once, in the order they were found. Their inducers are skipped.
+    pub fn missing_bodies(&self) -> &[RigidBodyHandle] {
+        &self.missing
+    }
+
+    fn entry(&self, handle: InducerHandle) -> Option<&(AttachedInducer, InducerTelemetry)> {
+        let slot = self.slots.get(handle.index as usize)?;
+        (slot.generation == handle.generation)
+            .then_some(slot.entry.as_ref())
+            .flatten()
+    }
+
+    /// Applies the drag of the coming step to every body carrying inducers: call right before
+    /// `PhysicsPipeline::step` with that step's `dt_s` (s), `gravity` (m/s², the one passed to
+    /// the step) and the simulation time `time_s` (s, at which the wind is sampled).
+    ///
+    /// The user forces and torques already on each body (set them before this call), and its
+    /// gravity (times its gravity scale), enter the implicit solve as the known forces of the
+    /// step. Call [`finish`](Self::finish) after the step.
+    pub fn apply(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        dt_s: f32,
+        gravity: Vector,
+        time_s: f64,
+    ) -> Result<ApplyReport, DragError> {
+        if !dt_s.is_finite() || dt_s <= 0.0 {
+            return Err(DragError::Step {
+                field: "dt_s",
+                value: dt_s as f64,
+                expected: "a finite time step > 0 s",
+            });
+        }
+        if !gravity.is_finite() {
+            return Err(DragError::Step {
+                field: "gravity",
+                value: f64::NAN,
+                expected: "a finite gravity vector (m/s^2)",
+            });
+        }
+        if !time_s.is_finite() {
+            return Err(DragError::Step {
+                field: "time_s",
+                value: time_s,
+                expected: "a finite simulation time (s)",
+            });
+        }
+        // A step still in flight (finish not called): take its drag out first.
+        self.finish(bodies);
+        self.drop_empty_groups();
+        let mut report = ApplyReport::default();
+        let gravity = to_na(gravity);
+        let dt = dt_s as f64;
+        for gi in 0..self.groups.len() {
+            let body_handle = self.groups[gi].body;
+            let Some(rb) = bodies.get(body_handle) else {
+                let group = &mut self.groups[gi];
+                if !group.missing {
+                    group.missing = true;
+                    self.missing.push(body_handle);
+                    report.newly_missing.push(body_handle);
+                }
+                for &m in &group.members {
+                    if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
+                        *t = InducerTelemetry::default();
+                    }
+                }
+                continue;
+            };
+            let solved = self.solve_group(gi, rb, gravity, dt, time_s);
+            let Some(solved) = solved else {
+                if rb.is_dynamic() {
+                    report.non_finite += 1;
+                }
+                continue;
+            };
+            report.bodies += 1;
+            report.inducers += self.groups[gi].members.len();
+            report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
+            report.unconverged += usize::from(!solved.converged);
+            let Some(rb) = bodies.get_mut(body_handle) else {
+                continue;
+            };
+            let drag_force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
+            let drag_torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
+            let user_force = rb.user_force();
+            let user_torque = rb.user_torque();
+            rb.add_force(drag_force, true);
+            rb.add_torque(drag_torque, true);
+            self.groups[gi].pending = Some(Pending {
+                user_force,
+                user_torque,
+                written_force: rb.user_force(),
+                written_torque: rb.user_torque(),
+                drag_force,
+                drag_torque,
+            });
+        }
+        Ok(report)
+    }
+
+    /// Solves one body's drag and writes its inducers' telemetry; `None` when nothing is to be
+    /// applied (not dynamic, no inducers, or a non-finite state or wind).
+    fn solve_group(
+        &mut self,
+        gi: usize,
+        rb: &RigidBody,
+        gravity: Vector3<f64>,
+        dt: f64,
+        time_s: f64,
+    ) -> Option<BodySolve> {
+        let group = &self.groups[gi];
+        let members = &group.members;
+        let inactive = !rb.is_dynamic() || members.is_empty();
+        if inactive {
+            for &m in members {
+                if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
+                    *t = InducerTelemetry::default();
+                }
+            }
+            return None;
+        }
+        let mprops = rb.mass_properties();
+        let com = to_na(rb.center_of_mass());
+        let ii = mprops.effective_world_inv_inertia;
+        let inv_inertia = Matrix3::new(
+            ii.m11 as f64,
+            ii.m12 as f64,
+            ii.m13 as f64,
+            ii.m12 as f64,
+            ii.m22 as f64,
+            ii.m23 as f64,
+            ii.m13 as f64,
+            ii.m23 as f64,
+            ii.m33 as f64,
+        );
+        let v = to_na(rb.linvel());
+        let w = to_na(rb.angvel());
+        let f_known =
+            to_na(rb.user_force()) + gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
+        let t_known = to_na(rb.user_torque());
+        let body = BodyState {
+            u: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+            inv_mass: to_na(mprops.effective_inv_mass),
+            inv_inertia,
+            known: Vector6::new(
+                f_known.x, f_known.y, f_known.z, t_known.x, t_known.y, t_known.z,
+            ),
+        };
+        let pose = rb.position();
+        self.scratch_placed.clear();
+        for &m in members {
+            let Some((a, _)) = self.slots[m as usize].entry.as_ref() else {
+                continue;
+            };
+            let frame = *pose * a.frame_local;
+            let origin = to_na(frame.translation);
+            let wind = self.atmosphere.wind.wind_at(origin, time_s);
+            self.scratch_placed.push(PlacedInducer {
+                inducer: a.inducer,
+                rot: rotation_matrix(&frame),
+                r: origin - com,
+                wind,
+            });
+        }
+        let finite = body.u.iter().all(|x| x.is_finite())
+            && body.known.iter().all(|x| x.is_finite())
+            && self
+                .scratch_placed
+                .iter()
+                .all(|p| p.wind.iter().chain(p.r.iter()).all(|x| x.is_finite()));
+        if !finite {
+            return None;
+        }
+        self.scratch_evals.clear();
+        self.scratch_evals.resize(
+            self.scratch_placed.len(),
+            InducerEval {
+                airspeed: Vector3::zeros(),
+                normal_airspeed: 0.0,
+                wrench: Vector6::zeros(),
+                power: 0.0,
+            },
+        );
+        let solved = solve_body(
+            &body,
+            &self.scratch_placed,
+            dt,
+            self.atmosphere.air,
+            &self.options,
+            &mut self.scratch_evals,
+        );
+        if !solved.wrench.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        for (&m, e) in members.iter().zip(&self.scratch_evals) {
+            if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
+                *t = InducerTelemetry {
+                    active: true,
+                    airspeed_world: e.airspeed,
+                    normal_airspeed_m_s: e.normal_airspeed,
+                    force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
+                    torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
+                    power_w: e.power,
+                };
+            }
+        }
+        Some(solved)
+    }
+
+    /// Takes the drag of the last [`apply`](Self::apply) out of the bodies' user forces: call
+    /// right after `PhysicsPipeline::step`. If the user force was not touched since `apply`, it
+    /// is restored exactly; otherwise the drag is subtracted. Calling it twice is harmless.
+    pub fn finish(&mut self, bodies: &mut RigidBodySet) {
+        for group in &mut self.groups {
+            let Some(p) = group.pending.take() else {
+                continue;
+            };
+            let Some(rb) = bodies.get_mut(group.body) else {
+                continue;
+            };
+            if rb.user_force() == p.written_force {
+                rb.reset_forces(false);
+                rb.add_force(p.user_force, false);
+            } else {
+                rb.add_force(-p.drag_force, false);
+            }
+            if rb.user_torque() == p.written_torque {
+                rb.reset_torques(false);
+                rb.add_torque(p.user_torque, false);
+            } else {
+                rb.add_torque(-p.drag_torque, false);
+            }
+        }
+    }
+
+    /// One step of a `PhysicsWorld` with drag: [`apply`](Self::apply) at
+    /// [`time_s`](Self::time_s), `world.step()`, [`finish`](Self::finish), then advances `time_s`.
+    pub fn step_world(&mut self, world: &mut PhysicsWorld) -> Result<ApplyReport, DragError> {
+        let dt = world.integration_parameters.dt;
+        let report = self.apply(&mut world.bodies, dt, world.gravity, self.time_s)?;
+        world.step();
+        self.finish(&mut world.bodies);
+        self.time_s += dt as f64;
+        Ok(report)
+    }
+
+    /// Forgets bodies whose inducers were all removed (after their drag was taken out).
+    fn drop_empty_groups(&mut self) {
+        let mut i = 0;
+        while i < self.groups.len() {
+            if self.groups[i].members.is_empty() && self.groups[i].pending.is_none() {
+                let gone = self.groups.swap_remove(i);
+                self.group_of.remove(&gone.body);
+                if let Some(moved) = self.groups.get(i) {
+                    self.group_of.insert(moved.body, i as u32);
+                }
+            } else {
+                i += 1;
+            }
+        }
+    }
+}

@@ -1,0 +1,89 @@
+//! Drag inducers on rapier rigid bodies: the drag plugin, stable at game time steps.
+//!
+//! Why a module of its own: rapier knows no air. This module places the faces of
+//! [`aero`](crate::aero) on rapier bodies, samples the wind, turns the drag law into one user
+//! force and torque per body each step, and takes that contribution out again after the step
+//! so that the user's own forces are never disturbed. The drag law itself is
+//! [`aero::Inducer::wrench`](crate::aero::Inducer::wrench), written once; nothing here
+//! restates it.
+//!
+//! # Why not a plain force
+//!
+//! A light tail makes drag stiff: near the terminal speed the drag torque `k ω²` relaxes the
+//! tail speed with the time constant `I_t / (2 k ω)`, about 1 ms for a 0.1 g tail of the paper's
+//! geometry. An explicit force at `dt = 1/60 s` then overshoots by a factor `dt · 2kω / I_t ≈ 15`
+//! each step: it adds energy and diverges (test `explicit_force_fails_at_game_step`). So the
+//! drag of a step is the drag at the *end-of-step* velocity (backward Euler), solved per body.
+//!
+//! # Formulas
+//!
+//! | quantity | formula | unit |
+//! | --- | --- | --- |
+//! | body twist (world, about the centre of mass `c`) | `u = (v, ω)` | m/s, rad/s |
+//! | inducer frame (world) | `X = X_body · X_local`; origin `o`, lever `r = o − c` | m |
+//! | airspeed at the inducer | `a = v + ω × r − wind(o, t)` | m/s |
+//! | inducer wrench (local, about `o`) | `(F_l, τ_l, J_l) = Inducer::wrench(Rᵀa, Rᵀω, air)` | N, N·m |
+//! | wrench about `c` (world) | `(F, τ) = (R F_l, R τ_l + r × F)` | N, N·m |
+//! | its Jacobian | `J = Tᵀ J_l T`, `T = [Rᵀ, −Rᵀ[r]×; 0, Rᵀ]` (symmetric, ≤ 0) | N·s/m … |
+//! | known forces of the step | `F_k = (user force + m g s_g, user torque)` | N, N·m |
+//! | backward Euler (per body) | `u⁺ = u + dt W (F_k + D(u⁺))`, `W = diag(1/m, I⁻¹_world)` | m/s, rad/s |
+//! | Newton step | `(1 − dt W J) δ = −R`, backtracking on `|R|` | |
+//! | one lumped face (closed form) | `s = s₀ − β c s|s|`, `β = dt gᵀWg`, `g = (n, r × n)` | m/s |
+//! | power (telemetry) | `P = F_l · Rᵀa + τ_l · Rᵀω = −Σ c |v_n|³ ≤ 0` | W |
+//!
+//! `D(u⁺)` is then added to the body as a user force and torque for the step.
+//!
+//! # What the per-body solve assumes
+//!
+//! - **Its fixed point is exact.** At a steady state `u⁺ = u`, so `F_k + D(u) = 0`: a motor torque
+//!   balanced by drag gives `√(τ/k)` at any `dt`, not a `dt`-dependent speed.
+//! - **It dissipates.** `D(u⁺) · u⁺_rel = P ≤ 0`; with no other forces the kinetic energy after
+//!   the step is `E + dt P − ½|u⁺ − u|²_M ≤ E`, at any step.
+//! - **It does not know the joint and contact forces of the step**: those are rapier's solver's,
+//!   computed after. The solve predicts the body moving freely under the known forces plus drag;
+//!   where a joint or contact stops that motion, the drag is the drag of a slightly wrong
+//!   velocity (for a tail on an axle under gravity, the predicted sag `g dt` changes its torque by
+//!   `(g dt / ω l)²`, 2·10⁻⁴ at ω∞ and 1/60 s). It stays dissipative on the predicted motion, and
+//!   exact at a steady state whose constraint forces do not change. For a body driven mostly by
+//!   joints or contacts, make `dt` smaller.
+//! - **Gyroscopic terms, damping and multibody joints are rapier's**: the solve uses the body's
+//!   world inverse inertia (zero on locked axes) but not `ω × Iω`, not linear or angular damping,
+//!   and treats a multibody link as a free body.
+//! - The wind is sampled once per step, at each inducer's origin, at the time passed to `apply`.
+//! - Each body's solve is f64; rapier is f32, so the applied force is rounded once at the end.
+//!
+//! # Example
+//!
+//! ```
+//! use aerotail::aero::Inducer;
+//! use aerotail::rapier::DragInducerSet;
+//! use rapier3d::prelude::*;
+//!
+//! let mut world = PhysicsWorld::new();
+//! let plate = world.insert(
+//!     RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 100.0, 0.0)),
+//!     ColliderBuilder::cuboid(0.1, 0.005, 0.1).density(100.0),
+//! );
+//! let mut drag = DragInducerSet::new();
+//! // Face normal (+z of the inducer frame) along the body's y: the plate falls face first.
+//! let frame = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
+//! let area = 0.04;
+//! drag.add(plate, frame, Inducer { area_m2: area, ..Default::default() }).unwrap();
+//! for _ in 0..600 {
+//!     drag.step_world(&mut world).unwrap();
+//! }
+//! let m = world.bodies[plate].mass() as f64;
+//! let terminal = (2.0 * m * 9.81 / (1.225 * 2.0 * area)).sqrt();
+//! assert!((world.bodies[plate].linvel().y as f64 + terminal).abs() < 0.01 * terminal);
+//! ```
+
+mod drag;
+mod solve;
+pub mod standalone;
+mod telemetry;
+#[cfg(test)]
+mod tests;
+
+pub use drag::{Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle};
+pub use solve::{Integration, SolveOptions};
+pub use telemetry::{ApplyReport, InducerTelemetry};

@@ -1,0 +1,40 @@
+//! What each inducer did in the last step, and what a step reports.
+
+use nalgebra::Vector3;
+use rapier3d::dynamics::RigidBodyHandle;
+
+/// One inducer's state in the last step (at the end-of-step velocity the drag was solved for).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct InducerTelemetry {
+    /// `true` when the inducer was applied in the last step (its body exists and is dynamic).
+    pub active: bool,
+    /// Velocity of the inducer origin relative to the air (`v + ω × r − wind`), m/s, world frame.
+    pub airspeed_world: Vector3<f64>,
+    /// Component of the airspeed along the face normal (`+z` of the inducer frame), m/s.
+    pub normal_airspeed_m_s: f64,
+    /// Aerodynamic force, N, world frame.
+    pub force_world: Vector3<f64>,
+    /// Aerodynamic torque about the body's centre of mass, N·m, world frame.
+    pub torque_com_world: Vector3<f64>,
+    /// Power of the force on the motion relative to the air, W; never positive.
+    pub power_w: f64,
+}
+
+/// What one call to [`DragInducerSet::apply`](super::DragInducerSet::apply) did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ApplyReport {
+    /// Bodies that received drag.
+    pub bodies: usize,
+    /// Inducers applied.
+    pub inducers: usize,
+    /// Bodies found missing from the `RigidBodySet` for the first time in this step: their
+    /// inducers are skipped from now on (see [`DragInducerSet::missing_bodies`](super::DragInducerSet::missing_bodies)).
+    pub newly_missing: Vec<RigidBodyHandle>,
+    /// Most Newton iterations any body needed (0 when every body took the closed form).
+    pub max_newton_iterations: u32,
+    /// Bodies whose Newton solve stopped before the tolerance (their drag is still applied: it
+    /// is the drag at the best velocity found, so it still dissipates).
+    pub unconverged: usize,
+    /// Bodies skipped because their state or the wind was not finite (nothing applied to them).
+    pub non_finite: usize,
+}
