@@ -302,6 +302,11 @@ impl DragInducerSet {
     /// The user forces and torques already on each body (set them before this call), and its
     /// gravity (times its gravity scale), enter the implicit solve as the known forces of the
     /// step. Call [`finish`](Self::finish) after the step.
+    ///
+    /// rapier computes a new body's mass properties during its first step; until then its
+    /// inverse mass reads zero and its first drag step is explicit. Call
+    /// `RigidBody::recompute_mass_properties_from_colliders` after inserting a body that starts
+    /// fast ([`step_world`](Self::step_world) does it for you).
     pub fn apply(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -521,8 +526,18 @@ impl DragInducerSet {
 
     /// One step of a `PhysicsWorld` with drag: [`apply`](Self::apply) at
     /// [`time_s`](Self::time_s), `world.step()`, [`finish`](Self::finish), then advances `time_s`.
+    ///
+    /// Bodies inserted since the last step, whose mass properties rapier has not computed yet,
+    /// get them computed first (see [`apply`](Self::apply)).
     pub fn step_world(&mut self, world: &mut PhysicsWorld) -> Result<ApplyReport, DragError> {
         let dt = world.integration_parameters.dt;
+        for group in &self.groups {
+            let stale = (world.bodies.get(group.body))
+                .is_some_and(|rb| rb.is_dynamic() && rb.mass() == 0.0);
+            if stale {
+                world.bodies[group.body].recompute_mass_properties_from_colliders(&world.colliders);
+            }
+        }
         let report = self.apply(&mut world.bodies, dt, world.gravity, self.time_s)?;
         world.step();
         self.finish(&mut world.bodies);

@@ -1,1 +1,547 @@
+//! Physics tests of the drag plugin: closed forms, invariants, bookkeeping.
 
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use rapier3d::prelude::*;
+
+use super::standalone::{InducersSection, StandaloneScene};
+use super::*;
+use crate::aero::{DragCoefficients, Inducer, UniformWind, WindField};
+
+/// The stiff case: a 0.1 g rod of Table I geometry (l2 = 5 cm, two 5 cm² faces,
+/// `C_D` = 2), no rotor, under 0.01 N·m: `It/(2kω∞)` ≈ 1.1 ms.
+fn light_tail(dt_s: f64, duration_s: f64) -> StandaloneScene {
+    let mut s = StandaloneScene::table_one();
+    s.tail.mass_kg = 1e-4;
+    s.tail.rotor_inertia_kg_m2 = 0.0;
+    s.run.dt_s = dt_s;
+    s.run.duration_s = duration_s;
+    s
+}
+
+const OMEGA_INF: f64 = 255.551; // √(0.01 / (1.225 · 2 · 5e-4 · 0.05³)), rad/s
+
+#[test]
+fn light_tail_time_constant_is_milliseconds() {
+    let s = light_tail(1e-3, 1.0);
+    let k = s.rotary_drag().k_positive;
+    let tc = s.inertia_kg_m2() / (2.0 * k * OMEGA_INF);
+    assert!(tc > 5e-4 && tc < 2e-3, "time constant {tc} s");
+    assert!((s.rotary_drag().speed_for_torque(0.01) - OMEGA_INF).abs() < 1e-3);
+}
+
+fn final_speed(scene: &StandaloneScene, integration: Integration) -> f64 {
+    let run = scene.simulate(integration).unwrap();
+    run.last().unwrap().speed_rad_s
+}
+
+#[test]
+fn light_tail_settles_at_terminal_speed_at_game_step() {
+    let w = final_speed(&light_tail(1.0 / 60.0, 2.0), Integration::BackwardEuler);
+    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
+}
+
+#[test]
+fn light_tail_settles_at_terminal_speed_at_1ms() {
+    let w = final_speed(&light_tail(1e-3, 1.0), Integration::BackwardEuler);
+    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
+}
+
+/// The reason for the design: at 1/60 s the explicit force on the light tail neither settles at
+/// √(τ/k) nor dissipates (one drag-only step from ω∞ ends faster than it started).
+#[test]
+fn explicit_force_fails_at_game_step() {
+    let scene = light_tail(1.0 / 60.0, 2.0);
+    let run = scene.simulate(Integration::Explicit).unwrap();
+    let tail_end = &run[run.len() - 30..];
+    let settled = tail_end
+        .iter()
+        .all(|s| (s.speed_rad_s / OMEGA_INF - 1.0).abs() < 0.005);
+    assert!(
+        !settled,
+        "the explicit force settled, the test premise is wrong"
+    );
+
+    // Drag alone, from ω∞: the explicit step overshoots through zero to a larger |ω|.
+    let mut no_motor = scene;
+    no_motor.motor.torque_nm = 0.0;
+    for (integration, adds_energy) in [
+        (Integration::Explicit, true),
+        (Integration::BackwardEuler, false),
+    ] {
+        let (mut world, mut drag, tail) = no_motor.build().unwrap();
+        drag.options.integration = integration;
+        world.bodies[tail].set_angvel(Vector::Y * OMEGA_INF as f32, true);
+        let it = no_motor.inertia_kg_m2();
+        let e0 = 0.5 * it * OMEGA_INF * OMEGA_INF;
+        drag.step_world(&mut world).unwrap();
+        let e1 = 0.5 * it * (world.bodies[tail].angvel().y as f64).powi(2);
+        assert_eq!(e1 > e0, adds_energy, "{integration:?}: E {e0} -> {e1}");
+    }
+}
+
+/// A free body carrying a lumped face, a strip and an off-centre face.
+fn free_body(
+    world: &mut PhysicsWorld,
+    drag: &mut DragInducerSet,
+    v: Vector,
+    w: Vector,
+) -> RigidBodyHandle {
+    let body = world
+        .insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(v)
+                .angvel(w)
+                .rotation(Vector::new(0.3, -0.2, 0.5))
+                .can_sleep(false),
+            ColliderBuilder::cuboid(0.05, 0.02, 0.01).density(50.0),
+        )
+        .0;
+    let faces = [
+        (Pose::IDENTITY, Inducer::default()),
+        (
+            Pose::new(Vector::new(0.03, 0.01, 0.0), Vector::new(0.0, 1.2, 0.0)),
+            Inducer {
+                area_m2: 2e-3,
+                cd: DragCoefficients {
+                    front: 2.3,
+                    back: 1.2,
+                },
+                span_m: Some(0.05),
+                span_samples: 4,
+            },
+        ),
+        (
+            Pose::new(Vector::new(-0.04, 0.0, 0.02), Vector::new(1.0, 0.0, 0.3)),
+            Inducer {
+                area_m2: 1e-3,
+                ..Default::default()
+            },
+        ),
+    ];
+    for (frame, face) in faces {
+        drag.add(body, frame, face).unwrap();
+    }
+    body
+}
+
+#[test]
+fn drag_never_adds_energy_up_to_a_thirtieth_of_a_second() {
+    for dt in [1.0 / 30.0, 1.0 / 60.0, 1.0 / 240.0, 1e-3] {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = dt;
+        let mut drag = DragInducerSet::new();
+        let b = free_body(
+            &mut world,
+            &mut drag,
+            Vector::new(8.0, -3.0, 5.0),
+            Vector::new(40.0, -25.0, 60.0),
+        );
+        let mut e = world.bodies[b].kinetic_energy();
+        for step in 0..400 {
+            drag.step_world(&mut world).unwrap();
+            let e1 = world.bodies[b].kinetic_energy();
+            assert!(
+                e1 <= e * (1.0 + 2e-6) + 1e-12,
+                "dt {dt}, step {step}: E {e} -> {e1}"
+            );
+            for (_, _, t) in drag.iter() {
+                assert!(t.power_w <= 1e-12, "power {}", t.power_w);
+            }
+            e = e1;
+        }
+        assert!(e < 0.5 * world.bodies[b].kinetic_energy().max(1e-9) + 1.0);
+    }
+}
+
+#[test]
+fn falling_plate_reaches_terminal_speed_at_game_step() {
+    let mut world = PhysicsWorld::new();
+    world.integration_parameters.dt = 1.0 / 60.0;
+    let (plate, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
+    );
+    let mut drag = DragInducerSet::new();
+    let area = 0.04;
+    let frame = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
+    let h = drag
+        .add(
+            plate,
+            frame,
+            Inducer {
+                area_m2: area,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    for _ in 0..600 {
+        drag.step_world(&mut world).unwrap();
+    }
+    let m = world.bodies[plate].mass() as f64;
+    let terminal = (2.0 * m * 9.81 / (1.225 * 2.0 * area)).sqrt();
+    let v = world.bodies[plate].linvel().y as f64;
+    assert!(
+        (v + terminal).abs() < 1e-3 * terminal,
+        "v {v}, terminal {terminal}"
+    );
+    let t = drag.telemetry(h).unwrap();
+    assert!((t.force_world.y - m * 9.81).abs() < 1e-3 * m * 9.81);
+    assert!((t.normal_airspeed_m_s + terminal).abs() < 1e-3 * terminal);
+}
+
+#[test]
+fn user_force_survives_every_drag_step() {
+    let mut world = PhysicsWorld::new();
+    let mut drag = DragInducerSet::new();
+    let b = free_body(
+        &mut world,
+        &mut drag,
+        Vector::new(3.0, 1.0, -2.0),
+        Vector::new(5.0, 9.0, 1.0),
+    );
+    let (f, t) = (Vector::new(0.3, -1.7, 0.01), Vector::new(1e-3, 0.2, -0.07));
+    world.bodies[b].add_force(f, true);
+    world.bodies[b].add_torque(t, true);
+    for _ in 0..50 {
+        drag.step_world(&mut world).unwrap();
+        assert_eq!(world.bodies[b].user_force(), f);
+        assert_eq!(world.bodies[b].user_torque(), t);
+    }
+    // A controller that resets and sets its torque each step is not disturbed either.
+    for i in 0..50 {
+        let tau = Vector::Y * (0.01 * i as f32);
+        world.bodies[b].reset_torques(true);
+        world.bodies[b].add_torque(tau, true);
+        drag.step_world(&mut world).unwrap();
+        assert_eq!(world.bodies[b].user_torque(), tau);
+    }
+    // Between apply and step the drag is on the body; after finish it is gone again.
+    let before = world.bodies[b].user_force();
+    drag.apply(&mut world.bodies, 1.0 / 60.0, world.gravity, 0.0)
+        .unwrap();
+    assert_ne!(world.bodies[b].user_force(), before);
+    drag.finish(&mut world.bodies);
+    drag.finish(&mut world.bodies);
+    assert_eq!(world.bodies[b].user_force(), before);
+}
+
+fn gusty_run() -> Vec<(Vector, Vector, Pose)> {
+    let mut world = PhysicsWorld::new();
+    world.integration_parameters.dt = 1.0 / 60.0;
+    let mut drag = DragInducerSet::new();
+    drag.set_wind(Box::new(crate::aero::GustWind::new(
+        Vector3::new(4.0, 0.0, 1.0),
+        0.3,
+        16,
+        0.5,
+        20.0,
+        42,
+    )));
+    let bodies: Vec<_> = (0..5)
+        .map(|i| {
+            let v = Vector::new(i as f32, 2.0, -1.0);
+            free_body(
+                &mut world,
+                &mut drag,
+                v,
+                Vector::new(3.0, -1.0, i as f32 * 7.0),
+            )
+        })
+        .collect();
+    for _ in 0..200 {
+        drag.step_world(&mut world).unwrap();
+    }
+    bodies
+        .iter()
+        .map(|&b| {
+            let rb = &world.bodies[b];
+            (rb.linvel(), rb.angvel(), *rb.position())
+        })
+        .collect()
+}
+
+#[test]
+fn identical_runs_are_bit_identical() {
+    let (a, b) = (gusty_run(), gusty_run());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(
+            x.0.to_array().map(f32::to_bits),
+            y.0.to_array().map(f32::to_bits)
+        );
+        assert_eq!(
+            x.1.to_array().map(f32::to_bits),
+            y.1.to_array().map(f32::to_bits)
+        );
+        assert_eq!(x.2, y.2);
+    }
+}
+
+/// One apply from the same state: the implicit drag tends to the explicit force, error ∝ dt.
+#[test]
+fn implicit_drag_equals_explicit_force_as_dt_goes_to_zero() {
+    let mut last_err = f64::INFINITY;
+    for dt in [1e-2f32, 1e-3, 1e-4, 1e-5] {
+        let mut forces = Vec::new();
+        for integration in [Integration::BackwardEuler, Integration::Explicit] {
+            let mut world = PhysicsWorld::new();
+            let mut drag = DragInducerSet::new();
+            drag.options.integration = integration;
+            free_body(
+                &mut world,
+                &mut drag,
+                Vector::new(5.0, -2.0, 3.0),
+                Vector::new(20.0, 10.0, -30.0),
+            );
+            drag.apply(&mut world.bodies, dt, world.gravity, 0.0)
+                .unwrap();
+            let f: Vec<f64> = drag
+                .iter()
+                .flat_map(|(_, _, t)| {
+                    t.force_world
+                        .iter()
+                        .chain(t.torque_com_world.iter())
+                        .copied()
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            forces.push(f);
+        }
+        let scale = forces[1].iter().map(|x| x.abs()).fold(0.0, f64::max);
+        let err = forces[0]
+            .iter()
+            .zip(&forces[1])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+            / scale;
+        assert!(
+            err < last_err / 5.0 || err < 1e-6,
+            "dt {dt}: rel. error {err}, before {last_err}"
+        );
+        last_err = err;
+    }
+    assert!(last_err < 1e-3, "rel. error {last_err} at dt = 1e-5 s");
+}
+
+#[test]
+fn newton_and_closed_form_agree_on_a_lumped_face() {
+    // One face (closed form) vs the same face split in two coincident halves (Newton).
+    let mut wrenches = Vec::new();
+    for halves in [1, 2] {
+        let mut world = PhysicsWorld::new();
+        let (b, _) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vector::new(1.0, -20.0, 3.0))
+                .angvel(Vector::new(2.0, 5.0, -1.0)),
+            ColliderBuilder::ball(0.01).density(100.0),
+        );
+        let mut drag = DragInducerSet::new();
+        let frame = Pose::new(Vector::new(0.02, 0.0, 0.01), Vector::new(1.4, 0.2, 0.0));
+        for _ in 0..halves {
+            let face = Inducer {
+                area_m2: 0.02 / halves as f64,
+                ..Default::default()
+            };
+            drag.add(b, frame, face).unwrap();
+        }
+        let report = drag
+            .apply(&mut world.bodies, 1.0 / 30.0, world.gravity, 0.0)
+            .unwrap();
+        assert_eq!(report.unconverged, 0);
+        let sum = drag
+            .iter()
+            .fold(Vector3::zeros(), |acc, (_, _, t)| acc + t.force_world);
+        wrenches.push(sum);
+    }
+    assert!(
+        (wrenches[0] - wrenches[1]).norm() < 1e-8 * wrenches[0].norm(),
+        "{wrenches:?}"
+    );
+}
+
+#[test]
+fn removed_body_is_skipped_and_reported_once() {
+    let mut world = PhysicsWorld::new();
+    let mut drag = DragInducerSet::new();
+    let a = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
+    let b = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
+    drag.step_world(&mut world).unwrap();
+    world.remove_body_with_colliders(a, true);
+    let r1 = drag.step_world(&mut world).unwrap();
+    let r2 = drag.step_world(&mut world).unwrap();
+    assert_eq!(r1.newly_missing, vec![a]);
+    assert!(r2.newly_missing.is_empty());
+    assert_eq!(drag.missing_bodies(), &[a]);
+    assert_eq!(r2.bodies, 1);
+    assert!(drag
+        .iter()
+        .filter(|(_, i, _)| i.body == a)
+        .all(|(_, _, t)| !t.active));
+    assert!(world.bodies[b].linvel().is_finite());
+}
+
+#[test]
+fn removing_an_inducer_takes_its_drag_out() {
+    let mut world = PhysicsWorld::new();
+    let mut drag = DragInducerSet::new();
+    let (b, _) = world.insert(
+        RigidBodyBuilder::dynamic().linvel(Vector::Z * 10.0),
+        ColliderBuilder::ball(0.1),
+    );
+    let h = drag.add(b, Pose::IDENTITY, Inducer::default()).unwrap();
+    drag.apply(&mut world.bodies, 1.0 / 60.0, world.gravity, 0.0)
+        .unwrap();
+    assert!(world.bodies[b].user_force().z < 0.0);
+    assert!(drag.remove(h).is_some());
+    assert!(drag.remove(h).is_none() && drag.get(h).is_none());
+    world.step();
+    drag.finish(&mut world.bodies);
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
+    drag.step_world(&mut world).unwrap();
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
+    assert!(drag.is_empty());
+}
+
+#[test]
+fn bad_input_is_an_error_never_a_panic() {
+    let mut drag = DragInducerSet::new();
+    let body = RigidBodyHandle::from_raw_parts(0, 0);
+    let cases = [
+        (
+            Inducer {
+                area_m2: -1.0,
+                ..Default::default()
+            },
+            "area_m2",
+        ),
+        (
+            Inducer {
+                area_m2: f64::INFINITY,
+                ..Default::default()
+            },
+            "area_m2",
+        ),
+        (
+            Inducer {
+                cd: DragCoefficients {
+                    front: f64::NAN,
+                    back: 1.0,
+                },
+                ..Default::default()
+            },
+            "cd_front",
+        ),
+        (
+            Inducer {
+                cd: DragCoefficients {
+                    front: 1.0,
+                    back: -2.0,
+                },
+                ..Default::default()
+            },
+            "cd_back",
+        ),
+        (
+            Inducer {
+                span_m: Some(0.0),
+                ..Default::default()
+            },
+            "span_m",
+        ),
+    ];
+    for (face, field) in cases {
+        let e = drag.add(body, Pose::IDENTITY, face).unwrap_err();
+        assert!(e.to_string().contains(field), "{e}");
+    }
+    let mut bad_frame = Pose::IDENTITY;
+    bad_frame.translation.x = f32::NAN;
+    assert_eq!(
+        drag.add(body, bad_frame, Inducer::default()),
+        Err(DragError::Frame)
+    );
+    assert!(drag
+        .set_density(-1.0)
+        .unwrap_err()
+        .to_string()
+        .contains("density"));
+    assert!(drag.set_density(f64::NAN).is_err());
+    assert!(drag.is_empty());
+    let mut bodies = RigidBodySet::new();
+    for dt in [0.0, -1.0, f32::NAN] {
+        let e = drag.apply(&mut bodies, dt, Vector::ZERO, 0.0).unwrap_err();
+        assert!(e.to_string().contains("dt_s"));
+    }
+}
+
+struct NanWind;
+impl WindField for NanWind {
+    fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
+        Vector3::new(f64::NAN, 0.0, 0.0)
+    }
+}
+
+#[test]
+fn a_non_finite_wind_puts_no_nan_in_the_world() {
+    let mut world = PhysicsWorld::new();
+    let mut drag = DragInducerSet::new();
+    drag.set_wind(Box::new(NanWind));
+    let b = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
+    let r = drag.step_world(&mut world).unwrap();
+    assert_eq!(r.non_finite, 1);
+    assert!(world.bodies[b].linvel().is_finite() && world.bodies[b].user_force() == Vector::ZERO);
+}
+
+#[test]
+fn rw_without_inducers_has_no_drag() {
+    let mut s = StandaloneScene::table_one();
+    s.inducers = None;
+    let run = s.simulate(Integration::BackwardEuler).unwrap();
+    assert!(run.iter().all(|x| x.aero_torque_nm == 0.0));
+    s.inducers = Some(InducersSection {
+        area_m2: 5e-4,
+        cd_front: 2.0,
+        cd_back: 2.0,
+    });
+    assert!(
+        s.simulate(Integration::BackwardEuler)
+            .unwrap()
+            .last()
+            .unwrap()
+            .aero_torque_nm
+            > 0.009
+    );
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    /// Power ≤ 0 for every inducer at every step, for random velocities, poses and wind.
+    #[test]
+    fn power_is_never_positive(
+        v in prop::array::uniform3(-30.0f32..30.0),
+        w in prop::array::uniform3(-200.0f32..200.0),
+        rot in prop::array::uniform3(-3.0f32..3.0),
+        wind in prop::array::uniform3(-20.0f64..20.0),
+        user in prop::array::uniform3(-1.0f32..1.0),
+        dt in 1e-4f32..(1.0 / 30.0),
+    ) {
+        let mut world = PhysicsWorld::new();
+        world.integration_parameters.dt = dt;
+        let mut drag = DragInducerSet::new();
+        drag.set_wind(Box::new(UniformWind(Vector3::from(wind))));
+        let b = free_body(&mut world, &mut drag, Vector::from_array(v), Vector::from_array(w));
+        world.bodies[b].set_rotation(Rotation::from_scaled_axis(Vector::from_array(rot)), true);
+        world.bodies[b].add_force(Vector::from_array(user), true);
+        world.bodies[b].add_torque(Vector::from_array(user) * 0.01, true);
+        for _ in 0..5 {
+            drag.step_world(&mut world).unwrap();
+            for (_, _, t) in drag.iter() {
+                let scale = t.force_world.norm() * t.airspeed_world.norm()
+                    + t.torque_com_world.norm() * 300.0;
+                prop_assert!(t.power_w <= 1e-9 * scale, "power {} W", t.power_w);
+            }
+            prop_assert_eq!(world.bodies[b].user_force(), Vector::from_array(user));
+            prop_assert!(world.bodies[b].linvel().is_finite());
+        }
+    }
+}
