@@ -364,6 +364,13 @@ impl DragInducerSet {
                 }
                 continue;
             };
+            let drag_force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
+            let drag_torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
+            if !(drag_force.is_finite() && drag_torque.is_finite()) {
+                // Finite in f64 but beyond f32: never hand rapier an infinity.
+                report.non_finite += 1;
+                continue;
+            }
             report.bodies += 1;
             report.inducers += self.groups[gi].members.len();
             report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
@@ -371,8 +378,6 @@ impl DragInducerSet {
             let Some(rb) = bodies.get_mut(body_handle) else {
                 continue;
             };
-            let drag_force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
-            let drag_torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
             let user_force = rb.user_force();
             let user_torque = rb.user_torque();
             rb.add_force(drag_force, true);

@@ -38,12 +38,14 @@ fn final_speed(scene: &StandaloneScene, integration: Integration) -> f64 {
 #[test]
 fn light_tail_settles_at_terminal_speed_at_game_step() {
     let w = final_speed(&light_tail(1.0 / 60.0, 2.0), Integration::BackwardEuler);
+    eprintln!("0.1 g tail, dt 1/60 s: ω = {w:.3} rad/s");
     assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
 }
 
 #[test]
 fn light_tail_settles_at_terminal_speed_at_1ms() {
     let w = final_speed(&light_tail(1e-3, 1.0), Integration::BackwardEuler);
+    eprintln!("0.1 g tail, dt 1 ms: ω = {w:.3} rad/s");
     assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
 }
 
@@ -57,6 +59,8 @@ fn explicit_force_fails_at_game_step() {
     let settled = tail_end
         .iter()
         .all(|s| (s.speed_rad_s / OMEGA_INF - 1.0).abs() < 0.005);
+    let speeds: Vec<f64> = run.iter().take(4).map(|s| s.speed_rad_s).collect();
+    eprintln!("explicit, 0.1 g tail, dt 1/60 s, first speeds: {speeds:?} rad/s");
     assert!(
         !settled,
         "the explicit force settled, the test premise is wrong"
@@ -76,6 +80,7 @@ fn explicit_force_fails_at_game_step() {
         let e0 = 0.5 * it * OMEGA_INF * OMEGA_INF;
         drag.step_world(&mut world).unwrap();
         let e1 = 0.5 * it * (world.bodies[tail].angvel().y as f64).powi(2);
+        eprintln!("{integration:?}: one drag-only step from ω∞: E {e0:.3e} -> {e1:.3e} J");
         assert_eq!(e1 > e0, adds_energy, "{integration:?}: E {e0} -> {e1}");
     }
 }
