@@ -60,7 +60,7 @@
 //! use rapier3d::prelude::*;
 //!
 //! let mut world = PhysicsWorld::new();
-//! let plate = world.insert(
+//! let (plate, _) = world.insert(
 //!     RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 100.0, 0.0)),
 //!     ColliderBuilder::cuboid(0.1, 0.005, 0.1).density(100.0),
 //! );
