@@ -2,12 +2,15 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Matrix3, Vector3, Vector6};
 use rapier3d::dynamics::{RigidBody, RigidBodyHandle, RigidBodySet};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
-use super::solve::{solve_body, BodySolve, BodyState, InducerEval, PlacedInducer, SolveOptions};
+use super::solve::{
+    lumped_face, solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer,
+    SolveOptions,
+};
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, Inducer, InducerError, NoWind, WindField};
 
@@ -135,12 +138,46 @@ fn to_glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
+/// The rotation matrix of a unit quaternion, in f64.
 fn rotation_matrix(pose: &Pose) -> Matrix3<f64> {
     let q = pose.rotation;
-    let uq = UnitQuaternion::new_normalize(Quaternion::new(
-        q.w as f64, q.x as f64, q.y as f64, q.z as f64,
-    ));
-    uq.to_rotation_matrix().into_inner()
+    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
+    let (xx, yy, zz) = (x * x, y * y, z * z);
+    let (xy, xz, yz, wx, wy, wz) = (x * y, x * z, y * z, w * x, w * y, w * z);
+    Matrix3::new(
+        1.0 - 2.0 * (yy + zz),
+        2.0 * (xy - wz),
+        2.0 * (xz + wy),
+        2.0 * (xy + wz),
+        1.0 - 2.0 * (xx + zz),
+        2.0 * (yz - wx),
+        2.0 * (xz - wy),
+        2.0 * (yz + wx),
+        1.0 - 2.0 * (xx + yy),
+    )
+}
+
+/// The third column of [`rotation_matrix`]: the face normal in world, f64.
+#[inline]
+fn face_normal(pose: &Pose) -> Vector3<f64> {
+    let q = pose.rotation;
+    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
+    Vector3::new(
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
+}
+
+fn telemetry_of(e: &InducerEval) -> InducerTelemetry {
+    InducerTelemetry {
+        active: true,
+        airspeed_world: e.airspeed,
+        normal_airspeed_m_s: e.normal_airspeed,
+        force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
+        torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
+        power_w: e.power,
+    }
 }
 
 fn pose_is_valid(p: &Pose) -> bool {
@@ -443,6 +480,12 @@ impl DragInducerSet {
             ),
         };
         let pose = rb.position();
+        if let [only] = members[..] {
+            if let Some(solved) = self.solve_single_lumped(only, pose, &body, com, dt, time_s) {
+                return solved;
+            }
+        }
+        let members = &self.groups[gi].members;
         self.scratch_placed.clear();
         for &m in members {
             let Some((a, _)) = self.slots[m as usize].entry.as_ref() else {
@@ -490,17 +533,54 @@ impl DragInducerSet {
         }
         for (&m, e) in members.iter().zip(&self.scratch_evals) {
             if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
-                *t = InducerTelemetry {
-                    active: true,
-                    airspeed_world: e.airspeed,
-                    normal_airspeed_m_s: e.normal_airspeed,
-                    force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
-                    torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
-                    power_w: e.power,
-                };
+                *t = telemetry_of(e);
             }
         }
         Some(solved)
+    }
+
+    /// The fast path of a body whose only face is lumped (the closed form, no Newton, no
+    /// scratch): `None` when it does not apply, `Some(None)` when the state was not finite.
+    fn solve_single_lumped(
+        &mut self,
+        slot: u32,
+        pose: &Pose,
+        body: &BodyState,
+        com: Vector3<f64>,
+        dt: f64,
+        time_s: f64,
+    ) -> Option<Option<BodySolve>> {
+        if self.options.integration != Integration::BackwardEuler {
+            return None;
+        }
+        let (a, telemetry) = self.slots[slot as usize].entry.as_mut()?;
+        if a.inducer.span_m.is_some() {
+            return None;
+        }
+        let frame = *pose * a.frame_local;
+        let origin = to_na(frame.translation);
+        let n = face_normal(&frame);
+        let wind = self.atmosphere.wind.wind_at(origin, time_s);
+        let r = origin - com;
+        let finite = body
+            .u
+            .iter()
+            .chain(body.known.iter())
+            .all(|x| x.is_finite())
+            && wind.iter().chain(r.iter()).all(|x| x.is_finite());
+        if !finite {
+            return Some(None);
+        }
+        let e = lumped_face(body, &a.inducer, &n, &r, &wind, dt, self.atmosphere.air);
+        if !e.wrench.iter().all(|x| x.is_finite()) {
+            return Some(None);
+        }
+        *telemetry = telemetry_of(&e);
+        Some(Some(BodySolve {
+            wrench: e.wrench,
+            iterations: 0,
+            converged: true,
+        }))
     }
 
     /// Takes the drag of the last [`apply`](Self::apply) out of the bodies' user forces: call

@@ -201,27 +201,48 @@ fn solve_lumped(
     eval: &mut InducerEval,
 ) -> BodySolve {
     let n = p.rot.column(2).into_owned();
-    let rxn = p.r.cross(&n);
+    *eval = lumped_face(body, &p.inducer, &n, &p.r, &p.wind, dt, air);
+    BodySolve {
+        wrench: eval.wrench,
+        iterations: 0,
+        converged: true,
+    }
+}
+
+/// The closed-form backward-Euler drag of a body's only, lumped, face with world normal `n`,
+/// lever `r` (m) from the centre of mass, in wind `wind` (m/s).
+#[inline]
+pub(crate) fn lumped_face(
+    body: &BodyState,
+    inducer: &Inducer,
+    n: &Vector3<f64>,
+    r: &Vector3<f64>,
+    wind: &Vector3<f64>,
+    dt: f64,
+    air: Air,
+) -> InducerEval {
+    let rxn = r.cross(n);
     let g = Vector6::new(n.x, n.y, n.z, rxn.x, rxn.y, rxn.z);
     let u_free = body.u + body.apply_w(&body.known) * dt;
-    let s0 = g.dot(&u_free) - n.dot(&p.wind);
+    let s0 = g.dot(&u_free) - n.dot(wind);
     let wg = body.apply_w(&g);
     let beta = dt * g.dot(&wg);
     let side = if s0 >= 0.0 { 1.0 } else { -1.0 };
-    let c = -side * p.inducer.face_force(side, air).force_n;
+    let c = -side * inducer.face_force(side, air).force_n;
     let bc = beta * c;
     let s = if bc > 0.0 {
         2.0 * s0 / (1.0 + (1.0 + 4.0 * bc * s0.abs()).sqrt())
     } else {
         s0
     };
-    let f = p.inducer.face_force(s, air).force_n;
+    let f = inducer.face_force(s, air).force_n;
     let x = u_free + wg * (f * dt);
-    *eval = p.eval(&x, air, None);
-    BodySolve {
+    let w = x.fixed_rows::<3>(3).into_owned();
+    InducerEval {
+        airspeed: x.fixed_rows::<3>(0).into_owned() + w.cross(r) - wind,
+        normal_airspeed: s,
         wrench: g * f,
-        iterations: 1,
-        converged: true,
+        power: f * s,
     }
 }
 
