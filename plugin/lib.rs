@@ -6,6 +6,7 @@
 //! - [`aero`]: the drag law, engine-agnostic (one formula for every engine).
 //! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
 //! - [`control`]: the computed-torque balance controller shared by both engines.
+//! - [`rapier`]: drag inducers on rapier rigid bodies, implicit and stable at game time steps.
 //! - [`report`]: PNG figures (panels of labelled line/point series) with a bundled font.
 #![warn(missing_docs)]
 
@@ -13,5 +14,6 @@ pub mod aero;
 pub mod control;
 pub mod experiments;
 pub mod planar;
+pub mod rapier;
 pub mod report;
 pub mod scene;
