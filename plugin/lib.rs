@@ -6,7 +6,9 @@
 //! - [`aero`]: the drag law, engine-agnostic (one formula for every engine).
 //! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
 //! - [`control`]: the computed-torque balance controller shared by both engines.
+//! - [`urdf`]: the monopod URDF with drag inducers: rapier loading, planar parameters, variants.
 #![warn(missing_docs)]
 
 pub mod aero;
 pub mod planar;
+pub mod urdf;

@@ -1,0 +1,628 @@
+//! The URDF read with roxmltree, checked before any other tool sees it.
+//!
+//! urdf-rs and rapier3d-urdf assume a well-formed tree (rapier3d-urdf indexes links by the
+//! names joints give, and panics on a missing one), and their errors carry no position. This
+//! pass reads the parts the loader and the planar derivation need, in f64, and reports every
+//! problem with file, line and column.
+
+use std::collections::HashMap;
+
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use roxmltree::Node;
+
+use super::error::{Location, UrdfError};
+use super::extension::{parse_inducer, InducerDesc, INDUCER_NAMESPACE};
+
+/// A URDF `<origin>`: translation (m) and fixed-axis roll, pitch, yaw (rad), `R = Rz(y) Ry(p) Rx(r)`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Origin {
+    /// Translation, m.
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw about the fixed x, y, z axes, rad.
+    pub rpy: [f64; 3],
+}
+
+impl Origin {
+    /// The pose as an f64 isometry (child frame in parent frame).
+    pub fn isometry(&self) -> Isometry3<f64> {
+        let [x, y, z] = self.xyz;
+        let [r, p, w] = self.rpy;
+        Isometry3::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_euler_angles(r, p, w),
+        )
+    }
+}
+
+/// A link's `<inertial>`: mass (kg), centre of mass frame, inertia about it (kg·m²).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertial {
+    /// Frame of the centre of mass and inertia axes, in the link frame.
+    pub origin: Origin,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// `ixx, ixy, ixz, iyy, iyz, izz` about the centre of mass, in `origin`'s axes, kg·m².
+    pub inertia_kg_m2: [f64; 6],
+}
+
+impl Inertial {
+    /// The inertia tensor about the centre of mass, in the link frame, kg·m².
+    pub fn inertia_link_frame(&self) -> Matrix3<f64> {
+        let [xx, xy, xz, yy, yz, zz] = self.inertia_kg_m2;
+        let i = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+        let r = self.origin.isometry().rotation.to_rotation_matrix();
+        r.matrix() * i * r.matrix().transpose()
+    }
+}
+
+/// A `<link>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkDesc {
+    /// Its name.
+    pub name: String,
+    /// Its inertial, if it has one.
+    pub inertial: Option<Inertial>,
+    /// Number of `<visual>` elements.
+    pub visuals: usize,
+    /// Number of `<collision>` elements.
+    pub collisions: usize,
+    /// Where it is declared.
+    pub at: Location,
+}
+
+/// A URDF joint type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// `fixed`: no degree of freedom.
+    Fixed,
+    /// `revolute`: a hinge with limits.
+    Revolute,
+    /// `continuous`: a hinge without limits.
+    Continuous,
+    /// `prismatic`: a slider.
+    Prismatic,
+    /// `floating`: six degrees of freedom.
+    Floating,
+    /// `planar`: motion in a plane.
+    Planar,
+    /// `spherical` (urdf-rs extension): a ball joint.
+    Spherical,
+}
+
+impl JointKind {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "fixed" => Self::Fixed,
+            "revolute" => Self::Revolute,
+            "continuous" => Self::Continuous,
+            "prismatic" => Self::Prismatic,
+            "floating" => Self::Floating,
+            "planar" => Self::Planar,
+            "spherical" => Self::Spherical,
+            _ => return None,
+        })
+    }
+
+    /// `true` for a hinge (`revolute` or `continuous`).
+    pub fn is_hinge(self) -> bool {
+        matches!(self, Self::Revolute | Self::Continuous)
+    }
+}
+
+/// A `<joint>`, with the parts rapier3d-urdf drops (`<dynamics>`, effort and velocity limits).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointDesc {
+    /// Its name.
+    pub name: String,
+    /// Its type.
+    pub kind: JointKind,
+    /// Parent link name.
+    pub parent: String,
+    /// Child link name.
+    pub child: String,
+    /// Joint frame in the parent link frame (the child link frame at zero displacement).
+    pub origin: Origin,
+    /// Axis in the joint frame (unit length after loading; default `1 0 0`).
+    pub axis: [f64; 3],
+    /// `<dynamics damping>`: viscous damping, N·m·s/rad (hinge) or N·s/m (slider). Default 0.
+    pub damping: f64,
+    /// `<dynamics friction>`: dry friction, N·m or N. Default 0.
+    pub friction: f64,
+    /// `<limit effort>`, N·m or N, if given.
+    pub effort_limit: Option<f64>,
+    /// `<limit velocity>`, rad/s or m/s, if given.
+    pub velocity_limit: Option<f64>,
+    /// Where it is declared.
+    pub at: Location,
+}
+
+/// A URDF read and checked: one tree of links and joints, and the drag inducers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfDocument {
+    /// The file name or label used in errors.
+    pub file: String,
+    /// `<robot name>`.
+    pub robot_name: String,
+    /// Links, in file order.
+    pub links: Vec<LinkDesc>,
+    /// Joints, in file order.
+    pub joints: Vec<JointDesc>,
+    /// Drag inducers, in file order.
+    pub inducers: Vec<InducerDesc>,
+}
+
+/// Reading context: the document and the file label for locations.
+pub(super) struct Ctx<'a, 'i> {
+    pub doc: &'a roxmltree::Document<'i>,
+    pub file: &'a str,
+}
+
+impl Ctx<'_, '_> {
+    pub fn at(&self, pos: usize) -> Location {
+        let p = self.doc.text_pos_at(pos);
+        Location {
+            file: self.file.to_string(),
+            line: p.row,
+            column: p.col,
+        }
+    }
+
+    pub fn at_node(&self, n: Node) -> Location {
+        self.at(n.range().start)
+    }
+
+    fn attr_err(&self, n: Node, attribute: &str, value: &str, expected: &str) -> UrdfError {
+        let pos = n
+            .attributes()
+            .find(|a| a.name() == attribute && a.namespace().is_none())
+            .map(|a| a.range().start)
+            .unwrap_or(n.range().start);
+        UrdfError::Attribute {
+            at: self.at(pos),
+            element: qualified(n),
+            attribute: attribute.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
+    pub fn required<'n>(&self, n: Node<'n, '_>, attr: &str) -> Result<&'n str, UrdfError> {
+        n.attribute(attr)
+            .ok_or_else(|| self.attr_err(n, attr, "", "the attribute to be present"))
+    }
+
+    /// A finite number, checked by `ok`, described by `expected`.
+    pub fn number(
+        &self,
+        n: Node,
+        attr: &str,
+        default: Option<f64>,
+        ok: impl Fn(f64) -> bool,
+        expected: &str,
+    ) -> Result<f64, UrdfError> {
+        let Some(s) = n.attribute(attr) else {
+            return default.ok_or_else(|| self.attr_err(n, attr, "", expected));
+        };
+        match s.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() && ok(v) => Ok(v),
+            _ => Err(self.attr_err(n, attr, s, expected)),
+        }
+    }
+
+    pub fn vec3(&self, n: Node, attr: &str, default: [f64; 3]) -> Result<[f64; 3], UrdfError> {
+        let Some(s) = n.attribute(attr) else {
+            return Ok(default);
+        };
+        let v: Vec<f64> = s
+            .split_whitespace()
+            .map(str::parse::<f64>)
+            .collect::<Result<_, _>>()
+            .map_err(|_| self.attr_err(n, attr, s, "three finite numbers"))?;
+        match v.as_slice() {
+            &[a, b, c] if v.iter().all(|x| x.is_finite()) => Ok([a, b, c]),
+            _ => Err(self.attr_err(n, attr, s, "three finite numbers")),
+        }
+    }
+
+    pub fn origin(&self, parent: Node) -> Result<Origin, UrdfError> {
+        match urdf_children(parent, "origin").next() {
+            None => Ok(Origin::default()),
+            Some(o) => Ok(Origin {
+                xyz: self.vec3(o, "xyz", [0.0; 3])?,
+                rpy: self.vec3(o, "rpy", [0.0; 3])?,
+            }),
+        }
+    }
+}
+
+/// An element's name as written (`prefix:name` for the extension).
+pub(super) fn qualified(n: Node) -> String {
+    match n.tag_name().namespace() {
+        Some(INDUCER_NAMESPACE) => format!("aerotail:{}", n.tag_name().name()),
+        Some(ns) => format!("{{{ns}}}{}", n.tag_name().name()),
+        None => n.tag_name().name().to_string(),
+    }
+}
+
+/// Child elements of `n` named `name` in no namespace (plain URDF).
+pub(super) fn urdf_children<'a, 'i>(
+    n: Node<'a, 'i>,
+    name: &'static str,
+) -> impl Iterator<Item = Node<'a, 'i>> {
+    n.children().filter(move |c| {
+        c.is_element() && c.tag_name().namespace().is_none() && c.tag_name().name() == name
+    })
+}
+
+fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
+    let Some(i) = urdf_children(link, "inertial").next() else {
+        return Ok(None);
+    };
+    let missing = |what: &str| UrdfError::Element {
+        at: cx.at_node(i),
+        element: "inertial".into(),
+        message: format!("missing <{what}>"),
+    };
+    let mass = urdf_children(i, "mass")
+        .next()
+        .ok_or_else(|| missing("mass"))?;
+    let mass_kg = cx.number(mass, "value", None, |m| m >= 0.0, "a finite mass >= 0 kg")?;
+    let inertia = urdf_children(i, "inertia")
+        .next()
+        .ok_or_else(|| missing("inertia"))?;
+    let mut v = [0.0; 6];
+    for (k, name) in ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]
+        .iter()
+        .enumerate()
+    {
+        let diagonal = k == 0 || k == 3 || k == 5;
+        v[k] = if diagonal {
+            cx.number(
+                inertia,
+                name,
+                None,
+                |x| x >= 0.0,
+                "a finite moment >= 0 kg m^2",
+            )?
+        } else {
+            cx.number(
+                inertia,
+                name,
+                Some(0.0),
+                |_| true,
+                "a finite product of inertia, kg m^2",
+            )?
+        };
+    }
+    Ok(Some(Inertial {
+        origin: cx.origin(i)?,
+        mass_kg,
+        inertia_kg_m2: v,
+    }))
+}
+
+fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
+    let name = cx.required(j, "name")?.to_string();
+    let ty = cx.required(j, "type")?;
+    let kind = JointKind::parse(ty).ok_or_else(|| {
+        cx.attr_err(
+            j,
+            "type",
+            ty,
+            "fixed, revolute, continuous, prismatic, floating, planar or spherical",
+        )
+    })?;
+    let link_of = |role: &'static str| -> Result<String, UrdfError> {
+        let e = urdf_children(j, role)
+            .next()
+            .ok_or_else(|| UrdfError::Element {
+                at: cx.at_node(j),
+                element: "joint".into(),
+                message: format!("joint `{name}` has no <{role}>"),
+            })?;
+        Ok(cx.required(e, "link")?.to_string())
+    };
+    let (parent, child) = (link_of("parent")?, link_of("child")?);
+    let mut axis = [1.0, 0.0, 0.0];
+    if let Some(a) = urdf_children(j, "axis").next() {
+        axis = cx.vec3(a, "xyz", axis)?;
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        if n == 0.0 && kind != JointKind::Fixed {
+            return Err(cx.attr_err(
+                a,
+                "xyz",
+                a.attribute("xyz").unwrap_or(""),
+                "a non-zero axis",
+            ));
+        }
+        if n > 0.0 {
+            axis = axis.map(|x| x / n);
+        }
+    }
+    let (mut damping, mut friction) = (0.0, 0.0);
+    if let Some(d) = urdf_children(j, "dynamics").next() {
+        damping = cx.number(
+            d,
+            "damping",
+            Some(0.0),
+            |x| x >= 0.0,
+            "a finite damping >= 0",
+        )?;
+        friction = cx.number(
+            d,
+            "friction",
+            Some(0.0),
+            |x| x >= 0.0,
+            "a finite friction >= 0",
+        )?;
+    }
+    let (mut effort_limit, mut velocity_limit) = (None, None);
+    if let Some(l) = urdf_children(j, "limit").next() {
+        if l.attribute("effort").is_some() {
+            effort_limit =
+                Some(cx.number(l, "effort", None, |x| x >= 0.0, "a finite effort >= 0")?);
+        }
+        velocity_limit = Some(cx.number(
+            l,
+            "velocity",
+            None,
+            |x| x >= 0.0,
+            "a finite velocity >= 0 (required by URDF)",
+        )?);
+        for b in ["lower", "upper"] {
+            cx.number(l, b, Some(0.0), |_| true, "a finite limit")?;
+        }
+    } else if kind == JointKind::Revolute || kind == JointKind::Prismatic {
+        return Err(UrdfError::Element {
+            at: cx.at_node(j),
+            element: "joint".into(),
+            message: format!("{ty} joint `{name}` needs a <limit> (URDF requires it)"),
+        });
+    }
+    Ok(JointDesc {
+        name,
+        kind,
+        parent,
+        child,
+        origin: cx.origin(j)?,
+        axis,
+        damping,
+        friction,
+        effort_limit,
+        velocity_limit,
+        at: cx.at_node(j),
+    })
+}
+
+fn check_unique<'a>(
+    items: impl Iterator<Item = (&'a str, &'a Location)>,
+    kind: &'static str,
+) -> Result<(), UrdfError> {
+    let mut seen: HashMap<&str, u32> = HashMap::new();
+    for (name, at) in items {
+        if let Some(&first_line) = seen.get(name) {
+            return Err(UrdfError::DuplicateName {
+                at: at.clone(),
+                kind,
+                name: name.to_string(),
+                first_line,
+            });
+        }
+        seen.insert(name, at.line);
+    }
+    Ok(())
+}
+
+impl UrdfDocument {
+    /// Reads and checks a URDF. `file` labels errors (a path, or e.g. `<string>`).
+    pub fn parse(xml: &str, file: &str) -> Result<Self, UrdfError> {
+        let doc = roxmltree::Document::parse(xml).map_err(|e| {
+            let p = e.pos();
+            UrdfError::Xml {
+                at: Location {
+                    file: file.to_string(),
+                    line: p.row,
+                    column: p.col,
+                },
+                message: e.to_string(),
+            }
+        })?;
+        let cx = Ctx { doc: &doc, file };
+        let root = doc.root_element();
+        if root.tag_name().name() != "robot" || root.tag_name().namespace().is_some() {
+            return Err(UrdfError::Element {
+                at: cx.at_node(root),
+                element: qualified(root),
+                message: "the root element must be <robot>".into(),
+            });
+        }
+        let robot_name = cx.required(root, "name")?.to_string();
+        let mut out = Self {
+            file: file.to_string(),
+            robot_name,
+            links: vec![],
+            joints: vec![],
+            inducers: vec![],
+        };
+        for n in doc.descendants().filter(|n| n.is_element()) {
+            if n.tag_name().namespace() != Some(INDUCER_NAMESPACE) {
+                continue;
+            }
+            let parent = n.parent_element();
+            let in_link = parent.is_some_and(|p| {
+                p.tag_name().namespace().is_none()
+                    && p.tag_name().name() == "link"
+                    && p.parent_element() == Some(root)
+            });
+            if n.tag_name().name() != "inducer" {
+                // Children of an inducer are checked by the inducer parser.
+                if parent.is_some_and(|p| p.tag_name().namespace() == Some(INDUCER_NAMESPACE)) {
+                    continue;
+                }
+                return Err(UrdfError::Element {
+                    at: cx.at_node(n),
+                    element: qualified(n),
+                    message: "unknown element of the aerotail namespace (known: aerotail:inducer)"
+                        .into(),
+                });
+            }
+            if !in_link {
+                return Err(UrdfError::Element {
+                    at: cx.at_node(n),
+                    element: qualified(n),
+                    message: "an inducer must be a direct child of a <link> of the <robot>".into(),
+                });
+            }
+        }
+        for link in urdf_children(root, "link") {
+            let name = cx.required(link, "name")?.to_string();
+            for ind in link
+                .children()
+                .filter(|c| c.is_element() && c.tag_name().namespace() == Some(INDUCER_NAMESPACE))
+            {
+                out.inducers.push(parse_inducer(&cx, ind, &name)?);
+            }
+            out.links.push(LinkDesc {
+                inertial: read_inertial(&cx, link)?,
+                visuals: urdf_children(link, "visual").count(),
+                collisions: urdf_children(link, "collision").count(),
+                at: cx.at_node(link),
+                name,
+            });
+        }
+        for j in urdf_children(root, "joint") {
+            out.joints.push(read_joint(&cx, j)?);
+        }
+        check_unique(out.links.iter().map(|l| (l.name.as_str(), &l.at)), "link")?;
+        check_unique(out.joints.iter().map(|j| (j.name.as_str(), &j.at)), "joint")?;
+        check_unique(
+            out.inducers.iter().map(|i| (i.name.as_str(), &i.at)),
+            "inducer",
+        )?;
+        out.check_tree(&cx, root)?;
+        Ok(out)
+    }
+
+    fn check_tree(&self, cx: &Ctx, root: Node) -> Result<(), UrdfError> {
+        let tree = |message: String| UrdfError::Tree {
+            file: self.file.clone(),
+            message,
+        };
+        let joint_nodes: Vec<Node> = urdf_children(root, "joint").collect();
+        let mut parent_of: HashMap<&str, &JointDesc> = HashMap::new();
+        for (j, node) in self.joints.iter().zip(&joint_nodes) {
+            for (role, link) in [("parent", &j.parent), ("child", &j.child)] {
+                if self.link(link).is_none() {
+                    let e = urdf_children(*node, role).next().unwrap_or(*node);
+                    return Err(UrdfError::MissingLink {
+                        at: cx.at_node(e),
+                        joint: j.name.clone(),
+                        role,
+                        link: link.clone(),
+                    });
+                }
+            }
+            if j.parent == j.child {
+                return Err(tree(format!(
+                    "joint `{}` joins link `{}` to itself",
+                    j.name, j.child
+                )));
+            }
+            if let Some(first) = parent_of.insert(&j.child, j) {
+                return Err(tree(format!(
+                    "link `{}` is the child of two joints, `{}` and `{}`",
+                    j.child, first.name, j.name
+                )));
+            }
+        }
+        let roots: Vec<&LinkDesc> = self
+            .links
+            .iter()
+            .filter(|l| !parent_of.contains_key(l.name.as_str()))
+            .collect();
+        match roots.as_slice() {
+            [] if !self.links.is_empty() => {
+                return Err(tree("the joints form a cycle: no root link".into()))
+            }
+            [] => return Err(tree("the robot has no links".into())),
+            [_] => {}
+            many => {
+                let names: Vec<&str> = many.iter().map(|l| l.name.as_str()).collect();
+                return Err(tree(format!(
+                    "several root links ({}): join them into one tree",
+                    names.join(", ")
+                )));
+            }
+        }
+        // Every link must reach the root (a cycle elsewhere would not).
+        for l in &self.links {
+            let mut cur = l.name.as_str();
+            let mut steps = 0;
+            while let Some(j) = parent_of.get(cur) {
+                cur = &j.parent;
+                steps += 1;
+                if steps > self.links.len() {
+                    return Err(tree(format!("link `{}` is on a cycle of joints", l.name)));
+                }
+            }
+        }
+        let root_link = roots[0];
+        if !root_link.inertial.is_some_and(|i| i.mass_kg > 0.0) {
+            return Err(UrdfError::MissingInertial {
+                at: root_link.at.clone(),
+                link: root_link.name.clone(),
+                why: "it is the root, pinned or free-floating".into(),
+            });
+        }
+        for j in self.joints.iter().filter(|j| j.kind != JointKind::Fixed) {
+            let child = self.link(&j.child).unwrap_or(root_link);
+            if !child.inertial.is_some_and(|i| i.mass_kg > 0.0) {
+                return Err(UrdfError::MissingInertial {
+                    at: child.at.clone(),
+                    link: child.name.clone(),
+                    why: format!("child of the {:?} joint `{}`", j.kind, j.name).to_lowercase(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The link of this name.
+    pub fn link(&self, name: &str) -> Option<&LinkDesc> {
+        self.links.iter().find(|l| l.name == name)
+    }
+
+    /// The joint whose child is `link` (none for the root).
+    pub fn parent_joint(&self, link: &str) -> Option<&JointDesc> {
+        self.joints.iter().find(|j| j.child == link)
+    }
+
+    /// The root link (the one no joint moves). A checked document has exactly one.
+    pub fn root_link(&self) -> &LinkDesc {
+        self.links
+            .iter()
+            .find(|l| self.parent_joint(&l.name).is_none())
+            .unwrap_or(&self.links[0])
+    }
+
+    /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement.
+    pub fn link_pose_in_root(&self, link: &str) -> Isometry3<f64> {
+        let mut pose = Isometry3::identity();
+        let mut cur = link;
+        let mut steps = 0;
+        while let Some(j) = self.parent_joint(cur) {
+            pose = j.origin.isometry() * pose;
+            cur = &j.parent;
+            steps += 1;
+            if steps > self.links.len() {
+                break;
+            }
+        }
+        pose
+    }
+}
+
+/// A unit 3-vector from an array (the axis of a checked joint is already unit).
+pub(super) fn vector(v: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
+}

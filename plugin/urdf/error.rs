@@ -1,0 +1,159 @@
+//! The loader's error type: every variant names the file and, where it has one, the place in it.
+
+use std::fmt;
+
+use crate::aero::InducerError;
+use crate::planar::PlanarError;
+
+/// A place in a URDF source: file (or a label such as `<string>`), line and column (1-based).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Location {
+    /// The file name, or the label given for an in-memory string.
+    pub file: String,
+    /// Line, 1-based.
+    pub line: u32,
+    /// Column, 1-based.
+    pub column: u32,
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}", self.file, self.line, self.column)
+    }
+}
+
+/// Error loading, checking or generating a URDF.
+#[derive(Debug, thiserror::Error)]
+pub enum UrdfError {
+    /// The text is not well-formed XML.
+    #[error("{at}: malformed XML: {message}")]
+    Xml {
+        /// Where the parser stopped.
+        at: Location,
+        /// The XML parser's message.
+        message: String,
+    },
+    /// An attribute is missing or its value cannot be used.
+    #[error("{at}: <{element}> attribute `{attribute}` = {value:?}: expected {expected}")]
+    Attribute {
+        /// Where the attribute (or, if missing, its element) is.
+        at: Location,
+        /// The element's name.
+        element: String,
+        /// The attribute's name.
+        attribute: String,
+        /// The value given (empty when missing).
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// An element is missing, misplaced or unknown.
+    #[error("{at}: <{element}>: {message}")]
+    Element {
+        /// Where the element is (or, for a missing child, its parent).
+        at: Location,
+        /// The element's name.
+        element: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Two links, two joints or two inducers share a name.
+    #[error("{at}: duplicate {kind} name `{name}` (first declared at line {first_line})")]
+    DuplicateName {
+        /// Where the second declaration is.
+        at: Location,
+        /// `link`, `joint` or `inducer`.
+        kind: &'static str,
+        /// The repeated name.
+        name: String,
+        /// Line of the first declaration.
+        first_line: u32,
+    },
+    /// A joint names a link that does not exist.
+    #[error("{at}: joint `{joint}` names {role} link `{link}`, which is not declared")]
+    MissingLink {
+        /// Where the joint's `<parent>`/`<child>` element is.
+        at: Location,
+        /// The joint's name.
+        joint: String,
+        /// `parent` or `child`.
+        role: &'static str,
+        /// The missing link's name.
+        link: String,
+    },
+    /// A link that moves has no mass.
+    #[error("{at}: link `{link}` moves ({why}) but has no <inertial> with a mass > 0 kg")]
+    MissingInertial {
+        /// Where the link is.
+        at: Location,
+        /// The link's name.
+        link: String,
+        /// Why it moves (root of the robot, or child of which joint).
+        why: String,
+    },
+    /// An inducer's parameters are out of range (for example a negative area).
+    #[error("{at}: inducer `{name}` on link `{link}`: {reason}")]
+    Inducer {
+        /// Where the inducer element is.
+        at: Location,
+        /// The inducer's name.
+        name: String,
+        /// The link it belongs to.
+        link: String,
+        /// What the drag law rejected.
+        #[source]
+        reason: InducerError,
+    },
+    /// The links and joints do not form one tree (two parents, a cycle, several roots).
+    #[error("{file}: kinematic tree: {message}")]
+    Tree {
+        /// The file.
+        file: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// urdf-rs rejected a file that passed this loader's own checks.
+    #[error("{file}: urdf-rs: {message}")]
+    UrdfRs {
+        /// The file.
+        file: String,
+        /// urdf-rs's message.
+        message: String,
+    },
+    /// The file cannot be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The robot does not have the planar model's structure (foot pin, rigid body, one pitch tail joint).
+    #[error("{file}: not the planar monopod: {message}")]
+    NotPlanar {
+        /// The file.
+        file: String,
+        /// What does not fit.
+        message: String,
+    },
+    /// A generator or loader option is out of range.
+    #[error("invalid {option} = {value}: expected {expected}")]
+    Option {
+        /// The option's name (as on the command line).
+        option: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The derived planar parameters are invalid.
+    #[error("{file}: derived planar parameters: {source}")]
+    Planar {
+        /// The file.
+        file: String,
+        /// The planar model's complaint.
+        #[source]
+        source: PlanarError,
+    },
+}

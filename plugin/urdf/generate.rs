@@ -1,0 +1,405 @@
+//! Writing the monopod-and-tail URDF from parameters.
+//!
+//! The robot of SCIENCE.md §4, in REP 103 axes (x forward, y left, z up), upright at zero joint
+//! displacement:
+//!
+//! | link | frame origin | inertial (about its centre of mass) | geometry |
+//! | --- | --- | --- | --- |
+//! | `leg` (root) | the foot: pivot and knife edge | `m1` at `z = l1`; `Ixx = Iyy = m1 l1²/3`, `Izz = m1 r_leg²/2` | collision: cylinder along `y` (the foot) |
+//! | `body` | top of the leg, `z = 2 l1` (fixed joint `leg_to_body`) | point mass `m3`, zero inertia | visual sphere |
+//! | `tail` | the tail axle, at the body (joint `tail_joint`, continuous, axis `y`) | `m2` at the axle; `Iyy = Izz = m2 l2²/3`, `Ixx = m2 r_tail²/2` | visual rod along `x` |
+//!
+//! The pitch-plane entries (masses, centres of mass, `Iyy`) are exactly the planar model's; the
+//! axial moments (`Izz` of the leg, `Ixx` of the tail) use the visual radius: they do not enter
+//! the planar model, and rapier needs every principal moment of a body with rotational
+//! inertia to be positive (it drops the whole inverse inertia when one is zero).
+//!
+//! The AeroTail variant carries two inducers on the tail, one at each end, whose normals point
+//! along the direction of travel for a positive tail speed about `+y`, so `cd_front` applies
+//! when `φ̇ > 0`. A lumped inducer sits at the tip (`x = ±l2`); one with a span has its outer
+//! edge at the tip and its centre at `l2 − span/2`, its span along the radius.
+
+use std::fmt::Write as _;
+
+use super::error::UrdfError;
+use super::extension::INDUCER_NAMESPACE;
+use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
+use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
+
+/// Which tail the generated robot carries.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum MonopodTail {
+    /// A reaction-wheel rod (mass, no drag).
+    Rw,
+    /// A light rod with two drag inducers at its ends.
+    Aerotail,
+}
+
+impl MonopodTail {
+    /// `rw` or `aerotail`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rw => "rw",
+            Self::Aerotail => "aerotail",
+        }
+    }
+}
+
+/// Reference leg mass `m1`, kg: the paper's leg is massless; 1 mg is kept so the leg is a real
+/// rigid body (see `urdf/README.md`: the planar parameters include it, so both engines agree).
+pub const REFERENCE_LEG_MASS_KG: f64 = 1e-6;
+/// Reference AeroTail rod mass, kg: the lightest tail the 3D simulation is run with (see `urdf/README.md`).
+pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-3;
+/// RW tail mass of the paper's scenario tests, kg.
+pub const REFERENCE_RW_MASS_KG: f64 = 0.010;
+
+/// The parameters of a monopod variant. `Default` is the reference robot of SCIENCE.md §4.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonopodSpec {
+    /// The tail. Default [`MonopodTail::Rw`].
+    pub tail: MonopodTail,
+    /// Tail rod mass `m2`, kg. Default `None`: 10 g for RW, [`REFERENCE_AEROTAIL_MASS_KG`] (1 g) for AeroTail.
+    pub tail_mass_kg: Option<f64>,
+    /// Body point mass `m3`, kg. Default 0.020.
+    pub body_mass_kg: f64,
+    /// Leg length `2 l1`, m. Default 0.0812.
+    pub leg_length_m: f64,
+    /// Leg mass `m1`, kg. Default [`REFERENCE_LEG_MASS_KG`] (1e-6).
+    pub leg_mass_kg: f64,
+    /// Tail half length `l2` (axle to tip), m. Default 0.05.
+    pub tail_half_length_m: f64,
+    /// Area of each of the two inducers, m² (AeroTail only). Default 5e-4.
+    pub inducer_area_m2: f64,
+    /// `C_D` with the face's `+z` side leading (tail turning `+y`). Default 2.0.
+    pub cd_front: f64,
+    /// `C_D` with the `−z` side leading. Default 2.0.
+    pub cd_back: f64,
+    /// Inducer span along the tail for strip integration, m. Default `None` (lumped at the tip).
+    pub inducer_span_m: Option<f64>,
+    /// Strips when a span is set, 1..=8. Default 4.
+    pub inducer_span_samples: usize,
+    /// Foot (knife edge) radius, m. Default 0.001.
+    pub foot_radius_m: f64,
+    /// Foot width along `y`, m. Default 0.03.
+    pub foot_width_m: f64,
+    /// Leg rod radius (visual, and its axial inertia), m. Default 0.002.
+    pub leg_radius_m: f64,
+    /// Tail rod radius (visual, and its axial inertia), m. Default 0.0015.
+    pub tail_radius_m: f64,
+}
+
+impl Default for MonopodSpec {
+    fn default() -> Self {
+        Self {
+            tail: MonopodTail::Rw,
+            tail_mass_kg: None,
+            body_mass_kg: 0.020,
+            leg_length_m: 0.0812,
+            leg_mass_kg: REFERENCE_LEG_MASS_KG,
+            tail_half_length_m: 0.05,
+            inducer_area_m2: 5e-4,
+            cd_front: 2.0,
+            cd_back: 2.0,
+            inducer_span_m: None,
+            inducer_span_samples: 4,
+            foot_radius_m: 0.001,
+            foot_width_m: 0.03,
+            leg_radius_m: 0.002,
+            tail_radius_m: 0.0015,
+        }
+    }
+}
+
+fn positive(option: &'static str, value: f64) -> Result<(), UrdfError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(UrdfError::Option {
+            option,
+            value,
+            expected: "a finite value > 0",
+        })
+    }
+}
+
+/// A number written so that it parses back to the same f64 (shortest round-trip form).
+fn num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else if x.abs() < 1e-3 {
+        format!("{x:?}")
+    } else {
+        format!("{x}")
+    }
+}
+
+impl MonopodSpec {
+    /// The reference robot with the given tail.
+    pub fn reference(tail: MonopodTail) -> Self {
+        Self {
+            tail,
+            ..Default::default()
+        }
+    }
+
+    /// The tail rod mass `m2` actually used, kg.
+    pub fn tail_mass(&self) -> f64 {
+        self.tail_mass_kg.unwrap_or(match self.tail {
+            MonopodTail::Rw => REFERENCE_RW_MASS_KG,
+            MonopodTail::Aerotail => REFERENCE_AEROTAIL_MASS_KG,
+        })
+    }
+
+    /// Half leg length `l1`, m.
+    pub fn leg_half_length(&self) -> f64 {
+        0.5 * self.leg_length_m
+    }
+
+    /// One inducer's face, m² and coefficients.
+    pub fn inducer(&self) -> Inducer {
+        Inducer {
+            area_m2: self.inducer_area_m2,
+            cd: DragCoefficients {
+                front: self.cd_front,
+                back: self.cd_back,
+            },
+            span_m: self.inducer_span_m,
+            span_samples: self.inducer_span_samples,
+        }
+    }
+
+    /// Distance from the axle to each inducer's centre, m.
+    pub fn inducer_lever_m(&self) -> f64 {
+        self.tail_half_length_m - 0.5 * self.inducer_span_m.unwrap_or(0.0)
+    }
+
+    /// Checks every field; the error names the command-line option.
+    pub fn validate(&self) -> Result<(), UrdfError> {
+        positive("--tail-mass", self.tail_mass())?;
+        positive("--body-mass", self.body_mass_kg)?;
+        positive("--leg-length", self.leg_length_m)?;
+        positive("--leg-mass", self.leg_mass_kg)?;
+        positive("--tail-half-length", self.tail_half_length_m)?;
+        positive("--foot-radius", self.foot_radius_m)?;
+        positive("--foot-width", self.foot_width_m)?;
+        positive("--leg-radius", self.leg_radius_m)?;
+        positive("--tail-radius", self.tail_radius_m)?;
+        if self.tail == MonopodTail::Aerotail {
+            positive("--inducer-area", self.inducer_area_m2)?;
+            positive("--cd-front", self.cd_front)?;
+            positive("--cd-back", self.cd_back)?;
+            if let Some(s) = self.inducer_span_m {
+                positive("--inducer-span", s)?;
+                if s > self.tail_half_length_m {
+                    return Err(UrdfError::Option {
+                        option: "--inducer-span",
+                        value: s,
+                        expected: "a span no longer than the tail half length",
+                    });
+                }
+            }
+            self.inducer().validate().map_err(|_| UrdfError::Option {
+                option: "--inducer-span-samples",
+                value: self.inducer_span_samples as f64,
+                expected: "between 1 and 8 strips",
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The planar model of this robot, computed from the parameters directly (not from a URDF).
+    pub fn robot_params(&self) -> RobotParams {
+        let drag = match self.tail {
+            MonopodTail::Rw => RotaryDrag::default(),
+            MonopodTail::Aerotail => {
+                let tip = TipInducer {
+                    inducer: self.inducer(),
+                    lever_m: self.inducer_lever_m(),
+                };
+                RotaryDrag::from_inducers(&[tip, tip], Air::default())
+            }
+        };
+        RobotParams {
+            leg_mass_kg: self.leg_mass_kg,
+            leg_half_length_m: self.leg_half_length(),
+            body_mass_kg: self.body_mass_kg,
+            gravity_m_s2: 9.81,
+            tail: TailParams {
+                kind: match self.tail {
+                    MonopodTail::Rw => TailKind::Rw,
+                    MonopodTail::Aerotail => TailKind::MassDrag,
+                },
+                mass_kg: self.tail_mass(),
+                half_length_m: self.tail_half_length_m,
+                rotor_mass_kg: 0.0,
+                rotor_inertia_kg_m2: 0.0,
+                drag,
+            },
+            equations: EquationSet::Corrected,
+        }
+    }
+
+    /// The URDF text of this variant.
+    pub fn to_urdf_string(&self) -> Result<String, UrdfError> {
+        self.validate()?;
+        let (m1, l1, m3) = (self.leg_mass_kg, self.leg_half_length(), self.body_mass_kg);
+        let (m2, l2) = (self.tail_mass(), self.tail_half_length_m);
+        let (rl, rt, rf) = (self.leg_radius_m, self.tail_radius_m, self.foot_radius_m);
+        let half_pi = num(std::f64::consts::FRAC_PI_2);
+        let pi = num(std::f64::consts::PI);
+        let name = format!("monopod_{}", self.tail.name());
+        let mut s = String::new();
+        let w = &mut s;
+        // `write!` to a String cannot fail.
+        let _ = writeln!(w, r#"<?xml version="1.0"?>"#);
+        let _ = writeln!(
+            w,
+            "<!-- Generated by `aerotail urdf` (tail kind {}); edit the parameters, not this file.\n     \
+             m1 = {} kg, 2 l1 = {} m, m3 = {} kg, m2 = {} kg, l2 = {} m. See urdf/README.md. -->",
+            self.tail.name(),
+            num(m1),
+            num(self.leg_length_m),
+            num(m3),
+            num(m2),
+            num(l2)
+        );
+        let _ = writeln!(
+            w,
+            r#"<robot name="{name}" xmlns:aerotail="{INDUCER_NAMESPACE}">"#
+        );
+        for (mat, rgba) in [
+            ("leg", "0.55 0.55 0.6 1"),
+            ("body", "0.85 0.35 0.2 1"),
+            ("tail", "0.2 0.4 0.8 1"),
+            ("inducer", "0.95 0.8 0.2 1"),
+        ] {
+            let _ = writeln!(
+                w,
+                r#"  <material name="{mat}"><color rgba="{rgba}"/></material>"#
+            );
+        }
+        // Leg: the root, its frame at the foot.
+        let _ = writeln!(w, r#"  <link name="leg">"#);
+        let _ = writeln!(
+            w,
+            r#"    <inertial>
+      <origin xyz="0 0 {l1}" rpy="0 0 0"/>
+      <mass value="{m1}"/>
+      <inertia ixx="{it}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{ia}"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 {l1}" rpy="0 0 0"/>
+      <geometry><cylinder radius="{rl}" length="{len}"/></geometry>
+      <material name="leg"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+      <material name="leg"/>
+    </visual>
+    <collision name="foot">
+      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+    </collision>
+  </link>"#,
+            l1 = num(l1),
+            m1 = num(m1),
+            it = num(m1 * l1 * l1 / 3.0),
+            ia = num(m1 * rl * rl / 2.0),
+            rl = num(rl),
+            len = num(self.leg_length_m),
+            rf = num(rf),
+            fw = num(self.foot_width_m),
+        );
+        let _ = writeln!(
+            w,
+            r#"  <joint name="leg_to_body" type="fixed">
+    <origin xyz="0 0 {h}" rpy="0 0 0"/>
+    <parent link="leg"/>
+    <child link="body"/>
+  </joint>
+  <link name="body">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m3}"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+    <visual>
+      <geometry><sphere radius="{rb}"/></geometry>
+      <material name="body"/>
+    </visual>
+  </link>
+  <joint name="tail_joint" type="continuous">
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="body"/>
+    <child link="tail"/>
+    <axis xyz="0 1 0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>"#,
+            h = num(self.leg_length_m),
+            m3 = num(m3),
+            rb = num(0.006),
+        );
+        let _ = writeln!(
+            w,
+            r#"  <link name="tail">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m2}"/>
+      <inertia ixx="{ia}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{it}"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 {half_pi} 0"/>
+      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
+      <material name="tail"/>
+    </visual>"#,
+            m2 = num(m2),
+            ia = num(m2 * rt * rt / 2.0),
+            it = num(m2 * l2 * l2 / 3.0),
+            rt = num(rt),
+            len = num(2.0 * l2),
+        );
+        if self.tail == MonopodTail::Aerotail {
+            let ind = self.inducer();
+            let lever = num(self.inducer_lever_m());
+            let (sx, sy) = match ind.span_m {
+                Some(sp) => (sp, ind.area_m2 / sp),
+                None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
+            };
+            // +x end: travel for φ̇ > 0 is −z, so the frame is Rx(π) (x radial out, z = −z_tail).
+            // −x end: travel is +z, so the frame is Rz(π) (x radial out, z = +z_tail).
+            for (tip, x, rpy) in [
+                ("tail_tip_pos_x", lever.clone(), format!("{pi} 0 0")),
+                ("tail_tip_neg_x", format!("-{lever}"), format!("0 0 {pi}")),
+            ] {
+                let _ = writeln!(
+                    w,
+                    r#"    <visual>
+      <origin xyz="{x} 0 0" rpy="{rpy}"/>
+      <geometry><box size="{sx} {sy} 0.001"/></geometry>
+      <material name="inducer"/>
+    </visual>"#,
+                    sx = num(sx),
+                    sy = num(sy),
+                );
+                let span = match ind.span_m {
+                    Some(sp) => {
+                        format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples)
+                    }
+                    None => String::new(),
+                };
+                let _ = writeln!(
+                    w,
+                    r#"    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
+      <origin xyz="{x} 0 0" rpy="{rpy}"/>
+    </aerotail:inducer>"#,
+                    a = num(ind.area_m2),
+                    f = num(ind.cd.front),
+                    b = num(ind.cd.back),
+                );
+            }
+        }
+        let _ = writeln!(w, "  </link>\n</robot>");
+        Ok(s)
+    }
+}
