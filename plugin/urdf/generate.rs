@@ -45,9 +45,11 @@ impl MonopodTail {
     }
 }
 
-/// Reference leg mass `m1`, kg: the paper's leg is massless; 1 mg is kept so the leg is a real
-/// rigid body (see `urdf/README.md`: the planar parameters include it, so both engines agree).
-pub const REFERENCE_LEG_MASS_KG: f64 = 1e-6;
+/// Reference leg mass `m1`, kg. The paper's leg is massless and its Test 1 needs `m1 ≲ 1 g`;
+/// 1 g is also the lightest leg with which rapier keeps the robot standing in contact mode
+/// (1e-4 kg and below blow up at 1/60 and 1/240 s). The planar parameters derived from the
+/// URDF include it, so both engines simulate the same robot (see `urdf/README.md`).
+pub const REFERENCE_LEG_MASS_KG: f64 = 1e-3;
 /// Reference AeroTail rod mass, kg: the lightest tail the 3D simulation is run with (see `urdf/README.md`).
 pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-3;
 /// RW tail mass of the paper's scenario tests, kg.
@@ -64,7 +66,7 @@ pub struct MonopodSpec {
     pub body_mass_kg: f64,
     /// Leg length `2 l1`, m. Default 0.0812.
     pub leg_length_m: f64,
-    /// Leg mass `m1`, kg. Default [`REFERENCE_LEG_MASS_KG`] (1e-6).
+    /// Leg mass `m1`, kg. Default [`REFERENCE_LEG_MASS_KG`] (0.001).
     pub leg_mass_kg: f64,
     /// Tail half length `l2` (axle to tip), m. Default 0.05.
     pub tail_half_length_m: f64,

@@ -265,6 +265,13 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         }
     }
     // Poses from the joints (and the root pose), then the dropped <dynamics>, then the pin angle.
+    // Mass properties from the URDF inertials now (rapier would do it at the first step), as
+    // forward kinematics reads the centres of mass.
+    for l in links.values() {
+        if let Some(rb) = bodies.get_mut(l.body) {
+            rb.recompute_mass_properties_from_colliders(&colliders);
+        }
+    }
     let multibody_of_root = multibody_joints
         .rigid_body_link(root_body)
         .map(|l| l.multibody);
@@ -382,5 +389,12 @@ impl LoadedRobot {
     /// World pose of an inducer's frame.
     pub fn inducer_pose_world(&self, inducer: &LoadedInducer) -> Pose {
         self.world.bodies[inducer.body].position() * inducer.frame_local
+    }
+}
+
+impl LoadedRobot {
+    /// The planar model of the loaded URDF (see [`super::planar_from_urdf`]).
+    pub fn planar(&self, air: crate::aero::Air) -> Result<super::PlanarFromUrdf, UrdfError> {
+        super::planar_from_urdf(&self.document, air)
     }
 }

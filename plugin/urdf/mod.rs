@@ -2,12 +2,15 @@
 //!
 //! (module docs: see below)
 
+mod cli;
 mod document;
 mod error;
 mod extension;
 mod generate;
 mod loader;
+mod planar;
 
+pub use cli::{run, UrdfArgs};
 pub use document::{Inertial, JointDesc, JointKind, LinkDesc, Origin, UrdfDocument};
 pub use error::{Location, UrdfError};
 pub use extension::{InducerDesc, INDUCER_NAMESPACE};
@@ -19,6 +22,7 @@ pub use loader::{
     load_file, load_str, to_pose, BaseMode, LoadOptions, LoadedInducer, LoadedJoint, LoadedLink,
     LoadedRobot, GRAVITY_M_S2,
 };
+pub use planar::{planar_from_urdf, PlanarFromUrdf};
 
 #[cfg(test)]
 mod tests;

@@ -3,6 +3,7 @@
 use super::*;
 use crate::planar::RobotParams;
 use approx::assert_relative_eq;
+use rapier3d::math::Vector;
 use std::f64::consts::PI;
 
 fn reference_xml(tail: MonopodTail) -> String {
@@ -57,4 +58,355 @@ fn fall_rms_deg(tail: MonopodTail, dt: f64, iters: usize, leg_mass: f64) -> (f64
         max = max.max(e.abs());
     }
     ((sum / steps as f64).sqrt(), max)
+}
+fn load(xml: &str, opts: LoadOptions) -> LoadedRobot {
+    load_str(xml, "<test>", &opts).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
+
+fn repo_file(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("urdf")
+        .join(name)
+}
+
+#[test]
+fn checked_in_urdf_files_equal_the_generator_output() {
+    for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
+        let path = repo_file(&format!("monopod_{}.urdf", tail.name()));
+        let want = reference_xml(tail);
+        if std::env::var_os("AEROTAIL_BLESS").is_some() {
+            std::fs::write(&path, &want).unwrap();
+        }
+        let have = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            have == want,
+            "{} is stale: run `aerotail urdf --tail-kind {} -o {}` (or AEROTAIL_BLESS=1 cargo test --release)",
+            path.display(),
+            tail.name(),
+            path.display()
+        );
+    }
+}
+
+#[test]
+fn urdf_rs_reads_the_files_unchanged_and_skips_the_extension() {
+    for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
+        let robot = rapier3d_urdf::urdf_rs::read_from_string(&reference_xml(tail)).unwrap();
+        assert_eq!(robot.links.len(), 3);
+        assert_eq!(robot.joints.len(), 2);
+        assert_eq!(robot.links[2].name, "tail");
+    }
+    let doc = UrdfDocument::parse(&reference_xml(MonopodTail::Aerotail), "a").unwrap();
+    assert_eq!(doc.inducers.len(), 2);
+}
+
+#[test]
+fn round_trip_generator_loader_planar_params() {
+    let span = MonopodSpec {
+        tail: MonopodTail::Aerotail,
+        inducer_span_m: Some(0.02),
+        cd_front: 2.3,
+        cd_back: 1.2,
+        tail_mass_kg: Some(0.004),
+        ..Default::default()
+    };
+    for spec in [
+        MonopodSpec::reference(MonopodTail::Rw),
+        MonopodSpec::reference(MonopodTail::Aerotail),
+        span,
+    ] {
+        let want = spec.robot_params();
+        let doc = UrdfDocument::parse(&spec.to_urdf_string().unwrap(), "s").unwrap();
+        let got = planar_from_urdf(&doc, crate::aero::Air::default()).unwrap();
+        let p = got.params;
+        assert_eq!(p.tail.kind, want.tail.kind);
+        // Masses to 1e-12 of the total (m1 comes from a difference of body-group sums).
+        for (a, b) in [
+            (p.leg_mass_kg, want.leg_mass_kg),
+            (p.body_mass_kg, want.body_mass_kg),
+            (p.tail.mass_kg, want.tail.mass_kg),
+        ] {
+            assert!((a - b).abs() < 1e-12 * want.total_mass_kg(), "{a} vs {b}");
+        }
+        for (a, b) in [
+            (p.leg_half_length_m, want.leg_half_length_m),
+            (p.tail.half_length_m, want.tail.half_length_m),
+            (p.body_inertia_kg_m2(), want.body_inertia_kg_m2()),
+            (p.tail_inertia_kg_m2(), want.tail_inertia_kg_m2()),
+            (p.gravity_coefficient_nm(), want.gravity_coefficient_nm()),
+            (p.total_mass_kg(), want.total_mass_kg()),
+        ] {
+            assert!(rel(a, b) < 1e-12, "{a} vs {b}");
+        }
+        for (a, b) in [
+            (p.tail.drag.k_positive, want.tail.drag.k_positive),
+            (p.tail.drag.k_negative, want.tail.drag.k_negative),
+        ] {
+            assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-20), "{a} vs {b}");
+        }
+    }
+    // The asymmetric coefficients land on the right side: front for φ̇ > 0.
+    let p = planar_from_urdf(
+        &UrdfDocument::parse(&span.to_urdf_string().unwrap(), "s").unwrap(),
+        crate::aero::Air::default(),
+    )
+    .unwrap()
+    .params;
+    assert!(p.tail.drag.k_positive > p.tail.drag.k_negative);
+}
+
+/// Total mass, centre of mass and tail inertia about its axle: f64 from the parsed URDF to
+/// 1e-12, rapier's own (f32) mass properties to 1e-6, the multibody mass matrix to 1e-4.
+#[test]
+fn rapier_mass_properties_match_the_planar_model() {
+    for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
+        let spec = MonopodSpec::reference(tail);
+        let p = spec.robot_params();
+        let (l1, m2) = (p.leg_half_length_m, p.tail.mass_kg);
+        let com_z = (p.leg_mass_kg * l1 + (p.body_mass_kg + m2) * 2.0 * l1) / p.total_mass_kg();
+        let mut robot = load(&spec.to_urdf_string().unwrap(), LoadOptions::default());
+        // f64, parsed URDF.
+        let d = robot.planar(crate::aero::Air::default()).unwrap();
+        assert!(rel(d.total_mass_kg, p.total_mass_kg()) < 1e-12);
+        assert!(rel(d.com_m[2], com_z) < 1e-12 && d.com_m[0].abs() < 1e-15);
+        assert!(rel(d.tail_inertia_about_axle_kg_m2, p.tail_inertia_kg_m2()) < 1e-12);
+        // f32, rapier's bodies.
+        let bodies = &robot.world.bodies;
+        let (mut m, mut s) = (0.0f64, [0.0f64; 3]);
+        for l in robot.links.values() {
+            let rb = &bodies[l.body];
+            let c = rb.center_of_mass();
+            m += rb.mass() as f64;
+            for (k, v) in [c.x, c.y, c.z].into_iter().enumerate() {
+                s[k] += rb.mass() as f64 * v as f64;
+            }
+        }
+        assert!(rel(m, p.total_mass_kg()) < 1e-6, "mass {m}");
+        assert!(rel(s[2] / m, com_z) < 1e-6, "com z {}", s[2] / m);
+        assert!((s[0] / m).abs() < 1e-6 * com_z);
+        let rb = &bodies[robot.links["tail"].body];
+        let mp = rb.mass_properties().local_mprops;
+        let frame = mp.principal_inertia_local_frame;
+        let pi = mp.principal_inertia();
+        let iy: f64 = [Vector::X, Vector::Y, Vector::Z]
+            .iter()
+            .zip([pi.x, pi.y, pi.z])
+            .map(|(axis, i)| {
+                let a = frame * *axis;
+                (a.y * a.y * i) as f64
+            })
+            .sum();
+        let off = mp.local_com;
+        let it = iy + rb.mass() as f64 * ((off.x * off.x + off.z * off.z) as f64);
+        assert!(rel(it, p.tail_inertia_kg_m2()) < 1e-6, "It {it}");
+        // The multibody's generalized mass matrix (pin, tail): [[Jb + It, It], [It, It]].
+        robot.world.step();
+        let (mb, _) = robot
+            .world
+            .multibody_joints
+            .get(robot.pin.unwrap())
+            .unwrap();
+        let lu = mb.inv_augmented_mass();
+        let mut minv = [[0.0f64; 2]; 2];
+        for j in 0..2 {
+            let mut e = rapier3d::na::DVector::<f32>::zeros(2);
+            e[j] = 1.0;
+            let x = lu.solve(&e).unwrap();
+            minv[0][j] = x[0] as f64;
+            minv[1][j] = x[1] as f64;
+        }
+        let det = minv[0][0] * minv[1][1] - minv[0][1] * minv[1][0];
+        let mm = [
+            [minv[1][1] / det, -minv[0][1] / det],
+            [-minv[1][0] / det, minv[0][0] / det],
+        ];
+        let (jb, it) = (p.body_inertia_kg_m2(), p.tail_inertia_kg_m2());
+        for (a, b) in [
+            (mm[0][0], jb + it),
+            (mm[0][1], it),
+            (mm[1][0], it),
+            (mm[1][1], it),
+        ] {
+            assert!(rel(a, b) < 1e-4, "mass matrix {mm:?} vs Jb {jb}, It {it}");
+        }
+    }
+}
+
+#[test]
+fn positive_pitch_tips_the_top_towards_plus_x_and_is_theta1_minus_pi() {
+    let xml = reference_xml(MonopodTail::Rw);
+    for base in [BaseMode::Pinned, BaseMode::Contact] {
+        let pitch = 10f64.to_radians();
+        let robot = load(
+            &xml,
+            LoadOptions {
+                base,
+                initial_pitch_rad: pitch,
+                ..Default::default()
+            },
+        );
+        let top = robot.world.bodies[robot.body("body").unwrap()].translation();
+        assert!(
+            (top.x as f64 - 0.0812 * pitch.sin()).abs() < 1e-6,
+            "{top:?}"
+        );
+        assert!(
+            (top.z as f64 - 0.0812 * pitch.cos()).abs() < 1e-6,
+            "{top:?}"
+        );
+        assert!((robot.root_pitch_rad() - pitch).abs() < 1e-6);
+        assert!((robot.planar_theta1() - (PI + pitch)).abs() < 1e-6);
+    }
+}
+
+/// The pinned robot, no motor, released from 10° tilt: θ1(t) against the planar pendulum
+/// over 1 s. dt = 1 ms with 8 solver iterations (rapier's substeps: an effective 1/8000 s).
+#[test]
+fn pinned_passive_fall_matches_the_planar_model() {
+    for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
+        let spec = MonopodSpec::reference(tail);
+        let theta0 = PI - 10f64.to_radians();
+        let opts = LoadOptions {
+            initial_pitch_rad: theta0 - PI,
+            ..Default::default()
+        };
+        let mut robot = load(&spec.to_urdf_string().unwrap(), opts);
+        let dt = 1e-3;
+        robot.world.integration_parameters.dt = dt as f32;
+        robot.world.integration_parameters.num_solver_iterations = 8;
+        let (steps, sub) = (1000, 10);
+        let planar =
+            planar_passive_fall(&spec.robot_params(), theta0, dt / sub as f64, steps * sub);
+        let (mut sum, mut max) = (0.0, 0.0f64);
+        for k in 1..=steps {
+            robot.world.step();
+            let d = robot.planar_theta1() - planar[k * sub];
+            let e = (d - (d / (2.0 * PI)).round() * 2.0 * PI).to_degrees();
+            sum += e * e;
+            max = max.max(e.abs());
+        }
+        let rms = (sum / steps as f64).sqrt();
+        println!(
+            "{}: passive fall RMS {rms:.4} deg, max {max:.4} deg",
+            tail.name()
+        );
+        assert!(rms <= 0.1, "RMS {rms} deg");
+        // It really fell: the planar reference swings through hanging within the second.
+        assert!(planar.iter().any(|t| t.cos() > 0.99));
+    }
+}
+
+#[test]
+fn inducers_sit_at_the_tail_ends_in_world_space() {
+    let spec = MonopodSpec::reference(MonopodTail::Aerotail);
+    let opts = LoadOptions {
+        initial_pitch_rad: 0.3,
+        ..Default::default()
+    };
+    let mut robot = load(&spec.to_urdf_string().unwrap(), opts);
+    robot.world.integration_parameters.dt = 1e-3;
+    // Spin the tail so that it is not aligned with anything, then let the robot fall a while.
+    let tail = robot.links["tail"].body;
+    robot.world.bodies[tail].set_angvel(Vector::Y * 5.0, true);
+    for _ in 0..100 {
+        robot.world.step();
+    }
+    assert_eq!(robot.inducers.len(), 2);
+    let axle = robot.world.bodies[tail].translation();
+    let tail_x = *robot.world.bodies[tail].rotation() * Vector::X;
+    let mut seen = [false; 2];
+    for ind in &robot.inducers {
+        assert_eq!(ind.link, "tail");
+        assert_eq!(ind.body, tail);
+        let pose = robot.inducer_pose_world(ind);
+        let r = pose.translation - axle;
+        assert!((r.length() - 0.05).abs() < 1e-6, "lever {}", r.length());
+        let side = r.dot(tail_x);
+        assert!((side.abs() - 0.05).abs() < 1e-6, "not at an end: {side}");
+        seen[(side > 0.0) as usize] = true;
+        // Normal = direction of travel for a positive spin about +y.
+        let travel = Vector::Y.cross(r).normalize();
+        let n = pose.rotation * Vector::Z;
+        assert!(
+            (n.dot(travel) - 1.0).abs() < 1e-5,
+            "normal {n:?} travel {travel:?}"
+        );
+        assert_relative_eq!(ind.inducer.area_m2, 5e-4);
+    }
+    assert_eq!(seen, [true, true]);
+}
+
+#[test]
+fn rapier_default_joint_damping_is_replaced_by_the_urdf_value() {
+    let xml = reference_xml(MonopodTail::Rw).replace(
+        r#"<dynamics damping="0" friction="0"/>"#,
+        r#"<dynamics damping="0.002" friction="0"/>"#,
+    );
+    for (xml, want) in [(reference_xml(MonopodTail::Rw), 0.0f32), (xml, 0.002)] {
+        let robot = load(&xml, LoadOptions::default());
+        let (mb, _) = robot
+            .world
+            .multibody_joints
+            .get(robot.pin.unwrap())
+            .unwrap();
+        assert_eq!(mb.damping().as_slice(), &[0.0, want]);
+        assert_eq!(robot.joints["tail_joint"].damping as f32, want);
+    }
+}
+
+#[test]
+fn contact_mode_stands_on_its_foot() {
+    let robot = load(
+        &reference_xml(MonopodTail::Rw),
+        LoadOptions {
+            base: BaseMode::Contact,
+            ..Default::default()
+        },
+    );
+    let mut robot = robot;
+    let ground = robot.world.colliders[robot.ground_collider.unwrap()].compute_aabb();
+    assert!(
+        (ground.maxs.z + 0.001).abs() < 1e-6,
+        "ground top {}",
+        ground.maxs.z
+    );
+    robot.world.integration_parameters.dt = 1.0 / 240.0;
+    for _ in 0..240 {
+        robot.world.step();
+    }
+    let foot = robot.world.bodies[robot.links["leg"].body].translation();
+    assert!(foot.length() < 1e-3, "foot drifted to {foot:?}");
+    assert!(robot.root_pitch_rad().abs() < 1e-3);
+}
+
+#[test]
+fn cli_run_writes_the_variant() {
+    let dir = std::env::temp_dir().join(format!("aerotail-urdf-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("v.urdf");
+    let args = UrdfArgs {
+        tail_kind: MonopodTail::Aerotail,
+        tail_mass: Some(0.002),
+        inducer_area: 6e-4,
+        output: Some(out.clone()),
+        ..Default::default()
+    };
+    let text = run(&args).unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    let p = load_file(&out, &LoadOptions::default())
+        .unwrap()
+        .planar(Default::default())
+        .unwrap();
+    assert!(rel(p.params.tail.mass_kg, 0.002) < 1e-12);
+    assert_eq!(UrdfArgs::default().spec(), MonopodSpec::default());
+    let bad = UrdfArgs {
+        body_mass: -1.0,
+        ..Default::default()
+    };
+    assert!(run(&bad).unwrap_err().to_string().contains("--body-mass"));
+    std::fs::remove_dir_all(&dir).ok();
 }

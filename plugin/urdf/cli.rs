@@ -1,0 +1,100 @@
+//! `aerotail urdf`: the command-line options of the generator, and its entry point.
+
+use std::path::PathBuf;
+
+use super::error::UrdfError;
+use super::generate::{MonopodSpec, MonopodTail};
+
+/// Options of `aerotail urdf` (flatten into the binary's subcommand). Defaults: the reference robot.
+#[derive(Clone, Debug, PartialEq, clap::Args)]
+pub struct UrdfArgs {
+    /// Tail: `rw` (reaction wheel rod) or `aerotail` (light rod with two drag inducers).
+    #[arg(long, value_enum, default_value = "rw")]
+    pub tail_kind: MonopodTail,
+    /// Tail rod mass m2, kg [default: 0.010 for rw, 0.001 for aerotail].
+    #[arg(long)]
+    pub tail_mass: Option<f64>,
+    /// Body point mass m3, kg.
+    #[arg(long, default_value_t = 0.020)]
+    pub body_mass: f64,
+    /// Leg length 2 l1 (foot to body), m.
+    #[arg(long, default_value_t = 0.0812)]
+    pub leg_length: f64,
+    /// Leg mass m1, kg (the paper's leg is massless; see urdf/README.md).
+    #[arg(long, default_value_t = super::generate::REFERENCE_LEG_MASS_KG)]
+    pub leg_mass: f64,
+    /// Tail half length l2 (axle to tip), m.
+    #[arg(long, default_value_t = 0.05)]
+    pub tail_half_length: f64,
+    /// Area of each of the two inducers, m^2 (aerotail).
+    #[arg(long, default_value_t = 5e-4)]
+    pub inducer_area: f64,
+    /// Drag coefficient with the face's +z side leading (tail turning about +y).
+    #[arg(long, default_value_t = 2.0)]
+    pub cd_front: f64,
+    /// Drag coefficient with the -z side leading.
+    #[arg(long, default_value_t = 2.0)]
+    pub cd_back: f64,
+    /// Inducer span along the tail for strip integration, m [default: lumped at the tip].
+    #[arg(long)]
+    pub inducer_span: Option<f64>,
+    /// Gauss-Legendre strips when a span is given (1..=8).
+    #[arg(long, default_value_t = 4)]
+    pub inducer_span_samples: usize,
+    /// Write the URDF to this file instead of standard output.
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+}
+
+impl Default for UrdfArgs {
+    fn default() -> Self {
+        let s = MonopodSpec::default();
+        Self {
+            tail_kind: s.tail,
+            tail_mass: s.tail_mass_kg,
+            body_mass: s.body_mass_kg,
+            leg_length: s.leg_length_m,
+            leg_mass: s.leg_mass_kg,
+            tail_half_length: s.tail_half_length_m,
+            inducer_area: s.inducer_area_m2,
+            cd_front: s.cd_front,
+            cd_back: s.cd_back,
+            inducer_span: s.inducer_span_m,
+            inducer_span_samples: s.inducer_span_samples,
+            output: None,
+        }
+    }
+}
+
+impl UrdfArgs {
+    /// The generator parameters these options describe (geometry of foot and rods at defaults).
+    pub fn spec(&self) -> MonopodSpec {
+        MonopodSpec {
+            tail: self.tail_kind,
+            tail_mass_kg: self.tail_mass,
+            body_mass_kg: self.body_mass,
+            leg_length_m: self.leg_length,
+            leg_mass_kg: self.leg_mass,
+            tail_half_length_m: self.tail_half_length,
+            inducer_area_m2: self.inducer_area,
+            cd_front: self.cd_front,
+            cd_back: self.cd_back,
+            inducer_span_m: self.inducer_span,
+            inducer_span_samples: self.inducer_span_samples,
+            ..MonopodSpec::default()
+        }
+    }
+}
+
+/// Runs `aerotail urdf`: generates the variant, writes it to `--output` if given, and returns
+/// the URDF text (the binary prints it when there is no `--output`).
+pub fn run(args: &UrdfArgs) -> Result<String, UrdfError> {
+    let text = args.spec().to_urdf_string()?;
+    if let Some(path) = &args.output {
+        std::fs::write(path, &text).map_err(|source| UrdfError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(text)
+}

@@ -1,0 +1,265 @@
+//! The planar model's parameters derived from a URDF, so one file drives both engines.
+//!
+//! The URDF must have the monopod's structure: the root link's frame is the foot (the pitch
+//! pivot, axis `y`); exactly one moving joint, a hinge about `±y` whose axle sits on the root's
+//! `z` axis at height `2 l1`; the links on the root side form the rigid *body group*, the links
+//! beyond the hinge the *tail group*. All sums are in f64 from the parsed inertials, upright.
+//!
+//! | planar parameter | from the URDF | unit |
+//! | --- | --- | --- |
+//! | `l1` | half the height of the tail axle above the foot | m |
+//! | `m1`, `m3` | the uniform leg + point body with the body group's mass `M` and first moment `S` about the foot: `m3 = S/l1 − M`, `m1 = 2M − S/l1` | kg |
+//! | check | the body group's pitch inertia about the foot equals `(4/3) m1 l1² + 4 m3 l1²` (relative 1e-9) | kg·m² |
+//! | `m2` | the tail group's mass (its centre of mass must be on the axle) | kg |
+//! | `l2` | `√(3 It / m2)`, with `It` the tail group's pitch inertia about the axle (so `m2 l2²/3 = It` exactly) | m |
+//! | drag | each tail inducer: lever = its distance from the axle; its normal must be tangential (`cd_front` applies if it points along `+y × r`) | N·m·s² |
+//!
+//! Inducers on the body group are refused: the planar model has no drag on the body.
+
+use nalgebra::{Matrix3, Point3, Vector3};
+
+use super::document::{vector, JointKind, UrdfDocument};
+use super::error::UrdfError;
+use crate::aero::{Air, DragCoefficients, RotaryDrag, TipInducer};
+use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
+
+/// Relative tolerance of the structural checks (the generated files are exact to ~1e-16).
+const TOL: f64 = 1e-9;
+
+/// The planar model of a URDF, with the sums it was derived from (all in f64, upright pose,
+/// root-link frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanarFromUrdf {
+    /// The planar parameters (corrected equations, `g = 9.81`).
+    pub params: RobotParams,
+    /// Name of the tail hinge.
+    pub tail_joint: String,
+    /// Mass of every link, kg.
+    pub total_mass_kg: f64,
+    /// Centre of mass of the whole robot in the root frame, m.
+    pub com_m: [f64; 3],
+    /// The tail group's pitch inertia about its axle, kg·m².
+    pub tail_inertia_about_axle_kg_m2: f64,
+    /// The body group's (everything but the tail) pitch inertia about the foot, kg·m².
+    pub body_group_inertia_about_foot_kg_m2: f64,
+}
+
+struct Mass {
+    m: f64,
+    c: Vector3<f64>,
+    /// Inertia about the centre of mass, root frame.
+    i: Matrix3<f64>,
+}
+
+fn not_planar(doc: &UrdfDocument, message: String) -> UrdfError {
+    UrdfError::NotPlanar {
+        file: doc.file.clone(),
+        message,
+    }
+}
+
+fn close(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= TOL * scale.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Derives the planar model of a checked URDF (see the module docs for what it must look like).
+pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, UrdfError> {
+    let moving: Vec<_> = doc
+        .joints
+        .iter()
+        .filter(|j| j.kind != JointKind::Fixed)
+        .collect();
+    let tail = match moving.as_slice() {
+        [j] if j.kind.is_hinge() => *j,
+        [j] => {
+            return Err(not_planar(
+                doc,
+                format!("the tail joint `{}` must be revolute or continuous", j.name),
+            ))
+        }
+        _ => {
+            return Err(not_planar(
+                doc,
+                format!(
+                    "{} moving joints: the planar model has exactly one (the tail hinge)",
+                    moving.len()
+                ),
+            ))
+        }
+    };
+    let joint_frame = doc.link_pose_in_root(&tail.parent) * tail.origin.isometry();
+    let axis = joint_frame.rotation * vector(tail.axis);
+    if (axis.y.abs() - 1.0).abs() > TOL {
+        return Err(not_planar(
+            doc,
+            format!("the tail axis {axis:?} (root frame) is not ±y"),
+        ));
+    }
+    let axle = joint_frame.translation.vector;
+    let height = axle.z;
+    if height <= 0.0 || !close(axle.x, 0.0, height) {
+        return Err(not_planar(
+            doc,
+            format!("the tail axle at {axle:?} is not above the foot on the z axis"),
+        ));
+    }
+    let l1 = 0.5 * height;
+
+    // Which links are beyond the tail hinge?
+    let in_tail = |link: &str| {
+        let mut cur = link;
+        loop {
+            if cur == tail.child {
+                return true;
+            }
+            match doc.parent_joint(cur) {
+                Some(j) => cur = &j.parent,
+                None => return false,
+            }
+        }
+    };
+    let mut body = vec![];
+    let mut tail_masses = vec![];
+    for l in &doc.links {
+        let Some(inertial) = l.inertial else { continue };
+        let pose = doc.link_pose_in_root(&l.name);
+        let r = pose.rotation.to_rotation_matrix();
+        let mass = Mass {
+            m: inertial.mass_kg,
+            c: (pose * Point3::from(vector(inertial.origin.xyz))).coords,
+            i: r.matrix() * inertial.inertia_link_frame() * r.matrix().transpose(),
+        };
+        if in_tail(&l.name) {
+            tail_masses.push(mass);
+        } else {
+            body.push(mass);
+        }
+    }
+    // Pitch inertia about an axis along y through `p`.
+    let pitch = |ms: &[Mass], p: Vector3<f64>| -> f64 {
+        ms.iter()
+            .map(|q| q.i[(1, 1)] + q.m * ((q.c.x - p.x).powi(2) + (q.c.z - p.z).powi(2)))
+            .sum()
+    };
+    let sum = |ms: &[Mass]| -> (f64, Vector3<f64>) {
+        let m: f64 = ms.iter().map(|q| q.m).sum();
+        let s: Vector3<f64> = ms.iter().map(|q| q.c * q.m).sum();
+        (m, s)
+    };
+    let (m_body, s_body) = sum(&body);
+    let (m_tail, s_tail) = sum(&tail_masses);
+    if m_tail <= 0.0 {
+        return Err(not_planar(doc, "the tail has no mass".into()));
+    }
+    let c_tail = s_tail / m_tail;
+    if !close(c_tail.x, axle.x, height) || !close(c_tail.z, axle.z, height) {
+        return Err(not_planar(
+            doc,
+            format!("the tail's centre of mass {c_tail:?} is not on its axle {axle:?}"),
+        ));
+    }
+    if !close(s_body.x, 0.0, s_body.z) {
+        return Err(not_planar(
+            doc,
+            "the body's centre of mass is not above the foot when upright".into(),
+        ));
+    }
+    let m3 = s_body.z / l1 - m_body;
+    let m1 = 2.0 * m_body - s_body.z / l1;
+    let (m1, m3) = (clamp_tiny(m1, m_body), clamp_tiny(m3, m_body));
+    if m1 < 0.0 || m3 < 0.0 {
+        return Err(not_planar(
+            doc,
+            format!("the body group (mass {m_body} kg, centre of mass at z = {} m) is not a uniform leg of length {height} m plus a point mass at its top", s_body.z / m_body),
+        ));
+    }
+    let j_body = pitch(&body, Vector3::zeros());
+    let j_model = 4.0 / 3.0 * m1 * l1 * l1 + 4.0 * m3 * l1 * l1;
+    if !close(j_body, j_model, j_model) {
+        return Err(not_planar(
+            doc,
+            format!("the body group's pitch inertia about the foot is {j_body} kg m^2; a uniform leg plus point body with its mass and centre of mass has {j_model}"),
+        ));
+    }
+    let it = pitch(&tail_masses, axle);
+
+    let mut tips = vec![];
+    for d in &doc.inducers {
+        if !in_tail(&d.link) {
+            return Err(not_planar(doc, format!("inducer `{}` is on link `{}`, not on the tail: the planar model has no drag on the body", d.name, d.link)));
+        }
+        let frame = doc.link_pose_in_root(&d.link) * d.origin.isometry();
+        let r = frame.translation.vector - axle;
+        let r = Vector3::new(r.x, 0.0, r.z);
+        let lever = r.norm();
+        let normal = frame.rotation * Vector3::z();
+        let travel = Vector3::y().cross(&r) / lever.max(f64::MIN_POSITIVE);
+        let cos = normal.dot(&travel);
+        if lever <= 0.0 || (cos.abs() - 1.0).abs() > 1e-6 {
+            return Err(not_planar(doc, format!("inducer `{}`: its normal must be tangential to the tail's rotation (|cos| = {:.6})", d.name, cos.abs())));
+        }
+        if d.inducer.span_m.is_some() {
+            let span_dir = frame.rotation * Vector3::x();
+            if (span_dir.dot(&r).abs() / lever - 1.0).abs() > 1e-6 {
+                return Err(not_planar(
+                    doc,
+                    format!("inducer `{}`: its span (local x) must be radial", d.name),
+                ));
+            }
+        }
+        let mut inducer = d.inducer;
+        if cos < 0.0 {
+            inducer.cd = DragCoefficients {
+                front: inducer.cd.back,
+                back: inducer.cd.front,
+            };
+        }
+        tips.push(TipInducer {
+            inducer,
+            lever_m: lever,
+        });
+    }
+    let drag = RotaryDrag::from_inducers(&tips, air);
+    let params = RobotParams {
+        leg_mass_kg: m1,
+        leg_half_length_m: l1,
+        body_mass_kg: m3,
+        gravity_m_s2: super::loader::GRAVITY_M_S2,
+        tail: TailParams {
+            kind: if tips.is_empty() {
+                TailKind::Rw
+            } else {
+                TailKind::MassDrag
+            },
+            mass_kg: m_tail,
+            half_length_m: (3.0 * it / m_tail).sqrt(),
+            rotor_mass_kg: 0.0,
+            rotor_inertia_kg_m2: 0.0,
+            drag,
+        },
+        equations: EquationSet::Corrected,
+    };
+    params.validate().map_err(|source| UrdfError::Planar {
+        file: doc.file.clone(),
+        source,
+    })?;
+    let total = m_body + m_tail;
+    let com = (s_body + s_tail) / total;
+    Ok(PlanarFromUrdf {
+        params,
+        tail_joint: tail.name.clone(),
+        total_mass_kg: total,
+        com_m: [com.x, com.y, com.z],
+        tail_inertia_about_axle_kg_m2: it,
+        body_group_inertia_about_foot_kg_m2: j_body,
+    })
+}
+
+/// Rounding can leave `-1e-19` where the URDF means 0.
+fn clamp_tiny(x: f64, scale: f64) -> f64 {
+    if x < 0.0 && x > -TOL * scale {
+        0.0
+    } else {
+        x
+    }
+}
