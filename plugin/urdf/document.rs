@@ -288,7 +288,7 @@ fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
             cx.number(
                 inertia,
                 name,
-                Some(0.0),
+                None,
                 |_| true,
                 "a finite product of inertia, kg m^2",
             )?
