@@ -2,6 +2,10 @@
 //!
 //! (module docs: see below)
 
+// The errors carry file, line, column, element, attribute and value by design; loading is not a
+// hot path, so their size does not matter.
+#![allow(clippy::result_large_err)]
+
 mod cli;
 mod document;
 mod error;

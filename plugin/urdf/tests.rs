@@ -29,36 +29,6 @@ fn planar_passive_fall(p: &RobotParams, theta0: f64, h: f64, steps: usize) -> Ve
     out
 }
 
-fn fall_rms_deg(tail: MonopodTail, dt: f64, iters: usize, leg_mass: f64) -> (f64, f64) {
-    let spec = MonopodSpec {
-        tail,
-        leg_mass_kg: leg_mass,
-        ..Default::default()
-    };
-    let xml = spec.to_urdf_string().unwrap();
-    let tilt = 10f64.to_radians();
-    let theta0 = PI - tilt;
-    let opts = LoadOptions {
-        initial_pitch_rad: theta0 - PI,
-        ..Default::default()
-    };
-    let mut robot = load_str(&xml, "<test>", &opts).unwrap();
-    robot.world.integration_parameters.dt = dt as f32;
-    robot.world.integration_parameters.num_solver_iterations = iters;
-    let steps = (1.0 / dt).round() as usize;
-    let sub = 20;
-    let planar = planar_passive_fall(&spec.robot_params(), theta0, dt / sub as f64, steps * sub);
-    assert_relative_eq!(robot.planar_theta1(), theta0, epsilon = 1e-6);
-    let (mut sum, mut max) = (0.0, 0.0f64);
-    for k in 1..=steps {
-        robot.world.step();
-        let d = robot.planar_theta1() - planar[k * sub];
-        let e = (d - (d / (2.0 * PI)).round() * 2.0 * PI).to_degrees();
-        sum += e * e;
-        max = max.max(e.abs());
-    }
-    ((sum / steps as f64).sqrt(), max)
-}
 fn load(xml: &str, opts: LoadOptions) -> LoadedRobot {
     load_str(xml, "<test>", &opts).unwrap()
 }
