@@ -8,6 +8,7 @@
 //! - [`control`]: the computed-torque balance controller shared by both engines.
 //! - [`rapier`]: drag inducers on rapier rigid bodies, implicit and stable at game time steps.
 //! - [`report`]: PNG figures (panels of labelled line/point series) with a bundled font.
+//! - [`urdf`]: the monopod URDF with drag inducers: rapier loading, planar parameters, variants.
 #![warn(missing_docs)]
 
 pub mod aero;
@@ -17,3 +18,4 @@ pub mod planar;
 pub mod rapier;
 pub mod report;
 pub mod scene;
+pub mod urdf;
