@@ -45,6 +45,8 @@ enum Command {
         #[arg(long)]
         tail: Option<String>,
     },
+    /// Write a URDF variant of the monopod from parameters (stdout without -o).
+    Urdf(aerotail::urdf::UrdfArgs),
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,6 +82,13 @@ fn real_main() -> Result<()> {
             set,
             tail,
         }) => run_scene(&scene, engine, &out, set, tail.as_deref()),
+        Some(Command::Urdf(args)) => {
+            let text = aerotail::urdf::run(&args)?;
+            if args.output.is_none() {
+                print!("{text}");
+            }
+            Ok(())
+        }
     }
 }
 

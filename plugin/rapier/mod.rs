@@ -78,6 +78,7 @@
 //! ```
 
 mod drag;
+pub mod monopod;
 mod solve;
 pub mod standalone;
 mod telemetry;

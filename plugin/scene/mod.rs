@@ -15,6 +15,8 @@ use crate::experiments::ParamSet;
 use crate::planar::{
     Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailKind, TailParams,
 };
+use crate::rapier::monopod::{MonopodError, MonopodOptions, MonopodRun, MonopodSim, Push};
+use crate::urdf::{self, BaseMode, MonopodSpec, MonopodTail, UrdfDocument};
 use std::path::{Path, PathBuf};
 
 /// Error in a scene file: always names the file and the key.
@@ -113,9 +115,31 @@ pub struct Case {
     pub dt_s: f64,
     /// Scheme.
     pub integrator: Integrator,
+    /// The 3D robot and the rapier settings, when the scene has a `[rapier]` section or a URDF.
+    pub rapier: Option<RapierCase>,
+}
+
+/// The 3D side of a case: the URDF (read or generated) and the monopod options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RapierCase {
+    /// URDF text.
+    pub urdf_xml: String,
+    /// Where it came from (a path, or `generated from SCENE`), for errors.
+    pub urdf_file: String,
+    /// Monopod options (base, step, solver, friction, gains, limits, pushes...).
+    pub options: MonopodOptions,
 }
 
 impl Case {
+    /// Runs it in 3D (rapier); `None` when the case has no 3D robot.
+    pub fn run_rapier(&self) -> Option<Result<MonopodRun, MonopodError>> {
+        let r = self.rapier.as_ref()?;
+        Some(
+            MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
+                .and_then(|sim| sim.run(self.duration_s)),
+        )
+    }
+
     /// Runs it on the planar model, recording every step.
     pub fn run_planar(&self) -> Vec<Sample> {
         self.model.simulate(
@@ -260,14 +284,161 @@ impl Scene {
         Ok(out)
     }
 
-    fn case(
+    /// The planar twin of a 3D robot, and the robot: from the tail's `urdf` file, or generated
+    /// by the monopod generator from the scene's keys.
+    fn urdf_params(
         &self,
         c: &Checker,
         set: ParamSet,
         name: &str,
         t: &TailSection,
         value: Option<f64>,
-    ) -> Result<Case, SceneError> {
+    ) -> Result<(RobotParams, (String, String)), SceneError> {
+        let s = &self.content;
+        let key = |k: &str| format!("tails.{name}.{k}");
+        let air = Air {
+            density_kg_m3: c.num("air.density_kg_m3", s.air.density_kg_m3, crate::aero::AIR_DENSITY_SEA_LEVEL, 0.0, false)?,
+        };
+        let (xml, file) = match &t.urdf {
+            Some(path) => {
+                let given = [
+                    ("mass_kg", t.mass_kg.is_some()),
+                    ("mass_ratio_to_body", t.mass_ratio_to_body.is_some()),
+                    ("half_length_m", t.half_length_m.is_some()),
+                    ("rotor_mass_kg", t.rotor_mass_kg.is_some()),
+                    ("rotor_inertia_kg_m2", t.rotor_inertia_kg_m2.is_some()),
+                    ("inducer_area_m2", t.inducer_area_m2.is_some()),
+                    ("inducer_count", t.inducer_count.is_some()),
+                    ("cd_front", t.cd_front.is_some()),
+                    ("cd_back", t.cd_back.is_some()),
+                    ("inducer_span_m", t.inducer_span_m.is_some()),
+                ];
+                if let Some((k, _)) = given.iter().find(|(_, g)| *g) {
+                    return Err(c.invalid(&key(k), "set", "nothing: the tail comes from the URDF file"));
+                }
+                let r = &s.robot;
+                if r.leg_mass_kg.is_some() || r.leg_half_length_m.is_some() || r.body_mass_kg.is_some() {
+                    return Err(c.invalid("robot", "set", "no [robot] keys: the robot comes from the URDF file"));
+                }
+                if matches!(s.sweep.as_ref().map(|w| w.parameter), Some(SweepParameter::BodyMassKg | SweepParameter::RwMassPct)) {
+                    return Err(c.invalid("sweep.parameter", "a mass", "correction_deg with a URDF file (generate the robot to sweep masses)"));
+                }
+                let base = self.file.parent().unwrap_or(Path::new("."));
+                let resolved = [base.join(path), PathBuf::from(path)].into_iter().find(|p| p.exists());
+                let Some(resolved) = resolved else {
+                    return Err(c.invalid(&key("urdf"), path, "an existing URDF file (relative to the scene or the working directory)"));
+                };
+                let xml = std::fs::read_to_string(&resolved).map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
+                (xml, resolved.display().to_string())
+            }
+            None => {
+                let mut p = self.scene_params(c, set, name, t, value)?;
+                if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
+                    return Err(c.invalid(&key("rotor_mass_kg"), "set", "no rotor in a generated 3D robot (not in the URDF generator)"));
+                }
+                if t.inducer_count.is_some_and(|n| n != 2) {
+                    return Err(c.invalid(&key("inducer_count"), t.inducer_count.unwrap_or(2), "2 inducers in a generated 3D robot"));
+                }
+                if p.leg_mass_kg == 0.0 {
+                    // A massless leg is not simulable in 3D: the generator's 1 g (urdf/README.md).
+                    p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
+                }
+                let spec = MonopodSpec {
+                    tail: if t.kind == TailKind::Rw { MonopodTail::Rw } else { MonopodTail::Aerotail },
+                    tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
+                    body_mass_kg: p.body_mass_kg,
+                    leg_length_m: 2.0 * p.leg_half_length_m,
+                    leg_mass_kg: p.leg_mass_kg,
+                    tail_half_length_m: p.tail.half_length_m,
+                    inducer_area_m2: t.inducer_area_m2.unwrap_or(5e-4),
+                    cd_front: t.cd_front.unwrap_or(2.0),
+                    cd_back: t.cd_back.unwrap_or(2.0),
+                    inducer_span_m: t.inducer_span_m,
+                    ..MonopodSpec::default()
+                };
+                let xml = spec.to_urdf_string().map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
+                (xml, format!("{} (tail `{name}`, generated)", self.file.display()))
+            }
+        };
+        let doc = UrdfDocument::parse(&xml, &file).map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
+        let derived = urdf::planar_from_urdf(&doc, air).map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
+        let mut params = derived.params;
+        if let Some(g) = s.robot.gravity_m_s2 {
+            if g != params.gravity_m_s2 {
+                return Err(c.invalid("robot.gravity_m_s2", g, "9.81 with a 3D robot (rapier's gravity)"));
+            }
+        }
+        match (t.kind, params.tail.drag.is_zero()) {
+            (TailKind::Rw, false) => return Err(c.invalid(&key("kind"), "rw", "mass-drag or aerotail: the URDF's tail has inducers")),
+            (TailKind::MassDrag | TailKind::Aerotail, true) => {
+                return Err(c.invalid(&key("kind"), t.kind.name(), "rw: the URDF's tail has no inducers"))
+            }
+            _ => {}
+        }
+        params.tail.kind = t.kind;
+        if t.kind == TailKind::Aerotail {
+            // The planar twin is the massless ideal of the same geometry.
+            params.tail.mass_kg = 0.0;
+            params.tail.rotor_inertia_kg_m2 = 0.0;
+        }
+        Ok((params, (xml, file)))
+    }
+
+    /// The monopod options of the `[rapier]` section.
+    fn rapier_options(&self, c: &Checker, urdf: (String, String), drive: &Drive, correction_deg: f64, set: ParamSet) -> Result<RapierCase, SceneError> {
+        let d = RapierSection::default();
+        let r = self.content.rapier.as_ref().unwrap_or(&d);
+        let Drive::Balance(ctl) = drive else {
+            return Err(c.invalid("controller.kind", "constant-torque", "computed-torque for a 3D monopod"));
+        };
+        let defaults = MonopodOptions::default();
+        let mut pushes: Vec<Push> = r.pushes.iter().map(|p| Push { time_s: p.time_s, impulse_n_s: p.impulse_n_s }).collect();
+        if let Some(every) = r.push_every_s {
+            let every = c.num("rapier.push_every_s", Some(every), 0.0, 0.0, true)?;
+            let impulse = r.push_impulse_n_s.ok_or_else(|| c.invalid("rapier.push_impulse_n_s", "missing", "an impulse in N s with push_every_s"))?;
+            let n = (self.content.run.duration_s / every).floor() as usize;
+            if n > 100_000 {
+                return Err(c.invalid("rapier.push_every_s", every, "at most 100000 pushes in the run"));
+            }
+            for i in 1..=n {
+                let sign = if i % 2 == 0 { -1.0 } else { 1.0 };
+                pushes.push(Push { time_s: i as f64 * every, impulse_n_s: sign * impulse });
+            }
+            pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        }
+        let _ = set;
+        Ok(RapierCase {
+            urdf_xml: urdf.0,
+            urdf_file: urdf.1,
+            options: MonopodOptions {
+                base: match r.base.unwrap_or_default() {
+                    BaseSection::Pinned => BaseMode::Pinned,
+                    BaseSection::Contact => BaseMode::Contact,
+                },
+                correction_deg,
+                dt_s: c.num("rapier.dt_s", r.dt_s, defaults.dt_s, 0.0, true)?,
+                solver_iterations: r.solver_iterations.unwrap_or(defaults.solver_iterations),
+                friction: c.num("rapier.friction", r.friction, defaults.friction, 0.0, false)?,
+                pillar_half_width_m: c.num("rapier.pillar_half_width_m", r.pillar_half_width_m, defaults.pillar_half_width_m, 0.0, true)?,
+                gains: ctl.gains,
+                limits: ctl.limits,
+                air: defaults.air,
+                pushes,
+                fall_tilt_deg: r.fall_tilt_deg,
+                spin_only_airspeed: r.airspeed == Some(AirspeedSection::SpinOnly),
+            },
+        })
+    }
+
+    /// The planar robot of a scene tail given by its keys (no URDF).
+    fn scene_params(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+    ) -> Result<RobotParams, SceneError> {
         let s = &self.content;
         let param = s.sweep.as_ref().map(|sw| sw.parameter);
         let sweep = |p: SweepParameter| if param == Some(p) { value } else { None };
@@ -376,9 +547,7 @@ impl Scene {
             )?,
             drag,
         };
-        let run = &s.run;
-        let mode = run.mode.unwrap_or_default();
-        let params = RobotParams {
+        Ok(RobotParams {
             leg_mass_kg: c.num(
                 "robot.leg_mass_kg",
                 r.leg_mass_kg,
@@ -397,7 +566,32 @@ impl Scene {
             gravity_m_s2: c.num("robot.gravity_m_s2", r.gravity_m_s2, 9.81, 0.0, false)?,
             tail,
             equations: r.equations.unwrap_or(set.equations()),
+        })
+    }
+
+    fn case(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+    ) -> Result<Case, SceneError> {
+        let s = &self.content;
+        let run = &s.run;
+        let mode = run.mode.unwrap_or_default();
+        let (params, robot3d) = if t.urdf.is_some() || s.rapier.is_some() {
+            if mode == RunMode::Standalone {
+                return Err(c.invalid("rapier", "set", "no [rapier] section and no urdf in standalone mode"));
+            }
+            let (params, urdf) = self.urdf_params(c, set, name, t, value)?;
+            (params, Some(urdf))
+        } else {
+            (self.scene_params(c, set, name, t, value)?, None)
         };
+        let tail = params.tail;
+        let param = s.sweep.as_ref().map(|sw| sw.parameter);
+        let sweep = |p: SweepParameter| if param == Some(p) { value } else { None };
         let model = match mode {
             RunMode::Balance => PlanarModel::new(params),
             RunMode::Standalone => PlanarModel::standalone(tail),
@@ -472,6 +666,10 @@ impl Scene {
             }
             RunMode::Standalone => PlanarState::default(),
         };
+        let rapier = match robot3d {
+            Some(urdf) => Some(self.rapier_options(c, urdf, &drive, correction, set)?),
+            None => None,
+        };
         Ok(Case {
             tail_name: name.to_string(),
             tail_kind: t.kind,
@@ -482,6 +680,7 @@ impl Scene {
             duration_s,
             dt_s,
             integrator: run.integrator.unwrap_or_default(),
+            rapier,
         })
     }
 }

@@ -30,6 +30,8 @@ pub struct SceneFile {
     pub run: RunSection,
     /// An optional sweep over one parameter.
     pub sweep: Option<SweepSection>,
+    /// The 3D engine's settings (`aerotail run --engine rapier|both`).
+    pub rapier: Option<RapierSection>,
 }
 
 /// `[robot]`: the double-rod robot. Unset keys come from the parameter set.
@@ -74,6 +76,11 @@ pub struct TailSection {
     pub cd_back: Option<f64>,
     /// Radial span of each inducer, m, ending at the tip (strip integration, eq. 12). Default: lumped at the tip (eq. 13).
     pub inducer_span_m: Option<f64>,
+    /// A monopod URDF (path relative to the scene file's directory, or to the working
+    /// directory): the robot of both engines. With it, `[robot]` and the tail's mass, length,
+    /// rotor and inducer keys come from the file and must not be given; `kind` picks the planar
+    /// twin (`rw`, `mass-drag` of the same mass, or the massless `aerotail` ideal).
+    pub urdf: Option<String>,
 }
 
 /// `[air]`.
@@ -160,4 +167,63 @@ pub struct SweepSection {
     pub parameter: SweepParameter,
     /// The values, in the parameter's unit.
     pub values: Vec<f64>,
+}
+
+/// How the robot meets the world in 3D.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum BaseSection {
+    /// The foot pinned to the world by a revolute joint about `y` (the planar model's joint 1).
+    #[default]
+    Pinned,
+    /// The foot stands on a pillar, held only by contact and friction.
+    Contact,
+}
+
+/// Which airspeed the inducers see in 3D.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum AirspeedSection {
+    /// The full airspeed `v + ω × r − wind` (default: the physics).
+    #[default]
+    Full,
+    /// Only the spin `ω × r` about each body's centre of mass: the planar model's assumption.
+    SpinOnly,
+}
+
+/// A push of the body.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PushSection {
+    /// When, s.
+    pub time_s: f64,
+    /// Impulse along world `x`, N·s.
+    pub impulse_n_s: f64,
+}
+
+/// `[rapier]`: the 3D engine.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RapierSection {
+    /// `pinned` (default) or `contact`.
+    pub base: Option<BaseSection>,
+    /// rapier's time step, s. Default 1e-3.
+    pub dt_s: Option<f64>,
+    /// rapier's solver iterations. Default 8.
+    pub solver_iterations: Option<usize>,
+    /// Friction coefficient of foot and ground. Default 1.0.
+    pub friction: Option<f64>,
+    /// Half width of the pillar the foot stands on (contact), m. Default 0.02.
+    pub pillar_half_width_m: Option<f64>,
+    /// `full` (default) or `spin-only`.
+    pub airspeed: Option<AirspeedSection>,
+    /// Pushes at given times.
+    #[serde(default)]
+    pub pushes: Vec<PushSection>,
+    /// Periodic pushes: every this many seconds, from `push_every_s` on. Default none.
+    pub push_every_s: Option<f64>,
+    /// Impulse of each periodic push, N·s; the sign alternates. Default 0.
+    pub push_impulse_n_s: Option<f64>,
+    /// Tilt from upright that counts as a fall, degrees. Default 150 (pinned), 85 (contact).
+    pub fall_tilt_deg: Option<f64>,
 }

@@ -1,0 +1,430 @@
+//! The monopod in rapier: the URDF robot, its drag inducers, the balance law and an ideal
+//! torque actuator, stepped and sampled like the planar model.
+//!
+//! Each step of [`MonopodSim::step`]:
+//!
+//! 1. reads the leg's pitch and pitch rate from rapier, as an IMU on the leg would
+//!    (`θ1 = π + pitch`, pitch about world `y`, `ω1` = the leg's angular velocity about `y`),
+//!    and the tail's speed `φ̇` (its angular velocity about `y`);
+//! 2. asks the [`BalanceController`] of `plugin/control` for the motor torque `τ` and applies it
+//!    as an ideal actuator: `+τ` on the tail and `−τ` on the body link, about the joint axis;
+//! 3. applies a push (a force `J/dt` on the body link for one step) when one is due;
+//! 4. steps the world through [`DragInducerSet::step_world`] (drag solved implicitly per body,
+//!    the user's — here the actuator's — torques kept);
+//! 5. accumulates the motor energy `τ ω2` (trapezoid over the step) and records a [`Sample`] of
+//!    the state at the step's start (the planar CSV columns) and, in contact mode, the foot's
+//!    normal force, friction use, slip and roll.
+//!
+//! # Time step and solver
+//!
+//! `dt = 1 ms` by default: the 1 g AeroTail's drag time constant `It/(2Kφ̇)` is about 8 ms at
+//! 355 rad/s, the balancing motion lasts 0.1–1 s, and the 3D-vs-planar bar (0.2° RMS) is met at
+//! 1 ms with margin. The pinned robot is one reduced-coordinate multibody (no constraint to
+//! iterate: the solver iterations do not matter); in contact mode the foot contact is solved by
+//! rapier's PGS with `solver_iterations` (default 8: the knife edge carries the whole robot's
+//! weight and the friction that keeps it from sliding).
+
+use crate::aero::Air;
+use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
+use crate::planar::{RobotParams, Sample};
+use crate::rapier::{DragError, DragInducerSet, InducerHandle};
+use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot, UrdfError};
+use rapier3d::prelude::*;
+
+/// Error building or running the 3D monopod.
+#[derive(Debug, thiserror::Error)]
+pub enum MonopodError {
+    /// The URDF could not be loaded, or is not a monopod.
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+    /// An inducer or a step was refused by the drag plugin.
+    #[error("drag: {0}")]
+    Drag(#[from] DragError),
+    /// An option is out of range.
+    #[error("invalid {field} = {value}: expected {expected}")]
+    Option {
+        /// The option's name (the scene key).
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The URDF lacks a joint or link the monopod needs.
+    #[error("{file}: {message}")]
+    Structure {
+        /// The URDF file.
+        file: String,
+        /// What is missing.
+        message: String,
+    },
+}
+
+/// A push on the body during balancing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Push {
+    /// When, s.
+    pub time_s: f64,
+    /// Impulse along world `x` at the body link, N·s (delivered as a force over one step).
+    pub impulse_n_s: f64,
+}
+
+/// Options of the 3D monopod run, with `..Default::default()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonopodOptions {
+    /// Pinned foot or contact. Default [`BaseMode::Pinned`].
+    pub base: BaseMode,
+    /// Correction angle `π − θ1(0)`, degrees. Default 90.
+    pub correction_deg: f64,
+    /// Time step, s. Default 1e-3.
+    pub dt_s: f64,
+    /// rapier solver iterations. Default 8.
+    pub solver_iterations: usize,
+    /// Friction coefficient of the foot and the ground. Default 1.0.
+    pub friction: f64,
+    /// Half width of the pillar the foot stands on (contact mode), m. Default 0.02.
+    pub pillar_half_width_m: f64,
+    /// PD gains. Default: the reference set (16.34 1/s², 3.99 1/s).
+    pub gains: PdGains,
+    /// Motor limits. Default none.
+    pub limits: MotorLimits,
+    /// Air. Default sea level.
+    pub air: Air,
+    /// Pushes, in time order. Default none.
+    pub pushes: Vec<Push>,
+    /// Tilt from upright beyond which the robot has fallen, degrees. Default 150 (pinned), 85 (contact).
+    pub fall_tilt_deg: Option<f64>,
+    /// Inducers see only their body's spin (`ω × r`), not its translation: the planar model's
+    /// assumption (the air moves with each body's centre of mass). Default `false` (the physics).
+    pub spin_only_airspeed: bool,
+}
+
+impl Default for MonopodOptions {
+    fn default() -> Self {
+        Self {
+            base: BaseMode::Pinned,
+            correction_deg: 90.0,
+            dt_s: 1e-3,
+            solver_iterations: 8,
+            friction: 1.0,
+            pillar_half_width_m: 0.02,
+            gains: PdGains { kp: 16.34, kd: 3.99 },
+            limits: MotorLimits::default(),
+            air: Air::default(),
+            pushes: Vec::new(),
+            fall_tilt_deg: None,
+            spin_only_airspeed: false,
+        }
+    }
+}
+
+/// What the foot does in a contact run.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct FootSample {
+    /// Normal force of the ground on the foot, N.
+    pub normal_force_n: f64,
+    /// Friction force magnitude over normal force (0 without contact).
+    pub friction_ratio: f64,
+    /// Horizontal displacement of the foot from its start, m (signed along `x`).
+    pub slip_x_m: f64,
+    /// Horizontal displacement along `y`, m.
+    pub slip_y_m: f64,
+    /// Height of the foot above its start, m.
+    pub lift_m: f64,
+    /// Roll of the leg (tilt about world `x`), degrees.
+    pub roll_deg: f64,
+    /// Yaw of the leg about world `z`, degrees.
+    pub yaw_deg: f64,
+}
+
+/// A finished 3D run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonopodRun {
+    /// The planar columns, one per step.
+    pub samples: Vec<Sample>,
+    /// The foot, one per step (contact mode; zeros when pinned).
+    pub foot: Vec<FootSample>,
+    /// When the robot fell (tilt beyond the fall limit, or a non-finite state), s.
+    pub fell_at_s: Option<f64>,
+}
+
+/// The 3D monopod, ready to step.
+pub struct MonopodSim {
+    robot: LoadedRobot,
+    drag: DragInducerSet,
+    tail_inducers: Vec<InducerHandle>,
+    controller: BalanceController,
+    planar: RobotParams,
+    leg: RigidBodyHandle,
+    body: RigidBodyHandle,
+    tail: RigidBodyHandle,
+    foot: Option<ColliderHandle>,
+    foot_start: Vector,
+    options: MonopodOptions,
+    steps: u64,
+    theta2: f64,
+    energy_abs: f64,
+    energy_signed: f64,
+    next_push: usize,
+    fall_tilt_rad: f64,
+}
+
+fn check(field: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), MonopodError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(MonopodError::Option { field, value, expected })
+    }
+}
+
+impl MonopodSim {
+    /// Loads the URDF text (`file` names it in errors) with the options.
+    pub fn from_urdf_str(xml: &str, file: &str, options: MonopodOptions) -> Result<Self, MonopodError> {
+        let o = &options;
+        check("rapier.dt_s", o.dt_s, o.dt_s > 0.0 && o.dt_s <= 0.1, "a time step in (0, 0.1] s")?;
+        check("run.correction_deg", o.correction_deg, (0.0..=180.0).contains(&o.correction_deg), "0..=180 degrees")?;
+        check("rapier.friction", o.friction, o.friction >= 0.0, "a friction coefficient >= 0")?;
+        check("rapier.pillar_half_width_m", o.pillar_half_width_m, o.pillar_half_width_m > 0.0, "a half width > 0 m")?;
+        if o.solver_iterations == 0 || o.solver_iterations > 1000 {
+            return Err(MonopodError::Option {
+                field: "rapier.solver_iterations",
+                value: o.solver_iterations as f64,
+                expected: "1..=1000 iterations",
+            });
+        }
+        for p in &o.pushes {
+            check("rapier.pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
+            check("rapier.pushes.impulse_n_s", p.impulse_n_s, true, "a finite impulse in N s")?;
+        }
+        let load = LoadOptions {
+            base: o.base,
+            initial_pitch_rad: -o.correction_deg.to_radians(),
+            friction: o.friction,
+            ground_half_extent_m: o.pillar_half_width_m,
+        };
+        let mut robot = urdf::load_str(xml, file, &load)?;
+        let derived = robot.planar(o.air)?;
+        let tail_joint = robot.joints.get(&derived.tail_joint).ok_or_else(|| MonopodError::Structure {
+            file: file.to_string(),
+            message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
+        })?;
+        let (body, tail) = (tail_joint.parent, tail_joint.child);
+        let leg = robot.body(&robot.root_link.clone()).ok_or_else(|| MonopodError::Structure {
+            file: file.to_string(),
+            message: format!("no body for the root link `{}`", robot.root_link),
+        })?;
+        robot.world.integration_parameters.dt = o.dt_s as Real;
+        robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
+        let mut drag = DragInducerSet::with_atmosphere(o.air, Box::new(crate::aero::NoWind))?;
+        let mut tail_inducers = Vec::new();
+        for ind in &robot.inducers {
+            let h = drag.add(ind.body, ind.frame_local, ind.inducer)?;
+            if ind.body == tail {
+                tail_inducers.push(h);
+            }
+        }
+        let foot = robot.links.get(&robot.root_link).and_then(|l| l.colliders.first().copied());
+        let foot_start = robot.world.bodies[leg].translation();
+        let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
+        controller.limits = o.limits;
+        let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(match o.base {
+            BaseMode::Pinned => 150.0,
+            BaseMode::Contact => 85.0,
+        });
+        Ok(Self {
+            robot,
+            drag,
+            tail_inducers,
+            controller,
+            planar: derived.params,
+            leg,
+            body,
+            tail,
+            foot,
+            foot_start,
+            fall_tilt_rad: fall_tilt_deg.to_radians(),
+            options,
+            steps: 0,
+            theta2: 0.0,
+            energy_abs: 0.0,
+            energy_signed: 0.0,
+            next_push: 0,
+        })
+    }
+
+    /// Reads and loads a URDF file.
+    pub fn from_urdf_file(path: &std::path::Path, options: MonopodOptions) -> Result<Self, MonopodError> {
+        let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_urdf_str(&xml, &path.display().to_string(), options)
+    }
+
+    /// The planar parameters derived from the URDF (the planar twin of this robot).
+    pub fn planar_params(&self) -> &RobotParams {
+        &self.planar
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &BalanceController {
+        &self.controller
+    }
+
+    /// The loaded robot (world, handles by name).
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
+    }
+
+    /// The drag plugin (telemetry per inducer).
+    pub fn drag(&self) -> &DragInducerSet {
+        &self.drag
+    }
+
+    /// Simulation time, s.
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.options.dt_s
+    }
+
+    fn axis_world(&self) -> Vector {
+        self.robot.world.bodies[self.body].position().rotation * Vector::Y
+    }
+
+    /// `(θ1, ω1, φ̇)` as the IMU and the motor encoder read them.
+    fn reading(&self) -> (f64, f64, f64) {
+        let b = &self.robot.world.bodies;
+        let axis = self.axis_world();
+        let omega1 = b[self.leg].angvel().dot(axis) as f64;
+        let tail_speed = b[self.tail].angvel().dot(axis) as f64;
+        (self.robot.planar_theta1(), omega1, tail_speed)
+    }
+
+    fn foot_sample(&self) -> FootSample {
+        let b = &self.robot.world.bodies;
+        let leg = &b[self.leg];
+        let p = leg.translation() - self.foot_start;
+        let z = leg.position().rotation * Vector::Z;
+        let x = leg.position().rotation * Vector::X;
+        let mut out = FootSample {
+            slip_x_m: p.x as f64,
+            slip_y_m: p.y as f64,
+            lift_m: p.z as f64,
+            roll_deg: (-(z.y as f64)).atan2((z.x as f64).hypot(z.z as f64)).to_degrees(),
+            yaw_deg: (x.y as f64).atan2(x.x as f64).to_degrees(),
+            ..Default::default()
+        };
+        let (Some(foot), Some(ground)) = (self.foot, self.robot.ground_collider) else {
+            return out;
+        };
+        let Some(pair) = self.robot.world.narrow_phase.contact_pair(foot, ground) else {
+            return out;
+        };
+        let dt = self.options.dt_s;
+        let (mut normal, mut tangent) = (0.0, 0.0);
+        for m in pair.manifolds() {
+            let mut t = [0.0f64; 2];
+            for pt in &m.points {
+                normal += pt.data.impulse as f64;
+                t[0] += pt.data.tangent_impulse[0] as f64;
+                t[1] += pt.data.tangent_impulse[1] as f64;
+            }
+            tangent += t[0].hypot(t[1]);
+        }
+        out.normal_force_n = normal / dt;
+        out.friction_ratio = if normal > 0.0 { tangent / normal } else { 0.0 };
+        out
+    }
+
+    /// One step; returns the sample of the state at the step's start, and the foot after the step.
+    pub fn step(&mut self) -> Result<(Sample, FootSample), MonopodError> {
+        let dt = self.options.dt_s;
+        let t = self.time_s();
+        let (theta1, omega1, tail_speed) = self.reading();
+        let omega2 = tail_speed - omega1;
+        let tau = self.controller.motor_torque(&BodyReading {
+            theta1,
+            omega1,
+            motor_speed: omega2,
+        });
+        let axis = self.axis_world();
+        let push = match self.options.pushes.get(self.next_push) {
+            Some(p) if p.time_s <= t + 0.5 * dt => {
+                self.next_push += 1;
+                p.impulse_n_s / dt
+            }
+            _ => 0.0,
+        };
+        {
+            let bodies = &mut self.robot.world.bodies;
+            let tail = &mut bodies[self.tail];
+            tail.reset_torques(true);
+            tail.add_torque(axis * tau as Real, true);
+            let body = &mut bodies[self.body];
+            body.reset_torques(true);
+            body.add_torque(-axis * tau as Real, true);
+            body.reset_forces(true);
+            if push != 0.0 {
+                body.add_force(Vector::X * push as Real, true);
+            }
+        }
+        if std::env::var("AEROTAIL_COMOVING").is_ok() {
+            let v = self.robot.world.bodies[self.tail].linvel();
+            self.drag.set_wind(Box::new(crate::aero::UniformWind(nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64))));
+        }
+        self.drag.step_world(&mut self.robot.world)?;
+        let tau_aero: f64 = -self
+            .tail_inducers
+            .iter()
+            .filter_map(|&h| self.drag.telemetry(h))
+            .map(|tm| tm.torque_com_world.dot(&nalgebra::Vector3::new(axis.x as f64, axis.y as f64, axis.z as f64)))
+            .sum::<f64>();
+        let sample = Sample {
+            t,
+            theta1,
+            omega1,
+            theta2: self.theta2,
+            omega2,
+            tail_speed,
+            tau_motor: tau,
+            tau_aero,
+            energy_abs: self.energy_abs,
+            energy_signed: self.energy_signed,
+        };
+        let (_, omega1_end, tail_speed_end) = self.reading();
+        let omega2_end = tail_speed_end - omega1_end;
+        let mean = 0.5 * (omega2 + omega2_end);
+        self.theta2 += mean * dt;
+        self.energy_abs += 0.5 * ((tau * omega2).abs() + (tau * omega2_end).abs()) * dt;
+        self.energy_signed += tau * mean * dt;
+        self.steps += 1;
+        Ok((sample, self.foot_sample()))
+    }
+
+    /// Runs for `duration_s`, stopping early at a fall (or a non-finite state).
+    pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
+        check("run.duration_s", duration_s, duration_s > 0.0, "a duration > 0 s")?;
+        let steps = (duration_s / self.options.dt_s).round() as usize;
+        let mut samples = Vec::with_capacity(steps + 1);
+        let mut foot = Vec::with_capacity(steps + 1);
+        let mut fell_at_s = None;
+        for _ in 0..steps {
+            let (s, f) = self.step()?;
+            let finite = [s.theta1, s.omega1, s.tail_speed, s.tau_motor].iter().all(|v| v.is_finite());
+            if !finite || (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
+                fell_at_s = Some(s.t);
+                if finite {
+                    samples.push(s);
+                    foot.push(f);
+                }
+                break;
+            }
+            samples.push(s);
+            foot.push(f);
+        }
+        Ok(MonopodRun {
+            samples,
+            foot,
+            fell_at_s,
+        })
+    }
+}
