@@ -6,6 +6,22 @@
   <material name="body"><color rgba="0.85 0.35 0.2 1"/></material>
   <material name="tail"><color rgba="0.2 0.4 0.8 1"/></material>
   <material name="inducer"><color rgba="0.95 0.8 0.2 1"/></material>
+  <link name="foot">
+    <visual>
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.001" length="0.03"/></geometry>
+      <material name="leg"/>
+    </visual>
+    <collision name="knife_edge">
+      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.001" length="0.03"/></geometry>
+    </collision>
+  </link>
+  <joint name="foot_to_leg" type="fixed">
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="foot"/>
+    <child link="leg"/>
+  </joint>
   <link name="leg">
     <inertial>
       <origin xyz="0 0 0.0406" rpy="0 0 0"/>
@@ -17,15 +33,6 @@
       <geometry><cylinder radius="0.002" length="0.0812"/></geometry>
       <material name="leg"/>
     </visual>
-    <visual>
-      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.001" length="0.03"/></geometry>
-      <material name="leg"/>
-    </visual>
-    <collision name="foot">
-      <origin xyz="0 0 0" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.001" length="0.03"/></geometry>
-    </collision>
   </link>
   <joint name="leg_to_body" type="fixed">
     <origin xyz="0 0 0.0812" rpy="0 0 0"/>

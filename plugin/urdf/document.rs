@@ -566,12 +566,26 @@ impl UrdfDocument {
                 }
             }
         }
+        // The root moves (pinned or free): it, or a link fixed to it, must carry mass.
         let root_link = roots[0];
-        if !root_link.inertial.is_some_and(|i| i.mass_kg > 0.0) {
+        let has_mass = |l: &LinkDesc| l.inertial.is_some_and(|i| i.mass_kg > 0.0);
+        let mut group = vec![root_link.name.as_str()];
+        let mut k = 0;
+        while k < group.len() {
+            let parent = group[k];
+            for j in &self.joints {
+                if j.kind == JointKind::Fixed && j.parent == parent {
+                    group.push(&j.child);
+                }
+            }
+            k += 1;
+        }
+        if !group.iter().any(|n| self.link(n).is_some_and(has_mass)) {
             return Err(UrdfError::MissingInertial {
                 at: root_link.at.clone(),
                 link: root_link.name.clone(),
-                why: "it is the root, pinned or free-floating".into(),
+                why: "it is the root, pinned or free-floating, and no link fixed to it has mass"
+                    .into(),
             });
         }
         for j in self.joints.iter().filter(|j| j.kind != JointKind::Fixed) {

@@ -5,9 +5,14 @@
 //!
 //! | link | frame origin | inertial (about its centre of mass) | geometry |
 //! | --- | --- | --- | --- |
-//! | `leg` (root) | the foot: pivot and knife edge | `m1` at `z = l1`; `Ixx = Iyy = m1 l1²/3`, `Izz = m1 r_leg²/2` | collision: cylinder along `y` (the foot) |
+//! | `foot` (root) | the pivot and knife edge | none (massless) | collision: cylinder along `y` |
+//! | `leg` | the foot (fixed joint `foot_to_leg`) | `m1` at `z = l1`; `Ixx = Iyy = m1 l1²/3`, `Izz = m1 r_leg²/2` | visual rod |
 //! | `body` | top of the leg, `z = 2 l1` (fixed joint `leg_to_body`) | point mass `m3`, zero inertia | visual sphere |
 //! | `tail` | the tail axle, at the body (joint `tail_joint`, continuous, axis `y`) | `m2` at the axle; `Iyy = Izz = m2 l2²/3`, `Ixx = m2 r_tail²/2` | visual rod along `x` |
+//!
+//! The root is a massless `foot` link whose centre of mass is its origin: rapier 0.36 mishandles
+//! contacts on a free-floating multibody root whose centre of mass is away from its frame origin
+//! (the foot slid 1 cm and sank 2 mm in a 0.2 s fall when the leg was the root; see `urdf/README.md`).
 //!
 //! The pitch-plane entries (masses, centres of mass, `Iyy`) are exactly the planar model's; the
 //! axial moments (`Izz` of the leg, `Ixx` of the tail) use the visual radius: they do not enter
@@ -47,7 +52,7 @@ impl MonopodTail {
 
 /// Reference leg mass `m1`, kg. The paper's leg is massless and its Test 1 needs `m1 ≲ 1 g`;
 /// 1 g is also the lightest leg with which rapier keeps the robot standing in contact mode
-/// (1e-4 kg and below blow up at 1/60 and 1/240 s). The planar parameters derived from the
+/// (1e-4 kg and below blow up at 1/60, 1/240 and 1/1000 s). The planar parameters derived from the
 /// URDF include it, so both engines simulate the same robot (see `urdf/README.md`).
 pub const REFERENCE_LEG_MASS_KG: f64 = 1e-3;
 /// Reference AeroTail rod mass, kg: the lightest tail the 3D simulation is run with (see `urdf/README.md`).
@@ -280,11 +285,32 @@ impl MonopodSpec {
                 r#"  <material name="{mat}"><color rgba="{rgba}"/></material>"#
             );
         }
-        // Leg: the root, its frame at the foot.
-        let _ = writeln!(w, r#"  <link name="leg">"#);
+        // Foot: the root, massless, its frame at the pivot; the leg hangs on it by a fixed joint.
         let _ = writeln!(
             w,
-            r#"    <inertial>
+            r#"  <link name="foot">
+    <visual>
+      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+      <material name="leg"/>
+    </visual>
+    <collision name="knife_edge">
+      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+    </collision>
+  </link>
+  <joint name="foot_to_leg" type="fixed">
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+    <parent link="foot"/>
+    <child link="leg"/>
+  </joint>"#,
+            rf = num(rf),
+            fw = num(self.foot_width_m),
+        );
+        let _ = writeln!(
+            w,
+            r#"  <link name="leg">
+    <inertial>
       <origin xyz="0 0 {l1}" rpy="0 0 0"/>
       <mass value="{m1}"/>
       <inertia ixx="{it}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{ia}"/>
@@ -294,15 +320,6 @@ impl MonopodSpec {
       <geometry><cylinder radius="{rl}" length="{len}"/></geometry>
       <material name="leg"/>
     </visual>
-    <visual>
-      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
-      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
-      <material name="leg"/>
-    </visual>
-    <collision name="foot">
-      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
-      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
-    </collision>
   </link>"#,
             l1 = num(l1),
             m1 = num(m1),
@@ -310,8 +327,6 @@ impl MonopodSpec {
             ia = num(m1 * rl * rl / 2.0),
             rl = num(rl),
             len = num(self.leg_length_m),
-            rf = num(rf),
-            fw = num(self.foot_width_m),
         );
         let _ = writeln!(
             w,

@@ -21,7 +21,7 @@
 //! velocity about `+y`, and `cd_front` of the reference inducers applies for `φ̇ > 0`.
 //!
 //! What the loader assumes:
-//! - one tree of links with exactly one root (the foot's link), which has mass;
+//! - one tree of links with exactly one root (the foot's link); it, or a link fixed to it, has mass;
 //! - every link moved by a non-fixed joint has an `<inertial>` with mass > 0 (rapier cannot move
 //!   a massless degree of freedom); links fixed to a parent may be massless;
 //! - every link becomes one rigid body, whose frame is the URDF link frame (rapier3d-urdf's

@@ -66,9 +66,9 @@ fn checked_in_urdf_files_equal_the_generator_output() {
 fn urdf_rs_reads_the_files_unchanged_and_skips_the_extension() {
     for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
         let robot = rapier3d_urdf::urdf_rs::read_from_string(&reference_xml(tail)).unwrap();
-        assert_eq!(robot.links.len(), 3);
-        assert_eq!(robot.joints.len(), 2);
-        assert_eq!(robot.links[2].name, "tail");
+        assert_eq!(robot.links.len(), 4);
+        assert_eq!(robot.joints.len(), 3);
+        assert_eq!(robot.links[3].name, "tail");
     }
     let doc = UrdfDocument::parse(&reference_xml(MonopodTail::Aerotail), "a").unwrap();
     assert_eq!(doc.inducers.len(), 2);
@@ -348,7 +348,7 @@ fn contact_mode_stands_on_its_foot() {
     for _ in 0..240 {
         robot.world.step();
     }
-    let foot = robot.world.bodies[robot.links["leg"].body].translation();
+    let foot = robot.world.bodies[robot.links["foot"].body].translation();
     assert!(foot.length() < 1e-3, "foot drifted to {foot:?}");
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
@@ -648,5 +648,38 @@ mod fuzz {
                 let _ = load_str(&xml[..cut], "p", &LoadOptions { base: BaseMode::Contact, ..Default::default() });
             }
         }
+    }
+}
+
+/// A 5° fall on the ground for 0.2 s (to about 23°, before the foot would need more than μ = 1):
+/// the knife edge holds (it only rolls: r·β ≈ 0.3 mm) and the tilt tracks the pinned robot.
+#[test]
+fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
+    let xml = reference_xml(MonopodTail::Rw);
+    for dt in [1.0f64 / 60.0, 1.0 / 240.0] {
+        let mk = |base| {
+            let opts = LoadOptions {
+                base,
+                initial_pitch_rad: -5f64.to_radians(),
+                ..Default::default()
+            };
+            let mut r = load(&xml, opts);
+            r.world.integration_parameters.dt = dt as f32;
+            r
+        };
+        let (mut c, mut p) = (mk(BaseMode::Contact), mk(BaseMode::Pinned));
+        let (mut slip, mut lift, mut dtheta) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..(0.2 / dt).round() as usize {
+            c.world.step();
+            p.world.step();
+            let f = c.world.bodies[c.links["foot"].body].translation();
+            slip = slip.max(f.x.abs() as f64);
+            lift = lift.max(f.z.abs() as f64);
+            dtheta = dtheta.max((c.root_pitch_rad() - p.root_pitch_rad()).abs().to_degrees());
+        }
+        println!("contact fall dt {dt:.4}: foot |x| {slip:.2e} m, |z| {lift:.2e} m, max |Δθ1| {dtheta:.2} deg, pinned at {:.1} deg", p.root_pitch_rad().to_degrees());
+        assert!(p.root_pitch_rad().to_degrees() < -20.0);
+        assert!(slip < 3e-3 && lift < 5e-4, "foot moved: {slip} {lift}");
+        assert!(dtheta < 3.0, "{dtheta}");
     }
 }
