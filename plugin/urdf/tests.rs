@@ -683,3 +683,76 @@ fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
         assert!(dtheta < 3.0, "{dtheta}");
     }
 }
+
+/// rapier's f32 multibody mass matrix stays accurate for tails far lighter than the reference:
+/// the inverse `[[1/Jb, −1/Jb], [−1/Jb, 1/Jb + 1/It]]` to 1e-5 down to a 10 mg tail.
+#[test]
+fn light_tails_keep_an_accurate_f32_mass_matrix() {
+    for m2 in [1e-2, 1e-3, 1e-4, 1e-5] {
+        let spec = MonopodSpec {
+            tail: MonopodTail::Aerotail,
+            tail_mass_kg: Some(m2),
+            ..Default::default()
+        };
+        let p = spec.robot_params();
+        let mut robot = load(&spec.to_urdf_string().unwrap(), LoadOptions::default());
+        robot.world.step();
+        let (mb, _) = robot
+            .world
+            .multibody_joints
+            .get(robot.pin.unwrap())
+            .unwrap();
+        let lu = mb.inv_augmented_mass();
+        let solve = |j: usize| {
+            let mut e = rapier3d::na::DVector::<f32>::zeros(2);
+            e[j] = 1.0;
+            lu.solve(&e).unwrap()
+        };
+        let (jb, it) = (p.body_inertia_kg_m2(), p.tail_inertia_kg_m2());
+        let (e00, e11) = (
+            rel(solve(0)[0] as f64, 1.0 / jb),
+            rel(solve(1)[1] as f64, 1.0 / jb + 1.0 / it),
+        );
+        println!(
+            "m2 = {m2:e} kg: Jb/It = {:.0}, relative error of M^-1: {e00:.1e}, {e11:.1e}",
+            jb / it
+        );
+        assert!(e00 < 1e-5 && e11 < 1e-5);
+    }
+}
+
+/// The reference AeroTail spinning freely at the paper's 355 rad/s for 1 s: pinned at 1/60 s and
+/// standing on the ground at 1/240 s, the spin is kept and the robot stays upright-ish.
+#[test]
+fn a_fast_spinning_aerotail_stays_stable() {
+    let xml = reference_xml(MonopodTail::Aerotail);
+    for (base, dt) in [
+        (BaseMode::Pinned, 1.0f32 / 60.0),
+        (BaseMode::Contact, 1.0 / 240.0),
+    ] {
+        let mut robot = load(
+            &xml,
+            LoadOptions {
+                base,
+                ..Default::default()
+            },
+        );
+        robot.world.integration_parameters.dt = dt;
+        let h = robot.joints["tail_joint"].handle.unwrap();
+        let (mb, link) = robot.world.multibody_joints.get_mut(h).unwrap();
+        let id = mb.link(link).unwrap().assembly_id();
+        mb.generalized_velocity_mut()[id] = 355.0;
+        let tail = robot.links["tail"].body;
+        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+        for _ in 0..(1.0 / dt).round() as usize {
+            robot.world.step();
+            let w = robot.world.bodies[tail].angvel().y;
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+        let pitch = robot.root_pitch_rad().to_degrees();
+        println!("{base:?} dt {dt:.4}: tail speed in [{lo:.2}, {hi:.2}] rad/s, pitch after 1 s {pitch:.2} deg");
+        assert!((lo - 355.0).abs() < 1.0 && (hi - 355.0).abs() < 1.0);
+        assert!(pitch.abs() < 5.0);
+    }
+}
