@@ -1,0 +1,280 @@
+//! Bad input to the URDF loader: a typed error naming the place, never a panic; and property
+//! tests on the drag-inducer extension parser.
+
+use aerotail::urdf::{
+    load_file, load_str, planar_from_urdf, BaseMode, LoadOptions, MonopodSpec, MonopodTail,
+    UrdfDocument, UrdfError,
+};
+
+fn reference_xml(tail: MonopodTail) -> String {
+    MonopodSpec::reference(tail).to_urdf_string().unwrap()
+}
+
+fn err(xml: &str) -> UrdfError {
+    match load_str(xml, "bad.urdf", &LoadOptions::default()) {
+        Ok(_) => panic!("accepted:\n{xml}"),
+        Err(e) => e,
+    }
+}
+
+const INERTIAL: &str = r#"<inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>"#;
+
+fn two_links(link2: &str, joint: &str) -> String {
+    format!(
+        r#"<robot name="r" xmlns:aerotail="urn:aerotail:urdf:1">
+  <link name="a">{INERTIAL}</link>
+  {link2}
+  {joint}
+</robot>"#
+    )
+}
+
+#[test]
+fn malformed_xml_reports_line_and_column() {
+    let e = err("<robot name=\"r\">\n  <link name=\"a\">\n  </lnk>\n</robot>");
+    match &e {
+        UrdfError::Xml { at, .. } => {
+            assert_eq!((at.file.as_str(), at.line), ("bad.urdf", 3), "{e}");
+            assert!(at.column > 1);
+        }
+        other => panic!("{other}"),
+    }
+    assert!(e.to_string().starts_with("bad.urdf:3:"), "{e}");
+}
+
+#[test]
+fn a_joint_naming_a_missing_link_is_an_error_not_a_panic() {
+    let xml = two_links(
+        &format!(r#"<link name="b">{INERTIAL}</link>"#),
+        r#"<joint name="j" type="continuous"><parent link="a"/><child link="c"/><axis xyz="0 1 0"/></joint>"#,
+    );
+    match err(&xml) {
+        UrdfError::MissingLink {
+            joint,
+            role,
+            link,
+            at,
+        } => {
+            assert_eq!((joint.as_str(), role, link.as_str()), ("j", "child", "c"));
+            assert_eq!(at.line, 4);
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn an_inducer_with_a_negative_area_is_rejected() {
+    let xml =
+        reference_xml(MonopodTail::Aerotail).replacen(r#"area="0.0005""#, r#"area="-0.0005""#, 1);
+    match err(&xml) {
+        UrdfError::Inducer {
+            name,
+            link,
+            reason,
+            at,
+        } => {
+            assert_eq!((name.as_str(), link.as_str()), ("tail_tip_pos_x", "tail"));
+            assert!(reason.to_string().contains("area_m2"));
+            assert!(at.line > 1);
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
+fn a_moving_link_without_inertial_is_rejected() {
+    let xml = two_links(
+        r#"<link name="b"><visual><geometry><sphere radius="0.01"/></geometry></visual></link>"#,
+        r#"<joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/></joint>"#,
+    );
+    match err(&xml) {
+        UrdfError::MissingInertial { link, why, at } => {
+            assert_eq!(link, "b");
+            assert!(why.contains("`j`"), "{why}");
+            assert_eq!(at.line, 3);
+        }
+        other => panic!("{other}"),
+    }
+    // A link fixed to its parent may be massless.
+    let ok = two_links(
+        r#"<link name="b"/>"#,
+        r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>"#,
+    );
+    load_str(&ok, "ok", &LoadOptions::default()).unwrap();
+}
+
+#[test]
+fn duplicate_names_are_rejected() {
+    let dup_link = two_links(&format!(r#"<link name="a">{INERTIAL}</link>"#), "");
+    assert!(
+        matches!(err(&dup_link), UrdfError::DuplicateName { kind: "link", ref name, first_line: 2, .. } if name == "a")
+    );
+    let dup_joint = two_links(
+        &format!(r#"<link name="b">{INERTIAL}</link><link name="c">{INERTIAL}</link>"#),
+        r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+           <joint name="j" type="fixed"><parent link="a"/><child link="c"/></joint>"#,
+    );
+    assert!(matches!(
+        err(&dup_joint),
+        UrdfError::DuplicateName { kind: "joint", .. }
+    ));
+    let dup_inducer =
+        reference_xml(MonopodTail::Aerotail).replace("tail_tip_neg_x", "tail_tip_pos_x");
+    assert!(matches!(
+        err(&dup_inducer),
+        UrdfError::DuplicateName {
+            kind: "inducer",
+            ..
+        }
+    ));
+}
+
+#[test]
+fn extension_misuse_is_reported_with_element_and_attribute() {
+    let base = reference_xml(MonopodTail::Aerotail);
+    let typo = base.replacen("cd_front=", "cd_fornt=", 1);
+    match err(&typo) {
+        UrdfError::Attribute {
+            attribute, element, ..
+        } => {
+            assert_eq!(
+                (attribute.as_str(), element.as_str()),
+                ("cd_fornt", "aerotail:inducer")
+            )
+        }
+        other => panic!("{other}"),
+    }
+    let nan = base.replacen(r#"area="0.0005""#, r#"area="NaN""#, 1);
+    assert!(matches!(err(&nan), UrdfError::Attribute { ref attribute, .. } if attribute == "area"));
+    let missing = base.replacen(r#" area="0.0005""#, "", 1);
+    assert!(
+        matches!(err(&missing), UrdfError::Attribute { ref attribute, .. } if attribute == "area")
+    );
+    let outside = base.replacen(
+        "</robot>",
+        r#"<aerotail:inducer name="x" area="1" cd_front="1"/></robot>"#,
+        1,
+    );
+    assert!(matches!(err(&outside), UrdfError::Element { .. }));
+    let unknown = base.replacen(
+        "<link name=\"body\">",
+        "<link name=\"body\"><aerotail:wing/>",
+        1,
+    );
+    assert!(matches!(err(&unknown), UrdfError::Element { .. }));
+    let samples = base.replacen(
+        r#"cd_back="2">"#,
+        r#"cd_back="2" span="0.01" span_samples="9">"#,
+        1,
+    );
+    assert!(matches!(err(&samples), UrdfError::Inducer { .. }));
+}
+
+#[test]
+fn bad_trees_and_values_are_rejected() {
+    let two_roots = two_links(&format!(r#"<link name="b">{INERTIAL}</link>"#), "");
+    assert!(matches!(err(&two_roots), UrdfError::Tree { .. }));
+    let bad_mass = two_links("", "").replacen(r#"value="0.1""#, r#"value="-1""#, 1);
+    assert!(
+        matches!(err(&bad_mass), UrdfError::Attribute { ref attribute, .. } if attribute == "value")
+    );
+    let bad_xyz = reference_xml(MonopodTail::Rw).replacen(r#"xyz="0 0 0.0812""#, r#"xyz="0 0""#, 1);
+    assert!(
+        matches!(err(&bad_xyz), UrdfError::Attribute { ref attribute, .. } if attribute == "xyz")
+    );
+    assert!(matches!(
+        err("<robt name=\"r\"/>"),
+        UrdfError::Element { .. }
+    ));
+    let e = load_file("/nonexistent/x.urdf", &LoadOptions::default())
+        .err()
+        .unwrap();
+    assert!(matches!(e, UrdfError::Io { .. }));
+    let opts = LoadOptions {
+        initial_pitch_rad: f64::NAN,
+        ..Default::default()
+    };
+    assert!(load_str(&reference_xml(MonopodTail::Rw), "r", &opts).is_err());
+}
+
+#[test]
+fn planar_derivation_refuses_robots_it_cannot_represent() {
+    // Tail hinge about x: not the pitch axis.
+    let xml =
+        reference_xml(MonopodTail::Rw).replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="1 0 0"/>"#);
+    let doc = UrdfDocument::parse(&xml, "x").unwrap();
+    assert!(matches!(
+        planar_from_urdf(&doc, Default::default()),
+        Err(UrdfError::NotPlanar { .. })
+    ));
+    // An inducer on the body.
+    let xml = reference_xml(MonopodTail::Aerotail).replacen(
+        "<link name=\"body\">",
+        "<link name=\"body\"><aerotail:inducer name=\"b\" area=\"1e-4\" cd_front=\"1\"/>",
+        1,
+    );
+    let doc = UrdfDocument::parse(&xml, "x").unwrap();
+    assert!(matches!(
+        planar_from_urdf(&doc, Default::default()),
+        Err(UrdfError::NotPlanar { .. })
+    ));
+}
+
+mod fuzz {
+    use super::*;
+    use aerotail::aero::{DragCoefficients, Inducer};
+    use proptest::prelude::*;
+
+    fn inducer_xml(attrs: &str, body: &str) -> String {
+        reference_xml(MonopodTail::Rw).replacen(
+            "<link name=\"tail\">",
+            &format!("<link name=\"tail\"><aerotail:inducer {attrs}>{body}</aerotail:inducer>"),
+            1,
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        /// Any attribute values on an inducer: an inducer or a typed error, never a panic.
+        #[test]
+        fn inducer_attributes_never_panic(
+            area in ".{0,12}", front in ".{0,12}", back in ".{0,8}", span in proptest::option::of(".{0,8}"),
+            samples in proptest::option::of(".{0,4}"), xyz in ".{0,16}",
+        ) {
+            let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;");
+            let mut attrs = format!(r#"name="i" area="{}" cd_front="{}" cd_back="{}""#, esc(&area), esc(&front), esc(&back));
+            if let Some(s) = &span { attrs += &format!(r#" span="{}""#, esc(s)); }
+            if let Some(s) = &samples { attrs += &format!(r#" span_samples="{}""#, esc(s)); }
+            let xml = inducer_xml(&attrs, &format!(r#"<origin xyz="{}"/>"#, esc(&xyz)));
+            match UrdfDocument::parse(&xml, "p") {
+                Ok(doc) => {
+                    let i = doc.inducers[0].inducer;
+                    prop_assert!(i.validate().is_ok() && i.area_m2 >= 0.0);
+                }
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+        }
+
+        /// Numbers that parse: accepted exactly when the drag law accepts them.
+        #[test]
+        fn inducer_numbers_agree_with_validate(area in -1.0f64..1.0, front in -1.0f64..3.0, span in proptest::option::of(-0.1f64..0.1)) {
+            let mut attrs = format!(r#"name="i" area="{area}" cd_front="{front}""#);
+            if let Some(s) = span { attrs += &format!(r#" span="{s}""#); }
+            let want = Inducer { area_m2: area, cd: DragCoefficients::symmetric(front), span_m: span, span_samples: 4 };
+            let got = UrdfDocument::parse(&inducer_xml(&attrs, ""), "p");
+            prop_assert_eq!(got.is_ok(), want.validate().is_ok());
+        }
+
+        /// Arbitrary text, and the reference file cut anywhere: never a panic, in the checks or the loader.
+        #[test]
+        fn arbitrary_text_never_panics(s in "\\PC{0,200}", cut in 0usize..4000) {
+            let _ = load_str(&s, "p", &LoadOptions::default());
+            let xml = reference_xml(MonopodTail::Aerotail);
+            let cut = cut.min(xml.len());
+            if xml.is_char_boundary(cut) {
+                let _ = load_str(&xml[..cut], "p", &LoadOptions { base: BaseMode::Contact, ..Default::default() });
+            }
+        }
+    }
+}
