@@ -278,3 +278,19 @@ mod fuzz {
         }
     }
 }
+
+#[test]
+fn contact_mode_needs_a_collision_shape() {
+    let xml = reference_xml(MonopodTail::Rw)
+        .replace("<collision name=\"knife_edge\">", "<visual>")
+        .replace("</collision>", "</visual>");
+    let opts = LoadOptions {
+        base: BaseMode::Contact,
+        ..Default::default()
+    };
+    assert!(matches!(
+        load_str(&xml, "c", &opts),
+        Err(UrdfError::Base { .. })
+    ));
+    assert!(load_str(&xml, "c", &LoadOptions::default()).is_ok());
+}

@@ -137,6 +137,14 @@ pub enum UrdfError {
         /// What does not fit.
         message: String,
     },
+    /// The base (pin or ground) cannot be built for this robot.
+    #[error("{file}: base: {message}")]
+    Base {
+        /// The file.
+        file: String,
+        /// What is missing.
+        message: String,
+    },
     /// A generator or loader option is out of range.
     #[error("invalid {option} = {value}: expected {expected}")]
     Option {

@@ -258,13 +258,18 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         BaseMode::Pinned => {
             let joint = RevoluteJointBuilder::new(Vector::Y).contacts_enabled(false);
             pin = multibody_joints.insert(ground, root_body, joint, true);
+            if pin.is_none() {
+                return Err(UrdfError::Base {
+                    file: file.to_string(),
+                    message: format!("rapier refused the pin joint on the root link `{root_link}`"),
+                });
+            }
         }
         BaseMode::Contact => {
             let tilt = Pose::rotation(Vector::Y * pitch);
             bodies[root_body].set_position(tilt, true);
         }
     }
-    // Poses from the joints (and the root pose), then the dropped <dynamics>, then the pin angle.
     // Mass properties from the URDF inertials now (rapier would do it at the first step), as
     // forward kinematics reads the centres of mass.
     for l in links.values() {
@@ -277,6 +282,7 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         .map(|l| l.multibody);
     if let Some(index) = multibody_of_root {
         if let Some(mb) = multibody_joints.get_multibody_mut(index) {
+            // Poses from the joints and the root pose, then the dropped <dynamics>, then the pin angle.
             mb.forward_kinematics(&bodies, true);
             let mut ndof_of_link = vec![(0usize, 0usize); mb.num_links()];
             for (i, link) in mb.links().enumerate() {
@@ -286,7 +292,7 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
             // URDF (default 0) is the truth here, as in the planar model.
             mb.damping_mut().fill(0.0);
             for j in joints.values() {
-                if let Some(id) = multibody_joints_link(&mb_link_ids(mb), j.child) {
+                if let Some(id) = link_index(&mb_link_ids(mb), j.child) {
                     let (start, n) = ndof_of_link[id];
                     for k in start..start + n {
                         mb.damping_mut()[k] = j.damping as Real;
@@ -295,7 +301,7 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
                 }
             }
             if options.base == BaseMode::Pinned {
-                if let Some(id) = multibody_joints_link(&mb_link_ids(mb), root_body) {
+                if let Some(id) = link_index(&mb_link_ids(mb), root_body) {
                     let mut disp = vec![0.0; mb.ndofs()];
                     disp[ndof_of_link[id].0] = pitch;
                     mb.apply_displacements(&disp);
@@ -316,7 +322,7 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
             }
         }
         if !min_z.is_finite() {
-            return Err(UrdfError::NotPlanar {
+            return Err(UrdfError::Base {
                 file: file.to_string(),
                 message: "contact mode needs a <collision> shape to stand on".into(),
             });
@@ -363,7 +369,7 @@ fn mb_link_ids(mb: &rapier3d::dynamics::Multibody) -> Vec<RigidBodyHandle> {
     mb.links().map(|l| l.rigid_body_handle()).collect()
 }
 
-fn multibody_joints_link(ids: &[RigidBodyHandle], body: RigidBodyHandle) -> Option<usize> {
+fn link_index(ids: &[RigidBodyHandle], body: RigidBodyHandle) -> Option<usize> {
     ids.iter().position(|&b| b == body)
 }
 
