@@ -612,11 +612,10 @@ impl UrdfDocument {
     }
 
     /// The root link (the one no joint moves). A checked document has exactly one.
-    pub fn root_link(&self) -> &LinkDesc {
+    pub fn root_link(&self) -> Option<&LinkDesc> {
         self.links
             .iter()
             .find(|l| self.parent_joint(&l.name).is_none())
-            .unwrap_or(&self.links[0])
     }
 
     /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement.

@@ -248,7 +248,15 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
             },
         );
     }
-    let root_link = document.root_link().name.clone();
+    let root_link = match document.root_link() {
+        Some(l) => l.name.clone(),
+        None => {
+            return Err(UrdfError::Tree {
+                file: file.to_string(),
+                message: "no root link".into(),
+            })
+        }
+    };
     let root_body = links[&root_link].body;
 
     let ground = bodies.insert(RigidBodyBuilder::fixed());
