@@ -486,3 +486,41 @@ fn a_fast_spinning_aerotail_stays_stable() {
         assert!(pitch.abs() < 5.0);
     }
 }
+
+#[test]
+fn urdf_args_parse_as_a_clap_subcommand_with_the_reference_defaults() {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        cmd: Cmd,
+    }
+    #[derive(clap::Subcommand)]
+    enum Cmd {
+        Urdf(UrdfArgs),
+    }
+    let Cmd::Urdf(a) = Cli::parse_from(["aerotail", "urdf"]).cmd;
+    assert_eq!(a, UrdfArgs::default());
+    assert_eq!(run(&a).unwrap(), reference_xml(MonopodTail::Rw));
+    let Cmd::Urdf(a) = Cli::parse_from([
+        "aerotail",
+        "urdf",
+        "--tail-kind",
+        "aerotail",
+        "--tail-mass",
+        "0.002",
+        "--inducer-span",
+        "0.01",
+        "--cd-back",
+        "1.2",
+        "-o",
+        "v.urdf",
+    ])
+    .cmd;
+    assert_eq!(a.tail_kind, MonopodTail::Aerotail);
+    assert_eq!(a.spec().tail_mass(), 0.002);
+    assert_eq!(a.spec().inducer_span_m, Some(0.01));
+    assert_eq!(a.spec().cd_back, 1.2);
+    assert_eq!(a.output.as_deref(), Some(std::path::Path::new("v.urdf")));
+    assert!(Cli::try_parse_from(["aerotail", "urdf", "--tail-kind", "wing"]).is_err());
+}
