@@ -130,7 +130,7 @@ fn round_trip_generator_loader_planar_params() {
 }
 
 /// Total mass, centre of mass and tail inertia about its axle: f64 from the parsed URDF to
-/// 1e-12, rapier's own (f32) mass properties to 1e-6, the multibody mass matrix to 1e-4.
+/// 1e-12, rapier's own (f32) mass properties and the multibody mass matrix to 1e-6.
 #[test]
 fn rapier_mass_properties_match_the_planar_model() {
     for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
@@ -194,14 +194,24 @@ fn rapier_mass_properties_match_the_planar_model() {
             [minv[1][1] / det, -minv[0][1] / det],
             [-minv[1][0] / det, minv[0][0] / det],
         ];
-        let (jb, it) = (p.body_inertia_kg_m2(), p.tail_inertia_kg_m2());
+        let (jb, it_rapier, it) = (p.body_inertia_kg_m2(), it, p.tail_inertia_kg_m2());
+        println!(
+            "{}: rapier (f32) relative errors: mass {:.1e}, COM z {:.1e}, tail It {:.1e}; mass matrix {:.1e} {:.1e} {:.1e}",
+            tail.name(),
+            rel(m, p.total_mass_kg()),
+            rel(s[2] / m, com_z),
+            rel(it_rapier, it),
+            rel(mm[0][0], jb + it),
+            rel(mm[0][1], it),
+            rel(mm[1][1], it)
+        );
         for (a, b) in [
             (mm[0][0], jb + it),
             (mm[0][1], it),
             (mm[1][0], it),
             (mm[1][1], it),
         ] {
-            assert!(rel(a, b) < 1e-4, "mass matrix {mm:?} vs Jb {jb}, It {it}");
+            assert!(rel(a, b) < 1e-6, "mass matrix {mm:?} vs Jb {jb}, It {it}");
         }
     }
 }
