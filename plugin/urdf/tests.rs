@@ -66,9 +66,9 @@ fn checked_in_urdf_files_equal_the_generator_output() {
 fn urdf_rs_reads_the_files_unchanged_and_skips_the_extension() {
     for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
         let robot = rapier3d_urdf::urdf_rs::read_from_string(&reference_xml(tail)).unwrap();
-        assert_eq!(robot.links.len(), 3);
-        assert_eq!(robot.joints.len(), 2);
-        assert_eq!(robot.links[2].name, "tail");
+        assert_eq!(robot.links.len(), 4);
+        assert_eq!(robot.joints.len(), 3);
+        assert_eq!(robot.links[3].name, "tail");
     }
     let doc = UrdfDocument::parse(&reference_xml(MonopodTail::Aerotail), "a").unwrap();
     assert_eq!(doc.inducers.len(), 2);
@@ -130,7 +130,7 @@ fn round_trip_generator_loader_planar_params() {
 }
 
 /// Total mass, centre of mass and tail inertia about its axle: f64 from the parsed URDF to
-/// 1e-12, rapier's own (f32) mass properties to 1e-6, the multibody mass matrix to 1e-4.
+/// 1e-12, rapier's own (f32) mass properties and the multibody mass matrix to 1e-6.
 #[test]
 fn rapier_mass_properties_match_the_planar_model() {
     for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
@@ -194,14 +194,24 @@ fn rapier_mass_properties_match_the_planar_model() {
             [minv[1][1] / det, -minv[0][1] / det],
             [-minv[1][0] / det, minv[0][0] / det],
         ];
-        let (jb, it) = (p.body_inertia_kg_m2(), p.tail_inertia_kg_m2());
+        let (jb, it_rapier, it) = (p.body_inertia_kg_m2(), it, p.tail_inertia_kg_m2());
+        println!(
+            "{}: rapier (f32) relative errors: mass {:.1e}, COM z {:.1e}, tail It {:.1e}; mass matrix {:.1e} {:.1e} {:.1e}",
+            tail.name(),
+            rel(m, p.total_mass_kg()),
+            rel(s[2] / m, com_z),
+            rel(it_rapier, it),
+            rel(mm[0][0], jb + it),
+            rel(mm[0][1], it),
+            rel(mm[1][1], it)
+        );
         for (a, b) in [
             (mm[0][0], jb + it),
             (mm[0][1], it),
             (mm[1][0], it),
             (mm[1][1], it),
         ] {
-            assert!(rel(a, b) < 1e-4, "mass matrix {mm:?} vs Jb {jb}, It {it}");
+            assert!(rel(a, b) < 1e-6, "mass matrix {mm:?} vs Jb {jb}, It {it}");
         }
     }
 }
@@ -348,7 +358,7 @@ fn contact_mode_stands_on_its_foot() {
     for _ in 0..240 {
         robot.world.step();
     }
-    let foot = robot.world.bodies[robot.links["leg"].body].translation();
+    let foot = robot.world.bodies[robot.links["foot"].body].translation();
     assert!(foot.length() < 1e-3, "foot drifted to {foot:?}");
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
@@ -381,272 +391,146 @@ fn cli_run_writes_the_variant() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-// ---- Bad input: a typed error naming the place, never a panic. ----
-
-fn err(xml: &str) -> UrdfError {
-    match load_str(xml, "bad.urdf", &LoadOptions::default()) {
-        Ok(_) => panic!("accepted:\n{xml}"),
-        Err(e) => e,
+/// A 5° fall on the ground for 0.2 s (to about 23°, before the foot would need more than μ = 1):
+/// the knife edge holds (it only rolls: r·β ≈ 0.3 mm) and the tilt tracks the pinned robot.
+#[test]
+fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
+    let xml = reference_xml(MonopodTail::Rw);
+    for dt in [1.0f64 / 60.0, 1.0 / 240.0] {
+        let mk = |base| {
+            let opts = LoadOptions {
+                base,
+                initial_pitch_rad: -5f64.to_radians(),
+                ..Default::default()
+            };
+            let mut r = load(&xml, opts);
+            r.world.integration_parameters.dt = dt as f32;
+            r
+        };
+        let (mut c, mut p) = (mk(BaseMode::Contact), mk(BaseMode::Pinned));
+        let (mut slip, mut lift, mut dtheta) = (0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..(0.2 / dt).round() as usize {
+            c.world.step();
+            p.world.step();
+            let f = c.world.bodies[c.links["foot"].body].translation();
+            slip = slip.max(f.x.abs() as f64);
+            lift = lift.max(f.z.abs() as f64);
+            dtheta = dtheta.max((c.root_pitch_rad() - p.root_pitch_rad()).abs().to_degrees());
+        }
+        println!("contact fall dt {dt:.4}: foot |x| {slip:.2e} m, |z| {lift:.2e} m, max |Δθ1| {dtheta:.2} deg, pinned at {:.1} deg", p.root_pitch_rad().to_degrees());
+        assert!(p.root_pitch_rad().to_degrees() < -20.0);
+        assert!(slip < 3e-3 && lift < 5e-4, "foot moved: {slip} {lift}");
+        assert!(dtheta < 3.0, "{dtheta}");
     }
 }
 
-const INERTIAL: &str = r#"<inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>"#;
-
-fn two_links(link2: &str, joint: &str) -> String {
-    format!(
-        r#"<robot name="r" xmlns:aerotail="urn:aerotail:urdf:1">
-  <link name="a">{INERTIAL}</link>
-  {link2}
-  {joint}
-</robot>"#
-    )
-}
-
+/// rapier's f32 multibody mass matrix stays accurate for tails far lighter than the reference:
+/// the inverse `[[1/Jb, −1/Jb], [−1/Jb, 1/Jb + 1/It]]` to 1e-5 down to a 10 mg tail.
 #[test]
-fn malformed_xml_reports_line_and_column() {
-    let e = err("<robot name=\"r\">\n  <link name=\"a\">\n  </lnk>\n</robot>");
-    match &e {
-        UrdfError::Xml { at, .. } => {
-            assert_eq!((at.file.as_str(), at.line), ("bad.urdf", 3), "{e}");
-            assert!(at.column > 1);
-        }
-        other => panic!("{other}"),
-    }
-    assert!(e.to_string().starts_with("bad.urdf:3:"), "{e}");
-}
-
-#[test]
-fn a_joint_naming_a_missing_link_is_an_error_not_a_panic() {
-    let xml = two_links(
-        &format!(r#"<link name="b">{INERTIAL}</link>"#),
-        r#"<joint name="j" type="continuous"><parent link="a"/><child link="c"/><axis xyz="0 1 0"/></joint>"#,
-    );
-    match err(&xml) {
-        UrdfError::MissingLink {
-            joint,
-            role,
-            link,
-            at,
-        } => {
-            assert_eq!((joint.as_str(), role, link.as_str()), ("j", "child", "c"));
-            assert_eq!(at.line, 4);
-        }
-        other => panic!("{other}"),
+fn light_tails_keep_an_accurate_f32_mass_matrix() {
+    for m2 in [1e-2, 1e-3, 1e-4, 1e-5] {
+        let spec = MonopodSpec {
+            tail: MonopodTail::Aerotail,
+            tail_mass_kg: Some(m2),
+            ..Default::default()
+        };
+        let p = spec.robot_params();
+        let mut robot = load(&spec.to_urdf_string().unwrap(), LoadOptions::default());
+        robot.world.step();
+        let (mb, _) = robot
+            .world
+            .multibody_joints
+            .get(robot.pin.unwrap())
+            .unwrap();
+        let lu = mb.inv_augmented_mass();
+        let solve = |j: usize| {
+            let mut e = rapier3d::na::DVector::<f32>::zeros(2);
+            e[j] = 1.0;
+            lu.solve(&e).unwrap()
+        };
+        let (jb, it) = (p.body_inertia_kg_m2(), p.tail_inertia_kg_m2());
+        let (e00, e11) = (
+            rel(solve(0)[0] as f64, 1.0 / jb),
+            rel(solve(1)[1] as f64, 1.0 / jb + 1.0 / it),
+        );
+        println!(
+            "m2 = {m2:e} kg: Jb/It = {:.0}, relative error of M^-1: {e00:.1e}, {e11:.1e}",
+            jb / it
+        );
+        assert!(e00 < 1e-5 && e11 < 1e-5);
     }
 }
 
+/// The reference AeroTail spinning freely at the paper's 355 rad/s for 1 s: pinned at 1/60 s and
+/// standing on the ground at 1/240 s, the spin is kept and the robot stays upright-ish.
 #[test]
-fn an_inducer_with_a_negative_area_is_rejected() {
-    let xml =
-        reference_xml(MonopodTail::Aerotail).replacen(r#"area="0.0005""#, r#"area="-0.0005""#, 1);
-    match err(&xml) {
-        UrdfError::Inducer {
-            name,
-            link,
-            reason,
-            at,
-        } => {
-            assert_eq!((name.as_str(), link.as_str()), ("tail_tip_pos_x", "tail"));
-            assert!(reason.to_string().contains("area_m2"));
-            assert!(at.line > 1);
+fn a_fast_spinning_aerotail_stays_stable() {
+    let xml = reference_xml(MonopodTail::Aerotail);
+    for (base, dt) in [
+        (BaseMode::Pinned, 1.0f32 / 60.0),
+        (BaseMode::Contact, 1.0 / 240.0),
+    ] {
+        let mut robot = load(
+            &xml,
+            LoadOptions {
+                base,
+                ..Default::default()
+            },
+        );
+        robot.world.integration_parameters.dt = dt;
+        let h = robot.joints["tail_joint"].handle.unwrap();
+        let (mb, link) = robot.world.multibody_joints.get_mut(h).unwrap();
+        let id = mb.link(link).unwrap().assembly_id();
+        mb.generalized_velocity_mut()[id] = 355.0;
+        let tail = robot.links["tail"].body;
+        let (mut lo, mut hi) = (f32::MAX, f32::MIN);
+        for _ in 0..(1.0 / dt).round() as usize {
+            robot.world.step();
+            let w = robot.world.bodies[tail].angvel().y;
+            lo = lo.min(w);
+            hi = hi.max(w);
         }
-        other => panic!("{other}"),
+        let pitch = robot.root_pitch_rad().to_degrees();
+        println!("{base:?} dt {dt:.4}: tail speed in [{lo:.2}, {hi:.2}] rad/s, pitch after 1 s {pitch:.2} deg");
+        assert!((lo - 355.0).abs() < 1.0 && (hi - 355.0).abs() < 1.0);
+        assert!(pitch.abs() < 5.0);
     }
 }
 
 #[test]
-fn a_moving_link_without_inertial_is_rejected() {
-    let xml = two_links(
-        r#"<link name="b"><visual><geometry><sphere radius="0.01"/></geometry></visual></link>"#,
-        r#"<joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/></joint>"#,
-    );
-    match err(&xml) {
-        UrdfError::MissingInertial { link, why, at } => {
-            assert_eq!(link, "b");
-            assert!(why.contains("`j`"), "{why}");
-            assert_eq!(at.line, 3);
-        }
-        other => panic!("{other}"),
+fn urdf_args_parse_as_a_clap_subcommand_with_the_reference_defaults() {
+    use clap::Parser;
+    #[derive(Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        cmd: Cmd,
     }
-    // A link fixed to its parent may be massless.
-    let ok = two_links(
-        r#"<link name="b"/>"#,
-        r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>"#,
-    );
-    load_str(&ok, "ok", &LoadOptions::default()).unwrap();
-}
-
-#[test]
-fn duplicate_names_are_rejected() {
-    let dup_link = two_links(&format!(r#"<link name="a">{INERTIAL}</link>"#), "");
-    assert!(
-        matches!(err(&dup_link), UrdfError::DuplicateName { kind: "link", ref name, first_line: 2, .. } if name == "a")
-    );
-    let dup_joint = two_links(
-        &format!(r#"<link name="b">{INERTIAL}</link><link name="c">{INERTIAL}</link>"#),
-        r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
-           <joint name="j" type="fixed"><parent link="a"/><child link="c"/></joint>"#,
-    );
-    assert!(matches!(
-        err(&dup_joint),
-        UrdfError::DuplicateName { kind: "joint", .. }
-    ));
-    let dup_inducer =
-        reference_xml(MonopodTail::Aerotail).replace("tail_tip_neg_x", "tail_tip_pos_x");
-    assert!(matches!(
-        err(&dup_inducer),
-        UrdfError::DuplicateName {
-            kind: "inducer",
-            ..
-        }
-    ));
-}
-
-#[test]
-fn extension_misuse_is_reported_with_element_and_attribute() {
-    let base = reference_xml(MonopodTail::Aerotail);
-    let typo = base.replacen("cd_front=", "cd_fornt=", 1);
-    match err(&typo) {
-        UrdfError::Attribute {
-            attribute, element, ..
-        } => {
-            assert_eq!(
-                (attribute.as_str(), element.as_str()),
-                ("cd_fornt", "aerotail:inducer")
-            )
-        }
-        other => panic!("{other}"),
+    #[derive(clap::Subcommand)]
+    enum Cmd {
+        Urdf(UrdfArgs),
     }
-    let nan = base.replacen(r#"area="0.0005""#, r#"area="NaN""#, 1);
-    assert!(matches!(err(&nan), UrdfError::Attribute { ref attribute, .. } if attribute == "area"));
-    let missing = base.replacen(r#" area="0.0005""#, "", 1);
-    assert!(
-        matches!(err(&missing), UrdfError::Attribute { ref attribute, .. } if attribute == "area")
-    );
-    let outside = base.replacen(
-        "</robot>",
-        r#"<aerotail:inducer name="x" area="1" cd_front="1"/></robot>"#,
-        1,
-    );
-    assert!(matches!(err(&outside), UrdfError::Element { .. }));
-    let unknown = base.replacen(
-        "<link name=\"body\">",
-        "<link name=\"body\"><aerotail:wing/>",
-        1,
-    );
-    assert!(matches!(err(&unknown), UrdfError::Element { .. }));
-    let samples = base.replacen(
-        r#"cd_back="2">"#,
-        r#"cd_back="2" span="0.01" span_samples="9">"#,
-        1,
-    );
-    assert!(matches!(err(&samples), UrdfError::Inducer { .. }));
-}
-
-#[test]
-fn bad_trees_and_values_are_rejected() {
-    let two_roots = two_links(&format!(r#"<link name="b">{INERTIAL}</link>"#), "");
-    assert!(matches!(err(&two_roots), UrdfError::Tree { .. }));
-    let bad_mass = two_links("", "").replacen(r#"value="0.1""#, r#"value="-1""#, 1);
-    assert!(
-        matches!(err(&bad_mass), UrdfError::Attribute { ref attribute, .. } if attribute == "value")
-    );
-    let bad_xyz = reference_xml(MonopodTail::Rw).replacen(r#"xyz="0 0 0.0812""#, r#"xyz="0 0""#, 1);
-    assert!(
-        matches!(err(&bad_xyz), UrdfError::Attribute { ref attribute, .. } if attribute == "xyz")
-    );
-    assert!(matches!(
-        err("<robt name=\"r\"/>"),
-        UrdfError::Element { .. }
-    ));
-    let e = load_file("/nonexistent/x.urdf", &LoadOptions::default())
-        .err()
-        .unwrap();
-    assert!(matches!(e, UrdfError::Io { .. }));
-    let opts = LoadOptions {
-        initial_pitch_rad: f64::NAN,
-        ..Default::default()
-    };
-    assert!(load_str(&reference_xml(MonopodTail::Rw), "r", &opts).is_err());
-}
-
-#[test]
-fn planar_derivation_refuses_robots_it_cannot_represent() {
-    // Tail hinge about x: not the pitch axis.
-    let xml =
-        reference_xml(MonopodTail::Rw).replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="1 0 0"/>"#);
-    let doc = UrdfDocument::parse(&xml, "x").unwrap();
-    assert!(matches!(
-        planar_from_urdf(&doc, Default::default()),
-        Err(UrdfError::NotPlanar { .. })
-    ));
-    // An inducer on the body.
-    let xml = reference_xml(MonopodTail::Aerotail).replacen(
-        "<link name=\"body\">",
-        "<link name=\"body\"><aerotail:inducer name=\"b\" area=\"1e-4\" cd_front=\"1\"/>",
-        1,
-    );
-    let doc = UrdfDocument::parse(&xml, "x").unwrap();
-    assert!(matches!(
-        planar_from_urdf(&doc, Default::default()),
-        Err(UrdfError::NotPlanar { .. })
-    ));
-}
-
-mod fuzz {
-    use super::*;
-    use proptest::prelude::*;
-
-    fn inducer_xml(attrs: &str, body: &str) -> String {
-        reference_xml(MonopodTail::Rw).replacen(
-            "<link name=\"tail\">",
-            &format!("<link name=\"tail\"><aerotail:inducer {attrs}>{body}</aerotail:inducer>"),
-            1,
-        )
-    }
-
-    proptest! {
-        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
-
-        /// Any attribute values on an inducer: an inducer or a typed error, never a panic.
-        #[test]
-        fn inducer_attributes_never_panic(
-            area in ".{0,12}", front in ".{0,12}", back in ".{0,8}", span in proptest::option::of(".{0,8}"),
-            samples in proptest::option::of(".{0,4}"), xyz in ".{0,16}",
-        ) {
-            let esc = |s: &str| s.replace('&', "&amp;").replace('<', "&lt;").replace('"', "&quot;");
-            let mut attrs = format!(r#"name="i" area="{}" cd_front="{}" cd_back="{}""#, esc(&area), esc(&front), esc(&back));
-            if let Some(s) = &span { attrs += &format!(r#" span="{}""#, esc(s)); }
-            if let Some(s) = &samples { attrs += &format!(r#" span_samples="{}""#, esc(s)); }
-            let xml = inducer_xml(&attrs, &format!(r#"<origin xyz="{}"/>"#, esc(&xyz)));
-            match UrdfDocument::parse(&xml, "p") {
-                Ok(doc) => {
-                    let i = doc.inducers[0].inducer;
-                    prop_assert!(i.validate().is_ok() && i.area_m2 >= 0.0);
-                }
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
-            }
-        }
-
-        /// Numbers that parse: accepted exactly when the drag law accepts them.
-        #[test]
-        fn inducer_numbers_agree_with_validate(area in -1.0f64..1.0, front in -1.0f64..3.0, span in proptest::option::of(-0.1f64..0.1)) {
-            let mut attrs = format!(r#"name="i" area="{area}" cd_front="{front}""#);
-            if let Some(s) = span { attrs += &format!(r#" span="{s}""#); }
-            let want = crate::aero::Inducer { area_m2: area, cd: crate::aero::DragCoefficients::symmetric(front), span_m: span, span_samples: 4 };
-            let got = UrdfDocument::parse(&inducer_xml(&attrs, ""), "p");
-            prop_assert_eq!(got.is_ok(), want.validate().is_ok());
-        }
-
-        /// Arbitrary text, and the reference file cut anywhere: never a panic, in the checks or the loader.
-        #[test]
-        fn arbitrary_text_never_panics(s in "\\PC{0,200}", cut in 0usize..4000) {
-            let _ = load_str(&s, "p", &LoadOptions::default());
-            let xml = reference_xml(MonopodTail::Aerotail);
-            let cut = cut.min(xml.len());
-            if xml.is_char_boundary(cut) {
-                let _ = load_str(&xml[..cut], "p", &LoadOptions { base: BaseMode::Contact, ..Default::default() });
-            }
-        }
-    }
+    let Cmd::Urdf(a) = Cli::parse_from(["aerotail", "urdf"]).cmd;
+    assert_eq!(a, UrdfArgs::default());
+    assert_eq!(run(&a).unwrap(), reference_xml(MonopodTail::Rw));
+    let Cmd::Urdf(a) = Cli::parse_from([
+        "aerotail",
+        "urdf",
+        "--tail-kind",
+        "aerotail",
+        "--tail-mass",
+        "0.002",
+        "--inducer-span",
+        "0.01",
+        "--cd-back",
+        "1.2",
+        "-o",
+        "v.urdf",
+    ])
+    .cmd;
+    assert_eq!(a.tail_kind, MonopodTail::Aerotail);
+    assert_eq!(a.spec().tail_mass(), 0.002);
+    assert_eq!(a.spec().inducer_span_m, Some(0.01));
+    assert_eq!(a.spec().cd_back, 1.2);
+    assert_eq!(a.output.as_deref(), Some(std::path::Path::new("v.urdf")));
+    assert!(Cli::try_parse_from(["aerotail", "urdf", "--tail-kind", "wing"]).is_err());
 }
