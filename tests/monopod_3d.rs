@@ -1,95 +1,216 @@
-//! The 3D monopod against its planar twin.
+//! The 3D monopod (rapier) against its planar twin, in contact, pushed, saturated.
 
-use aerotail::control::{BalanceController, BodyReading, ControlModel, PdGains};
-use aerotail::experiments::{Comparison, Metrics};
-use aerotail::planar::{Integrator, PlanarModel, PlanarState, RobotParams, TailKind};
-use aerotail::rapier::monopod::{MonopodOptions, MonopodRun, MonopodSim};
-use aerotail::urdf::BaseMode;
+use aerotail::experiments::Comparison;
+use aerotail::planar::TailKind;
+use aerotail::rapier::monopod::MonopodRun;
+use aerotail::scene::{self, Case};
+use std::f64::consts::PI;
 use std::path::Path;
 
-const DT: f64 = 5e-4;
-
-fn urdf(name: &str) -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf").join(name)
+fn case(scene: &str) -> Case {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes/rapier")
+        .join(scene);
+    let scene = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut cases = scene.cases(None).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(cases.len(), 1);
+    cases.remove(0)
 }
 
-fn planar(params: RobotParams, correction_deg: f64, duration: f64) -> Vec<aerotail::planar::Sample> {
-    let model = PlanarModel::new(params).unwrap();
-    let ctl = BalanceController::new(PdGains { kp: 16.34, kd: 3.99 }, ControlModel::of(model.params()));
-    model.simulate(
-        PlanarState::at_rest(std::f64::consts::PI - correction_deg.to_radians()),
-        duration,
-        1e-4,
-        Integrator::Rk4,
-        |s, sin| {
-            ctl.motor_torque_with_sin(
-                &BodyReading {
-                    theta1: s.theta1,
-                    omega1: s.omega1,
-                    motor_speed: s.motor_speed(),
-                },
-                sin,
-            )
-        },
-    )
+fn run3d(case: &Case) -> MonopodRun {
+    case.run_rapier()
+        .expect("a 3D scene")
+        .unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn run3d(file: &str, options: MonopodOptions, duration: f64) -> (MonopodRun, RobotParams) {
-    let sim = MonopodSim::from_urdf_file(&urdf(file), options).unwrap();
-    let params = *sim.planar_params();
-    (sim.run(duration).unwrap(), params)
+fn error_deg(run: &MonopodRun) -> impl Iterator<Item = (f64, f64)> + '_ {
+    run.samples
+        .iter()
+        .map(|s| (s.t, (s.theta1 - PI).to_degrees()))
 }
 
-fn report(c: &Comparison) {
+fn assert_matches(what: &str, c: &Comparison, rms_deg: f64, rel: f64) {
     eprintln!(
-        "rms {:.4} deg, max {:.4} deg, rel {:?}",
+        "{what}: rms {:.4}°, max {:.4}°, {:?}",
         c.rms_theta1_deg, c.max_abs_theta1_deg, c.relative_difference
+    );
+    assert!(
+        c.rms_theta1_deg < rms_deg,
+        "{what}: θ1 rms {:.4}°",
+        c.rms_theta1_deg
+    );
+    let r = &c.relative_difference;
+    for (name, v) in [
+        ("peak torque", r.peak_torque),
+        ("peak motor speed", r.peak_speed),
+        ("peak tail speed", r.peak_tail_speed),
+        ("energy |τω2|", r.energy_abs),
+        ("energy τω2", r.energy_signed),
+    ] {
+        assert!(
+            v.abs() < rel,
+            "{what}: {name} differs by {:.2} %",
+            100.0 * v
+        );
+    }
+}
+
+#[test]
+fn pinned_rw_example_matches_the_planar_model() {
+    let c = case("example_pinned_rw.toml");
+    let run = run3d(&c);
+    assert!(run.fell_at_s.is_none());
+    assert_matches(
+        "RW",
+        &Comparison::of(&c.run_planar(), &run.samples).unwrap(),
+        0.2,
+        0.02,
     );
 }
 
 #[test]
-fn pinned_example_matches_the_planar_model() {
-    for (file, kind) in [("monopod_rw.urdf", TailKind::Rw), ("monopod_aerotail.urdf", TailKind::MassDrag)] {
-        let (run, params) = run3d(file, MonopodOptions { dt_s: DT, ..Default::default() }, 3.0);
-        assert_eq!(params.tail.kind, kind);
-        assert!(run.fell_at_s.is_none());
-        let p = planar(params, 90.0, 3.0);
-        let c = Comparison::of(&p, &run.samples).unwrap();
-        eprintln!("{file}:");
-        report(&c);
-        assert!(c.rms_theta1_deg < 0.2, "{file}: {}", c.rms_theta1_deg);
-        let r = &c.relative_difference;
-        for (what, v) in [("peak torque", r.peak_torque), ("peak speed", r.peak_speed), ("peak tail speed", r.peak_tail_speed), ("energy abs", r.energy_abs), ("energy signed", r.energy_signed)] {
-            assert!(v.abs() < 0.02, "{file}: {what} differs by {:.2} %", 100.0 * v);
-        }
-        if kind == TailKind::MassDrag {
-            let mut ideal = params;
-            ideal.tail.kind = TailKind::Aerotail;
-            ideal.tail.mass_kg = 0.0;
-            ideal.tail.rotor_inertia_kg_m2 = 0.0;
-            let c = Comparison::of(&planar(ideal, 90.0, 3.0), &run.samples).unwrap();
-            eprintln!("{file} against the massless ideal:");
-            report(&c);
-            let m = Metrics::of(&run.samples).unwrap();
-            eprintln!("{m:?}");
-        }
-    }
+fn pinned_aerotail_example_matches_the_mass_drag_tail_and_the_massless_ideal() {
+    let c = case("example_pinned_aerotail.toml");
+    assert_eq!(c.tail_kind, TailKind::MassDrag);
+    let run = run3d(&c);
+    assert_matches(
+        "AeroTail vs mass+drag",
+        &Comparison::of(&c.run_planar(), &run.samples).unwrap(),
+        0.2,
+        0.02,
+    );
+    let ideal = c.massless_twin().unwrap().run_planar();
+    assert_matches(
+        "AeroTail vs massless",
+        &Comparison::of(&ideal, &run.samples).unwrap(),
+        0.2,
+        0.02,
+    );
 }
 
 #[test]
-fn scratch_light_tail() {
-    let Ok(path) = std::env::var("AEROTAIL_URDF") else { return };
-    for dt in [1e-3, 5e-4] {
-        let sim = MonopodSim::from_urdf_file(Path::new(&path), MonopodOptions { dt_s: dt, ..Default::default() }).unwrap();
-        let params = *sim.planar_params();
-        let run = sim.run(3.0).unwrap();
-        let c = Comparison::of(&planar(params, 90.0, 3.0), &run.samples).unwrap();
-        eprintln!("dt {dt} mass {}", params.tail.mass_kg);
-        report(&c);
-        let mut ideal = params;
-        ideal.tail.kind = TailKind::Aerotail;
-        ideal.tail.mass_kg = 0.0;
-        let c = Comparison::of(&planar(ideal, 90.0, 3.0), &run.samples).unwrap();
-        report(&c);
-    }
+fn full_airspeed_adds_body_damping_the_planar_model_lacks() {
+    // With the body's own motion in the inducers' airspeed, the spinning tail's two faces see
+    // different speeds: a net force opposing the body's motion, ≈ ρ C_D A ω l2 v. It damps the
+    // swing, so the 3D overshoot is smaller than the planar one.
+    let c = case("example_pinned_aerotail_full_airspeed.toml");
+    let run = run3d(&c);
+    let cmp = Comparison::of(&c.run_planar(), &run.samples).unwrap();
+    eprintln!(
+        "full airspeed: rms {:.3}°, overshoots 3D {:?}, planar {:?}",
+        cmp.rms_theta1_deg, cmp.rapier.overshoots_deg, cmp.planar.overshoots_deg
+    );
+    assert!(cmp.rms_theta1_deg > 1.0);
+    assert!(cmp.rapier.overshoots_deg[0] < 0.8 * cmp.planar.overshoots_deg[0]);
+    assert!(cmp.rapier.final_error_deg.abs() < 1.0, "still balances");
+}
+
+#[test]
+fn contact_balances_from_30_degrees_and_the_foot_slides_less_than_a_millimetre() {
+    let c = case("example_contact_aerotail.toml");
+    let opts = &c.rapier.as_ref().unwrap().options;
+    assert_eq!((opts.correction_deg, opts.friction), (30.0, 1.0));
+    let run = run3d(&c);
+    assert!(run.fell_at_s.is_none());
+    let slip = run
+        .foot
+        .iter()
+        .map(|f| f.slip_x_m.hypot(f.slip_y_m))
+        .fold(0.0, f64::max);
+    let last = run.samples.last().unwrap();
+    eprintln!(
+        "contact: slip {:.3} mm, final error {:.3}°",
+        slip * 1e3,
+        (last.theta1 - PI).to_degrees()
+    );
+    assert!(slip < 1e-3, "foot slid {slip} m");
+    assert!((last.theta1 - PI).to_degrees().abs() < 1.0);
+    assert!(
+        run.foot.iter().all(|f| f.normal_force_n > 0.0),
+        "the foot never leaves the pillar"
+    );
+    // It stands on its foot: the normal force averages the robot's weight.
+    let weight = c.model.params().total_mass_kg() * 9.81;
+    let mean_n = run.foot[1000..]
+        .iter()
+        .map(|f| f.normal_force_n)
+        .sum::<f64>()
+        / (run.foot.len() - 1000) as f64;
+    assert!(
+        (mean_n - weight).abs() < 0.02 * weight,
+        "mean normal force {mean_n} N against the weight {weight} N"
+    );
+}
+
+#[test]
+fn a_repeated_3d_run_is_bit_identical() {
+    let c = case("example_contact_aerotail.toml");
+    let (a, b) = (run3d(&c), run3d(&c));
+    assert_eq!(a, b);
+}
+
+#[test]
+fn the_controller_recovers_from_a_push() {
+    let c = case("push_contact_aerotail.toml");
+    let run = run3d(&c);
+    assert!(run.fell_at_s.is_none());
+    let before = error_deg(&run)
+        .filter(|(t, _)| (2.5..3.0).contains(t))
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    let during = error_deg(&run)
+        .filter(|(t, _)| (3.0..4.0).contains(t))
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    let after = error_deg(&run)
+        .filter(|(t, _)| *t > 5.5)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    eprintln!("push: {before:.3}° before, {during:.3}° peak, {after:.3}° after");
+    assert!(before < 1.0 && during > 3.0 && after < 1.0);
+}
+
+#[test]
+fn sixty_seconds_of_periodic_pushes_stay_balanced() {
+    let c = case("pushes_60s_contact_aerotail.toml");
+    assert_eq!(c.rapier.as_ref().unwrap().options.pushes.len(), 30);
+    let run = run3d(&c);
+    assert!(run.fell_at_s.is_none());
+    assert_eq!(run.samples.len(), 60_000);
+    let worst = error_deg(&run)
+        .filter(|(t, _)| *t > 1.0)
+        .map(|(_, e)| e.abs())
+        .fold(0.0, f64::max);
+    let slip = run
+        .foot
+        .iter()
+        .map(|f| f.slip_x_m.hypot(f.slip_y_m))
+        .fold(0.0, f64::max);
+    eprintln!(
+        "60 s pushes: worst tilt {worst:.2}°, slip {:.3} mm",
+        slip * 1e3
+    );
+    assert!(worst < 15.0);
+}
+
+#[test]
+fn a_saturated_motor_falls_and_the_fall_is_reported_without_nan() {
+    let c = case("saturation_fall_pinned_aerotail.toml");
+    let run = run3d(&c);
+    let t = run.fell_at_s.expect("the fall is detected");
+    assert!(t < 3.0);
+    assert!(run
+        .samples
+        .iter()
+        .all(|s| s.tau_motor.abs() <= 0.002 + 1e-12));
+    assert!(run.samples.iter().all(|s| [
+        s.theta1,
+        s.omega1,
+        s.tail_speed,
+        s.tau_motor,
+        s.tau_aero,
+        s.energy_abs
+    ]
+    .iter()
+    .all(|v| v.is_finite())));
 }

@@ -139,17 +139,42 @@ fn run_scene(
         ),
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    match engine {
-        Engine::Planar => {
-            let samples = case.run_planar();
-            let file = out.join("planar.csv");
-            report::write_trajectory_csv(&file, &samples, 1)?;
-            println!("wrote {}", file.display());
-            Ok(())
-        }
-        Engine::Rapier | Engine::Both => anyhow::bail!(
-            "{}: the rapier engine is not wired into `run` yet",
-            path.display()
+    let planar = matches!(engine, Engine::Planar | Engine::Both).then(|| case.run_planar());
+    let rapier = match engine {
+        Engine::Planar => None,
+        Engine::Rapier | Engine::Both => Some(
+            case.run_rapier()
+                .with_context(|| {
+                    format!(
+                        "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
+                        path.display()
+                    )
+                })?
+                .with_context(|| format!("{}: 3D run", path.display()))?,
         ),
+    };
+    if let Some(p) = &planar {
+        let file = out.join("planar.csv");
+        report::write_trajectory_csv(&file, p, 1)?;
+        println!("wrote {}", file.display());
     }
+    if let Some(r) = &rapier {
+        let file = out.join("rapier.csv");
+        report::write_rapier_csv(&file, r)?;
+        println!("wrote {}", file.display());
+        if let Some(t) = r.fell_at_s {
+            println!("the robot fell at t = {t:.3} s");
+        }
+    }
+    if let (Some(p), Some(r)) = (&planar, &rapier) {
+        let ideal = case.massless_twin().map(|c| c.run_planar());
+        let cmp = report::write_compare(out, &scene.name(), p, r, ideal.as_deref())?;
+        println!(
+            "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
+            cmp.rms_theta1_deg,
+            cmp.max_abs_theta1_deg,
+            out.join("compare.json").display()
+        );
+    }
+    Ok(())
 }

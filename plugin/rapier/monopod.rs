@@ -94,8 +94,9 @@ pub struct MonopodOptions {
     pub pushes: Vec<Push>,
     /// Tilt from upright beyond which the robot has fallen, degrees. Default 150 (pinned), 85 (contact).
     pub fall_tilt_deg: Option<f64>,
-    /// Inducers see only their body's spin (`ω × r`), not its translation: the planar model's
-    /// assumption (the air moves with each body's centre of mass). Default `false` (the physics).
+    /// The air moves with the tail's axle (the tail's centre of mass, sampled at each step's
+    /// start), so the inducers see only the tail's spin `ω × r`: the planar model's assumption.
+    /// Default `false`: the full airspeed, including the body's own motion (the physics).
     pub spin_only_airspeed: bool,
 }
 
@@ -108,7 +109,10 @@ impl Default for MonopodOptions {
             solver_iterations: 8,
             friction: 1.0,
             pillar_half_width_m: 0.02,
-            gains: PdGains { kp: 16.34, kd: 3.99 },
+            gains: PdGains {
+                kp: 16.34,
+                kd: 3.99,
+            },
             limits: MotorLimits::default(),
             air: Air::default(),
             pushes: Vec::new(),
@@ -169,22 +173,55 @@ pub struct MonopodSim {
     fall_tilt_rad: f64,
 }
 
-fn check(field: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), MonopodError> {
+fn check(
+    field: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), MonopodError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(MonopodError::Option { field, value, expected })
+        Err(MonopodError::Option {
+            field,
+            value,
+            expected,
+        })
     }
 }
 
 impl MonopodSim {
     /// Loads the URDF text (`file` names it in errors) with the options.
-    pub fn from_urdf_str(xml: &str, file: &str, options: MonopodOptions) -> Result<Self, MonopodError> {
+    pub fn from_urdf_str(
+        xml: &str,
+        file: &str,
+        options: MonopodOptions,
+    ) -> Result<Self, MonopodError> {
         let o = &options;
-        check("rapier.dt_s", o.dt_s, o.dt_s > 0.0 && o.dt_s <= 0.1, "a time step in (0, 0.1] s")?;
-        check("run.correction_deg", o.correction_deg, (0.0..=180.0).contains(&o.correction_deg), "0..=180 degrees")?;
-        check("rapier.friction", o.friction, o.friction >= 0.0, "a friction coefficient >= 0")?;
-        check("rapier.pillar_half_width_m", o.pillar_half_width_m, o.pillar_half_width_m > 0.0, "a half width > 0 m")?;
+        check(
+            "rapier.dt_s",
+            o.dt_s,
+            o.dt_s > 0.0 && o.dt_s <= 0.1,
+            "a time step in (0, 0.1] s",
+        )?;
+        check(
+            "run.correction_deg",
+            o.correction_deg,
+            (0.0..=180.0).contains(&o.correction_deg),
+            "0..=180 degrees",
+        )?;
+        check(
+            "rapier.friction",
+            o.friction,
+            o.friction >= 0.0,
+            "a friction coefficient >= 0",
+        )?;
+        check(
+            "rapier.pillar_half_width_m",
+            o.pillar_half_width_m,
+            o.pillar_half_width_m > 0.0,
+            "a half width > 0 m",
+        )?;
         if o.solver_iterations == 0 || o.solver_iterations > 1000 {
             return Err(MonopodError::Option {
                 field: "rapier.solver_iterations",
@@ -193,8 +230,18 @@ impl MonopodSim {
             });
         }
         for p in &o.pushes {
-            check("rapier.pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
-            check("rapier.pushes.impulse_n_s", p.impulse_n_s, true, "a finite impulse in N s")?;
+            check(
+                "rapier.pushes.time_s",
+                p.time_s,
+                p.time_s >= 0.0,
+                "a time >= 0 s",
+            )?;
+            check(
+                "rapier.pushes.impulse_n_s",
+                p.impulse_n_s,
+                true,
+                "a finite impulse in N s",
+            )?;
         }
         let load = LoadOptions {
             base: o.base,
@@ -204,15 +251,21 @@ impl MonopodSim {
         };
         let mut robot = urdf::load_str(xml, file, &load)?;
         let derived = robot.planar(o.air)?;
-        let tail_joint = robot.joints.get(&derived.tail_joint).ok_or_else(|| MonopodError::Structure {
-            file: file.to_string(),
-            message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
-        })?;
+        let tail_joint =
+            robot
+                .joints
+                .get(&derived.tail_joint)
+                .ok_or_else(|| MonopodError::Structure {
+                    file: file.to_string(),
+                    message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
+                })?;
         let (body, tail) = (tail_joint.parent, tail_joint.child);
-        let leg = robot.body(&robot.root_link.clone()).ok_or_else(|| MonopodError::Structure {
-            file: file.to_string(),
-            message: format!("no body for the root link `{}`", robot.root_link),
-        })?;
+        let leg = robot
+            .body(&robot.root_link.clone())
+            .ok_or_else(|| MonopodError::Structure {
+                file: file.to_string(),
+                message: format!("no body for the root link `{}`", robot.root_link),
+            })?;
         robot.world.integration_parameters.dt = o.dt_s as Real;
         robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
         let mut drag = DragInducerSet::with_atmosphere(o.air, Box::new(crate::aero::NoWind))?;
@@ -223,7 +276,10 @@ impl MonopodSim {
                 tail_inducers.push(h);
             }
         }
-        let foot = robot.links.get(&robot.root_link).and_then(|l| l.colliders.first().copied());
+        let foot = robot
+            .links
+            .get(&robot.root_link)
+            .and_then(|l| l.colliders.first().copied());
         let foot_start = robot.world.bodies[leg].translation();
         let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
         controller.limits = o.limits;
@@ -253,7 +309,10 @@ impl MonopodSim {
     }
 
     /// Reads and loads a URDF file.
-    pub fn from_urdf_file(path: &std::path::Path, options: MonopodOptions) -> Result<Self, MonopodError> {
+    pub fn from_urdf_file(
+        path: &std::path::Path,
+        options: MonopodOptions,
+    ) -> Result<Self, MonopodError> {
         let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
             path: path.display().to_string(),
             source,
@@ -309,7 +368,9 @@ impl MonopodSim {
             slip_x_m: p.x as f64,
             slip_y_m: p.y as f64,
             lift_m: p.z as f64,
-            roll_deg: (-(z.y as f64)).atan2((z.x as f64).hypot(z.z as f64)).to_degrees(),
+            roll_deg: (-(z.y as f64))
+                .atan2((z.x as f64).hypot(z.z as f64))
+                .to_degrees(),
             yaw_deg: (x.y as f64).atan2(x.x as f64).to_degrees(),
             ..Default::default()
         };
@@ -367,16 +428,24 @@ impl MonopodSim {
                 body.add_force(Vector::X * push as Real, true);
             }
         }
-        if std::env::var("AEROTAIL_COMOVING").is_ok() {
+        if self.options.spin_only_airspeed {
+            // The air moves with the tail's axle (its centre of mass) this step.
             let v = self.robot.world.bodies[self.tail].linvel();
-            self.drag.set_wind(Box::new(crate::aero::UniformWind(nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64))));
+            let v = nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+            self.drag.set_wind(Box::new(crate::aero::UniformWind(v)));
         }
         self.drag.step_world(&mut self.robot.world)?;
         let tau_aero: f64 = -self
             .tail_inducers
             .iter()
             .filter_map(|&h| self.drag.telemetry(h))
-            .map(|tm| tm.torque_com_world.dot(&nalgebra::Vector3::new(axis.x as f64, axis.y as f64, axis.z as f64)))
+            .map(|tm| {
+                tm.torque_com_world.dot(&nalgebra::Vector3::new(
+                    axis.x as f64,
+                    axis.y as f64,
+                    axis.z as f64,
+                ))
+            })
             .sum::<f64>();
         let sample = Sample {
             t,
@@ -402,14 +471,21 @@ impl MonopodSim {
 
     /// Runs for `duration_s`, stopping early at a fall (or a non-finite state).
     pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
-        check("run.duration_s", duration_s, duration_s > 0.0, "a duration > 0 s")?;
+        check(
+            "run.duration_s",
+            duration_s,
+            duration_s > 0.0,
+            "a duration > 0 s",
+        )?;
         let steps = (duration_s / self.options.dt_s).round() as usize;
         let mut samples = Vec::with_capacity(steps + 1);
         let mut foot = Vec::with_capacity(steps + 1);
         let mut fell_at_s = None;
         for _ in 0..steps {
             let (s, f) = self.step()?;
-            let finite = [s.theta1, s.omega1, s.tail_speed, s.tau_motor].iter().all(|v| v.is_finite());
+            let finite = [s.theta1, s.omega1, s.tail_speed, s.tau_motor]
+                .iter()
+                .all(|v| v.is_finite());
             if !finite || (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
                 fell_at_s = Some(s.t);
                 if finite {

@@ -140,6 +140,33 @@ impl Case {
         )
     }
 
+    /// The same case with the massless ideal AeroTail of the same inducers as planar twin, when
+    /// this case's planar tail is a tail with mass and drag.
+    pub fn massless_twin(&self) -> Option<Case> {
+        if self.tail_kind != TailKind::MassDrag {
+            return None;
+        }
+        let mut p = *self.model.params();
+        p.tail.kind = TailKind::Aerotail;
+        p.tail.mass_kg = 0.0;
+        p.tail.rotor_inertia_kg_m2 = 0.0;
+        let model = PlanarModel::new(p).ok()?;
+        let drive = match self.drive {
+            Drive::Balance(mut b) => {
+                b.model = ControlModel::of(model.params());
+                Drive::Balance(b)
+            }
+            d => d,
+        };
+        Some(Case {
+            tail_kind: TailKind::Aerotail,
+            model,
+            drive,
+            rapier: None,
+            ..self.clone()
+        })
+    }
+
     /// Runs it on the planar model, recording every step.
     pub fn run_planar(&self) -> Vec<Sample> {
         self.model.simulate(
@@ -297,7 +324,13 @@ impl Scene {
         let s = &self.content;
         let key = |k: &str| format!("tails.{name}.{k}");
         let air = Air {
-            density_kg_m3: c.num("air.density_kg_m3", s.air.density_kg_m3, crate::aero::AIR_DENSITY_SEA_LEVEL, 0.0, false)?,
+            density_kg_m3: c.num(
+                "air.density_kg_m3",
+                s.air.density_kg_m3,
+                crate::aero::AIR_DENSITY_SEA_LEVEL,
+                0.0,
+                false,
+            )?,
         };
         let (xml, file) = match &t.urdf {
             Some(path) => {
@@ -314,37 +347,74 @@ impl Scene {
                     ("inducer_span_m", t.inducer_span_m.is_some()),
                 ];
                 if let Some((k, _)) = given.iter().find(|(_, g)| *g) {
-                    return Err(c.invalid(&key(k), "set", "nothing: the tail comes from the URDF file"));
+                    return Err(c.invalid(
+                        &key(k),
+                        "set",
+                        "nothing: the tail comes from the URDF file",
+                    ));
                 }
                 let r = &s.robot;
-                if r.leg_mass_kg.is_some() || r.leg_half_length_m.is_some() || r.body_mass_kg.is_some() {
-                    return Err(c.invalid("robot", "set", "no [robot] keys: the robot comes from the URDF file"));
+                if r.leg_mass_kg.is_some()
+                    || r.leg_half_length_m.is_some()
+                    || r.body_mass_kg.is_some()
+                {
+                    return Err(c.invalid(
+                        "robot",
+                        "set",
+                        "no [robot] keys: the robot comes from the URDF file",
+                    ));
                 }
-                if matches!(s.sweep.as_ref().map(|w| w.parameter), Some(SweepParameter::BodyMassKg | SweepParameter::RwMassPct)) {
-                    return Err(c.invalid("sweep.parameter", "a mass", "correction_deg with a URDF file (generate the robot to sweep masses)"));
+                if matches!(
+                    s.sweep.as_ref().map(|w| w.parameter),
+                    Some(SweepParameter::BodyMassKg | SweepParameter::RwMassPct)
+                ) {
+                    return Err(c.invalid(
+                        "sweep.parameter",
+                        "a mass",
+                        "correction_deg with a URDF file (generate the robot to sweep masses)",
+                    ));
                 }
                 let base = self.file.parent().unwrap_or(Path::new("."));
-                let resolved = [base.join(path), PathBuf::from(path)].into_iter().find(|p| p.exists());
+                let resolved = [base.join(path), PathBuf::from(path)]
+                    .into_iter()
+                    .find(|p| p.exists());
                 let Some(resolved) = resolved else {
-                    return Err(c.invalid(&key("urdf"), path, "an existing URDF file (relative to the scene or the working directory)"));
+                    return Err(c.invalid(
+                        &key("urdf"),
+                        path,
+                        "an existing URDF file (relative to the scene or the working directory)",
+                    ));
                 };
-                let xml = std::fs::read_to_string(&resolved).map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
+                let xml = std::fs::read_to_string(&resolved)
+                    .map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
                 (xml, resolved.display().to_string())
             }
             None => {
                 let mut p = self.scene_params(c, set, name, t, value)?;
                 if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
-                    return Err(c.invalid(&key("rotor_mass_kg"), "set", "no rotor in a generated 3D robot (not in the URDF generator)"));
+                    return Err(c.invalid(
+                        &key("rotor_mass_kg"),
+                        "set",
+                        "no rotor in a generated 3D robot (not in the URDF generator)",
+                    ));
                 }
                 if t.inducer_count.is_some_and(|n| n != 2) {
-                    return Err(c.invalid(&key("inducer_count"), t.inducer_count.unwrap_or(2), "2 inducers in a generated 3D robot"));
+                    return Err(c.invalid(
+                        &key("inducer_count"),
+                        t.inducer_count.unwrap_or(2),
+                        "2 inducers in a generated 3D robot",
+                    ));
                 }
                 if p.leg_mass_kg == 0.0 {
                     // A massless leg is not simulable in 3D: the generator's 1 g (urdf/README.md).
                     p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
                 }
                 let spec = MonopodSpec {
-                    tail: if t.kind == TailKind::Rw { MonopodTail::Rw } else { MonopodTail::Aerotail },
+                    tail: if t.kind == TailKind::Rw {
+                        MonopodTail::Rw
+                    } else {
+                        MonopodTail::Aerotail
+                    },
                     tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
                     body_mass_kg: p.body_mass_kg,
                     leg_length_m: 2.0 * p.leg_half_length_m,
@@ -356,22 +426,43 @@ impl Scene {
                     inducer_span_m: t.inducer_span_m,
                     ..MonopodSpec::default()
                 };
-                let xml = spec.to_urdf_string().map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
-                (xml, format!("{} (tail `{name}`, generated)", self.file.display()))
+                let xml = spec.to_urdf_string().map_err(|e| {
+                    c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string())
+                })?;
+                (
+                    xml,
+                    format!("{} (tail `{name}`, generated)", self.file.display()),
+                )
             }
         };
-        let doc = UrdfDocument::parse(&xml, &file).map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
-        let derived = urdf::planar_from_urdf(&doc, air).map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
+        let doc = UrdfDocument::parse(&xml, &file)
+            .map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
+        let derived = urdf::planar_from_urdf(&doc, air)
+            .map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
         let mut params = derived.params;
         if let Some(g) = s.robot.gravity_m_s2 {
             if g != params.gravity_m_s2 {
-                return Err(c.invalid("robot.gravity_m_s2", g, "9.81 with a 3D robot (rapier's gravity)"));
+                return Err(c.invalid(
+                    "robot.gravity_m_s2",
+                    g,
+                    "9.81 with a 3D robot (rapier's gravity)",
+                ));
             }
         }
         match (t.kind, params.tail.drag.is_zero()) {
-            (TailKind::Rw, false) => return Err(c.invalid(&key("kind"), "rw", "mass-drag or aerotail: the URDF's tail has inducers")),
+            (TailKind::Rw, false) => {
+                return Err(c.invalid(
+                    &key("kind"),
+                    "rw",
+                    "mass-drag or aerotail: the URDF's tail has inducers",
+                ))
+            }
             (TailKind::MassDrag | TailKind::Aerotail, true) => {
-                return Err(c.invalid(&key("kind"), t.kind.name(), "rw: the URDF's tail has no inducers"))
+                return Err(c.invalid(
+                    &key("kind"),
+                    t.kind.name(),
+                    "rw: the URDF's tail has no inducers",
+                ))
             }
             _ => {}
         }
@@ -385,24 +476,55 @@ impl Scene {
     }
 
     /// The monopod options of the `[rapier]` section.
-    fn rapier_options(&self, c: &Checker, urdf: (String, String), drive: &Drive, correction_deg: f64, set: ParamSet) -> Result<RapierCase, SceneError> {
+    fn rapier_options(
+        &self,
+        c: &Checker,
+        urdf: (String, String),
+        drive: &Drive,
+        correction_deg: f64,
+        set: ParamSet,
+    ) -> Result<RapierCase, SceneError> {
         let d = RapierSection::default();
         let r = self.content.rapier.as_ref().unwrap_or(&d);
         let Drive::Balance(ctl) = drive else {
-            return Err(c.invalid("controller.kind", "constant-torque", "computed-torque for a 3D monopod"));
+            return Err(c.invalid(
+                "controller.kind",
+                "constant-torque",
+                "computed-torque for a 3D monopod",
+            ));
         };
         let defaults = MonopodOptions::default();
-        let mut pushes: Vec<Push> = r.pushes.iter().map(|p| Push { time_s: p.time_s, impulse_n_s: p.impulse_n_s }).collect();
+        let mut pushes: Vec<Push> = r
+            .pushes
+            .iter()
+            .map(|p| Push {
+                time_s: p.time_s,
+                impulse_n_s: p.impulse_n_s,
+            })
+            .collect();
         if let Some(every) = r.push_every_s {
             let every = c.num("rapier.push_every_s", Some(every), 0.0, 0.0, true)?;
-            let impulse = r.push_impulse_n_s.ok_or_else(|| c.invalid("rapier.push_impulse_n_s", "missing", "an impulse in N s with push_every_s"))?;
+            let impulse = r.push_impulse_n_s.ok_or_else(|| {
+                c.invalid(
+                    "rapier.push_impulse_n_s",
+                    "missing",
+                    "an impulse in N s with push_every_s",
+                )
+            })?;
             let n = (self.content.run.duration_s / every).floor() as usize;
             if n > 100_000 {
-                return Err(c.invalid("rapier.push_every_s", every, "at most 100000 pushes in the run"));
+                return Err(c.invalid(
+                    "rapier.push_every_s",
+                    every,
+                    "at most 100000 pushes in the run",
+                ));
             }
             for i in 1..=n {
                 let sign = if i % 2 == 0 { -1.0 } else { 1.0 };
-                pushes.push(Push { time_s: i as f64 * every, impulse_n_s: sign * impulse });
+                pushes.push(Push {
+                    time_s: i as f64 * every,
+                    impulse_n_s: sign * impulse,
+                });
             }
             pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         }
@@ -419,7 +541,13 @@ impl Scene {
                 dt_s: c.num("rapier.dt_s", r.dt_s, defaults.dt_s, 0.0, true)?,
                 solver_iterations: r.solver_iterations.unwrap_or(defaults.solver_iterations),
                 friction: c.num("rapier.friction", r.friction, defaults.friction, 0.0, false)?,
-                pillar_half_width_m: c.num("rapier.pillar_half_width_m", r.pillar_half_width_m, defaults.pillar_half_width_m, 0.0, true)?,
+                pillar_half_width_m: c.num(
+                    "rapier.pillar_half_width_m",
+                    r.pillar_half_width_m,
+                    defaults.pillar_half_width_m,
+                    0.0,
+                    true,
+                )?,
                 gains: ctl.gains,
                 limits: ctl.limits,
                 air: defaults.air,
@@ -582,7 +710,11 @@ impl Scene {
         let mode = run.mode.unwrap_or_default();
         let (params, robot3d) = if t.urdf.is_some() || s.rapier.is_some() {
             if mode == RunMode::Standalone {
-                return Err(c.invalid("rapier", "set", "no [rapier] section and no urdf in standalone mode"));
+                return Err(c.invalid(
+                    "rapier",
+                    "set",
+                    "no [rapier] section and no urdf in standalone mode",
+                ));
             }
             let (params, urdf) = self.urdf_params(c, set, name, t, value)?;
             (params, Some(urdf))

@@ -187,7 +187,8 @@ pub enum AirspeedSection {
     /// The full airspeed `v + ω × r − wind` (default: the physics).
     #[default]
     Full,
-    /// Only the spin `ω × r` about each body's centre of mass: the planar model's assumption.
+    /// The air moves with the tail's axle, so the inducers see only the tail's spin `ω × r`:
+    /// the planar model's assumption.
     SpinOnly,
 }
 

@@ -55,8 +55,9 @@ impl MonopodTail {
 /// (1e-4 kg and below blow up at 1/60, 1/240 and 1/1000 s). The planar parameters derived from the
 /// URDF include it, so both engines simulate the same robot (see `urdf/README.md`).
 pub const REFERENCE_LEG_MASS_KG: f64 = 1e-3;
-/// Reference AeroTail rod mass, kg: the lightest tail the 3D simulation is run with (see `urdf/README.md`).
-pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-3;
+/// Reference AeroTail rod mass, kg: 0.1 g, within 1 % of the massless AeroTail in torque and
+/// energy, and stable at 1 ms to 1/60 s steps with the implicit drag (see `urdf/README.md`).
+pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-4;
 /// RW tail mass of the paper's scenario tests, kg.
 pub const REFERENCE_RW_MASS_KG: f64 = 0.010;
 
@@ -65,7 +66,7 @@ pub const REFERENCE_RW_MASS_KG: f64 = 0.010;
 pub struct MonopodSpec {
     /// The tail. Default [`MonopodTail::Rw`].
     pub tail: MonopodTail,
-    /// Tail rod mass `m2`, kg. Default `None`: 10 g for RW, [`REFERENCE_AEROTAIL_MASS_KG`] (1 g) for AeroTail.
+    /// Tail rod mass `m2`, kg. Default `None`: 10 g for RW, [`REFERENCE_AEROTAIL_MASS_KG`] (0.1 g) for AeroTail.
     pub tail_mass_kg: Option<f64>,
     /// Body point mass `m3`, kg. Default 0.020.
     pub body_mass_kg: f64,
