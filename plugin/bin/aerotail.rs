@@ -45,6 +45,20 @@ enum Command {
         #[arg(long)]
         tail: Option<String>,
     },
+    /// Time the 3D engine on a scene: prints `us_per_step=<median>` as the last line.
+    Bench {
+        /// The scene (TOML) with a [rapier] section.
+        scene: PathBuf,
+        /// Which tail of the scene, when it names several.
+        #[arg(long)]
+        tail: Option<String>,
+        /// Timed runs (the median is reported).
+        #[arg(long, default_value_t = 7)]
+        runs: usize,
+        /// Steps per run (default: the scene's duration).
+        #[arg(long)]
+        steps: Option<usize>,
+    },
     /// Write a URDF variant of the monopod from parameters (stdout without -o).
     Urdf(aerotail::urdf::UrdfArgs),
 }
@@ -82,6 +96,12 @@ fn real_main() -> Result<()> {
             set,
             tail,
         }) => run_scene(&scene, engine, &out, set, tail.as_deref()),
+        Some(Command::Bench {
+            scene,
+            tail,
+            runs,
+            steps,
+        }) => bench(&scene, tail.as_deref(), runs, steps),
         Some(Command::Urdf(args)) => {
             let text = aerotail::urdf::run(&args)?;
             if args.output.is_none() {
@@ -112,25 +132,27 @@ fn main_job() -> Result<()> {
     Ok(())
 }
 
-fn run_scene(
+/// The one case of a scene (or the named tail's).
+fn pick_case(
     path: &std::path::Path,
-    engine: Engine,
-    out: &std::path::Path,
     set: Option<ParamSet>,
     tail: Option<&str>,
-) -> Result<()> {
+) -> Result<aerotail::scene::Case> {
     let scene = aerotail::scene::load(path)?;
-    let cases = scene.cases(set)?;
-    let names: Vec<&str> = cases.iter().map(|c| c.tail_name.as_str()).collect();
-    let case = match tail {
-        Some(t) => cases.iter().find(|c| c.tail_name == t).with_context(|| {
-            format!(
-                "{}: no tail `{t}` (the scene has: {})",
-                path.display(),
-                names.join(", ")
-            )
-        })?,
-        None if cases.len() == 1 => &cases[0],
+    let mut cases = scene.cases(set)?;
+    let names: Vec<String> = cases.iter().map(|c| c.tail_name.clone()).collect();
+    let i = match tail {
+        Some(t) => cases
+            .iter()
+            .position(|c| c.tail_name == t)
+            .with_context(|| {
+                format!(
+                    "{}: no tail `{t}` (the scene has: {})",
+                    path.display(),
+                    names.join(", ")
+                )
+            })?,
+        None if cases.len() == 1 => 0,
         None => anyhow::bail!(
             "{}: the scene has {} cases (tails: {}); pick one with --tail NAME",
             path.display(),
@@ -138,6 +160,58 @@ fn run_scene(
             names.join(", ")
         ),
     };
+    Ok(cases.swap_remove(i))
+}
+
+fn bench(
+    path: &std::path::Path,
+    tail: Option<&str>,
+    runs: usize,
+    steps: Option<usize>,
+) -> Result<()> {
+    use aerotail::rapier::monopod::MonopodSim;
+    let case = pick_case(path, None, tail)?;
+    let r = case
+        .rapier
+        .as_ref()
+        .with_context(|| format!("{}: no 3D robot: add a [rapier] section", path.display()))?;
+    let steps = steps
+        .unwrap_or_else(|| (case.duration_s / r.options.dt_s).round() as usize)
+        .max(1);
+    let runs = runs.max(1);
+    let mut per_step = Vec::with_capacity(runs);
+    // One warm-up run (not timed), then the timed runs, each from a fresh world.
+    for i in 0..=runs {
+        let mut sim = MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())?;
+        let start = std::time::Instant::now();
+        for _ in 0..steps {
+            std::hint::black_box(sim.step()?);
+        }
+        let us = start.elapsed().as_secs_f64() * 1e6 / steps as f64;
+        if i > 0 {
+            per_step.push(us);
+        }
+    }
+    per_step.sort_by(f64::total_cmp);
+    let median = per_step[per_step.len() / 2];
+    println!(
+        "scene={} steps={steps} runs={runs} dt_s={}",
+        path.display(),
+        r.options.dt_s
+    );
+    println!("us_per_step={median:.3}");
+    Ok(())
+}
+
+fn run_scene(
+    path: &std::path::Path,
+    engine: Engine,
+    out: &std::path::Path,
+    set: Option<ParamSet>,
+    tail: Option<&str>,
+) -> Result<()> {
+    let case = pick_case(path, set, tail)?;
+    let name = aerotail::scene::load(path)?.name();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let planar = matches!(engine, Engine::Planar | Engine::Both).then(|| case.run_planar());
     let rapier = match engine {
@@ -168,7 +242,7 @@ fn run_scene(
     }
     if let (Some(p), Some(r)) = (&planar, &rapier) {
         let ideal = case.massless_twin().map(|c| c.run_planar());
-        let cmp = report::write_compare(out, &scene.name(), p, r, ideal.as_deref())?;
+        let cmp = report::write_compare(out, &name, p, r, ideal.as_deref())?;
         println!(
             "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
             cmp.rms_theta1_deg,

@@ -17,12 +17,17 @@
 //!
 //! # Time step and solver
 //!
-//! `dt = 1 ms` by default: the 1 g AeroTail's drag time constant `It/(2Kφ̇)` is about 8 ms at
-//! 355 rad/s, the balancing motion lasts 0.1–1 s, and the 3D-vs-planar bar (0.2° RMS) is met at
-//! 1 ms with margin. The pinned robot is one reduced-coordinate multibody (no constraint to
-//! iterate: the solver iterations do not matter); in contact mode the foot contact is solved by
-//! rapier's PGS with `solver_iterations` (default 8: the knife edge carries the whole robot's
-//! weight and the friction that keeps it from sliding).
+//! `dt = 1 ms` by default (the drag is implicit, so the 0.1 g AeroTail's 0.8 ms drag time constant
+//! does not limit it; the balancing motion lasts 0.1–1 s). The controller holds its torque over a
+//! step and rapier integrates with symplectic Euler, so θ1 departs from the exact planar model at
+//! first order in `dt`: 0.18° RMS at 1 ms and 0.09° at 0.5 ms in the pinned example test with one
+//! solver iteration (the pinned scenes use 0.5 ms, below the 0.2° bar with margin).
+//!
+//! rapier 0.36 sub-steps each step `solver_iterations` times, recomputing the multibody's mass
+//! matrix each time, so the cost grows linearly with it. The pinned robot is one
+//! reduced-coordinate multibody with no contact: one iteration is exact enough (more sub-steps
+//! do not reduce the held-torque error and cost 2–8×). In contact mode the knife edge carries the
+//! robot's weight and the friction that keeps it from sliding: default 4 iterations.
 
 use crate::aero::Air;
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
@@ -78,7 +83,7 @@ pub struct MonopodOptions {
     pub correction_deg: f64,
     /// Time step, s. Default 1e-3.
     pub dt_s: f64,
-    /// rapier solver iterations. Default 8.
+    /// rapier solver iterations (sub-steps). Default 4.
     pub solver_iterations: usize,
     /// Friction coefficient of the foot and the ground. Default 1.0.
     pub friction: f64,
@@ -106,7 +111,7 @@ impl Default for MonopodOptions {
             base: BaseMode::Pinned,
             correction_deg: 90.0,
             dt_s: 1e-3,
-            solver_iterations: 8,
+            solver_iterations: 4,
             friction: 1.0,
             pillar_half_width_m: 0.02,
             gains: PdGains {

@@ -210,7 +210,7 @@ pub struct RapierSection {
     pub base: Option<BaseSection>,
     /// rapier's time step, s. Default 1e-3.
     pub dt_s: Option<f64>,
-    /// rapier's solver iterations. Default 8.
+    /// rapier's solver iterations (sub-steps per step). Default 4.
     pub solver_iterations: Option<usize>,
     /// Friction coefficient of foot and ground. Default 1.0.
     pub friction: Option<f64>,
