@@ -20,14 +20,16 @@
 //! `dt = 1 ms` by default (the drag is implicit, so the 0.1 g AeroTail's 0.8 ms drag time constant
 //! does not limit it; the balancing motion lasts 0.1–1 s). The controller holds its torque over a
 //! step and rapier integrates with symplectic Euler, so θ1 departs from the exact planar model at
-//! first order in `dt`: 0.18° RMS at 1 ms and 0.09° at 0.5 ms in the pinned example test with one
-//! solver iteration (the pinned scenes use 0.5 ms, below the 0.2° bar with margin).
+//! first order in `dt`: in the pinned example test 0.11° RMS at 0.5 ms (the pinned scenes' step,
+//! below the 0.2° bar with margin) and about twice that at 1 ms.
 //!
 //! rapier 0.36 sub-steps each step `solver_iterations` times, recomputing the multibody's mass
 //! matrix each time, so the cost grows linearly with it. The pinned robot is one
-//! reduced-coordinate multibody with no contact: one iteration is exact enough (more sub-steps
-//! do not reduce the held-torque error and cost 2–8×). In contact mode the knife edge carries the
-//! robot's weight and the friction that keeps it from sliding: default 4 iterations.
+//! reduced-coordinate multibody with no contact, but one sub-step is not enough: the tail's speed
+//! then lags the applied torque by a step, and the drag solved on that speed overshoots the
+//! terminal speed by 5 % at spin-up; two sub-steps bring the peak speed within 0.2 % of the planar
+//! model. In contact mode the knife edge carries the robot's weight and the friction that keeps it
+//! from sliding: default 4 sub-steps.
 
 use crate::aero::Air;
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
