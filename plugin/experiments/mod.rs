@@ -8,6 +8,7 @@ mod compare;
 mod metrics;
 pub mod paper;
 mod sets;
+pub mod three_d;
 
 pub use compare::{interpolate, Comparison, RelativeDifference};
 pub use metrics::{Metrics, SETTLE_BAND_DEG};

@@ -231,14 +231,6 @@ fn crossing(x: &[f64], y: &[f64], level: f64) -> Option<f64> {
 
 fn summarise(set: ParamSet, cases: &[CaseResult]) -> Summary {
     use TailKind::*;
-    let sweep_x = |scene: &str| -> Vec<f64> {
-        by_kind(cases, scene, Rw)
-            .filter_map(|c| c.case.sweep_value)
-            .collect()
-    };
-    let pick = |scene: &str, kind: TailKind, f: fn(&Metrics) -> f64| -> Vec<f64> {
-        by_kind(cases, scene, kind).map(|c| f(&c.metrics)).collect()
-    };
     let first = |scene: &'static str, kind: TailKind| by_kind(cases, scene, kind).next();
 
     let fig4 = first("fig4", MassDrag);
@@ -277,6 +269,25 @@ fn summarise(set: ParamSet, cases: &[CaseResult]) -> Summary {
         aerotail: metrics("example", Aerotail).expect("the example scene has an aerotail"),
     };
 
+    let (test1, test2, test3, test4) = summarise_tests(cases);
+    Summary {
+        set,
+        standalone,
+        example,
+        test1,
+        test2,
+        test3,
+        test4,
+    }
+}
+
+/// Tests 1–4 from the cases of scenes named `test1` … `test4` (any engine's metrics).
+pub fn summarise_tests(cases: &[CaseResult]) -> (Test1, Test2, Test3, Test4) {
+    use TailKind::*;
+    let sweep_x = |scene: &str| -> Vec<f64> { by_kind(cases, scene, Rw).filter_map(|c| c.case.sweep_value).collect() };
+    let pick = |scene: &str, kind: TailKind, f: fn(&Metrics) -> f64| -> Vec<f64> {
+        by_kind(cases, scene, kind).map(|c| f(&c.metrics)).collect()
+    };
     let t1_rw = pick("test1", Rw, |m| m.peak_torque_nm);
     let t1_at = pick("test1", Aerotail, |m| m.peak_torque_nm);
     let reductions: Vec<f64> = t1_rw
@@ -330,15 +341,7 @@ fn summarise(set: ParamSet, cases: &[CaseResult]) -> Summary {
         aerotail_energy_abs_j: pick("test4", Aerotail, |m| m.energy_abs_j),
         aerotail_energy_signed_j: pick("test4", Aerotail, |m| m.energy_signed_j),
     };
-    Summary {
-        set,
-        standalone,
-        example,
-        test1,
-        test2,
-        test3,
-        test4,
-    }
+    (test1, test2, test3, test4)
 }
 
 #[cfg(test)]
