@@ -2,17 +2,20 @@
 
 use std::collections::HashMap;
 
-use nalgebra::{Matrix3, Vector3, Vector6};
-use rapier3d::dynamics::{RigidBody, RigidBodyHandle, RigidBodySet};
+use nalgebra::Vector3;
+use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
-use super::solve::{
-    lumped_face, solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer,
-    SolveOptions,
-};
+use super::gather::{solve_group, GroupOutput, Outcome, Scratch, StepInputs};
+use super::solve::SolveOptions;
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, Inducer, InducerError, NoWind, WindField};
+use rayon::prelude::*;
+
+/// Scenes with at least this many bodies carrying inducers solve them in parallel (rayon) when
+/// [`SolveOptions::parallel`] is set.
+pub const PARALLEL_MIN_BODIES: usize = 1024;
 
 /// Error when adding an inducer or stepping drag, naming the field and what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -80,9 +83,9 @@ impl std::fmt::Debug for Atmosphere {
 }
 
 #[derive(Clone, Debug)]
-struct Slot {
+pub(crate) struct Slot {
     generation: u32,
-    entry: Option<(AttachedInducer, InducerTelemetry)>,
+    pub(crate) entry: Option<(AttachedInducer, InducerTelemetry)>,
 }
 
 /// What drag wrote into a body's user force for the step in flight, to be taken out after it.
@@ -99,6 +102,7 @@ struct Pending {
 #[derive(Clone, Debug)]
 struct BodyGroup {
     body: RigidBodyHandle,
+    /// Slot indices of the body's inducers.
     members: Vec<u32>,
     pending: Option<Pending>,
     missing: bool,
@@ -124,8 +128,8 @@ pub struct DragInducerSet {
     groups: Vec<BodyGroup>,
     group_of: HashMap<RigidBodyHandle, u32>,
     missing: Vec<RigidBodyHandle>,
-    scratch_placed: Vec<PlacedInducer>,
-    scratch_evals: Vec<InducerEval>,
+    scratch: Scratch,
+    outputs: Vec<GroupOutput>,
 }
 
 #[inline]
@@ -136,48 +140,6 @@ fn to_na(v: Vector) -> Vector3<f64> {
 #[inline]
 fn to_glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
-/// The rotation matrix of a unit quaternion, in f64.
-fn rotation_matrix(pose: &Pose) -> Matrix3<f64> {
-    let q = pose.rotation;
-    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
-    let (xx, yy, zz) = (x * x, y * y, z * z);
-    let (xy, xz, yz, wx, wy, wz) = (x * y, x * z, y * z, w * x, w * y, w * z);
-    Matrix3::new(
-        1.0 - 2.0 * (yy + zz),
-        2.0 * (xy - wz),
-        2.0 * (xz + wy),
-        2.0 * (xy + wz),
-        1.0 - 2.0 * (xx + zz),
-        2.0 * (yz - wx),
-        2.0 * (xz - wy),
-        2.0 * (yz + wx),
-        1.0 - 2.0 * (xx + yy),
-    )
-}
-
-/// The third column of [`rotation_matrix`]: the face normal in world, f64.
-#[inline]
-fn face_normal(pose: &Pose) -> Vector3<f64> {
-    let q = pose.rotation;
-    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
-    Vector3::new(
-        2.0 * (x * z + w * y),
-        2.0 * (y * z - w * x),
-        1.0 - 2.0 * (x * x + y * y),
-    )
-}
-
-fn telemetry_of(e: &InducerEval) -> InducerTelemetry {
-    InducerTelemetry {
-        active: true,
-        airspeed_world: e.airspeed,
-        normal_airspeed_m_s: e.normal_airspeed,
-        force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
-        torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
-        power_w: e.power,
-    }
 }
 
 fn pose_is_valid(p: &Pose) -> bool {
@@ -376,211 +338,42 @@ impl DragInducerSet {
         self.finish(bodies);
         self.drop_empty_groups();
         let mut report = ApplyReport::default();
-        let gravity = to_na(gravity);
-        let dt = dt_s as f64;
-        for gi in 0..self.groups.len() {
-            let body_handle = self.groups[gi].body;
-            let Some(rb) = bodies.get(body_handle) else {
-                let group = &mut self.groups[gi];
-                if !group.missing {
-                    group.missing = true;
-                    self.missing.push(body_handle);
-                    report.newly_missing.push(body_handle);
-                }
-                for &m in &group.members {
-                    if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
-                        *t = InducerTelemetry::default();
-                    }
-                }
-                continue;
-            };
-            let solved = self.solve_group(gi, rb, gravity, dt, time_s);
-            let Some(solved) = solved else {
-                if rb.is_dynamic() {
-                    report.non_finite += 1;
-                }
-                continue;
-            };
-            let drag_force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
-            let drag_torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
-            if !(drag_force.is_finite() && drag_torque.is_finite()) {
-                // Finite in f64 but beyond f32: never hand rapier an infinity.
-                report.non_finite += 1;
-                continue;
+        let inputs = StepInputs {
+            air: self.atmosphere.air,
+            wind: self.atmosphere.wind.as_ref(),
+            options: &self.options,
+            gravity: to_na(gravity),
+            dt: dt_s as f64,
+            time_s,
+        };
+        let (slots, groups, missing) = (&mut self.slots, &mut self.groups, &mut self.missing);
+        if self.options.parallel && groups.len() >= PARALLEL_MIN_BODIES {
+            // Read-only first, in parallel (each body's solve is independent, so the result is
+            // the same bit for bit), then one serial pass writing forces and telemetry.
+            let (ro_slots, ro_bodies): (&[Slot], &RigidBodySet) = (slots, bodies);
+            let outputs = &mut self.outputs;
+            outputs.clear();
+            outputs.par_extend(groups.par_iter().map_init(Scratch::default, |scratch, g| {
+                solve_group(
+                    ro_bodies.get(g.body),
+                    &g.members,
+                    ro_slots,
+                    &inputs,
+                    scratch,
+                )
+            }));
+            for (group, out) in groups.iter_mut().zip(outputs.drain(..)) {
+                commit(group, out, slots, missing, bodies, &mut report);
             }
-            report.bodies += 1;
-            report.inducers += self.groups[gi].members.len();
-            report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
-            report.unconverged += usize::from(!solved.converged);
-            let Some(rb) = bodies.get_mut(body_handle) else {
-                continue;
-            };
-            let user_force = rb.user_force();
-            let user_torque = rb.user_torque();
-            rb.add_force(drag_force, true);
-            rb.add_torque(drag_torque, true);
-            self.groups[gi].pending = Some(Pending {
-                user_force,
-                user_torque,
-                written_force: rb.user_force(),
-                written_torque: rb.user_torque(),
-                drag_force,
-                drag_torque,
-            });
+        } else {
+            // Solve and write each body while it is in cache.
+            for group in groups.iter_mut() {
+                let rb = bodies.get(group.body);
+                let out = solve_group(rb, &group.members, slots, &inputs, &mut self.scratch);
+                commit(group, out, slots, missing, bodies, &mut report);
+            }
         }
         Ok(report)
-    }
-
-    /// Solves one body's drag and writes its inducers' telemetry; `None` when nothing is to be
-    /// applied (not dynamic, no inducers, or a non-finite state or wind).
-    fn solve_group(
-        &mut self,
-        gi: usize,
-        rb: &RigidBody,
-        gravity: Vector3<f64>,
-        dt: f64,
-        time_s: f64,
-    ) -> Option<BodySolve> {
-        let group = &self.groups[gi];
-        let members = &group.members;
-        let inactive = !rb.is_dynamic() || members.is_empty();
-        if inactive {
-            for &m in members {
-                if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
-                    *t = InducerTelemetry::default();
-                }
-            }
-            return None;
-        }
-        let mprops = rb.mass_properties();
-        let com = to_na(rb.center_of_mass());
-        let ii = mprops.effective_world_inv_inertia;
-        let inv_inertia = Matrix3::new(
-            ii.m11 as f64,
-            ii.m12 as f64,
-            ii.m13 as f64,
-            ii.m12 as f64,
-            ii.m22 as f64,
-            ii.m23 as f64,
-            ii.m13 as f64,
-            ii.m23 as f64,
-            ii.m33 as f64,
-        );
-        let v = to_na(rb.linvel());
-        let w = to_na(rb.angvel());
-        let f_known =
-            to_na(rb.user_force()) + gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
-        let t_known = to_na(rb.user_torque());
-        let body = BodyState {
-            u: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
-            inv_mass: to_na(mprops.effective_inv_mass),
-            inv_inertia,
-            known: Vector6::new(
-                f_known.x, f_known.y, f_known.z, t_known.x, t_known.y, t_known.z,
-            ),
-        };
-        let pose = rb.position();
-        if let [only] = members[..] {
-            if let Some(solved) = self.solve_single_lumped(only, pose, &body, com, dt, time_s) {
-                return solved;
-            }
-        }
-        let members = &self.groups[gi].members;
-        self.scratch_placed.clear();
-        for &m in members {
-            let Some((a, _)) = self.slots[m as usize].entry.as_ref() else {
-                continue;
-            };
-            let frame = *pose * a.frame_local;
-            let origin = to_na(frame.translation);
-            let wind = self.atmosphere.wind.wind_at(origin, time_s);
-            self.scratch_placed.push(PlacedInducer {
-                inducer: a.inducer,
-                rot: rotation_matrix(&frame),
-                r: origin - com,
-                wind,
-            });
-        }
-        let finite = body.u.iter().all(|x| x.is_finite())
-            && body.known.iter().all(|x| x.is_finite())
-            && self
-                .scratch_placed
-                .iter()
-                .all(|p| p.wind.iter().chain(p.r.iter()).all(|x| x.is_finite()));
-        if !finite {
-            return None;
-        }
-        self.scratch_evals.clear();
-        self.scratch_evals.resize(
-            self.scratch_placed.len(),
-            InducerEval {
-                airspeed: Vector3::zeros(),
-                normal_airspeed: 0.0,
-                wrench: Vector6::zeros(),
-                power: 0.0,
-            },
-        );
-        let solved = solve_body(
-            &body,
-            &self.scratch_placed,
-            dt,
-            self.atmosphere.air,
-            &self.options,
-            &mut self.scratch_evals,
-        );
-        if !solved.wrench.iter().all(|x| x.is_finite()) {
-            return None;
-        }
-        for (&m, e) in members.iter().zip(&self.scratch_evals) {
-            if let Some((_, t)) = self.slots[m as usize].entry.as_mut() {
-                *t = telemetry_of(e);
-            }
-        }
-        Some(solved)
-    }
-
-    /// The fast path of a body whose only face is lumped (the closed form, no Newton, no
-    /// scratch): `None` when it does not apply, `Some(None)` when the state was not finite.
-    fn solve_single_lumped(
-        &mut self,
-        slot: u32,
-        pose: &Pose,
-        body: &BodyState,
-        com: Vector3<f64>,
-        dt: f64,
-        time_s: f64,
-    ) -> Option<Option<BodySolve>> {
-        if self.options.integration != Integration::BackwardEuler {
-            return None;
-        }
-        let (a, telemetry) = self.slots[slot as usize].entry.as_mut()?;
-        if a.inducer.span_m.is_some() {
-            return None;
-        }
-        let frame = *pose * a.frame_local;
-        let origin = to_na(frame.translation);
-        let n = face_normal(&frame);
-        let wind = self.atmosphere.wind.wind_at(origin, time_s);
-        let r = origin - com;
-        let finite = body
-            .u
-            .iter()
-            .chain(body.known.iter())
-            .all(|x| x.is_finite())
-            && wind.iter().chain(r.iter()).all(|x| x.is_finite());
-        if !finite {
-            return Some(None);
-        }
-        let e = lumped_face(body, &a.inducer, &n, &r, &wind, dt, self.atmosphere.air);
-        if !e.wrench.iter().all(|x| x.is_finite()) {
-            return Some(None);
-        }
-        *telemetry = telemetry_of(&e);
-        Some(Some(BodySolve {
-            wrench: e.wrench,
-            iterations: 0,
-            converged: true,
-        }))
     }
 
     /// Takes the drag of the last [`apply`](Self::apply) out of the bodies' user forces: call
@@ -645,4 +438,64 @@ impl DragInducerSet {
             }
         }
     }
+}
+
+/// Writes one body's result: its inducers' telemetry, the missing-body record, and the drag as
+/// a user force and torque (remembering what was there, for [`DragInducerSet::finish`]).
+fn commit(
+    group: &mut BodyGroup,
+    out: GroupOutput,
+    slots: &mut [Slot],
+    missing: &mut Vec<RigidBodyHandle>,
+    bodies: &mut RigidBodySet,
+    report: &mut ApplyReport,
+) {
+    let mut telemetry = out.telemetry.into_iter();
+    for &m in &group.members {
+        if let Some((_, t)) = slots[m as usize].entry.as_mut() {
+            *t = telemetry.next().unwrap_or_default();
+        }
+    }
+    let solved = match out.outcome {
+        Outcome::Missing => {
+            if !group.missing {
+                group.missing = true;
+                missing.push(group.body);
+                report.newly_missing.push(group.body);
+            }
+            return;
+        }
+        Outcome::Inactive => return,
+        Outcome::NonFinite => {
+            report.non_finite += 1;
+            return;
+        }
+        Outcome::Solved(solved) => solved,
+    };
+    let force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
+    let torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
+    if !(force.is_finite() && torque.is_finite()) {
+        // Finite in f64 but beyond f32: never hand rapier an infinity.
+        report.non_finite += 1;
+        return;
+    }
+    let Some(rb) = bodies.get_mut(group.body) else {
+        return;
+    };
+    report.bodies += 1;
+    report.inducers += group.members.len();
+    report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
+    report.unconverged += usize::from(!solved.converged);
+    let user_force = rb.user_force();
+    let user_torque = rb.user_torque();
+    rb.add_force(force, true);
+    rb.add_torque(torque, true);
+    group.pending = Some(Pending {
+        user_force,
+        user_torque,
+        written_force: rb.user_force(),
+        written_torque: rb.user_torque(),
+        drag_force: force,
+        drag_torque: torque,
+    });
 }

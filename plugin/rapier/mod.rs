@@ -78,6 +78,7 @@
 //! ```
 
 mod drag;
+mod gather;
 mod solve;
 pub mod standalone;
 mod telemetry;

@@ -25,6 +25,10 @@ pub struct SolveOptions {
     pub max_newton_iterations: u32,
     /// Convergence: the residual (m/s and rad/s) below `tolerance · (1 + |u⁺|)`. Default 1e-11.
     pub tolerance: f64,
+    /// Solve bodies on rayon's threads when at least
+    /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) carry inducers. The result is the
+    /// same bit for bit either way (each body's solve is independent). Default `true`.
+    pub parallel: bool,
 }
 
 impl Default for SolveOptions {
@@ -33,6 +37,7 @@ impl Default for SolveOptions {
             integration: Integration::BackwardEuler,
             max_newton_iterations: 24,
             tolerance: 1e-11,
+            parallel: true,
         }
     }
 }

@@ -1,0 +1,129 @@
+//! Drag's share of a rapier step on 10,000 free bodies with one inducer each, measured
+//! interleaved (rapier step, drag, rapier step, drag, …) so that a busy machine slows both alike.
+//!
+//! `cargo bench --bench drag_share`. Prints medians over 60 rounds. Fixed seed.
+
+use std::time::{Duration, Instant};
+
+use aerotail::aero::Inducer;
+use aerotail::rapier::DragInducerSet;
+use rapier3d::prelude::*;
+
+fn scene(n: usize) -> (PhysicsWorld, DragInducerSet) {
+    let mut state = 0xAE20_7A11u64;
+    let mut next = move || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+    };
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    let mut drag = DragInducerSet::new();
+    let side = (n as f64).cbrt().ceil() as usize;
+    for i in 0..n {
+        let p = Vector::new(
+            (i % side) as f32,
+            ((i / side) % side) as f32,
+            (i / side / side) as f32,
+        );
+        let body = RigidBodyBuilder::dynamic()
+            .translation(p)
+            .rotation(Vector::new(next(), next(), next()) * 3.0)
+            .linvel(Vector::new(next(), next(), next()) * 10.0)
+            .angvel(Vector::new(next(), next(), next()) * 20.0)
+            .can_sleep(false);
+        let (h, _) = world.insert(
+            body,
+            ColliderBuilder::cuboid(0.1, 0.005, 0.1).density(100.0),
+        );
+        world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
+        let face = Inducer {
+            area_m2: 0.04,
+            ..Default::default()
+        };
+        drag.add(h, Pose::rotation(Vector::X * -1.5708), face)
+            .unwrap();
+    }
+    (world, drag)
+}
+
+fn median(mut v: Vec<Duration>) -> Duration {
+    v.sort();
+    v[v.len() / 2]
+}
+
+fn main() {
+    if std::env::args().any(|a| a == "--list") {
+        return; // `cargo bench` probes benches with --list
+    }
+    for parallel in [false, true] {
+        run(10_000, parallel);
+    }
+}
+
+fn run(n: usize, parallel: bool) {
+    // The drag world: each round times drag (apply + finish) and the rapier step of the same
+    // world in the same state, so the ratio does not depend on how the bodies have moved.
+    let (mut world, mut drag) = scene(n);
+    drag.options.parallel = parallel;
+    // A plain world: alternate rounds step it untouched and with every body touched (what any
+    // user force costs rapier: the body enters its modified set).
+    let (mut plain, _) = scene(n);
+    let handles: Vec<_> = plain.bodies.iter().map(|(h, _)| h).collect();
+    let (mut drag_t, mut step_t, mut plain_t, mut touched_t) = (vec![], vec![], vec![], vec![]);
+    for round in 0..130 {
+        let dt = world.integration_parameters.dt;
+        let t = Instant::now();
+        drag.apply(&mut world.bodies, dt, world.gravity, 0.0)
+            .unwrap();
+        let d0 = t.elapsed();
+        let t = Instant::now();
+        world.step();
+        let s = t.elapsed();
+        let t = Instant::now();
+        drag.finish(&mut world.bodies);
+        let d1 = t.elapsed();
+        let t = Instant::now();
+        if round % 2 == 1 {
+            for &h in &handles {
+                plain.bodies[h].add_force(Vector::ZERO, true);
+            }
+        }
+        plain.step();
+        let p = t.elapsed();
+        if round >= 10 {
+            drag_t.push(d0 + d1);
+            step_t.push(s);
+            if round % 2 == 1 {
+                touched_t.push(p)
+            } else {
+                plain_t.push(p)
+            }
+        }
+    }
+    let (d, s) = (median(drag_t), median(step_t));
+    let (a, b) = (median(plain_t), median(touched_t));
+    let pct = |x: Duration, y: Duration| 100.0 * x.as_secs_f64() / y.as_secs_f64();
+    let threads = if parallel {
+        rayon::current_num_threads()
+    } else {
+        1
+    };
+    println!("{n} free bodies, one lumped inducer each, drag on {threads} thread(s), medians of 120 interleaved rounds:");
+    println!(
+        "  drag apply + finish       {d:>10.3?}  ({:.0} ns per inducer)",
+        d.as_secs_f64() * 1e9 / n as f64
+    );
+    println!(
+        "  rapier step, same world   {s:>10.3?}  (drag adds {:.1}% to it)",
+        pct(d, s)
+    );
+    println!("  plain world, untouched    {a:>10.3?}");
+    println!(
+        "  plain world, touched      {b:>10.3?}  (+{:.1}%: rapier's cost of any user force)",
+        pct(b, a) - 100.0
+    );
+}

@@ -1,0 +1,258 @@
+//! Reading one body and its inducers into the solve's inputs, and its outputs back out
+//! (read-only on the `RigidBodySet`, so bodies can be solved in parallel).
+
+use nalgebra::{Matrix3, Vector3, Vector6};
+use rapier3d::dynamics::RigidBody;
+use rapier3d::math::{Pose, Vector};
+
+use super::drag::Slot;
+use super::solve::{
+    lumped_face, solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer,
+    SolveOptions,
+};
+use super::telemetry::InducerTelemetry;
+use crate::aero::{Air, WindField};
+
+/// What every body's solve shares in one step.
+pub(crate) struct StepInputs<'a> {
+    pub air: Air,
+    pub wind: &'a dyn WindField,
+    pub options: &'a SolveOptions,
+    /// m/s², world.
+    pub gravity: Vector3<f64>,
+    /// s.
+    pub dt: f64,
+    /// s.
+    pub time_s: f64,
+}
+
+/// Per-thread scratch of the Newton path.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch {
+    placed: Vec<PlacedInducer>,
+    evals: Vec<InducerEval>,
+}
+
+/// What became of one body this step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Outcome {
+    /// The body is no longer in the set.
+    Missing,
+    /// Not dynamic, or no inducers: nothing to apply.
+    Inactive,
+    /// Its state, the wind or the result was not finite: nothing applied.
+    NonFinite,
+    /// The drag to apply.
+    Solved(BodySolve),
+}
+
+/// One body's result: the outcome and its inducers' telemetry, in member order.
+#[derive(Clone, Debug)]
+pub(crate) struct GroupOutput {
+    pub outcome: Outcome,
+    pub telemetry: Telemetry,
+}
+
+/// Telemetry of a body's inducers, without an allocation for the common single face.
+#[derive(Clone, Debug)]
+pub(crate) enum Telemetry {
+    None,
+    One(InducerTelemetry),
+    Many(Vec<InducerTelemetry>),
+}
+
+impl IntoIterator for Telemetry {
+    type Item = InducerTelemetry;
+    type IntoIter = std::iter::Chain<
+        std::option::IntoIter<InducerTelemetry>,
+        std::vec::IntoIter<InducerTelemetry>,
+    >;
+
+    fn into_iter(self) -> Self::IntoIter {
+        match self {
+            Telemetry::None => None.into_iter().chain(Vec::new()),
+            Telemetry::One(t) => Some(t).into_iter().chain(Vec::new()),
+            Telemetry::Many(v) => None.into_iter().chain(v),
+        }
+    }
+}
+
+#[inline]
+fn to_na(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+/// The rotation matrix of a unit quaternion, in f64.
+fn rotation_matrix(pose: &Pose) -> Matrix3<f64> {
+    let q = pose.rotation;
+    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
+    let (xx, yy, zz) = (x * x, y * y, z * z);
+    let (xy, xz, yz, wx, wy, wz) = (x * y, x * z, y * z, w * x, w * y, w * z);
+    Matrix3::new(
+        1.0 - 2.0 * (yy + zz),
+        2.0 * (xy - wz),
+        2.0 * (xz + wy),
+        2.0 * (xy + wz),
+        1.0 - 2.0 * (xx + zz),
+        2.0 * (yz - wx),
+        2.0 * (xz - wy),
+        2.0 * (yz + wx),
+        1.0 - 2.0 * (xx + yy),
+    )
+}
+
+/// The third column of [`rotation_matrix`]: the face normal in world, f64.
+#[inline]
+fn face_normal(pose: &Pose) -> Vector3<f64> {
+    let q = pose.rotation;
+    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
+    Vector3::new(
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
+}
+
+fn telemetry_of(e: &InducerEval) -> InducerTelemetry {
+    InducerTelemetry {
+        active: true,
+        airspeed_world: e.airspeed,
+        normal_airspeed_m_s: e.normal_airspeed,
+        force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
+        torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
+        power_w: e.power,
+    }
+}
+
+fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
+    let mprops = rb.mass_properties();
+    let ii = mprops.effective_world_inv_inertia;
+    let inv_inertia = Matrix3::new(
+        ii.m11 as f64,
+        ii.m12 as f64,
+        ii.m13 as f64,
+        ii.m12 as f64,
+        ii.m22 as f64,
+        ii.m23 as f64,
+        ii.m13 as f64,
+        ii.m23 as f64,
+        ii.m33 as f64,
+    );
+    let v = to_na(rb.linvel());
+    let w = to_na(rb.angvel());
+    let f = to_na(rb.user_force()) + gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
+    let t = to_na(rb.user_torque());
+    BodyState {
+        u: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
+        inv_mass: to_na(mprops.effective_inv_mass),
+        inv_inertia,
+        known: Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z),
+    }
+}
+
+const NON_FINITE: GroupOutput = GroupOutput {
+    outcome: Outcome::NonFinite,
+    telemetry: Telemetry::None,
+};
+
+/// Solves one body: its drag for the step and its inducers' telemetry.
+pub(crate) fn solve_group(
+    rb: Option<&RigidBody>,
+    members: &[u32],
+    slots: &[Slot],
+    inputs: &StepInputs<'_>,
+    scratch: &mut Scratch,
+) -> GroupOutput {
+    let Some(rb) = rb else {
+        return GroupOutput {
+            outcome: Outcome::Missing,
+            telemetry: Telemetry::None,
+        };
+    };
+    if !rb.is_dynamic() || members.is_empty() {
+        return GroupOutput {
+            outcome: Outcome::Inactive,
+            telemetry: Telemetry::None,
+        };
+    }
+    let body = body_state(rb, inputs.gravity);
+    let com = to_na(rb.center_of_mass());
+    let pose = rb.position();
+    let attached = |m: u32| slots[m as usize].entry.as_ref().map(|(a, _)| a);
+
+    // The fast path: one lumped face, solved in closed form.
+    if let [only] = members[..] {
+        if let Some(a) = attached(only) {
+            if a.inducer.span_m.is_none()
+                && inputs.options.integration == Integration::BackwardEuler
+            {
+                let frame = *pose * a.frame_local;
+                let origin = to_na(frame.translation);
+                let n = face_normal(&frame);
+                let wind = inputs.wind.wind_at(origin, inputs.time_s);
+                let r = origin - com;
+                // A sum is finite only if every term is (an overflow is refused too: safe).
+                if !(body.u.sum() + body.known.sum() + wind.sum() + r.sum()).is_finite() {
+                    return NON_FINITE;
+                }
+                let e = lumped_face(&body, &a.inducer, &n, &r, &wind, inputs.dt, inputs.air);
+                if !e.wrench.sum().is_finite() {
+                    return NON_FINITE;
+                }
+                return GroupOutput {
+                    outcome: Outcome::Solved(BodySolve {
+                        wrench: e.wrench,
+                        iterations: 0,
+                        converged: true,
+                    }),
+                    telemetry: Telemetry::One(telemetry_of(&e)),
+                };
+            }
+        }
+    }
+
+    scratch.placed.clear();
+    for a in members.iter().filter_map(|&m| attached(m)) {
+        let frame = *pose * a.frame_local;
+        let origin = to_na(frame.translation);
+        scratch.placed.push(PlacedInducer {
+            inducer: a.inducer,
+            rot: rotation_matrix(&frame),
+            r: origin - com,
+            wind: inputs.wind.wind_at(origin, inputs.time_s),
+        });
+    }
+    let finite = (body.u.sum() + body.known.sum()).is_finite()
+        && scratch
+            .placed
+            .iter()
+            .all(|p| (p.wind.sum() + p.r.sum()).is_finite());
+    if !finite {
+        return NON_FINITE;
+    }
+    scratch.evals.clear();
+    scratch.evals.resize(
+        scratch.placed.len(),
+        InducerEval {
+            airspeed: Vector3::zeros(),
+            normal_airspeed: 0.0,
+            wrench: Vector6::zeros(),
+            power: 0.0,
+        },
+    );
+    let solved = solve_body(
+        &body,
+        &scratch.placed,
+        inputs.dt,
+        inputs.air,
+        inputs.options,
+        &mut scratch.evals,
+    );
+    if !solved.wrench.sum().is_finite() {
+        return NON_FINITE;
+    }
+    GroupOutput {
+        outcome: Outcome::Solved(solved),
+        telemetry: Telemetry::Many(scratch.evals.iter().map(telemetry_of).collect()),
+    }
+}
