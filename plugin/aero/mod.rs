@@ -16,16 +16,19 @@
 //! | lumped tip torque (paper eq. 13) | `τ_D = ½ ρ C_D A l³ ω \|ω\|` | N·m |
 //! | strip torque (paper eq. 12) | `τ_D = ½ ρ C_D a ω \|ω\| (L0⁴ − L1⁴)/4` | N·m |
 //! | two tip inducers | `τ_aero = k ω \|ω\|`, `k = ρ C_D A l³` | N·m |
+//! | flat-plate lift (optional) | `F_L = ρ A C_L,max v_n (v_n v − \|v\|² n)/\|v\|`, i.e. `C_L = C_L,max sin 2α` | N |
 //!
 //! The power of a face force is `F · v_rel = −½ ρ C_D A |v_n|³ ≤ 0`: drag never adds energy.
 
 mod face;
+mod lift;
 mod rotary;
 mod wind;
 
 pub use face::{
     DragCoefficients, FaceForce, Inducer, InducerError, InducerWrench, SpanSample, MAX_SPAN_SAMPLES,
 };
+pub use lift::FlatPlateLift;
 pub use rotary::{RotaryDrag, TipInducer};
 pub use wind::{GustWind, NoWind, UniformWind, WindField};
 
