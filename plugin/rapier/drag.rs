@@ -10,7 +10,7 @@ use rapier3d::pipeline::PhysicsWorld;
 use super::gather::{solve_group, GroupOutput, Outcome, Scratch, StepInputs};
 use super::solve::SolveOptions;
 use super::telemetry::{ApplyReport, InducerTelemetry};
-use crate::aero::{Air, Inducer, InducerError, NoWind, WindField};
+use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
 use rayon::prelude::*;
 
 /// Scenes with at least this many bodies carrying inducers solve them in parallel (rayon) when
@@ -23,6 +23,9 @@ pub enum DragError {
     /// The inducer's geometry or coefficients are invalid.
     #[error("invalid inducer: {0}")]
     Inducer(#[from] InducerError),
+    /// No inducer behind the handle (removed, or from another set).
+    #[error("no inducer behind this handle (removed, or from another set)")]
+    UnknownInducer,
     /// The inducer frame is not finite.
     #[error("invalid frame_local: expected a finite pose (translation in m, unit rotation)")]
     Frame,
@@ -55,6 +58,9 @@ pub struct AttachedInducer {
     pub frame_local: Pose,
     /// The face: area, drag coefficients, optional span.
     pub inducer: Inducer,
+    /// Optional flat-plate lift on top of the normal drag (set with
+    /// [`DragInducerSet::set_lift`]). Default `None`.
+    pub lift: Option<FlatPlateLift>,
 }
 
 /// The air the inducers move through: density and wind.
@@ -190,6 +196,7 @@ impl DragInducerSet {
             body,
             frame_local,
             inducer,
+            lift: None,
         };
         let index = match self.free.pop() {
             Some(i) => {
@@ -241,6 +248,32 @@ impl DragInducerSet {
                 .retain(|&m| m != handle.index);
         }
         Some(attached)
+    }
+
+    /// Turns flat-plate lift on (`Some`, `cl_max` checked finite and `>= 0`) or off for one
+    /// inducer. A face with lift takes the Newton path of the solve.
+    pub fn set_lift(
+        &mut self,
+        handle: InducerHandle,
+        lift: Option<FlatPlateLift>,
+    ) -> Result<(), DragError> {
+        if let Some(l) = lift {
+            if !l.cl_max.is_finite() || l.cl_max < 0.0 {
+                return Err(DragError::Inducer(InducerError::Invalid {
+                    field: "cl_max",
+                    value: l.cl_max,
+                    expected: "a finite lift coefficient >= 0",
+                }));
+            }
+        }
+        let slot = self
+            .slots
+            .get_mut(handle.index as usize)
+            .filter(|s| s.generation == handle.generation)
+            .and_then(|s| s.entry.as_mut())
+            .ok_or(DragError::UnknownInducer)?;
+        slot.0.lift = lift;
+        Ok(())
     }
 
     /// The inducer behind `handle`, if it is still attached.

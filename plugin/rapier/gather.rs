@@ -184,6 +184,7 @@ pub(crate) fn solve_group(
     if let [only] = members[..] {
         if let Some(a) = attached(only) {
             if a.inducer.span_m.is_none()
+                && a.lift.is_none()
                 && inputs.options.integration == Integration::BackwardEuler
             {
                 let frame = *pose * a.frame_local;
@@ -217,6 +218,7 @@ pub(crate) fn solve_group(
         let origin = to_na(frame.translation);
         scratch.placed.push(PlacedInducer {
             inducer: a.inducer,
+            lift: a.lift,
             rot: rotation_matrix(&frame),
             r: origin - com,
             wind: inputs.wind.wind_at(origin, inputs.time_s),

@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::aero::{Air, Inducer};
+use crate::aero::{Air, FlatPlateLift, Inducer};
 
 /// How drag is integrated over a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -72,6 +72,8 @@ impl BodyState {
 pub(crate) struct PlacedInducer {
     /// The face.
     pub inducer: Inducer,
+    /// Its optional flat-plate lift.
+    pub lift: Option<FlatPlateLift>,
     /// Inducer frame → world rotation.
     pub rot: Matrix3<f64>,
     /// Inducer origin minus the body's centre of mass, m, world.
@@ -107,12 +109,19 @@ impl PlacedInducer {
         let rt = self.rot.transpose();
         let v_l = rt * airspeed;
         let w_l = rt * w;
-        let out = self.inducer.wrench(v_l, w_l, air);
+        let mut out = self.inducer.wrench(v_l, w_l, air);
+        if let Some(lift) = self.lift {
+            let l = self.inducer.lift_wrench(lift, v_l, w_l, air);
+            out.force += l.force;
+            out.torque += l.torque;
+            out.jacobian += l.jacobian;
+        }
         let f = self.rot * out.force;
         let t = self.rot * out.torque + self.r.cross(&f);
         if let Some(jac) = jac {
             // Twist at the inducer origin, local: T u with T = [Rᵀ, −Rᵀ[r]×; 0, Rᵀ];
-            // the wrench about the centre of mass is Tᵀ (F_l, τ_l), so ∂/∂u = Tᵀ J_l T.
+            // the wrench about the centre of mass is Tᵀ (F_l, τ_l), so ∂/∂u = Tᵀ J_l T
+            // (symmetric and ≤ 0 for drag; lift adds a part that is neither).
             let mut tm = Matrix6::zeros();
             tm.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
             tm.fixed_view_mut::<3, 3>(0, 3)
@@ -188,7 +197,7 @@ pub(crate) fn solve_body(
         };
     }
     if let [single] = inducers {
-        if single.inducer.span_m.is_none() {
+        if single.inducer.span_m.is_none() && single.lift.is_none() {
             return solve_lumped(body, single, dt, air, &mut evals[0]);
         }
     }
@@ -270,7 +279,8 @@ fn solve_newton(
             break;
         }
         iterations += 1;
-        // (I − dt W J) δ = −R; W J has a non-negative real spectrum, so the matrix is invertible.
+        // (I − dt W J) δ = −R; for drag W J has a non-negative real spectrum, so the matrix is
+        // invertible (lift can make it singular: then the solve stops at the best point found).
         let mut a = Matrix6::identity();
         for c in 0..6 {
             let col = body.apply_w(&jac.column(c).into_owned());

@@ -85,7 +85,7 @@ fn explicit_force_fails_at_game_step() {
     }
 }
 
-/// A free body carrying a lumped face, a strip and an off-centre face.
+/// A free body carrying a lumped face, a strip and an off-centre face with lift.
 fn free_body(
     world: &mut PhysicsWorld,
     drag: &mut DragInducerSet,
@@ -124,9 +124,13 @@ fn free_body(
             },
         ),
     ];
+    let mut last = None;
     for (frame, face) in faces {
-        drag.add(body, frame, face).unwrap();
+        last = Some(drag.add(body, frame, face).unwrap());
     }
+    // The off-centre face also has flat-plate lift.
+    let lift = crate::aero::FlatPlateLift { cl_max: 1.2 };
+    drag.set_lift(last.unwrap(), Some(lift)).unwrap();
     body
 }
 
@@ -549,4 +553,80 @@ proptest! {
             prop_assert!(world.bodies[b].linvel().is_finite());
         }
     }
+}
+
+/// A plate sliding edge-first at 20° to its plane, rotations locked, no gravity: lift turns the
+/// flow (more sideways velocity than drag alone gives), and still never adds energy.
+#[test]
+fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
+    let mut sideways = Vec::new();
+    let mut first_force = Vec::new();
+    for lift in [None, Some(crate::aero::FlatPlateLift::default())] {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = 1.0 / 30.0;
+        let (b, _) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vector::X * 10.0)
+                .lock_rotations()
+                .can_sleep(false),
+            ColliderBuilder::cuboid(0.05, 0.05, 0.001).density(200.0),
+        );
+        let mut drag = DragInducerSet::new();
+        let frame = Pose::rotation(Vector::Y * 20f32.to_radians());
+        let h = drag
+            .add(
+                b,
+                frame,
+                Inducer {
+                    area_m2: 0.01,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        drag.set_lift(h, lift).unwrap();
+        world.bodies[b].recompute_mass_properties_from_colliders(&world.colliders);
+        // At a tiny step the implicit force is the explicit one: the lift is ½ρA sin 2α |v|².
+        drag.apply(&mut world.bodies, 1e-6, Vector::ZERO, 0.0)
+            .unwrap();
+        drag.finish(&mut world.bodies);
+        first_force.push(drag.telemetry(h).unwrap().force_world);
+        let mut e = 50.0 * world.bodies[b].mass();
+        for _ in 0..60 {
+            let r = drag.step_world(&mut world).unwrap();
+            assert_eq!(r.unconverged, 0);
+            let e1 = world.bodies[b].kinetic_energy();
+            assert!(e1 <= e * (1.0 + 1e-6), "E {e} -> {e1}");
+            let t = drag.telemetry(h).unwrap();
+            assert!(t.power_w <= 1e-9 * t.force_world.norm() * t.airspeed_world.norm());
+            e = e1;
+        }
+        sideways.push(-world.bodies[b].linvel().z);
+    }
+    assert!(
+        sideways[0] > 0.0 && sideways[1] > 1.05 * sideways[0],
+        "{sideways:?}"
+    );
+    let lift_force = (first_force[1] - first_force[0]).norm();
+    let expected = 0.5 * 1.225 * 0.01 * 40f64.to_radians().sin() * 100.0;
+    assert!(
+        (lift_force / expected - 1.0).abs() < 1e-3,
+        "{lift_force} vs {expected} N"
+    );
+    let mut drag = DragInducerSet::new();
+    let h = drag
+        .add(
+            RigidBodyHandle::from_raw_parts(0, 0),
+            Pose::IDENTITY,
+            Inducer::default(),
+        )
+        .unwrap();
+    let bad = crate::aero::FlatPlateLift { cl_max: f64::NAN };
+    assert!(drag
+        .set_lift(h, Some(bad))
+        .unwrap_err()
+        .to_string()
+        .contains("cl_max"));
+    drag.remove(h);
+    assert_eq!(drag.set_lift(h, None), Err(DragError::UnknownInducer));
 }
