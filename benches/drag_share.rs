@@ -44,8 +44,12 @@ fn scene(n: usize) -> (PhysicsWorld, DragInducerSet) {
             area_m2: 0.04,
             ..Default::default()
         };
-        drag.add(h, Pose::rotation(Vector::X * -1.5708), face)
-            .unwrap();
+        drag.add(
+            h,
+            Pose::rotation(Vector::X * -std::f32::consts::FRAC_PI_2),
+            face,
+        )
+        .unwrap();
     }
     (world, drag)
 }

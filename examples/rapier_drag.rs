@@ -15,8 +15,10 @@ fn main() -> anyhow::Result<()> {
         body,
         ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0),
     );
-    let mut face = Inducer::default();
-    face.area_m2 = 0.04;
+    let face = Inducer {
+        area_m2: 0.04,
+        ..Inducer::default()
+    };
     // The face normal is the inducer frame's +z: turn it onto the plate's y.
     let face_up = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
     drag.add(plate, face_up, face)?;
