@@ -11,10 +11,8 @@ fn main() -> anyhow::Result<()> {
 
     // A 20 cm square plate, 2 mm thick, falling from 200 m.
     let body = RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 200.0, 0.0));
-    let (plate, _) = world.insert(
-        body,
-        ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0),
-    );
+    let shape = ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0);
+    let (plate, _) = world.insert(body, shape);
     let face = Inducer {
         area_m2: 0.04,
         ..Inducer::default()
@@ -27,18 +25,13 @@ fn main() -> anyhow::Result<()> {
     // driven by 0.01 N·m. Fast rotation lets rapier spin it beyond π/4 rad per step.
     let hub = world.insert_body(RigidBodyBuilder::fixed());
     let body = RigidBodyBuilder::dynamic().allow_fast_rotation(true);
-    let (paddle, _) = world.insert(
-        body,
-        ColliderBuilder::cuboid(0.1, 0.005, 0.005).sensor(true),
-    );
+    let shape = ColliderBuilder::cuboid(0.1, 0.005, 0.005).sensor(true);
+    let (paddle, _) = world.insert(body, shape);
     world.insert_impulse_joint(hub, paddle, RevoluteJointBuilder::new(Vector::Y));
     world.bodies[paddle].add_torque(Vector::Y * 0.01, true); // the motor: a user torque
-    drag.add(paddle, Pose::translation(0.1, 0.0, 0.0), Inducer::default())?;
-    drag.add(
-        paddle,
-        Pose::translation(-0.1, 0.0, 0.0),
-        Inducer::default(),
-    )?;
+    for x in [0.1, -0.1] {
+        drag.add(paddle, Pose::translation(x, 0.0, 0.0), Inducer::default())?;
+    }
 
     for _ in 0..600 {
         drag.step_world(&mut world)?; // apply drag, step, take the drag out again
