@@ -28,10 +28,20 @@
 //! | known forces of the step | `F_k = (user force + m g s_g, user torque)` | N, N·m |
 //! | backward Euler (per body) | `u⁺ = u + dt W (F_k + D(u⁺))`, `W = diag(1/m, I⁻¹_world)` | m/s, rad/s |
 //! | Newton step | `(1 − dt W J) δ = −R`, backtracking on `|R|` | |
-//! | one lumped face (closed form) | `s = s₀ − β c s|s|`, `β = dt gᵀWg`, `g = (n, r × n)` | m/s |
-//! | power (telemetry) | `P = F_l · Rᵀa + τ_l · Rᵀω = −Σ c |v_n|³ ≤ 0` | W |
+//! | one lumped face (closed form) | `s = s₀ − β c s\|s\|`, `β = dt gᵀWg`, `g = (n, r × n)` | m/s |
+//! | optional lift | [`FlatPlateLift`](crate::aero::FlatPlateLift), in `D` and `J` (power 0) | N |
+//! | power (telemetry) | `P = F_l · Rᵀa + τ_l · Rᵀω = −Σ c \|v_n\|³ ≤ 0` | W |
 //!
 //! `D(u⁺)` is then added to the body as a user force and torque for the step.
+//!
+//! # Adding and removing only its own contribution
+//!
+//! rapier user forces persist until reset. [`DragInducerSet::apply`] records each body's user
+//! force and torque, adds the drag, and records what it wrote; [`DragInducerSet::finish`] (after
+//! the step) restores the recorded user values bit for bit if nothing changed them, and otherwise
+//! subtracts the drag. Between steps a body carries only the user's own forces, so a controller
+//! may `reset_torques` and `add_torque` freely. [`DragInducerSet::step_world`] does all three
+//! for a `PhysicsWorld`.
 //!
 //! # What the per-body solve assumes
 //!
@@ -51,6 +61,18 @@
 //!   and treats a multibody link as a free body.
 //! - The wind is sampled once per step, at each inducer's origin, at the time passed to `apply`.
 //! - Each body's solve is f64; rapier is f32, so the applied force is rounded once at the end.
+//! - rapier computes a new body's mass properties in its first step; before it the body's inverse
+//!   mass reads zero and the solve degenerates to the explicit force for that one step
+//!   ([`DragInducerSet::step_world`] recomputes them first).
+//! - rapier caps rotation at π/4 rad per step unless the body allows fast rotation
+//!   (`RigidBodyBuilder::allow_fast_rotation`): a fast tail needs it, or rapier clamps its speed
+//!   below the drag balance.
+//! - Newton: at most [`SolveOptions::max_newton_iterations`], backtracking on the residual; the
+//!   drag applied is the drag at the last iterate, which still dissipates on it. Non-converged
+//!   bodies are counted in [`ApplyReport::unconverged`].
+//! - Scenes with [`PARALLEL_MIN_BODIES`] or more bodies are solved on rayon's threads
+//!   ([`SolveOptions::parallel`]); every body's solve is independent, so results are the same
+//!   bit for bit.
 //!
 //! # Example
 //!
@@ -85,6 +107,8 @@ mod telemetry;
 #[cfg(test)]
 mod tests;
 
-pub use drag::{Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle};
+pub use drag::{
+    Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
+};
 pub use solve::{Integration, SolveOptions};
 pub use telemetry::{ApplyReport, InducerTelemetry};

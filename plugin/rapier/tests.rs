@@ -630,3 +630,48 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
     drag.remove(h);
     assert_eq!(drag.set_lift(h, None), Err(DragError::UnknownInducer));
 }
+
+/// Large scenes are solved on rayon's threads: the result is the same bit for bit.
+#[test]
+fn parallel_and_serial_solves_are_bit_identical() {
+    let run = |parallel: bool| {
+        let mut world = PhysicsWorld::new();
+        let mut drag = DragInducerSet::new();
+        drag.options.parallel = parallel;
+        let n = PARALLEL_MIN_BODIES + 76;
+        let bodies: Vec<_> = (0..n)
+            .map(|i| {
+                let body = RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(i as f32 * 2.0, 0.0, 0.0))
+                    .linvel(Vector::new(1.0, (i % 7) as f32, -3.0))
+                    .angvel(Vector::new(0.5, 2.0, (i % 5) as f32));
+                let (h, _) = world.insert(body, ColliderBuilder::ball(0.05));
+                let face = Inducer {
+                    area_m2: 1e-3,
+                    span_m: (i % 3 == 0).then_some(0.05),
+                    ..Default::default()
+                };
+                drag.add(
+                    h,
+                    Pose::rotation(Vector::new(0.1 * i as f32, 0.0, 0.3)),
+                    face,
+                )
+                .unwrap();
+                h
+            })
+            .collect();
+        for _ in 0..5 {
+            drag.step_world(&mut world).unwrap();
+        }
+        bodies
+            .iter()
+            .map(|&h| {
+                (
+                    world.bodies[h].linvel().to_array().map(f32::to_bits),
+                    world.bodies[h].angvel().to_array().map(f32::to_bits),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(true), run(false));
+}
