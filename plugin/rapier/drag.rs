@@ -7,7 +7,7 @@ use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
-use super::gather::{solve_group, GroupOutput, Outcome, Scratch, StepInputs};
+use super::gather::{solve_group, GroupOutput, Outcome, Scratch, StepInputs, Telemetry};
 use super::solve::SolveOptions;
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
@@ -399,8 +399,13 @@ impl DragInducerSet {
                 commit(group, out, slots, missing, bodies, &mut report);
             }
         } else {
-            // Solve and write each body while it is in cache.
-            for group in groups.iter_mut() {
+            // Solve and write each body while it is in cache, fetching bodies a few ahead.
+            const AHEAD: usize = 4;
+            for gi in 0..groups.len() {
+                if let Some(next) = groups.get(gi + AHEAD) {
+                    prefetch(bodies.get(next.body));
+                }
+                let group = &mut groups[gi];
                 let rb = bodies.get(group.body);
                 let out = solve_group(rb, &group.members, slots, &inputs, &mut self.scratch);
                 commit(group, out, slots, missing, bodies, &mut report);
@@ -413,7 +418,14 @@ impl DragInducerSet {
     /// right after `PhysicsPipeline::step`. If the user force was not touched since `apply`, it
     /// is restored exactly; otherwise the drag is subtracted. Calling it twice is harmless.
     pub fn finish(&mut self, bodies: &mut RigidBodySet) {
-        for group in &mut self.groups {
+        const AHEAD: usize = 4;
+        for gi in 0..self.groups.len() {
+            if let Some(next) = self.groups.get(gi + AHEAD) {
+                if next.pending.is_some() {
+                    prefetch(bodies.get(next.body));
+                }
+            }
+            let group = &mut self.groups[gi];
             let Some(p) = group.pending.take() else {
                 continue;
             };
@@ -483,10 +495,22 @@ fn commit(
     bodies: &mut RigidBodySet,
     report: &mut ApplyReport,
 ) {
-    let mut telemetry = out.telemetry.into_iter();
-    for &m in &group.members {
-        if let Some((_, t)) = slots[m as usize].entry.as_mut() {
-            *t = telemetry.next().unwrap_or_default();
+    let mut write = |i: usize, value: InducerTelemetry| {
+        if let Some((_, t)) = slots[group.members[i] as usize].entry.as_mut() {
+            *t = value;
+        }
+    };
+    match out.telemetry {
+        Telemetry::One(t) => write(0, t),
+        Telemetry::Many(ts) => {
+            for (i, t) in ts.into_iter().enumerate() {
+                write(i, t);
+            }
+        }
+        Telemetry::None => {
+            for i in 0..group.members.len() {
+                write(i, InducerTelemetry::default());
+            }
         }
     }
     let solved = match out.outcome {
@@ -512,17 +536,24 @@ fn commit(
         report.non_finite += 1;
         return;
     }
-    let Some(rb) = bodies.get_mut(group.body) else {
-        return;
-    };
     report.bodies += 1;
     report.inducers += group.members.len();
     report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
     report.unconverged += usize::from(!solved.converged);
+    if force == Vector::ZERO && torque == Vector::ZERO {
+        // Nothing to add (a body at rest in still air): leave it untouched, so it can sleep.
+        return;
+    }
+    let Some(rb) = bodies.get_mut(group.body) else {
+        return;
+    };
     let user_force = rb.user_force();
     let user_torque = rb.user_torque();
-    rb.add_force(force, true);
-    rb.add_torque(torque, true);
+    // Wake a sleeping body (wind on it), but do not reset an awake body's sleep timer: the
+    // tiny drag of a body settling on the ground must not keep it awake for ever.
+    let wake = rb.is_sleeping();
+    rb.add_force(force, wake);
+    rb.add_torque(torque, wake);
     group.pending = Some(Pending {
         user_force,
         user_torque,
@@ -531,4 +562,22 @@ fn commit(
         drag_force: force,
         drag_torque: torque,
     });
+}
+
+/// Asks the CPU to fetch a body's memory ahead of its use (a hint: no effect on results).
+#[inline]
+fn prefetch(rb: Option<&rapier3d::dynamics::RigidBody>) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(rb) = rb {
+        let base = (rb as *const rapier3d::dynamics::RigidBody).cast::<i8>();
+        let size = std::mem::size_of::<rapier3d::dynamics::RigidBody>();
+        for offset in (0..size).step_by(64) {
+            // SAFETY: prefetching is a hint and never faults; the address is inside `rb`.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch(base.add(offset), std::arch::x86_64::_MM_HINT_T0)
+            };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = rb;
 }

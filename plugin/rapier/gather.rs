@@ -150,6 +150,13 @@ fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
     }
 }
 
+/// A sleeping body in still air: no drag (its predicted fall under gravity is not real: the
+/// ground holds it), so it is left to sleep.
+const INACTIVE: GroupOutput = GroupOutput {
+    outcome: Outcome::Inactive,
+    telemetry: Telemetry::None,
+};
+
 const NON_FINITE: GroupOutput = GroupOutput {
     outcome: Outcome::NonFinite,
     telemetry: Telemetry::None,
@@ -191,6 +198,9 @@ pub(crate) fn solve_group(
                 let origin = to_na(frame.translation);
                 let n = face_normal(&frame);
                 let wind = inputs.wind.wind_at(origin, inputs.time_s);
+                if rb.is_sleeping() && wind == Vector3::zeros() {
+                    return INACTIVE;
+                }
                 let r = origin - com;
                 // A sum is finite only if every term is (an overflow is refused too: safe).
                 if !(body.u.sum() + body.known.sum() + wind.sum() + r.sum()).is_finite() {
@@ -223,6 +233,9 @@ pub(crate) fn solve_group(
             r: origin - com,
             wind: inputs.wind.wind_at(origin, inputs.time_s),
         });
+    }
+    if rb.is_sleeping() && scratch.placed.iter().all(|p| p.wind == Vector3::zeros()) {
+        return INACTIVE;
     }
     let finite = (body.u.sum() + body.known.sum()).is_finite()
         && scratch

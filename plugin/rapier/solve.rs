@@ -27,7 +27,9 @@ pub struct SolveOptions {
     pub tolerance: f64,
     /// Solve bodies on rayon's threads when at least
     /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) carry inducers. The result is the
-    /// same bit for bit either way (each body's solve is independent). Default `true`.
+    /// same bit for bit either way (each body's solve is independent). Worth it on an idle
+    /// multi-core machine; on a busy one the serial path (which prefetches bodies) is faster.
+    /// Default `false`.
     pub parallel: bool,
 }
 
@@ -37,7 +39,7 @@ impl Default for SolveOptions {
             integration: Integration::BackwardEuler,
             max_newton_iterations: 24,
             tolerance: 1e-11,
-            parallel: true,
+            parallel: false,
         }
     }
 }

@@ -675,3 +675,21 @@ fn parallel_and_serial_solves_are_bit_identical() {
     };
     assert_eq!(run(true), run(false));
 }
+
+/// A body at rest in still air gets no drag and is left alone: rapier can put it to sleep.
+#[test]
+fn a_resting_body_with_an_inducer_falls_asleep() {
+    let mut world = PhysicsWorld::new();
+    world.insert_collider(ColliderBuilder::cuboid(10.0, 0.1, 10.0), None);
+    let (b, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.3, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.1, 0.1),
+    );
+    let mut drag = DragInducerSet::new();
+    drag.add(b, Pose::IDENTITY, Inducer::default()).unwrap();
+    for _ in 0..600 {
+        drag.step_world(&mut world).unwrap();
+    }
+    assert!(world.bodies[b].is_sleeping());
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
+}
