@@ -13,8 +13,8 @@ use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
 use rayon::prelude::*;
 
-/// Scenes with at least this many bodies carrying inducers solve them in parallel (rayon) when
-/// [`SolveOptions::parallel`] is set.
+/// With [`SolveOptions::parallel`] set, scenes with at least this many bodies carrying inducers
+/// are solved on rayon's threads.
 pub const PARALLEL_MIN_BODIES: usize = 1024;
 
 /// Error when adding an inducer or stepping drag, naming the field and what was expected.

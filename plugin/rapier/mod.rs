@@ -70,9 +70,9 @@
 //! - Newton: at most [`SolveOptions::max_newton_iterations`], backtracking on the residual; the
 //!   drag applied is the drag at the last iterate, which still dissipates on it. Non-converged
 //!   bodies are counted in [`ApplyReport::unconverged`].
-//! - Scenes with [`PARALLEL_MIN_BODIES`] or more bodies are solved on rayon's threads
-//!   ([`SolveOptions::parallel`]); every body's solve is independent, so results are the same
-//!   bit for bit.
+//! - With [`SolveOptions::parallel`] (off by default), scenes with [`PARALLEL_MIN_BODIES`] or
+//!   more bodies are solved on rayon's threads; every body's solve is independent, so results
+//!   are the same bit for bit.
 //!
 //! # Example
 //!
