@@ -106,6 +106,8 @@ pub mod standalone;
 mod telemetry;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_tail;
 
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,

@@ -4,86 +4,8 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use rapier3d::prelude::*;
 
-use super::standalone::{InducersSection, StandaloneScene};
 use super::*;
 use crate::aero::{DragCoefficients, Inducer, UniformWind, WindField};
-
-/// The stiff case: a 0.1 g rod of Table I geometry (l2 = 5 cm, two 5 cm² faces,
-/// `C_D` = 2), no rotor, under 0.01 N·m: `It/(2kω∞)` ≈ 1.1 ms.
-fn light_tail(dt_s: f64, duration_s: f64) -> StandaloneScene {
-    let mut s = StandaloneScene::table_one();
-    s.tail.mass_kg = 1e-4;
-    s.tail.rotor_inertia_kg_m2 = 0.0;
-    s.run.dt_s = dt_s;
-    s.run.duration_s = duration_s;
-    s
-}
-
-const OMEGA_INF: f64 = 255.551; // √(0.01 / (1.225 · 2 · 5e-4 · 0.05³)), rad/s
-
-#[test]
-fn light_tail_time_constant_is_milliseconds() {
-    let s = light_tail(1e-3, 1.0);
-    let k = s.rotary_drag().k_positive;
-    let tc = s.inertia_kg_m2() / (2.0 * k * OMEGA_INF);
-    assert!(tc > 5e-4 && tc < 2e-3, "time constant {tc} s");
-    assert!((s.rotary_drag().speed_for_torque(0.01) - OMEGA_INF).abs() < 1e-3);
-}
-
-fn final_speed(scene: &StandaloneScene, integration: Integration) -> f64 {
-    let run = scene.simulate(integration).unwrap();
-    run.last().unwrap().speed_rad_s
-}
-
-#[test]
-fn light_tail_settles_at_terminal_speed_at_game_step() {
-    let w = final_speed(&light_tail(1.0 / 60.0, 2.0), Integration::BackwardEuler);
-    eprintln!("0.1 g tail, dt 1/60 s: ω = {w:.3} rad/s");
-    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
-}
-
-#[test]
-fn light_tail_settles_at_terminal_speed_at_1ms() {
-    let w = final_speed(&light_tail(1e-3, 1.0), Integration::BackwardEuler);
-    eprintln!("0.1 g tail, dt 1 ms: ω = {w:.3} rad/s");
-    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
-}
-
-/// The reason for the design: at 1/60 s the explicit force on the light tail neither settles at
-/// √(τ/k) nor dissipates (one drag-only step from ω∞ ends faster than it started).
-#[test]
-fn explicit_force_fails_at_game_step() {
-    let scene = light_tail(1.0 / 60.0, 2.0);
-    let run = scene.simulate(Integration::Explicit).unwrap();
-    let tail_end = &run[run.len() - 30..];
-    let settled = tail_end
-        .iter()
-        .all(|s| (s.speed_rad_s / OMEGA_INF - 1.0).abs() < 0.005);
-    let speeds: Vec<f64> = run.iter().take(4).map(|s| s.speed_rad_s).collect();
-    eprintln!("explicit, 0.1 g tail, dt 1/60 s, first speeds: {speeds:?} rad/s");
-    assert!(
-        !settled,
-        "the explicit force settled, the test premise is wrong"
-    );
-
-    // Drag alone, from ω∞: the explicit step overshoots through zero to a larger |ω|.
-    let mut no_motor = scene;
-    no_motor.motor.torque_nm = 0.0;
-    for (integration, adds_energy) in [
-        (Integration::Explicit, true),
-        (Integration::BackwardEuler, false),
-    ] {
-        let (mut world, mut drag, tail) = no_motor.build().unwrap();
-        drag.options.integration = integration;
-        world.bodies[tail].set_angvel(Vector::Y * OMEGA_INF as f32, true);
-        let it = no_motor.inertia_kg_m2();
-        let e0 = 0.5 * it * OMEGA_INF * OMEGA_INF;
-        drag.step_world(&mut world).unwrap();
-        let e1 = 0.5 * it * (world.bodies[tail].angvel().y as f64).powi(2);
-        eprintln!("{integration:?}: one drag-only step from ω∞: E {e0:.3e} -> {e1:.3e} J");
-        assert_eq!(e1 > e0, adds_energy, "{integration:?}: E {e0} -> {e1}");
-    }
-}
 
 /// A free body carrying a lumped face, a strip and an off-centre face with lift.
 fn free_body(
@@ -499,27 +421,6 @@ fn a_non_finite_wind_puts_no_nan_in_the_world() {
     let r = drag.step_world(&mut world).unwrap();
     assert_eq!(r.non_finite, 1);
     assert!(world.bodies[b].linvel().is_finite() && world.bodies[b].user_force() == Vector::ZERO);
-}
-
-#[test]
-fn rw_without_inducers_has_no_drag() {
-    let mut s = StandaloneScene::table_one();
-    s.inducers = None;
-    let run = s.simulate(Integration::BackwardEuler).unwrap();
-    assert!(run.iter().all(|x| x.aero_torque_nm == 0.0));
-    s.inducers = Some(InducersSection {
-        area_m2: 5e-4,
-        cd_front: 2.0,
-        cd_back: 2.0,
-    });
-    assert!(
-        s.simulate(Integration::BackwardEuler)
-            .unwrap()
-            .last()
-            .unwrap()
-            .aero_torque_nm
-            > 0.009
-    );
 }
 
 proptest! {
