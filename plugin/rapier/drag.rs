@@ -7,7 +7,7 @@ use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
-use super::gather::{solve_group, GroupOutput, Outcome, Scratch, StepInputs, Telemetry};
+use super::gather::{solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry};
 use super::solve::SolveOptions;
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
@@ -112,6 +112,8 @@ struct BodyGroup {
     members: Vec<u32>,
     pending: Option<Pending>,
     missing: bool,
+    /// The last step's twist and force acceleration, for the constraint estimate.
+    history: Option<History>,
 }
 
 /// Drag inducers attached to rapier rigid bodies, with the air they move through.
@@ -219,6 +221,7 @@ impl DragInducerSet {
                     members: Vec::new(),
                     pending: None,
                     missing: false,
+                    history: None,
                 });
                 let g = (self.groups.len() - 1) as u32;
                 self.group_of.insert(body, g);
@@ -389,6 +392,7 @@ impl DragInducerSet {
             outputs.par_extend(groups.par_iter().map_init(Scratch::default, |scratch, g| {
                 solve_group(
                     ro_bodies.get(g.body),
+                    g.history.as_ref(),
                     &g.members,
                     ro_slots,
                     &inputs,
@@ -407,7 +411,15 @@ impl DragInducerSet {
                 }
                 let group = &mut groups[gi];
                 let rb = bodies.get(group.body);
-                let out = solve_group(rb, &group.members, slots, &inputs, &mut self.scratch);
+                let history = group.history.as_ref();
+                let out = solve_group(
+                    rb,
+                    history,
+                    &group.members,
+                    slots,
+                    &inputs,
+                    &mut self.scratch,
+                );
                 commit(group, out, slots, missing, bodies, &mut report);
             }
         }
@@ -495,6 +507,7 @@ fn commit(
     bodies: &mut RigidBodySet,
     report: &mut ApplyReport,
 ) {
+    group.history = out.history;
     let mut write = |i: usize, value: InducerTelemetry| {
         if let Some((_, t)) = slots[group.members[i] as usize].entry.as_mut() {
             *t = value;

@@ -46,11 +46,25 @@ pub(crate) enum Outcome {
     Solved(BodySolve),
 }
 
-/// One body's result: the outcome and its inducers' telemetry, in member order.
+/// One body's result: the outcome, its inducers' telemetry in member order, and the history
+/// the next step's constraint estimate needs.
 #[derive(Clone, Debug)]
 pub(crate) struct GroupOutput {
     pub outcome: Outcome,
     pub telemetry: Telemetry,
+    pub history: Option<History>,
+}
+
+/// A body's start-of-step twist and the acceleration its applied forces gave (known + drag),
+/// for estimating next step what joints and contacts did.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct History {
+    /// m/s, rad/s.
+    pub u: Vector6<f64>,
+    /// m/s², rad/s².
+    pub accel: Vector6<f64>,
+    /// s.
+    pub dt: f64,
 }
 
 /// Telemetry of a body's inducers, without an allocation for the common single face.
@@ -147,6 +161,7 @@ fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
         inv_mass: to_na(mprops.effective_inv_mass),
         inv_inertia,
         known: Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z),
+        other_accel: Vector6::zeros(),
     }
 }
 
@@ -155,16 +170,19 @@ fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
 const INACTIVE: GroupOutput = GroupOutput {
     outcome: Outcome::Inactive,
     telemetry: Telemetry::None,
+    history: None,
 };
 
 const NON_FINITE: GroupOutput = GroupOutput {
     outcome: Outcome::NonFinite,
     telemetry: Telemetry::None,
+    history: None,
 };
 
 /// Solves one body: its drag for the step and its inducers' telemetry.
 pub(crate) fn solve_group(
     rb: Option<&RigidBody>,
+    history: Option<&History>,
     members: &[u32],
     slots: &[Slot],
     inputs: &StepInputs<'_>,
@@ -174,15 +192,23 @@ pub(crate) fn solve_group(
         return GroupOutput {
             outcome: Outcome::Missing,
             telemetry: Telemetry::None,
+            history: None,
         };
     };
     if !rb.is_dynamic() || members.is_empty() {
-        return GroupOutput {
-            outcome: Outcome::Inactive,
-            telemetry: Telemetry::None,
-        };
+        return INACTIVE;
     }
-    let body = body_state(rb, inputs.gravity);
+    let mut body = body_state(rb, inputs.gravity);
+    if let (Some(h), true) = (history, inputs.options.estimate_constraint_forces) {
+        // A steady constraint at most cancels what the known forces would do; bounding the
+        // estimate by that keeps an impact or a velocity set by hand from steering the solve.
+        let other = (body.u - h.u) / h.dt - h.accel;
+        let bound = body.force_accel(&Vector6::zeros()).norm();
+        let norm = other.norm();
+        if norm.is_finite() && norm > 0.0 {
+            body.other_accel = other * (bound / norm).min(1.0);
+        }
+    }
     let com = to_na(rb.center_of_mass());
     let pose = rb.position();
     let attached = |m: u32| slots[m as usize].entry.as_ref().map(|(a, _)| a);
@@ -217,6 +243,11 @@ pub(crate) fn solve_group(
                         converged: true,
                     }),
                     telemetry: Telemetry::One(telemetry_of(&e)),
+                    history: Some(History {
+                        u: body.u,
+                        accel: body.force_accel(&e.wrench),
+                        dt: inputs.dt,
+                    }),
                 };
             }
         }
@@ -269,5 +300,10 @@ pub(crate) fn solve_group(
     GroupOutput {
         outcome: Outcome::Solved(solved),
         telemetry: Telemetry::Many(scratch.evals.iter().map(telemetry_of).collect()),
+        history: Some(History {
+            u: body.u,
+            accel: body.force_accel(&solved.wrench),
+            dt: inputs.dt,
+        }),
     }
 }

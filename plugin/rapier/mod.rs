@@ -26,8 +26,9 @@
 //! | wrench about `c` (world) | `(F, τ) = (R F_l, R τ_l + r × F)` | N, N·m |
 //! | its Jacobian | `J = Tᵀ J_l T`, `T = [Rᵀ, −Rᵀ[r]×; 0, Rᵀ]` (symmetric, ≤ 0) | N·s/m … |
 //! | known forces of the step | `F_k = (user force + m g s_g, user torque)` | N, N·m |
-//! | backward Euler (per body) | `u⁺ = u + dt W (F_k + D(u⁺))`, `W = diag(1/m, I⁻¹_world)` | m/s, rad/s |
-//! | Newton step | `(1 − dt W J) δ = −R`, backtracking on `|R|` | |
+//! | other forces, from the last step | `a_c = (u − u_prev)/dt − W(F_k + D)_prev`, `\|a_c\| ≤ \|W F_k\|` | m/s², rad/s² |
+//! | backward Euler (per body) | `u⁺ = u + dt (W (F_k + D(u⁺)) + a_c)`, `W = diag(1/m, I⁻¹_world)` | m/s, rad/s |
+//! | Newton step | `(1 − dt W J) δ = −R`, backtracking on `\|R\|` | |
 //! | one lumped face (closed form) | `s = s₀ − β c s\|s\|`, `β = dt gᵀWg`, `g = (n, r × n)` | m/s |
 //! | optional lift | [`FlatPlateLift`](crate::aero::FlatPlateLift), in `D` and `J` (power 0) | N |
 //! | power (telemetry) | `P = F_l · Rᵀa + τ_l · Rᵀω = −Σ c \|v_n\|³ ≤ 0` | W |
@@ -50,12 +51,15 @@
 //! - **It dissipates.** `D(u⁺) · u⁺_rel = P ≤ 0`; with no other forces the kinetic energy after
 //!   the step is `E + dt P − ½|u⁺ − u|²_M ≤ E`, at any step.
 //! - **It does not know the joint and contact forces of the step**: those are rapier's solver's,
-//!   computed after. The solve predicts the body moving freely under the known forces plus drag;
-//!   where a joint or contact stops that motion, the drag is the drag of a slightly wrong
-//!   velocity (for a tail on an axle under gravity, the predicted sag `g dt` changes its torque by
-//!   `(g dt / ω l)²`, 2·10⁻⁴ at ω∞ and 1/60 s). It stays dissipative on the predicted motion, and
-//!   exact at a steady state whose constraint forces do not change. For a body driven mostly by
-//!   joints or contacts, make `dt` smaller.
+//!   computed after. Left out, the solve would predict a body held by a joint falling freely
+//!   (a tail on an axle sagging `g dt`), and the drag of that false sag is a spurious damping
+//!   (`4 c g dt l²/It`: 12/s for a 0.1 g tail at 1/60 s). So, by default
+//!   ([`SolveOptions::estimate_constraint_forces`]), the solve adds the acceleration that
+//!   joints, contacts and damping gave the body in the *last* step,
+//!   `a_c = (u − u_prev)/dt − W(F_k + D)_prev`, capped at `|W F_k|`. For a steady constraint
+//!   this is exact (test `jointed_tail_is_not_damped_by_its_predicted_sag`); after an impact or a
+//!   velocity set by hand it is one step late, and the cap bounds the harm. The drag stays
+//!   dissipative on the predicted motion and exact at a steady state.
 //! - **Gyroscopic terms, damping and multibody joints are rapier's**: the solve uses the body's
 //!   world inverse inertia (zero on locked axes) but not `ω × Iω`, not linear or angular damping,
 //!   and treats a multibody link as a free body.

@@ -25,6 +25,13 @@ pub struct SolveOptions {
     pub max_newton_iterations: u32,
     /// Convergence: the residual (m/s and rad/s) below `tolerance · (1 + |u⁺|)`. Default 1e-11.
     pub tolerance: f64,
+    /// Estimate the acceleration that joints, contacts and damping gave each body in the last
+    /// step (`(u − u_prev)/dt − W(F_k + D)_prev`) and include it in the prediction, so that a body
+    /// held by a joint is not predicted to fall (which would add a spurious damping at low
+    /// speeds). Exact for a steady constraint. Its size is capped at that of the known forces'
+    /// acceleration `|W F_k|`, so an impact or a velocity set by hand cannot steer the solve
+    /// further than a steady constraint would. Default `true`.
+    pub estimate_constraint_forces: bool,
     /// Solve bodies on rayon's threads when at least
     /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) carry inducers. The result is the
     /// same bit for bit either way (each body's solve is independent). Worth it on an idle
@@ -39,6 +46,7 @@ impl Default for SolveOptions {
             integration: Integration::BackwardEuler,
             max_newton_iterations: 24,
             tolerance: 1e-11,
+            estimate_constraint_forces: true,
             parallel: false,
         }
     }
@@ -55,9 +63,18 @@ pub(crate) struct BodyState {
     pub inv_inertia: Matrix3<f64>,
     /// Known wrench of the step (user force + gravity, user torque), N and N·m.
     pub known: Vector6<f64>,
+    /// Estimated acceleration from forces outside the solve (joints, contacts, damping), from
+    /// the last step: m/s² and rad/s². Zero when unknown.
+    pub other_accel: Vector6<f64>,
 }
 
 impl BodyState {
+    /// The acceleration the forces of the step give (known plus drag `d`): `W (F_k + d)`.
+    #[inline]
+    pub fn force_accel(&self, d: &Vector6<f64>) -> Vector6<f64> {
+        self.apply_w(&(self.known + d))
+    }
+
     /// `W y` for the block-diagonal inverse mass matrix `W`.
     #[inline]
     fn apply_w(&self, y: &Vector6<f64>) -> Vector6<f64> {
@@ -176,7 +193,7 @@ fn residual(
             }
         }
     }
-    let r = x - body.u - body.apply_w(&(body.known + d)) * dt;
+    let r = x - body.u - (body.apply_w(&(body.known + d)) + body.other_accel) * dt;
     (r, d)
 }
 
@@ -239,7 +256,7 @@ pub(crate) fn lumped_face(
 ) -> InducerEval {
     let rxn = r.cross(n);
     let g = Vector6::new(n.x, n.y, n.z, rxn.x, rxn.y, rxn.z);
-    let u_free = body.u + body.apply_w(&body.known) * dt;
+    let u_free = body.u + (body.apply_w(&body.known) + body.other_accel) * dt;
     let s0 = g.dot(&u_free) - n.dot(wind);
     let wg = body.apply_w(&g);
     let beta = dt * g.dot(&wg);

@@ -102,3 +102,70 @@ fn rw_without_inducers_has_no_drag() {
             > 0.009
     );
 }
+
+/// The light tail spinning down on its axle (drag only): its energy never rises, at any step up
+/// to 1/30 s, even though the joint's forces are outside the per-body solve.
+#[test]
+fn light_tail_spin_down_never_gains_energy() {
+    // Backward Euler lags the exact decay by O(dt/t): the tolerance shrinks with the step.
+    for (dt, tolerance) in [(1.0 / 30.0, 0.25), (1.0 / 60.0, 0.15), (1e-3, 0.01)] {
+        let mut scene = light_tail(dt, 1.0);
+        scene.motor.torque_nm = 0.0;
+        let (mut world, mut drag, tail) = scene.build().unwrap();
+        world.bodies[tail].set_angvel(Vector::Y * 2.0 * OMEGA_INF as f32, true);
+        let mut w = 2.0 * OMEGA_INF;
+        for _ in 0..(1.0 / dt).round() as usize {
+            drag.step_world(&mut world).unwrap();
+            let w1 = world.bodies[tail].angvel().y as f64;
+            assert!(
+                w1 >= 0.0 && w1 <= w * (1.0 + 1e-6),
+                "dt {dt}: ω {w} -> {w1}"
+            );
+            w = w1;
+        }
+        // Drag-only closed form: ω(t) = ω0 / (1 + k ω0 t / It).
+        let (it, k) = (scene.inertia_kg_m2(), scene.rotary_drag().k_positive);
+        let w0 = 2.0 * OMEGA_INF;
+        let expected = w0 / (1.0 + k * w0 * 1.0 / it);
+        assert!(
+            (w / expected - 1.0).abs() < tolerance,
+            "dt {dt}: ω(1 s) {w} vs {expected}"
+        );
+    }
+}
+
+/// Regression: the per-body solve predicts a tail on an axle sagging `g dt` under gravity; at
+/// low speed that sag dominates its faces' airspeed and adds a spurious linear damping
+/// (`4 c g dt l² / It`, 12/s for the light tail at 1/60 s). Estimating the joint's force from
+/// the last step removes it.
+#[test]
+fn jointed_tail_is_not_damped_by_its_predicted_sag() {
+    let scene = light_tail(1.0 / 60.0, 1.0);
+    let (it, k) = (scene.inertia_kg_m2(), scene.rotary_drag().k_positive);
+    let w0 = 5.0;
+    let expected = w0 / (1.0 + k * w0 * 1.0 / it);
+    let mut finals = Vec::new();
+    for estimate in [true, false] {
+        let mut s = scene;
+        s.motor.torque_nm = 0.0;
+        let (mut world, mut drag, tail) = s.build().unwrap();
+        drag.options.estimate_constraint_forces = estimate;
+        world.bodies[tail].set_angvel(Vector::Y * w0 as f32, true);
+        for _ in 0..60 {
+            drag.step_world(&mut world).unwrap();
+        }
+        finals.push(world.bodies[tail].angvel().y as f64);
+    }
+    eprintln!(
+        "ω(1 s) from 5 rad/s: with estimate {:.4}, without {:.4}, closed form {expected:.4}",
+        finals[0], finals[1]
+    );
+    assert!(
+        (finals[0] / expected - 1.0).abs() < 0.05,
+        "{finals:?} vs {expected}"
+    );
+    assert!(
+        finals[1] < 0.2 * expected,
+        "{finals:?}: the premise (spurious damping) is gone"
+    );
+}
