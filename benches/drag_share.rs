@@ -1,7 +1,8 @@
 //! Drag's share of a rapier step on 10,000 free bodies with one inducer each, measured
 //! interleaved (rapier step, drag, rapier step, drag, …) so that a busy machine slows both alike.
 //!
-//! `cargo bench --bench drag_share`. Prints medians over 60 rounds. Fixed seed.
+//! `cargo bench --bench drag_share`. Prints medians over 120 rounds. Fixed seed. Set `NO_EST=1`
+//! to turn off the constraint estimate (`SolveOptions::estimate_constraint_forces`).
 
 use std::time::{Duration, Instant};
 
@@ -73,6 +74,7 @@ fn run(n: usize, parallel: bool) {
     // world in the same state, so the ratio does not depend on how the bodies have moved.
     let (mut world, mut drag) = scene(n);
     drag.options.parallel = parallel;
+    drag.options.estimate_constraint_forces = std::env::var("NO_EST").is_err();
     // A plain world: alternate rounds step it untouched and with every body touched (what any
     // user force costs rapier: the body enters its modified set).
     let (mut plain, _) = scene(n);

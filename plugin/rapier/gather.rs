@@ -56,15 +56,32 @@ pub(crate) struct GroupOutput {
 }
 
 /// A body's start-of-step twist and the acceleration its applied forces gave (known + drag),
-/// for estimating next step what joints and contacts did.
+/// for estimating next step what joints and contacts did. f32 (rapier's precision) to stay
+/// small: it is read and written for every body every step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct History {
     /// m/s, rad/s.
-    pub u: Vector6<f64>,
+    u: [f32; 6],
     /// m/s², rad/s².
-    pub accel: Vector6<f64>,
-    /// s.
-    pub dt: f64,
+    accel: [f32; 6],
+    /// 1/s.
+    inv_dt: f32,
+}
+
+impl History {
+    fn new(u: &Vector6<f64>, accel: &Vector6<f64>, dt: f64) -> Self {
+        Self {
+            u: std::array::from_fn(|i| u[i] as f32),
+            accel: std::array::from_fn(|i| accel[i] as f32),
+            inv_dt: (1.0 / dt) as f32,
+        }
+    }
+
+    /// `(u − u_prev)/dt − accel_prev`.
+    fn other_accel(&self, u: &Vector6<f64>) -> Vector6<f64> {
+        let inv_dt = self.inv_dt as f64;
+        Vector6::from_fn(|i, _| (u[i] - self.u[i] as f64) * inv_dt - self.accel[i] as f64)
+    }
 }
 
 /// Telemetry of a body's inducers, without an allocation for the common single face.
@@ -180,6 +197,7 @@ const NON_FINITE: GroupOutput = GroupOutput {
 };
 
 /// Solves one body: its drag for the step and its inducers' telemetry.
+#[inline]
 pub(crate) fn solve_group(
     rb: Option<&RigidBody>,
     history: Option<&History>,
@@ -202,11 +220,13 @@ pub(crate) fn solve_group(
     if let (Some(h), true) = (history, inputs.options.estimate_constraint_forces) {
         // A steady constraint at most cancels what the known forces would do; bounding the
         // estimate by that keeps an impact or a velocity set by hand from steering the solve.
-        let other = (body.u - h.u) / h.dt - h.accel;
-        let bound = body.force_accel(&Vector6::zeros()).norm();
-        let norm = other.norm();
-        if norm.is_finite() && norm > 0.0 {
-            body.other_accel = other * (bound / norm).min(1.0);
+        let other = h.other_accel(&body.u);
+        let bound2 = body.force_accel(&Vector6::zeros()).norm_squared();
+        let norm2 = other.norm_squared();
+        if norm2 <= bound2 {
+            body.other_accel = other;
+        } else if norm2.is_finite() {
+            body.other_accel = other * (bound2 / norm2).sqrt();
         }
     }
     let com = to_na(rb.center_of_mass());
@@ -243,11 +263,11 @@ pub(crate) fn solve_group(
                         converged: true,
                     }),
                     telemetry: Telemetry::One(telemetry_of(&e)),
-                    history: Some(History {
-                        u: body.u,
-                        accel: body.force_accel(&e.wrench),
-                        dt: inputs.dt,
-                    }),
+                    history: Some(History::new(
+                        &body.u,
+                        &body.force_accel(&e.wrench),
+                        inputs.dt,
+                    )),
                 };
             }
         }
@@ -300,10 +320,10 @@ pub(crate) fn solve_group(
     GroupOutput {
         outcome: Outcome::Solved(solved),
         telemetry: Telemetry::Many(scratch.evals.iter().map(telemetry_of).collect()),
-        history: Some(History {
-            u: body.u,
-            accel: body.force_accel(&solved.wrench),
-            dt: inputs.dt,
-        }),
+        history: Some(History::new(
+            &body.u,
+            &body.force_accel(&solved.wrench),
+            inputs.dt,
+        )),
     }
 }
