@@ -2,7 +2,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::aero::{Air, Inducer};
+use crate::aero::{Air, FlatPlateLift, Inducer};
 
 /// How drag is integrated over a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -25,6 +25,19 @@ pub struct SolveOptions {
     pub max_newton_iterations: u32,
     /// Convergence: the residual (m/s and rad/s) below `tolerance · (1 + |u⁺|)`. Default 1e-11.
     pub tolerance: f64,
+    /// Estimate the acceleration that joints, contacts and damping gave each body in the last
+    /// step (`(u − u_prev)/dt − W(F_k + D)_prev`) and include it in the prediction, so that a body
+    /// held by a joint is not predicted to fall (which would add a spurious damping at low
+    /// speeds). Exact for a steady constraint. Its size is capped at that of the known forces'
+    /// acceleration `|W F_k|`, so an impact or a velocity set by hand cannot steer the solve
+    /// further than a steady constraint would. Default `true`.
+    pub estimate_constraint_forces: bool,
+    /// Solve bodies on rayon's threads when at least
+    /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) carry inducers. The result is the
+    /// same bit for bit either way (each body's solve is independent). Worth it on an idle
+    /// multi-core machine; on a busy one the serial path (which prefetches bodies) is faster.
+    /// Default `false`.
+    pub parallel: bool,
 }
 
 impl Default for SolveOptions {
@@ -33,6 +46,8 @@ impl Default for SolveOptions {
             integration: Integration::BackwardEuler,
             max_newton_iterations: 24,
             tolerance: 1e-11,
+            estimate_constraint_forces: true,
+            parallel: false,
         }
     }
 }
@@ -48,9 +63,18 @@ pub(crate) struct BodyState {
     pub inv_inertia: Matrix3<f64>,
     /// Known wrench of the step (user force + gravity, user torque), N and N·m.
     pub known: Vector6<f64>,
+    /// Estimated acceleration from forces outside the solve (joints, contacts, damping), from
+    /// the last step: m/s² and rad/s². Zero when unknown.
+    pub other_accel: Vector6<f64>,
 }
 
 impl BodyState {
+    /// The acceleration the forces of the step give (known plus drag `d`): `W (F_k + d)`.
+    #[inline]
+    pub fn force_accel(&self, d: &Vector6<f64>) -> Vector6<f64> {
+        self.apply_w(&(self.known + d))
+    }
+
     /// `W y` for the block-diagonal inverse mass matrix `W`.
     #[inline]
     fn apply_w(&self, y: &Vector6<f64>) -> Vector6<f64> {
@@ -67,6 +91,8 @@ impl BodyState {
 pub(crate) struct PlacedInducer {
     /// The face.
     pub inducer: Inducer,
+    /// Its optional flat-plate lift.
+    pub lift: Option<FlatPlateLift>,
     /// Inducer frame → world rotation.
     pub rot: Matrix3<f64>,
     /// Inducer origin minus the body's centre of mass, m, world.
@@ -102,12 +128,19 @@ impl PlacedInducer {
         let rt = self.rot.transpose();
         let v_l = rt * airspeed;
         let w_l = rt * w;
-        let out = self.inducer.wrench(v_l, w_l, air);
+        let mut out = self.inducer.wrench(v_l, w_l, air);
+        if let Some(lift) = self.lift {
+            let l = self.inducer.lift_wrench(lift, v_l, w_l, air);
+            out.force += l.force;
+            out.torque += l.torque;
+            out.jacobian += l.jacobian;
+        }
         let f = self.rot * out.force;
         let t = self.rot * out.torque + self.r.cross(&f);
         if let Some(jac) = jac {
             // Twist at the inducer origin, local: T u with T = [Rᵀ, −Rᵀ[r]×; 0, Rᵀ];
-            // the wrench about the centre of mass is Tᵀ (F_l, τ_l), so ∂/∂u = Tᵀ J_l T.
+            // the wrench about the centre of mass is Tᵀ (F_l, τ_l), so ∂/∂u = Tᵀ J_l T
+            // (symmetric and ≤ 0 for drag; lift adds a part that is neither).
             let mut tm = Matrix6::zeros();
             tm.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
             tm.fixed_view_mut::<3, 3>(0, 3)
@@ -160,7 +193,7 @@ fn residual(
             }
         }
     }
-    let r = x - body.u - body.apply_w(&(body.known + d)) * dt;
+    let r = x - body.u - (body.apply_w(&(body.known + d)) + body.other_accel) * dt;
     (r, d)
 }
 
@@ -183,7 +216,7 @@ pub(crate) fn solve_body(
         };
     }
     if let [single] = inducers {
-        if single.inducer.span_m.is_none() {
+        if single.inducer.span_m.is_none() && single.lift.is_none() {
             return solve_lumped(body, single, dt, air, &mut evals[0]);
         }
     }
@@ -223,7 +256,7 @@ pub(crate) fn lumped_face(
 ) -> InducerEval {
     let rxn = r.cross(n);
     let g = Vector6::new(n.x, n.y, n.z, rxn.x, rxn.y, rxn.z);
-    let u_free = body.u + body.apply_w(&body.known) * dt;
+    let u_free = body.u + (body.apply_w(&body.known) + body.other_accel) * dt;
     let s0 = g.dot(&u_free) - n.dot(wind);
     let wg = body.apply_w(&g);
     let beta = dt * g.dot(&wg);
@@ -265,7 +298,8 @@ fn solve_newton(
             break;
         }
         iterations += 1;
-        // (I − dt W J) δ = −R; W J has a non-negative real spectrum, so the matrix is invertible.
+        // (I − dt W J) δ = −R; for drag W J has a non-negative real spectrum, so the matrix is
+        // invertible (lift can make it singular: then the solve stops at the best point found).
         let mut a = Matrix6::identity();
         for c in 0..6 {
             let col = body.apply_w(&jac.column(c).into_owned());
