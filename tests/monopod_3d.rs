@@ -108,7 +108,7 @@ fn full_airspeed_adds_body_damping_the_planar_model_lacks() {
 #[test]
 fn contact_balances_from_30_degrees_and_the_foot_slides_less_than_a_millimetre() {
     let c = case("example_contact_aerotail.toml");
-    let opts = &c.rapier.as_ref().unwrap().options;
+    let opts = &c.rapier.as_ref().unwrap().monopod().unwrap().options;
     assert_eq!((opts.correction_deg, opts.friction), (30.0, 1.0));
     let run = run3d(&c);
     assert!(run.fell_at_s.is_none());
@@ -173,7 +173,17 @@ fn the_controller_recovers_from_a_push() {
 #[test]
 fn sixty_seconds_of_periodic_pushes_stay_balanced() {
     let c = case("pushes_60s_contact_aerotail.toml");
-    assert_eq!(c.rapier.as_ref().unwrap().options.pushes.len(), 30);
+    assert_eq!(
+        c.rapier
+            .as_ref()
+            .unwrap()
+            .monopod()
+            .unwrap()
+            .options
+            .pushes
+            .len(),
+        30
+    );
     let run = run3d(&c);
     assert!(run.fell_at_s.is_none());
     assert_eq!(run.samples.len(), 60_000);

@@ -1,12 +1,17 @@
 //! The stand-alone tails of the paper in 3D (rapier), held against their closed forms
 //! (SCIENCE.md §1): `ω∞ = √(τ/k)`, `ω = ω∞ tanh(t/t_c)`, and `ω̇ = τ/It` without drag.
 
-use aerotail::rapier::standalone::{StandaloneError, StandaloneScene};
+use aerotail::rapier::standalone::StandaloneScene;
 use aerotail::rapier::Integration;
+use aerotail::scene::RapierSetup;
 
 fn scene(name: &str) -> StandaloneScene {
     let path = format!("{}/scenes/rapier/{name}", env!("CARGO_MANIFEST_DIR"));
-    StandaloneScene::from_file(&path).unwrap()
+    let scene = aerotail::scene::load(std::path::Path::new(&path)).unwrap();
+    match scene.cases(None).unwrap().remove(0).rapier {
+        Some(RapierSetup::Standalone(s)) => s,
+        other => panic!("{name}: not a stand-alone 3D scene: {other:?}"),
+    }
 }
 
 #[test]
@@ -90,31 +95,36 @@ fn reaction_wheel_accelerates_at_tau_over_inertia() {
 
 #[test]
 fn scene_errors_name_the_file_and_key() {
-    let text = std::fs::read_to_string(format!(
+    let path = format!(
         "{}/scenes/rapier/standalone_rw.toml",
         env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap();
-    let typo = text.replace("torque_nm", "torqe_nm");
-    let e = StandaloneScene::from_toml_str(&typo, "typo.toml").unwrap_err();
-    let msg = e.to_string();
+    );
+    let text = std::fs::read_to_string(&path).unwrap();
+    let parse = |t: &str, f: &str| {
+        aerotail::scene::parse(std::path::Path::new(f), t)
+            .and_then(|s| s.cases(None))
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let msg = parse(&text.replace("torque_nm", "torqe_nm"), "typo.toml");
     assert!(
         msg.contains("typo.toml") && msg.contains("torqe_nm"),
         "{msg}"
     );
-    let bad = text.replace("mass_kg = 0.010", "mass_kg = -1.0");
-    let e = StandaloneScene::from_toml_str(&bad, "bad.toml").unwrap_err();
-    assert!(
-        matches!(
-            e,
-            StandaloneError::Invalid {
-                key: "tail.mass_kg",
-                ..
-            }
-        ),
-        "{e}"
+    let msg = parse(
+        &text.replace("mass_kg = 0.010", "mass_kg = -1.0"),
+        "bad.toml",
     );
-    assert!(e.to_string().contains("bad.toml"));
-    let missing = StandaloneScene::from_file("no/such/scene.toml").unwrap_err();
+    assert!(
+        msg.contains("bad.toml") && msg.contains("tails.rw.mass_kg"),
+        "{msg}"
+    );
+    let msg = parse(&text.replace("dt_s = 1e-3", "dt_s = -1e-3"), "step.toml");
+    assert!(
+        msg.contains("step.toml") && msg.contains("rapier.dt_s"),
+        "{msg}"
+    );
+    let missing = aerotail::scene::load(std::path::Path::new("no/such/scene.toml")).unwrap_err();
     assert!(missing.to_string().contains("no/such/scene.toml"));
 }

@@ -174,6 +174,7 @@ fn bench(
     let r = case
         .rapier
         .as_ref()
+        .and_then(|r| r.monopod())
         .with_context(|| format!("{}: no 3D robot: add a [rapier] section", path.display()))?;
     let steps = steps
         .unwrap_or_else(|| (case.duration_s / r.options.dt_s).round() as usize)

@@ -57,6 +57,9 @@ pub enum MonopodError {
         /// What was expected.
         expected: &'static str,
     },
+    /// The stand-alone tail could not be built or run.
+    #[error(transparent)]
+    Standalone(#[from] crate::rapier::standalone::StandaloneError),
     /// The URDF lacks a joint or link the monopod needs.
     #[error("{file}: {message}")]
     Structure {

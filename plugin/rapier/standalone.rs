@@ -12,31 +12,14 @@
 //! Closed forms a run is held against (SCIENCE.md §1): `ω∞ = √(τ/k)`,
 //! `ω(t) = ω∞ tanh(t/t_c)` with `t_c = It/√(τ k)`; without drag `ω̇ = τ/It`.
 //!
-//! # Scene files
+//! # Scenes
 //!
-//! `scenes/rapier/*.toml`, every key required unless marked optional, unknown keys rejected:
-//!
-//! ```toml
-//! [tail]
-//! mass_kg = 0.010               # rod mass, kg
-//! half_length_m = 0.05          # l2, m
-//! rotor_inertia_kg_m2 = 2.5e-7  # IR, kg·m² (optional, default 0)
-//! [motor]
-//! torque_nm = 0.01              # constant motor torque about the axle, N·m
-//! [inducers]                    # optional: omit for a reaction wheel (no drag)
-//! area_m2 = 5e-4                # each of the two faces, m²
-//! cd_front = 2.0                # C_D with the face's +z side leading (ω > 0)
-//! cd_back = 2.0                 # C_D the other way
-//! [run]
-//! dt_s = 0.001                  # time step, s
-//! duration_s = 1.5              # simulated time, s
-//! density_kg_m3 = 1.225         # air density (optional, default 1.225)
-//! ```
-
-use std::path::Path;
+//! `scenes/rapier/standalone_*.toml` are ordinary scene files (`scenes/README.md`) with
+//! `run.mode = "standalone"`, a constant-torque controller and a `[rapier]` section; the scene
+//! loader builds a [`StandaloneScene`] from them, and `aerotail run SCENE --engine both` holds the
+//! 3D run against the planar model.
 
 use rapier3d::prelude::*;
-use serde::Deserialize;
 
 use super::{DragError, DragInducerSet, Integration};
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
@@ -44,14 +27,6 @@ use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 /// Error in a stand-alone scene: the file, the key and what was expected.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StandaloneError {
-    /// The file could not be read or parsed (the message names the key and line).
-    #[error("{file}: {message}")]
-    Parse {
-        /// The scene file.
-        file: String,
-        /// What went wrong.
-        message: String,
-    },
     /// A value is out of range.
     #[error("{file}: invalid {key} = {value}: expected {expected}")]
     Invalid {
@@ -70,29 +45,25 @@ pub enum StandaloneError {
 }
 
 /// The tail rod.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TailSection {
     /// Rod mass `m2`, kg.
     pub mass_kg: f64,
     /// Half length `l2`, m.
     pub half_length_m: f64,
     /// Rotor inertia `IR` spinning with the tail, kg·m². Default 0.
-    #[serde(default)]
     pub rotor_inertia_kg_m2: f64,
 }
 
 /// The motor.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotorSection {
     /// Constant torque about the axle, N·m.
     pub torque_nm: f64,
 }
 
 /// The two faces at the rod's ends.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InducersSection {
     /// Area of each face, m².
     pub area_m2: f64,
@@ -103,25 +74,18 @@ pub struct InducersSection {
 }
 
 /// How the run is stepped.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunSection {
     /// Time step, s.
     pub dt_s: f64,
     /// Simulated time, s.
     pub duration_s: f64,
     /// Air density, kg/m³. Default 1.225.
-    #[serde(default = "default_density")]
     pub density_kg_m3: f64,
 }
 
-fn default_density() -> f64 {
-    crate::aero::AIR_DENSITY_SEA_LEVEL
-}
-
-/// A stand-alone tail scene (`scenes/rapier/standalone_*.toml`).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// A stand-alone tail in 3D (built from a `scenes/rapier/standalone_*.toml` scene, or in code).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StandaloneScene {
     /// The rod.
     pub tail: TailSection,
@@ -172,30 +136,9 @@ impl StandaloneScene {
             run: RunSection {
                 dt_s: 1e-3,
                 duration_s: 1.5,
-                density_kg_m3: default_density(),
+                density_kg_m3: crate::aero::AIR_DENSITY_SEA_LEVEL,
             },
         }
-    }
-
-    /// Parses a scene from TOML text; `file` names it in errors. Checks every value.
-    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, StandaloneError> {
-        let scene: Self = toml::from_str(text).map_err(|e| StandaloneError::Parse {
-            file: file.to_owned(),
-            message: e.to_string(),
-        })?;
-        scene.validate(file)?;
-        Ok(scene)
-    }
-
-    /// Reads and parses a scene file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, StandaloneError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| StandaloneError::Parse {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
-        Self::from_toml_str(&text, &file)
     }
 
     /// Checks every value, naming the key of the first bad one.

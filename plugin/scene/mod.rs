@@ -16,6 +16,7 @@ use crate::planar::{
     Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailKind, TailParams,
 };
 use crate::rapier::monopod::{MonopodError, MonopodOptions, MonopodRun, MonopodSim, Push};
+use crate::rapier::standalone::{self as standalone3d, StandaloneScene};
 use crate::urdf::{self, BaseMode, MonopodSpec, MonopodTail, UrdfDocument};
 use std::path::{Path, PathBuf};
 
@@ -116,7 +117,26 @@ pub struct Case {
     /// Scheme.
     pub integrator: Integrator,
     /// The 3D robot and the rapier settings, when the scene has a `[rapier]` section or a URDF.
-    pub rapier: Option<RapierCase>,
+    pub rapier: Option<RapierSetup>,
+}
+
+/// What the 3D engine runs for a case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RapierSetup {
+    /// The monopod robot from a URDF.
+    Monopod(RapierCase),
+    /// A tail alone on an axle fixed to the world (the stand-alone tests).
+    Standalone(StandaloneScene),
+}
+
+impl RapierSetup {
+    /// The monopod's options, for a monopod case.
+    pub fn monopod(&self) -> Option<&RapierCase> {
+        match self {
+            RapierSetup::Monopod(m) => Some(m),
+            RapierSetup::Standalone(_) => None,
+        }
+    }
 }
 
 /// The 3D side of a case: the URDF (read or generated) and the monopod options.
@@ -133,11 +153,35 @@ pub struct RapierCase {
 impl Case {
     /// Runs it in 3D (rapier); `None` when the case has no 3D robot.
     pub fn run_rapier(&self) -> Option<Result<MonopodRun, MonopodError>> {
-        let r = self.rapier.as_ref()?;
-        Some(
-            MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
-                .and_then(|sim| sim.run(self.duration_s)),
-        )
+        match self.rapier.as_ref()? {
+            RapierSetup::Monopod(r) => Some(
+                MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
+                    .and_then(|sim| sim.run(self.duration_s)),
+            ),
+            RapierSetup::Standalone(sc) => Some(
+                sc.simulate(crate::rapier::Integration::BackwardEuler)
+                    .map_err(MonopodError::from)
+                    .map(|run| MonopodRun {
+                        foot: vec![Default::default(); run.len()],
+                        samples: run
+                            .iter()
+                            .map(|x| Sample {
+                                t: x.t_s,
+                                theta1: self.initial.theta1,
+                                omega1: 0.0,
+                                theta2: x.angle_rad,
+                                omega2: x.speed_rad_s,
+                                tail_speed: x.speed_rad_s,
+                                tau_motor: x.motor_torque_nm,
+                                tau_aero: x.aero_torque_nm,
+                                energy_abs: x.energy_abs_j,
+                                energy_signed: x.energy_signed_j,
+                            })
+                            .collect(),
+                        fell_at_s: None,
+                    }),
+            ),
+        }
     }
 
     /// The same case with the massless ideal AeroTail of the same inducers as planar twin, when
@@ -475,6 +519,70 @@ impl Scene {
         Ok((params, (xml, file)))
     }
 
+    /// The stand-alone tail in 3D: the case's tail on an axle fixed to the world.
+    fn standalone_3d(
+        &self,
+        c: &Checker,
+        name: &str,
+        t: &TailSection,
+        tail: &TailParams,
+        drive: &Drive,
+        duration_s: f64,
+    ) -> Result<StandaloneScene, SceneError> {
+        let Drive::Constant(torque_nm) = *drive else {
+            return Err(c.invalid(
+                "controller.kind",
+                "computed-torque",
+                "constant-torque for a stand-alone tail",
+            ));
+        };
+        let key = |k: &str| format!("tails.{name}.{k}");
+        if t.kind == TailKind::Aerotail {
+            return Err(c.invalid(
+                &key("kind"),
+                "aerotail",
+                "rw or mass-drag: a 3D tail needs mass",
+            ));
+        }
+        if t.inducer_span_m.is_some() || t.inducer_count.is_some_and(|n| n != 2) {
+            return Err(c.invalid(
+                &key("inducer_count"),
+                "set",
+                "two lumped inducers for the 3D stand-alone tail",
+            ));
+        }
+        let r = self.content.rapier.as_ref().cloned().unwrap_or_default();
+        let inducers = (t.kind == TailKind::MassDrag).then(|| standalone3d::InducersSection {
+            area_m2: t.inducer_area_m2.unwrap_or(5e-4),
+            cd_front: t.cd_front.unwrap_or(2.0),
+            cd_back: t.cd_back.unwrap_or(2.0),
+        });
+        let scene = StandaloneScene {
+            tail: standalone3d::TailSection {
+                mass_kg: tail.mass_kg,
+                half_length_m: tail.half_length_m,
+                rotor_inertia_kg_m2: tail.rotor_inertia_kg_m2,
+            },
+            motor: standalone3d::MotorSection { torque_nm },
+            inducers,
+            run: standalone3d::RunSection {
+                dt_s: c.num("rapier.dt_s", r.dt_s, 1e-3, 0.0, true)?,
+                duration_s,
+                density_kg_m3: c.num(
+                    "air.density_kg_m3",
+                    self.content.air.density_kg_m3,
+                    crate::aero::AIR_DENSITY_SEA_LEVEL,
+                    0.0,
+                    false,
+                )?,
+            },
+        };
+        scene
+            .validate(&self.file.display().to_string())
+            .map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
+        Ok(scene)
+    }
+
     /// The monopod options of the `[rapier]` section.
     fn rapier_options(
         &self,
@@ -708,12 +816,13 @@ impl Scene {
         let s = &self.content;
         let run = &s.run;
         let mode = run.mode.unwrap_or_default();
-        let (params, robot3d) = if t.urdf.is_some() || s.rapier.is_some() {
+        let standalone_3d = mode == RunMode::Standalone && s.rapier.is_some();
+        let (params, robot3d) = if (t.urdf.is_some() || s.rapier.is_some()) && !standalone_3d {
             if mode == RunMode::Standalone {
                 return Err(c.invalid(
-                    "rapier",
+                    &format!("tails.{name}.urdf"),
                     "set",
-                    "no [rapier] section and no urdf in standalone mode",
+                    "no urdf in standalone mode (the tail alone is built from its keys)",
                 ));
             }
             let (params, urdf) = self.urdf_params(c, set, name, t, value)?;
@@ -799,7 +908,12 @@ impl Scene {
             RunMode::Standalone => PlanarState::default(),
         };
         let rapier = match robot3d {
-            Some(urdf) => Some(self.rapier_options(c, urdf, &drive, correction, set)?),
+            Some(urdf) => Some(RapierSetup::Monopod(
+                self.rapier_options(c, urdf, &drive, correction, set)?,
+            )),
+            None if standalone_3d => Some(RapierSetup::Standalone(
+                self.standalone_3d(c, name, t, &tail, &drive, duration_s)?,
+            )),
             None => None,
         };
         Ok(Case {
