@@ -128,6 +128,11 @@ fn main_job() -> Result<()> {
     println!("The paper's experiments on the planar model (out/paper: reference set; out/paper-as-printed)");
     print!("{}", report::paper_table(&reference.summary));
     print!("{}", report::paper_table(&printed.summary));
+    let dir = aerotail::experiments::three_d::scenes_dir()?;
+    let three_d = aerotail::experiments::three_d::run(&dir, true)?;
+    report::write_three_d(&out.join("rapier"), &three_d)?;
+    println!("\nThe example test in 3D (rapier) against the planar model (out/rapier)");
+    print!("{}", report::three_d_table(&three_d.summary));
     println!("done in {:.2} s", start.elapsed().as_secs_f64());
     Ok(())
 }

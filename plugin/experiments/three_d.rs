@@ -78,6 +78,10 @@ pub struct RunComparison {
     pub max_roll_deg: f64,
     /// Whether it ended within ±1° of upright without falling.
     pub balanced: bool,
+    /// Pushes during the run (the planar twin is not pushed: its comparison is only a reference).
+    pub pushes: usize,
+    /// Largest |θ1 − π| after the first second, degrees.
+    pub max_tilt_after_1s_deg: f64,
 }
 
 /// Tests 1–4 on one engine.
@@ -191,6 +195,14 @@ impl Pair {
             },
             max_roll_deg: max(|f| f.roll_deg.abs()),
             balanced,
+            pushes: r.pushes.len(),
+            max_tilt_after_1s_deg: self
+                .rapier
+                .samples
+                .iter()
+                .filter(|s| s.t > 1.0)
+                .map(|s| (s.theta1 - std::f64::consts::PI).to_degrees().abs())
+                .fold(0.0, f64::max),
             comparison,
         }
     }

@@ -102,7 +102,7 @@ pub struct MonopodOptions {
     pub air: Air,
     /// Pushes, in time order. Default none.
     pub pushes: Vec<Push>,
-    /// Tilt from upright beyond which the robot has fallen, degrees. Default 150 (pinned), 85 (contact).
+    /// Tilt from upright beyond which the robot has fallen, degrees. Default 150 (pinned), 100 (contact), or 10° past the starting tilt if that is more.
     pub fall_tilt_deg: Option<f64>,
     /// The air moves with the tail's axle (the tail's centre of mass, sampled at each step's
     /// start), so the inducers see only the tail's spin `ω × r`: the planar model's assumption.
@@ -293,10 +293,14 @@ impl MonopodSim {
         let foot_start = robot.world.bodies[leg].translation();
         let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
         controller.limits = o.limits;
-        let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(match o.base {
-            BaseMode::Pinned => 150.0,
-            BaseMode::Contact => 85.0,
-        });
+        // A fall is a tilt beyond both the default limit and 10° past the starting tilt.
+        let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(
+            match o.base {
+                BaseMode::Pinned => 150.0f64,
+                BaseMode::Contact => 100.0,
+            }
+            .max(o.correction_deg + 10.0),
+        );
         Ok(Self {
             robot,
             drag,

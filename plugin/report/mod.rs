@@ -4,6 +4,7 @@ mod compare;
 mod csv;
 mod paper;
 mod plot;
+mod three_d;
 
 pub use compare::{write_compare, write_rapier_csv, FOOT_COLUMNS};
 pub use csv::{
@@ -11,3 +12,4 @@ pub use csv::{
 };
 pub use paper::{paper_table, write_paper, ReportError};
 pub use plot::*;
+pub use three_d::{three_d_table, write_three_d};

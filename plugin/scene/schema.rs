@@ -225,6 +225,6 @@ pub struct RapierSection {
     pub push_every_s: Option<f64>,
     /// Impulse of each periodic push, N·s; the sign alternates. Default 0.
     pub push_impulse_n_s: Option<f64>,
-    /// Tilt from upright that counts as a fall, degrees. Default 150 (pinned), 85 (contact).
+    /// Tilt from upright that counts as a fall, degrees. Default 150 (pinned), 100 (contact), or 10° past the starting tilt if that is more.
     pub fall_tilt_deg: Option<f64>,
 }
