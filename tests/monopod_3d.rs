@@ -224,3 +224,35 @@ fn a_saturated_motor_falls_and_the_fall_is_reported_without_nan() {
     .iter()
     .all(|v| v.is_finite())));
 }
+
+#[test]
+fn the_urdf_effort_limit_bounds_the_motor() {
+    use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
+    let xml = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/monopod_aerotail.urdf"),
+    )
+    .unwrap();
+    let limited = xml.replacen(
+        "<axis xyz=\"0 1 0\"/>",
+        "<axis xyz=\"0 1 0\"/>\n    <limit effort=\"0.003\" velocity=\"1000\"/>",
+        1,
+    );
+    assert_ne!(limited, xml);
+    let sim = MonopodSim::from_urdf_str(
+        &limited,
+        "limited.urdf",
+        MonopodOptions {
+            correction_deg: 20.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(sim.controller().limits.max_torque_nm, Some(0.003));
+    let run = sim.run(0.5).unwrap();
+    let peak = run
+        .samples
+        .iter()
+        .map(|s| s.tau_motor.abs())
+        .fold(0.0, f64::max);
+    assert!((peak - 0.003).abs() < 1e-12, "peak torque {peak}");
+}

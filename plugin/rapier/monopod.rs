@@ -6,7 +6,8 @@
 //! 1. reads the leg's pitch and pitch rate from rapier, as an IMU on the leg would
 //!    (`θ1 = π + pitch`, pitch about world `y`, `ω1` = the leg's angular velocity about `y`),
 //!    and the tail's speed `φ̇` (its angular velocity about `y`);
-//! 2. asks the [`BalanceController`] of `plugin/control` for the motor torque `τ` and applies it
+//! 2. asks the [`BalanceController`] of `plugin/control` for the motor torque `τ` (limited by the
+//!    options' and the URDF joint's `effort`/`velocity` limits, the tighter of each) and applies it
 //!    as an ideal actuator: `+τ` on the tail and `−τ` on the body link, about the joint axis;
 //! 3. applies a push (a force `J/dt` on the body link for one step) when one is due;
 //! 4. steps the world through [`DragInducerSet::step_world`] (drag solved implicitly per body,
@@ -270,6 +271,11 @@ impl MonopodSim {
                     message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
                 })?;
         let (body, tail) = (tail_joint.parent, tail_joint.child);
+        // The URDF's effort and velocity limits (rapier3d-urdf drops them) bound the actuator.
+        let urdf_limits = MotorLimits {
+            max_torque_nm: tail_joint.effort_limit,
+            max_speed_rad_s: tail_joint.velocity_limit,
+        };
         let leg = robot
             .body(&robot.root_link.clone())
             .ok_or_else(|| MonopodError::Structure {
@@ -292,7 +298,14 @@ impl MonopodSim {
             .and_then(|l| l.colliders.first().copied());
         let foot_start = robot.world.bodies[leg].translation();
         let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
-        controller.limits = o.limits;
+        let tighter = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        };
+        controller.limits = MotorLimits {
+            max_torque_nm: tighter(o.limits.max_torque_nm, urdf_limits.max_torque_nm),
+            max_speed_rad_s: tighter(o.limits.max_speed_rad_s, urdf_limits.max_speed_rad_s),
+        };
         // A fall is a tilt beyond both the default limit and 10° past the starting tilt.
         let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(
             match o.base {

@@ -342,7 +342,12 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         ground_collider = Some(colliders.insert_with_parent(ground_shape, ground, &mut bodies));
     }
 
-    let inducers = document
+    // A body carrying inducers may spin fast (a tail at 355 rad/s turns 5.9 rad in a 1/60 s
+    // step): lift rapier's default cap of π/4 rad per step on those bodies.
+    for d in &document.inducers {
+        bodies[links[&d.link].body].set_allow_fast_rotation(true);
+    }
+    let inducers: Vec<LoadedInducer> = document
         .inducers
         .iter()
         .map(|d| LoadedInducer {

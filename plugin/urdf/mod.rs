@@ -26,6 +26,8 @@
 //!   a massless degree of freedom); links fixed to a parent may be massless;
 //! - every link becomes one rigid body, whose frame is the URDF link frame (rapier3d-urdf's
 //!   squeezing of empty links is off, so every link and inducer has a body);
+//! - a body that carries inducers may spin fast, so it gets `allow_fast_rotation` (rapier otherwise
+//!   caps a body's rotation at π/4 rad per step);
 //! - in [`BaseMode::Pinned`], the pin is at the root frame's origin, about world `y`; in
 //!   [`BaseMode::Contact`], the ground's top is at the lowest point of the robot's colliders.
 //!
