@@ -131,8 +131,8 @@ pub struct Pair {
 }
 
 impl Pair {
-    /// The comparison row.
-    pub fn row(&self) -> RunComparison {
+    /// The comparison row (`None` if a run has no samples).
+    pub fn row(&self) -> Option<RunComparison> {
         let r = self
             .case
             .rapier
@@ -145,25 +145,10 @@ impl Pair {
             foot.iter().map(f).fold(0.0, f64::max)
         };
         let contact = r.base == BaseMode::Contact;
-        let comparison = Comparison::of(&self.planar, &self.rapier.samples).unwrap_or_else(|| {
-            let m = Metrics::of(&self.planar).unwrap_or_else(|| unreachable_metrics());
-            Comparison::of(&self.planar, &self.planar[..1]).unwrap_or(Comparison {
-                rms_theta1_deg: f64::NAN,
-                max_abs_theta1_deg: f64::NAN,
-                planar: m.clone(),
-                rapier: m,
-                relative_difference: super::RelativeDifference {
-                    peak_torque: 0.0,
-                    peak_speed: 0.0,
-                    peak_tail_speed: 0.0,
-                    energy_abs: 0.0,
-                    energy_signed: 0.0,
-                },
-            })
-        });
+        let comparison = Comparison::of(&self.planar, &self.rapier.samples)?;
         let balanced =
             self.rapier.fell_at_s.is_none() && comparison.rapier.final_error_deg.abs() < 1.0;
-        RunComparison {
+        Some(RunComparison {
             scene: self.scene.clone(),
             tail: self.case.tail_name.clone(),
             base: if contact { "contact" } else { "pinned" }.into(),
@@ -204,20 +189,7 @@ impl Pair {
                 .map(|s| (s.theta1 - std::f64::consts::PI).to_degrees().abs())
                 .fold(0.0, f64::max),
             comparison,
-        }
-    }
-}
-
-fn unreachable_metrics() -> Metrics {
-    Metrics {
-        peak_torque_nm: f64::NAN,
-        peak_speed_rad_s: f64::NAN,
-        peak_tail_speed_rad_s: f64::NAN,
-        energy_abs_j: f64::NAN,
-        energy_signed_j: f64::NAN,
-        settle_time_s: None,
-        overshoots_deg: Vec::new(),
-        final_error_deg: f64::NAN,
+        })
     }
 }
 
@@ -332,13 +304,13 @@ pub fn run(dir: &Path, with_tests: bool) -> Result<ThreeDRun, ThreeDError> {
             _ => examples.push(p),
         }
     }
-    let contact_sweep: Vec<RunComparison> = sweep.iter().map(Pair::row).collect();
+    let contact_sweep: Vec<RunComparison> = sweep.iter().filter_map(Pair::row).collect();
     let largest = contact_sweep
         .iter()
         .filter(|r| r.balanced)
         .map(|r| r.correction_deg)
         .fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))));
-    let row = |name: &str| rest.iter().find(|p| p.scene == name).map(Pair::row);
+    let row = |name: &str| rest.iter().find(|p| p.scene == name).and_then(Pair::row);
     let empty = || Tests {
         test1: Test1 {
             body_mass_kg: vec![],
@@ -370,7 +342,7 @@ pub fn run(dir: &Path, with_tests: bool) -> Result<ThreeDRun, ThreeDError> {
         },
     };
     let summary = ThreeDSummary {
-        examples: examples.iter().map(Pair::row).collect(),
+        examples: examples.iter().filter_map(Pair::row).collect(),
         largest_balanced_contact_tilt_deg: largest,
         contact_sweep,
         pushes_60s: row("pushes_60s_contact_aerotail")

@@ -42,9 +42,10 @@ use rapier3d::prelude::*;
 /// Error building or running the 3D monopod.
 #[derive(Debug, thiserror::Error)]
 pub enum MonopodError {
-    /// The URDF could not be loaded, or is not a monopod.
+    /// The URDF could not be loaded, or is not a monopod (boxed: errors carry file positions,
+    /// and `step` returns this type on the hot path).
     #[error(transparent)]
-    Urdf(#[from] UrdfError),
+    Urdf(Box<UrdfError>),
     /// An inducer or a step was refused by the drag plugin.
     #[error("drag: {0}")]
     Drag(#[from] DragError),
@@ -69,6 +70,12 @@ pub enum MonopodError {
         /// What is missing.
         message: String,
     },
+}
+
+impl From<UrdfError> for MonopodError {
+    fn from(e: UrdfError) -> Self {
+        MonopodError::Urdf(Box::new(e))
+    }
 }
 
 /// A push on the body during balancing.
@@ -505,6 +512,13 @@ impl MonopodSim {
             "a duration > 0 s",
         )?;
         let steps = (duration_s / self.options.dt_s).round() as usize;
+        if steps == 0 {
+            return Err(MonopodError::Option {
+                field: "run.duration_s",
+                value: duration_s,
+                expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
+            });
+        }
         let mut samples = Vec::with_capacity(steps + 1);
         let mut foot = Vec::with_capacity(steps + 1);
         let mut fell_at_s = None;
