@@ -27,17 +27,8 @@ pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError
     let mut body = format!("{TRAJECTORY_COLUMNS},{FOOT_COLUMNS}\n");
     for (s, ft) in run.samples.iter().zip(&run.foot) {
         body.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            s.t,
-            s.theta1,
-            s.omega1,
-            s.theta2,
-            s.omega2,
-            s.tail_speed,
-            s.tau_motor,
-            s.tau_aero,
-            s.energy_abs,
-            s.energy_signed,
+            "{},{},{},{},{},{},{},{}\n",
+            super::csv::row(s),
             ft.normal_force_n,
             ft.friction_ratio,
             ft.slip_x_m,

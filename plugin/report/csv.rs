@@ -8,7 +8,8 @@ use std::path::Path;
 pub const TRAJECTORY_COLUMNS: &str =
     "t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed";
 
-fn row(s: &Sample) -> String {
+/// One trajectory row, in [`TRAJECTORY_COLUMNS`] order.
+pub(crate) fn row(s: &Sample) -> String {
     format!(
         "{},{},{},{},{},{},{},{},{},{}",
         s.t,

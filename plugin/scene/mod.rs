@@ -355,6 +355,19 @@ impl Scene {
         Ok(out)
     }
 
+    /// The scene's air.
+    fn air(&self, c: &Checker) -> Result<Air, SceneError> {
+        Ok(Air {
+            density_kg_m3: c.num(
+                "air.density_kg_m3",
+                self.content.air.density_kg_m3,
+                crate::aero::AIR_DENSITY_SEA_LEVEL,
+                0.0,
+                false,
+            )?,
+        })
+    }
+
     /// The planar twin of a 3D robot, and the robot: from the tail's `urdf` file, or generated
     /// by the monopod generator from the scene's keys.
     fn urdf_params(
@@ -367,15 +380,7 @@ impl Scene {
     ) -> Result<(RobotParams, (String, String)), SceneError> {
         let s = &self.content;
         let key = |k: &str| format!("tails.{name}.{k}");
-        let air = Air {
-            density_kg_m3: c.num(
-                "air.density_kg_m3",
-                s.air.density_kg_m3,
-                crate::aero::AIR_DENSITY_SEA_LEVEL,
-                0.0,
-                false,
-            )?,
-        };
+        let air = self.air(c)?;
         let (xml, file) = match &t.urdf {
             Some(path) => {
                 let given = [
@@ -568,13 +573,7 @@ impl Scene {
             run: standalone3d::RunSection {
                 dt_s: c.num("rapier.dt_s", r.dt_s, 1e-3, 0.0, true)?,
                 duration_s,
-                density_kg_m3: c.num(
-                    "air.density_kg_m3",
-                    self.content.air.density_kg_m3,
-                    crate::aero::AIR_DENSITY_SEA_LEVEL,
-                    0.0,
-                    false,
-                )?,
+                density_kg_m3: self.air(c)?.density_kg_m3,
             },
         };
         scene
@@ -684,15 +683,7 @@ impl Scene {
             None => c.num("robot.body_mass_kg", r.body_mass_kg, 0.020, 0.0, false)?,
         };
         let key = |k: &str| format!("tails.{name}.{k}");
-        let air = Air {
-            density_kg_m3: c.num(
-                "air.density_kg_m3",
-                s.air.density_kg_m3,
-                crate::aero::AIR_DENSITY_SEA_LEVEL,
-                0.0,
-                false,
-            )?,
-        };
+        let air = self.air(c)?;
         let half_length = c.num(&key("half_length_m"), t.half_length_m, 0.05, 0.0, true)?;
         let mass = match (t.kind, t.mass_kg, t.mass_ratio_to_body) {
             (TailKind::Aerotail, Some(m), _) if m != 0.0 => {
