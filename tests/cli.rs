@@ -202,3 +202,84 @@ fn bad_arguments_are_refused() {
     fails_with(&["frobnicate"], &["frobnicate"]);
     assert!(Path::new(env!("CARGO_BIN_EXE_aerotail")).exists());
 }
+
+#[test]
+fn run_both_engines_writes_compare_json_and_the_overlay() {
+    for scene in ["standalone_dragged_tail.toml", "example_pinned_rw.toml"] {
+        let dir = temp(scene);
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes/rapier")
+            .join(scene);
+        let out = aerotail()
+            .arg("run")
+            .arg(&path)
+            .args(["--engine", "both", "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{scene}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let cmp: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("compare.json")).unwrap())
+                .unwrap();
+        for key in ["rms_theta1_deg", "max_abs_theta1_deg"] {
+            assert!(
+                cmp[key].as_f64().unwrap() < 0.2,
+                "{scene}: {key} = {}",
+                cmp[key]
+            );
+        }
+        for engine in ["planar", "rapier"] {
+            assert!(
+                cmp[engine]["peak_tail_speed_rad_s"].as_f64().unwrap() > 100.0,
+                "{scene}: {engine}"
+            );
+        }
+        let rel = cmp["relative_difference"]["peak_tail_speed"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            rel.abs() < 0.01,
+            "{scene}: peak tail speed differs by {rel}"
+        );
+        let csv = std::fs::read_to_string(dir.join("rapier.csv")).unwrap();
+        assert!(csv.starts_with("t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed,foot_normal_force_n"));
+        assert_eq!(
+            &std::fs::read(dir.join("compare.png")).unwrap()[..4],
+            b"\x89PNG"
+        );
+    }
+}
+
+#[test]
+fn bench_prints_us_per_step_last() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rapier/example_pinned_rw.toml");
+    let out = aerotail()
+        .arg("bench")
+        .arg(&path)
+        .args(["--runs", "2", "--steps", "200"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let last = text.trim().lines().last().unwrap();
+    let us: f64 = last.strip_prefix("us_per_step=").unwrap().parse().unwrap();
+    assert!(us > 0.0 && us.is_finite());
+    fails_with(
+        &[
+            "bench",
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenes/paper/fig6_example.toml")
+                .to_str()
+                .unwrap(),
+        ],
+        &["fig6_example.toml", "tail"],
+    );
+}
