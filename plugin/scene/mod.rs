@@ -589,7 +589,6 @@ impl Scene {
         urdf: (String, String),
         drive: &Drive,
         correction_deg: f64,
-        set: ParamSet,
     ) -> Result<RapierCase, SceneError> {
         let d = RapierSection::default();
         let r = self.content.rapier.as_ref().unwrap_or(&d);
@@ -635,7 +634,6 @@ impl Scene {
             }
             pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
         }
-        let _ = set;
         Ok(RapierCase {
             urdf_xml: urdf.0,
             urdf_file: urdf.1,
@@ -900,7 +898,7 @@ impl Scene {
         };
         let rapier = match robot3d {
             Some(urdf) => Some(RapierSetup::Monopod(
-                self.rapier_options(c, urdf, &drive, correction, set)?,
+                self.rapier_options(c, urdf, &drive, correction)?,
             )),
             None if standalone_3d => Some(RapierSetup::Standalone(
                 self.standalone_3d(c, name, t, &tail, &drive, duration_s)?,
