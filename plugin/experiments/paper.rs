@@ -188,17 +188,46 @@ pub fn run(set: ParamSet) -> Result<PaperRun, SceneError> {
             jobs.push((sc.name(), case, keep));
         }
     }
-    let cases: Vec<CaseResult> = jobs
-        .into_par_iter()
-        .map(|(scene, case, keep)| {
-            let samples = case.run_planar();
-            let metrics = Metrics::of(&samples).expect("a run has at least its initial sample");
-            CaseResult {
-                scene,
-                case,
-                metrics,
-                samples: if keep { samples } else { Vec::new() },
+    // Scenes share runs (Tests 2 and 4 sweep the same angles; Test 3's AeroTail does not depend
+    // on the RW's mass): run each distinct physics once.
+    let physics = |c: &Case| Case {
+        tail_name: String::new(),
+        sweep_value: None,
+        ..c.clone()
+    };
+    let mut unique: Vec<(Case, bool)> = Vec::new();
+    let index: Vec<usize> = jobs
+        .iter()
+        .map(|(_, case, keep)| {
+            let p = physics(case);
+            match unique.iter().position(|(u, _)| *u == p) {
+                Some(i) => {
+                    unique[i].1 |= *keep;
+                    i
+                }
+                None => {
+                    unique.push((p, *keep));
+                    unique.len() - 1
+                }
             }
+        })
+        .collect();
+    let runs: Vec<(Metrics, Vec<Sample>)> = unique
+        .into_par_iter()
+        .map(|(case, keep)| {
+            let samples = case.run_planar();
+            let metrics = Metrics::of(&samples).expect("a planar run records its initial state");
+            (metrics, if keep { samples } else { Vec::new() })
+        })
+        .collect();
+    let cases: Vec<CaseResult> = jobs
+        .into_iter()
+        .zip(index)
+        .map(|((scene, case, keep), i)| CaseResult {
+            scene,
+            case,
+            metrics: runs[i].0.clone(),
+            samples: if keep { runs[i].1.clone() } else { Vec::new() },
         })
         .collect();
     let summary = summarise(set, &cases);
