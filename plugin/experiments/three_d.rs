@@ -8,7 +8,7 @@ use super::paper::{summarise_tests, CaseResult, Test1, Test2, Test3, Test4};
 use super::{Comparison, Metrics};
 use crate::planar::Sample;
 use crate::rapier::monopod::{MonopodError, MonopodRun};
-use crate::scene::{self, Case, SceneError};
+use crate::scene::{self, Case, RapierSetup, SceneError};
 use crate::urdf::BaseMode;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -224,8 +224,33 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
             jobs.push((name.clone(), f.to_string(), c));
         }
     }
-    jobs.into_par_iter()
-        .map(|(scene, file, case)| {
+    // Runs shared between scenes (Tests 2 and 4 sweep the same angles; Test 3's AeroTail does
+    // not depend on the RW's mass) are run once.
+    let physics = |c: &Case| {
+        let mut p = Case {
+            tail_name: String::new(),
+            sweep_value: None,
+            ..c.clone()
+        };
+        if let Some(RapierSetup::Monopod(m)) = p.rapier.as_mut() {
+            m.urdf_file.clear();
+        }
+        p
+    };
+    let mut unique: Vec<(Case, String)> = Vec::new();
+    let index: Vec<usize> = jobs
+        .iter()
+        .map(|(_, file, case)| {
+            let p = physics(case);
+            unique.iter().position(|(u, _)| *u == p).unwrap_or_else(|| {
+                unique.push((p, file.clone()));
+                unique.len() - 1
+            })
+        })
+        .collect();
+    let runs = unique
+        .into_par_iter()
+        .map(|(case, file)| {
             let rapier = case
                 .run_rapier()
                 .ok_or_else(|| ThreeDError::NotThreeD(file.clone()))?
@@ -235,15 +260,23 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
                 })?;
             let planar = case.run_planar();
             let massless = case.massless_twin().map(|m| m.run_planar());
-            Ok(Pair {
+            Ok((planar, massless, rapier))
+        })
+        .collect::<Result<Vec<_>, ThreeDError>>()?;
+    Ok(jobs
+        .into_iter()
+        .zip(index)
+        .map(|((scene, _, case), i)| {
+            let (planar, massless, rapier) = runs[i].clone();
+            Pair {
                 scene,
                 case,
                 planar,
                 massless,
                 rapier,
-            })
+            }
         })
-        .collect()
+        .collect())
 }
 
 fn tests_of(pairs: &[Pair], rapier: bool) -> Tests {
