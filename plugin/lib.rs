@@ -8,9 +8,12 @@
 //! - [`control`]: the computed-torque balance controller shared by both engines.
 //! - [`rapier`]: drag inducers on rapier rigid bodies, implicit and stable at game time steps.
 //! - [`report`]: PNG figures (panels of labelled line/point series) with a bundled font.
+//! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and `TailBalancer` components.
 #![warn(missing_docs)]
 
 pub mod aero;
+#[cfg(feature = "bevy")]
+pub mod bevy;
 pub mod control;
 pub mod experiments;
 pub mod planar;

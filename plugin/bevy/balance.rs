@@ -1,0 +1,372 @@
+//! [`TailBalancerPlugin`]: the [`control`](crate::control) balance law driving a tail's motor.
+
+use std::collections::HashMap;
+
+use bevy::ecs::intern::Interned;
+use bevy::ecs::schedule::ScheduleLabel;
+use bevy::prelude::*;
+use bevy_rapier3d::plugin::context::RapierRigidBodySet;
+use bevy_rapier3d::plugin::{
+    PhysicsSet, RapierConfiguration, RapierContextEntityLink, SimulationToRenderTime, TimestepMode,
+};
+use bevy_rapier3d::prelude::RapierRigidBodyHandle;
+use rapier3d::dynamics::{RigidBody, RigidBodyHandle};
+use rapier3d::math::Vector;
+
+use super::drag::DragSystems;
+use super::step::frame_dt;
+use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
+use crate::planar::EquationSet;
+
+/// The balancer's systems: `Actuate` after [`PhysicsSet::SyncBackend`] and before
+/// [`DragSystems::Apply`] (so the drag solve knows the motor torque of the step), `Release`
+/// after [`DragSystems::Finish`] and before [`PhysicsSet::Writeback`].
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TailBalancerSystems {
+    /// Reads the body like an IMU and adds `+τ` on the tail and `−τ` on the body.
+    Actuate,
+    /// Takes the motor torque back out and writes [`TailBalancerTelemetry`].
+    Release,
+}
+
+/// Balances a body on a tail's motor with the paper's computed-torque PD law
+/// ([`BalanceController::motor_torque`]).
+///
+/// Each physics step it reads the body's pitch `ψ` and pitch rate about the joint axis, as an
+/// IMU would: `ψ` is the angle from the world's up (`−gravity`) to the body's
+/// [`up_local`](Self::up_local) axis about the joint axis `a` (the body's
+/// [`axis_local`](Self::axis_local) in world), so the law's leg angle is `θ1 = π + ψ` and
+/// `ω1 = ω_body · a`. It then applies the motor torque `τ` as `+τ a` on the tail and `−τ a` on the
+/// body for that step only (the revolute joint between them is the user's, about `a`). Put the
+/// component on any entity, for example the robot's root.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component)]
+#[require(TailBalancerTelemetry)]
+pub struct TailBalancer {
+    /// The balanced rigid body (the leg with the body on it).
+    pub body: Entity,
+    /// The tail's rigid body, on a revolute joint about `axis_local` to the body.
+    pub tail: Entity,
+    /// The joint axis in the body's frame. Default `+y` (pitch, URDF convention).
+    pub axis_local: Vec3,
+    /// The body's up axis in its own frame (foot to body). Default `+z`.
+    pub up_local: Vec3,
+    /// Proportional gain `Kp`, 1/s².
+    pub kp: f64,
+    /// Derivative gain `Kd`, 1/s.
+    pub kd: f64,
+    /// Target leg angle `θd`, rad. Default π (upright).
+    pub target_rad: f64,
+    /// `Jb` of the law, kg·m² ([`ControlModel::body_inertia_kg_m2`]).
+    pub body_inertia_kg_m2: f64,
+    /// `G` of the law, N·m ([`ControlModel::gravity_coefficient_nm`]).
+    pub gravity_coefficient_nm: f64,
+    /// Use the paper's printed gravity sign instead of the corrected one. Default `false`.
+    pub as_printed: bool,
+    /// Peak motor torque, N·m. Default `None` (ideal motor).
+    pub max_torque_nm: Option<f64>,
+    /// Peak motor shaft speed, rad/s. Default `None`.
+    pub max_speed_rad_s: Option<f64>,
+    /// Drive the motor. Default `true`; `false` leaves the joint free.
+    pub enabled: bool,
+}
+
+impl TailBalancer {
+    /// A balancer of `body` on `tail` with `gains` and `model`, upright target, pitch about `+y`.
+    pub fn new(body: Entity, tail: Entity, gains: PdGains, model: ControlModel) -> Self {
+        Self {
+            body,
+            tail,
+            axis_local: Vec3::Y,
+            up_local: Vec3::Z,
+            kp: gains.kp,
+            kd: gains.kd,
+            target_rad: std::f64::consts::PI,
+            body_inertia_kg_m2: model.body_inertia_kg_m2,
+            gravity_coefficient_nm: model.gravity_coefficient_nm,
+            as_printed: model.equations == EquationSet::AsPrinted,
+            max_torque_nm: None,
+            max_speed_rad_s: None,
+            enabled: true,
+        }
+    }
+
+    /// The law as [`control`](crate::control) defines it.
+    pub fn controller(&self) -> BalanceController {
+        let mut c = BalanceController::new(
+            PdGains {
+                kp: self.kp,
+                kd: self.kd,
+            },
+            ControlModel {
+                body_inertia_kg_m2: self.body_inertia_kg_m2,
+                gravity_coefficient_nm: self.gravity_coefficient_nm,
+                equations: if self.as_printed {
+                    EquationSet::AsPrinted
+                } else {
+                    EquationSet::Corrected
+                },
+            },
+        );
+        c.target_rad = self.target_rad;
+        c.limits = MotorLimits {
+            max_torque_nm: self.max_torque_nm,
+            max_speed_rad_s: self.max_speed_rad_s,
+        };
+        c
+    }
+}
+
+/// What a [`TailBalancer`] measured and did in the last physics step.
+#[derive(Component, Reflect, Clone, Debug, Default, PartialEq)]
+#[reflect(Component, Default)]
+pub struct TailBalancerTelemetry {
+    /// Simulated time of the balancer, s (sum of the steps it drove).
+    pub time_s: f64,
+    /// The law's leg angle `θ1 = π + ψ` at the start of the step, rad (upright = π).
+    pub theta1_rad: f64,
+    /// Tilt from upright after the step, `ψ`, rad.
+    pub tilt_rad: f64,
+    /// Body pitch rate after the step, rad/s.
+    pub body_rate_rad_s: f64,
+    /// Tail speed about the joint axis after the step (absolute, `φ̇`), rad/s.
+    pub tail_speed_rad_s: f64,
+    /// Motor shaft speed `ω2 = φ̇ − ω1` after the step, rad/s.
+    pub motor_speed_rad_s: f64,
+    /// Motor torque on the tail in the step, N·m.
+    pub motor_torque_nm: f64,
+    /// Motor energy `∫|τ ω2| dt`, J.
+    pub energy_abs_j: f64,
+    /// Signed motor energy `∫τ ω2 dt`, J.
+    pub energy_signed_j: f64,
+    /// Why the balancer did not act, if it did not.
+    pub problem: Option<String>,
+}
+
+/// A torque written for the step in flight, to be taken out after it.
+#[derive(Clone, Copy, Debug)]
+struct Written {
+    handle: RigidBodyHandle,
+    saved: Vector,
+    written: Vector,
+    torque: Vector,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct InFlight {
+    context: Entity,
+    body: Written,
+    tail: Written,
+    axis_world: Vec3,
+    axis_local: Vec3,
+    up_world: Vec3,
+    up_local: Vec3,
+    torque_nm: f64,
+    theta1: f64,
+    dt: f32,
+}
+
+#[derive(Resource, Default)]
+struct BalancerBackend {
+    in_flight: HashMap<Entity, InFlight>,
+}
+
+/// The [`TailBalancer`] component's systems. Add it after `RapierPhysicsPlugin`, in its schedule.
+pub struct TailBalancerPlugin {
+    schedule: Interned<dyn ScheduleLabel>,
+}
+
+impl Default for TailBalancerPlugin {
+    fn default() -> Self {
+        Self {
+            schedule: PostUpdate.intern(),
+        }
+    }
+}
+
+impl TailBalancerPlugin {
+    /// Runs the systems in `schedule`: the one `RapierPhysicsPlugin` runs in.
+    #[must_use]
+    pub fn in_schedule(mut self, schedule: impl ScheduleLabel) -> Self {
+        self.schedule = schedule.intern();
+        self
+    }
+}
+
+impl Plugin for TailBalancerPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<TailBalancer>()
+            .register_type::<TailBalancerTelemetry>()
+            .init_resource::<BalancerBackend>()
+            .configure_sets(
+                self.schedule,
+                TailBalancerSystems::Actuate
+                    .after(PhysicsSet::SyncBackend)
+                    .after(DragSystems::Sync)
+                    .before(DragSystems::Apply)
+                    .before(PhysicsSet::StepSimulation),
+            )
+            .configure_sets(
+                self.schedule,
+                TailBalancerSystems::Release
+                    .after(PhysicsSet::StepSimulation)
+                    .after(DragSystems::Finish)
+                    .before(PhysicsSet::Writeback),
+            )
+            .add_systems(
+                self.schedule,
+                (
+                    actuate.in_set(TailBalancerSystems::Actuate),
+                    release.in_set(TailBalancerSystems::Release),
+                ),
+            );
+    }
+}
+
+/// `ψ`: the angle from `up_world` to the body's up axis about `axis_world`, rad.
+fn pitch(up_body_world: Vec3, axis_world: Vec3, up_world: Vec3) -> f64 {
+    let side = axis_world.cross(up_world);
+    (up_body_world.dot(side) as f64).atan2(up_body_world.dot(up_world) as f64)
+}
+
+fn write(rb: &mut RigidBody, handle: RigidBodyHandle, torque: Vector) -> Written {
+    let saved = rb.user_torque();
+    rb.add_torque(torque, true);
+    Written {
+        handle,
+        saved,
+        written: rb.user_torque(),
+        torque,
+    }
+}
+
+fn take_back(rb: &mut RigidBody, w: &Written) {
+    if rb.user_torque() == w.written {
+        rb.reset_torques(false);
+        rb.add_torque(w.saved, false);
+    } else {
+        rb.add_torque(-w.torque, false);
+    }
+}
+
+#[allow(clippy::type_complexity)]
+fn actuate(
+    mut backend: ResMut<BalancerBackend>,
+    mode: Res<TimestepMode>,
+    time: Res<Time>,
+    mut balancers: Query<(Entity, &TailBalancer, &mut TailBalancerTelemetry)>,
+    handles: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink)>,
+    mut contexts: Query<(
+        &mut RapierRigidBodySet,
+        &RapierConfiguration,
+        Option<&SimulationToRenderTime>,
+    )>,
+) {
+    backend.in_flight.clear();
+    for (entity, balancer, mut telemetry) in &mut balancers {
+        if !balancer.enabled {
+            continue;
+        }
+        let (Ok((body_h, body_link)), Ok((tail_h, tail_link))) =
+            (handles.get(balancer.body), handles.get(balancer.tail))
+        else {
+            telemetry.problem = Some("body or tail has no rapier rigid body (yet)".into());
+            continue;
+        };
+        if body_link.0 != tail_link.0 {
+            telemetry.problem = Some("body and tail are in different rapier contexts".into());
+            continue;
+        }
+        let Ok((mut set, config, sim_to_render)) = contexts.get_mut(body_link.0) else {
+            continue;
+        };
+        let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
+            continue;
+        };
+        let bodies = &mut set.bodies;
+        let (Some(body), Some(tail)) = (bodies.get(body_h.0), bodies.get(tail_h.0)) else {
+            continue;
+        };
+        let up_world = (-config.gravity).normalize_or(Vec3::Z);
+        let rot = body.position().rotation;
+        let axis_world = (rot * balancer.axis_local).normalize_or(Vec3::Y);
+        let psi = pitch(rot * balancer.up_local, axis_world, up_world);
+        let omega1 = body.angvel().dot(axis_world) as f64;
+        let reading = BodyReading {
+            theta1: std::f64::consts::PI + psi,
+            omega1,
+            motor_speed: (tail.angvel() - body.angvel()).dot(axis_world) as f64,
+        };
+        let tau = balancer.controller().motor_torque(&reading);
+        if !tau.is_finite() {
+            telemetry.problem = Some(format!("motor torque is not finite ({tau})"));
+            continue;
+        }
+        let torque = axis_world * tau as f32;
+        let Some(tail_rb) = bodies.get_mut(tail_h.0) else {
+            continue;
+        };
+        let tail_w = write(tail_rb, tail_h.0, torque);
+        let Some(body_rb) = bodies.get_mut(body_h.0) else {
+            continue;
+        };
+        let body_w = write(body_rb, body_h.0, -torque);
+        telemetry.problem = None;
+        backend.in_flight.insert(
+            entity,
+            InFlight {
+                context: body_link.0,
+                body: body_w,
+                tail: tail_w,
+                axis_world,
+                axis_local: balancer.axis_local,
+                up_world,
+                up_local: balancer.up_local,
+                torque_nm: tau,
+                theta1: reading.theta1,
+                dt,
+            },
+        );
+    }
+}
+
+fn release(
+    mut backend: ResMut<BalancerBackend>,
+    mut contexts: Query<&mut RapierRigidBodySet>,
+    mut balancers: Query<&mut TailBalancerTelemetry>,
+) {
+    for (entity, f) in backend.in_flight.drain() {
+        let Ok(mut set) = contexts.get_mut(f.context) else {
+            continue;
+        };
+        let bodies = &mut set.bodies;
+        if let Some(rb) = bodies.get_mut(f.tail.handle) {
+            take_back(rb, &f.tail);
+        }
+        if let Some(rb) = bodies.get_mut(f.body.handle) {
+            take_back(rb, &f.body);
+        }
+        let (Some(body), Some(tail)) = (bodies.get(f.body.handle), bodies.get(f.tail.handle))
+        else {
+            continue;
+        };
+        let Ok(mut t) = balancers.get_mut(entity) else {
+            continue;
+        };
+        // The axis is fixed in the body: take it from the body's pose after the step.
+        let axis = (body.position().rotation * f.axis_local).normalize_or(f.axis_world);
+        let omega1 = body.angvel().dot(axis) as f64;
+        let tail_speed = tail.angvel().dot(axis) as f64;
+        let motor_speed = tail_speed - omega1;
+        let dt = f.dt as f64;
+        t.time_s += dt;
+        t.theta1_rad = f.theta1;
+        t.tilt_rad = pitch(body.position().rotation * f.up_local, axis, f.up_world);
+        t.body_rate_rad_s = omega1;
+        t.tail_speed_rad_s = tail_speed;
+        t.motor_speed_rad_s = motor_speed;
+        t.motor_torque_nm = f.torque_nm;
+        t.energy_abs_j += (f.torque_nm * motor_speed).abs() * dt;
+        t.energy_signed_j += f.torque_nm * motor_speed * dt;
+    }
+}
