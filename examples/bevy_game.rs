@@ -53,20 +53,26 @@ fn setup(mut commands: Commands) {
             ));
         });
 
-    // Twenty leaves (1 g, 4 cm across) falling from 4-6 m in a 3 m/s gusty breeze. A spanned
-    // face also damps the leaf's tumbling.
+    // Twenty leaves (0.5 g, 4 cm across) falling from 6-8 m in a 3 m/s gusty breeze. The face is
+    // strip-integrated (a spanned face also damps tumbling); two small edge faces on child
+    // entities give the leaf some drag edge-on, so that the wind carries it.
     for i in 0..20 {
         let f = i as f32;
         let tilt = Quat::from_euler(EulerRot::XYZ, 0.3 * f.sin(), f, 0.4 * f.cos());
-        commands.spawn((
-            Prop::Leaf,
-            RigidBody::Dynamic,
-            Velocity::zero(),
-            Collider::cuboid(0.02, 0.001, 0.02),
-            ColliderMassProperties::Mass(0.001),
-            Transform::from_xyz(-3.0 + 0.3 * f, 4.0 + 0.1 * f, 3.0).with_rotation(tilt),
-            DragInducer::new(0.0016).facing(Vec3::Y).with_span(0.04, 4),
-        ));
+        commands
+            .spawn((
+                Prop::Leaf,
+                RigidBody::Dynamic,
+                Velocity::zero(),
+                Collider::cuboid(0.02, 0.001, 0.02),
+                ColliderMassProperties::Mass(0.0005),
+                Transform::from_xyz(-3.0 + 0.3 * f, 6.0 + 0.1 * f, 3.0).with_rotation(tilt),
+                DragInducer::new(0.0016).facing(Vec3::Y).with_span(0.04, 4),
+            ))
+            .with_children(|leaf| {
+                leaf.spawn(DragInducer::new(0.0003).facing(Vec3::X));
+                leaf.spawn(DragInducer::new(0.0003).facing(Vec3::Z));
+            });
     }
 
     // A flag: four 20 cm panels hinged about the vertical, one after the other, on a fixed pole.
@@ -136,7 +142,7 @@ fn main() {
 
 fn report(app: &mut App, t: f32) {
     let mut plane = Vec3::ZERO;
-    let (mut leaves, mut leaf_drift, mut leaf_speed) = (0, 0.0, 0.0);
+    let (mut leaves, mut aloft, mut leaf_drift, mut leaf_speed) = (0, 0, 0.0, 0.0);
     let mut flag_tip = Vec3::ZERO;
     let mut query = app.world_mut().query::<(&Prop, &Transform, &Velocity)>();
     for (prop, transform, velocity) in query.iter(app.world()) {
@@ -144,8 +150,9 @@ fn report(app: &mut App, t: f32) {
             Prop::Plane => plane = transform.translation,
             Prop::Leaf => {
                 leaves += 1;
+                aloft += usize::from(transform.translation.y > 0.05);
                 leaf_drift += transform.translation.x + 3.0;
-                leaf_speed += -velocity.linvel.y;
+                leaf_speed += -velocity.linear.y;
             }
             Prop::FlagPanel => {
                 if transform.translation.x > flag_tip.x || flag_tip == Vec3::ZERO {
@@ -158,7 +165,7 @@ fn report(app: &mut App, t: f32) {
     let stats = app.world().resource::<DragStats>();
     println!(
         "t = {t:4.1} s | plane at x {:5.2} m, height {:4.2} m | leaves: mean drift {:5.2} m, \
-         mean fall speed {:4.2} m/s | flag tip at x {:4.2} m, z {:5.2} m | drag on {} bodies",
+         mean fall speed {:4.2} m/s, {aloft} aloft | flag tip at x {:4.2} m, z {:5.2} m | drag on {} bodies",
         plane.x,
         plane.y,
         leaf_drift / n - 0.15 * (n - 1.0),
