@@ -9,6 +9,7 @@
 //! - [`rapier`]: drag inducers on rapier rigid bodies, implicit and stable at game time steps.
 //! - [`report`]: PNG figures (panels of labelled line/point series) with a bundled font.
 //! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and `TailBalancer` components.
+//! - [`urdf`]: the monopod URDF with drag inducers: rapier loading, planar parameters, variants.
 #![warn(missing_docs)]
 
 pub mod aero;
@@ -20,3 +21,4 @@ pub mod planar;
 pub mod rapier;
 pub mod report;
 pub mod scene;
+pub mod urdf;

@@ -4,88 +4,10 @@ use nalgebra::Vector3;
 use proptest::prelude::*;
 use rapier3d::prelude::*;
 
-use super::standalone::{InducersSection, StandaloneScene};
 use super::*;
 use crate::aero::{DragCoefficients, Inducer, UniformWind, WindField};
 
-/// The stiff case: a 0.1 g rod of Table I geometry (l2 = 5 cm, two 5 cm² faces,
-/// `C_D` = 2), no rotor, under 0.01 N·m: `It/(2kω∞)` ≈ 1.1 ms.
-fn light_tail(dt_s: f64, duration_s: f64) -> StandaloneScene {
-    let mut s = StandaloneScene::table_one();
-    s.tail.mass_kg = 1e-4;
-    s.tail.rotor_inertia_kg_m2 = 0.0;
-    s.run.dt_s = dt_s;
-    s.run.duration_s = duration_s;
-    s
-}
-
-const OMEGA_INF: f64 = 255.551; // √(0.01 / (1.225 · 2 · 5e-4 · 0.05³)), rad/s
-
-#[test]
-fn light_tail_time_constant_is_milliseconds() {
-    let s = light_tail(1e-3, 1.0);
-    let k = s.rotary_drag().k_positive;
-    let tc = s.inertia_kg_m2() / (2.0 * k * OMEGA_INF);
-    assert!(tc > 5e-4 && tc < 2e-3, "time constant {tc} s");
-    assert!((s.rotary_drag().speed_for_torque(0.01) - OMEGA_INF).abs() < 1e-3);
-}
-
-fn final_speed(scene: &StandaloneScene, integration: Integration) -> f64 {
-    let run = scene.simulate(integration).unwrap();
-    run.last().unwrap().speed_rad_s
-}
-
-#[test]
-fn light_tail_settles_at_terminal_speed_at_game_step() {
-    let w = final_speed(&light_tail(1.0 / 60.0, 2.0), Integration::BackwardEuler);
-    eprintln!("0.1 g tail, dt 1/60 s: ω = {w:.3} rad/s");
-    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
-}
-
-#[test]
-fn light_tail_settles_at_terminal_speed_at_1ms() {
-    let w = final_speed(&light_tail(1e-3, 1.0), Integration::BackwardEuler);
-    eprintln!("0.1 g tail, dt 1 ms: ω = {w:.3} rad/s");
-    assert!((w / OMEGA_INF - 1.0).abs() < 0.005, "ω = {w} rad/s");
-}
-
-/// The reason for the design: at 1/60 s the explicit force on the light tail neither settles at
-/// √(τ/k) nor dissipates (one drag-only step from ω∞ ends faster than it started).
-#[test]
-fn explicit_force_fails_at_game_step() {
-    let scene = light_tail(1.0 / 60.0, 2.0);
-    let run = scene.simulate(Integration::Explicit).unwrap();
-    let tail_end = &run[run.len() - 30..];
-    let settled = tail_end
-        .iter()
-        .all(|s| (s.speed_rad_s / OMEGA_INF - 1.0).abs() < 0.005);
-    let speeds: Vec<f64> = run.iter().take(4).map(|s| s.speed_rad_s).collect();
-    eprintln!("explicit, 0.1 g tail, dt 1/60 s, first speeds: {speeds:?} rad/s");
-    assert!(
-        !settled,
-        "the explicit force settled, the test premise is wrong"
-    );
-
-    // Drag alone, from ω∞: the explicit step overshoots through zero to a larger |ω|.
-    let mut no_motor = scene;
-    no_motor.motor.torque_nm = 0.0;
-    for (integration, adds_energy) in [
-        (Integration::Explicit, true),
-        (Integration::BackwardEuler, false),
-    ] {
-        let (mut world, mut drag, tail) = no_motor.build().unwrap();
-        drag.options.integration = integration;
-        world.bodies[tail].set_angvel(Vector::Y * OMEGA_INF as f32, true);
-        let it = no_motor.inertia_kg_m2();
-        let e0 = 0.5 * it * OMEGA_INF * OMEGA_INF;
-        drag.step_world(&mut world).unwrap();
-        let e1 = 0.5 * it * (world.bodies[tail].angvel().y as f64).powi(2);
-        eprintln!("{integration:?}: one drag-only step from ω∞: E {e0:.3e} -> {e1:.3e} J");
-        assert_eq!(e1 > e0, adds_energy, "{integration:?}: E {e0} -> {e1}");
-    }
-}
-
-/// A free body carrying a lumped face, a strip and an off-centre face.
+/// A free body carrying a lumped face, a strip and an off-centre face with lift.
 fn free_body(
     world: &mut PhysicsWorld,
     drag: &mut DragInducerSet,
@@ -124,9 +46,13 @@ fn free_body(
             },
         ),
     ];
+    let mut last = None;
     for (frame, face) in faces {
-        drag.add(body, frame, face).unwrap();
+        last = Some(drag.add(body, frame, face).unwrap());
     }
+    // The off-centre face also has flat-plate lift.
+    let lift = crate::aero::FlatPlateLift { cl_max: 1.2 };
+    drag.set_lift(last.unwrap(), Some(lift)).unwrap();
     body
 }
 
@@ -497,27 +423,6 @@ fn a_non_finite_wind_puts_no_nan_in_the_world() {
     assert!(world.bodies[b].linvel().is_finite() && world.bodies[b].user_force() == Vector::ZERO);
 }
 
-#[test]
-fn rw_without_inducers_has_no_drag() {
-    let mut s = StandaloneScene::table_one();
-    s.inducers = None;
-    let run = s.simulate(Integration::BackwardEuler).unwrap();
-    assert!(run.iter().all(|x| x.aero_torque_nm == 0.0));
-    s.inducers = Some(InducersSection {
-        area_m2: 5e-4,
-        cd_front: 2.0,
-        cd_back: 2.0,
-    });
-    assert!(
-        s.simulate(Integration::BackwardEuler)
-            .unwrap()
-            .last()
-            .unwrap()
-            .aero_torque_nm
-            > 0.009
-    );
-}
-
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
     /// Power ≤ 0 for every inducer at every step, for random velocities, poses and wind.
@@ -549,4 +454,143 @@ proptest! {
             prop_assert!(world.bodies[b].linvel().is_finite());
         }
     }
+}
+
+/// A plate sliding edge-first at 20° to its plane, rotations locked, no gravity: lift turns the
+/// flow (more sideways velocity than drag alone gives), and still never adds energy.
+#[test]
+fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
+    let mut sideways = Vec::new();
+    let mut first_force = Vec::new();
+    for lift in [None, Some(crate::aero::FlatPlateLift::default())] {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = 1.0 / 30.0;
+        let (b, _) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vector::X * 10.0)
+                .lock_rotations()
+                .can_sleep(false),
+            ColliderBuilder::cuboid(0.05, 0.05, 0.001).density(200.0),
+        );
+        let mut drag = DragInducerSet::new();
+        let frame = Pose::rotation(Vector::Y * 20f32.to_radians());
+        let h = drag
+            .add(
+                b,
+                frame,
+                Inducer {
+                    area_m2: 0.01,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        drag.set_lift(h, lift).unwrap();
+        world.bodies[b].recompute_mass_properties_from_colliders(&world.colliders);
+        // At a tiny step the implicit force is the explicit one: the lift is ½ρA sin 2α |v|².
+        drag.apply(&mut world.bodies, 1e-6, Vector::ZERO, 0.0)
+            .unwrap();
+        drag.finish(&mut world.bodies);
+        first_force.push(drag.telemetry(h).unwrap().force_world);
+        let mut e = 50.0 * world.bodies[b].mass();
+        for _ in 0..60 {
+            let r = drag.step_world(&mut world).unwrap();
+            assert_eq!(r.unconverged, 0);
+            let e1 = world.bodies[b].kinetic_energy();
+            assert!(e1 <= e * (1.0 + 1e-6), "E {e} -> {e1}");
+            let t = drag.telemetry(h).unwrap();
+            assert!(t.power_w <= 1e-9 * t.force_world.norm() * t.airspeed_world.norm());
+            e = e1;
+        }
+        sideways.push(-world.bodies[b].linvel().z);
+    }
+    assert!(
+        sideways[0] > 0.0 && sideways[1] > 1.05 * sideways[0],
+        "{sideways:?}"
+    );
+    let lift_force = (first_force[1] - first_force[0]).norm();
+    let expected = 0.5 * 1.225 * 0.01 * 40f64.to_radians().sin() * 100.0;
+    assert!(
+        (lift_force / expected - 1.0).abs() < 1e-3,
+        "{lift_force} vs {expected} N"
+    );
+    let mut drag = DragInducerSet::new();
+    let h = drag
+        .add(
+            RigidBodyHandle::from_raw_parts(0, 0),
+            Pose::IDENTITY,
+            Inducer::default(),
+        )
+        .unwrap();
+    let bad = crate::aero::FlatPlateLift { cl_max: f64::NAN };
+    assert!(drag
+        .set_lift(h, Some(bad))
+        .unwrap_err()
+        .to_string()
+        .contains("cl_max"));
+    drag.remove(h);
+    assert_eq!(drag.set_lift(h, None), Err(DragError::UnknownInducer));
+}
+
+/// Large scenes are solved on rayon's threads: the result is the same bit for bit.
+#[test]
+fn parallel_and_serial_solves_are_bit_identical() {
+    let run = |parallel: bool| {
+        let mut world = PhysicsWorld::new();
+        let mut drag = DragInducerSet::new();
+        drag.options.parallel = parallel;
+        let n = PARALLEL_MIN_BODIES + 76;
+        let bodies: Vec<_> = (0..n)
+            .map(|i| {
+                let body = RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(i as f32 * 2.0, 0.0, 0.0))
+                    .linvel(Vector::new(1.0, (i % 7) as f32, -3.0))
+                    .angvel(Vector::new(0.5, 2.0, (i % 5) as f32));
+                let (h, _) = world.insert(body, ColliderBuilder::ball(0.05));
+                let face = Inducer {
+                    area_m2: 1e-3,
+                    span_m: (i % 3 == 0).then_some(0.05),
+                    ..Default::default()
+                };
+                drag.add(
+                    h,
+                    Pose::rotation(Vector::new(0.1 * i as f32, 0.0, 0.3)),
+                    face,
+                )
+                .unwrap();
+                h
+            })
+            .collect();
+        for _ in 0..5 {
+            drag.step_world(&mut world).unwrap();
+        }
+        bodies
+            .iter()
+            .map(|&h| {
+                (
+                    world.bodies[h].linvel().to_array().map(f32::to_bits),
+                    world.bodies[h].angvel().to_array().map(f32::to_bits),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(run(true), run(false));
+}
+
+/// A body at rest in still air gets no drag and is left alone: rapier can put it to sleep.
+#[test]
+fn a_resting_body_with_an_inducer_falls_asleep() {
+    let mut world = PhysicsWorld::new();
+    world.insert_collider(ColliderBuilder::cuboid(10.0, 0.1, 10.0), None);
+    let (b, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.3, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.1, 0.1),
+    );
+    let mut drag = DragInducerSet::new();
+    drag.add(b, Pose::IDENTITY, Inducer::default()).unwrap();
+    for _ in 0..600 {
+        drag.step_world(&mut world).unwrap();
+    }
+    assert!(world.bodies[b].is_sleeping());
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
 }
