@@ -238,9 +238,8 @@ fn spawn_robot(
     commands.spawn((
         Mesh3d(meshes.add(Cylinder::new(0.0015, 2.0 * l1))),
         MeshMaterial3d(steel.clone()),
-        Transform::from_xyz(0.0, 0.0, l1).with_rotation(Quat::from_rotation_x(
-            std::f32::consts::FRAC_PI_2,
-        )),
+        Transform::from_xyz(0.0, 0.0, l1)
+            .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
         ChildOf(e.leg),
     ));
     commands.spawn((
@@ -249,7 +248,11 @@ fn spawn_robot(
         Transform::from_xyz(0.0, 0.0, 2.0 * l1),
         ChildOf(e.leg),
     ));
-    let thickness = if tail == MonopodTail::Rw { 0.006 } else { 0.003 };
+    let thickness = if tail == MonopodTail::Rw {
+        0.006
+    } else {
+        0.003
+    };
     commands.spawn((
         Mesh3d(meshes.add(Cuboid::new(2.0 * l2, thickness, thickness))),
         MeshMaterial3d(tail_color),
@@ -365,7 +368,11 @@ fn screenshot(
             .observe(|_: On<ScreenshotCaptured>, mut saved: ResMut<Saved>| saved.0 = true);
     }
     if saved.0 {
-        println!("viewer: wrote {} (frame {})", path.display(), options.frames);
+        println!(
+            "viewer: wrote {} (frame {})",
+            path.display(),
+            options.frames
+        );
         exit.write(AppExit::Success);
     } else if *frame > options.frames + 600 {
         eprintln!("viewer: no screenshot after 600 more frames");

@@ -297,12 +297,21 @@ fn rms_deg(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {
         .to_degrees()
 }
 
-/// Runs the monopod in Bevy: the tilt after each step, the last telemetry, the peak `|φ̇|`.
-fn bevy_monopod(
-    robot: &PinnedMonopod,
-    dt: f32,
-    steps: usize,
-) -> (Vec<f64>, TailBalancerTelemetry, f64) {
+/// A Bevy monopod run.
+struct BevyRun {
+    /// Tilt after each step, rad.
+    tilt: Vec<f64>,
+    /// The balancer's telemetry after the last step.
+    last: TailBalancerTelemetry,
+    /// Peak `|φ̇|`, rad/s.
+    peak_tail_rad_s: f64,
+    /// Peak torque about the foot of the inducers' net force at the hip, N·m: what the planar
+    /// model leaves out (the hip's own motion through the air).
+    peak_hip_drag_torque_nm: f64,
+}
+
+/// Runs the monopod in Bevy.
+fn bevy_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> BevyRun {
     let mut app = app(dt, Vec3::new(0.0, 0.0, -robot.gravity_m_s2 as f32));
     let spawned = {
         let world = app.world_mut();
@@ -320,7 +329,7 @@ fn bevy_monopod(
     };
     assert_eq!(spawned.inducers.len(), expected_inducers);
     let mut tilt = Vec::with_capacity(steps);
-    let mut peak_tail = 0.0f64;
+    let (mut peak_tail, mut peak_hip) = (0.0f64, 0.0f64);
     let mut last = TailBalancerTelemetry::default();
     for _ in 0..steps {
         app.update();
@@ -332,15 +341,28 @@ fn bevy_monopod(
         assert!(last.problem.is_none(), "{:?}", last.problem);
         tilt.push(last.tilt_rad);
         peak_tail = peak_tail.max(last.tail_speed_rad_s.abs());
+        let (mut force, mut hip) = (Vec3::ZERO, Vec3::ZERO);
+        for &e in &spawned.inducers {
+            let t = app.world().get::<DragTelemetry>(e).unwrap();
+            force += t.force_world;
+            hip += t.origin_world / spawned.inducers.len() as f32;
+        }
+        peak_hip = peak_hip.max(hip.cross(force).y.abs() as f64);
     }
-    (tilt, last, peak_tail)
+    BevyRun {
+        tilt,
+        last,
+        peak_tail_rad_s: peak_tail,
+        peak_hip_drag_torque_nm: peak_hip,
+    }
 }
 
 #[test]
 fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
     let (dt, steps) = (1e-3f32, 3000);
     let robot = PinnedMonopod::default();
-    let (tilt, telemetry, peak_tail) = bevy_monopod(&robot, dt, steps);
+    let run = bevy_monopod(&robot, dt, steps);
+    let (tilt, telemetry, peak_tail) = (run.tilt, run.last, run.peak_tail_rad_s);
     let plain = plain_rapier_monopod(&robot, dt, steps);
     let rms_plain = rms_deg(&tilt, |i| plain[i]);
     // Not asserted: the inducers also feel the hip's own motion (SCIENCE.md section 6), a net
@@ -356,8 +378,12 @@ fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
     println!(
         "aerotail monopod: RMS vs plain rapier {rms_plain:.5} deg, vs closed form {rms_closed:.3} deg, \
          final tilt {final_deg:.4} deg, max |tilt| after 2 s {max_late:.3} deg, \
-         peak tail speed {peak_tail:.1} rad/s, energy |.| {:.3} J, signed {:.3} J",
-        telemetry.energy_abs_j, telemetry.energy_signed_j
+         peak tail speed {peak_tail:.1} rad/s, energy |.| {:.3} J, signed {:.3} J, \
+         peak hip-drag torque {:.2} mN m (gravity coefficient G = {:.2} mN m)",
+        telemetry.energy_abs_j,
+        telemetry.energy_signed_j,
+        1e3 * run.peak_hip_drag_torque_nm,
+        1e3 * robot.control_model().gravity_coefficient_nm
     );
     assert!(rms_plain < 0.5, "RMS vs plain rapier {rms_plain} deg");
     assert!(max_late < 2.0, "max |tilt| after 2 s {max_late} deg");
@@ -378,7 +404,8 @@ fn pinned_rw_monopod_follows_the_computed_torque_closed_form() {
         tail: MonopodTail::Rw,
         ..PinnedMonopod::default()
     };
-    let (tilt, telemetry, _) = bevy_monopod(&robot, dt, steps);
+    let run = bevy_monopod(&robot, dt, steps);
+    let (tilt, telemetry) = (run.tilt, run.last);
     let rms_closed = rms_deg(&tilt, |i| {
         closed_form_tilt(&robot, (i + 1) as f64 * dt as f64)
     });

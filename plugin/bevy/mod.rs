@@ -16,6 +16,9 @@
 //! | | [`TailBalancerSystems::Release`] | after `DragSystems::Finish`, before `Writeback` |
 //! | `DragGizmosPlugin` (feature `gizmos`) | `DragGizmoSystems` | `Update` |
 //!
+//! Robots: [`spawn_urdf`] spawns a URDF (with the aerotail inducer extension) as entities, names
+//! → entities; [`PinnedMonopod`] spawns the reference monopod without a file.
+//!
 //! | component / resource | what | units |
 //! | --- | --- | --- |
 //! | [`DragInducer`] | a face on a rigid body or on a child entity (the child's transform is the frame, `+z` the normal) | m², — |
@@ -70,12 +73,14 @@ mod drag;
 mod gizmos;
 pub mod monopod;
 mod step;
+mod urdf;
 
 pub use balance::{TailBalancer, TailBalancerPlugin, TailBalancerSystems, TailBalancerTelemetry};
 pub use drag::{Air, DragInducer, DragPlugin, DragStats, DragSystems, DragTelemetry, SharedWind};
 #[cfg(feature = "gizmos")]
 pub use gizmos::{DragGizmoSystems, DragGizmos, DragGizmosPlugin};
 pub use monopod::{MonopodEntities, MonopodTail, PinnedMonopod};
+pub use urdf::{spawn_urdf, SpawnedUrdf, UrdfBase, UrdfSpawnOptions};
 
 use bevy::app::PluginGroupBuilder;
 use bevy::prelude::*;

@@ -284,7 +284,11 @@ fn summarise(set: ParamSet, cases: &[CaseResult]) -> Summary {
 /// Tests 1–4 from the cases of scenes named `test1` … `test4` (any engine's metrics).
 pub fn summarise_tests(cases: &[CaseResult]) -> (Test1, Test2, Test3, Test4) {
     use TailKind::*;
-    let sweep_x = |scene: &str| -> Vec<f64> { by_kind(cases, scene, Rw).filter_map(|c| c.case.sweep_value).collect() };
+    let sweep_x = |scene: &str| -> Vec<f64> {
+        by_kind(cases, scene, Rw)
+            .filter_map(|c| c.case.sweep_value)
+            .collect()
+    };
     let pick = |scene: &str, kind: TailKind, f: fn(&Metrics) -> f64| -> Vec<f64> {
         by_kind(cases, scene, kind).map(|c| f(&c.metrics)).collect()
     };

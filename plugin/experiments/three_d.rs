@@ -129,9 +129,16 @@ pub struct Pair {
 impl Pair {
     /// The comparison row.
     pub fn row(&self) -> RunComparison {
-        let r = self.case.rapier.as_ref().map(|r| r.options.clone()).unwrap_or_default();
+        let r = self
+            .case
+            .rapier
+            .as_ref()
+            .map(|r| r.options.clone())
+            .unwrap_or_default();
         let foot = &self.rapier.foot;
-        let max = |f: fn(&crate::rapier::monopod::FootSample) -> f64| foot.iter().map(f).fold(0.0, f64::max);
+        let max = |f: fn(&crate::rapier::monopod::FootSample) -> f64| {
+            foot.iter().map(f).fold(0.0, f64::max)
+        };
         let contact = r.base == BaseMode::Contact;
         let comparison = Comparison::of(&self.planar, &self.rapier.samples).unwrap_or_else(|| {
             let m = Metrics::of(&self.planar).unwrap_or_else(|| unreachable_metrics());
@@ -140,10 +147,17 @@ impl Pair {
                 max_abs_theta1_deg: f64::NAN,
                 planar: m.clone(),
                 rapier: m,
-                relative_difference: super::RelativeDifference { peak_torque: 0.0, peak_speed: 0.0, peak_tail_speed: 0.0, energy_abs: 0.0, energy_signed: 0.0 },
+                relative_difference: super::RelativeDifference {
+                    peak_torque: 0.0,
+                    peak_speed: 0.0,
+                    peak_tail_speed: 0.0,
+                    energy_abs: 0.0,
+                    energy_signed: 0.0,
+                },
             })
         });
-        let balanced = self.rapier.fell_at_s.is_none() && comparison.rapier.final_error_deg.abs() < 1.0;
+        let balanced =
+            self.rapier.fell_at_s.is_none() && comparison.rapier.final_error_deg.abs() < 1.0;
         RunComparison {
             scene: self.scene.clone(),
             tail: self.case.tail_name.clone(),
@@ -152,11 +166,28 @@ impl Pair {
             correction_deg: r.correction_deg,
             dt_s: r.dt_s,
             solver_iterations: r.solver_iterations,
-            massless_ideal: self.massless.as_ref().and_then(|m| Comparison::of(m, &self.rapier.samples)),
+            massless_ideal: self
+                .massless
+                .as_ref()
+                .and_then(|m| Comparison::of(m, &self.rapier.samples)),
             fell_at_s: self.rapier.fell_at_s,
-            max_slip_mm: if contact { 1e3 * max(|f| f.slip_x_m.hypot(f.slip_y_m)) } else { 0.0 },
-            min_normal_force_n: if contact { foot.iter().map(|f| f.normal_force_n).fold(f64::INFINITY, f64::min) } else { 0.0 },
-            max_friction_ratio: if contact { max(|f| f.friction_ratio) } else { 0.0 },
+            max_slip_mm: if contact {
+                1e3 * max(|f| f.slip_x_m.hypot(f.slip_y_m))
+            } else {
+                0.0
+            },
+            min_normal_force_n: if contact {
+                foot.iter()
+                    .map(|f| f.normal_force_n)
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                0.0
+            },
+            max_friction_ratio: if contact {
+                max(|f| f.friction_ratio)
+            } else {
+                0.0
+            },
             max_roll_deg: max(|f| f.roll_deg.abs()),
             balanced,
             comparison,
@@ -213,10 +244,19 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
             let rapier = case
                 .run_rapier()
                 .ok_or_else(|| ThreeDError::NotThreeD(file.clone()))?
-                .map_err(|source| ThreeDError::Run { scene: file.clone(), source })?;
+                .map_err(|source| ThreeDError::Run {
+                    scene: file.clone(),
+                    source,
+                })?;
             let planar = case.run_planar();
             let massless = case.massless_twin().map(|m| m.run_planar());
-            Ok(Pair { scene, case, planar, massless, rapier })
+            Ok(Pair {
+                scene,
+                case,
+                planar,
+                massless,
+                rapier,
+            })
         })
         .collect()
 }
@@ -235,7 +275,12 @@ fn tests_of(pairs: &[Pair], rapier: bool) -> Tests {
         })
         .collect();
     let (test1, test2, test3, test4) = summarise_tests(&cases);
-    Tests { test1, test2, test3, test4 }
+    Tests {
+        test1,
+        test2,
+        test3,
+        test4,
+    }
 }
 
 /// Everything the 3D report needs.
@@ -249,13 +294,23 @@ pub struct ThreeDRun {
 /// Runs the 3D experiments from the scenes in `dir`; `with_tests` adds Tests 1–4 (about 120 runs).
 pub fn run(dir: &Path, with_tests: bool) -> Result<ThreeDRun, ThreeDError> {
     let mut files: Vec<&str> = EXAMPLES.to_vec();
-    files.extend(["contact_tilt_sweep_aerotail.toml", "pushes_60s_contact_aerotail.toml", "saturation_fall_pinned_aerotail.toml"]);
-    let tests = ["test1_body_mass_pinned.toml", "test2_peak_speed_pinned.toml", "test3_rw_mass_pinned.toml", "test4_energy_pinned.toml"];
+    files.extend([
+        "contact_tilt_sweep_aerotail.toml",
+        "pushes_60s_contact_aerotail.toml",
+        "saturation_fall_pinned_aerotail.toml",
+    ]);
+    let tests = [
+        "test1_body_mass_pinned.toml",
+        "test2_peak_speed_pinned.toml",
+        "test3_rw_mass_pinned.toml",
+        "test4_energy_pinned.toml",
+    ];
     if with_tests {
         files.extend(tests);
     }
     let pairs = run_pairs(dir, &files)?;
-    let (mut examples, mut sweep, mut rest, mut test_pairs) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut examples, mut sweep, mut rest, mut test_pairs) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for p in pairs {
         match p.scene.as_str() {
             "contact_tilt_sweep_aerotail" => sweep.push(p),
@@ -265,22 +320,60 @@ pub fn run(dir: &Path, with_tests: bool) -> Result<ThreeDRun, ThreeDError> {
         }
     }
     let contact_sweep: Vec<RunComparison> = sweep.iter().map(Pair::row).collect();
-    let largest = contact_sweep.iter().filter(|r| r.balanced).map(|r| r.correction_deg).fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))));
+    let largest = contact_sweep
+        .iter()
+        .filter(|r| r.balanced)
+        .map(|r| r.correction_deg)
+        .fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))));
     let row = |name: &str| rest.iter().find(|p| p.scene == name).map(Pair::row);
     let empty = || Tests {
-        test1: Test1 { body_mass_kg: vec![], rw_peak_torque_nm: vec![], aerotail_peak_torque_nm: vec![], mean_reduction_pct: f64::NAN },
-        test2: Test2 { correction_deg: vec![], rw_peak_speed_rad_s: vec![], aerotail_peak_speed_rad_s: vec![], reduction_at_120_pct: None },
-        test3: Test3 { rw_mass_pct: vec![], rw_energy_abs_j: vec![], rw_energy_signed_j: vec![], aerotail_energy_abs_j: f64::NAN, aerotail_energy_signed_j: f64::NAN, crossing_pct_abs: None, crossing_pct_signed: None },
-        test4: Test4 { correction_deg: vec![], rw_energy_abs_j: vec![], rw_energy_signed_j: vec![], aerotail_energy_abs_j: vec![], aerotail_energy_signed_j: vec![] },
+        test1: Test1 {
+            body_mass_kg: vec![],
+            rw_peak_torque_nm: vec![],
+            aerotail_peak_torque_nm: vec![],
+            mean_reduction_pct: f64::NAN,
+        },
+        test2: Test2 {
+            correction_deg: vec![],
+            rw_peak_speed_rad_s: vec![],
+            aerotail_peak_speed_rad_s: vec![],
+            reduction_at_120_pct: None,
+        },
+        test3: Test3 {
+            rw_mass_pct: vec![],
+            rw_energy_abs_j: vec![],
+            rw_energy_signed_j: vec![],
+            aerotail_energy_abs_j: f64::NAN,
+            aerotail_energy_signed_j: f64::NAN,
+            crossing_pct_abs: None,
+            crossing_pct_signed: None,
+        },
+        test4: Test4 {
+            correction_deg: vec![],
+            rw_energy_abs_j: vec![],
+            rw_energy_signed_j: vec![],
+            aerotail_energy_abs_j: vec![],
+            aerotail_energy_signed_j: vec![],
+        },
     };
     let summary = ThreeDSummary {
         examples: examples.iter().map(Pair::row).collect(),
         largest_balanced_contact_tilt_deg: largest,
         contact_sweep,
-        pushes_60s: row("pushes_60s_contact_aerotail").ok_or_else(|| ThreeDError::NotThreeD("pushes_60s_contact_aerotail.toml".into()))?,
-        saturation: row("saturation_fall_pinned_aerotail").ok_or_else(|| ThreeDError::NotThreeD("saturation_fall_pinned_aerotail.toml".into()))?,
-        tests_planar: if with_tests { tests_of(&test_pairs, false) } else { empty() },
-        tests_rapier: if with_tests { tests_of(&test_pairs, true) } else { empty() },
+        pushes_60s: row("pushes_60s_contact_aerotail")
+            .ok_or_else(|| ThreeDError::NotThreeD("pushes_60s_contact_aerotail.toml".into()))?,
+        saturation: row("saturation_fall_pinned_aerotail")
+            .ok_or_else(|| ThreeDError::NotThreeD("saturation_fall_pinned_aerotail.toml".into()))?,
+        tests_planar: if with_tests {
+            tests_of(&test_pairs, false)
+        } else {
+            empty()
+        },
+        tests_rapier: if with_tests {
+            tests_of(&test_pairs, true)
+        } else {
+            empty()
+        },
     };
     Ok(ThreeDRun { summary, examples })
 }

@@ -1,0 +1,129 @@
+//! Headless Bevy: the reference AeroTail URDF spawned with `spawn_urdf` balances from 90°, like
+//! the lead's rapier monopod runner on the same file.
+#![cfg(feature = "bevy")]
+
+use std::time::Duration;
+
+use aerotail::aero::Air;
+use aerotail::bevy::{
+    spawn_urdf, AeroTailPlugins, DragInducer, TailBalancer, TailBalancerTelemetry, UrdfBase,
+    UrdfSpawnOptions,
+};
+use aerotail::control::{ControlModel, PdGains};
+use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
+use aerotail::urdf::{planar_from_urdf, MonopodSpec, MonopodTail, UrdfDocument};
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_rapier3d::prelude::*;
+
+#[test]
+fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
+    let xml = MonopodSpec::reference(MonopodTail::Aerotail)
+        .to_urdf_string()
+        .unwrap();
+    let doc = UrdfDocument::parse(&xml, "monopod_aerotail.urdf").unwrap();
+    let params = planar_from_urdf(&doc, Air::default()).unwrap().params;
+    let dt = 1e-3f32;
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, TransformPlugin))
+        .add_plugins(RapierPhysicsPlugin::<NoUserData>::default())
+        .add_plugins(AeroTailPlugins)
+        .insert_resource(TimestepMode::Fixed { dt, substeps: 1 })
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+            dt,
+        )));
+    app.finish();
+    app.cleanup();
+    app.update();
+    for mut c in app
+        .world_mut()
+        .query::<&mut RapierConfiguration>()
+        .iter_mut(app.world_mut())
+    {
+        c.gravity = Vec3::new(0.0, 0.0, -9.81);
+    }
+    // 90° tilt about y towards -x: theta1(0) = pi/2, as the paper's example test.
+    let options = UrdfSpawnOptions {
+        root: Transform::from_rotation(Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2)),
+        base: UrdfBase::Pinned,
+        ..UrdfSpawnOptions::default()
+    };
+    let spawned = {
+        let world = app.world_mut();
+        let mut queue = bevy::ecs::world::CommandQueue::default();
+        let mut commands = Commands::new(&mut queue, world);
+        let spawned = spawn_urdf(&mut commands, &doc, &options).unwrap();
+        queue.apply(world);
+        spawned
+    };
+    assert_eq!(spawned.inducers.len(), 2);
+    for name in ["foot", "leg", "body", "tail"] {
+        assert!(spawned.links.contains_key(name), "{name}");
+    }
+    assert!(app
+        .world()
+        .get::<DragInducer>(spawned.inducers["tail_tip_pos_x"])
+        .is_some());
+    let (root, tail) = (spawned.root.unwrap(), spawned.links["tail"]);
+    let gains = PdGains {
+        kp: 16.34,
+        kd: 3.99,
+    };
+    app.world_mut().entity_mut(root).insert(TailBalancer::new(
+        root,
+        tail,
+        gains,
+        ControlModel::of(&params),
+    ));
+
+    let steps = 3000;
+    let mut tilt = Vec::with_capacity(steps);
+    let mut peak_tail = 0.0f64;
+    for _ in 0..steps {
+        app.update();
+        let t = app.world().get::<TailBalancerTelemetry>(root).unwrap();
+        assert!(t.problem.is_none(), "{:?}", t.problem);
+        tilt.push(t.tilt_rad);
+        peak_tail = peak_tail.max(t.tail_speed_rad_s.abs());
+    }
+    let energy = app
+        .world()
+        .get::<TailBalancerTelemetry>(root)
+        .unwrap()
+        .energy_abs_j;
+
+    // The lead's runner (multibody joints, same law, same drag set) on the same file.
+    let sim = MonopodSim::from_urdf_str(
+        &xml,
+        "monopod_aerotail.urdf",
+        MonopodOptions {
+            dt_s: dt as f64,
+            ..MonopodOptions::default()
+        },
+    )
+    .unwrap();
+    let run = sim.run(steps as f64 * dt as f64).unwrap();
+    // Sample i is the state at the start of step i: after our step i is its sample i + 1.
+    let n = (run.samples.len() - 1).min(steps);
+    let rms = ((0..n)
+        .map(|i| (tilt[i] - (run.samples[i + 1].theta1 - std::f64::consts::PI)).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt()
+        .to_degrees();
+    let lead_peak = run
+        .samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.tail_speed.abs()));
+    let final_deg = tilt[steps - 1].to_degrees();
+    println!(
+        "urdf aerotail: RMS vs rapier runner {rms:.4} deg over {n} steps, final tilt {final_deg:.3} deg, \
+         peak tail speed {peak_tail:.1} rad/s (runner {lead_peak:.1}), energy |.| {energy:.3} J"
+    );
+    assert!(final_deg.abs() < 1.0, "final tilt {final_deg} deg");
+    assert!(rms < 0.5, "RMS vs the rapier runner {rms} deg");
+    assert!(
+        (peak_tail - lead_peak).abs() < 0.05 * lead_peak,
+        "{peak_tail} vs {lead_peak}"
+    );
+}
