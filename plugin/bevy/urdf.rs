@@ -101,6 +101,8 @@ fn vec3(v: [f64; 3]) -> Vec3 {
 }
 
 /// Spawns `doc` (a checked [`UrdfDocument`]) as bevy_rapier entities; see the [module docs](self).
+// The error carries file, line and element by design (as in `crate::urdf`); not a hot path.
+#[allow(clippy::result_large_err)]
 pub fn spawn_urdf(
     commands: &mut Commands,
     doc: &UrdfDocument,
