@@ -163,18 +163,21 @@ fn setup(
         Camera3d::default(),
         Transform::from_xyz(0.05, -0.42, 0.11).looking_at(Vec3::new(0.0, 0.0, 0.055), Vec3::Z),
     );
-    if options.screenshot.is_some() {
+    let camera = if options.screenshot.is_some() {
         let image = images.add(Image::new_target_texture(
             1280,
             720,
             TextureFormat::Rgba8UnormSrgb,
             None,
         ));
-        commands.spawn((camera, RenderTarget::Image(image.clone().into())));
+        let cam = commands
+            .spawn((camera, RenderTarget::Image(image.clone().into())))
+            .id();
         commands.insert_resource(Target(image));
+        cam
     } else {
-        commands.spawn(camera);
-    }
+        commands.spawn(camera).id()
+    };
     commands.spawn((
         DirectionalLight {
             illuminance: 8000.0,
@@ -197,6 +200,7 @@ fn setup(
             left: Val::Px(12.0),
             ..default()
         },
+        UiTargetCamera(camera),
     ));
     let tail = robot.tail;
     robot.entities = Some(spawn_robot(
@@ -221,6 +225,9 @@ fn spawn_robot(
         ..default()
     };
     let e = robot.spawn(commands);
+    for &entity in [e.foot, e.leg, e.tail].iter().chain(&e.inducers) {
+        commands.entity(entity).insert(Visibility::default());
+    }
     let l1 = robot.leg_half_length_m as f32;
     let l2 = robot.tail_half_length_m as f32;
     let steel = materials.add(Color::srgb(0.25, 0.27, 0.32));
