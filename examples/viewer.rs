@@ -3,7 +3,7 @@
 //! `cargo viewer` opens a window. Keys: `P` push, `R` reset, `T` switch the tail (AeroTail /
 //! reaction wheel), `Space` pause, `G` drag arrows on/off.
 //!
-//! `cargo viewer -- --screenshot docs/viewer.png --frames 40` renders without a window (to an
+//! `cargo viewer -- --screenshot docs/viewer.png --frames 15` renders without a window (to an
 //! image, software Vulkan from Debian's mesa-vulkan-drivers is enough) and saves frame N as a
 //! PNG. `--rw` starts with the reaction wheel, `--tilt DEG` sets the initial tilt (default 90).
 //!
