@@ -13,6 +13,8 @@
 //! - [`scene`]: scene files (TOML) with errors that name the file and the key.
 //! - [`experiments`]: the paper's experiments, the 3D-vs-planar comparison, metrics.
 //! - [`report`]: CSV, JSON, PNG figures (bundled font) and markdown reports.
+//! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and
+//!   `TailBalancer` components, URDF spawning, telemetry, gizmo arrows.
 //!
 //! # Example: drag on a rapier body
 //!
@@ -43,9 +45,19 @@
 //!
 //! None are needed: the default build has the drag plugin, the URDF loader, both engines, the
 //! experiments and the reports (PNG plots with a bundled font, no system libraries).
+//!
+//! - `bevy`: the headless Bevy plugin (`aerotail::bevy`) over bevy_rapier3d; no system libraries.
+//! - `gizmos`: drag arrows with Bevy gizmos.
+//! - `viewer`: the 3D viewer example (renderer, window, UI); needs Debian's udev, ALSA, X11,
+//!   xkbcommon and Wayland development packages.
+//!
+//! bevy 0.20 declares Rust 1.97.1 but builds on 1.95: use the cargo aliases of
+//! `.cargo/config.toml` (`cargo test-bevy`, `cargo viewer`), which pass `--ignore-rust-version`.
 #![warn(missing_docs)]
 
 pub mod aero;
+#[cfg(feature = "bevy")]
+pub mod bevy;
 pub mod control;
 pub mod experiments;
 pub mod planar;
