@@ -48,6 +48,9 @@ impl Plugin for DragGizmosPlugin {
                 Update,
                 draw_drag_arrows
                     .in_set(DragGizmoSystems)
+                    // Skip (rather than fail) in an app without Bevy's gizmo plugin, e.g. a
+                    // headless MinimalPlugins app built with the `gizmos` feature on.
+                    .run_if(resource_exists::<bevy::gizmos::config::GizmoConfigStore>)
                     .run_if(|g: Res<DragGizmos>| g.enabled),
             );
     }
