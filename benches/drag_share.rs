@@ -6,53 +6,14 @@
 
 use std::time::{Duration, Instant};
 
-use aerotail::aero::Inducer;
 use aerotail::rapier::DragInducerSet;
 use rapier3d::prelude::*;
 
+mod support;
+
+/// The drag bench's scene with one lumped face per body.
 fn scene(n: usize) -> (PhysicsWorld, DragInducerSet) {
-    let mut state = 0xAE20_7A11u64;
-    let mut next = move || {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-    };
-    let mut world = PhysicsWorld::new();
-    world.gravity = Vector::ZERO;
-    let mut drag = DragInducerSet::new();
-    let side = (n as f64).cbrt().ceil() as usize;
-    for i in 0..n {
-        let p = Vector::new(
-            (i % side) as f32,
-            ((i / side) % side) as f32,
-            (i / side / side) as f32,
-        );
-        let body = RigidBodyBuilder::dynamic()
-            .translation(p)
-            .rotation(Vector::new(next(), next(), next()) * 3.0)
-            .linvel(Vector::new(next(), next(), next()) * 10.0)
-            .angvel(Vector::new(next(), next(), next()) * 20.0)
-            .can_sleep(false);
-        let (h, _) = world.insert(
-            body,
-            ColliderBuilder::cuboid(0.1, 0.005, 0.1).density(100.0),
-        );
-        world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
-        let face = Inducer {
-            area_m2: 0.04,
-            ..Default::default()
-        };
-        drag.add(
-            h,
-            Pose::rotation(Vector::X * -std::f32::consts::FRAC_PI_2),
-            face,
-        )
-        .unwrap();
-    }
-    (world, drag)
+    support::scene(n, false)
 }
 
 fn median(mut v: Vec<Duration>) -> Duration {

@@ -663,6 +663,12 @@ impl Scene {
         })
     }
 
+    /// `value` if the scene sweeps `parameter`, else `None`.
+    fn swept(&self, parameter: SweepParameter, value: Option<f64>) -> Option<f64> {
+        let swept = self.content.sweep.as_ref().map(|sw| sw.parameter);
+        (swept == Some(parameter)).then_some(value).flatten()
+    }
+
     /// The planar robot of a scene tail given by its keys (no URDF).
     fn scene_params(
         &self,
@@ -673,8 +679,7 @@ impl Scene {
         value: Option<f64>,
     ) -> Result<RobotParams, SceneError> {
         let s = &self.content;
-        let param = s.sweep.as_ref().map(|sw| sw.parameter);
-        let sweep = |p: SweepParameter| if param == Some(p) { value } else { None };
+        let sweep = |p: SweepParameter| self.swept(p, value);
         let r = &s.robot;
         let body_mass = match sweep(SweepParameter::BodyMassKg) {
             Some(v) => v,
@@ -820,8 +825,7 @@ impl Scene {
             (self.scene_params(c, set, name, t, value)?, None)
         };
         let tail = params.tail;
-        let param = s.sweep.as_ref().map(|sw| sw.parameter);
-        let sweep = |p: SweepParameter| if param == Some(p) { value } else { None };
+        let sweep = |p: SweepParameter| self.swept(p, value);
         let model = match mode {
             RunMode::Balance => PlanarModel::new(params),
             RunMode::Standalone => PlanarModel::standalone(tail),
