@@ -41,6 +41,7 @@ fn run(n: usize, parallel: bool) {
     let (mut plain, _) = scene(n);
     let handles: Vec<_> = plain.bodies.iter().map(|(h, _)| h).collect();
     let (mut drag_t, mut step_t, mut plain_t, mut touched_t) = (vec![], vec![], vec![], vec![]);
+    let (mut apply_t, mut finish_t) = (vec![], vec![]);
     for round in 0..130 {
         let dt = world.integration_parameters.dt;
         let t = Instant::now();
@@ -63,6 +64,8 @@ fn run(n: usize, parallel: bool) {
         let p = t.elapsed();
         if round >= 10 {
             drag_t.push(d0 + d1);
+            apply_t.push(d0);
+            finish_t.push(d1);
             step_t.push(s);
             if round % 2 == 1 {
                 touched_t.push(p)
@@ -83,6 +86,11 @@ fn run(n: usize, parallel: bool) {
     println!(
         "  drag apply + finish       {d:>10.3?}  ({:.0} ns per inducer)",
         d.as_secs_f64() * 1e9 / n as f64
+    );
+    println!(
+        "    of which apply {:>10.3?}, finish {:>10.3?}",
+        median(apply_t),
+        median(finish_t)
     );
     println!(
         "  rapier step, same world   {s:>10.3?}  (drag adds {:.1}% to it)",

@@ -12,6 +12,7 @@ use super::solve::SolveOptions;
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
 use rayon::prelude::*;
+use smallvec::SmallVec;
 
 /// With [`SolveOptions::parallel`] set, scenes with at least this many bodies carrying inducers
 /// are solved on rayon's threads.
@@ -109,7 +110,7 @@ struct Pending {
 struct BodyGroup {
     body: RigidBodyHandle,
     /// Slot indices of the body's inducers.
-    members: Vec<u32>,
+    members: SmallVec<[u32; 2]>,
     pending: Option<Pending>,
     missing: bool,
     /// The last step's twist and force acceleration, for the constraint estimate.
@@ -138,6 +139,10 @@ pub struct DragInducerSet {
     missing: Vec<RigidBodyHandle>,
     scratch: Scratch,
     outputs: Vec<GroupOutput>,
+    /// Some body carries drag from an `apply` that `finish` has not taken out yet.
+    in_flight: bool,
+    /// An inducer was removed since the last compaction of `groups`.
+    removed_since_compaction: bool,
 }
 
 #[inline]
@@ -218,7 +223,7 @@ impl DragInducerSet {
             None => {
                 self.groups.push(BodyGroup {
                     body,
-                    members: Vec::new(),
+                    members: SmallVec::new(),
                     pending: None,
                     missing: false,
                     history: None,
@@ -245,10 +250,11 @@ impl DragInducerSet {
         let (attached, _) = slot.entry.take()?;
         slot.generation = slot.generation.wrapping_add(1);
         self.free.push(handle.index);
+        self.removed_since_compaction = true;
         if let Some(&g) = self.group_of.get(&attached.body) {
             self.groups[g as usize]
                 .members
-                .retain(|&m| m != handle.index);
+                .retain(|m| *m != handle.index);
         }
         Some(attached)
     }
@@ -372,7 +378,9 @@ impl DragInducerSet {
         }
         // A step still in flight (finish not called): take its drag out first.
         self.finish(bodies);
-        self.drop_empty_groups();
+        if std::mem::take(&mut self.removed_since_compaction) {
+            self.drop_empty_groups();
+        }
         let mut report = ApplyReport::default();
         let inputs = StepInputs {
             air: self.atmosphere.air,
@@ -383,6 +391,7 @@ impl DragInducerSet {
             time_s,
         };
         let (slots, groups, missing) = (&mut self.slots, &mut self.groups, &mut self.missing);
+        let mut in_flight = false;
         if self.options.parallel && groups.len() >= PARALLEL_MIN_BODIES {
             // Read-only first, in parallel (each body's solve is independent, so the result is
             // the same bit for bit), then one serial pass writing forces and telemetry.
@@ -400,7 +409,7 @@ impl DragInducerSet {
                 )
             }));
             for (group, out) in groups.iter_mut().zip(outputs.drain(..)) {
-                commit(group, out, slots, missing, bodies, &mut report);
+                in_flight |= commit(group, out, slots, missing, bodies, &mut report);
             }
         } else {
             // Solve and write each body while it is in cache, fetching bodies a few ahead.
@@ -410,19 +419,18 @@ impl DragInducerSet {
                     prefetch(bodies.get(next.body));
                 }
                 let group = &mut groups[gi];
-                let rb = bodies.get(group.body);
-                let history = group.history.as_ref();
                 let out = solve_group(
-                    rb,
-                    history,
+                    bodies.get(group.body),
+                    group.history.as_ref(),
                     &group.members,
                     slots,
                     &inputs,
                     &mut self.scratch,
                 );
-                commit(group, out, slots, missing, bodies, &mut report);
+                in_flight |= commit(group, out, slots, missing, bodies, &mut report);
             }
         }
+        self.in_flight = in_flight;
         Ok(report)
     }
 
@@ -430,6 +438,9 @@ impl DragInducerSet {
     /// right after `PhysicsPipeline::step`. If the user force was not touched since `apply`, it
     /// is restored exactly; otherwise the drag is subtracted. Calling it twice is harmless.
     pub fn finish(&mut self, bodies: &mut RigidBodySet) {
+        if !std::mem::take(&mut self.in_flight) {
+            return;
+        }
         const AHEAD: usize = 4;
         for gi in 0..self.groups.len() {
             if let Some(next) = self.groups.get(gi + AHEAD) {
@@ -499,6 +510,7 @@ impl DragInducerSet {
 
 /// Writes one body's result: its inducers' telemetry, the missing-body record, and the drag as
 /// a user force and torque (remembering what was there, for [`DragInducerSet::finish`]).
+/// Returns whether drag was written (so `finish` has something to take out).
 fn commit(
     group: &mut BodyGroup,
     out: GroupOutput,
@@ -506,7 +518,7 @@ fn commit(
     missing: &mut Vec<RigidBodyHandle>,
     bodies: &mut RigidBodySet,
     report: &mut ApplyReport,
-) {
+) -> bool {
     group.history = out.history;
     let mut write = |i: usize, value: InducerTelemetry| {
         if let Some((_, t)) = slots[group.members[i] as usize].entry.as_mut() {
@@ -533,12 +545,12 @@ fn commit(
                 missing.push(group.body);
                 report.newly_missing.push(group.body);
             }
-            return;
+            return false;
         }
-        Outcome::Inactive => return,
+        Outcome::Inactive => return false,
         Outcome::NonFinite => {
             report.non_finite += 1;
-            return;
+            return false;
         }
         Outcome::Solved(solved) => solved,
     };
@@ -547,7 +559,7 @@ fn commit(
     if !(force.is_finite() && torque.is_finite()) {
         // Finite in f64 but beyond f32: never hand rapier an infinity.
         report.non_finite += 1;
-        return;
+        return false;
     }
     report.bodies += 1;
     report.inducers += group.members.len();
@@ -555,16 +567,16 @@ fn commit(
     report.unconverged += usize::from(!solved.converged);
     if force == Vector::ZERO && torque == Vector::ZERO {
         // Nothing to add (a body at rest in still air): leave it untouched, so it can sleep.
-        return;
+        return false;
     }
     let Some(rb) = bodies.get_mut(group.body) else {
-        return;
+        return false;
     };
-    let user_force = rb.user_force();
-    let user_torque = rb.user_torque();
     // Wake a sleeping body (wind on it), but do not reset an awake body's sleep timer: the
     // tiny drag of a body settling on the ground must not keep it awake for ever.
     let wake = rb.is_sleeping();
+    let user_force = rb.user_force();
+    let user_torque = rb.user_torque();
     rb.add_force(force, wake);
     rb.add_torque(torque, wake);
     group.pending = Some(Pending {
@@ -575,6 +587,7 @@ fn commit(
         drag_force: force,
         drag_torque: torque,
     });
+    true
 }
 
 /// Asks the CPU to fetch a body's memory ahead of its use (a hint: no effect on results).

@@ -217,11 +217,12 @@ pub(crate) fn solve_group(
         return INACTIVE;
     }
     let mut body = body_state(rb, inputs.gravity);
+    let known_accel = body.force_accel(&Vector6::zeros());
     if let (Some(h), true) = (history, inputs.options.estimate_constraint_forces) {
         // A steady constraint at most cancels what the known forces would do; bounding the
         // estimate by that keeps an impact or a velocity set by hand from steering the solve.
         let other = h.other_accel(&body.u);
-        let bound2 = body.force_accel(&Vector6::zeros()).norm_squared();
+        let bound2 = known_accel.norm_squared();
         let norm2 = other.norm_squared();
         if norm2 <= bound2 {
             body.other_accel = other;
@@ -252,7 +253,16 @@ pub(crate) fn solve_group(
                 if !(body.u.sum() + body.known.sum() + wind.sum() + r.sum()).is_finite() {
                     return NON_FINITE;
                 }
-                let e = lumped_face(&body, &a.inducer, &n, &r, &wind, inputs.dt, inputs.air);
+                let (e, drag_accel) = lumped_face(
+                    &body,
+                    &known_accel,
+                    &a.inducer,
+                    &n,
+                    &r,
+                    &wind,
+                    inputs.dt,
+                    inputs.air,
+                );
                 if !e.wrench.sum().is_finite() {
                     return NON_FINITE;
                 }
@@ -265,7 +275,7 @@ pub(crate) fn solve_group(
                     telemetry: Telemetry::One(telemetry_of(&e)),
                     history: Some(History::new(
                         &body.u,
-                        &body.force_accel(&e.wrench),
+                        &(known_accel + drag_accel),
                         inputs.dt,
                     )),
                 };

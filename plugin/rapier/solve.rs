@@ -234,7 +234,8 @@ fn solve_lumped(
     eval: &mut InducerEval,
 ) -> BodySolve {
     let n = p.rot.column(2).into_owned();
-    *eval = lumped_face(body, &p.inducer, &n, &p.r, &p.wind, dt, air);
+    let known_accel = body.force_accel(&Vector6::zeros());
+    (*eval, _) = lumped_face(body, &known_accel, &p.inducer, &n, &p.r, &p.wind, dt, air);
     BodySolve {
         wrench: eval.wrench,
         iterations: 0,
@@ -243,40 +244,51 @@ fn solve_lumped(
 }
 
 /// The closed-form backward-Euler drag of a body's only, lumped, face with world normal `n`,
-/// lever `r` (m) from the centre of mass, in wind `wind` (m/s).
+/// lever `r` (m) from the centre of mass, in wind `wind` (m/s). `known_accel` is `W F_k` (the
+/// known forces' acceleration, [`BodyState::force_accel`] of zero drag), passed in so a caller
+/// that needs it too computes it once. Returns the face's state and the drag's acceleration `W d`.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn lumped_face(
     body: &BodyState,
+    known_accel: &Vector6<f64>,
     inducer: &Inducer,
     n: &Vector3<f64>,
     r: &Vector3<f64>,
     wind: &Vector3<f64>,
     dt: f64,
     air: Air,
-) -> InducerEval {
+) -> (InducerEval, Vector6<f64>) {
     let rxn = r.cross(n);
     let g = Vector6::new(n.x, n.y, n.z, rxn.x, rxn.y, rxn.z);
-    let u_free = body.u + (body.apply_w(&body.known) + body.other_accel) * dt;
+    let u_free = body.u + (known_accel + body.other_accel) * dt;
     let s0 = g.dot(&u_free) - n.dot(wind);
     let wg = body.apply_w(&g);
     let beta = dt * g.dot(&wg);
-    let side = if s0 >= 0.0 { 1.0 } else { -1.0 };
-    let c = -side * inducer.face_force(side, air).force_n;
+    // `½ ρ C_D A` of the side the face moves towards (`f = −c s|s|`).
+    let cd = if s0 >= 0.0 {
+        inducer.cd.front
+    } else {
+        inducer.cd.back
+    };
+    let c = 0.5 * air.density_kg_m3 * cd * inducer.area_m2;
     let bc = beta * c;
     let s = if bc > 0.0 {
         2.0 * s0 / (1.0 + (1.0 + 4.0 * bc * s0.abs()).sqrt())
     } else {
         s0
     };
-    let f = inducer.face_force(s, air).force_n;
-    let x = u_free + wg * (f * dt);
+    let f = -c * s * s.abs();
+    let drag_accel = wg * f;
+    let x = u_free + drag_accel * dt;
     let w = x.fixed_rows::<3>(3).into_owned();
-    InducerEval {
+    let eval = InducerEval {
         airspeed: x.fixed_rows::<3>(0).into_owned() + w.cross(r) - wind,
         normal_airspeed: s,
         wrench: g * f,
         power: f * s,
-    }
+    };
+    (eval, drag_accel)
 }
 
 fn solve_newton(
