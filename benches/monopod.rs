@@ -8,10 +8,16 @@ use std::hint::black_box;
 const URDF: &str = include_str!("../urdf/monopod_aerotail.urdf");
 
 fn monopod(c: &mut Criterion) {
+    // The defaults (one sub-step), and contact with rapier's default of four for comparison.
     for (name, base, iterations, correction) in [
-        ("pinned_aerotail_dt1ms_2iter", BaseMode::Pinned, 2, 90.0),
-        ("contact_aerotail_dt1ms_4iter", BaseMode::Contact, 4, 30.0),
-        ("contact_aerotail_dt1ms_1iter", BaseMode::Contact, 1, 30.0),
+        ("pinned_aerotail_dt1ms", BaseMode::Pinned, 1, 90.0),
+        ("contact_aerotail_dt1ms", BaseMode::Contact, 1, 30.0),
+        (
+            "contact_aerotail_dt1ms_4substeps",
+            BaseMode::Contact,
+            4,
+            30.0,
+        ),
     ] {
         let options = MonopodOptions {
             base,

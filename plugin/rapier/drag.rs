@@ -471,7 +471,9 @@ impl DragInducerSet {
     }
 
     /// One step of a `PhysicsWorld` with drag: [`apply`](Self::apply) at
-    /// [`time_s`](Self::time_s), `world.step()`, [`finish`](Self::finish), then advances `time_s`.
+    /// [`time_s`](Self::time_s), `world.step()`, [`finish`](Self::finish),
+    /// [`sync_multibody_link_velocities`](super::sync_multibody_link_velocities) (so that the next
+    /// step's drag on a multibody link sees its end-of-step velocity), then advances `time_s`.
     ///
     /// Bodies inserted since the last step, whose mass properties rapier has not computed yet,
     /// get them computed first (see [`apply`](Self::apply)).
@@ -487,6 +489,7 @@ impl DragInducerSet {
         let report = self.apply(&mut world.bodies, dt, world.gravity, self.time_s)?;
         world.step();
         self.finish(&mut world.bodies);
+        super::sync_multibody_link_velocities(&mut world.bodies, &world.multibody_joints);
         self.time_s += dt as f64;
         Ok(report)
     }

@@ -106,6 +106,7 @@
 mod drag;
 mod gather;
 pub mod monopod;
+mod multibody;
 mod solve;
 pub mod standalone;
 mod telemetry;
@@ -117,5 +118,6 @@ mod tests_tail;
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
 };
+pub use multibody::sync_multibody_link_velocities;
 pub use solve::{Integration, SolveOptions};
 pub use telemetry::{ApplyReport, InducerTelemetry};

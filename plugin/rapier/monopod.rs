@@ -25,12 +25,14 @@
 //! below the 0.2° bar with margin) and about twice that at 1 ms.
 //!
 //! rapier 0.36 sub-steps each step `solver_iterations` times, recomputing the multibody's mass
-//! matrix each time, so the cost grows linearly with it. The pinned robot is one
-//! reduced-coordinate multibody with no contact, but one sub-step is not enough: the tail's speed
-//! then lags the applied torque by a step, and the drag solved on that speed overshoots the
-//! terminal speed by 5 % at spin-up; two sub-steps bring the peak speed within 0.2 % of the planar
-//! model. In contact mode the knife edge carries the robot's weight and the friction that keeps it
-//! from sliding: default 4 sub-steps.
+//! matrix each time, so the cost grows linearly with it. Default: **one sub-step**, pinned and in
+//! contact. rapier leaves a multibody link's rigid-body velocity one sub-step stale after a step
+//! (see [`sync_multibody_link_velocities`](crate::rapier::sync_multibody_link_velocities), which
+//! [`DragInducerSet::step_world`] calls): read stale, with one sub-step the IMU and the drag on the
+//! tail lag a whole step, and the tail's peak speed overshot the planar model's by 5 % (pinned)
+//! to 17 % (contact). With the velocities synced, one sub-step matches the planar model as well as
+//! four did (example test, contact from 30°: peak tail speed −0.22 % with 1 sub-step, −0.21 %
+//! with 4; pinned at 1 ms: θ1 within 0.06° RMS), at a quarter of the cost.
 
 use crate::aero::Air;
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
@@ -96,7 +98,7 @@ pub struct MonopodOptions {
     pub correction_deg: f64,
     /// Time step, s. Default 1e-3.
     pub dt_s: f64,
-    /// rapier solver iterations (sub-steps). Default 4.
+    /// rapier solver iterations (sub-steps). Default 1 (see the module docs).
     pub solver_iterations: usize,
     /// Friction coefficient of the foot and the ground. Default 1.0.
     pub friction: f64,
@@ -124,7 +126,7 @@ impl Default for MonopodOptions {
             base: BaseMode::Pinned,
             correction_deg: 90.0,
             dt_s: 1e-3,
-            solver_iterations: 4,
+            solver_iterations: 1,
             friction: 1.0,
             pillar_half_width_m: 0.02,
             gains: PdGains {

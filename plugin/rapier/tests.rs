@@ -594,3 +594,58 @@ fn a_resting_body_with_an_inducer_falls_asleep() {
     assert!(world.bodies[b].is_sleeping());
     assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
 }
+
+/// A wheel on a multibody revolute joint to a fixed base, spun by a constant torque, one
+/// sub-step per step: ω after `n` steps is exactly `n dt τ/I` in rapier's joint velocity.
+fn spun_multibody_wheel() -> (PhysicsWorld, RigidBodyHandle, f32) {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    world.integration_parameters.dt = 1e-3;
+    world.integration_parameters.num_solver_iterations = 1;
+    let base = world.bodies.insert(RigidBodyBuilder::fixed());
+    let wheel = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                0.01,
+                Vector::new(1e-5, 1e-5, 1e-5),
+            ))
+            .allow_fast_rotation(true),
+    );
+    let joint = world
+        .multibody_joints
+        .insert(base, wheel, RevoluteJointBuilder::new(Vector::Y), true)
+        .unwrap();
+    // rapier's default joint damping (0.1 N·m·s/rad) off: a free wheel.
+    let (mb, _) = world.multibody_joints.get_mut(joint).unwrap();
+    mb.damping_mut().fill(0.0);
+    world.bodies[wheel].recompute_mass_properties_from_colliders(&world.colliders);
+    world.bodies[wheel].add_torque(Vector::Y * 1e-3, true);
+    (world, wheel, 1e-3 * 1e-3 / 1e-5)
+}
+
+#[test]
+fn multibody_link_velocities_are_end_of_step_after_step_world() {
+    // rapier alone leaves the link's velocity one (sub-)step behind its joint velocity ...
+    let (mut world, wheel, per_step) = spun_multibody_wheel();
+    for _ in 0..10 {
+        world.step();
+    }
+    let w = world.bodies[wheel].angvel().y;
+    assert!(
+        (w - 9.0 * per_step).abs() < 1e-4 * per_step,
+        "raw rapier: ω = {w}"
+    );
+    // ... `step_world` (through `sync_multibody_link_velocities`) reads the end-of-step value.
+    let (mut world, wheel, per_step) = spun_multibody_wheel();
+    let mut drag = DragInducerSet::new();
+    for n in 1..=10 {
+        drag.step_world(&mut world).unwrap();
+        let w = world.bodies[wheel].angvel().y;
+        assert!(
+            (w - n as f32 * per_step).abs() < 1e-4 * per_step,
+            "step {n}: ω = {w}, expected {}",
+            n as f32 * per_step
+        );
+    }
+}
