@@ -3,6 +3,7 @@
 use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::BaseMode;
 use criterion::{criterion_group, criterion_main, Criterion};
+use rapier3d::prelude::*;
 use std::hint::black_box;
 
 const URDF: &str = include_str!("../urdf/monopod_aerotail.urdf");
@@ -36,5 +37,62 @@ fn monopod(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, monopod);
+/// rapier alone on the simplest worlds, at dt = 1 ms and one sub-step: the floor under any
+/// monopod built on it (no drag, no controller, no telemetry).
+fn rapier_floor(c: &mut Criterion) {
+    let mut g = c.benchmark_group("rapier_floor_dt1ms");
+    for (name, ground, wheel) in [
+        ("one_free_body", false, None),
+        ("one_box_resting_on_ground", true, None),
+        ("box_on_ground_with_multibody_wheel", true, Some(true)),
+        ("box_on_ground_with_impulse_joint_wheel", true, Some(false)),
+    ] {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        world.integration_parameters.dt = 1e-3;
+        world.integration_parameters.num_solver_iterations = 1;
+        if ground {
+            let fixed = world.bodies.insert(RigidBodyBuilder::fixed());
+            world.colliders.insert_with_parent(
+                ColliderBuilder::cuboid(1.0, 1.0, 0.05).translation(Vector::new(0.0, 0.0, -0.05)),
+                fixed,
+                &mut world.bodies,
+            );
+        } else {
+            world.gravity = Vector::ZERO;
+        }
+        let (body, _) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(Vector::new(0.0, 0.0, 0.01))
+                .can_sleep(false),
+            ColliderBuilder::cuboid(0.01, 0.01, 0.01).density(1000.0),
+        );
+        if let Some(multibody) = wheel {
+            let w = world.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(Vector::new(0.0, 0.0, 0.05))
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::ZERO,
+                        1e-3,
+                        Vector::new(1e-7, 1e-7, 1e-7),
+                    ))
+                    .can_sleep(false),
+            );
+            let joint =
+                RevoluteJointBuilder::new(Vector::Y).local_anchor1(Vector::new(0.0, 0.0, 0.04));
+            if multibody {
+                world.multibody_joints.insert(body, w, joint, true);
+            } else {
+                world.impulse_joints.insert(body, w, joint, true);
+            }
+        }
+        for _ in 0..200 {
+            world.step();
+        }
+        g.bench_function(name, |b| b.iter(|| world.step()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, monopod, rapier_floor);
 criterion_main!(benches);
