@@ -142,6 +142,43 @@ pub fn load_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded
     load_str(&xml, &path.display().to_string(), options)
 }
 
+/// rapier mass properties from a centre of mass (m, body frame), a mass (kg) and an inertia
+/// tensor about the centre of mass (kg·m², body axes), diagonalised in f64.
+///
+/// Not `MassProperties::with_inertia_matrix`: in rapier 0.36 it diagonalises with glamx 0.3,
+/// whose eigenvector step treats any matrix whose `(I − λ)` cross products fall below an absolute
+/// `1e-20` as a multiple of the identity. Gram-scale inertias (1e-6 kg·m²) do, so the principal
+/// moments come back sorted but the principal frame stays put: the thin upright leg's
+/// `diag(5.5e-7, 5.5e-7, 2e-9)` became `2e-9` about `x` (roll) and `5.5e-7` about `z` (yaw).
+/// Test `urdf::tests::link_inertia_keeps_its_axes`. Use it to build gram-scale bodies by hand;
+/// the loader does not yet (see `urdf/README.md`, "Known problems").
+pub fn mass_properties(
+    com: &nalgebra::Vector3<f64>,
+    mass_kg: f64,
+    inertia_kg_m2: &nalgebra::Matrix3<f64>,
+) -> rapier3d::prelude::MassProperties {
+    let sym = (inertia_kg_m2 + inertia_kg_m2.transpose()) * 0.5;
+    let eigen = nalgebra::SymmetricEigen::new(sym);
+    let mut axes = eigen.eigenvectors;
+    let mut moments = eigen.eigenvalues;
+    if axes.determinant() < 0.0 {
+        axes.swap_columns(1, 2);
+        moments.swap_rows(1, 2);
+    }
+    let rotation = nalgebra::UnitQuaternion::from_matrix(&axes);
+    let q = rotation.quaternion();
+    rapier3d::prelude::MassProperties::with_principal_inertia_frame(
+        Vector::new(com.x as Real, com.y as Real, com.z as Real),
+        mass_kg as Real,
+        Vector::new(
+            moments.x.max(0.0) as Real,
+            moments.y.max(0.0) as Real,
+            moments.z.max(0.0) as Real,
+        ),
+        Rotation::from_xyzw(q.i as Real, q.j as Real, q.k as Real, q.w as Real).normalize(),
+    )
+}
+
 /// Converts an f64 isometry to rapier's pose.
 pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
@@ -279,7 +316,10 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         }
     }
     // Mass properties from the URDF inertials now (rapier would do it at the first step), as
-    // forward kinematics reads the centres of mass.
+    // forward kinematics reads the centres of mass. (rapier3d-urdf builds them with
+    // `MassProperties::with_inertia_matrix`, which permutes the leg's roll and yaw moments: see
+    // [`mass_properties`]. Loading them unpermuted makes the standing robot diverge with a fast
+    // tail — an open problem, noted in `urdf/README.md`.)
     for l in links.values() {
         if let Some(rb) = bodies.get_mut(l.body) {
             rb.recompute_mass_properties_from_colliders(&colliders);

@@ -78,8 +78,8 @@ pub use generate::{
     REFERENCE_RW_MASS_KG,
 };
 pub use loader::{
-    load_file, load_str, to_pose, BaseMode, LoadOptions, LoadedInducer, LoadedJoint, LoadedLink,
-    LoadedRobot, GRAVITY_M_S2,
+    load_file, load_str, mass_properties, to_pose, BaseMode, LoadOptions, LoadedInducer,
+    LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 

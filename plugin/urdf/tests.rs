@@ -534,3 +534,46 @@ fn urdf_args_parse_as_a_clap_subcommand_with_the_reference_defaults() {
     assert_eq!(a.output.as_deref(), Some(std::path::Path::new("v.urdf")));
     assert!(Cli::try_parse_from(["aerotail", "urdf", "--tail-kind", "wing"]).is_err());
 }
+
+/// The inertia about each local axis of rapier mass properties: `Σ I_i (a · R e_i)²`.
+fn inertia_about(mp: &rapier3d::prelude::MassProperties, axis: rapier3d::math::Vector) -> f64 {
+    let r = mp.principal_inertia_local_frame;
+    let pi = mp.principal_inertia();
+    use rapier3d::math::Vector;
+    [(pi.x, Vector::X), (pi.y, Vector::Y), (pi.z, Vector::Z)]
+        .iter()
+        .map(|&(i, e)| i as f64 * (axis.dot(r * e) as f64).powi(2))
+        .sum()
+}
+
+#[test]
+fn link_inertia_keeps_its_axes() {
+    use rapier3d::math::Vector;
+    // A thin upright rod: small about z. (`MassProperties::with_inertia_matrix` in rapier 0.36
+    // returns it small about x.)
+    let i = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(2e-6, 2e-6, 2e-9));
+    let mp = super::mass_properties(&nalgebra::Vector3::zeros(), 0.021, &i);
+    for (axis, want) in [(Vector::X, 2e-6), (Vector::Y, 2e-6), (Vector::Z, 2e-9)] {
+        let got = inertia_about(&mp, axis);
+        assert!(
+            (got - want).abs() < 1e-6 * want.max(1e-9),
+            "about {axis:?}: {got:e}, expected {want:e}"
+        );
+    }
+    // A general symmetric tensor: I·a for the three axes and a diagonal one.
+    let i = nalgebra::Matrix3::new(3e-6, 1e-7, -2e-7, 1e-7, 2e-6, 5e-8, -2e-7, 5e-8, 1e-6);
+    let mp = super::mass_properties(&nalgebra::Vector3::zeros(), 0.01, &i);
+    for a in [
+        nalgebra::Vector3::x(),
+        nalgebra::Vector3::y(),
+        nalgebra::Vector3::z(),
+        nalgebra::Vector3::new(1.0, 1.0, 1.0).normalize(),
+    ] {
+        let want = (a.transpose() * i * a)[0];
+        let got = inertia_about(&mp, Vector::new(a.x as f32, a.y as f32, a.z as f32));
+        assert!(
+            (got - want).abs() < 1e-5 * want,
+            "about {a:?}: {got:e}, expected {want:e}"
+        );
+    }
+}
