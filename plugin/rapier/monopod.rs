@@ -21,8 +21,8 @@
 //! `dt = 1 ms` by default (the drag is implicit, so the 0.1 g AeroTail's 0.8 ms drag time constant
 //! does not limit it; the balancing motion lasts 0.1–1 s). The controller holds its torque over a
 //! step and rapier integrates with symplectic Euler, so θ1 departs from the exact planar model at
-//! first order in `dt`: in the pinned example test 0.11° RMS at 0.5 ms (the pinned scenes' step,
-//! below the 0.2° bar with margin) and about twice that at 1 ms.
+//! first order in `dt`: in the pinned example test (RW) 0.03° RMS at 0.5 ms (the pinned scenes'
+//! step) and 0.06° at 1 ms, both one sub-step.
 //!
 //! rapier 0.36 sub-steps each step `solver_iterations` times, recomputing the multibody's mass
 //! matrix each time, so the cost grows linearly with it. Default: **one sub-step**, pinned and in
