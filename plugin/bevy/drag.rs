@@ -7,7 +7,9 @@ use std::sync::Arc;
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
-use bevy_rapier3d::plugin::context::{RapierContextColliders, RapierRigidBodySet};
+use bevy_rapier3d::plugin::context::{
+    RapierContextColliders, RapierContextJoints, RapierRigidBodySet,
+};
 use bevy_rapier3d::plugin::{
     PhysicsSet, RapierConfiguration, RapierContextEntityLink, SimulationToRenderTime, TimestepMode,
 };
@@ -543,15 +545,23 @@ fn apply_drag(
 fn finish_drag(
     mut backend: ResMut<DragBackend>,
     mut stats: ResMut<DragStats>,
-    mut contexts: Query<&mut RapierRigidBodySet>,
+    mut contexts: Query<(&mut RapierRigidBodySet, Option<&RapierContextJoints>)>,
 ) {
     let mut stepped = false;
     for (&context, drag) in backend.contexts.iter_mut() {
         let Some(dt) = drag.in_flight_dt else {
             continue;
         };
-        if let Ok(mut bodies) = contexts.get_mut(context) {
+        if let Ok((mut bodies, joints)) = contexts.get_mut(context) {
             drag.set.finish(&mut bodies.bodies);
+            // Multibody links' velocities to the end of the step, as `step_world` does (the next
+            // step's drag, and the balancer, read them).
+            if let Some(joints) = joints {
+                crate::rapier::sync_multibody_link_velocities(
+                    &mut bodies.bodies,
+                    &joints.multibody_joints,
+                );
+            }
         }
         drag.set.time_s += dt as f64;
         stats.time_s = stats.time_s.max(drag.set.time_s);
