@@ -3,42 +3,19 @@
 #![cfg(feature = "bevy")]
 
 use std::f64::consts::PI;
-use std::time::Duration;
 
 use aerotail::aero::{DragCoefficients, Inducer};
 use aerotail::bevy::{
-    AeroTailPlugins, DragInducer, DragStats, DragTelemetry, MonopodTail, PinnedMonopod,
-    TailBalancerTelemetry,
+    DragInducer, DragStats, DragTelemetry, MonopodTail, PinnedMonopod, TailBalancerTelemetry,
 };
 use aerotail::rapier::DragInducerSet;
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
-use bevy_rapier3d::plugin::context::RapierRigidBodySet;
+use bevy_rapier3d::plugin::context::{RapierContextJoints, RapierRigidBodySet};
 use bevy_rapier3d::prelude::*;
 use rapier3d::prelude as rp;
 
-/// A headless app with the physics at a fixed `dt` (s), gravity `gravity` (m/s², world).
-fn app(dt: f32, gravity: Vec3) -> App {
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, TransformPlugin))
-        .add_plugins(RapierPhysicsPlugin::<NoUserData>::default())
-        .add_plugins(AeroTailPlugins)
-        .insert_resource(TimestepMode::Fixed { dt, substeps: 1 })
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-            dt,
-        )));
-    app.finish();
-    app.cleanup();
-    // PreStartup spawns the rapier context.
-    app.update();
-    let mut config = app
-        .world_mut()
-        .query::<&mut RapierConfiguration>()
-        .single_mut(app.world_mut())
-        .unwrap();
-    config.gravity = gravity;
-    app
-}
+mod support;
+use support::app;
 
 fn rapier_body<T>(app: &mut App, entity: Entity, f: impl FnOnce(&rp::RigidBody) -> T) -> T {
     let handle = app.world().get::<RapierRigidBodyHandle>(entity).unwrap().0;
@@ -418,4 +395,77 @@ fn pinned_rw_monopod_follows_the_computed_torque_closed_form() {
     );
     assert!(rms_closed < 0.3, "RMS vs closed form {rms_closed} deg");
     assert!(rms_plain < 0.5, "RMS vs plain rapier {rms_plain} deg");
+}
+
+#[test]
+fn multibody_link_velocities_are_end_of_step_between_frames() {
+    // A wheel on a multibody revolute joint to a fixed base, spun by a torque, with a small face
+    // (so the drag plugin steps this context). rapier alone leaves the link's velocity a step
+    // behind its joint velocity; the drag plugin brings it to the end of the step.
+    let mut app = app(1e-3, Vec3::ZERO);
+    let base = app.world_mut().spawn(RigidBody::Fixed).id();
+    let wheel = app
+        .world_mut()
+        .spawn((
+            RigidBody::Dynamic,
+            Collider::ball(0.01),
+            ColliderMassProperties::Mass(0.01),
+            Sleeping::disabled(),
+            ExternalForce {
+                force: Vec3::ZERO,
+                torque: Vec3::new(0.0, 1e-4, 0.0),
+            },
+            MultibodyJoint::new(base, RevoluteJointBuilder::new(Vec3::Y)),
+        ))
+        .id();
+    app.world_mut().spawn((
+        DragInducer::new(1e-6),
+        Transform::from_xyz(0.01, 0.0, 0.0),
+        ChildOf(wheel),
+    ));
+    app.update();
+    // rapier's default joint damping (0.1 N·m·s/rad) off: a free wheel, ω rising 0.25 rad/s a step.
+    {
+        let world = app.world_mut();
+        let handle = world.get::<RapierRigidBodyHandle>(wheel).unwrap().0;
+        let mut joints = world
+            .query::<&mut RapierContextJoints>()
+            .single_mut(world)
+            .unwrap();
+        let index = joints
+            .multibody_joints
+            .rigid_body_link(handle)
+            .unwrap()
+            .multibody;
+        let mb = joints.multibody_joints.get_multibody_mut(index).unwrap();
+        mb.damping_mut().fill(0.0);
+    }
+    let mut spun = false;
+    for _ in 0..50 {
+        app.update();
+        let handle = app.world().get::<RapierRigidBodyHandle>(wheel).unwrap().0;
+        let (link_w, joint_w) = {
+            let world = app.world_mut();
+            let (bodies, joints) = world
+                .query::<(&RapierRigidBodySet, &RapierContextJoints)>()
+                .single(world)
+                .unwrap();
+            let link = joints.multibody_joints.rigid_body_link(handle).unwrap();
+            let mb = joints
+                .multibody_joints
+                .get_multibody(link.multibody)
+                .unwrap();
+            let id = mb.link(link.id).unwrap().assembly_id();
+            (
+                bodies.bodies[handle].angvel().y,
+                mb.generalized_velocity()[id],
+            )
+        };
+        assert!(
+            (link_w - joint_w).abs() <= 1e-5 * joint_w.abs().max(1e-3),
+            "link ω {link_w} vs joint ω {joint_w}"
+        );
+        spun |= joint_w > 10.0;
+    }
+    assert!(spun, "the wheel did not spin up");
 }

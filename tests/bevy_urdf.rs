@@ -2,19 +2,16 @@
 //! the lead's rapier monopod runner on the same file.
 #![cfg(feature = "bevy")]
 
-use std::time::Duration;
-
 use aerotail::aero::Air;
 use aerotail::bevy::{
-    spawn_urdf, AeroTailPlugins, DragInducer, TailBalancer, TailBalancerTelemetry, UrdfBase,
-    UrdfSpawnOptions,
+    spawn_urdf, DragInducer, TailBalancer, TailBalancerTelemetry, UrdfBase, UrdfSpawnOptions,
 };
 use aerotail::control::{ControlModel, PdGains};
 use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::{planar_from_urdf, MonopodSpec, MonopodTail, UrdfDocument};
 use bevy::prelude::*;
-use bevy::time::TimeUpdateStrategy;
-use bevy_rapier3d::prelude::*;
+
+mod support;
 
 #[test]
 fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
@@ -24,24 +21,7 @@ fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
     let doc = UrdfDocument::parse(&xml, "monopod_aerotail.urdf").unwrap();
     let params = planar_from_urdf(&doc, Air::default()).unwrap().params;
     let dt = 1e-3f32;
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, TransformPlugin))
-        .add_plugins(RapierPhysicsPlugin::<NoUserData>::default())
-        .add_plugins(AeroTailPlugins)
-        .insert_resource(TimestepMode::Fixed { dt, substeps: 1 })
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-            dt,
-        )));
-    app.finish();
-    app.cleanup();
-    app.update();
-    for mut c in app
-        .world_mut()
-        .query::<&mut RapierConfiguration>()
-        .iter_mut(app.world_mut())
-    {
-        c.gravity = Vec3::new(0.0, 0.0, -9.81);
-    }
+    let mut app = support::app(dt, Vec3::new(0.0, 0.0, -9.81));
     // 90° tilt about y towards -x: theta1(0) = pi/2, as the paper's example test.
     let options = UrdfSpawnOptions {
         root: Transform::from_rotation(Quat::from_rotation_y(-std::f32::consts::FRAC_PI_2)),

@@ -14,6 +14,22 @@ fn temp(name: &str) -> PathBuf {
     dir
 }
 
+/// Runs the command, asserts that it succeeded (its stderr in the message, labelled `what`)
+/// and returns its output.
+fn succeeds(cmd: &mut Command, what: &str) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{what}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 fn fails_with(args: &[&str], needles: &[&str]) {
     let out = aerotail().args(args).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
@@ -27,19 +43,14 @@ fn fails_with(args: &[&str], needles: &[&str]) {
 #[test]
 fn paper_writes_the_summary_schema_csvs_and_figures() {
     let dir = temp("paper");
-    let out = aerotail()
-        .args(["paper", "--out"])
-        .arg(&dir)
-        .args(["--set", "as-printed"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        aerotail()
+            .args(["paper", "--out"])
+            .arg(&dir)
+            .args(["--set", "as-printed"]),
+        "paper",
     );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let summary = read_json(&dir.join("summary.json"));
     assert_eq!(summary["set"], "as-printed");
     for key in [
         "terminal_speed_rad_s",
@@ -146,17 +157,9 @@ fn run_writes_the_trajectory_columns() {
         "[tails.aerotail]\nkind = \"aerotail\"\n[run]\nduration_s = 0.5\ndt_s = 1e-3\n",
     )
     .unwrap();
-    let out = aerotail()
-        .arg("run")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        aerotail().arg("run").arg(&scene).arg("--out").arg(&dir),
+        "run",
     );
     let csv = std::fs::read_to_string(dir.join("planar.csv")).unwrap();
     assert!(csv.starts_with(
@@ -210,21 +213,15 @@ fn run_both_engines_writes_compare_json_and_the_overlay() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("scenes/rapier")
             .join(scene);
-        let out = aerotail()
-            .arg("run")
-            .arg(&path)
-            .args(["--engine", "both", "--out"])
-            .arg(&dir)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{scene}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        succeeds(
+            aerotail()
+                .arg("run")
+                .arg(&path)
+                .args(["--engine", "both", "--out"])
+                .arg(&dir),
+            scene,
         );
-        let cmp: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("compare.json")).unwrap())
-                .unwrap();
+        let cmp = read_json(&dir.join("compare.json"));
         for key in ["rms_theta1_deg", "max_abs_theta1_deg"] {
             assert!(
                 cmp[key].as_f64().unwrap() < 0.2,
@@ -257,16 +254,12 @@ fn run_both_engines_writes_compare_json_and_the_overlay() {
 #[test]
 fn bench_prints_us_per_step_last() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rapier/example_pinned_rw.toml");
-    let out = aerotail()
-        .arg("bench")
-        .arg(&path)
-        .args(["--runs", "2", "--steps", "200"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = succeeds(
+        aerotail()
+            .arg("bench")
+            .arg(&path)
+            .args(["--runs", "2", "--steps", "200"]),
+        "bench",
     );
     let text = String::from_utf8_lossy(&out.stdout);
     let last = text.trim().lines().last().unwrap();
