@@ -1,7 +1,7 @@
 //! Drag's share of a rapier step on 10,000 free bodies with one inducer each, measured
 //! interleaved (rapier step, drag, rapier step, drag, …) so that a busy machine slows both alike.
 //!
-//! `cargo bench --bench drag_share`. Prints medians over 120 rounds. Fixed seed. Set `NO_EST=1`
+//! `cargo bench --bench drag_share`. Prints medians over 120 rounds (`ROUNDS=N`: N). Fixed seed. Set `NO_EST=1`
 //! to turn off the constraint estimate (`SolveOptions::estimate_constraint_forces`).
 
 use std::time::{Duration, Instant};
@@ -25,12 +25,21 @@ fn main() {
     if std::env::args().any(|a| a == "--list") {
         return; // `cargo bench` probes benches with --list
     }
+    // `ROUNDS=N` measures N rounds (after ten to warm up) instead of 120; `SERIAL=1` skips the
+    // two-thread run (both for profiling under valgrind).
+    let rounds = std::env::var("ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(120);
+    let serial_only = std::env::var("SERIAL").is_ok();
     for parallel in [false, true] {
-        run(10_000, parallel);
+        if !(parallel && serial_only) {
+            run(10_000, parallel, rounds);
+        }
     }
 }
 
-fn run(n: usize, parallel: bool) {
+fn run(n: usize, parallel: bool, rounds: usize) {
     // The drag world: each round times drag (apply + finish) and the rapier step of the same
     // world in the same state, so the ratio does not depend on how the bodies have moved.
     let (mut world, mut drag) = scene(n);
@@ -42,7 +51,7 @@ fn run(n: usize, parallel: bool) {
     let handles: Vec<_> = plain.bodies.iter().map(|(h, _)| h).collect();
     let (mut drag_t, mut step_t, mut plain_t, mut touched_t) = (vec![], vec![], vec![], vec![]);
     let (mut apply_t, mut finish_t) = (vec![], vec![]);
-    for round in 0..130 {
+    for round in 0..rounds + 10 {
         let dt = world.integration_parameters.dt;
         let t = Instant::now();
         drag.apply(&mut world.bodies, dt, world.gravity, 0.0)
@@ -82,7 +91,7 @@ fn run(n: usize, parallel: bool) {
     } else {
         1
     };
-    println!("{n} free bodies, one lumped inducer each, drag on {threads} thread(s), medians of 120 interleaved rounds:");
+    println!("{n} free bodies, one lumped inducer each, drag on {threads} thread(s), medians of {rounds} interleaved rounds:");
     println!(
         "  drag apply + finish       {d:>10.3?}  ({:.0} ns per inducer)",
         d.as_secs_f64() * 1e9 / n as f64

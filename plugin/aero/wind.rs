@@ -6,6 +6,14 @@ use nalgebra::Vector3;
 pub trait WindField: Send + Sync {
     /// Wind velocity at `position_world` and time `t_s`.
     fn wind_at(&self, position_world: Vector3<f64>, t_s: f64) -> Vector3<f64>;
+
+    /// `Some(w)` when the wind at time `t_s` is `w` at every position, so that a caller placing
+    /// many inducers samples it once; `None` (the default) when it varies, or is not known not
+    /// to. Must agree with [`wind_at`](Self::wind_at) where it answers.
+    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+        let _ = t_s;
+        None
+    }
 }
 
 /// Still air.
@@ -15,6 +23,10 @@ pub struct NoWind;
 impl WindField for NoWind {
     fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
         Vector3::zeros()
+    }
+
+    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
+        Some(Vector3::zeros())
     }
 }
 
@@ -28,6 +40,10 @@ pub struct UniformWind(
 impl WindField for UniformWind {
     fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
         self.0
+    }
+
+    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
+        Some(self.0)
     }
 }
 
@@ -121,6 +137,10 @@ impl WindField for GustWind {
             .sum();
         self.mean + gust * amp
     }
+
+    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
+        (self.modes.is_empty() || self.mean.norm() == 0.0).then_some(self.mean)
+    }
 }
 
 #[cfg(test)]
@@ -144,5 +164,34 @@ mod tests {
         }
         let rms = (sq / n as f64).sqrt();
         assert!((rms - 1.0).abs() < 0.25, "gust rms {rms}");
+    }
+
+    #[test]
+    fn uniform_answers_only_where_the_wind_is_the_same_everywhere() {
+        let (p, q) = (Vector3::new(1.0, 2.0, 0.5), Vector3::new(-40.0, 3.0, 7.0));
+        let w = Vector3::new(2.0, -1.0, 0.5);
+        let fields: [(&dyn WindField, bool); 5] = [
+            (&NoWind, true),
+            (&UniformWind(w), true),
+            (&GustWind::new(w, 0.2, 16, 0.5, 50.0, 3), false),
+            (&GustWind::new(w, 0.2, 0, 0.5, 50.0, 3), true),
+            (
+                &GustWind::new(Vector3::zeros(), 0.2, 16, 0.5, 50.0, 3),
+                true,
+            ),
+        ];
+        for (i, (field, uniform)) in fields.into_iter().enumerate() {
+            match field.uniform(1.3) {
+                Some(u) => {
+                    assert!(uniform, "field {i} claims to be uniform");
+                    assert_eq!(u, field.wind_at(p, 1.3), "field {i}");
+                    assert_eq!(u, field.wind_at(q, 1.3), "field {i}");
+                }
+                None => {
+                    assert!(!uniform, "field {i} should be uniform");
+                    assert_ne!(field.wind_at(p, 1.3), field.wind_at(q, 1.3), "field {i}");
+                }
+            }
+        }
     }
 }

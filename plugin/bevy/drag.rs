@@ -251,6 +251,13 @@ impl WindField for AirWind {
             .map_or_else(Vector3::zeros, |f| f.wind_at(position_world, t_s));
         self.uniform + field
     }
+
+    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+        match &self.field {
+            None => Some(self.uniform),
+            Some(f) => f.uniform(t_s).map(|w| self.uniform + w),
+        }
+    }
 }
 
 /// One inducer entity as entered in a context's set.

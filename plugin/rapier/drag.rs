@@ -8,7 +8,8 @@ use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
 use super::gather::{solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry};
-use super::solve::SolveOptions;
+use super::lumped::{LumpedFace, LumpedOutcome};
+use super::solve::{Integration, SolveOptions};
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
 use rayon::prelude::*;
@@ -95,15 +96,14 @@ pub(crate) struct Slot {
     pub(crate) entry: Option<(AttachedInducer, InducerTelemetry)>,
 }
 
-/// What drag wrote into a body's user force for the step in flight, to be taken out after it.
-#[derive(Clone, Copy, Debug)]
+/// What drag found in and wrote into a body's user force and torque for the step in flight,
+/// to be taken out after it (the drag itself is `written − user`).
+#[derive(Clone, Copy, Debug, Default)]
 struct Pending {
     user_force: Vector,
     user_torque: Vector,
     written_force: Vector,
     written_torque: Vector,
-    drag_force: Vector,
-    drag_torque: Vector,
 }
 
 #[derive(Clone, Debug)]
@@ -111,7 +111,8 @@ struct BodyGroup {
     body: RigidBodyHandle,
     /// Slot indices of the body's inducers.
     members: SmallVec<[u32; 2]>,
-    pending: Option<Pending>,
+    /// The only inducer, when it is a lumped drag face (the closed-form fast path).
+    lumped: Option<LumpedFace>,
     missing: bool,
     /// The last step's twist and force acceleration, for the constraint estimate.
     history: Option<History>,
@@ -139,8 +140,8 @@ pub struct DragInducerSet {
     missing: Vec<RigidBodyHandle>,
     scratch: Scratch,
     outputs: Vec<GroupOutput>,
-    /// Some body carries drag from an `apply` that `finish` has not taken out yet.
-    in_flight: bool,
+    /// The bodies carrying drag from an `apply` that `finish` has not taken out yet.
+    pending: Vec<(RigidBodyHandle, Pending)>,
     /// An inducer was removed since the last compaction of `groups`.
     removed_since_compaction: bool,
 }
@@ -224,7 +225,7 @@ impl DragInducerSet {
                 self.groups.push(BodyGroup {
                     body,
                     members: SmallVec::new(),
-                    pending: None,
+                    lumped: None,
                     missing: false,
                     history: None,
                 });
@@ -234,6 +235,7 @@ impl DragInducerSet {
             }
         };
         self.groups[group as usize].members.push(index);
+        self.refresh_group(group);
         Ok(InducerHandle {
             index,
             generation: self.slots[index as usize].generation,
@@ -255,6 +257,7 @@ impl DragInducerSet {
             self.groups[g as usize]
                 .members
                 .retain(|m| *m != handle.index);
+            self.refresh_group(g);
         }
         Some(attached)
     }
@@ -282,7 +285,21 @@ impl DragInducerSet {
             .and_then(|s| s.entry.as_mut())
             .ok_or(DragError::UnknownInducer)?;
         slot.0.lift = lift;
+        let body = slot.0.body;
+        if let Some(&g) = self.group_of.get(&body) {
+            self.refresh_group(g);
+        }
         Ok(())
+    }
+
+    /// Re-derives a body's fast-path face after its inducers changed.
+    fn refresh_group(&mut self, g: u32) {
+        let group = &mut self.groups[g as usize];
+        group.lumped = match group.members[..] {
+            [only] => (self.slots[only as usize].entry.as_ref())
+                .and_then(|(a, _)| LumpedFace::of(only, a)),
+            _ => None,
+        };
     }
 
     /// The inducer behind `handle`, if it is still attached.
@@ -382,16 +399,18 @@ impl DragInducerSet {
             self.drop_empty_groups();
         }
         let mut report = ApplyReport::default();
+        let wind = self.atmosphere.wind.as_ref();
         let inputs = StepInputs {
             air: self.atmosphere.air,
-            wind: self.atmosphere.wind.as_ref(),
+            wind,
+            uniform_wind: wind.uniform(time_s),
             options: &self.options,
             gravity: to_na(gravity),
             dt: dt_s as f64,
             time_s,
         };
         let (slots, groups, missing) = (&mut self.slots, &mut self.groups, &mut self.missing);
-        let mut in_flight = false;
+        let pending = &mut self.pending;
         if self.options.parallel && groups.len() >= PARALLEL_MIN_BODIES {
             // Read-only first, in parallel (each body's solve is independent, so the result is
             // the same bit for bit), then one serial pass writing forces and telemetry.
@@ -402,6 +421,7 @@ impl DragInducerSet {
                 solve_group(
                     ro_bodies.get(g.body),
                     g.history.as_ref(),
+                    g.lumped.as_ref(),
                     &g.members,
                     ro_slots,
                     &inputs,
@@ -409,28 +429,58 @@ impl DragInducerSet {
                 )
             }));
             for (group, out) in groups.iter_mut().zip(outputs.drain(..)) {
-                in_flight |= commit(group, out, slots, missing, bodies, &mut report);
+                commit(group, out, slots, missing, bodies, pending, &mut report);
             }
         } else {
             // Solve and write each body while it is in cache, fetching bodies a few ahead.
-            const AHEAD: usize = 4;
+            const AHEAD: usize = 2;
+            let closed_form = self.options.integration == Integration::BackwardEuler;
             for gi in 0..groups.len() {
                 if let Some(next) = groups.get(gi + AHEAD) {
                     prefetch(bodies.get(next.body));
                 }
                 let group = &mut groups[gi];
+                if let (Some(face), true) = (group.lumped, closed_form) {
+                    // The fast path: no intermediate records.
+                    let mut spare = InducerTelemetry::default();
+                    let telemetry = match slots[face.slot as usize].entry.as_mut() {
+                        Some((_, t)) => t,
+                        None => &mut spare,
+                    };
+                    let Some(rb) = bodies.get(group.body) else {
+                        *telemetry = InducerTelemetry::default();
+                        mark_missing(group, missing, &mut report);
+                        continue;
+                    };
+                    match super::lumped::solve(rb, &mut group.history, &face, &inputs, telemetry) {
+                        LumpedOutcome::Solved(force, torque) => {
+                            write_drag(
+                                group.body,
+                                &force,
+                                &torque,
+                                1,
+                                bodies,
+                                pending,
+                                &mut report,
+                            );
+                        }
+                        LumpedOutcome::NonFinite => report.non_finite += 1,
+                        LumpedOutcome::Inactive => {}
+                    }
+                    continue;
+                }
                 let out = solve_group(
                     bodies.get(group.body),
                     group.history.as_ref(),
+                    None,
                     &group.members,
                     slots,
                     &inputs,
                     &mut self.scratch,
                 );
-                in_flight |= commit(group, out, slots, missing, bodies, &mut report);
+                commit(group, out, slots, missing, bodies, pending, &mut report);
             }
         }
-        self.in_flight = in_flight;
         Ok(report)
     }
 
@@ -438,36 +488,25 @@ impl DragInducerSet {
     /// right after `PhysicsPipeline::step`. If the user force was not touched since `apply`, it
     /// is restored exactly; otherwise the drag is subtracted. Calling it twice is harmless.
     pub fn finish(&mut self, bodies: &mut RigidBodySet) {
-        if !std::mem::take(&mut self.in_flight) {
-            return;
-        }
-        const AHEAD: usize = 4;
-        for gi in 0..self.groups.len() {
-            if let Some(next) = self.groups.get(gi + AHEAD) {
-                if next.pending.is_some() {
-                    prefetch(bodies.get(next.body));
-                }
-            }
-            let group = &mut self.groups[gi];
-            let Some(p) = group.pending.take() else {
-                continue;
-            };
-            let Some(rb) = bodies.get_mut(group.body) else {
+        // No prefetch here: it fetches the whole body, and `finish` reads only its forces.
+        for &(body, p) in &self.pending {
+            let Some(rb) = bodies.get_mut(body) else {
                 continue;
             };
             if rb.user_force() == p.written_force {
                 rb.reset_forces(false);
                 rb.add_force(p.user_force, false);
             } else {
-                rb.add_force(-p.drag_force, false);
+                rb.add_force(p.user_force - p.written_force, false);
             }
             if rb.user_torque() == p.written_torque {
                 rb.reset_torques(false);
                 rb.add_torque(p.user_torque, false);
             } else {
-                rb.add_torque(-p.drag_torque, false);
+                rb.add_torque(p.user_torque - p.written_torque, false);
             }
         }
+        self.pending.clear();
     }
 
     /// One step of a `PhysicsWorld` with drag: [`apply`](Self::apply) at
@@ -498,7 +537,7 @@ impl DragInducerSet {
     fn drop_empty_groups(&mut self) {
         let mut i = 0;
         while i < self.groups.len() {
-            if self.groups[i].members.is_empty() && self.groups[i].pending.is_none() {
+            if self.groups[i].members.is_empty() {
                 let gone = self.groups.swap_remove(i);
                 self.group_of.remove(&gone.body);
                 if let Some(moved) = self.groups.get(i) {
@@ -511,17 +550,31 @@ impl DragInducerSet {
     }
 }
 
-/// Writes one body's result: its inducers' telemetry, the missing-body record, and the drag as
-/// a user force and torque (remembering what was there, for [`DragInducerSet::finish`]).
-/// Returns whether drag was written (so `finish` has something to take out).
+/// Records a body found missing from the set (once).
+fn mark_missing(
+    group: &mut BodyGroup,
+    missing: &mut Vec<RigidBodyHandle>,
+    report: &mut ApplyReport,
+) {
+    group.history = None;
+    if !group.missing {
+        group.missing = true;
+        missing.push(group.body);
+        report.newly_missing.push(group.body);
+    }
+}
+
+/// Writes one body's result: its inducers' telemetry, the missing-body record, and the drag
+/// (see [`write_drag`]).
 fn commit(
     group: &mut BodyGroup,
     out: GroupOutput,
     slots: &mut [Slot],
     missing: &mut Vec<RigidBodyHandle>,
     bodies: &mut RigidBodySet,
+    pending: &mut Vec<(RigidBodyHandle, Pending)>,
     report: &mut ApplyReport,
-) -> bool {
+) {
     group.history = out.history;
     let mut write = |i: usize, value: InducerTelemetry| {
         if let Some((_, t)) = slots[group.members[i] as usize].entry.as_mut() {
@@ -542,55 +595,70 @@ fn commit(
         }
     }
     let solved = match out.outcome {
-        Outcome::Missing => {
-            if !group.missing {
-                group.missing = true;
-                missing.push(group.body);
-                report.newly_missing.push(group.body);
-            }
-            return false;
-        }
-        Outcome::Inactive => return false,
+        Outcome::Missing => return mark_missing(group, missing, report),
+        Outcome::Inactive => return,
         Outcome::NonFinite => {
             report.non_finite += 1;
-            return false;
+            return;
         }
         Outcome::Solved(solved) => solved,
     };
-    let force = to_glam(&solved.wrench.fixed_rows::<3>(0).into_owned());
-    let torque = to_glam(&solved.wrench.fixed_rows::<3>(3).into_owned());
+    report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
+    report.unconverged += usize::from(!solved.converged);
+    let force = solved.wrench.fixed_rows::<3>(0).into_owned();
+    let torque = solved.wrench.fixed_rows::<3>(3).into_owned();
+    write_drag(
+        group.body,
+        &force,
+        &torque,
+        group.members.len(),
+        bodies,
+        pending,
+        report,
+    );
+}
+
+/// Adds a body's drag (f64, world, about the centre of mass) to its user force and torque,
+/// remembering what was there for [`DragInducerSet::finish`], and counts it in the report.
+#[inline(always)]
+fn write_drag(
+    body: RigidBodyHandle,
+    force: &Vector3<f64>,
+    torque: &Vector3<f64>,
+    inducers: usize,
+    bodies: &mut RigidBodySet,
+    pending: &mut Vec<(RigidBodyHandle, Pending)>,
+    report: &mut ApplyReport,
+) {
+    let (force, torque) = (to_glam(force), to_glam(torque));
     if !(force.is_finite() && torque.is_finite()) {
         // Finite in f64 but beyond f32: never hand rapier an infinity.
         report.non_finite += 1;
-        return false;
+        return;
     }
     report.bodies += 1;
-    report.inducers += group.members.len();
-    report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
-    report.unconverged += usize::from(!solved.converged);
+    report.inducers += inducers;
     if force == Vector::ZERO && torque == Vector::ZERO {
         // Nothing to add (a body at rest in still air): leave it untouched, so it can sleep.
-        return false;
+        return;
     }
-    let Some(rb) = bodies.get_mut(group.body) else {
-        return false;
+    let Some(rb) = bodies.get_mut(body) else {
+        return;
     };
     // Wake a sleeping body (wind on it), but do not reset an awake body's sleep timer: the
     // tiny drag of a body settling on the ground must not keep it awake for ever.
     let wake = rb.is_sleeping();
-    let user_force = rb.user_force();
-    let user_torque = rb.user_torque();
+    // Written field by field into the vector (a record built on the stack and copied whole
+    // stalls on store forwarding).
+    let at = pending.len();
+    pending.push((body, Pending::default()));
+    let p = &mut pending[at].1;
+    p.user_force = rb.user_force();
+    p.user_torque = rb.user_torque();
     rb.add_force(force, wake);
     rb.add_torque(torque, wake);
-    group.pending = Some(Pending {
-        user_force,
-        user_torque,
-        written_force: rb.user_force(),
-        written_torque: rb.user_torque(),
-        drag_force: force,
-        drag_torque: torque,
-    });
-    true
+    p.written_force = rb.user_force();
+    p.written_torque = rb.user_torque();
 }
 
 /// Asks the CPU to fetch a body's memory ahead of its use (a hint: no effect on results).

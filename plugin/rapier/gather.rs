@@ -3,12 +3,12 @@
 
 use nalgebra::{Matrix3, Vector3, Vector6};
 use rapier3d::dynamics::RigidBody;
-use rapier3d::math::{Pose, Vector};
+use rapier3d::math::Vector;
 
 use super::drag::Slot;
+use super::lumped::{local_frame, quat, rotate, LumpedFace, LumpedOutcome};
 use super::solve::{
-    lumped_face, solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer,
-    SolveOptions,
+    solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer, SolveOptions,
 };
 use super::telemetry::InducerTelemetry;
 use crate::aero::{Air, WindField};
@@ -17,6 +17,8 @@ use crate::aero::{Air, WindField};
 pub(crate) struct StepInputs<'a> {
     pub air: Air,
     pub wind: &'a dyn WindField,
+    /// The wind when it is the same everywhere this step ([`WindField::uniform`]): sampled once.
+    pub uniform_wind: Option<Vector3<f64>>,
     pub options: &'a SolveOptions,
     /// m/s², world.
     pub gravity: Vector3<f64>,
@@ -77,6 +79,46 @@ impl History {
         }
     }
 
+    /// [`new`](Self::new) from the linear and angular halves.
+    #[inline(always)]
+    pub(crate) fn new3(
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+        a_lin: &Vector3<f64>,
+        a_ang: &Vector3<f64>,
+        dt: f64,
+    ) -> Self {
+        let f = |x: f64| x as f32;
+        Self {
+            u: [f(v.x), f(v.y), f(v.z), f(w.x), f(w.y), f(w.z)],
+            accel: [
+                f(a_lin.x),
+                f(a_lin.y),
+                f(a_lin.z),
+                f(a_ang.x),
+                f(a_ang.y),
+                f(a_ang.z),
+            ],
+            inv_dt: f(1.0 / dt),
+        }
+    }
+
+    /// [`other_accel`](Self::other_accel) as linear and angular halves.
+    #[inline(always)]
+    pub(crate) fn other_accel3(
+        &self,
+        v: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let inv_dt = self.inv_dt as f64;
+        let (u, a) = (&self.u, &self.accel);
+        let d = |x: f64, i: usize| (x - u[i] as f64) * inv_dt - a[i] as f64;
+        (
+            Vector3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2)),
+            Vector3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5)),
+        )
+    }
+
     /// `(u − u_prev)/dt − accel_prev`.
     fn other_accel(&self, u: &Vector6<f64>) -> Vector6<f64> {
         let inv_dt = self.inv_dt as f64;
@@ -111,37 +153,6 @@ impl IntoIterator for Telemetry {
 #[inline]
 fn to_na(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x as f64, v.y as f64, v.z as f64)
-}
-
-/// The rotation matrix of a unit quaternion, in f64.
-fn rotation_matrix(pose: &Pose) -> Matrix3<f64> {
-    let q = pose.rotation;
-    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
-    let (xx, yy, zz) = (x * x, y * y, z * z);
-    let (xy, xz, yz, wx, wy, wz) = (x * y, x * z, y * z, w * x, w * y, w * z);
-    Matrix3::new(
-        1.0 - 2.0 * (yy + zz),
-        2.0 * (xy - wz),
-        2.0 * (xz + wy),
-        2.0 * (xy + wz),
-        1.0 - 2.0 * (xx + zz),
-        2.0 * (yz - wx),
-        2.0 * (xz - wy),
-        2.0 * (yz + wx),
-        1.0 - 2.0 * (xx + yy),
-    )
-}
-
-/// The third column of [`rotation_matrix`]: the face normal in world, f64.
-#[inline]
-fn face_normal(pose: &Pose) -> Vector3<f64> {
-    let q = pose.rotation;
-    let (x, y, z, w) = (q.x as f64, q.y as f64, q.z as f64, q.w as f64);
-    Vector3::new(
-        2.0 * (x * z + w * y),
-        2.0 * (y * z - w * x),
-        1.0 - 2.0 * (x * x + y * y),
-    )
 }
 
 fn telemetry_of(e: &InducerEval) -> InducerTelemetry {
@@ -201,6 +212,7 @@ const NON_FINITE: GroupOutput = GroupOutput {
 pub(crate) fn solve_group(
     rb: Option<&RigidBody>,
     history: Option<&History>,
+    lumped: Option<&LumpedFace>,
     members: &[u32],
     slots: &[Slot],
     inputs: &StepInputs<'_>,
@@ -215,6 +227,23 @@ pub(crate) fn solve_group(
     };
     if !rb.is_dynamic() || members.is_empty() {
         return INACTIVE;
+    }
+    if let (Some(face), Integration::BackwardEuler) = (lumped, inputs.options.integration) {
+        let (mut history, mut telemetry) = (history.copied(), InducerTelemetry::default());
+        let outcome = super::lumped::solve(rb, &mut history, face, inputs, &mut telemetry);
+        return match outcome {
+            LumpedOutcome::Inactive => INACTIVE,
+            LumpedOutcome::NonFinite => NON_FINITE,
+            LumpedOutcome::Solved(force, torque) => GroupOutput {
+                outcome: Outcome::Solved(BodySolve {
+                    wrench: Vector6::new(force.x, force.y, force.z, torque.x, torque.y, torque.z),
+                    iterations: 0,
+                    converged: true,
+                }),
+                telemetry: Telemetry::One(telemetry),
+                history,
+            },
+        };
     }
     let mut body = body_state(rb, inputs.gravity);
     let known_accel = body.force_accel(&Vector6::zeros());
@@ -232,65 +261,20 @@ pub(crate) fn solve_group(
     }
     let com = to_na(rb.center_of_mass());
     let pose = rb.position();
+    let q = quat(pose);
+    let p_body = to_na(pose.translation);
     let attached = |m: u32| slots[m as usize].entry.as_ref().map(|(a, _)| a);
-
-    // The fast path: one lumped face, solved in closed form.
-    if let [only] = members[..] {
-        if let Some(a) = attached(only) {
-            if a.inducer.span_m.is_none()
-                && a.lift.is_none()
-                && inputs.options.integration == Integration::BackwardEuler
-            {
-                let frame = *pose * a.frame_local;
-                let origin = to_na(frame.translation);
-                let n = face_normal(&frame);
-                let wind = inputs.wind.wind_at(origin, inputs.time_s);
-                if rb.is_sleeping() && wind == Vector3::zeros() {
-                    return INACTIVE;
-                }
-                let r = origin - com;
-                // A sum is finite only if every term is (an overflow is refused too: safe).
-                if !(body.u.sum() + body.known.sum() + wind.sum() + r.sum()).is_finite() {
-                    return NON_FINITE;
-                }
-                let (e, drag_accel) = lumped_face(
-                    &body,
-                    &known_accel,
-                    &a.inducer,
-                    &n,
-                    &r,
-                    &wind,
-                    inputs.dt,
-                    inputs.air,
-                );
-                if !e.wrench.sum().is_finite() {
-                    return NON_FINITE;
-                }
-                return GroupOutput {
-                    outcome: Outcome::Solved(BodySolve {
-                        wrench: e.wrench,
-                        iterations: 0,
-                        converged: true,
-                    }),
-                    telemetry: Telemetry::One(telemetry_of(&e)),
-                    history: Some(History::new(
-                        &body.u,
-                        &(known_accel + drag_accel),
-                        inputs.dt,
-                    )),
-                };
-            }
-        }
-    }
 
     scratch.placed.clear();
     for a in members.iter().filter_map(|&m| attached(m)) {
-        let frame = *pose * a.frame_local;
-        let origin = to_na(frame.translation);
+        // The frame in f64 (as the fast path places it): `X_body · X_local`.
+        let (t_local, [c0, c1, c2]) = local_frame(&a.frame_local);
+        let origin = p_body + rotate(&q, &t_local);
+        let rot = Matrix3::from_columns(&[rotate(&q, &c0), rotate(&q, &c1), rotate(&q, &c2)]);
         scratch.placed.push(PlacedInducer {
             inducer: a.inducer,
             lift: a.lift,
-            rot: rotation_matrix(&frame),
+            rot,
             r: origin - com,
             wind: inputs.wind.wind_at(origin, inputs.time_s),
         });

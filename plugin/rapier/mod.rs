@@ -105,6 +105,7 @@
 
 mod drag;
 mod gather;
+mod lumped;
 pub mod monopod;
 mod multibody;
 mod solve;

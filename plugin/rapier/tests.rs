@@ -156,6 +156,27 @@ fn user_force_survives_every_drag_step() {
     drag.finish(&mut world.bodies);
     drag.finish(&mut world.bodies);
     assert_eq!(world.bodies[b].user_force(), before);
+    // A force and torque added while the step is in flight stay; only the drag leaves.
+    let (before_f, before_t) = (world.bodies[b].user_force(), world.bodies[b].user_torque());
+    drag.apply(&mut world.bodies, 1.0 / 60.0, world.gravity, 0.0)
+        .unwrap();
+    let (extra_f, extra_t) = (Vector::new(0.0, 2.5, 0.0), Vector::new(0.0, 0.0, -0.3));
+    world.bodies[b].add_force(extra_f, true);
+    world.bodies[b].add_torque(extra_t, true);
+    drag.finish(&mut world.bodies);
+    let ulp = 4.0 * f32::EPSILON * 10.0;
+    assert!(
+        (world.bodies[b].user_force() - (before_f + extra_f))
+            .abs()
+            .max_element()
+            < ulp
+    );
+    assert!(
+        (world.bodies[b].user_torque() - (before_t + extra_t))
+            .abs()
+            .max_element()
+            < ulp
+    );
 }
 
 fn gusty_run() -> Vec<(Vector, Vector, Pose)> {
