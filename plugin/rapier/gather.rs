@@ -57,15 +57,13 @@ pub(crate) struct GroupOutput {
     pub history: Option<History>,
 }
 
-/// A body's start-of-step twist and the acceleration its applied forces gave (known + drag),
-/// for estimating next step what joints and contacts did. f32 (rapier's precision) to stay
-/// small: it is read and written for every body every step.
+/// The twist a body's applied forces alone (known + drag) would have given it by the end of the
+/// last step, `u_prev + dt W(F_k + D)_prev`, for estimating next step what joints and contacts
+/// did. f32 (rapier's precision) to stay small: it is read and written for every body every step.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct History {
     /// m/s, rad/s.
-    u: [f32; 6],
-    /// m/s², rad/s².
-    accel: [f32; 6],
+    predicted: [f32; 6],
     /// 1/s.
     inv_dt: f32,
 }
@@ -73,8 +71,7 @@ pub(crate) struct History {
 impl History {
     fn new(u: &Vector6<f64>, accel: &Vector6<f64>, dt: f64) -> Self {
         Self {
-            u: std::array::from_fn(|i| u[i] as f32),
-            accel: std::array::from_fn(|i| accel[i] as f32),
+            predicted: std::array::from_fn(|i| (u[i] + accel[i] * dt) as f32),
             inv_dt: (1.0 / dt) as f32,
         }
     }
@@ -88,19 +85,19 @@ impl History {
         a_ang: &Vector3<f64>,
         dt: f64,
     ) -> Self {
+        let pl = v + a_lin * dt;
+        let pa = w + a_ang * dt;
         let f = |x: f64| x as f32;
         Self {
-            u: [f(v.x), f(v.y), f(v.z), f(w.x), f(w.y), f(w.z)],
-            accel: [
-                f(a_lin.x),
-                f(a_lin.y),
-                f(a_lin.z),
-                f(a_ang.x),
-                f(a_ang.y),
-                f(a_ang.z),
-            ],
+            predicted: [f(pl.x), f(pl.y), f(pl.z), f(pa.x), f(pa.y), f(pa.z)],
             inv_dt: f(1.0 / dt),
         }
+    }
+
+    /// `(u − u_predicted)/dt`: what the forces outside the solve did.
+    fn other_accel(&self, u: &Vector6<f64>) -> Vector6<f64> {
+        let inv_dt = self.inv_dt as f64;
+        Vector6::from_fn(|i, _| (u[i] - self.predicted[i] as f64) * inv_dt)
     }
 
     /// [`other_accel`](Self::other_accel) as linear and angular halves.
@@ -111,18 +108,12 @@ impl History {
         w: &Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let inv_dt = self.inv_dt as f64;
-        let (u, a) = (&self.u, &self.accel);
-        let d = |x: f64, i: usize| (x - u[i] as f64) * inv_dt - a[i] as f64;
+        let p = &self.predicted;
+        let d = |x: f64, i: usize| (x - p[i] as f64) * inv_dt;
         (
             Vector3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2)),
             Vector3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5)),
         )
-    }
-
-    /// `(u − u_prev)/dt − accel_prev`.
-    fn other_accel(&self, u: &Vector6<f64>) -> Vector6<f64> {
-        let inv_dt = self.inv_dt as f64;
-        Vector6::from_fn(|i, _| (u[i] - self.u[i] as f64) * inv_dt - self.accel[i] as f64)
     }
 }
 
