@@ -14,11 +14,16 @@ use support::scene;
 
 fn per_inducer(c: &mut Criterion) {
     let mut g = c.benchmark_group("drag_per_inducer");
-    for (name, strip) in [
-        ("lumped_closed_form", false),
-        ("lumped_plus_strip_newton", true),
+    // (name, bodies, strip, parallel): the Newton path on rayon's threads needs at least
+    // `PARALLEL_MIN_BODIES` Newton bodies, hence 2,048 in its two cases.
+    for (name, n, strip, parallel) in [
+        ("lumped_closed_form", 1000, false, false),
+        ("lumped_plus_strip_newton", 1000, true, false),
+        ("lumped_plus_strip_newton_2048_serial", 2048, true, false),
+        ("lumped_plus_strip_newton_2048_parallel", 2048, true, true),
     ] {
-        let (mut world, mut drag) = scene(1000, strip);
+        let (mut world, mut drag) = scene(n, strip);
+        drag.options.parallel = parallel;
         g.throughput(Throughput::Elements(drag.len() as u64));
         g.bench_function(name, |b| {
             b.iter(|| {

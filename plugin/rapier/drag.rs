@@ -15,8 +15,8 @@ use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
 use rayon::prelude::*;
 use smallvec::SmallVec;
 
-/// With [`SolveOptions::parallel`] set, scenes with at least this many bodies carrying inducers
-/// are solved on rayon's threads.
+/// With [`SolveOptions::parallel`] set, scenes with at least this many bodies on the Newton path
+/// solve those on rayon's threads.
 pub const PARALLEL_MIN_BODIES: usize = 1024;
 
 /// Error when adding an inducer or stepping drag, naming the field and what was expected.
@@ -142,6 +142,9 @@ pub struct DragInducerSet {
     outputs: Vec<GroupOutput>,
     /// The bodies carrying drag from an `apply` that `finish` has not taken out yet.
     pending: Vec<(RigidBodyHandle, Pending)>,
+    /// Bodies that got their first inducer since the last `step_world` (whose mass properties
+    /// rapier may not have computed yet).
+    new_bodies: Vec<RigidBodyHandle>,
     /// An inducer was removed since the last compaction of `groups`.
     removed_since_compaction: bool,
 }
@@ -231,6 +234,7 @@ impl DragInducerSet {
                 });
                 let g = (self.groups.len() - 1) as u32;
                 self.group_of.insert(body, g);
+                self.new_bodies.push(body);
                 g
             }
         };
@@ -361,10 +365,10 @@ impl DragInducerSet {
     /// gravity (times its gravity scale), enter the implicit solve as the known forces of the
     /// step. Call [`finish`](Self::finish) after the step.
     ///
-    /// rapier computes a new body's mass properties during its first step; until then its
-    /// inverse mass reads zero and its first drag step is explicit. Call
-    /// `RigidBody::recompute_mass_properties_from_colliders` after inserting a body that starts
-    /// fast ([`step_world`](Self::step_world) does it for you).
+    /// The solve reads the body's mass properties as rapier holds them (rapier 0.36 updates
+    /// them when a collider is attached). A dynamic body whose mass still reads zero gets an
+    /// explicit drag step; [`step_world`](Self::step_world) recomputes the mass properties of
+    /// such a body when it gets its first inducer.
     pub fn apply(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -411,75 +415,73 @@ impl DragInducerSet {
         };
         let (slots, groups, missing) = (&mut self.slots, &mut self.groups, &mut self.missing);
         let pending = &mut self.pending;
-        if self.options.parallel && groups.len() >= PARALLEL_MIN_BODIES {
-            // Read-only first, in parallel (each body's solve is independent, so the result is
-            // the same bit for bit), then one serial pass writing forces and telemetry.
+        let closed_form = self.options.integration == Integration::BackwardEuler;
+        let fast = |g: &BodyGroup| closed_form && g.lumped.is_some();
+        // The Newton path's bodies, solved ahead on rayon's threads when there are enough of
+        // them (read-only; each body's solve is independent, so the result is the same bit for
+        // bit); the closed-form bodies are cheaper to solve than to hand over, so they stay in
+        // the serial pass.
+        let outputs = &mut self.outputs;
+        outputs.clear();
+        let parallel = self.options.parallel
+            && groups.iter().filter(|g| !fast(g)).count() >= PARALLEL_MIN_BODIES;
+        if parallel {
             let (ro_slots, ro_bodies): (&[Slot], &RigidBodySet) = (slots, bodies);
-            let outputs = &mut self.outputs;
-            outputs.clear();
-            outputs.par_extend(groups.par_iter().map_init(Scratch::default, |scratch, g| {
-                solve_group(
-                    ro_bodies.get(g.body),
-                    g.history.as_ref(),
-                    g.lumped.as_ref(),
-                    &g.members,
-                    ro_slots,
-                    &inputs,
-                    scratch,
-                )
-            }));
-            for (group, out) in groups.iter_mut().zip(outputs.drain(..)) {
-                commit(group, out, slots, missing, bodies, pending, &mut report);
+            outputs.par_extend(groups.par_iter().filter(|g| !fast(g)).map_init(
+                Scratch::default,
+                |scratch, g| {
+                    solve_group(
+                        ro_bodies.get(g.body),
+                        g.history.as_ref(),
+                        &g.members,
+                        ro_slots,
+                        &inputs,
+                        scratch,
+                    )
+                },
+            ));
+        }
+        let mut solved_ahead = outputs.drain(..);
+        // Solve and write each body while it is in cache, fetching bodies a few ahead.
+        const AHEAD: usize = 2;
+        for gi in 0..groups.len() {
+            if let Some(next) = groups.get(gi + AHEAD) {
+                prefetch(bodies.get(next.body));
             }
-        } else {
-            // Solve and write each body while it is in cache, fetching bodies a few ahead.
-            const AHEAD: usize = 2;
-            let closed_form = self.options.integration == Integration::BackwardEuler;
-            for gi in 0..groups.len() {
-                if let Some(next) = groups.get(gi + AHEAD) {
-                    prefetch(bodies.get(next.body));
-                }
-                let group = &mut groups[gi];
-                if let (Some(face), true) = (group.lumped, closed_form) {
-                    // The fast path: no intermediate records.
-                    let mut spare = InducerTelemetry::default();
-                    let telemetry = match slots[face.slot as usize].entry.as_mut() {
-                        Some((_, t)) => t,
-                        None => &mut spare,
-                    };
-                    let Some(rb) = bodies.get(group.body) else {
-                        *telemetry = InducerTelemetry::default();
-                        mark_missing(group, missing, &mut report);
-                        continue;
-                    };
-                    match super::lumped::solve(rb, &mut group.history, &face, &inputs, telemetry) {
-                        LumpedOutcome::Solved(force, torque) => {
-                            write_drag(
-                                group.body,
-                                &force,
-                                &torque,
-                                1,
-                                bodies,
-                                pending,
-                                &mut report,
-                            );
-                        }
-                        LumpedOutcome::NonFinite => report.non_finite += 1,
-                        LumpedOutcome::Inactive => {}
-                    }
+            let group = &mut groups[gi];
+            if let (Some(face), true) = (group.lumped, closed_form) {
+                // The fast path: no intermediate records.
+                let mut spare = InducerTelemetry::default();
+                let telemetry = match slots[face.slot as usize].entry.as_mut() {
+                    Some((_, t)) => t,
+                    None => &mut spare,
+                };
+                let Some(rb) = bodies.get(group.body) else {
+                    *telemetry = InducerTelemetry::default();
+                    mark_missing(group, missing, &mut report);
                     continue;
+                };
+                match super::lumped::solve(rb, &mut group.history, &face, &inputs, telemetry) {
+                    LumpedOutcome::Solved(force, torque) => {
+                        write_drag(group.body, &force, &torque, 1, bodies, pending, &mut report);
+                    }
+                    LumpedOutcome::NonFinite => report.non_finite += 1,
+                    LumpedOutcome::Inactive => {}
                 }
-                let out = solve_group(
+                continue;
+            }
+            let out = match solved_ahead.next() {
+                Some(out) if parallel => out,
+                _ => solve_group(
                     bodies.get(group.body),
                     group.history.as_ref(),
-                    None,
                     &group.members,
                     slots,
                     &inputs,
                     &mut self.scratch,
-                );
-                commit(group, out, slots, missing, bodies, pending, &mut report);
-            }
+                ),
+            };
+            commit(group, out, slots, missing, bodies, pending, &mut report);
         }
         Ok(report)
     }
@@ -514,15 +516,16 @@ impl DragInducerSet {
     /// [`sync_multibody_link_velocities`](super::sync_multibody_link_velocities) (so that the next
     /// step's drag on a multibody link sees its end-of-step velocity), then advances `time_s`.
     ///
-    /// Bodies inserted since the last step, whose mass properties rapier has not computed yet,
-    /// get them computed first (see [`apply`](Self::apply)).
+    /// Bodies that got their first inducer since the last call get their mass properties
+    /// recomputed first if they read zero (see [`apply`](Self::apply)); the others are not
+    /// visited.
     pub fn step_world(&mut self, world: &mut PhysicsWorld) -> Result<ApplyReport, DragError> {
         let dt = world.integration_parameters.dt;
-        for group in &self.groups {
-            let stale = (world.bodies.get(group.body))
-                .is_some_and(|rb| rb.is_dynamic() && rb.mass() == 0.0);
-            if stale {
-                world.bodies[group.body].recompute_mass_properties_from_colliders(&world.colliders);
+        for body in self.new_bodies.drain(..) {
+            if let Some(rb) = world.bodies.get_mut(body) {
+                if rb.is_dynamic() && rb.mass() == 0.0 {
+                    rb.recompute_mass_properties_from_colliders(&world.colliders);
+                }
             }
         }
         let report = self.apply(&mut world.bodies, dt, world.gravity, self.time_s)?;
@@ -582,7 +585,6 @@ fn commit(
         }
     };
     match out.telemetry {
-        Telemetry::One(t) => write(0, t),
         Telemetry::Many(ts) => {
             for (i, t) in ts.into_iter().enumerate() {
                 write(i, t);

@@ -6,10 +6,8 @@ use rapier3d::dynamics::RigidBody;
 use rapier3d::math::Vector;
 
 use super::drag::Slot;
-use super::lumped::{local_frame, quat, rotate, LumpedFace, LumpedOutcome};
-use super::solve::{
-    solve_body, BodySolve, BodyState, InducerEval, Integration, PlacedInducer, SolveOptions,
-};
+use super::lumped::{local_frame, quat, rotate};
+use super::solve::{solve_body, BodySolve, BodyState, InducerEval, PlacedInducer, SolveOptions};
 use super::telemetry::InducerTelemetry;
 use crate::aero::{Air, WindField};
 
@@ -117,28 +115,13 @@ impl History {
     }
 }
 
-/// Telemetry of a body's inducers, without an allocation for the common single face.
+/// Telemetry of a body's inducers (the Newton path's), in member order.
 #[derive(Clone, Debug)]
 pub(crate) enum Telemetry {
+    /// Nothing applied: every inducer's telemetry is reset.
     None,
-    One(InducerTelemetry),
+    /// One per inducer.
     Many(Vec<InducerTelemetry>),
-}
-
-impl IntoIterator for Telemetry {
-    type Item = InducerTelemetry;
-    type IntoIter = std::iter::Chain<
-        std::option::IntoIter<InducerTelemetry>,
-        std::vec::IntoIter<InducerTelemetry>,
-    >;
-
-    fn into_iter(self) -> Self::IntoIter {
-        match self {
-            Telemetry::None => None.into_iter().chain(Vec::new()),
-            Telemetry::One(t) => Some(t).into_iter().chain(Vec::new()),
-            Telemetry::Many(v) => None.into_iter().chain(v),
-        }
-    }
 }
 
 #[inline]
@@ -203,7 +186,6 @@ const NON_FINITE: GroupOutput = GroupOutput {
 pub(crate) fn solve_group(
     rb: Option<&RigidBody>,
     history: Option<&History>,
-    lumped: Option<&LumpedFace>,
     members: &[u32],
     slots: &[Slot],
     inputs: &StepInputs<'_>,
@@ -218,23 +200,6 @@ pub(crate) fn solve_group(
     };
     if !rb.is_dynamic() || members.is_empty() {
         return INACTIVE;
-    }
-    if let (Some(face), Integration::BackwardEuler) = (lumped, inputs.options.integration) {
-        let (mut history, mut telemetry) = (history.copied(), InducerTelemetry::default());
-        let outcome = super::lumped::solve(rb, &mut history, face, inputs, &mut telemetry);
-        return match outcome {
-            LumpedOutcome::Inactive => INACTIVE,
-            LumpedOutcome::NonFinite => NON_FINITE,
-            LumpedOutcome::Solved(force, torque) => GroupOutput {
-                outcome: Outcome::Solved(BodySolve {
-                    wrench: Vector6::new(force.x, force.y, force.z, torque.x, torque.y, torque.z),
-                    iterations: 0,
-                    converged: true,
-                }),
-                telemetry: Telemetry::One(telemetry),
-                history,
-            },
-        };
     }
     let mut body = body_state(rb, inputs.gravity);
     let known_accel = body.force_accel(&Vector6::zeros());

@@ -32,10 +32,11 @@ pub struct SolveOptions {
     /// acceleration `|W F_k|`, so an impact or a velocity set by hand cannot steer the solve
     /// further than a steady constraint would. Default `true`.
     pub estimate_constraint_forces: bool,
-    /// Solve bodies on rayon's threads when at least
-    /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) carry inducers. The result is the
-    /// same bit for bit either way (each body's solve is independent). Worth it on an idle
-    /// multi-core machine; on a busy one the serial path (which prefetches bodies) is faster.
+    /// Solve the Newton path's bodies (more than one face, strips, lift) on rayon's threads,
+    /// ahead of the serial pass, when at least
+    /// [`PARALLEL_MIN_BODIES`](super::PARALLEL_MIN_BODIES) of them carry inducers. Bodies with
+    /// one lumped face stay in the serial pass: their closed form costs less than handing them
+    /// over. The result is the same bit for bit either way (each body's solve is independent).
     /// Default `false`.
     pub parallel: bool,
 }

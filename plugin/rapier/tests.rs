@@ -553,14 +553,16 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
     assert_eq!(drag.set_lift(h, None), Err(DragError::UnknownInducer));
 }
 
-/// Large scenes are solved on rayon's threads: the result is the same bit for bit.
+/// Large scenes solve their Newton-path bodies on rayon's threads: the result is the same bit
+/// for bit. Two thirds of the bodies carry a strip (Newton path, more than
+/// `PARALLEL_MIN_BODIES` of them), one third a lumped face (closed form, serial either way).
 #[test]
 fn parallel_and_serial_solves_are_bit_identical() {
     let run = |parallel: bool| {
         let mut world = PhysicsWorld::new();
         let mut drag = DragInducerSet::new();
         drag.options.parallel = parallel;
-        let n = PARALLEL_MIN_BODIES + 76;
+        let n = 2 * PARALLEL_MIN_BODIES;
         let bodies: Vec<_> = (0..n)
             .map(|i| {
                 let body = RigidBodyBuilder::dynamic()
@@ -570,7 +572,7 @@ fn parallel_and_serial_solves_are_bit_identical() {
                 let (h, _) = world.insert(body, ColliderBuilder::ball(0.05));
                 let face = Inducer {
                     area_m2: 1e-3,
-                    span_m: (i % 3 == 0).then_some(0.05),
+                    span_m: (i % 3 != 0).then_some(0.05),
                     ..Default::default()
                 };
                 drag.add(
@@ -669,4 +671,50 @@ fn multibody_link_velocities_are_end_of_step_after_step_world() {
             n as f32 * per_step
         );
     }
+}
+
+/// A body's first drag step is already implicit, whether it got its inducer before the first
+/// step or later: a light plate thrown at 40 m/s is braked below its start speed, not by an
+/// explicit force of the start speed (which would reverse it).
+#[test]
+fn a_new_body_is_braked_implicitly_from_its_first_step() {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    let mut drag = DragInducerSet::new();
+    let plate = |world: &mut PhysicsWorld, drag: &mut DragInducerSet| {
+        // Inserted into the sets directly (not through `PhysicsWorld::insert`).
+        let b = world
+            .bodies
+            .insert(RigidBodyBuilder::dynamic().linvel(Vector::new(0.0, 0.0, 40.0)));
+        let collider = ColliderBuilder::cuboid(0.1, 0.1, 0.0005).density(10.0);
+        world
+            .colliders
+            .insert_with_parent(collider, b, &mut world.bodies);
+        let face = Inducer {
+            area_m2: 0.04,
+            ..Default::default()
+        };
+        let h = drag.add(b, Pose::IDENTITY, face).unwrap();
+        (b, h)
+    };
+    let (first, h1) = plate(&mut world, &mut drag);
+    drag.step_world(&mut world).unwrap();
+    // Added after some steps: it is still visited once.
+    for _ in 0..3 {
+        drag.step_world(&mut world).unwrap();
+    }
+    let (second, h2) = plate(&mut world, &mut drag);
+    drag.step_world(&mut world).unwrap();
+    for (b, h) in [(first, h1), (second, h2)] {
+        let v = world.bodies[b].linvel().z;
+        assert!(v > 0.0 && v < 40.0, "speed {v}");
+        assert!(drag.telemetry(h).unwrap().power_w < 0.0);
+    }
+    // An explicit first step would have thrown the second plate backwards: c v² dt / m.
+    let m = world.bodies[second].mass() as f64;
+    let explicit_dv = 0.5 * 1.225 * 2.0 * 0.04 * 40.0 * 40.0 / m / 60.0;
+    assert!(
+        explicit_dv > 40.0,
+        "the test needs a stiff plate: Δv {explicit_dv}"
+    );
 }
