@@ -63,11 +63,17 @@
 //! - **Gyroscopic terms, damping and multibody joints are rapier's**: the solve uses the body's
 //!   world inverse inertia (zero on locked axes) but not `ω × Iω`, not linear or angular damping,
 //!   and treats a multibody link as a free body.
-//! - The wind is sampled once per step, at each inducer's origin, at the time passed to `apply`.
-//! - Each body's solve is f64; rapier is f32, so the applied force is rounded once at the end.
-//! - rapier computes a new body's mass properties in its first step; before it the body's inverse
-//!   mass reads zero and the solve degenerates to the explicit force for that one step
-//!   ([`DragInducerSet::step_world`] recomputes them first).
+//! - The wind is sampled once per step, at each inducer's origin, at the time passed to `apply`
+//!   (once for all inducers when [`WindField::uniform`](crate::aero::WindField::uniform) says it
+//!   is the same everywhere).
+//! - Each body's solve is f64, and so is the placing of its inducer frames (`X_body · X_local`);
+//!   rapier is f32, so the applied force is rounded once at the end.
+//! - A body with one lumped face and no lift takes the closed form, read straight from the
+//!   `RigidBody` (the fast path, `lumped.rs`); every other body the Newton path. The two agree
+//!   (test `newton_and_closed_form_agree_on_a_lumped_face`).
+//! - A dynamic body whose mass properties still read zero (rapier 0.36 computes them when a
+//!   collider is attached) degenerates to the explicit force for that step
+//!   ([`DragInducerSet::step_world`] recomputes them for bodies new since its last call).
 //! - rapier caps rotation at π/4 rad per step unless the body allows fast rotation
 //!   (`RigidBodyBuilder::allow_fast_rotation`): a fast tail needs it, or rapier clamps its speed
 //!   below the drag balance.
@@ -75,8 +81,8 @@
 //!   drag applied is the drag at the last iterate, which still dissipates on it. Non-converged
 //!   bodies are counted in [`ApplyReport::unconverged`].
 //! - With [`SolveOptions::parallel`] (off by default), scenes with [`PARALLEL_MIN_BODIES`] or
-//!   more bodies are solved on rayon's threads; every body's solve is independent, so results
-//!   are the same bit for bit.
+//!   more Newton-path bodies solve those on rayon's threads; every body's solve is independent,
+//!   so results are the same bit for bit.
 //!
 //! # Example
 //!
