@@ -601,8 +601,9 @@ fn parallel_and_serial_solves_are_bit_identical() {
 }
 
 /// A body at rest in still air gets no drag and is left alone: rapier can put it to sleep.
+/// Wind then wakes it: the face (normal `+z`) is pushed along the wind.
 #[test]
-fn a_resting_body_with_an_inducer_falls_asleep() {
+fn a_resting_body_with_an_inducer_falls_asleep_and_wind_wakes_it() {
     let mut world = PhysicsWorld::new();
     world.insert_collider(ColliderBuilder::cuboid(10.0, 0.1, 10.0), None);
     let (b, _) = world.insert(
@@ -615,6 +616,14 @@ fn a_resting_body_with_an_inducer_falls_asleep() {
         drag.step_world(&mut world).unwrap();
     }
     assert!(world.bodies[b].is_sleeping());
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
+    let z0 = world.bodies[b].translation().z;
+    drag.set_wind(Box::new(UniformWind(Vector3::new(0.0, 0.0, 20.0))));
+    for _ in 0..30 {
+        drag.step_world(&mut world).unwrap();
+    }
+    assert!(!world.bodies[b].is_sleeping());
+    assert!(world.bodies[b].translation().z > z0, "the wind moved it");
     assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
 }
 
@@ -717,4 +726,50 @@ fn a_new_body_is_braked_implicitly_from_its_first_step() {
         explicit_dv > 40.0,
         "the test needs a stiff plate: Δv {explicit_dv}"
     );
+}
+
+/// Wind that grows along `x`: `w = (0, 0, x)` m/s.
+struct ShearWind;
+
+impl WindField for ShearWind {
+    fn wind_at(&self, p: Vector3<f64>, _: f64) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, p.x)
+    }
+}
+
+/// On the closed-form path, a varying wind is sampled at each face's own origin (world): two
+/// resting plates at x = 2 m and x = −3 m, each with its face 1 m further along x, feel 3 m/s
+/// and −2 m/s of wind along their normals (a little less after the step: the face moves with
+/// the wind).
+#[test]
+fn a_varying_wind_is_sampled_at_each_face() {
+    let mut world = PhysicsWorld::new();
+    world.gravity = Vector::ZERO;
+    let mut drag = DragInducerSet::new();
+    drag.set_wind(Box::new(ShearWind));
+    let mut faces = Vec::new();
+    for x in [2.0f32, -3.0] {
+        let (b, _) = world.insert(
+            RigidBodyBuilder::dynamic().translation(Vector::new(x, 0.0, 0.0)),
+            ColliderBuilder::cuboid(0.1, 0.1, 0.005).density(2000.0),
+        );
+        // The face 1 m further along x than the body: the wind there is x + 1.
+        let face = Pose::translation(1.0, 0.0, 0.0);
+        faces.push((
+            x as f64 + 1.0,
+            drag.add(b, face, Inducer::default()).unwrap(),
+        ));
+    }
+    drag.step_world(&mut world).unwrap();
+    for (wind, h) in faces {
+        let t = drag.telemetry(h).unwrap();
+        // Relative to the air the face moves against the wind, slightly less after the step.
+        let rel = -t.normal_airspeed_m_s / wind;
+        assert!(
+            rel > 0.98 && rel <= 1.0,
+            "wind {wind}: normal airspeed {}",
+            t.normal_airspeed_m_s
+        );
+        assert!(t.force_world.z * wind > 0.0, "pushed along the wind");
+    }
 }
