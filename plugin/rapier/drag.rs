@@ -7,8 +7,10 @@ use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
-use super::gather::{solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry};
-use super::lumped::{LumpedFace, LumpedOutcome};
+use super::gather::{
+    solve_group, to_na, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry,
+};
+use super::lumped::{LocalFrame, LumpedFace, LumpedOutcome};
 use super::solve::{Integration, SolveOptions};
 use super::telemetry::{ApplyReport, InducerTelemetry};
 use crate::aero::{Air, FlatPlateLift, Inducer, InducerError, NoWind, WindField};
@@ -94,6 +96,8 @@ impl std::fmt::Debug for Atmosphere {
 pub(crate) struct Slot {
     generation: u32,
     pub(crate) entry: Option<(AttachedInducer, InducerTelemetry)>,
+    /// The inducer's frame relative to its body in f64 (derived from `frame_local` once).
+    pub(crate) frame: LocalFrame,
 }
 
 /// What drag found in and wrote into a body's user force and torque for the step in flight,
@@ -147,11 +151,6 @@ pub struct DragInducerSet {
     new_bodies: Vec<RigidBodyHandle>,
     /// An inducer was removed since the last compaction of `groups`.
     removed_since_compaction: bool,
-}
-
-#[inline]
-fn to_na(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
 #[inline]
@@ -209,15 +208,19 @@ impl DragInducerSet {
             inducer,
             lift: None,
         };
+        let frame = LocalFrame::of(&frame_local);
         let index = match self.free.pop() {
             Some(i) => {
-                self.slots[i as usize].entry = Some((attached, InducerTelemetry::default()));
+                let slot = &mut self.slots[i as usize];
+                slot.entry = Some((attached, InducerTelemetry::default()));
+                slot.frame = frame;
                 i
             }
             None => {
                 self.slots.push(Slot {
                     generation: 0,
                     entry: Some((attached, InducerTelemetry::default())),
+                    frame,
                 });
                 (self.slots.len() - 1) as u32
             }
@@ -300,8 +303,10 @@ impl DragInducerSet {
     fn refresh_group(&mut self, g: u32) {
         let group = &mut self.groups[g as usize];
         group.lumped = match group.members[..] {
-            [only] => (self.slots[only as usize].entry.as_ref())
-                .and_then(|(a, _)| LumpedFace::of(only, a)),
+            [only] => {
+                let slot = &self.slots[only as usize];
+                (slot.entry.as_ref()).and_then(|(a, _)| LumpedFace::of(only, a, &slot.frame))
+            }
             _ => None,
         };
     }
@@ -471,8 +476,8 @@ impl DragInducerSet {
                 continue;
             }
             let out = match solved_ahead.next() {
-                Some(out) if parallel => out,
-                _ => solve_group(
+                Some(out) => out,
+                None => solve_group(
                     bodies.get(group.body),
                     group.history.as_ref(),
                     &group.members,

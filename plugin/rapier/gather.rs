@@ -6,7 +6,7 @@ use rapier3d::dynamics::RigidBody;
 use rapier3d::math::Vector;
 
 use super::drag::Slot;
-use super::lumped::{local_frame, quat, rotate};
+use super::lumped::{quat, rotate};
 use super::solve::{solve_body, BodySolve, BodyState, InducerEval, PlacedInducer, SolveOptions};
 use super::telemetry::InducerTelemetry;
 use crate::aero::{Air, WindField};
@@ -67,16 +67,9 @@ pub(crate) struct History {
 }
 
 impl History {
-    fn new(u: &Vector6<f64>, accel: &Vector6<f64>, dt: f64) -> Self {
-        Self {
-            predicted: std::array::from_fn(|i| (u[i] + accel[i] * dt) as f32),
-            inv_dt: (1.0 / dt) as f32,
-        }
-    }
-
-    /// [`new`](Self::new) from the linear and angular halves.
+    /// From the start-of-step twist `(v, ω)` and the acceleration the applied forces gave it.
     #[inline(always)]
-    pub(crate) fn new3(
+    pub(crate) fn new(
         v: &Vector3<f64>,
         w: &Vector3<f64>,
         a_lin: &Vector3<f64>,
@@ -92,26 +85,33 @@ impl History {
         }
     }
 
-    /// `(u − u_predicted)/dt`: what the forces outside the solve did.
-    fn other_accel(&self, u: &Vector6<f64>) -> Vector6<f64> {
-        let inv_dt = self.inv_dt as f64;
-        Vector6::from_fn(|i, _| (u[i] - self.predicted[i] as f64) * inv_dt)
-    }
-
-    /// [`other_accel`](Self::other_accel) as linear and angular halves.
+    /// What the forces outside the solve did, `(u − u_predicted)/dt`, linear and angular. A
+    /// steady constraint at most cancels what the known forces would do (acceleration
+    /// `known_lin`, `known_ang`); bounding the estimate by that keeps an impact or a velocity
+    /// set by hand from steering the solve (zero if the estimate is not finite).
     #[inline(always)]
-    pub(crate) fn other_accel3(
+    pub(crate) fn capped_other_accel(
         &self,
         v: &Vector3<f64>,
         w: &Vector3<f64>,
+        known_lin: &Vector3<f64>,
+        known_ang: &Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let inv_dt = self.inv_dt as f64;
         let p = &self.predicted;
         let d = |x: f64, i: usize| (x - p[i] as f64) * inv_dt;
-        (
-            Vector3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2)),
-            Vector3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5)),
-        )
+        let ol = Vector3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2));
+        let oa = Vector3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5));
+        let bound2 = known_lin.norm_squared() + known_ang.norm_squared();
+        let norm2 = ol.norm_squared() + oa.norm_squared();
+        if norm2 <= bound2 {
+            (ol, oa)
+        } else if norm2.is_finite() {
+            let k = (bound2 / norm2).sqrt();
+            (ol * k, oa * k)
+        } else {
+            (Vector3::zeros(), Vector3::zeros())
+        }
     }
 }
 
@@ -124,8 +124,18 @@ pub(crate) enum Telemetry {
     Many(Vec<InducerTelemetry>),
 }
 
-#[inline]
-fn to_na(v: Vector) -> Vector3<f64> {
+/// The linear and angular halves of a twist or wrench.
+#[inline(always)]
+fn halves(x: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        x.fixed_rows::<3>(0).into_owned(),
+        x.fixed_rows::<3>(3).into_owned(),
+    )
+}
+
+/// An f32 rapier vector in f64.
+#[inline(always)]
+pub(crate) fn to_na(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
@@ -202,31 +212,28 @@ pub(crate) fn solve_group(
         return INACTIVE;
     }
     let mut body = body_state(rb, inputs.gravity);
-    let known_accel = body.force_accel(&Vector6::zeros());
     if let (Some(h), true) = (history, inputs.options.estimate_constraint_forces) {
-        // A steady constraint at most cancels what the known forces would do; bounding the
-        // estimate by that keeps an impact or a velocity set by hand from steering the solve.
-        let other = h.other_accel(&body.u);
-        let bound2 = known_accel.norm_squared();
-        let norm2 = other.norm_squared();
-        if norm2 <= bound2 {
-            body.other_accel = other;
-        } else if norm2.is_finite() {
-            body.other_accel = other * (bound2 / norm2).sqrt();
-        }
+        let ((v, w), (k_lin, k_ang)) = (
+            halves(&body.u),
+            halves(&body.force_accel(&Vector6::zeros())),
+        );
+        let (ol, oa) = h.capped_other_accel(&v, &w, &k_lin, &k_ang);
+        body.other_accel = Vector6::new(ol.x, ol.y, ol.z, oa.x, oa.y, oa.z);
     }
     let com = to_na(rb.center_of_mass());
     let pose = rb.position();
     let q = quat(pose);
     let p_body = to_na(pose.translation);
-    let attached = |m: u32| slots[m as usize].entry.as_ref().map(|(a, _)| a);
+    let attached = |m: u32| {
+        let slot = &slots[m as usize];
+        slot.entry.as_ref().map(|(a, _)| (a, &slot.frame))
+    };
 
     scratch.placed.clear();
-    for a in members.iter().filter_map(|&m| attached(m)) {
+    for (a, local) in members.iter().filter_map(|&m| attached(m)) {
         // The frame in f64 (as the fast path places it): `X_body · X_local`.
-        let (t_local, [c0, c1, c2]) = local_frame(&a.frame_local);
-        let origin = p_body + rotate(&q, &t_local);
-        let rot = Matrix3::from_columns(&[rotate(&q, &c0), rotate(&q, &c1), rotate(&q, &c2)]);
+        let origin = p_body + rotate(&q, &local.origin);
+        let rot = Matrix3::from_columns(&local.axes.map(|axis| rotate(&q, &axis)));
         scratch.placed.push(PlacedInducer {
             inducer: a.inducer,
             lift: a.lift,
@@ -270,10 +277,10 @@ pub(crate) fn solve_group(
     GroupOutput {
         outcome: Outcome::Solved(solved),
         telemetry: Telemetry::Many(scratch.evals.iter().map(telemetry_of).collect()),
-        history: Some(History::new(
-            &body.u,
-            &body.force_accel(&solved.wrench),
-            inputs.dt,
-        )),
+        history: Some({
+            let ((v, w), (a_lin, a_ang)) =
+                (halves(&body.u), halves(&body.force_accel(&solved.wrench)));
+            History::new(&v, &w, &a_lin, &a_ang, inputs.dt)
+        }),
     }
 }

@@ -5,10 +5,10 @@
 
 use nalgebra::Vector3;
 use rapier3d::dynamics::RigidBody;
-use rapier3d::math::{Pose, Vector};
+use rapier3d::math::Pose;
 
 use super::drag::AttachedInducer;
-use super::gather::{History, StepInputs};
+use super::gather::{to_na, History, StepInputs};
 use super::telemetry::InducerTelemetry;
 
 /// A lumped face in its body's frame, cached when the inducer is attached: f64, so that placing
@@ -28,33 +28,44 @@ pub(crate) struct LumpedFace {
 }
 
 impl LumpedFace {
-    /// The face of `attached` if it is lumped and drag-only.
-    pub fn of(slot: u32, attached: &AttachedInducer) -> Option<Self> {
+    /// The face of `attached` (its frame `local`) if it is lumped and drag-only.
+    pub fn of(slot: u32, attached: &AttachedInducer, local: &LocalFrame) -> Option<Self> {
         if attached.inducer.span_m.is_some() || attached.lift.is_some() {
             return None;
         }
-        let (origin_local, rot) = local_frame(&attached.frame_local);
         let i = &attached.inducer;
         Some(Self {
             slot,
-            origin_local,
-            normal_local: rot[2],
+            origin_local: local.origin,
+            normal_local: local.axes[2],
             cda_front: i.cd.front * i.area_m2,
             cda_back: i.cd.back * i.area_m2,
         })
     }
 }
 
-/// A pose's translation and the three columns of its rotation, f64.
-pub(crate) fn local_frame(pose: &Pose) -> (Vector3<f64>, [Vector3<f64>; 3]) {
-    let t = pose.translation;
-    let q = quat(pose);
-    let cols = [
-        rotate(&q, &Vector3::x()),
-        rotate(&q, &Vector3::y()),
-        rotate(&q, &Vector3::z()),
-    ];
-    (Vector3::new(t.x as f64, t.y as f64, t.z as f64), cols)
+/// An inducer frame relative to its body, f64, derived once when the inducer is attached.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LocalFrame {
+    /// Origin, m.
+    pub origin: Vector3<f64>,
+    /// The three axes (columns of the rotation); `axes[2]` is the face normal.
+    pub axes: [Vector3<f64>; 3],
+}
+
+impl LocalFrame {
+    /// `pose` in f64.
+    pub fn of(pose: &Pose) -> Self {
+        let q = quat(pose);
+        Self {
+            origin: to_na(pose.translation),
+            axes: [
+                rotate(&q, &Vector3::x()),
+                rotate(&q, &Vector3::y()),
+                rotate(&q, &Vector3::z()),
+            ],
+        }
+    }
 }
 
 /// A pose's unit quaternion as `(x, y, z, w)`, f64.
@@ -70,11 +81,6 @@ pub(crate) fn rotate(q: &[f64; 4], v: &Vector3<f64>) -> Vector3<f64> {
     let qv = Vector3::new(q[0], q[1], q[2]);
     let t = qv.cross(v) * 2.0;
     v + t * q[3] + qv.cross(&t)
-}
-
-#[inline(always)]
-fn to_na(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
 /// What became of a body on the fast path.
@@ -176,20 +182,10 @@ fn solve_inner(
     // The known forces' acceleration `W F_k`, and the others' from the last step.
     let ka_lin = inv_m.component_mul(&fk);
     let ka_ang = inv_i(&tk);
-    let (mut o_lin, mut o_ang) = (Vector3::zeros(), Vector3::zeros());
-    if let (Some(h), true) = (history.as_ref(), inputs.options.estimate_constraint_forces) {
-        // A steady constraint at most cancels what the known forces would do; bounding the
-        // estimate by that keeps an impact or a velocity set by hand from steering the solve.
-        let (ol, oa) = h.other_accel3(&v, &w);
-        let bound2 = ka_lin.norm_squared() + ka_ang.norm_squared();
-        let norm2 = ol.norm_squared() + oa.norm_squared();
-        if norm2 <= bound2 {
-            (o_lin, o_ang) = (ol, oa);
-        } else if norm2.is_finite() {
-            let k = (bound2 / norm2).sqrt();
-            (o_lin, o_ang) = (ol * k, oa * k);
-        }
-    }
+    let (o_lin, o_ang) = match (history.as_ref(), inputs.options.estimate_constraint_forces) {
+        (Some(h), true) => h.capped_other_accel(&v, &w, &ka_lin, &ka_ang),
+        _ => (Vector3::zeros(), Vector3::zeros()),
+    };
     // The face's generalised direction `g = (n, r × n)`: the drag is `f g`.
     let rxn = r.cross(&n);
     let uf_lin = v + (ka_lin + o_lin) * dt;
@@ -217,7 +213,7 @@ fn solve_inner(
         torque_com_world: torque,
         power_w: f * s,
     };
-    *history = Some(History::new3(
+    *history = Some(History::new(
         &v,
         &w,
         &(ka_lin + da_lin),
