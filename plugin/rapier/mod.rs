@@ -111,6 +111,7 @@
 
 mod drag;
 mod gather;
+pub mod inertia;
 mod lumped;
 pub mod monopod;
 mod multibody;
@@ -125,6 +126,7 @@ mod tests_tail;
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
 };
+pub use inertia::{set_body_mass_properties, BodyMassProperties, InertiaError, TrueMassProperties};
 pub use multibody::sync_multibody_link_velocities;
 pub use solve::{Integration, SolveOptions};
 pub use telemetry::{ApplyReport, InducerTelemetry};
