@@ -43,10 +43,10 @@
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="0.02"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+      <inertia ixx="1.8e-6" ixy="0" ixz="0" iyy="1.8e-6" iyz="0" izz="1.8e-6"/>
     </inertial>
     <visual>
-      <geometry><sphere radius="0.006"/></geometry>
+      <geometry><sphere radius="0.015"/></geometry>
       <material name="body"/>
     </visual>
   </link>

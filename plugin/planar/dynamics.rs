@@ -113,6 +113,7 @@ impl PlanarModel {
             leg_mass_kg: 0.0,
             leg_half_length_m: 1.0,
             body_mass_kg: 1.0,
+            body_pitch_inertia_kg_m2: 0.0,
             gravity_m_s2: 0.0,
             tail,
             equations: EquationSet::Corrected,

@@ -78,8 +78,12 @@ pub struct RobotParams {
     pub leg_mass_kg: f64,
     /// Half leg length `l1`, m (the leg is `2 l1` long).
     pub leg_half_length_m: f64,
-    /// Body point mass `m3`, kg, at the top of the leg.
+    /// Body mass `m3`, kg, its centre at the top of the leg.
     pub body_mass_kg: f64,
+    /// The body's own pitch moment about its centre, kg·m² (`2/5 m3 r²` for a solid sphere);
+    /// 0 is the paper's point mass. It adds to `Jb` (corrected equations only; the printed ones
+    /// have no such term).
+    pub body_pitch_inertia_kg_m2: f64,
     /// Gravitational acceleration `g`, m/s². Default 9.81.
     pub gravity_m_s2: f64,
     /// The tail.
@@ -209,6 +213,12 @@ impl RobotParams {
             "a finite mass >= 0 kg",
         )?;
         finite(
+            "robot.body_pitch_inertia_kg_m2",
+            self.body_pitch_inertia_kg_m2,
+            self.body_pitch_inertia_kg_m2 >= 0.0,
+            "a finite moment >= 0 kg m^2",
+        )?;
+        finite(
             "robot.gravity_m_s2",
             self.gravity_m_s2,
             self.gravity_m_s2 >= 0.0,
@@ -232,7 +242,9 @@ impl RobotParams {
         let t = &self.tail;
         match self.equations {
             EquationSet::Corrected => {
-                4.0 / 3.0 * m1 * l1 * l1 + 4.0 * (t.carried_mass_kg() + m3) * l1 * l1
+                4.0 / 3.0 * m1 * l1 * l1
+                    + 4.0 * (t.carried_mass_kg() + m3) * l1 * l1
+                    + self.body_pitch_inertia_kg_m2
             }
             EquationSet::AsPrinted => {
                 let l2 = t.half_length_m;

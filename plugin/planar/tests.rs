@@ -33,6 +33,7 @@ fn robot(tail: TailParams) -> RobotParams {
         leg_mass_kg: 0.0,
         leg_half_length_m: 0.0406,
         body_mass_kg: 0.020,
+        body_pitch_inertia_kg_m2: 0.0,
         gravity_m_s2: 9.81,
         tail,
         equations: EquationSet::Corrected,

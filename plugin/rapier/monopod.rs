@@ -118,6 +118,9 @@ pub struct MonopodOptions {
     /// start), so the inducers see only the tail's spin `ω × r`: the planar model's assumption.
     /// Default `false`: the full airspeed, including the body's own motion (the physics).
     pub spin_only_airspeed: bool,
+    /// Fuse the links joined by fixed joints (foot, leg, body) into one rigid body
+    /// ([`LoadOptions::fuse_fixed_links`]). Default `true`.
+    pub fuse_fixed_links: bool,
 }
 
 impl Default for MonopodOptions {
@@ -138,6 +141,7 @@ impl Default for MonopodOptions {
             pushes: Vec::new(),
             fall_tilt_deg: None,
             spin_only_airspeed: false,
+            fuse_fixed_links: true,
         }
     }
 }
@@ -184,6 +188,8 @@ pub struct MonopodSim {
     tail: RigidBodyHandle,
     foot: Option<ColliderHandle>,
     foot_start: Vector,
+    /// The foot (the root link's origin) in the leg's body frame.
+    foot_in_body: Vector,
     options: MonopodOptions,
     steps: u64,
     theta2: f64,
@@ -263,11 +269,19 @@ impl MonopodSim {
                 "a finite impulse in N s",
             )?;
         }
+        if o.base == BaseMode::Fixed {
+            return Err(MonopodError::Structure {
+                file: file.to_string(),
+                message: "a balancing monopod needs a pinned or contact base, not a fixed one"
+                    .into(),
+            });
+        }
         let load = LoadOptions {
             base: o.base,
             initial_pitch_rad: -o.correction_deg.to_radians(),
             friction: o.friction,
             ground_half_extent_m: o.pillar_half_width_m,
+            fuse_fixed_links: o.fuse_fixed_links,
         };
         let mut robot = urdf::load_str(xml, file, &load)?;
         let derived = robot.planar(o.air)?;
@@ -305,7 +319,16 @@ impl MonopodSim {
             .links
             .get(&robot.root_link)
             .and_then(|l| l.colliders.first().copied());
-        let foot_start = robot.world.bodies[leg].translation();
+        let foot_in_body = robot.links[&robot.root_link]
+            .pose_in_body
+            .translation
+            .vector;
+        let foot_in_body = Vector::new(
+            foot_in_body.x as Real,
+            foot_in_body.y as Real,
+            foot_in_body.z as Real,
+        );
+        let foot_start = robot.world.bodies[leg].position() * foot_in_body;
         let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
         let tighter = |a: Option<f64>, b: Option<f64>| match (a, b) {
             (Some(x), Some(y)) => Some(x.min(y)),
@@ -319,7 +342,7 @@ impl MonopodSim {
         let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(
             match o.base {
                 BaseMode::Pinned => 150.0f64,
-                BaseMode::Contact => 100.0,
+                BaseMode::Contact | BaseMode::Fixed => 100.0,
             }
             .max(o.correction_deg + 10.0),
         );
@@ -334,6 +357,7 @@ impl MonopodSim {
             tail,
             foot,
             foot_start,
+            foot_in_body,
             fall_tilt_rad: fall_tilt_deg.to_radians(),
             options,
             steps: 0,
@@ -397,7 +421,7 @@ impl MonopodSim {
     fn foot_sample(&self) -> FootSample {
         let b = &self.robot.world.bodies;
         let leg = &b[self.leg];
-        let p = leg.translation() - self.foot_start;
+        let p = leg.position() * self.foot_in_body - self.foot_start;
         let z = leg.position().rotation * Vector::Z;
         let x = leg.position().rotation * Vector::X;
         let mut out = FootSample {

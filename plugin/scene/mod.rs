@@ -659,6 +659,7 @@ impl Scene {
                 pushes,
                 fall_tilt_deg: r.fall_tilt_deg,
                 spin_only_airspeed: r.airspeed == Some(AirspeedSection::SpinOnly),
+                ..defaults
             },
         })
     }
@@ -794,6 +795,8 @@ impl Scene {
             )?,
             body_mass_kg: body_mass,
             gravity_m_s2: c.num("robot.gravity_m_s2", r.gravity_m_s2, 9.81, 0.0, false)?,
+            // The paper's body is a point mass.
+            body_pitch_inertia_kg_m2: 0.0,
             tail,
             equations: r.equations.unwrap_or(set.equations()),
         })

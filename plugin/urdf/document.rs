@@ -64,8 +64,58 @@ pub struct LinkDesc {
     pub inertial: Option<Inertial>,
     /// Number of `<visual>` elements.
     pub visuals: usize,
-    /// Number of `<collision>` elements.
-    pub collisions: usize,
+    /// Its `<collision>` elements, in file order (any order among the link's other elements).
+    pub collisions: Vec<CollisionDesc>,
+    /// Where it is declared.
+    pub at: Location,
+}
+
+/// A `<geometry>`: a primitive (m) or a mesh file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// `<box size>`: full edge lengths along x, y, z.
+    Box {
+        /// Edge lengths, m.
+        size: [f64; 3],
+    },
+    /// `<cylinder radius length>`, its axis along z.
+    Cylinder {
+        /// Radius, m.
+        radius: f64,
+        /// Length, m.
+        length: f64,
+    },
+    /// `<sphere radius>`.
+    Sphere {
+        /// Radius, m.
+        radius: f64,
+    },
+    /// `<capsule radius length>` (ROS 2 URDF), its axis along z; `length` between the caps' centres.
+    Capsule {
+        /// Radius, m.
+        radius: f64,
+        /// Length of the cylindrical part, m.
+        length: f64,
+    },
+    /// `<mesh filename scale>`: a path (`package://PKG/...`, `file://...`, or relative to the
+    /// URDF's folder) and a scale per axis.
+    Mesh {
+        /// The filename as written.
+        filename: String,
+        /// Scale along x, y, z. Default `1 1 1`.
+        scale: [f64; 3],
+    },
+}
+
+/// A link's `<collision>`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionDesc {
+    /// Its `name` attribute, if any.
+    pub name: Option<String>,
+    /// The shape's frame in the link frame.
+    pub origin: Origin,
+    /// The shape; `None` for an empty `<geometry/>` (which the loader skips with a warning).
+    pub geometry: Option<Geometry>,
     /// Where it is declared.
     pub at: Location,
 }
@@ -132,6 +182,8 @@ pub struct JointDesc {
     pub effort_limit: Option<f64>,
     /// `<limit velocity>`, rad/s or m/s, if given.
     pub velocity_limit: Option<f64>,
+    /// `<limit lower upper>` of a `revolute` or `prismatic` joint, rad or m (enforced by rapier).
+    pub position_limits: Option<[f64; 2]>,
     /// Where it is declared.
     pub at: Location,
 }
@@ -301,6 +353,80 @@ fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
     }))
 }
 
+fn read_collision(cx: &Ctx, c: Node) -> Result<CollisionDesc, UrdfError> {
+    let positive = |n: Node, a: &str| cx.number(n, a, None, |x| x > 0.0, "a finite size > 0 m");
+    let geometry = match urdf_children(c, "geometry").next() {
+        None => None,
+        Some(g) => {
+            let shape = g
+                .children()
+                .find(|n| n.is_element() && n.tag_name().namespace().is_none());
+            match shape {
+                None => None,
+                Some(s) => Some(match s.tag_name().name() {
+                    "box" => {
+                        let size = cx.vec3(s, "size", [f64::NAN; 3])?;
+                        if !size.iter().all(|&x| x >= 0.0) {
+                            return Err(cx.attr_err(
+                                s,
+                                "size",
+                                s.attribute("size").unwrap_or(""),
+                                "three finite sizes >= 0 m",
+                            ));
+                        }
+                        Geometry::Box { size }
+                    }
+                    "cylinder" => Geometry::Cylinder {
+                        radius: positive(s, "radius")?,
+                        length: cx.number(
+                            s,
+                            "length",
+                            None,
+                            |x| x >= 0.0,
+                            "a finite length >= 0 m",
+                        )?,
+                    },
+                    "capsule" => Geometry::Capsule {
+                        radius: positive(s, "radius")?,
+                        length: cx.number(
+                            s,
+                            "length",
+                            None,
+                            |x| x >= 0.0,
+                            "a finite length >= 0 m",
+                        )?,
+                    },
+                    "sphere" => Geometry::Sphere {
+                        radius: positive(s, "radius")?,
+                    },
+                    "mesh" => {
+                        let scale = cx.vec3(s, "scale", [1.0; 3])?;
+                        Geometry::Mesh {
+                            filename: cx.required(s, "filename")?.to_string(),
+                            scale,
+                        }
+                    }
+                    other => {
+                        return Err(UrdfError::Element {
+                            at: cx.at_node(s),
+                            element: other.to_string(),
+                            message:
+                                "unknown geometry (known: box, cylinder, sphere, capsule, mesh)"
+                                    .into(),
+                        })
+                    }
+                }),
+            }
+        }
+    };
+    Ok(CollisionDesc {
+        name: c.attribute("name").map(str::to_string),
+        origin: cx.origin(c)?,
+        geometry,
+        at: cx.at_node(c),
+    })
+}
+
 fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
     let name = cx.required(j, "name")?.to_string();
     let ty = cx.required(j, "type")?;
@@ -356,7 +482,7 @@ fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
             "a finite friction >= 0",
         )?;
     }
-    let (mut effort_limit, mut velocity_limit) = (None, None);
+    let (mut effort_limit, mut velocity_limit, mut position_limits) = (None, None, None);
     if let Some(l) = urdf_children(j, "limit").next() {
         if l.attribute("effort").is_some() {
             effort_limit =
@@ -369,8 +495,18 @@ fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
             |x| x >= 0.0,
             "a finite velocity >= 0 (required by URDF)",
         )?);
-        for b in ["lower", "upper"] {
-            cx.number(l, b, Some(0.0), |_| true, "a finite limit")?;
+        let lower = cx.number(l, "lower", Some(0.0), |_| true, "a finite limit")?;
+        let upper = cx.number(l, "upper", Some(0.0), |_| true, "a finite limit")?;
+        if matches!(kind, JointKind::Revolute | JointKind::Prismatic) {
+            if upper < lower {
+                return Err(cx.attr_err(
+                    l,
+                    "upper",
+                    l.attribute("upper").unwrap_or(""),
+                    "an upper limit >= the lower limit",
+                ));
+            }
+            position_limits = Some([lower, upper]);
         }
     } else if kind == JointKind::Revolute || kind == JointKind::Prismatic {
         return Err(UrdfError::Element {
@@ -390,6 +526,7 @@ fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
         friction,
         effort_limit,
         velocity_limit,
+        position_limits,
         at: cx.at_node(j),
     })
 }
@@ -485,7 +622,9 @@ impl UrdfDocument {
             out.links.push(LinkDesc {
                 inertial: read_inertial(&cx, link)?,
                 visuals: urdf_children(link, "visual").count(),
-                collisions: urdf_children(link, "collision").count(),
+                collisions: urdf_children(link, "collision")
+                    .map(|c| read_collision(&cx, c))
+                    .collect::<Result<_, _>>()?,
                 at: cx.at_node(link),
                 name,
             });
@@ -566,8 +705,30 @@ impl UrdfDocument {
                 }
             }
         }
-        // The root moves (pinned or free): it, or a link fixed to it, must carry mass.
-        let root_link = roots[0];
+        for j in self.joints.iter().filter(|j| j.kind != JointKind::Fixed) {
+            let Some(child) = self.link(&j.child) else {
+                continue;
+            };
+            if !child.inertial.is_some_and(|i| i.mass_kg > 0.0) {
+                return Err(UrdfError::MissingInertial {
+                    at: child.at.clone(),
+                    link: child.name.clone(),
+                    why: format!("child of the {:?} joint `{}`", j.kind, j.name).to_lowercase(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that the root link, or a link fixed to it, has mass: needed when the root moves
+    /// (pinned or free-floating), not when it is bolted to the world.
+    pub fn check_movable_root(&self) -> Result<(), UrdfError> {
+        let Some(root_link) = self.root_link() else {
+            return Err(UrdfError::Tree {
+                file: self.file.clone(),
+                message: "no root link".into(),
+            });
+        };
         let has_mass = |l: &LinkDesc| l.inertial.is_some_and(|i| i.mass_kg > 0.0);
         let mut group = vec![root_link.name.as_str()];
         let mut k = 0;
@@ -587,16 +748,6 @@ impl UrdfDocument {
                 why: "it is the root, pinned or free-floating, and no link fixed to it has mass"
                     .into(),
             });
-        }
-        for j in self.joints.iter().filter(|j| j.kind != JointKind::Fixed) {
-            let child = self.link(&j.child).unwrap_or(root_link);
-            if !child.inertial.is_some_and(|i| i.mass_kg > 0.0) {
-                return Err(UrdfError::MissingInertial {
-                    at: child.at.clone(),
-                    link: child.name.clone(),
-                    why: format!("child of the {:?} joint `{}`", j.kind, j.name).to_lowercase(),
-                });
-            }
         }
         Ok(())
     }

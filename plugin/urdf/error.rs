@@ -137,6 +137,28 @@ pub enum UrdfError {
         /// What does not fit.
         message: String,
     },
+    /// A `<mesh>` file that cannot be found or read.
+    #[error("{at}: link `{link}`: mesh `{filename}`: {message}")]
+    Mesh {
+        /// Where the `<collision>` is declared.
+        at: Location,
+        /// The link.
+        link: String,
+        /// The filename as written in the URDF.
+        filename: String,
+        /// What went wrong (the paths tried, or the reader's error).
+        message: String,
+    },
+    /// A link's mass properties that rapier cannot take (e.g. non-finite after composition).
+    #[error("{file}: link group `{group}`: {source}")]
+    Inertia {
+        /// The file.
+        file: String,
+        /// The rigid body's group (its root link).
+        group: String,
+        /// Why.
+        source: crate::rapier::InertiaError,
+    },
     /// The base (pin or ground) cannot be built for this robot.
     #[error("{file}: base: {message}")]
     Base {

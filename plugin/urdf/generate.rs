@@ -94,7 +94,15 @@ pub struct MonopodSpec {
     pub leg_radius_m: f64,
     /// Tail rod radius (visual, and its axial inertia), m. Default 0.0015.
     pub tail_radius_m: f64,
+    /// Radius of the body, a uniform solid sphere (`I = 2/5 m3 r²` about every axis), m; 0 makes
+    /// it the paper's point mass. Default [`REFERENCE_BODY_RADIUS_M`] (1.5 cm: a 20 g body of
+    /// about 1.4 g/cm³, plastic and electronics).
+    pub body_radius_m: f64,
 }
+
+/// Reference body radius, m: a 20 g sphere of 1.5 cm radius has a mean density of 1.4 g/cm³ and a
+/// moment `2/5 m r² = 1.8e-6` kg·m² (1.4 % of the reference `Jb`).
+pub const REFERENCE_BODY_RADIUS_M: f64 = 0.015;
 
 impl Default for MonopodSpec {
     fn default() -> Self {
@@ -114,6 +122,7 @@ impl Default for MonopodSpec {
             foot_width_m: 0.03,
             leg_radius_m: 0.002,
             tail_radius_m: 0.0015,
+            body_radius_m: REFERENCE_BODY_RADIUS_M,
         }
     }
 }
@@ -176,6 +185,11 @@ impl MonopodSpec {
         }
     }
 
+    /// The body's moment about its centre (every axis), kg·m²: `2/5 m3 r²`.
+    pub fn body_pitch_inertia_kg_m2(&self) -> f64 {
+        0.4 * self.body_mass_kg * self.body_radius_m * self.body_radius_m
+    }
+
     /// Distance from the axle to each inducer's centre, m.
     pub fn inducer_lever_m(&self) -> f64 {
         self.tail_half_length_m - 0.5 * self.inducer_span_m.unwrap_or(0.0)
@@ -192,6 +206,13 @@ impl MonopodSpec {
         positive("--foot-width", self.foot_width_m)?;
         positive("--leg-radius", self.leg_radius_m)?;
         positive("--tail-radius", self.tail_radius_m)?;
+        if !(self.body_radius_m.is_finite() && self.body_radius_m >= 0.0) {
+            return Err(UrdfError::Option {
+                option: "--body-radius",
+                value: self.body_radius_m,
+                expected: "a finite radius >= 0 m (0: a point mass)",
+            });
+        }
         if self.tail == MonopodTail::Aerotail {
             positive("--inducer-area", self.inducer_area_m2)?;
             positive("--cd-front", self.cd_front)?;
@@ -231,6 +252,7 @@ impl MonopodSpec {
             leg_mass_kg: self.leg_mass_kg,
             leg_half_length_m: self.leg_half_length(),
             body_mass_kg: self.body_mass_kg,
+            body_pitch_inertia_kg_m2: self.body_pitch_inertia_kg_m2(),
             gravity_m_s2: 9.81,
             tail: TailParams {
                 kind: match self.tail {
@@ -340,7 +362,7 @@ impl MonopodSpec {
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <mass value="{m3}"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+      <inertia ixx="{ib}" ixy="0" ixz="0" iyy="{ib}" iyz="0" izz="{ib}"/>
     </inertial>
     <visual>
       <geometry><sphere radius="{rb}"/></geometry>
@@ -356,7 +378,12 @@ impl MonopodSpec {
   </joint>"#,
             h = num(self.leg_length_m),
             m3 = num(m3),
-            rb = num(0.006),
+            ib = num(self.body_pitch_inertia_kg_m2()),
+            rb = num(if self.body_radius_m > 0.0 {
+                self.body_radius_m
+            } else {
+                0.006
+            }),
         );
         let _ = writeln!(
             w,

@@ -1,21 +1,23 @@
-//! A URDF into rapier: bodies, colliders and multibody joints through rapier3d-urdf, the base
-//! (a pin or a ground), the joint damping and friction rapier3d-urdf drops, and the inducers
-//! resolved to bodies.
+//! A URDF into rapier: one body per group of links joined by fixed joints (or per link), true
+//! mass properties, colliders (primitives and mesh hulls), multibody joints with limits and
+//! `<dynamics>`, the base (a pin, a ground, or bolted down), and the inducers resolved to bodies.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use nalgebra::Isometry3;
 use rapier3d::math::{Pose, Real, Rotation, Vector};
 use rapier3d::prelude::{
-    ColliderBuilder, ColliderHandle, MultibodyJointHandle, PhysicsWorld, RevoluteJointBuilder,
-    RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, ColliderHandle, ColliderSet, GenericJoint, GenericJointBuilder, JointAxesMask,
+    JointAxis, MultibodyJointHandle, MultibodyJointSet, PhysicsWorld, RevoluteJointBuilder,
+    RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SharedShape,
 };
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
-use super::document::{JointKind, UrdfDocument};
+use super::document::{CollisionDesc, Geometry, JointDesc, JointKind, UrdfDocument};
 use super::error::UrdfError;
+use super::mesh;
 use crate::aero::Inducer;
+use crate::rapier::{BodyMassProperties, TrueMassProperties};
 
 /// Standard gravity used by the loaded world, m/s² (along −z).
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -30,6 +32,9 @@ pub enum BaseMode {
     /// The root is free-floating (six degrees of freedom) and stands on its collision shapes on
     /// a fixed ground collider whose top is at the lowest point of the robot's colliders.
     Contact,
+    /// The root link's body is fixed in the world at the origin (an arm bolted to a table); its
+    /// mass may be zero. `initial_pitch_rad` is ignored.
+    Fixed,
 }
 
 /// Options of [`load_str`] and [`load_file`], with `..Default::default()`.
@@ -44,6 +49,11 @@ pub struct LoadOptions {
     pub friction: f64,
     /// Half size of the ground box (contact mode), m. Default 1.0.
     pub ground_half_extent_m: f64,
+    /// Fuse links joined by `fixed` joints into one rigid body (as MuJoCo's `fusestatic` and
+    /// PyBullet's `URDF_MERGE_FIXED_LINKS`): each fixed link costs rapier a multibody link
+    /// (about 1.5 µs per step) otherwise. Every link stays addressable by name
+    /// ([`LoadedLink::pose_in_body`]). Default `true`.
+    pub fuse_fixed_links: bool,
 }
 
 impl Default for LoadOptions {
@@ -53,6 +63,7 @@ impl Default for LoadOptions {
             initial_pitch_rad: 0.0,
             friction: 1.0,
             ground_half_extent_m: 1.0,
+            fuse_fixed_links: true,
         }
     }
 }
@@ -60,16 +71,31 @@ impl Default for LoadOptions {
 /// A link in rapier.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadedLink {
-    /// Its rigid body (whose frame is the URDF link frame).
+    /// Its rigid body: its own, or the body of the group of links fixed together it belongs to.
     pub body: RigidBodyHandle,
-    /// Colliders built from its `<collision>` elements.
+    /// The link frame in the body frame. A body's frame is at its centre of mass, with the axes
+    /// of its first link (so this is a translation for that link).
+    pub pose_in_body: Isometry3<f64>,
+    /// Colliders built from its `<collision>` elements (on `body`, placed in the body frame).
     pub colliders: Vec<ColliderHandle>,
 }
 
-/// A joint in rapier, with the URDF data rapier3d-urdf does not apply.
+/// A rigid body of the robot: a link and, with [`LoadOptions::fuse_fixed_links`], every link
+/// joined to it by fixed joints. Its frame is at its centre of mass, with its first link's axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedBody {
+    /// The group's root link (the child of the moving joint, or the URDF root).
+    pub name: String,
+    /// Its links, parents first (the first is `name`).
+    pub links: Vec<String>,
+    /// The rigid body.
+    pub body: RigidBodyHandle,
+}
+
+/// A joint in rapier, with the URDF data rapier has no place for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadedJoint {
-    /// The multibody joint (`None` if rapier refused it, which a checked tree does not cause).
+    /// The multibody joint; `None` for a fixed joint whose links were fused into one body.
     pub handle: Option<MultibodyJointHandle>,
     /// URDF joint type.
     pub kind: JointKind,
@@ -114,6 +140,8 @@ pub struct LoadedRobot {
     pub world: PhysicsWorld,
     /// Links by URDF name.
     pub links: BTreeMap<String, LoadedLink>,
+    /// The rigid bodies, parents first (the root's first).
+    pub bodies: Vec<LoadedBody>,
     /// Joints by URDF name.
     pub joints: BTreeMap<String, LoadedJoint>,
     /// The drag inducers, in file order.
@@ -128,6 +156,12 @@ pub struct LoadedRobot {
     pub ground_collider: Option<ColliderHandle>,
     /// The pin between ground and root (pinned mode).
     pub pin: Option<MultibodyJointHandle>,
+    /// The true mass properties of the robot's bodies (call `masses.sync` after attaching
+    /// colliders to them; see [`crate::rapier::inertia`]).
+    pub masses: TrueMassProperties,
+    /// What was left out or taken as given, with file and line: COLLADA meshes, empty
+    /// geometries, implausible inertias.
+    pub warnings: Vec<String>,
     /// The checked description it was built from (f64 inertials, inducers, joint data).
     pub document: UrdfDocument,
 }
@@ -139,44 +173,25 @@ pub fn load_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded
         path: path.display().to_string(),
         source,
     })?;
-    load_str(&xml, &path.display().to_string(), options)
+    let dir = path.parent().unwrap_or(Path::new("."));
+    load_str_in(&xml, &path.display().to_string(), dir, options)
 }
 
 /// rapier mass properties from a centre of mass (m, body frame), a mass (kg) and an inertia
-/// tensor about the centre of mass (kg·m², body axes), diagonalised in f64.
-///
-/// Not `MassProperties::with_inertia_matrix`: in rapier 0.36 it diagonalises with glamx 0.3,
-/// whose eigenvector step treats any matrix whose `(I − λ)` cross products fall below an absolute
-/// `1e-20` as a multiple of the identity. Gram-scale inertias (1e-6 kg·m²) do, so the principal
-/// moments come back sorted but the principal frame stays put: the thin upright leg's
-/// `diag(5.5e-7, 5.5e-7, 2e-9)` became `2e-9` about `x` (roll) and `5.5e-7` about `z` (yaw).
-/// Test `urdf::tests::link_inertia_keeps_its_axes`. Use it to build gram-scale bodies by hand;
-/// the loader does not yet (see `urdf/README.md`, "Known problems").
+/// tensor about the centre of mass (kg·m², body axes), diagonalised in f64: see
+/// [`BodyMassProperties::to_rapier`] and [`crate::rapier::inertia`] (rapier's own
+/// `MassProperties::with_inertia_matrix` permutes gram-scale principal axes).
 pub fn mass_properties(
     com: &nalgebra::Vector3<f64>,
     mass_kg: f64,
     inertia_kg_m2: &nalgebra::Matrix3<f64>,
 ) -> rapier3d::prelude::MassProperties {
-    let sym = (inertia_kg_m2 + inertia_kg_m2.transpose()) * 0.5;
-    let eigen = nalgebra::SymmetricEigen::new(sym);
-    let mut axes = eigen.eigenvectors;
-    let mut moments = eigen.eigenvalues;
-    if axes.determinant() < 0.0 {
-        axes.swap_columns(1, 2);
-        moments.swap_rows(1, 2);
+    BodyMassProperties {
+        mass_kg,
+        com_local_m: *com,
+        inertia_com_local_kg_m2: *inertia_kg_m2,
     }
-    let rotation = nalgebra::UnitQuaternion::from_matrix(&axes);
-    let q = rotation.quaternion();
-    rapier3d::prelude::MassProperties::with_principal_inertia_frame(
-        Vector::new(com.x as Real, com.y as Real, com.z as Real),
-        mass_kg as Real,
-        Vector::new(
-            moments.x.max(0.0) as Real,
-            moments.y.max(0.0) as Real,
-            moments.z.max(0.0) as Real,
-        ),
-        Rotation::from_xyzw(q.i as Real, q.j as Real, q.k as Real, q.w as Real).normalize(),
-    )
+    .to_rapier()
 }
 
 /// Converts an f64 isometry to rapier's pose.
@@ -217,161 +232,338 @@ fn check_options(o: &LoadOptions) -> Result<(), UrdfError> {
     Ok(())
 }
 
-/// Loads a URDF given as text; `file` labels errors. Checks it first (see [`UrdfDocument::parse`]),
-/// so bad input returns an error and never reaches a panic in urdf-rs or rapier3d-urdf.
+/// Loads a URDF given as text; `file` labels errors, and relative or `package://` mesh paths
+/// are resolved from the current directory (use [`load_file`] to resolve them from the file's
+/// folder). Checks it first (see [`UrdfDocument::parse`]), so bad input returns an error.
 pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRobot, UrdfError> {
+    load_str_in(xml, file, Path::new("."), options)
+}
+
+/// [`load_str`] with mesh paths resolved from `dir`.
+pub fn load_str_in(
+    xml: &str,
+    file: &str,
+    dir: &Path,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, UrdfError> {
     check_options(options)?;
     let document = UrdfDocument::parse(xml, file)?;
-    let urdf_options = UrdfLoaderOptions {
-        // One body per link, so every name (and every inducer) has a body.
-        squeeze_empty_fixed_links: false,
-        collider_blueprint: ColliderBuilder::default()
-            .density(0.0)
-            .friction(options.friction as Real),
-        ..Default::default()
-    };
-    let (urdf, robot) =
-        UrdfRobot::from_str(xml, urdf_options, Path::new(".")).map_err(|e| UrdfError::UrdfRs {
-            file: file.to_string(),
-            message: format!("{e:#}"),
-        })?;
-    let link_names: Vec<String> = urdf
+    build(document, dir, options)
+}
+
+/// One rapier body: a link and, when fused, the links fixed to it.
+struct Group {
+    root: usize,
+    links: Vec<usize>,
+}
+
+fn build(
+    document: UrdfDocument,
+    dir: &Path,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, UrdfError> {
+    let file = document.file.clone();
+    if options.base != BaseMode::Fixed {
+        document.check_movable_root()?;
+    }
+    let mut warnings = vec![];
+    let index: HashMap<&str, usize> = document
         .links
         .iter()
-        .map(|l| robot.links[l.urdf_link_index].name.clone())
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
         .collect();
-    let joint_names: Vec<String> = urdf
-        .joints
-        .iter()
-        .map(|j| robot.joints[j.urdf_joint_index].name.clone())
-        .collect();
+    let mut parent_joint: Vec<Option<usize>> = vec![None; document.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![vec![]; document.links.len()];
+    for (k, j) in document.joints.iter().enumerate() {
+        parent_joint[index[j.child.as_str()]] = Some(k);
+        children[index[j.parent.as_str()]].push(k);
+    }
+    let root = (0..document.links.len())
+        .find(|&i| parent_joint[i].is_none())
+        .ok_or_else(|| UrdfError::Tree {
+            file: file.clone(),
+            message: "no root link".into(),
+        })?;
+    // Links parents first; each link's group and its pose in the group's body (f64), and its
+    // pose relative to the root at zero displacement.
+    let mut order = vec![root];
+    let mut k = 0;
+    while k < order.len() {
+        for &j in &children[order[k]] {
+            order.push(index[document.joints[j].child.as_str()]);
+        }
+        k += 1;
+    }
+    let n = document.links.len();
+    let mut group_of = vec![0usize; n];
+    let mut in_group = vec![Isometry3::identity(); n];
+    let mut in_root = vec![Isometry3::identity(); n];
+    let mut groups: Vec<Group> = vec![];
+    // In contact mode a massless root link (the foot) stays a body of its own: rapier 0.36
+    // loses the foot of a free multibody root whose frame is away from the contact (the monopod
+    // fused into one body fell from every contact scene; with its massless foot apart it stands).
+    let root_apart = options.base == BaseMode::Contact
+        && document.links[root]
+            .inertial
+            .is_none_or(|i| i.mass_kg == 0.0 && i.inertia_kg_m2.iter().all(|&x| x == 0.0));
+    for &l in &order {
+        match parent_joint[l] {
+            None => {
+                group_of[l] = groups.len();
+                groups.push(Group {
+                    root: l,
+                    links: vec![l],
+                });
+            }
+            Some(j) => {
+                let jd = &document.joints[j];
+                let p = index[jd.parent.as_str()];
+                in_root[l] = in_root[p] * jd.origin.isometry();
+                if options.fuse_fixed_links
+                    && jd.kind == JointKind::Fixed
+                    && !(root_apart && p == root)
+                {
+                    group_of[l] = group_of[p];
+                    in_group[l] = in_group[p] * jd.origin.isometry();
+                    groups[group_of[p]].links.push(l);
+                } else {
+                    group_of[l] = groups.len();
+                    groups.push(Group {
+                        root: l,
+                        links: vec![l],
+                    });
+                }
+            }
+        }
+    }
 
-    let mut bodies = rapier3d::prelude::RigidBodySet::new();
-    let mut colliders = rapier3d::prelude::ColliderSet::new();
-    let mut multibody_joints = rapier3d::prelude::MultibodyJointSet::new();
-    let handles = urdf.insert_using_multibody_joints(
-        &mut bodies,
-        &mut colliders,
-        &mut multibody_joints,
-        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
-    );
-    let links: BTreeMap<String, LoadedLink> = link_names
-        .iter()
-        .zip(&handles.links)
-        .map(|(name, h)| {
-            let l = LoadedLink {
-                body: h.body,
-                colliders: h.colliders.iter().map(|c| c.handle).collect(),
-            };
-            (name.clone(), l)
-        })
-        .collect();
-    let mut joints = BTreeMap::new();
-    for (name, h) in joint_names.iter().zip(&handles.joints) {
-        let Some(desc) = document.joints.iter().find(|j| &j.name == name) else {
-            continue;
+    let pitch = options.initial_pitch_rad as Real;
+    let base_pose = match options.base {
+        BaseMode::Contact => Isometry3::from_parts(
+            nalgebra::Translation3::identity(),
+            nalgebra::UnitQuaternion::from_euler_angles(0.0, options.initial_pitch_rad, 0.0),
+        ),
+        _ => Isometry3::identity(),
+    };
+    let inducer_links: std::collections::HashSet<&str> =
+        document.inducers.iter().map(|d| d.link.as_str()).collect();
+
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut multibody_joints = MultibodyJointSet::new();
+    let mut masses = TrueMassProperties::default();
+    let mut body_of_group = Vec::with_capacity(groups.len());
+    let mut link_colliders: Vec<Vec<ColliderHandle>> = vec![vec![]; n];
+    for (g, group) in groups.iter().enumerate() {
+        let fixed = g == 0 && options.base == BaseMode::Fixed;
+        // The group's own mass distribution in its first link's frame.
+        let mut own = BodyMassProperties::ZERO;
+        for &l in &group.links {
+            let link = &document.links[l];
+            if let Some(i) = &link.inertial {
+                let mp = BodyMassProperties {
+                    mass_kg: i.mass_kg,
+                    com_local_m: i.origin.isometry().translation.vector,
+                    inertia_com_local_kg_m2: i.inertia_link_frame(),
+                };
+                if let Err(e) = mp.validate() {
+                    warnings.push(format!(
+                        "{}: link `{}`: implausible <inertial> ({e}); used as given (negative principal moments are clamped to 0)",
+                        link.at, link.name
+                    ));
+                }
+                own = own.add(&mp.transformed(&in_group[l]));
+            }
+        }
+        // The body frame sits at the group's centre of mass, with its first link's axes: rapier
+        // 0.36 mishandles contacts on a free multibody root whose centre of mass is away from
+        // its frame origin (a 5° fall on the ground slid the foot 1 cm in 0.2 s).
+        let shift = if own.mass_kg > 0.0 {
+            Isometry3::translation(own.com_local_m.x, own.com_local_m.y, own.com_local_m.z)
+        } else {
+            Isometry3::identity()
         };
+        let unshift = shift.inverse();
+        own = own.transformed(&unshift);
+        for &l in &group.links {
+            in_group[l] = unshift * in_group[l];
+        }
+        let pose = to_pose(&(base_pose * in_root[group.root] * shift));
+        let builder = if fixed {
+            RigidBodyBuilder::fixed()
+        } else {
+            RigidBodyBuilder::dynamic()
+        };
+        let fast = group
+            .links
+            .iter()
+            .any(|&l| inducer_links.contains(document.links[l].name.as_str()));
+        // A body carrying inducers may spin fast (a tail at 355 rad/s turns 5.9 rad in a
+        // 1/60 s step): lift rapier's default cap of π/4 rad per step on it.
+        let body = bodies.insert(builder.pose(pose).allow_fast_rotation(fast));
+        body_of_group.push(body);
+        for &l in &group.links {
+            let link = &document.links[l];
+            for c in &link.collisions {
+                for (shape, local) in collision_shapes(c, &link.name, dir, &mut warnings)? {
+                    let co = ColliderBuilder::new(shape)
+                        .position(to_pose(&(in_group[l] * c.origin.isometry())) * local)
+                        .density(0.0)
+                        .friction(options.friction as Real);
+                    link_colliders[l].push(colliders.insert_with_parent(co, body, &mut bodies));
+                }
+            }
+        }
+        masses
+            .set(&mut bodies, &mut colliders, body, own)
+            .map_err(|source| UrdfError::Inertia {
+                file: file.clone(),
+                group: document.links[group.root].name.clone(),
+                source,
+            })?;
+    }
+
+    // Joints between groups, parents first; fused fixed joints get none.
+    let mut joints = BTreeMap::new();
+    for &l in &order {
+        let Some(j) = parent_joint[l] else { continue };
+        let jd = &document.joints[j];
+        let p = index[jd.parent.as_str()];
+        let (parent, child) = (body_of_group[group_of[p]], body_of_group[group_of[l]]);
+        let fused = group_of[p] == group_of[l];
+        let handle = if fused {
+            None
+        } else {
+            let joint = urdf_joint(jd, &in_group[p], &in_group[l]);
+            multibody_joints.insert(parent, child, joint, true)
+        };
+        if !fused && handle.is_none() {
+            return Err(UrdfError::Tree {
+                file: file.clone(),
+                message: format!("rapier refused the multibody joint `{}`", jd.name),
+            });
+        }
         joints.insert(
-            name.clone(),
+            jd.name.clone(),
             LoadedJoint {
-                handle: h.joint,
-                kind: desc.kind,
-                parent: h.link1,
-                child: h.link2,
-                damping: desc.damping,
-                friction: desc.friction,
-                effort_limit: desc.effort_limit,
-                velocity_limit: desc.velocity_limit,
+                handle,
+                kind: jd.kind,
+                parent,
+                child,
+                damping: jd.damping,
+                friction: jd.friction,
+                effort_limit: jd.effort_limit,
+                velocity_limit: jd.velocity_limit,
             },
         );
     }
-    let root_link = match document.root_link() {
-        Some(l) => l.name.clone(),
-        None => {
-            return Err(UrdfError::Tree {
-                file: file.to_string(),
-                message: "no root link".into(),
-            })
-        }
-    };
-    let root_body = links[&root_link].body;
+    let links: BTreeMap<String, LoadedLink> = (0..n)
+        .map(|l| {
+            (
+                document.links[l].name.clone(),
+                LoadedLink {
+                    body: body_of_group[group_of[l]],
+                    pose_in_body: in_group[l],
+                    colliders: link_colliders[l].clone(),
+                },
+            )
+        })
+        .collect();
+    let loaded_groups: Vec<LoadedBody> = groups
+        .iter()
+        .zip(&body_of_group)
+        .map(|(g, &body)| LoadedBody {
+            name: document.links[g.root].name.clone(),
+            links: g
+                .links
+                .iter()
+                .map(|&l| document.links[l].name.clone())
+                .collect(),
+            body,
+        })
+        .collect();
+    let root_link = document.links[root].name.clone();
+    let root_body = body_of_group[0];
 
     let ground = bodies.insert(RigidBodyBuilder::fixed());
     let (mut pin, mut ground_collider) = (None, None);
-    let pitch = options.initial_pitch_rad as Real;
-    match options.base {
-        BaseMode::Pinned => {
-            let joint = RevoluteJointBuilder::new(Vector::Y).contacts_enabled(false);
-            pin = multibody_joints.insert(ground, root_body, joint, true);
-            if pin.is_none() {
-                return Err(UrdfError::Base {
-                    file: file.to_string(),
-                    message: format!("rapier refused the pin joint on the root link `{root_link}`"),
-                });
-            }
-        }
-        BaseMode::Contact => {
-            let tilt = Pose::rotation(Vector::Y * pitch);
-            bodies[root_body].set_position(tilt, true);
+    if options.base == BaseMode::Pinned {
+        // About world y through the root link's origin (the foot).
+        let foot = to_pose(&in_group[root]).translation;
+        let joint = RevoluteJointBuilder::new(Vector::Y)
+            .local_anchor2(foot)
+            .contacts_enabled(false);
+        pin = multibody_joints.insert(ground, root_body, joint, true);
+        if pin.is_none() {
+            return Err(UrdfError::Base {
+                file: file.clone(),
+                message: format!("rapier refused the pin joint on the root link `{root_link}`"),
+            });
         }
     }
-    // Mass properties from the URDF inertials now (rapier would do it at the first step), as
-    // forward kinematics reads the centres of mass. (rapier3d-urdf builds them with
-    // `MassProperties::with_inertia_matrix`, which permutes the leg's roll and yaw moments: see
-    // [`mass_properties`]. Loading them unpermuted makes the standing robot diverge with a fast
-    // tail — an open problem, noted in `urdf/README.md`.)
-    for l in links.values() {
-        if let Some(rb) = bodies.get_mut(l.body) {
+    // Forward kinematics reads the centres of mass: make them current (rapier would at its
+    // first step; the values are the true ones either way, see `rapier::inertia`).
+    for &b in &body_of_group {
+        if let Some(rb) = bodies.get_mut(b) {
             rb.recompute_mass_properties_from_colliders(&colliders);
         }
     }
-    let multibody_of_root = multibody_joints
-        .rigid_body_link(root_body)
-        .map(|l| l.multibody);
-    if let Some(index) = multibody_of_root {
-        if let Some(mb) = multibody_joints.get_multibody_mut(index) {
-            // Poses from the joints and the root pose, then the dropped <dynamics>, then the pin angle.
-            mb.forward_kinematics(&bodies, true);
-            let mut ndof_of_link = vec![(0usize, 0usize); mb.num_links()];
-            for (i, link) in mb.links().enumerate() {
-                ndof_of_link[i] = (link.assembly_id(), link.joint().ndofs());
-            }
-            // rapier gives every new angular degree of freedom a damping of 0.1 N·m·s/rad; the
-            // URDF (default 0) is the truth here, as in the planar model.
-            mb.damping_mut().fill(0.0);
-            for j in joints.values() {
-                if let Some(id) = link_index(&mb_link_ids(mb), j.child) {
-                    let (start, n) = ndof_of_link[id];
-                    for k in start..start + n {
-                        mb.damping_mut()[k] = j.damping as Real;
-                        mb.frictions_mut()[k] = j.friction as Real;
-                    }
+    let mut multibodies: Vec<_> = body_of_group
+        .iter()
+        .chain(std::iter::once(&ground))
+        .filter_map(|&b| multibody_joints.rigid_body_link(b).map(|l| l.multibody))
+        .collect();
+    multibodies.sort_unstable_by_key(|m| m.0.into_raw_parts());
+    multibodies.dedup();
+    for index in multibodies {
+        let Some(mb) = multibody_joints.get_multibody_mut(index) else {
+            continue;
+        };
+        mb.set_self_contacts_enabled(false);
+        // Poses from the joints and the root pose, then the <dynamics>, then the pin angle.
+        mb.forward_kinematics(&bodies, true);
+        let ids = mb_link_ids(mb);
+        let ndof_of_link: Vec<(usize, usize)> = mb
+            .links()
+            .map(|link| (link.assembly_id(), link.joint().ndofs()))
+            .collect();
+        // rapier gives every new angular degree of freedom a damping of 0.1 N·m·s/rad; the
+        // URDF's <dynamics> (default 0) is the truth here, as in the planar model.
+        mb.damping_mut().fill(0.0);
+        for j in joints.values().filter(|j| j.handle.is_some()) {
+            if let Some(id) = link_index(&ids, j.child) {
+                let (start, n) = ndof_of_link[id];
+                for k in start..start + n {
+                    mb.damping_mut()[k] = j.damping as Real;
+                    mb.frictions_mut()[k] = j.friction as Real;
                 }
             }
-            if options.base == BaseMode::Pinned {
-                if let Some(id) = link_index(&mb_link_ids(mb), root_body) {
-                    let mut disp = vec![0.0; mb.ndofs()];
-                    disp[ndof_of_link[id].0] = pitch;
-                    mb.apply_displacements(&disp);
-                }
-            }
-            mb.forward_kinematics(&bodies, false);
-            mb.update_rigid_bodies(&mut bodies, true);
         }
+        if options.base == BaseMode::Pinned {
+            if let Some(id) = link_index(&ids, root_body) {
+                let mut disp = vec![0.0; mb.ndofs()];
+                disp[ndof_of_link[id].0] = pitch;
+                mb.apply_displacements(&disp);
+            }
+        }
+        mb.forward_kinematics(&bodies, false);
+        mb.update_rigid_bodies(&mut bodies, true);
     }
     if options.base == BaseMode::Contact {
         let mut min_z = Real::INFINITY;
-        for l in links.values() {
-            for &c in &l.colliders {
+        for &b in &body_of_group {
+            for &c in bodies[b].colliders() {
+                // The body's current pose (colliders' world poses update at the next step).
                 let co = &colliders[c];
-                let pose = bodies[l.body].position()
+                let pose = bodies[b].position()
                     * co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
-                min_z = min_z.min(co.shape().compute_aabb(&pose).mins.z);
+                min_z = min_z.min(lowest_z(co.shared_shape(), &pose));
             }
         }
         if !min_z.is_finite() {
             return Err(UrdfError::Base {
-                file: file.to_string(),
+                file: file.clone(),
                 message: "contact mode needs a <collision> shape to stand on".into(),
             });
         }
@@ -382,20 +574,18 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         ground_collider = Some(colliders.insert_with_parent(ground_shape, ground, &mut bodies));
     }
 
-    // A body carrying inducers may spin fast (a tail at 355 rad/s turns 5.9 rad in a 1/60 s
-    // step): lift rapier's default cap of π/4 rad per step on those bodies.
-    for d in &document.inducers {
-        bodies[links[&d.link].body].set_allow_fast_rotation(true);
-    }
     let inducers: Vec<LoadedInducer> = document
         .inducers
         .iter()
-        .map(|d| LoadedInducer {
-            name: d.name.clone(),
-            link: d.link.clone(),
-            body: links[&d.link].body,
-            frame_local: to_pose(&d.origin.isometry()),
-            inducer: d.inducer,
+        .map(|d| {
+            let l = &links[&d.link];
+            LoadedInducer {
+                name: d.name.clone(),
+                link: d.link.clone(),
+                body: l.body,
+                frame_local: to_pose(&(l.pose_in_body * d.origin.isometry())),
+                inducer: d.inducer,
+            }
         })
         .collect();
     Ok(LoadedRobot {
@@ -407,6 +597,7 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
             ..Default::default()
         },
         links,
+        bodies: loaded_groups,
         joints,
         inducers,
         base: options.base,
@@ -414,8 +605,119 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
         ground,
         ground_collider,
         pin,
+        masses,
+        warnings,
         document,
     })
+}
+
+/// The lowest world `z` of a collider's shape (per part for a compound, whose own box is loose).
+fn lowest_z(shape: &SharedShape, pose: &Pose) -> Real {
+    match shape.as_compound() {
+        Some(c) => c
+            .shapes()
+            .iter()
+            .map(|(p, s)| s.compute_aabb(&(*pose * *p)).mins.z)
+            .fold(Real::INFINITY, Real::min),
+        None => shape.compute_aabb(pose).mins.z,
+    }
+}
+
+/// The rapier shapes of a `<collision>`, each with its pose in the collision frame.
+fn collision_shapes(
+    c: &CollisionDesc,
+    link: &str,
+    dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<(SharedShape, Pose)>, UrdfError> {
+    let r = |x: f64| x as Real;
+    Ok(match &c.geometry {
+        None => {
+            warnings.push(format!(
+                "{}: link `{link}`: <collision> without a geometry is left out",
+                c.at
+            ));
+            vec![]
+        }
+        Some(Geometry::Box { size }) => {
+            if size.iter().any(|&x| x == 0.0) {
+                warnings.push(format!(
+                    "{}: link `{link}`: a box with a zero size is left out",
+                    c.at
+                ));
+                return Ok(vec![]);
+            }
+            vec![(
+                SharedShape::cuboid(r(size[0] / 2.0), r(size[1] / 2.0), r(size[2] / 2.0)),
+                Pose::IDENTITY,
+            )]
+        }
+        // URDF cylinders and capsules run along z; rapier's along y.
+        Some(Geometry::Cylinder { radius, length }) => vec![(
+            SharedShape::cylinder(r(length / 2.0), r(*radius)),
+            Pose::rotation(Vector::X * std::f32::consts::FRAC_PI_2),
+        )],
+        Some(Geometry::Capsule { radius, length }) => vec![(
+            SharedShape::capsule_z(r(length / 2.0), r(*radius)),
+            Pose::IDENTITY,
+        )],
+        Some(Geometry::Sphere { radius }) => vec![(SharedShape::ball(r(*radius)), Pose::IDENTITY)],
+        Some(Geometry::Mesh { filename, scale }) => {
+            let err = |message: String| UrdfError::Mesh {
+                at: c.at.clone(),
+                link: link.to_string(),
+                filename: filename.clone(),
+                message,
+            };
+            let path = mesh::resolve(filename, dir).map_err(err)?;
+            match mesh::load(&path, *scale).map_err(err)? {
+                mesh::MeshShapes::Hulls(h) => h.into_iter().map(|s| (s, Pose::IDENTITY)).collect(),
+                mesh::MeshShapes::Skipped(w) => {
+                    warnings.push(format!("{}: link `{link}`: {w}", c.at));
+                    vec![]
+                }
+            }
+        }
+    })
+}
+
+/// The rapier multibody joint of a URDF joint whose parent and child links sit at
+/// `parent_in_body` and `child_in_body` in their bodies. Both joint frames share one basis whose `x`
+/// is the URDF axis, so the joint is satisfied at zero displacement.
+fn urdf_joint(
+    j: &JointDesc,
+    parent_in_body: &Isometry3<f64>,
+    child_in_body: &Isometry3<f64>,
+) -> GenericJoint {
+    let mask = match j.kind {
+        JointKind::Fixed => JointAxesMask::LOCKED_FIXED_AXES,
+        JointKind::Revolute | JointKind::Continuous => JointAxesMask::LOCKED_REVOLUTE_AXES,
+        JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
+        JointKind::Floating => JointAxesMask::empty(),
+        // Motion in the plane normal to the axis: two translations and the turn about the axis.
+        JointKind::Planar => JointAxesMask::LIN_X | JointAxesMask::ANG_Y | JointAxesMask::ANG_Z,
+        JointKind::Spherical => JointAxesMask::LOCKED_SPHERICAL_AXES,
+    };
+    let axis =
+        Vector::new(j.axis[0] as Real, j.axis[1] as Real, j.axis[2] as Real).normalize_or_zero();
+    let basis = if axis == Vector::ZERO {
+        Pose::IDENTITY
+    } else {
+        Pose::from_rotation(GenericJoint::complete_ang_frame(axis))
+    };
+    let mut b = GenericJointBuilder::new(mask)
+        .local_frame1(to_pose(&(parent_in_body * j.origin.isometry())) * basis)
+        .local_frame2(to_pose(child_in_body) * basis)
+        .contacts_enabled(false);
+    if let Some([lo, hi]) = j.position_limits {
+        let axis = if j.kind == JointKind::Prismatic {
+            JointAxis::LinX
+        } else {
+            JointAxis::AngX
+        };
+        b = b.limits(axis, [lo as Real, hi as Real]);
+    }
+    b.build()
 }
 
 fn mb_link_ids(mb: &rapier3d::dynamics::Multibody) -> Vec<RigidBodyHandle> {
@@ -443,6 +745,13 @@ impl LoadedRobot {
     /// The planar model's `θ1` (rad from hanging; upright is `π`) of the current pose.
     pub fn planar_theta1(&self) -> f64 {
         std::f64::consts::PI + self.root_pitch_rad()
+    }
+
+    /// World pose of a link's frame (f64 from rapier's f32 body pose).
+    pub fn link_pose_world(&self, link: &str) -> Option<Isometry3<f64>> {
+        let l = self.links.get(link)?;
+        let rb = self.world.bodies.get(l.body)?;
+        Some(crate::rapier::inertia::isometry_of(rb.position()) * l.pose_in_body)
     }
 
     /// World pose of an inducer's frame.

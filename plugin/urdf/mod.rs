@@ -67,19 +67,22 @@ mod error;
 mod extension;
 mod generate;
 mod loader;
+mod mesh;
 mod planar;
 
 pub use cli::{run, UrdfArgs};
-pub use document::{Inertial, JointDesc, JointKind, LinkDesc, Origin, UrdfDocument};
+pub use document::{
+    CollisionDesc, Geometry, Inertial, JointDesc, JointKind, LinkDesc, Origin, UrdfDocument,
+};
 pub use error::{Location, UrdfError};
 pub use extension::{InducerDesc, INDUCER_NAMESPACE};
 pub use generate::{
-    MonopodSpec, MonopodTail, REFERENCE_AEROTAIL_MASS_KG, REFERENCE_LEG_MASS_KG,
-    REFERENCE_RW_MASS_KG,
+    MonopodSpec, MonopodTail, REFERENCE_AEROTAIL_MASS_KG, REFERENCE_BODY_RADIUS_M,
+    REFERENCE_LEG_MASS_KG, REFERENCE_RW_MASS_KG,
 };
 pub use loader::{
-    load_file, load_str, mass_properties, to_pose, BaseMode, LoadOptions, LoadedInducer,
-    LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
+    load_file, load_str, load_str_in, mass_properties, to_pose, BaseMode, LoadOptions, LoadedBody,
+    LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 

@@ -9,7 +9,7 @@
 //! | --- | --- | --- |
 //! | `l1` | half the height of the tail axle above the foot | m |
 //! | `m1`, `m3` | the uniform leg + point body with the body group's mass `M` and first moment `S` about the foot: `m3 = S/l1 − M`, `m1 = 2M − S/l1` | kg |
-//! | check | the body group's pitch inertia about the foot equals `(4/3) m1 l1² + 4 m3 l1²` (relative 1e-9) | kg·m² |
+//! | body pitch moment | the body group's pitch inertia about the foot minus `(4/3) m1 l1² + 4 m3 l1²` (0 within a relative 1e-9; negative is an error) | kg·m² |
 //! | `m2` | the tail group's mass (its centre of mass must be on the axle) | kg |
 //! | `l2` | `√(3 It / m2)`, with `It` the tail group's pitch inertia about the axle (so `m2 l2²/3 = It` exactly) | m |
 //! | drag | each tail inducer: lever = its distance from the axle; its normal must be tangential (`cd_front` applies if it points along `+y × r`) | N·m·s² |
@@ -175,12 +175,19 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
     }
     let j_body = pitch(&body, Vector3::zeros());
     let j_model = 4.0 / 3.0 * m1 * l1 * l1 + 4.0 * m3 * l1 * l1;
-    if !close(j_body, j_model, j_model) {
+    // What the body group has beyond a uniform leg and a point body is the body's own moment.
+    let body_pitch = j_body - j_model;
+    if body_pitch < 0.0 && !close(j_body, j_model, j_model) {
         return Err(not_planar(
             doc,
-            format!("the body group's pitch inertia about the foot is {j_body} kg m^2; a uniform leg plus point body with its mass and centre of mass has {j_model}"),
+            format!("the body group's pitch inertia about the foot is {j_body} kg m^2, less than the {j_model} of a uniform leg plus point body with its mass and centre of mass"),
         ));
     }
+    let body_pitch = if close(j_body, j_model, j_model) {
+        0.0
+    } else {
+        body_pitch
+    };
     let it = pitch(&tail_masses, axle);
 
     let mut tips = vec![];
@@ -224,6 +231,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
         leg_mass_kg: m1,
         leg_half_length_m: l1,
         body_mass_kg: m3,
+        body_pitch_inertia_kg_m2: body_pitch,
         gravity_m_s2: super::loader::GRAVITY_M_S2,
         tail: TailParams {
             kind: if tips.is_empty() {

@@ -147,7 +147,12 @@ fn rapier_mass_properties_match_the_planar_model() {
         // f32, rapier's bodies.
         let bodies = &robot.world.bodies;
         let (mut m, mut s) = (0.0f64, [0.0f64; 3]);
-        for l in robot.links.values() {
+        assert_eq!(
+            robot.bodies.len(),
+            2,
+            "foot, leg and body are fused into one body"
+        );
+        for l in &robot.bodies {
             let rb = &bodies[l.body];
             let c = rb.center_of_mass();
             m += rb.mass() as f64;
@@ -229,7 +234,7 @@ fn positive_pitch_tips_the_top_towards_plus_x_and_is_theta1_minus_pi() {
                 ..Default::default()
             },
         );
-        let top = robot.world.bodies[robot.body("body").unwrap()].translation();
+        let top = robot.link_pose_world("body").unwrap().translation.vector;
         assert!(
             (top.x as f64 - 0.0812 * pitch.sin()).abs() < 1e-6,
             "{top:?}"
@@ -358,8 +363,8 @@ fn contact_mode_stands_on_its_foot() {
     for _ in 0..240 {
         robot.world.step();
     }
-    let foot = robot.world.bodies[robot.links["foot"].body].translation();
-    assert!(foot.length() < 1e-3, "foot drifted to {foot:?}");
+    let foot = robot.link_pose_world("foot").unwrap().translation.vector;
+    assert!(foot.norm() < 1e-3, "foot drifted to {foot:?}");
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
 
@@ -412,7 +417,7 @@ fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
         for _ in 0..(0.2 / dt).round() as usize {
             c.world.step();
             p.world.step();
-            let f = c.world.bodies[c.links["foot"].body].translation();
+            let f = c.link_pose_world("foot").unwrap().translation.vector;
             slip = slip.max(f.x.abs() as f64);
             lift = lift.max(f.z.abs() as f64);
             dtheta = dtheta.max((c.root_pitch_rad() - p.root_pitch_rad()).abs().to_degrees());
@@ -463,6 +468,12 @@ fn light_tails_keep_an_accurate_f32_mass_matrix() {
 
 /// The reference AeroTail spinning freely at the paper's 355 rad/s for 1 s: pinned at 1/60 s and
 /// standing on the ground at 1/240 s, the spin is kept and the robot stays upright-ish.
+///
+/// Standing, the robot is an uncontrolled inverted pendulum (`τ = √(l/g) ≈ 90 ms`): in 1 s any
+/// rounding is amplified `e^(1/τ) ≈ 6e4` times, so the pitch bound only says the spin does not
+/// tip it over. With the true inertias (a 1.5 cm body, the leg's yaw moment on yaw) it reads
+/// 6.1° with or without fused links; the 5° bound of the robot with rapier's permuted inertias
+/// became 10°.
 #[test]
 fn a_fast_spinning_aerotail_stays_stable() {
     let xml = reference_xml(MonopodTail::Aerotail);
@@ -493,7 +504,7 @@ fn a_fast_spinning_aerotail_stays_stable() {
         let pitch = robot.root_pitch_rad().to_degrees();
         println!("{base:?} dt {dt:.4}: tail speed in [{lo:.2}, {hi:.2}] rad/s, pitch after 1 s {pitch:.2} deg");
         assert!((lo - 355.0).abs() < 1.0 && (hi - 355.0).abs() < 1.0);
-        assert!(pitch.abs() < 5.0);
+        assert!(pitch.abs() < 10.0, "{pitch}");
     }
 }
 

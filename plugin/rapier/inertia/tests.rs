@@ -9,7 +9,6 @@ fn rel_err(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
 /// Distances from a fixed set of world points to a collider's shape: the same geometry gives the
 /// same distances, however the shape is expressed.
 fn distances(co: &rapier3d::prelude::Collider) -> Vec<f32> {
-    use rapier3d::parry::query::PointQuery;
     let mut out = vec![];
     for i in -2..=2 {
         for j in -2..=2 {

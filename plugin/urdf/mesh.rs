@@ -1,0 +1,128 @@
+//! `<mesh>` collision shapes: resolving `package://` and relative paths, reading STL and OBJ.
+//!
+//! A mesh becomes its convex hull (the collision shape a dynamic body can use, as PyBullet and
+//! MuJoCo do); a file of several meshes gives several hulls. COLLADA (`.dae`) is skipped with a
+//! warning that names the file (a second XML parser only for it is not worth the build).
+
+use std::path::{Path, PathBuf};
+
+use rapier3d::math::{Real, Vector};
+use rapier3d::prelude::{MeshConverter, SharedShape};
+
+/// Where a `<mesh filename>` points, tried in order:
+/// - `file:///abs/path` or an absolute path: itself;
+/// - `package://PKG/rest`: `A/rest` for the nearest folder `A` named `PKG` among the URDF's
+///   folder and its ancestors, then `A/PKG/rest` for each of them, then `DIR/PKG/rest` for each
+///   `DIR` of `ROS_PACKAGE_PATH`; a `package://rest` without a package name is taken relative
+///   to the URDF's folder and its ancestors;
+/// - anything else: relative to the URDF's folder.
+pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String> {
+    let mut tried = vec![];
+    let found = |p: PathBuf, tried: &mut Vec<PathBuf>| {
+        if p.is_file() {
+            Some(p)
+        } else {
+            tried.push(p);
+            None
+        }
+    };
+    if let Some(rest) = filename.strip_prefix("file://") {
+        if let Some(p) = found(PathBuf::from(rest), &mut tried) {
+            return Ok(p);
+        }
+    } else if let Some(rest) = filename.strip_prefix("package://") {
+        let (pkg, tail) = rest.split_once('/').unwrap_or((rest, ""));
+        let ancestors: Vec<&Path> = urdf_dir.ancestors().collect();
+        for a in &ancestors {
+            if a.file_name().is_some_and(|n| n == pkg) {
+                if let Some(p) = found(a.join(tail), &mut tried) {
+                    return Ok(p);
+                }
+            }
+        }
+        for a in &ancestors {
+            if let Some(p) = found(a.join(pkg).join(tail), &mut tried) {
+                return Ok(p);
+            }
+        }
+        if let Some(paths) = std::env::var_os("ROS_PACKAGE_PATH") {
+            for dir in std::env::split_paths(&paths) {
+                if let Some(p) = found(dir.join(pkg).join(tail), &mut tried) {
+                    return Ok(p);
+                }
+            }
+        }
+    } else {
+        let p = Path::new(filename);
+        let p = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            urdf_dir.join(p)
+        };
+        if let Some(p) = found(p, &mut tried) {
+            return Ok(p);
+        }
+    }
+    let tried: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+    Err(format!("file not found (tried {})", tried.join(", ")))
+}
+
+/// The result of reading a mesh file.
+pub(super) enum MeshShapes {
+    /// Convex hulls, one per mesh in the file.
+    Hulls(Vec<SharedShape>),
+    /// A format that is not read (COLLADA): skip it, with this warning.
+    Skipped(String),
+}
+
+/// Reads `path` (STL or OBJ, by extension, any case) scaled by `scale` into convex hulls.
+pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    match ext.as_str() {
+        "stl" | "obj" => {}
+        "dae" => {
+            return Ok(MeshShapes::Skipped(format!(
+                "{}: COLLADA meshes are not read; the collision shape is left out",
+                path.display()
+            )))
+        }
+        other => {
+            return Err(format!(
+                "unknown mesh format `.{other}` (known: .stl, .obj; .dae is skipped)"
+            ))
+        }
+    }
+    let scene = mesh_loader::Loader::default()
+        .load(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let s = Vector::new(scale[0] as Real, scale[1] as Real, scale[2] as Real);
+    let mut out = vec![];
+    for mesh in &scene.meshes {
+        let vertices: Vec<Vector> = mesh
+            .vertices
+            .iter()
+            .map(|v| Vector::new(v[0], v[1], v[2]) * s)
+            .collect();
+        if vertices.len() < 4 {
+            continue;
+        }
+        let (shape, pose) = MeshConverter::ConvexHull
+            .convert(vertices, mesh.faces.clone())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        out.push(if pose == rapier3d::math::Pose::IDENTITY {
+            shape
+        } else {
+            SharedShape::compound(vec![(pose, shape)])
+        });
+    }
+    if out.is_empty() {
+        return Err(format!(
+            "{}: no mesh with at least 4 vertices",
+            path.display()
+        ));
+    }
+    Ok(MeshShapes::Hulls(out))
+}
