@@ -10,14 +10,30 @@ const URDF: &str = include_str!("../urdf/monopod_aerotail.urdf");
 
 fn monopod(c: &mut Criterion) {
     // The defaults (one sub-step), and contact with rapier's default of four for comparison.
-    for (name, base, iterations, correction) in [
-        ("pinned_aerotail_dt1ms", BaseMode::Pinned, 1, 90.0),
-        ("contact_aerotail_dt1ms", BaseMode::Contact, 1, 30.0),
+    // Fixed links fused (the default: foot, leg+body, tail) and kept apart (foot, leg, body, tail).
+    for (name, base, iterations, correction, fuse) in [
+        ("pinned_aerotail_dt1ms", BaseMode::Pinned, 1, 90.0, true),
+        (
+            "pinned_aerotail_dt1ms_unfused",
+            BaseMode::Pinned,
+            1,
+            90.0,
+            false,
+        ),
+        ("contact_aerotail_dt1ms", BaseMode::Contact, 1, 30.0, true),
+        (
+            "contact_aerotail_dt1ms_unfused",
+            BaseMode::Contact,
+            1,
+            30.0,
+            false,
+        ),
         (
             "contact_aerotail_dt1ms_4substeps",
             BaseMode::Contact,
             4,
             30.0,
+            true,
         ),
     ] {
         let options = MonopodOptions {
@@ -25,6 +41,7 @@ fn monopod(c: &mut Criterion) {
             solver_iterations: iterations,
             correction_deg: correction,
             dt_s: 1e-3,
+            fuse_fixed_links: fuse,
             ..Default::default()
         };
         // Warm the world into balancing (the first 0.5 s), then time single steps.

@@ -80,7 +80,7 @@ COM_REL = 1e-6
 INERTIA_REL = 1e-6
 INERTIA_FLOOR = 1e-12  # kg m^2: the Frobenius norm below which the inertia error is absolute
 # (and, in the feature notes, the largest entry below which an inertia counts as zero)
-AXIS_ABS = 1e-9
+AXIS_ABS = 1e-6  # rapier's poses are f32 (eps 1.2e-7), composed along each chain
 
 # Agreement required between pinocchio and the hand computation (relative), and the inertia
 # norm below which their difference is taken as absolute (a point mass's parallel-axis term

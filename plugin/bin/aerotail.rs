@@ -61,6 +61,18 @@ enum Command {
     },
     /// Write a URDF variant of the monopod from parameters (stdout without -o).
     Urdf(aerotail::urdf::UrdfArgs),
+    /// Load a URDF into rapier (fixed base, zero configuration) and print what rapier holds:
+    /// bodies (fused links), masses, centres of mass, inertias, joints, inducers.
+    Inspect {
+        /// The URDF file.
+        urdf: PathBuf,
+        /// JSON instead of a table (the schema is in urdf/README.md).
+        #[arg(long)]
+        json: bool,
+        /// Keep links joined by fixed joints as bodies of their own.
+        #[arg(long)]
+        no_fuse: bool,
+    },
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -106,6 +118,25 @@ fn real_main() -> Result<()> {
             let text = aerotail::urdf::run(&args)?;
             if args.output.is_none() {
                 print!("{text}");
+            }
+            Ok(())
+        }
+        Some(Command::Inspect {
+            urdf,
+            json,
+            no_fuse,
+        }) => {
+            let options = aerotail::urdf::LoadOptions {
+                base: aerotail::urdf::BaseMode::Fixed,
+                fuse_fixed_links: !no_fuse,
+                ..Default::default()
+            };
+            let robot = aerotail::urdf::load_file(&urdf, &options)?;
+            let inspection = robot.inspect();
+            if json {
+                println!("{}", serde_json::to_string_pretty(&inspection)?);
+            } else {
+                print!("{inspection}");
             }
             Ok(())
         }

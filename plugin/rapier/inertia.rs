@@ -121,12 +121,6 @@ pub enum InertiaError {
         /// The principal moments, ascending, kg·m².
         moments: [f64; 3],
     },
-    /// A mass with no inertia would make rapier's body unable to rotate (or rotate freely).
-    #[error("mass {mass_kg} kg with a zero inertia tensor: rapier would treat the rotation as locked; give the body an inertia")]
-    NoInertia {
-        /// The mass, kg.
-        mass_kg: f64,
-    },
     /// The body handle is not in the set.
     #[error("rigid body {0:?} is not in the set")]
     NoBody(RigidBodyHandle),
@@ -186,9 +180,8 @@ impl BodyMassProperties {
         Ok(p)
     }
 
-    /// Checks finiteness, `m ≥ 0`, symmetry, positive semi-definiteness and the triangle
-    /// inequality (each to a relative 1e-9 of the trace).
-    pub fn validate(&self) -> Result<(), InertiaError> {
+    /// Checks that every value is finite and the mass `>= 0`.
+    pub fn check_finite(&self) -> Result<(), InertiaError> {
         let finite = |what, v: f64| {
             if v.is_finite() {
                 Ok(())
@@ -208,6 +201,13 @@ impl BodyMassProperties {
                 mass_kg: self.mass_kg,
             });
         }
+        Ok(())
+    }
+
+    /// Checks finiteness, `m ≥ 0`, symmetry, positive semi-definiteness and the triangle
+    /// inequality (each to a relative 1e-9 of the trace).
+    pub fn validate(&self) -> Result<(), InertiaError> {
+        self.check_finite()?;
         let i = &self.inertia_com_local_kg_m2;
         let scale = i.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         for r in 0..3 {
@@ -401,7 +401,9 @@ impl TrueMassProperties {
         body: RigidBodyHandle,
         own: BodyMassProperties,
     ) -> Result<(), InertiaError> {
-        own.validate()?;
+        // Finite and a mass >= 0; plausibility is [`BodyMassProperties::new`]'s (a loader of
+        // real files may take an implausible tensor as given, with a warning).
+        own.check_finite()?;
         let folded = self
             .entries
             .get(&body)
@@ -508,12 +510,7 @@ fn apply(
             total = total.add(mp);
         }
     }
-    total.validate()?;
-    if total.mass_kg > 0.0 && total.inertia_com_local_kg_m2.norm() == 0.0 {
-        return Err(InertiaError::NoInertia {
-            mass_kg: total.mass_kg,
-        });
-    }
+    total.check_finite()?;
     let rb = bodies.get_mut(body).ok_or(InertiaError::NoBody(body))?;
     let mp = total.to_rapier();
     rb.set_additional_mass_properties(mp, true);

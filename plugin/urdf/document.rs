@@ -333,7 +333,8 @@ fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
                 inertia,
                 name,
                 None,
-                |x| x >= 0.0,
+                // Exported files carry rounding-size negatives (icub: -5.4e-20).
+                |x| x >= -1e-12,
                 "a finite moment >= 0 kg m^2",
             )?
         } else {

@@ -376,6 +376,12 @@ fn build(
                 own = own.add(&mp.transformed(&in_group[l]));
             }
         }
+        if own.mass_kg > 0.0 && own.inertia_com_local_kg_m2.norm() == 0.0 && !fixed {
+            warnings.push(format!(
+                "link group `{}`: mass {} kg with a zero inertia tensor: rapier will not rotate it",
+                document.links[group.root].name, own.mass_kg
+            ));
+        }
         // The body frame sits at the group's centre of mass, with its first link's axes: rapier
         // 0.36 mishandles contacts on a free multibody root whose centre of mass is away from
         // its frame origin (a 5° fall on the ground slid the foot 1 cm in 0.2 s).

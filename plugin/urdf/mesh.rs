@@ -95,14 +95,20 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             ))
         }
     }
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let meshes: Vec<Vec<[f32; 3]>> = match binary_stl(path) {
+        Some(v) => vec![v],
+        None => mesh_loader::Loader::default()
+            .load(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .meshes
+            .into_iter()
+            .map(|m| m.vertices)
+            .collect(),
+    };
     let s = Vector::new(scale[0] as Real, scale[1] as Real, scale[2] as Real);
     let mut out = vec![];
-    for mesh in &scene.meshes {
+    for mesh in &meshes {
         let vertices: Vec<Vector> = mesh
-            .vertices
             .iter()
             .map(|v| Vector::new(v[0], v[1], v[2]) * s)
             .collect();
@@ -110,7 +116,7 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             continue;
         }
         let (shape, pose) = MeshConverter::ConvexHull
-            .convert(vertices, mesh.faces.clone())
+            .convert(vertices, vec![])
             .map_err(|e| format!("{}: {e}", path.display()))?;
         out.push(if pose == rapier3d::math::Pose::IDENTITY {
             shape
@@ -125,4 +131,29 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
         ));
     }
     Ok(MeshShapes::Hulls(out))
+}
+
+/// The vertices of a binary STL, recognised by its size (`84 + 50 n` bytes for `n` triangles),
+/// so that a binary file whose 80-byte header starts with `solid` (common in exported meshes)
+/// is not mistaken for ASCII. `None` if the file is not binary STL.
+fn binary_stl(path: &Path) -> Option<Vec<[f32; 3]>> {
+    let ext = path.extension()?.to_string_lossy().to_ascii_lowercase();
+    if ext != "stl" {
+        return None;
+    }
+    let bytes = std::fs::read(path).ok()?;
+    let n = u32::from_le_bytes(bytes.get(80..84)?.try_into().ok()?) as usize;
+    if bytes.len() != 84 + 50 * n {
+        return None;
+    }
+    let f = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let mut v = Vec::with_capacity(3 * n);
+    for t in 0..n {
+        let base = 84 + 50 * t + 12; // skip the facet normal
+        for k in 0..3 {
+            let o = base + 12 * k;
+            v.push([f(o), f(o + 4), f(o + 8)]);
+        }
+    }
+    Some(v)
 }

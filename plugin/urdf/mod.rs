@@ -66,6 +66,7 @@ mod document;
 mod error;
 mod extension;
 mod generate;
+mod inspect;
 mod loader;
 mod mesh;
 mod planar;
@@ -80,6 +81,7 @@ pub use generate::{
     MonopodSpec, MonopodTail, REFERENCE_AEROTAIL_MASS_KG, REFERENCE_BODY_RADIUS_M,
     REFERENCE_LEG_MASS_KG, REFERENCE_RW_MASS_KG,
 };
+pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use loader::{
     load_file, load_str, load_str_in, mass_properties, to_pose, BaseMode, LoadOptions, LoadedBody,
     LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
