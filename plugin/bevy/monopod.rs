@@ -185,6 +185,8 @@ impl PinnedMonopod {
             leg_mass_kg: self.leg_mass_kg,
             leg_half_length_m: self.leg_half_length_m,
             body_mass_kg: self.body_mass_kg,
+            // This robot's body is the paper's point mass.
+            body_pitch_inertia_kg_m2: 0.0,
             gravity_m_s2: self.gravity_m_s2,
             tail: TailParams {
                 kind,

@@ -33,6 +33,7 @@ use nalgebra::Isometry3;
 use rapier3d::math::Pose;
 
 use super::DragInducer;
+use crate::rapier::BodyMassProperties;
 use crate::urdf::{JointKind, UrdfDocument, UrdfError};
 
 /// How the root link is held.
@@ -113,6 +114,9 @@ pub fn spawn_urdf(
         message,
     };
     let root = doc.root_link().ok_or_else(|| tree("no root link".into()))?;
+    if options.base != UrdfBase::Fixed {
+        doc.check_movable_root()?;
+    }
     if let Some(j) = doc.joints.iter().find(|j| j.kind == JointKind::Planar) {
         return Err(tree(format!(
             "joint `{}`: planar joints are not supported in Bevy",
@@ -134,30 +138,21 @@ pub fn spawn_urdf(
     let in_body = |name: &str| -> Isometry3<f64> {
         doc.link_pose_in_root(&body_of(name)).inverse() * doc.link_pose_in_root(name)
     };
-    let mut masses: HashMap<String, rapier3d::dynamics::MassProperties> = HashMap::new();
+    // Summed in f64 and diagonalised in f64 (rapier's own `with_inertia_matrix` permutes
+    // gram-scale principal axes: see `crate::rapier::inertia`). The spawner makes no colliders,
+    // so rapier adds nothing to these and keeps them as given.
+    let mut masses: HashMap<String, BodyMassProperties> = HashMap::new();
     for link in &doc.links {
         let body = body_of(&link.name);
         if let Some(i) = &link.inertial {
-            let m = i.inertia_link_frame();
-            let inertia = Mat3::from_cols_array(&[
-                m[(0, 0)] as f32,
-                m[(1, 0)] as f32,
-                m[(2, 0)] as f32,
-                m[(0, 1)] as f32,
-                m[(1, 1)] as f32,
-                m[(2, 1)] as f32,
-                m[(0, 2)] as f32,
-                m[(1, 2)] as f32,
-                m[(2, 2)] as f32,
-            ]);
-            let props = rapier3d::dynamics::MassProperties::with_inertia_matrix(
-                vec3(i.origin.xyz),
-                i.mass_kg as f32,
-                inertia,
-            );
-            let t = transform_of(&in_body(&link.name));
-            let placed = props.transform_by(&Pose::from_parts(t.translation, t.rotation));
-            *masses.entry(body).or_default() += placed;
+            let own = BodyMassProperties {
+                mass_kg: i.mass_kg,
+                com_local_m: i.origin.isometry().translation.vector,
+                inertia_com_local_kg_m2: i.inertia_link_frame(),
+            };
+            let placed = own.transformed(&in_body(&link.name));
+            let sum = masses.entry(body).or_default();
+            *sum = sum.add(&placed);
         }
     }
     for link in doc.links.iter().filter(|l| body_of(&l.name) == l.name) {
@@ -171,7 +166,7 @@ pub fn spawn_urdf(
             AllowFastRotation,
         ));
         if let Some(props) = masses.get(&link.name) {
-            let mut props = MassProperties::from_rapier(*props);
+            let mut props = MassProperties::from_rapier(props.to_rapier());
             let floor = options.min_inertia_ratio * props.principal_inertia.max_element();
             props.principal_inertia = props.principal_inertia.max(Vec3::splat(floor));
             e.insert(AdditionalMassProperties::MassProperties(props));

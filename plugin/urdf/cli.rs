@@ -14,9 +14,12 @@ pub struct UrdfArgs {
     /// Tail rod mass m2, kg [default: 0.010 for rw, 0.001 for aerotail].
     #[arg(long)]
     pub tail_mass: Option<f64>,
-    /// Body point mass m3, kg.
+    /// Body mass m3, kg.
     #[arg(long, default_value_t = 0.020)]
     pub body_mass: f64,
+    /// Body radius, m: a solid sphere (2/5 m3 r^2 about every axis); 0 is the paper's point mass.
+    #[arg(long, default_value_t = super::generate::REFERENCE_BODY_RADIUS_M)]
+    pub body_radius: f64,
     /// Leg length 2 l1 (foot to body), m.
     #[arg(long, default_value_t = 0.0812)]
     pub leg_length: f64,
@@ -53,6 +56,7 @@ impl Default for UrdfArgs {
             tail_kind: s.tail,
             tail_mass: s.tail_mass_kg,
             body_mass: s.body_mass_kg,
+            body_radius: s.body_radius_m,
             leg_length: s.leg_length_m,
             leg_mass: s.leg_mass_kg,
             tail_half_length: s.tail_half_length_m,
@@ -73,6 +77,7 @@ impl UrdfArgs {
             tail: self.tail_kind,
             tail_mass_kg: self.tail_mass,
             body_mass_kg: self.body_mass,
+            body_radius_m: self.body_radius,
             leg_length_m: self.leg_length,
             leg_mass_kg: self.leg_mass,
             tail_half_length_m: self.tail_half_length,

@@ -3,14 +3,16 @@
 //! Why: one robot description must drive both engines. A URDF file (standard, so any URDF tool
 //! can read it) declares the links, joints and inertials; a namespaced extension element
 //! declares the drag inducers (see [`INDUCER_NAMESPACE`] and `urdf/README.md`). This module
-//! loads such a file into rapier through rapier3d-urdf with multibody joints, resolves the
-//! inducers to rapier bodies, and derives the planar model's [`RobotParams`](crate::planar::RobotParams)
+//! reads any URDF valid per the spec (elements in any order, unknown elements ignored), builds
+//! it into rapier with multibody joints and *true* mass properties, resolves the inducers to
+//! rapier bodies, and derives the planar model's [`RobotParams`](crate::planar::RobotParams)
 //! from the same file, so the 3D run and the planar reference simulate one robot.
 //!
 //! | step | function | result |
 //! | --- | --- | --- |
-//! | check (roxmltree; line/column errors) | [`UrdfDocument::parse`] | links, joints, inertials (f64), inducers |
+//! | check (roxmltree; line/column errors) | [`UrdfDocument::parse`] | links, joints, inertials (f64), collisions, inducers |
 //! | load into rapier | [`load_str`], [`load_file`] | [`LoadedRobot`]: a [`PhysicsWorld`](rapier3d::prelude::PhysicsWorld), handles by name, [`LoadedInducer`]s |
+//! | read back what rapier holds | [`LoadedRobot::inspect`] (`aerotail inspect`) | [`Inspection`] |
 //! | planar parameters | [`planar_from_urdf`], [`LoadedRobot::planar`] | [`PlanarFromUrdf`] |
 //! | write a variant | [`MonopodSpec::to_urdf_string`], [`run`] with [`UrdfArgs`] | URDF text |
 //!
@@ -20,26 +22,33 @@
 //! [`LoadedRobot::planar_theta1`]); the tail's absolute speed `φ̇` is its body's angular
 //! velocity about `+y`, and `cd_front` of the reference inducers applies for `φ̇ > 0`.
 //!
-//! What the loader assumes:
-//! - one tree of links with exactly one root (the foot's link); it, or a link fixed to it, has mass;
-//! - every link moved by a non-fixed joint has an `<inertial>` with mass > 0 (rapier cannot move
-//!   a massless degree of freedom); links fixed to a parent may be massless;
-//! - every link becomes one rigid body, whose frame is the URDF link frame (rapier3d-urdf's
-//!   squeezing of empty links is off, so every link and inducer has a body);
-//! - a body that carries inducers may spin fast, so it gets `allow_fast_rotation` (rapier otherwise
-//!   caps a body's rotation at π/4 rad per step);
+//! What the loader does:
+//! - one tree of links with exactly one root; in the pinned and contact bases it, or a link
+//!   fixed to it, has mass ([`BaseMode::Fixed`] bolts a massless root down);
+//! - every link moved by a non-fixed joint has an `<inertial>` with mass > 0;
+//! - links joined by fixed joints are fused into one rigid body ([`LoadOptions::fuse_fixed_links`],
+//!   default on), except that in contact mode a massless root link (the foot) stays a body of
+//!   its own (rapier 0.36 loses the foot of a free multibody root whose frame is away from the
+//!   contact); each link keeps its name, its body and its pose in it ([`LoadedLink`]);
+//! - a body's frame is at its centre of mass with its first link's axes; its mass properties
+//!   are the f64 composite of its links' `<inertial>`s (any `<origin rpy>`), kept exactly by
+//!   [`crate::rapier::inertia`] (rapier's own diagonalisation permutes gram-scale axes);
+//!   implausible tensors of real files (indefinite, breaking the triangle inequality) are taken
+//!   as given, with a warning in [`LoadedRobot::warnings`];
+//! - colliders: box, cylinder, sphere, capsule, and STL/OBJ meshes as convex hulls
+//!   (`package://PKG/...`, `file://` and relative paths; a missing file is an error naming it;
+//!   COLLADA is skipped with a warning); massless, friction [`LoadOptions::friction`];
+//! - joints: revolute (with its limits), continuous, prismatic (limits), fixed (when not
+//!   fused), floating, planar and spherical as rapier multibody joints; `<dynamics damping
+//!   friction>` written into the multibody's degrees of freedom after clearing the 0.1 N·m·s/rad
+//!   damping rapier gives every new angular joint;
+//! - a body carrying inducers may spin fast, so it gets `allow_fast_rotation`;
 //! - in [`BaseMode::Pinned`], the pin is at the root frame's origin, about world `y`; in
 //!   [`BaseMode::Contact`], the ground's top is at the lowest point of the robot's colliders.
 //!
-//! What it ignores, and what it does about it:
-//! - rapier3d-urdf drops `<dynamics>`; the loader writes `damping` and `friction` into the
-//!   multibody's per-degree-of-freedom damping and dry friction itself, after clearing the
-//!   0.1 N·m·s/rad damping rapier gives every new angular multibody joint (the planar model has
-//!   no joint friction: the reference files say `damping="0" friction="0"`);
-//! - rapier3d-urdf drops `<limit effort/velocity>`; rapier has no effort-limited passive joint,
-//!   so the loader reports them in [`LoadedJoint`] and the motor actuator must clamp to them;
-//! - `<mimic>`, `<safety_controller>`, `<calibration>`, materials and meshes (no mesh feature is
-//!   enabled); visual shapes make no colliders.
+//! What it ignores: `<limit effort/velocity>` (reported in [`LoadedJoint`]: rapier has no
+//! effort-limited passive joint, the motor actuator clamps to them), `<mimic>`,
+//! `<safety_controller>`, `<calibration>`, `<transmission>`, `<gazebo>`, materials and visuals.
 //!
 //! # Example
 //! ```
