@@ -276,3 +276,50 @@ fn bench_prints_us_per_step_last() {
         &["fig6_example.toml", "tail"],
     );
 }
+
+/// `inspect --json` reads back what rapier holds: the reference AeroTail is two bodies when
+/// bolted down (foot + leg + body, tail), 21.1 g in all; the tail's axle moment is `m2 l2²/3`.
+#[test]
+fn inspect_reads_back_rapier_bodies_as_json() {
+    let out = succeeds(
+        aerotail().args(["inspect", "urdf/monopod_aerotail.urdf", "--json"]),
+        "inspect",
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["robot"], "monopod_aerotail");
+    assert!((v["total_mass_kg"].as_f64().unwrap() - 0.0211).abs() < 1e-8);
+    let bodies = v["bodies"].as_array().unwrap();
+    assert_eq!(bodies.len(), 2);
+    assert_eq!(
+        bodies[0]["links"],
+        serde_json::json!(["foot", "leg", "body"])
+    );
+    let tail = &bodies[1];
+    let iyy = tail["inertia_world_kg_m2"][1][1].as_f64().unwrap();
+    assert!(
+        (iyy / (1e-4 * 0.05 * 0.05 / 3.0) - 1.0).abs() < 1e-6,
+        "{iyy}"
+    );
+    assert_eq!(v["inducers"].as_array().unwrap().len(), 2);
+    let apart = succeeds(
+        aerotail().args([
+            "inspect",
+            "urdf/monopod_aerotail.urdf",
+            "--json",
+            "--no-fuse",
+        ]),
+        "inspect --no-fuse",
+    );
+    let apart: serde_json::Value = serde_json::from_slice(&apart.stdout).unwrap();
+    assert_eq!(apart["bodies"].as_array().unwrap().len(), 4);
+    let table = succeeds(
+        aerotail().args(["inspect", "urdf/monopod_rw.urdf"]),
+        "table",
+    );
+    assert!(String::from_utf8_lossy(&table.stdout).contains("tail_joint"));
+    let bad = temp("inspect-bad");
+    std::fs::create_dir_all(&bad).unwrap();
+    let file = bad.join("bad.urdf");
+    std::fs::write(&file, "<robot name=\"r\"><link name=\"a\"/><joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>").unwrap();
+    fails_with(&["inspect", file.to_str().unwrap()], &["bad.urdf", "`b`"]);
+}
