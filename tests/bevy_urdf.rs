@@ -107,3 +107,73 @@ fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
         "{peak_tail} vs {lead_peak}"
     );
 }
+
+/// The spawner's rigid bodies carry the true composite inertia of their welded links: a
+/// gram-scale rotated `<inertial>` plus a link fixed to it at an angle, read back from rapier
+/// after a step (rapier's own `with_inertia_matrix` would put these moments on unturned axes).
+#[test]
+fn spawned_bodies_keep_true_gram_scale_inertias() {
+    use aerotail::rapier::BodyMassProperties;
+    use bevy_rapier3d::plugin::context::RapierRigidBodySet;
+    use bevy_rapier3d::prelude::RapierRigidBodyHandle;
+    let xml = r#"<robot name="small">
+  <link name="a">
+    <inertial><origin xyz="0.001 0 0.02" rpy="0.3 0.5 0.7"/><mass value="0.001"/>
+      <inertia ixx="3e-7" ixy="0" ixz="0" iyy="2e-7" iyz="0" izz="1.5e-7"/></inertial>
+  </link>
+  <joint name="weld" type="fixed"><origin xyz="0 0.01 0.03" rpy="0 0.4 -0.2"/>
+    <parent link="a"/><child link="b"/></joint>
+  <link name="b">
+    <inertial><origin xyz="0.002 0 0" rpy="0.1 0 0"/><mass value="0.0005"/>
+      <inertia ixx="1e-8" ixy="0" ixz="0" iyy="6e-8" iyz="0" izz="5.5e-8"/></inertial>
+  </link>
+</robot>"#;
+    let doc = UrdfDocument::parse(xml, "small.urdf").unwrap();
+    let mut expected = BodyMassProperties::ZERO;
+    for name in ["a", "b"] {
+        let i = doc.link(name).unwrap().inertial.unwrap();
+        let own = BodyMassProperties {
+            mass_kg: i.mass_kg,
+            com_local_m: i.origin.isometry().translation.vector,
+            inertia_com_local_kg_m2: i.inertia_link_frame(),
+        };
+        expected = expected.add(&own.transformed(&doc.link_pose_in_root(name)));
+    }
+    let mut app = support::app(1e-3, Vec3::ZERO);
+    let options = UrdfSpawnOptions {
+        base: UrdfBase::Free,
+        min_inertia_ratio: 0.0,
+        ..UrdfSpawnOptions::default()
+    };
+    let spawned = {
+        let world = app.world_mut();
+        let mut queue = bevy::ecs::world::CommandQueue::default();
+        let mut commands = Commands::new(&mut queue, world);
+        let spawned = spawn_urdf(&mut commands, &doc, &options).unwrap();
+        queue.apply(world);
+        spawned
+    };
+    app.update();
+    app.update();
+    let handle = app
+        .world()
+        .get::<RapierRigidBodyHandle>(spawned.links["a"])
+        .unwrap()
+        .0;
+    let set = app
+        .world_mut()
+        .query::<&RapierRigidBodySet>()
+        .single(app.world())
+        .unwrap();
+    let got = BodyMassProperties::of_body(&set.bodies[handle]);
+    assert!((got.mass_kg / expected.mass_kg - 1.0).abs() < 1e-6);
+    assert!((got.com_local_m - expected.com_local_m).norm() < 1e-8);
+    let err = (got.inertia_com_local_kg_m2 - expected.inertia_com_local_kg_m2).norm()
+        / expected.inertia_com_local_kg_m2.norm();
+    assert!(
+        err < 1e-6,
+        "{err}: {} vs {}",
+        got.inertia_com_local_kg_m2,
+        expected.inertia_com_local_kg_m2
+    );
+}
