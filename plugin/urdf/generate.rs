@@ -7,7 +7,7 @@
 //! | --- | --- | --- | --- |
 //! | `foot` (root) | the pivot and knife edge | none (massless) | collision: cylinder along `y` |
 //! | `leg` | the foot (fixed joint `foot_to_leg`) | `m1` at `z = l1`; `Ixx = Iyy = m1 l1²/3`, `Izz = m1 r_leg²/2` | visual rod |
-//! | `body` | top of the leg, `z = 2 l1` (fixed joint `leg_to_body`) | point mass `m3`, zero inertia | visual sphere |
+//! | `body` | top of the leg, `z = 2 l1` (fixed joint `leg_to_body`) | `m3`, a solid sphere of radius `r_b`: `2/5 m3 r_b²` about every axis (`r_b = 0`: a point mass) | visual sphere |
 //! | `tail` | the tail axle, at the body (joint `tail_joint`, continuous, axis `y`) | `m2` at the axle; `Iyy = Izz = m2 l2²/3`, `Ixx = m2 r_tail²/2` | visual rod along `x` |
 //!
 //! The root is a massless `foot` link whose centre of mass is its origin: rapier 0.36 mishandles

@@ -646,7 +646,7 @@ fn collision_shapes(
             vec![]
         }
         Some(Geometry::Box { size }) => {
-            if size.iter().any(|&x| x == 0.0) {
+            if size.contains(&0.0) {
                 warnings.push(format!(
                     "{}: link `{link}`: a box with a zero size is left out",
                     c.at

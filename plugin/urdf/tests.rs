@@ -235,14 +235,8 @@ fn positive_pitch_tips_the_top_towards_plus_x_and_is_theta1_minus_pi() {
             },
         );
         let top = robot.link_pose_world("body").unwrap().translation.vector;
-        assert!(
-            (top.x as f64 - 0.0812 * pitch.sin()).abs() < 1e-6,
-            "{top:?}"
-        );
-        assert!(
-            (top.z as f64 - 0.0812 * pitch.cos()).abs() < 1e-6,
-            "{top:?}"
-        );
+        assert!((top.x - 0.0812 * pitch.sin()).abs() < 1e-6, "{top:?}");
+        assert!((top.z - 0.0812 * pitch.cos()).abs() < 1e-6, "{top:?}");
         assert!((robot.root_pitch_rad() - pitch).abs() < 1e-6);
         assert!((robot.planar_theta1() - (PI + pitch)).abs() < 1e-6);
     }
@@ -418,8 +412,8 @@ fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
             c.world.step();
             p.world.step();
             let f = c.link_pose_world("foot").unwrap().translation.vector;
-            slip = slip.max(f.x.abs() as f64);
-            lift = lift.max(f.z.abs() as f64);
+            slip = slip.max(f.x.abs());
+            lift = lift.max(f.z.abs());
             dtheta = dtheta.max((c.root_pitch_rad() - p.root_pitch_rad()).abs().to_degrees());
         }
         println!("contact fall dt {dt:.4}: foot |x| {slip:.2e} m, |z| {lift:.2e} m, max |Δθ1| {dtheta:.2} deg, pinned at {:.1} deg", p.root_pitch_rad().to_degrees());
