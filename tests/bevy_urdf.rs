@@ -4,7 +4,8 @@
 
 use aerotail::aero::Air;
 use aerotail::bevy::{
-    spawn_urdf, DragInducer, TailBalancer, TailBalancerTelemetry, UrdfBase, UrdfSpawnOptions,
+    spawn_urdf, DragInducer, SpawnedUrdf, TailBalancer, TailBalancerTelemetry, UrdfBase,
+    UrdfSpawnOptions,
 };
 use aerotail::control::{ControlModel, PdGains};
 use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
@@ -12,6 +13,16 @@ use aerotail::urdf::{planar_from_urdf, MonopodSpec, MonopodTail, UrdfDocument};
 use bevy::prelude::*;
 
 mod support;
+
+/// Spawns `doc` into `app` now (the commands applied).
+fn spawn(app: &mut App, doc: &UrdfDocument, options: &UrdfSpawnOptions) -> SpawnedUrdf {
+    let world = app.world_mut();
+    let mut queue = bevy::ecs::world::CommandQueue::default();
+    let mut commands = Commands::new(&mut queue, world);
+    let spawned = spawn_urdf(&mut commands, doc, options).unwrap();
+    queue.apply(world);
+    spawned
+}
 
 #[test]
 fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
@@ -28,14 +39,7 @@ fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
         base: UrdfBase::Pinned,
         ..UrdfSpawnOptions::default()
     };
-    let spawned = {
-        let world = app.world_mut();
-        let mut queue = bevy::ecs::world::CommandQueue::default();
-        let mut commands = Commands::new(&mut queue, world);
-        let spawned = spawn_urdf(&mut commands, &doc, &options).unwrap();
-        queue.apply(world);
-        spawned
-    };
+    let spawned = spawn(&mut app, &doc, &options);
     assert_eq!(spawned.inducers.len(), 2);
     for name in ["foot", "leg", "body", "tail"] {
         assert!(spawned.links.contains_key(name), "{name}");
@@ -132,12 +136,10 @@ fn spawned_bodies_keep_true_gram_scale_inertias() {
     let mut expected = BodyMassProperties::ZERO;
     for name in ["a", "b"] {
         let i = doc.link(name).unwrap().inertial.unwrap();
-        let own = BodyMassProperties {
-            mass_kg: i.mass_kg,
-            com_local_m: i.origin.isometry().translation.vector,
-            inertia_com_local_kg_m2: i.inertia_link_frame(),
-        };
-        expected = expected.add(&own.transformed(&doc.link_pose_in_root(name)));
+        expected = expected.add(
+            &i.mass_properties()
+                .transformed(&doc.link_pose_in_root(name)),
+        );
     }
     let mut app = support::app(1e-3, Vec3::ZERO);
     let options = UrdfSpawnOptions {
@@ -145,14 +147,7 @@ fn spawned_bodies_keep_true_gram_scale_inertias() {
         min_inertia_ratio: 0.0,
         ..UrdfSpawnOptions::default()
     };
-    let spawned = {
-        let world = app.world_mut();
-        let mut queue = bevy::ecs::world::CommandQueue::default();
-        let mut commands = Commands::new(&mut queue, world);
-        let spawned = spawn_urdf(&mut commands, &doc, &options).unwrap();
-        queue.apply(world);
-        spawned
-    };
+    let spawned = spawn(&mut app, &doc, &options);
     app.update();
     app.update();
     let handle = app

@@ -114,12 +114,10 @@ fn fixed_links_fuse_into_one_body_and_stay_addressable() {
     let mut expected = BodyMassProperties::ZERO;
     for name in ["upper", "tool"] {
         let i = doc.link(name).unwrap().inertial.unwrap();
-        let own = BodyMassProperties {
-            mass_kg: i.mass_kg,
-            com_local_m: i.origin.isometry().translation.vector,
-            inertia_com_local_kg_m2: i.inertia_link_frame(),
-        };
-        expected = expected.add(&own.transformed(&doc.link_pose_in_root(name)));
+        expected = expected.add(
+            &i.mass_properties()
+                .transformed(&doc.link_pose_in_root(name)),
+        );
     }
     let rb = &f.world.bodies[f.links["tool"].body];
     let (c, i) = BodyMassProperties::of_body(rb).world(&isometry_of(rb.position()));

@@ -145,12 +145,7 @@ pub fn spawn_urdf(
     for link in &doc.links {
         let body = body_of(&link.name);
         if let Some(i) = &link.inertial {
-            let own = BodyMassProperties {
-                mass_kg: i.mass_kg,
-                com_local_m: i.origin.isometry().translation.vector,
-                inertia_com_local_kg_m2: i.inertia_link_frame(),
-            };
-            let placed = own.transformed(&in_body(&link.name));
+            let placed = i.mass_properties().transformed(&in_body(&link.name));
             let sum = masses.entry(body).or_default();
             *sum = sum.add(&placed);
         }

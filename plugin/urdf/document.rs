@@ -46,6 +46,15 @@ pub struct Inertial {
 }
 
 impl Inertial {
+    /// The link's mass distribution in its own frame, f64 (no plausibility check).
+    pub fn mass_properties(&self) -> crate::rapier::BodyMassProperties {
+        crate::rapier::BodyMassProperties {
+            mass_kg: self.mass_kg,
+            com_local_m: self.origin.isometry().translation.vector,
+            inertia_com_local_kg_m2: self.inertia_link_frame(),
+        }
+    }
+
     /// The inertia tensor about the centre of mass, in the link frame, kg·m².
     pub fn inertia_link_frame(&self) -> Matrix3<f64> {
         let [xx, xy, xz, yy, yz, zz] = self.inertia_kg_m2;
@@ -356,6 +365,11 @@ fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
 
 fn read_collision(cx: &Ctx, c: Node) -> Result<CollisionDesc, UrdfError> {
     let positive = |n: Node, a: &str| cx.number(n, a, None, |x| x > 0.0, "a finite size > 0 m");
+    // A cylinder's or capsule's radius (> 0) and length (>= 0), m.
+    let round = |n: Node| -> Result<(f64, f64), UrdfError> {
+        let length = cx.number(n, "length", None, |x| x >= 0.0, "a finite length >= 0 m")?;
+        Ok((positive(n, "radius")?, length))
+    };
     let geometry = match urdf_children(c, "geometry").next() {
         None => None,
         Some(g) => {
@@ -377,26 +391,14 @@ fn read_collision(cx: &Ctx, c: Node) -> Result<CollisionDesc, UrdfError> {
                         }
                         Geometry::Box { size }
                     }
-                    "cylinder" => Geometry::Cylinder {
-                        radius: positive(s, "radius")?,
-                        length: cx.number(
-                            s,
-                            "length",
-                            None,
-                            |x| x >= 0.0,
-                            "a finite length >= 0 m",
-                        )?,
-                    },
-                    "capsule" => Geometry::Capsule {
-                        radius: positive(s, "radius")?,
-                        length: cx.number(
-                            s,
-                            "length",
-                            None,
-                            |x| x >= 0.0,
-                            "a finite length >= 0 m",
-                        )?,
-                    },
+                    "cylinder" => {
+                        let (radius, length) = round(s)?;
+                        Geometry::Cylinder { radius, length }
+                    }
+                    "capsule" => {
+                        let (radius, length) = round(s)?;
+                        Geometry::Capsule { radius, length }
+                    }
                     "sphere" => Geometry::Sphere {
                         radius: positive(s, "radius")?,
                     },

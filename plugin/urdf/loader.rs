@@ -362,11 +362,7 @@ fn build(
         for &l in &group.links {
             let link = &document.links[l];
             if let Some(i) = &link.inertial {
-                let mp = BodyMassProperties {
-                    mass_kg: i.mass_kg,
-                    com_local_m: i.origin.isometry().translation.vector,
-                    inertia_com_local_kg_m2: i.inertia_link_frame(),
-                };
+                let mp = i.mass_properties();
                 if let Err(e) = mp.validate() {
                     warnings.push(format!(
                         "{}: link `{}`: implausible <inertial> ({e}); used as given (negative principal moments are clamped to 0)",
