@@ -294,3 +294,26 @@ fn contact_mode_needs_a_collision_shape() {
     ));
     assert!(load_str(&xml, "c", &LoadOptions::default()).is_ok());
 }
+
+/// XML nested 32,000 deep (it aborted the process with a stack overflow when urdf-rs read the
+/// file): the loader's own parser reads it, ignores the unknown elements, and refuses the robot
+/// for what it is (a root without mass), with a typed error.
+#[test]
+fn deeply_nested_unknown_elements_do_not_overflow_the_stack() {
+    let n = 32_000;
+    let xml = format!(
+        r#"<robot name="deep"><link name="a">{}{}</link></robot>"#,
+        "<x>".repeat(n),
+        "</x>".repeat(n)
+    );
+    let result = std::thread::Builder::new()
+        .stack_size(256 * 1024)
+        .spawn(move || load_str(&xml, "deep.urdf", &LoadOptions::default()).err())
+        .unwrap()
+        .join()
+        .expect("no panic, no overflow");
+    assert!(
+        matches!(result, Some(UrdfError::MissingInertial { .. })),
+        "{result:?}"
+    );
+}

@@ -216,15 +216,25 @@ pub struct UrdfDocument {
 pub(super) struct Ctx<'a, 'i> {
     pub doc: &'a roxmltree::Document<'i>,
     pub file: &'a str,
+    /// Byte offsets where lines start (0 first).
+    pub line_starts: Vec<usize>,
 }
 
 impl Ctx<'_, '_> {
+    /// Line and column (1-based, in characters) of a byte offset: a binary search in the line
+    /// starts, so that locating every element of a large file stays O(n log n) (roxmltree's
+    /// own `text_pos_at` scans from the start of the file each time).
     pub fn at(&self, pos: usize) -> Location {
-        let p = self.doc.text_pos_at(pos);
+        let text = self.doc.input_text();
+        let line = self.line_starts.partition_point(|&s| s <= pos).max(1);
+        let start = self.line_starts[line - 1];
+        let column = text
+            .get(start..pos.min(text.len()))
+            .map_or(1, |t| t.chars().count() + 1);
         Location {
             file: self.file.to_string(),
-            line: p.row,
-            column: p.col,
+            line: line as u32,
+            column: column as u32,
         }
     }
 
@@ -567,7 +577,14 @@ impl UrdfDocument {
                 message: e.to_string(),
             }
         })?;
-        let cx = Ctx { doc: &doc, file };
+        let line_starts = std::iter::once(0)
+            .chain(xml.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        let cx = Ctx {
+            doc: &doc,
+            file,
+            line_starts,
+        };
         let root = doc.root_element();
         if root.tag_name().name() != "robot" || root.tag_name().namespace().is_some() {
             return Err(UrdfError::Element {
@@ -651,10 +668,13 @@ impl UrdfDocument {
             message,
         };
         let joint_nodes: Vec<Node> = urdf_children(root, "joint").collect();
+        let link_of: HashMap<&str, &LinkDesc> =
+            self.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut parent_of: HashMap<&str, &JointDesc> = HashMap::new();
+        let mut children_of: HashMap<&str, Vec<&str>> = HashMap::new();
         for (j, node) in self.joints.iter().zip(&joint_nodes) {
             for (role, link) in [("parent", &j.parent), ("child", &j.child)] {
-                if self.link(link).is_none() {
+                if !link_of.contains_key(link.as_str()) {
                     let e = urdf_children(*node, role).next().unwrap_or(*node);
                     return Err(UrdfError::MissingLink {
                         at: cx.at_node(e),
@@ -676,6 +696,7 @@ impl UrdfDocument {
                     j.child, first.name, j.name
                 )));
             }
+            children_of.entry(&j.parent).or_default().push(&j.child);
         }
         let roots: Vec<&LinkDesc> = self
             .links
@@ -696,20 +717,23 @@ impl UrdfDocument {
                 )));
             }
         }
-        // Every link must reach the root (a cycle elsewhere would not).
-        for l in &self.links {
-            let mut cur = l.name.as_str();
-            let mut steps = 0;
-            while let Some(j) = parent_of.get(cur) {
-                cur = &j.parent;
-                steps += 1;
-                if steps > self.links.len() {
-                    return Err(tree(format!("link `{}` is on a cycle of joints", l.name)));
-                }
-            }
+        // Every link must be reached from the root (each has one parent, so a link that is
+        // not is on a cycle of joints): one walk down the tree, O(n).
+        let mut reached: std::collections::HashSet<&str> = std::collections::HashSet::new();
+        let mut stack = vec![roots[0].name.as_str()];
+        while let Some(l) = stack.pop() {
+            reached.insert(l);
+            stack.extend(children_of.get(l).into_iter().flatten().copied());
+        }
+        if let Some(l) = self
+            .links
+            .iter()
+            .find(|l| !reached.contains(l.name.as_str()))
+        {
+            return Err(tree(format!("link `{}` is on a cycle of joints", l.name)));
         }
         for j in self.joints.iter().filter(|j| j.kind != JointKind::Fixed) {
-            let Some(child) = self.link(&j.child) else {
+            let Some(child) = link_of.get(j.child.as_str()) else {
                 continue;
             };
             if !child.inertial.is_some_and(|i| i.mass_kg > 0.0) {
@@ -733,18 +757,23 @@ impl UrdfDocument {
             });
         };
         let has_mass = |l: &LinkDesc| l.inertial.is_some_and(|i| i.mass_kg > 0.0);
+        let link_of: HashMap<&str, &LinkDesc> =
+            self.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        let mut fixed_children: HashMap<&str, Vec<&str>> = HashMap::new();
+        for j in self.joints.iter().filter(|j| j.kind == JointKind::Fixed) {
+            fixed_children.entry(&j.parent).or_default().push(&j.child);
+        }
         let mut group = vec![root_link.name.as_str()];
         let mut k = 0;
         while k < group.len() {
             let parent = group[k];
-            for j in &self.joints {
-                if j.kind == JointKind::Fixed && j.parent == parent {
-                    group.push(&j.child);
-                }
-            }
+            group.extend(fixed_children.get(parent).into_iter().flatten().copied());
             k += 1;
         }
-        if !group.iter().any(|n| self.link(n).is_some_and(has_mass)) {
+        if !group
+            .iter()
+            .any(|n| link_of.get(n).is_some_and(|l| has_mass(l)))
+        {
             return Err(UrdfError::MissingInertial {
                 at: root_link.at.clone(),
                 link: root_link.name.clone(),
@@ -767,9 +796,11 @@ impl UrdfDocument {
 
     /// The root link (the one no joint moves). A checked document has exactly one.
     pub fn root_link(&self) -> Option<&LinkDesc> {
+        let children: std::collections::HashSet<&str> =
+            self.joints.iter().map(|j| j.child.as_str()).collect();
         self.links
             .iter()
-            .find(|l| self.parent_joint(&l.name).is_none())
+            .find(|l| !children.contains(l.name.as_str()))
     }
 
     /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement.

@@ -525,7 +525,11 @@ fn build(
         mb.set_self_contacts_enabled(false);
         // Poses from the joints and the root pose, then the <dynamics>, then the pin angle.
         mb.forward_kinematics(&bodies, true);
-        let ids = mb_link_ids(mb);
+        let ids: HashMap<RigidBodyHandle, usize> = mb
+            .links()
+            .enumerate()
+            .map(|(i, l)| (l.rigid_body_handle(), i))
+            .collect();
         let ndof_of_link: Vec<(usize, usize)> = mb
             .links()
             .map(|link| (link.assembly_id(), link.joint().ndofs()))
@@ -534,7 +538,7 @@ fn build(
         // URDF's <dynamics> (default 0) is the truth here, as in the planar model.
         mb.damping_mut().fill(0.0);
         for j in joints.values().filter(|j| j.handle.is_some()) {
-            if let Some(id) = link_index(&ids, j.child) {
+            if let Some(&id) = ids.get(&j.child) {
                 let (start, n) = ndof_of_link[id];
                 for k in start..start + n {
                     mb.damping_mut()[k] = j.damping as Real;
@@ -543,7 +547,7 @@ fn build(
             }
         }
         if options.base == BaseMode::Pinned {
-            if let Some(id) = link_index(&ids, root_body) {
+            if let Some(&id) = ids.get(&root_body) {
                 let mut disp = vec![0.0; mb.ndofs()];
                 disp[ndof_of_link[id].0] = pitch;
                 mb.apply_displacements(&disp);
@@ -720,14 +724,6 @@ fn urdf_joint(
         b = b.limits(axis, [lo as Real, hi as Real]);
     }
     b.build()
-}
-
-fn mb_link_ids(mb: &rapier3d::dynamics::Multibody) -> Vec<RigidBodyHandle> {
-    mb.links().map(|l| l.rigid_body_handle()).collect()
-}
-
-fn link_index(ids: &[RigidBodyHandle], body: RigidBodyHandle) -> Option<usize> {
-    ids.iter().position(|&b| b == body)
 }
 
 impl LoadedRobot {

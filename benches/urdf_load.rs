@@ -1,0 +1,50 @@
+//! Loading a URDF into rapier as the link count grows: a chain of fixed links (fused into one
+//! body) and a chain of hinges, each link with an inertial and a box collider. Linear in the
+//! link count (the bar: 20,000 fixed links under 1 s).
+
+use aerotail::urdf::{load_str, BaseMode, LoadOptions};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use std::fmt::Write as _;
+use std::hint::black_box;
+
+fn chain(n: usize, kind: &str) -> String {
+    let link = |s: &mut String, i: usize| {
+        let _ = write!(
+            s,
+            r#"<link name="l{i}"><inertial><mass value="0.01"/><inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial><collision><geometry><box size="0.01 0.01 0.01"/></geometry></collision></link>"#
+        );
+    };
+    let mut s = String::from("<robot name=\"chain\">\n");
+    link(&mut s, 0);
+    for i in 1..n {
+        link(&mut s, i);
+        let _ = writeln!(
+            s,
+            r#"<joint name="j{i}" type="{kind}"><origin xyz="0 0 0.01"/><parent link="l{p}"/><child link="l{i}"/><axis xyz="0 1 0"/></joint>"#,
+            p = i - 1
+        );
+    }
+    s.push_str("</robot>\n");
+    s
+}
+
+fn urdf_load(c: &mut Criterion) {
+    let mut g = c.benchmark_group("urdf_load");
+    g.sample_size(10);
+    for (kind, sizes) in [("fixed", [1_000, 20_000]), ("continuous", [100, 1_000])] {
+        for n in sizes {
+            let xml = chain(n, kind);
+            let options = LoadOptions {
+                base: BaseMode::Contact,
+                ..Default::default()
+            };
+            g.bench_with_input(BenchmarkId::new(kind, n), &xml, |b, xml| {
+                b.iter(|| black_box(load_str(xml, "chain.urdf", &options).unwrap()))
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, urdf_load);
+criterion_main!(benches);
