@@ -203,6 +203,40 @@ fn bad_arguments_are_refused() {
     );
     fails_with(&["run"], &["SCENE"]);
     fails_with(&["frobnicate"], &["frobnicate"]);
+    // A count of 0 is refused, not silently made 1; a negative flag value is a value.
+    fails_with(
+        &[
+            "bench",
+            "scenes/rapier/example_contact_aerotail.toml",
+            "--runs",
+            "0",
+        ],
+        &["--runs", "0"],
+    );
+    fails_with(&["urdf", "--tail-mass", "-0.01"], &["--tail-mass", "-0.01"]);
+    // A fall limit that would turn fall detection off is refused, naming the key.
+    let dir = temp("fall-tilt");
+    for bad in ["nan", "-10.0"] {
+        let text = std::fs::read_to_string("scenes/rapier/example_contact_aerotail.toml")
+            .unwrap()
+            .replace("../../urdf/", concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/"))
+            .replace("[rapier]\n", &format!("[rapier]\nfall_tilt_deg = {bad}\n"));
+        let path = dir.join(format!("fall_tilt_{}.toml", bad.replace('-', "m")));
+        std::fs::write(&path, text).unwrap();
+        let p = path.to_str().unwrap().to_string();
+        fails_with(
+            &[
+                "run",
+                &p,
+                "--engine",
+                "rapier",
+                "--out",
+                dir.to_str().unwrap(),
+            ],
+            &["rapier.fall_tilt_deg"],
+        );
+        std::fs::remove_file(&path).ok();
+    }
     assert!(Path::new(env!("CARGO_BIN_EXE_aerotail")).exists());
 }
 

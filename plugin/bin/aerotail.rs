@@ -52,12 +52,12 @@ enum Command {
         /// Which tail of the scene, when it names several.
         #[arg(long)]
         tail: Option<String>,
-        /// Timed runs (the median is reported).
-        #[arg(long, default_value_t = 7)]
-        runs: usize,
-        /// Steps per run (default: the scene's duration).
-        #[arg(long)]
-        steps: Option<usize>,
+        /// Timed runs (the median is reported), at least 1.
+        #[arg(long, default_value_t = 7, value_parser = clap::value_parser!(u64).range(1..=100_000))]
+        runs: u64,
+        /// Steps per run, at least 1 (default: the scene's duration).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..=100_000_000))]
+        steps: Option<u64>,
     },
     /// Write a URDF variant of the monopod from parameters (stdout without -o).
     Urdf(aerotail::urdf::UrdfArgs),
@@ -113,7 +113,12 @@ fn real_main() -> Result<()> {
             tail,
             runs,
             steps,
-        }) => bench(&scene, tail.as_deref(), runs, steps),
+        }) => bench(
+            &scene,
+            tail.as_deref(),
+            runs as usize,
+            steps.map(|s| s as usize),
+        ),
         Some(Command::Urdf(args)) => {
             let text = aerotail::urdf::run(&args)?;
             if args.output.is_none() {
@@ -215,7 +220,6 @@ fn bench(
     let steps = steps
         .unwrap_or_else(|| (case.duration_s / r.options.dt_s).round() as usize)
         .max(1);
-    let runs = runs.max(1);
     let mut per_step = Vec::with_capacity(runs);
     // One warm-up run (not timed), then the timed runs, each from a fresh world.
     for i in 0..=runs {

@@ -269,6 +269,14 @@ impl MonopodSim {
                 "a finite impulse in N s",
             )?;
         }
+        if let Some(v) = o.fall_tilt_deg {
+            check(
+                "rapier.fall_tilt_deg",
+                v,
+                v > 0.0,
+                "a finite tilt > 0 degrees",
+            )?;
+        }
         if o.base == BaseMode::Fixed {
             return Err(MonopodError::Structure {
                 file: file.to_string(),

@@ -657,7 +657,10 @@ impl Scene {
                 limits: ctl.limits,
                 air: defaults.air,
                 pushes,
-                fall_tilt_deg: r.fall_tilt_deg,
+                fall_tilt_deg: match r.fall_tilt_deg {
+                    None => None,
+                    Some(v) => Some(c.num("rapier.fall_tilt_deg", Some(v), v, 0.0, true)?),
+                },
                 spin_only_airspeed: r.airspeed == Some(AirspeedSection::SpinOnly),
                 ..defaults
             },

@@ -7,6 +7,8 @@ use super::generate::{MonopodSpec, MonopodTail};
 
 /// Options of `aerotail urdf` (flatten into the binary's subcommand). Defaults: the reference robot.
 #[derive(Clone, Debug, PartialEq, clap::Args)]
+// `--tail-mass -0.01` is a (refused) value, not an unknown flag.
+#[command(allow_negative_numbers = true)]
 pub struct UrdfArgs {
     /// Tail: `rw` (reaction wheel rod) or `aerotail` (light rod with two drag inducers).
     #[arg(long, value_enum, default_value = "rw")]
