@@ -357,3 +357,45 @@ fn inspect_reads_back_rapier_bodies_as_json() {
     std::fs::write(&file, "<robot name=\"r\"><link name=\"a\"/><joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint></robot>").unwrap();
     fails_with(&["inspect", file.to_str().unwrap()], &["bad.urdf", "`b`"]);
 }
+
+/// A run writes only its own files: a planar-only run after a two-engine run removes the older
+/// `rapier.csv` and `compare.*`; an output path that is a symlink is replaced, and what it
+/// pointed to is left untouched; an output that cannot be written names its path.
+#[test]
+fn runs_write_only_their_own_files_atomically() {
+    let dir = temp("own-files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = "scenes/rapier/example_pinned_rw.toml";
+    let d = dir.to_str().unwrap();
+    succeeds(
+        aerotail().args(["run", scene, "--engine", "both", "--out", d]),
+        "both",
+    );
+    for f in ["planar.csv", "rapier.csv", "compare.json", "compare.png"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let victim = dir.join("victim.txt");
+    std::fs::write(&victim, "keep me").unwrap();
+    std::fs::remove_file(dir.join("planar.csv")).unwrap();
+    std::os::unix::fs::symlink(&victim, dir.join("planar.csv")).unwrap();
+    let out = succeeds(
+        aerotail().args(["run", scene, "--engine", "planar", "--out", d]),
+        "planar",
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("removed"));
+    for f in ["rapier.csv", "compare.json", "compare.png"] {
+        assert!(!dir.join(f).exists(), "{f} left from the earlier run");
+    }
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+    let meta = std::fs::symlink_metadata(dir.join("planar.csv")).unwrap();
+    assert!(
+        meta.file_type().is_file(),
+        "planar.csv is a file of its own now"
+    );
+    // A path below a regular file cannot be a directory: the error names it.
+    let blocked = victim.join("sub");
+    fails_with(
+        &["run", scene, "--out", blocked.to_str().unwrap()],
+        &[blocked.to_str().unwrap()],
+    );
+}

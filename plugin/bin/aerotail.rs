@@ -268,6 +268,20 @@ fn run_scene(
                 .with_context(|| format!("{}: 3D run", path.display()))?,
         ),
     };
+    // Files an earlier run of the other engines left here would be read as this run's.
+    let written: &[&str] = match engine {
+        Engine::Planar => &["planar.csv"],
+        Engine::Rapier => &["rapier.csv"],
+        Engine::Both => &["planar.csv", "rapier.csv", "compare.json", "compare.png"],
+    };
+    for stale in ["planar.csv", "rapier.csv", "compare.json", "compare.png"] {
+        let file = out.join(stale);
+        if !written.contains(&stale) && std::fs::symlink_metadata(&file).is_ok() {
+            std::fs::remove_file(&file)
+                .with_context(|| format!("removing the stale {}", file.display()))?;
+            println!("removed {} (from an earlier run)", file.display());
+        }
+    }
     if let Some(p) = &planar {
         let file = out.join("planar.csv");
         report::write_trajectory_csv(&file, p, 1)?;

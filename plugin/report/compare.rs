@@ -7,7 +7,6 @@ use crate::experiments::Comparison;
 use crate::planar::Sample;
 use crate::rapier::monopod::MonopodRun;
 use serde::Serialize;
-use std::io::Write;
 use std::path::Path;
 
 /// The extra columns of a 3D run, after the planar ones.
@@ -23,7 +22,6 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 
 /// Writes a 3D run: the trajectory columns, then the foot's.
 pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io(path))?);
     let mut body = format!("{TRAJECTORY_COLUMNS},{FOOT_COLUMNS}\n");
     for (s, ft) in run.samples.iter().zip(&run.foot) {
         body.push_str(&format!(
@@ -38,8 +36,7 @@ pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError
             ft.yaw_deg
         ));
     }
-    f.write_all(body.as_bytes()).map_err(io(path))?;
-    f.flush().map_err(io(path))
+    super::atomic::write_atomic(path, body.as_bytes()).map_err(io(path))
 }
 
 /// `compare.json`.
@@ -75,7 +72,7 @@ pub fn write_compare(
         file: file.clone(),
         source,
     })?;
-    std::fs::write(&file, json + "\n").map_err(io(&file))?;
+    super::atomic::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
     let line = |name: &str, s: &[Sample], f: fn(&Sample) -> f64, style| Series {
         name: name.into(),
         points: s.iter().map(|x| (x.t, f(x))).collect(),

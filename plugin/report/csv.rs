@@ -37,7 +37,7 @@ pub fn write_labelled_trajectories_csv(
     runs: &[(&str, &[Sample])],
     stride: usize,
 ) -> std::io::Result<()> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut f = Vec::new();
     let labelled = !(runs.len() == 1 && runs[0].0.is_empty());
     if labelled {
         write!(f, "tail,")?;
@@ -54,7 +54,7 @@ pub fn write_labelled_trajectories_csv(
             }
         }
     }
-    f.flush()
+    super::atomic::write_atomic(path, &f)
 }
 
 /// Writes a table: a header and rows of numbers (`None` is written empty).
@@ -63,7 +63,7 @@ pub fn write_table_csv(
     header: &[&str],
     rows: &[Vec<Option<f64>>],
 ) -> std::io::Result<()> {
-    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut f = Vec::new();
     writeln!(f, "{}", header.join(","))?;
     for r in rows {
         let cells: Vec<String> = r
@@ -72,5 +72,5 @@ pub fn write_table_csv(
             .collect();
         writeln!(f, "{}", cells.join(","))?;
     }
-    f.flush()
+    super::atomic::write_atomic(path, &f)
 }

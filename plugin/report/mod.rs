@@ -1,11 +1,13 @@
 //! Reports: CSV trajectories and tables, PNG figures, summary.json and report.md.
 
+mod atomic;
 mod compare;
 mod csv;
 mod paper;
 mod plot;
 mod three_d;
 
+pub use atomic::write_atomic;
 pub use compare::{write_compare, write_rapier_csv, FOOT_COLUMNS};
 pub use csv::{
     write_labelled_trajectories_csv, write_table_csv, write_trajectory_csv, TRAJECTORY_COLUMNS,
