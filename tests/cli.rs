@@ -399,3 +399,31 @@ fn runs_write_only_their_own_files_atomically() {
         &[blocked.to_str().unwrap()],
     );
 }
+
+/// The planar engine at a game step with a 0.1 g dragged tail (drag time constant 0.76 ms at
+/// 356 rad/s): the explicit step blows up; the run stops with exit 1 naming the step and the
+/// likely cause, and keeps only the finite rows (no NaN in an output).
+#[test]
+fn a_planar_blow_up_is_an_error_with_the_finite_rows_kept() {
+    let dir = temp("coarse");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("coarse.toml");
+    std::fs::write(
+        &scene,
+        "name = \"coarse\"\n[tails.dragged]\nkind = \"mass-drag\"\nmass_kg = 0.0001\n[run]\ncorrection_deg = 90\nduration_s = 3.0\ndt_s = 0.0083\nintegrator = \"rk4\"\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    fails_with(
+        &[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["non-finite", "step", "time constant", "0.764 ms"],
+    );
+    let csv = std::fs::read_to_string(out.join("planar.csv")).unwrap();
+    assert!(csv.lines().count() > 1);
+    assert!(!csv.contains("NaN") && !csv.contains("inf"), "{csv}");
+}

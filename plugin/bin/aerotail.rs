@@ -244,6 +244,31 @@ fn bench(
     Ok(())
 }
 
+/// Why a planar run may have gone non-finite: an explicit step longer than the tail's drag
+/// time constant `It / (2 k |φ̇|)`, at the speed `√(|τ0| / k)` the first motor torque drives
+/// the tail to.
+fn planar_stiffness_hint(
+    case: &aerotail::scene::Case,
+    first: Option<&aerotail::planar::Sample>,
+) -> String {
+    let params = case.model.params();
+    let it = params.tail_inertia_kg_m2();
+    let k = params.tail.drag.k_positive.max(params.tail.drag.k_negative);
+    let w = first
+        .map_or(0.0, |s| (s.tau_motor.abs() / k).sqrt())
+        .max(1.0);
+    let dt_ms = case.dt_s * 1e3;
+    if k > 0.0 && it > 0.0 {
+        let tc_ms = it / (2.0 * k * w) * 1e3;
+        format!(
+            "dt {dt_ms:.3} ms against the tail's drag time constant It/(2k|w|) = {tc_ms:.3} ms at \
+             {w:.0} rad/s: use a run.dt_s well below it, or the rapier engine (implicit drag)"
+        )
+    } else {
+        format!("dt {dt_ms:.3} ms; the inputs (masses, torques, gains) may overflow the model")
+    }
+}
+
 fn run_scene(
     path: &std::path::Path,
     engine: Engine,
@@ -284,8 +309,36 @@ fn run_scene(
     }
     if let Some(p) = &planar {
         let file = out.join("planar.csv");
-        report::write_trajectory_csv(&file, p, 1)?;
+        // A state gone non-finite is a failed run, not a trajectory: keep the finite rows and
+        // stop with the step, the time and the likely cause.
+        let bad = p.iter().position(|s| {
+            ![
+                s.theta1,
+                s.omega1,
+                s.theta2,
+                s.omega2,
+                s.tail_speed,
+                s.tau_motor,
+                s.tau_aero,
+            ]
+            .iter()
+            .all(|x| x.is_finite())
+        });
+        let rows = bad.map_or(&p[..], |i| &p[..i]);
+        report::write_trajectory_csv(&file, rows, 1)
+            .with_context(|| format!("writing {}", file.display()))?;
         println!("wrote {}", file.display());
+        if let Some(i) = bad {
+            anyhow::bail!(
+                "{}: planar engine: the state went non-finite at step {i} (t = {:.6} s); {}; \
+                 the {} finite rows are in {}",
+                path.display(),
+                p[i].t,
+                planar_stiffness_hint(&case, p.first()),
+                rows.len(),
+                file.display()
+            );
+        }
     }
     if let Some(r) = &rapier {
         let file = out.join("rapier.csv");
