@@ -311,19 +311,7 @@ fn run_scene(
         let file = out.join("planar.csv");
         // A state gone non-finite is a failed run, not a trajectory: keep the finite rows and
         // stop with the step, the time and the likely cause.
-        let bad = p.iter().position(|s| {
-            ![
-                s.theta1,
-                s.omega1,
-                s.theta2,
-                s.omega2,
-                s.tail_speed,
-                s.tau_motor,
-                s.tau_aero,
-            ]
-            .iter()
-            .all(|x| x.is_finite())
-        });
+        let bad = p.iter().position(|s| !s.is_finite());
         let rows = bad.map_or(&p[..], |i| &p[..i]);
         report::write_trajectory_csv(&file, rows, 1)
             .with_context(|| format!("writing {}", file.display()))?;

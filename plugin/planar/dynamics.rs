@@ -73,6 +73,26 @@ pub struct Sample {
     pub energy_signed: f64,
 }
 
+impl Sample {
+    /// Every column is finite (a run whose state went NaN or infinite has failed).
+    pub fn is_finite(&self) -> bool {
+        [
+            self.t,
+            self.theta1,
+            self.omega1,
+            self.theta2,
+            self.omega2,
+            self.tail_speed,
+            self.tau_motor,
+            self.tau_aero,
+            self.energy_abs,
+            self.energy_signed,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+}
+
 /// The planar model ready to step: parameters validated and constants computed once.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarModel {
