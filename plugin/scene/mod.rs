@@ -765,7 +765,13 @@ impl Scene {
                 },
                 lever_m,
             };
-            RotaryDrag::from_inducers(&vec![tip; count as usize], air)
+            // `count` identical faces: the coefficient of one, times the count (no list of
+            // `count` copies: a count of 4e9 allocated 4e9 records and aborted).
+            let one = RotaryDrag::from_inducers(&[tip], air);
+            RotaryDrag {
+                k_positive: one.k_positive * f64::from(count),
+                k_negative: one.k_negative * f64::from(count),
+            }
         };
         let tail = TailParams {
             kind: t.kind,

@@ -108,3 +108,26 @@ fn zero_step_and_aerotail_mass_are_rejected() {
         "{e}"
     );
 }
+
+/// `inducer_count` multiplies one face's coefficient: 4,294,967,295 faces neither allocate
+/// nor abort, and 2 faces give exactly twice one face's `k` (the reference `k = ρ C_D A l2³`).
+#[test]
+fn inducer_count_scales_the_drag_without_allocating_a_face_each() {
+    let scene = |n: u64| {
+        format!(
+            "name = \"n\"\n[tails.a]\nkind = \"mass-drag\"\nmass_kg = 0.0001\ninducer_count = {n}\n[run]\nduration_s = 0.01\ndt_s = 1e-4\n"
+        )
+    };
+    let k = |n: u64| {
+        let s = super::parse(std::path::Path::new("n.toml"), &scene(n)).unwrap();
+        let case = s.cases(None).unwrap().remove(0);
+        case.model.params().tail.drag.k_positive
+    };
+    let (k1, k2) = (k(1), k(2));
+    assert!((k2 - 2.0 * k1).abs() == 0.0);
+    assert!(
+        (k1 - 1.225 * 2.0 * 5e-4 * 0.05f64.powi(3) / 2.0).abs() < 1e-18,
+        "{k1}"
+    );
+    assert!((k(u32::MAX as u64) / k1 - u32::MAX as f64).abs() < 1e-3);
+}
