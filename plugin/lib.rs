@@ -58,6 +58,7 @@
 pub mod aero;
 #[cfg(feature = "bevy")]
 pub mod bevy;
+pub mod blowup;
 pub mod control;
 pub mod experiments;
 pub mod planar;

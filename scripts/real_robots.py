@@ -17,7 +17,7 @@ Modes:
     python3 scripts/real_robots.py compare --aerotail PATH_TO_BINARY [--reference FILE]
     python3 scripts/real_robots.py table          # the README's robot table, from the URDFs
 
-``compare`` runs ``PATH_TO_BINARY inspect URDF --json`` for each robot and compares with the
+``compare`` runs ``PATH_TO_BINARY inspect URDF --json --lenient-inertia`` for each robot and compares with the
 committed reference (see ``--help``). It exits 1 when a robot fails, 2 when a robot's URDF
 cannot be found or the binary cannot be run or prints no JSON.
 """
@@ -797,8 +797,8 @@ def compare_robot(ref: dict, got: dict, check_joints: bool) -> tuple[dict, list[
 
 def run_inspect(binary: str, path: str) -> tuple[dict | None, str]:
     try:
-        p = subprocess.run([binary, "inspect", path, "--json"], capture_output=True, text=True,
-                           timeout=300)
+        p = subprocess.run([binary, "inspect", path, "--json", "--lenient-inertia"],
+                           capture_output=True, text=True, timeout=300)
     except (OSError, subprocess.TimeoutExpired) as e:
         return None, f"cannot run {binary}: {e}"
     if p.returncode != 0:

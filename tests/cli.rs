@@ -421,9 +421,58 @@ fn a_planar_blow_up_is_an_error_with_the_finite_rows_kept() {
             "--out",
             out.to_str().unwrap(),
         ],
-        &["non-finite", "step", "time constant", "0.764 ms"],
+        &[
+            "blew up at step",
+            "t = ",
+            "too coarse for this tail",
+            "time constant",
+        ],
     );
     let csv = std::fs::read_to_string(out.join("planar.csv")).unwrap();
     assert!(csv.lines().count() > 1);
     assert!(!csv.contains("NaN") && !csv.contains("inf"), "{csv}");
+}
+
+#[test]
+fn a_rapier_solver_blow_up_is_an_error_not_a_fall() {
+    let dir = temp("rapier-coarse");
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("coarse.toml");
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/monopod_aerotail.urdf");
+    std::fs::write(
+        &scene,
+        format!(
+            "name = \"coarse\"\n[tails.aerotail]\nkind = \"mass-drag\"\nurdf = {:?}\n[run]\ncorrection_deg = 30\nduration_s = 1.0\ndt_s = 1e-4\n[rapier]\nbase = \"contact\"\ndt_s = 0.05\nfriction = 1.0\npillar_half_width_m = 0.02\n",
+            urdf.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let args = [
+        "run",
+        scene.to_str().unwrap(),
+        "--engine",
+        "both",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    fails_with(
+        &args,
+        &[
+            "rapier engine: the run blew up at step",
+            "mechanical energy rose",
+            "rapier.dt_s",
+        ],
+    );
+    let stdout =
+        String::from_utf8_lossy(&aerotail().args(args).output().unwrap().stdout).to_string();
+    assert!(!stdout.contains("fell"), "{stdout}");
+    // The planar run completed; the rapier rows before the blow-up are kept, all finite; no
+    // comparison of a blown-up run is written.
+    for f in ["planar.csv", "rapier.csv"] {
+        let csv = std::fs::read_to_string(out.join(f)).unwrap();
+        assert!(csv.lines().count() >= 2, "{f}: {csv}");
+        assert!(!csv.contains("NaN") && !csv.contains("inf"), "{f}: {csv}");
+    }
+    assert!(!out.join("compare.json").exists());
 }

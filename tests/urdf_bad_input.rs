@@ -2,8 +2,8 @@
 //! tests on the drag-inducer extension parser.
 
 use aerotail::urdf::{
-    load_file, load_str, planar_from_urdf, BaseMode, LoadOptions, MonopodSpec, MonopodTail,
-    UrdfDocument, UrdfError,
+    load_file, load_str, planar_from_urdf, BaseMode, InertiaCheck, LoadOptions, MonopodSpec,
+    MonopodTail, UrdfDocument, UrdfError,
 };
 
 fn reference_xml(tail: MonopodTail) -> String {
@@ -316,4 +316,52 @@ fn deeply_nested_unknown_elements_do_not_overflow_the_stack() {
         matches!(result, Some(UrdfError::MissingInertial { .. })),
         "{result:?}"
     );
+}
+
+#[test]
+fn impossible_inertias_are_refused_with_the_line_or_loaded_with_a_warning() {
+    use aerotail::rapier::inertia::InertiaError;
+    // An indefinite tensor (a product larger than the moments) and one breaking I1 + I2 >= I3.
+    for (tensor, indefinite) in [
+        (
+            r#"ixx="1e-4" ixy="5e-4" ixz="0" iyy="1e-4" iyz="0" izz="1e-4""#,
+            true,
+        ),
+        (
+            r#"ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="5e-4""#,
+            false,
+        ),
+    ] {
+        let xml = format!(
+            "<robot name=\"r\">\n  <link name=\"a\"><inertial><mass value=\"0.1\"/>\n    <inertia {tensor}/></inertial></link>\n</robot>"
+        );
+        match err(&xml) {
+            e @ UrdfError::ImplausibleInertia { .. } => {
+                let UrdfError::ImplausibleInertia { at, link, reason } = &e else {
+                    unreachable!()
+                };
+                assert_eq!(
+                    (at.file.as_str(), at.line, link.as_str()),
+                    ("bad.urdf", 3, "a")
+                );
+                assert_eq!(
+                    indefinite,
+                    matches!(reason, InertiaError::NotPositiveDefinite { .. }),
+                    "{e}"
+                );
+                assert!(e.to_string().starts_with("bad.urdf:3:"), "{e}");
+            }
+            other => panic!("{other}"),
+        }
+        let lenient = LoadOptions {
+            inertia_check: InertiaCheck::Warn,
+            ..Default::default()
+        };
+        let robot = load_str(&xml, "bad.urdf", &lenient).unwrap();
+        assert!(
+            robot.warnings.iter().any(|w| w.contains("implausible")),
+            "{:?}",
+            robot.warnings
+        );
+    }
 }

@@ -72,6 +72,10 @@ enum Command {
         /// Keep links joined by fixed joints as bodies of their own.
         #[arg(long)]
         no_fuse: bool,
+        /// Load physically impossible <inertial> tensors (indefinite, triangle inequality
+        /// broken) with a warning instead of refusing the file.
+        #[arg(long)]
+        lenient_inertia: bool,
     },
 }
 
@@ -130,10 +134,16 @@ fn real_main() -> Result<()> {
             urdf,
             json,
             no_fuse,
+            lenient_inertia,
         }) => {
             let options = aerotail::urdf::LoadOptions {
                 base: aerotail::urdf::BaseMode::Fixed,
                 fuse_fixed_links: !no_fuse,
+                inertia_check: if lenient_inertia {
+                    aerotail::urdf::InertiaCheck::Warn
+                } else {
+                    aerotail::urdf::InertiaCheck::Strict
+                },
                 ..Default::default()
             };
             let robot = aerotail::urdf::load_file(&urdf, &options)?;
@@ -244,31 +254,6 @@ fn bench(
     Ok(())
 }
 
-/// Why a planar run may have gone non-finite: an explicit step longer than the tail's drag
-/// time constant `It / (2 k |φ̇|)`, at the speed `√(|τ0| / k)` the first motor torque drives
-/// the tail to.
-fn planar_stiffness_hint(
-    case: &aerotail::scene::Case,
-    first: Option<&aerotail::planar::Sample>,
-) -> String {
-    let params = case.model.params();
-    let it = params.tail_inertia_kg_m2();
-    let k = params.tail.drag.k_positive.max(params.tail.drag.k_negative);
-    let w = first
-        .map_or(0.0, |s| (s.tau_motor.abs() / k).sqrt())
-        .max(1.0);
-    let dt_ms = case.dt_s * 1e3;
-    if k > 0.0 && it > 0.0 {
-        let tc_ms = it / (2.0 * k * w) * 1e3;
-        format!(
-            "dt {dt_ms:.3} ms against the tail's drag time constant It/(2k|w|) = {tc_ms:.3} ms at \
-             {w:.0} rad/s: use a run.dt_s well below it, or the rapier engine (implicit drag)"
-        )
-    } else {
-        format!("dt {dt_ms:.3} ms; the inputs (masses, torques, gains) may overflow the model")
-    }
-}
-
 fn run_scene(
     path: &std::path::Path,
     engine: Engine,
@@ -279,18 +264,36 @@ fn run_scene(
     let case = pick_case(path, set, tail)?;
     let name = aerotail::scene::load(path)?.name();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let planar = matches!(engine, Engine::Planar | Engine::Both).then(|| case.run_planar());
+    let context = |engine: &str| format!("{}: {engine} run", path.display());
+    // A blow-up keeps the rows before it: they are written, then the run fails.
+    let mut blow_ups = Vec::new();
+    let planar = match engine {
+        Engine::Rapier => None,
+        Engine::Planar | Engine::Both => Some(match case.run_planar() {
+            Ok(p) => p,
+            Err(aerotail::planar::RunError::Diverged(d)) => {
+                blow_ups.push(("planar.csv", d.blow_up));
+                d.partial
+            }
+            Err(e) => return Err(e).with_context(|| context("planar")),
+        }),
+    };
     let rapier = match engine {
         Engine::Planar => None,
         Engine::Rapier | Engine::Both => Some(
-            case.run_rapier()
-                .with_context(|| {
-                    format!(
-                        "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
-                        path.display()
-                    )
-                })?
-                .with_context(|| format!("{}: 3D run", path.display()))?,
+            match case.run_rapier().with_context(|| {
+                format!(
+                    "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
+                    path.display()
+                )
+            })? {
+                Ok(r) => r,
+                Err(aerotail::rapier::monopod::MonopodError::BlowUp(d)) => {
+                    blow_ups.push(("rapier.csv", d.blow_up));
+                    d.partial
+                }
+                Err(e) => return Err(e).with_context(|| context("3D")),
+            },
         ),
     };
     // Files an earlier run of the other engines left here would be read as this run's.
@@ -309,24 +312,9 @@ fn run_scene(
     }
     if let Some(p) = &planar {
         let file = out.join("planar.csv");
-        // A state gone non-finite is a failed run, not a trajectory: keep the finite rows and
-        // stop with the step, the time and the likely cause.
-        let bad = p.iter().position(|s| !s.is_finite());
-        let rows = bad.map_or(&p[..], |i| &p[..i]);
-        report::write_trajectory_csv(&file, rows, 1)
+        report::write_trajectory_csv(&file, p, 1)
             .with_context(|| format!("writing {}", file.display()))?;
         println!("wrote {}", file.display());
-        if let Some(i) = bad {
-            anyhow::bail!(
-                "{}: planar engine: the state went non-finite at step {i} (t = {:.6} s); {}; \
-                 the {} finite rows are in {}",
-                path.display(),
-                p[i].t,
-                planar_stiffness_hint(&case, p.first()),
-                rows.len(),
-                file.display()
-            );
-        }
     }
     if let Some(r) = &rapier {
         let file = out.join("rapier.csv");
@@ -336,8 +324,30 @@ fn run_scene(
             println!("the robot fell at t = {t:.3} s");
         }
     }
+    if !blow_ups.is_empty() {
+        for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
+            if std::fs::symlink_metadata(&stale).is_ok() {
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing the stale {}", stale.display()))?;
+            }
+        }
+        let lines: Vec<String> = blow_ups
+            .iter()
+            .map(|(file, b)| {
+                format!(
+                    "{b} (the rows before it are in {})",
+                    out.join(file).display()
+                )
+            })
+            .collect();
+        anyhow::bail!("{}: {}", path.display(), lines.join("; "));
+    }
     if let (Some(p), Some(r)) = (&planar, &rapier) {
-        let ideal = case.massless_twin().map(|c| c.run_planar());
+        let ideal = case
+            .massless_twin()
+            .map(|c| c.run_planar())
+            .transpose()
+            .with_context(|| context("massless twin planar"))?;
         let cmp = report::write_compare(out, &name, p, r, ideal.as_deref())?;
         println!(
             "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",

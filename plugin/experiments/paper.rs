@@ -179,8 +179,24 @@ impl PaperRun {
     }
 }
 
+/// Error of the paper reproduction.
+#[derive(Debug, thiserror::Error)]
+pub enum PaperError {
+    /// A built-in scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// A planar run blew up or was refused.
+    #[error("{case}: {source}")]
+    Run {
+        /// The case (tail and parameter set).
+        case: String,
+        /// The cause.
+        source: crate::planar::RunError,
+    },
+}
+
 /// Runs every paper experiment for `set`.
-pub fn run(set: ParamSet) -> Result<PaperRun, SceneError> {
+pub fn run(set: ParamSet) -> Result<PaperRun, PaperError> {
     let mut jobs = Vec::new();
     for sc in paper_scenes()? {
         let keep = sc.content.sweep.is_none();
@@ -215,11 +231,14 @@ pub fn run(set: ParamSet) -> Result<PaperRun, SceneError> {
     let runs: Vec<(Metrics, Vec<Sample>)> = unique
         .into_par_iter()
         .map(|(case, keep)| {
-            let samples = case.run_planar();
+            let samples = case.run_planar().map_err(|source| PaperError::Run {
+                case: format!("{} ({})", case.tail_name, set.name()),
+                source,
+            })?;
             let metrics = Metrics::of(&samples).expect("a planar run records its initial state");
-            (metrics, if keep { samples } else { Vec::new() })
+            Ok((metrics, if keep { samples } else { Vec::new() }))
         })
-        .collect();
+        .collect::<Result<_, PaperError>>()?;
     let cases: Vec<CaseResult> = jobs
         .into_iter()
         .zip(index)

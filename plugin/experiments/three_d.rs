@@ -28,6 +28,14 @@ pub enum ThreeDError {
         /// The cause.
         source: MonopodError,
     },
+    /// A planar run blew up or was refused.
+    #[error("{scene}: {source}")]
+    Planar {
+        /// The scene file.
+        scene: String,
+        /// The cause.
+        source: crate::planar::RunError,
+    },
     /// A scene has no 3D robot.
     #[error("{0}: no [rapier] section")]
     NotThreeD(String),
@@ -258,8 +266,16 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
                     scene: file.clone(),
                     source,
                 })?;
-            let planar = case.run_planar();
-            let massless = case.massless_twin().map(|m| m.run_planar());
+            let planar_err = |source| ThreeDError::Planar {
+                scene: file.clone(),
+                source,
+            };
+            let planar = case.run_planar().map_err(planar_err)?;
+            let massless = case
+                .massless_twin()
+                .map(|m| m.run_planar())
+                .transpose()
+                .map_err(planar_err)?;
             Ok((planar, massless, rapier))
         })
         .collect::<Result<Vec<_>, ThreeDError>>()?;

@@ -1,6 +1,9 @@
 //! Equations of motion, integrators and the simulation loop.
 
 use super::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};
+use crate::blowup::{
+    energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
+};
 
 /// The planar robot's state.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -331,6 +334,13 @@ impl PlanarModel {
 
     /// Runs from `initial` for `duration` s at step `dt` s, recording every step; the motor torque
     /// is `torque(state, sin θ1)` (N·m).
+    ///
+    /// Refused before anything is allocated: a non-finite or non-positive `duration` or `dt`,
+    /// and more than [`MAX_RECORDED_STEPS`] steps. The run stops with
+    /// [`RunError::Diverged`] (keeping every sample before it) when the state goes non-finite or
+    /// its mechanical energy leaves the envelope of [`crate::blowup`]: the explicit schemes are
+    /// only conditionally stable, and a tail whose drag time constant `It / (2K|φ̇|)` is shorter
+    /// than the step blows up (the rapier engine's drag is implicit and does not).
     pub fn simulate<F: FnMut(&PlanarState, f64) -> f64>(
         &self,
         initial: PlanarState,
@@ -338,22 +348,183 @@ impl PlanarModel {
         dt: f64,
         integrator: Integrator,
         mut torque: F,
-    ) -> Vec<Sample> {
-        let steps = (duration / dt).round() as usize;
-        let mut out = Vec::with_capacity(steps + 1);
+    ) -> Result<Vec<Sample>, RunError> {
+        let invalid = |field, value, expected| {
+            RunError::Invalid(PlanarError::Invalid {
+                field,
+                value,
+                expected,
+            })
+        };
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid("run.dt_s", dt, "a finite step > 0 s"));
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(invalid(
+                "run.duration_s",
+                duration,
+                "a finite duration >= 0 s",
+            ));
+        }
+        let steps_f = (duration / dt).round();
+        if steps_f > MAX_RECORDED_STEPS as f64 {
+            return Err(RunError::TooManySteps {
+                steps: steps_f,
+                duration_s: duration,
+                dt_s: dt,
+            });
+        }
+        let steps = steps_f as usize;
+        let mut out = Vec::with_capacity(initial_capacity(steps));
         let mut s = initial;
+        let e0 = self.mechanical_energy_for_envelope(&s);
+        let slack = self.energy_slack_j();
+        let (mut peak_tail_speed, mut peak_torque) = (0.0f64, 0.0f64);
         for i in 0..=steps {
             let sin = s.theta1.sin();
             let tau = torque(&s, sin);
             if self.is_massless_tail() {
                 s.tail_speed = self.tail_speed_for(&s, tau);
             }
-            out.push(self.sample(i as f64 * dt, &s, tau));
+            let sample = self.sample(i as f64 * dt, &s, tau);
+            let gain = self.mechanical_energy_for_envelope(&s) - e0;
+            if !sample.is_finite() || energy_out_of_envelope(gain, s.energy_abs, slack) {
+                let what = if sample.is_finite() {
+                    format!(
+                        "the mechanical energy rose {gain:.4e} J above its start, while the motor \
+                         supplied {:.4e} J",
+                        s.energy_abs
+                    )
+                } else {
+                    format!(
+                        "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, \
+                         motor torque = {tau})",
+                        s.theta1, s.omega1, s.tail_speed
+                    )
+                };
+                return Err(RunError::Diverged(Box::new(Diverged {
+                    blow_up: BlowUp {
+                        engine: "planar",
+                        step: i,
+                        t_s: i as f64 * dt,
+                        what,
+                        cause: self.stiffness_hint(dt, peak_tail_speed, peak_torque.max(tau.abs())),
+                    },
+                    partial: out,
+                })));
+            }
+            peak_tail_speed = peak_tail_speed.max(sample.tail_speed.abs());
+            peak_torque = peak_torque.max(tau.abs());
+            out.push(sample);
             if i == steps {
                 break;
             }
             s = self.step_from(&s, sin, tau, dt, integrator, &mut torque);
         }
-        out
+        Ok(out)
+    }
+
+    /// The tail's drag time constant `It / (2K|φ̇|)` at tail speed `tail_speed` (rad/s), s: the
+    /// time scale of the drag ODE linearised there. `None` without drag or inertia.
+    pub fn drag_time_constant_s(&self, tail_speed: f64) -> Option<f64> {
+        let k = self
+            .params
+            .tail
+            .drag
+            .k_positive
+            .max(self.params.tail.drag.k_negative);
+        (k > 0.0 && self.it > 0.0 && tail_speed != 0.0)
+            .then(|| self.it / (2.0 * k * tail_speed.abs()))
+    }
+
+    /// The likely cause of a blow-up at step `dt` after tail speeds up to `peak_tail_speed` and
+    /// motor torques up to `peak_torque` (whose terminal speed `√(|τ|/K)` the tail heads for).
+    fn stiffness_hint(&self, dt: f64, peak_tail_speed: f64, peak_torque: f64) -> String {
+        let dt_ms = dt * 1e3;
+        let k = self
+            .params
+            .tail
+            .drag
+            .k_positive
+            .min(self.params.tail.drag.k_negative);
+        let terminal = if k > 0.0 && peak_torque.is_finite() {
+            (peak_torque / k).sqrt()
+        } else {
+            0.0
+        };
+        let peak_tail_speed = peak_tail_speed.max(terminal);
+        match self.drag_time_constant_s(peak_tail_speed) {
+            Some(tc) if dt > 0.5 * tc => format!(
+                "dt {dt_ms:.3} ms is too coarse for this tail: its drag time constant \
+                 It/(2K|w|) is {:.3} ms at {peak_tail_speed:.0} rad/s; use a run.dt_s well below \
+                 it, or the rapier engine (its drag is implicit)",
+                tc * 1e3
+            ),
+            _ => format!(
+                "dt {dt_ms:.3} ms is too coarse for the body's dynamics and the controller's \
+                 gains, or the inputs (masses, torques, gains) overflow the model: use a smaller \
+                 run.dt_s or smaller inputs"
+            ),
+        }
+    }
+
+    /// The energy the envelope watches: kinetic plus the potential of the equations in use
+    /// (the stand-alone tail has no body energy).
+    fn mechanical_energy_for_envelope(&self, s: &PlanarState) -> f64 {
+        let tail = 0.5 * self.it * s.tail_speed * s.tail_speed;
+        if self.body_fixed {
+            return tail;
+        }
+        let u = self.params.gravity_coefficient_nm() * s.theta1.cos();
+        let u = match self.params.equations {
+            EquationSet::Corrected => -u,
+            EquationSet::AsPrinted => u,
+        };
+        0.5 * self.jb * s.omega1 * s.omega1 + tail + u
+    }
+
+    /// The envelope's slack: the body's whole potential range `2G` (J), and a femtojoule floor.
+    fn energy_slack_j(&self) -> f64 {
+        let g = if self.body_fixed {
+            0.0
+        } else {
+            self.params.gravity_coefficient_nm().abs()
+        };
+        2.0 * g + 1e-15
+    }
+}
+
+/// Why [`PlanarModel::simulate`] did not complete.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The duration or the step is not a finite positive number.
+    #[error(transparent)]
+    Invalid(PlanarError),
+    /// More steps than a run may record in memory.
+    #[error(
+        "run.duration_s / run.dt_s = {duration_s} / {dt_s} = {steps:.3e} steps: expected at most \
+         {max:.0e} recorded steps (each sample is 80 bytes)",
+        max = MAX_RECORDED_STEPS as f64
+    )]
+    TooManySteps {
+        /// The steps asked for.
+        steps: f64,
+        /// The duration, s.
+        duration_s: f64,
+        /// The step, s.
+        dt_s: f64,
+    },
+    /// The state went non-finite or left the energy envelope; the finite samples are kept.
+    #[error(transparent)]
+    Diverged(Box<Diverged<Vec<Sample>>>),
+}
+
+impl RunError {
+    /// The samples recorded before a blow-up (empty for the other errors).
+    pub fn partial(&self) -> &[Sample] {
+        match self {
+            RunError::Diverged(d) => &d.partial,
+            _ => &[],
+        }
     }
 }

@@ -23,5 +23,5 @@ mod params;
 #[cfg(test)]
 mod tests;
 
-pub use dynamics::{Integrator, PlanarModel, PlanarState, Sample};
+pub use dynamics::{Integrator, PlanarModel, PlanarState, RunError, Sample};
 pub use params::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};

@@ -47,6 +47,16 @@ fn balance(
     dt: f64,
     integrator: Integrator,
 ) -> Vec<Sample> {
+    balance_result(model, correction_deg, duration, dt, integrator).unwrap()
+}
+
+fn balance_result(
+    model: &PlanarModel,
+    correction_deg: f64,
+    duration: f64,
+    dt: f64,
+    integrator: Integrator,
+) -> Result<Vec<Sample>, crate::planar::RunError> {
     let ctl = BalanceController::new(
         PdGains {
             kp: 16.34,
@@ -74,13 +84,15 @@ fn dragged_tail_reaches_terminal_speed_along_tanh() {
     let w_inf = (tau / k).sqrt();
     assert!((w_inf - 255.55).abs() < 0.01, "sqrt(tau/k) = {w_inf}");
     let tc = model.tail_inertia_kg_m2() / (tau * k).sqrt();
-    let run = model.simulate(
-        PlanarState::default(),
-        3.0,
-        1e-4,
-        Integrator::Rk4,
-        |_, _| tau,
-    );
+    let run = model
+        .simulate(
+            PlanarState::default(),
+            3.0,
+            1e-4,
+            Integrator::Rk4,
+            |_, _| tau,
+        )
+        .unwrap();
     let last = run.last().unwrap();
     assert!(
         (last.tail_speed - 255.55).abs() / 255.55 < 1e-3,
@@ -231,4 +243,53 @@ fn bad_parameters_are_rejected_naming_the_field() {
         .unwrap_err()
         .to_string()
         .contains("massless"));
+}
+
+#[test]
+fn a_coarse_step_on_a_stiff_tail_is_a_blow_up_with_the_finite_samples_kept() {
+    // A 0.1 g dragged tail at 8.3 ms: its drag time constant is under a millisecond.
+    let model = PlanarModel::new(robot(tail(TailKind::MassDrag, 0.0001))).unwrap();
+    let err = balance_result(&model, 90.0, 3.0, 0.0083, Integrator::Rk4).unwrap_err();
+    let crate::planar::RunError::Diverged(d) = &err else {
+        panic!("{err}");
+    };
+    assert!(d.partial.iter().all(|s| s.is_finite()) && !d.partial.is_empty());
+    assert_eq!(d.partial.len(), d.blow_up.step);
+    let text = err.to_string();
+    assert!(
+        text.contains("planar engine") && text.contains("too coarse for this tail"),
+        "{text}"
+    );
+    // The same tail at 10 µs runs to the end, and the energy never leaves the envelope.
+    assert!(balance_result(&model, 90.0, 0.2, 1e-5, Integrator::Rk4).is_ok());
+}
+
+#[test]
+fn runs_longer_than_the_recording_limit_are_refused_before_allocating() {
+    let model = PlanarModel::new(robot(tail(TailKind::Rw, 0.010))).unwrap();
+    let err = model
+        .simulate(
+            PlanarState::at_rest(PI),
+            100.0,
+            1e-9,
+            Integrator::Rk4,
+            |_, _| 0.0,
+        )
+        .unwrap_err();
+    assert!(
+        matches!(err, crate::planar::RunError::TooManySteps { .. }),
+        "{err}"
+    );
+    for (d, dt) in [
+        (f64::NAN, 1e-3),
+        (1.0, 0.0),
+        (1.0, -1e-3),
+        (f64::INFINITY, 1e-3),
+    ] {
+        let e = model.simulate(PlanarState::default(), d, dt, Integrator::Rk4, |_, _| 0.0);
+        assert!(
+            matches!(e, Err(crate::planar::RunError::Invalid(_))),
+            "{d} {dt}"
+        );
+    }
 }

@@ -35,6 +35,9 @@
 //! with 4; pinned at 1 ms: θ1 within 0.06° RMS), at a quarter of the cost.
 
 use crate::aero::Air;
+use crate::blowup::{
+    energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
+};
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use crate::planar::{RobotParams, Sample};
 use crate::rapier::{DragError, DragInducerSet, InducerHandle};
@@ -48,6 +51,23 @@ pub enum MonopodError {
     /// and `step` returns this type on the hot path).
     #[error(transparent)]
     Urdf(Box<UrdfError>),
+    /// The run blew up (non-finite, or out of the energy envelope); the run before it is kept.
+    #[error(transparent)]
+    BlowUp(Box<Diverged<MonopodRun>>),
+    /// More steps than a run may record in memory.
+    #[error(
+        "run.duration_s / rapier.dt_s = {duration_s} / {dt_s} = {steps:.3e} steps: expected at \
+         most {max:.0e} recorded steps",
+        max = MAX_RECORDED_STEPS as f64
+    )]
+    TooManySteps {
+        /// The steps asked for.
+        steps: f64,
+        /// The duration, s.
+        duration_s: f64,
+        /// The step, s.
+        dt_s: f64,
+    },
     /// An inducer or a step was refused by the drag plugin.
     #[error("drag: {0}")]
     Drag(#[from] DragError),
@@ -197,6 +217,11 @@ pub struct MonopodSim {
     energy_signed: f64,
     next_push: usize,
     fall_tilt_rad: f64,
+    /// `∫ |F_push| |v| dt` so far, J (the pushes' largest possible work).
+    push_work: f64,
+    /// Mechanical energy at the start, J, and the envelope's slack (module [`crate::blowup`]).
+    energy_start_j: f64,
+    energy_slack_j: f64,
 }
 
 fn check(
@@ -290,6 +315,7 @@ impl MonopodSim {
             friction: o.friction,
             ground_half_extent_m: o.pillar_half_width_m,
             fuse_fixed_links: o.fuse_fixed_links,
+            inertia_check: urdf::InertiaCheck::Strict,
         };
         let mut robot = urdf::load_str(xml, file, &load)?;
         let derived = robot.planar(o.air)?;
@@ -373,6 +399,73 @@ impl MonopodSim {
             energy_abs: 0.0,
             energy_signed: 0.0,
             next_push: 0,
+            push_work: 0.0,
+            energy_start_j: 0.0,
+            energy_slack_j: 0.0,
+        }
+        .with_energy_envelope())
+    }
+
+    /// Records the starting energy and the slack: the robot's weight lifted over twice its size
+    /// (the largest distance from the foot to a body's centre of mass), plus 5 cm.
+    fn with_energy_envelope(mut self) -> Self {
+        let w = &self.robot.world;
+        let foot = w.bodies[self.leg].position() * self.foot_in_body;
+        let (mut mass, mut size) = (0.0f64, 0.0f64);
+        for (_, b) in w.bodies.iter().filter(|(_, b)| b.is_dynamic()) {
+            mass += b.mass() as f64;
+            size = size.max((b.center_of_mass() - foot).length() as f64);
+        }
+        self.energy_start_j = self.mechanical_energy_j();
+        self.energy_slack_j = mass * (w.gravity.length() as f64) * (2.0 * size + 0.05) + 1e-12;
+        self
+    }
+
+    /// Kinetic plus gravitational energy of every dynamic body, J.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let w = &self.robot.world;
+        w.bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| {
+                b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, w.gravity) as f64
+            })
+            .sum()
+    }
+
+    /// The blow-up at the step just taken, if its state left the envelope of [`crate::blowup`].
+    fn blow_up(&self, s: &Sample) -> Option<BlowUp> {
+        let gain = self.mechanical_energy_j() - self.energy_start_j;
+        let supplied = self.energy_abs + self.push_work;
+        let finite = s.is_finite();
+        if finite && !energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
+            return None;
+        }
+        let what = if finite {
+            format!(
+                "the mechanical energy rose {gain:.4e} J above its start, while the motor and the \
+                 pushes supplied {supplied:.4e} J (theta1 rate {:.1} rad/s, tail speed {:.1} rad/s)",
+                s.omega1, s.tail_speed
+            )
+        } else {
+            format!(
+                "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
+                 torque = {})",
+                s.theta1, s.omega1, s.tail_speed, s.tau_motor
+            )
+        };
+        Some(BlowUp {
+            engine: "rapier",
+            step: self.steps.saturating_sub(1) as usize,
+            t_s: s.t,
+            what,
+            cause: format!(
+                "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
+                 iterations: use a smaller rapier.dt_s or more rapier.solver_iterations (or \
+                 smaller motor torques, gains or pushes)",
+                self.options.dt_s * 1e3,
+                self.options.solver_iterations
+            ),
         })
     }
 
@@ -502,7 +595,12 @@ impl MonopodSim {
             let v = nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
             self.drag.set_wind(Box::new(crate::aero::UniformWind(v)));
         }
+        let speed_before = self.robot.world.bodies[self.body].linvel().length() as f64;
         self.drag.step_world(&mut self.robot.world)?;
+        if push != 0.0 {
+            let speed_after = self.robot.world.bodies[self.body].linvel().length() as f64;
+            self.push_work += push.abs() * 0.5 * (speed_before + speed_after) * dt;
+        }
         let tau_aero: f64 = -self
             .tail_inducers
             .iter()
@@ -537,7 +635,10 @@ impl MonopodSim {
         Ok((sample, self.foot_sample()))
     }
 
-    /// Runs for `duration_s`, stopping early at a fall (or a non-finite state).
+    /// Runs for `duration_s`, stopping early at a fall. A state gone non-finite or out of the
+    /// energy envelope of [`crate::blowup`] is [`MonopodError::BlowUp`], which keeps the run up to
+    /// the step before: a solver blow-up is never reported as a fall. More than
+    /// [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused before anything is allocated.
     pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
         check(
             "run.duration_s",
@@ -545,7 +646,15 @@ impl MonopodSim {
             duration_s > 0.0,
             "a duration > 0 s",
         )?;
-        let steps = (duration_s / self.options.dt_s).round() as usize;
+        let steps_f = (duration_s / self.options.dt_s).round();
+        if steps_f > MAX_RECORDED_STEPS as f64 {
+            return Err(MonopodError::TooManySteps {
+                steps: steps_f,
+                duration_s,
+                dt_s: self.options.dt_s,
+            });
+        }
+        let steps = steps_f as usize;
         if steps == 0 {
             return Err(MonopodError::Option {
                 field: "run.duration_s",
@@ -553,20 +662,25 @@ impl MonopodSim {
                 expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
             });
         }
-        let mut samples = Vec::with_capacity(steps + 1);
-        let mut foot = Vec::with_capacity(steps + 1);
+        let mut samples = Vec::with_capacity(initial_capacity(steps));
+        let mut foot = Vec::with_capacity(initial_capacity(steps));
         let mut fell_at_s = None;
         for _ in 0..steps {
             let (s, f) = self.step()?;
-            let finite = [s.theta1, s.omega1, s.tail_speed, s.tau_motor]
-                .iter()
-                .all(|v| v.is_finite());
-            if !finite || (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
+            if let Some(blow_up) = self.blow_up(&s) {
+                return Err(MonopodError::BlowUp(Box::new(Diverged {
+                    blow_up,
+                    partial: MonopodRun {
+                        samples,
+                        foot,
+                        fell_at_s: None,
+                    },
+                })));
+            }
+            if (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
                 fell_at_s = Some(s.t);
-                if finite {
-                    samples.push(s);
-                    foot.push(f);
-                }
+                samples.push(s);
+                foot.push(f);
                 break;
             }
             samples.push(s);

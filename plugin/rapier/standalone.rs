@@ -42,6 +42,15 @@ pub enum StandaloneError {
     /// The drag set refused an inducer or a step.
     #[error("{0}")]
     Drag(#[from] DragError),
+    /// More steps than a run may record in memory ([`crate::blowup::MAX_RECORDED_STEPS`]).
+    #[error("run.duration_s / run.dt_s = {steps:.3e} steps: expected at most {max:.0e} recorded steps", max = crate::blowup::MAX_RECORDED_STEPS as f64)]
+    TooManySteps {
+        /// The steps asked for.
+        steps: f64,
+    },
+    /// The tail's speed went non-finite or its energy exceeded what the motor supplied.
+    #[error(transparent)]
+    BlowUp(Box<crate::blowup::Diverged<Vec<TailSample>>>),
 }
 
 /// The tail rod.
@@ -303,10 +312,15 @@ impl StandaloneScene {
     pub fn simulate(&self, integration: Integration) -> Result<Vec<TailSample>, StandaloneError> {
         let (mut world, mut drag, tail) = self.build()?;
         drag.options.integration = integration;
-        let steps = (self.run.duration_s / self.run.dt_s).round() as usize;
+        let steps_f = (self.run.duration_s / self.run.dt_s).round();
+        if steps_f > crate::blowup::MAX_RECORDED_STEPS as f64 {
+            return Err(StandaloneError::TooManySteps { steps: steps_f });
+        }
+        let steps = steps_f as usize;
         let dt = world.integration_parameters.dt as f64;
         let tau = self.motor.torque_nm;
-        let mut out = Vec::with_capacity(steps);
+        let mut out = Vec::with_capacity(crate::blowup::initial_capacity(steps));
+        let energy_start = world.bodies[tail].kinetic_energy() as f64;
         let (mut angle, mut e_abs, mut e_signed) = (0.0, 0.0, 0.0);
         let mut last_q = world.bodies[tail].rotation().y as f64;
         let mut last_w = world.bodies[tail].rotation().w as f64;
@@ -323,6 +337,28 @@ impl StandaloneScene {
             e_abs += (tau * omega).abs() * dt;
             e_signed += tau * omega * dt;
             let aero: f64 = drag.iter().map(|(_, _, t)| -t.torque_com_world.y).sum();
+            // Drag only takes energy out: the tail's energy is bounded by the motor's work.
+            let gain = rb.kinetic_energy() as f64 - energy_start;
+            if !(omega.is_finite() && aero.is_finite())
+                || crate::blowup::energy_out_of_envelope(gain, e_abs, 1e-12)
+            {
+                return Err(StandaloneError::BlowUp(Box::new(crate::blowup::Diverged {
+                    blow_up: crate::blowup::BlowUp {
+                        engine: "rapier",
+                        step: i,
+                        t_s: (i + 1) as f64 * dt,
+                        what: format!(
+                            "tail speed {omega} rad/s, energy gain {gain:.4e} J against {e_abs:.4e} J supplied"
+                        ),
+                        cause: format!(
+                            "dt {:.3} ms is too coarse for this tail, or its torque overflows the \
+                             model: use a smaller run.dt_s",
+                            dt * 1e3
+                        ),
+                    },
+                    partial: out,
+                })));
+            }
             out.push(TailSample {
                 t_s: (i + 1) as f64 * dt,
                 angle_rad: angle,

@@ -51,17 +51,16 @@ fn light_tail_settles_at_terminal_speed_at_1ms() {
 #[test]
 fn explicit_force_fails_at_game_step() {
     let scene = light_tail(1.0 / 60.0, 2.0);
-    let run = scene.simulate(Integration::Explicit).unwrap();
-    let tail_end = &run[run.len() - 30..];
-    let settled = tail_end
-        .iter()
-        .all(|s| (s.speed_rad_s / OMEGA_INF - 1.0).abs() < 0.005);
-    let speeds: Vec<f64> = run.iter().take(4).map(|s| s.speed_rad_s).collect();
-    eprintln!("explicit, 0.1 g tail, dt 1/60 s, first speeds: {speeds:?} rad/s");
-    assert!(
-        !settled,
-        "the explicit force settled, the test premise is wrong"
-    );
+    // It gains more energy than the motor supplies: the run stops with a blow-up, not a result.
+    let err = scene.simulate(Integration::Explicit).unwrap_err();
+    let crate::rapier::standalone::StandaloneError::BlowUp(d) = &err else {
+        panic!("expected a blow-up, got {err}");
+    };
+    let speeds: Vec<f64> = d.partial.iter().map(|s| s.speed_rad_s).collect();
+    eprintln!("explicit, 0.1 g tail, dt 1/60 s: {err}; speeds before it: {speeds:?} rad/s");
+    assert!(d.blow_up.step < 5, "{err}");
+    assert!(d.partial.iter().all(|s| s.speed_rad_s.is_finite()));
+    assert!(err.to_string().contains("too coarse"), "{err}");
 
     // Drag alone, from ω∞: the explicit step overshoots through zero to a larger |ω|.
     let mut no_motor = scene;

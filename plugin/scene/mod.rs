@@ -158,29 +158,40 @@ impl Case {
                 MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
                     .and_then(|sim| sim.run(self.duration_s)),
             ),
-            RapierSetup::Standalone(sc) => Some(
-                sc.simulate(crate::rapier::Integration::BackwardEuler)
-                    .map_err(MonopodError::from)
-                    .map(|run| MonopodRun {
-                        foot: vec![Default::default(); run.len()],
-                        samples: run
-                            .iter()
-                            .map(|x| Sample {
-                                t: x.t_s,
-                                theta1: self.initial.theta1,
-                                omega1: 0.0,
-                                theta2: x.angle_rad,
-                                omega2: x.speed_rad_s,
-                                tail_speed: x.speed_rad_s,
-                                tau_motor: x.motor_torque_nm,
-                                tau_aero: x.aero_torque_nm,
-                                energy_abs: x.energy_abs_j,
-                                energy_signed: x.energy_signed_j,
-                            })
-                            .collect(),
-                        fell_at_s: None,
-                    }),
-            ),
+            RapierSetup::Standalone(sc) => {
+                let theta1 = self.initial.theta1;
+                let convert = |run: &[standalone3d::TailSample]| MonopodRun {
+                    foot: vec![Default::default(); run.len()],
+                    samples: run
+                        .iter()
+                        .map(|x| Sample {
+                            t: x.t_s,
+                            theta1,
+                            omega1: 0.0,
+                            theta2: x.angle_rad,
+                            omega2: x.speed_rad_s,
+                            tail_speed: x.speed_rad_s,
+                            tau_motor: x.motor_torque_nm,
+                            tau_aero: x.aero_torque_nm,
+                            energy_abs: x.energy_abs_j,
+                            energy_signed: x.energy_signed_j,
+                        })
+                        .collect(),
+                    fell_at_s: None,
+                };
+                Some(
+                    match sc.simulate(crate::rapier::Integration::BackwardEuler) {
+                        Ok(run) => Ok(convert(&run)),
+                        Err(standalone3d::StandaloneError::BlowUp(d)) => {
+                            Err(MonopodError::BlowUp(Box::new(crate::blowup::Diverged {
+                                partial: convert(&d.partial),
+                                blow_up: d.blow_up,
+                            })))
+                        }
+                        Err(e) => Err(MonopodError::from(e)),
+                    },
+                )
+            }
         }
     }
 
@@ -211,8 +222,9 @@ impl Case {
         })
     }
 
-    /// Runs it on the planar model, recording every step.
-    pub fn run_planar(&self) -> Vec<Sample> {
+    /// Runs it on the planar model, recording every step; a blow-up is an error that keeps the
+    /// samples before it ([`crate::planar::RunError`]).
+    pub fn run_planar(&self) -> Result<Vec<Sample>, crate::planar::RunError> {
         self.model.simulate(
             self.initial,
             self.duration_s,
@@ -276,6 +288,21 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
+    /// A step `dt` (key `key`) that records at most [`crate::blowup::MAX_RECORDED_STEPS`]
+    /// samples over `duration_s`: refused here, before a run allocates anything.
+    fn recorded_steps(&self, key: &str, dt: f64, duration_s: f64) -> Result<f64, SceneError> {
+        let max = crate::blowup::MAX_RECORDED_STEPS as f64;
+        if duration_s / dt > max {
+            let expected = format!(
+                "at most {max:.0e} recorded steps: run.duration_s / {key} = {:.3e} (about 100 \
+                 bytes each)",
+                duration_s / dt
+            );
+            return Err(self.invalid(key, dt, &expected));
+        }
+        Ok(dt)
+    }
+
     fn invalid(&self, key: &str, value: impl ToString, expected: &str) -> SceneError {
         SceneError::Invalid {
             file: self.file.to_path_buf(),
@@ -571,7 +598,11 @@ impl Scene {
             motor: standalone3d::MotorSection { torque_nm },
             inducers,
             run: standalone3d::RunSection {
-                dt_s: c.num("rapier.dt_s", r.dt_s, 1e-3, 0.0, true)?,
+                dt_s: c.recorded_steps(
+                    "rapier.dt_s",
+                    c.num("rapier.dt_s", r.dt_s, 1e-3, 0.0, true)?,
+                    duration_s,
+                )?,
                 duration_s,
                 density_kg_m3: self.air(c)?.density_kg_m3,
             },
@@ -589,6 +620,7 @@ impl Scene {
         urdf: (String, String),
         drive: &Drive,
         correction_deg: f64,
+        duration_s: f64,
     ) -> Result<RapierCase, SceneError> {
         let d = RapierSection::default();
         let r = self.content.rapier.as_ref().unwrap_or(&d);
@@ -643,7 +675,11 @@ impl Scene {
                     BaseSection::Contact => BaseMode::Contact,
                 },
                 correction_deg,
-                dt_s: c.num("rapier.dt_s", r.dt_s, defaults.dt_s, 0.0, true)?,
+                dt_s: c.recorded_steps(
+                    "rapier.dt_s",
+                    c.num("rapier.dt_s", r.dt_s, defaults.dt_s, 0.0, true)?,
+                    duration_s,
+                )?,
                 solver_iterations: r.solver_iterations.unwrap_or(defaults.solver_iterations),
                 friction: c.num("rapier.friction", r.friction, defaults.friction, 0.0, false)?,
                 pillar_half_width_m: c.num(
@@ -903,9 +939,7 @@ impl Scene {
         }
         let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
         let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
-        if duration_s / dt_s > 1e8 {
-            return Err(c.invalid("run.dt_s", dt_s, "at most 1e8 steps (duration_s / dt_s)"));
-        }
+        c.recorded_steps("run.dt_s", dt_s, duration_s)?;
         let initial = match mode {
             RunMode::Balance => {
                 PlanarState::at_rest(std::f64::consts::PI - correction.to_radians())
@@ -914,7 +948,7 @@ impl Scene {
         };
         let rapier = match robot3d {
             Some(urdf) => Some(RapierSetup::Monopod(
-                self.rapier_options(c, urdf, &drive, correction)?,
+                self.rapier_options(c, urdf, &drive, correction, duration_s)?,
             )),
             None if standalone_3d => Some(RapierSetup::Standalone(
                 self.standalone_3d(c, name, t, &tail, &drive, duration_s)?,

@@ -131,3 +131,17 @@ fn inducer_count_scales_the_drag_without_allocating_a_face_each() {
     );
     assert!((k(u32::MAX as u64) / k1 - u32::MAX as f64).abs() < 1e-3);
 }
+
+#[test]
+fn steps_beyond_the_recording_limit_are_refused_naming_the_key() {
+    for (section, key) in [("", "run.dt_s"), ("[rapier]\ndt_s = 1e-9\n", "rapier.dt_s")] {
+        let run_dt = if key == "run.dt_s" { "1e-9" } else { "1e-4" };
+        let text = format!(
+            "[tails.rw]\nkind = \"rw\"\nurdf = \"../urdf/monopod_rw.urdf\"\n[run]\nduration_s = 10.0\ndt_s = {run_dt}\n{section}"
+        );
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/x.toml");
+        let e = parse(&dir, &text).unwrap().cases(None).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains(key) && msg.contains("recorded steps"), "{msg}");
+    }
+}

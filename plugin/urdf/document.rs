@@ -43,6 +43,8 @@ pub struct Inertial {
     pub mass_kg: f64,
     /// `ixx, ixy, ixz, iyy, iyz, izz` about the centre of mass, in `origin`'s axes, kg·m².
     pub inertia_kg_m2: [f64; 6],
+    /// Line and column (1-based) of the `<inertia>` element, for errors.
+    pub line_column: (u32, u32),
 }
 
 impl Inertial {
@@ -366,10 +368,12 @@ fn read_inertial(cx: &Ctx, link: Node) -> Result<Option<Inertial>, UrdfError> {
             )?
         };
     }
+    let at = cx.at_node(inertia);
     Ok(Some(Inertial {
         origin: cx.origin(i)?,
         mass_kg,
         inertia_kg_m2: v,
+        line_column: (at.line, at.column),
     }))
 }
 

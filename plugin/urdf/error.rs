@@ -91,6 +91,18 @@ pub enum UrdfError {
         /// Why it moves (root of the robot, or child of which joint).
         why: String,
     },
+    /// An `<inertial>` no rigid body can have (not positive semi-definite, triangle inequality
+    /// broken, not symmetric); [`crate::urdf::InertiaCheck::Warn`] loads it with a warning instead.
+    #[error("{at}: link `{link}`: <inertial>: {reason}; expected a physically possible mass distribution (or load with InertiaCheck::Warn, `--lenient-inertia`)")]
+    ImplausibleInertia {
+        /// Where the `<inertial>` element is.
+        at: Location,
+        /// The link's name.
+        link: String,
+        /// What is impossible about it.
+        #[source]
+        reason: crate::rapier::inertia::InertiaError,
+    },
     /// An inducer's parameters are out of range (for example a negative area).
     #[error("{at}: inducer `{name}` on link `{link}`: {reason}")]
     Inducer {

@@ -54,6 +54,22 @@ pub struct LoadOptions {
     /// (about 1.5 µs per step) otherwise. Every link stays addressable by name
     /// ([`LoadedLink::pose_in_body`]). Default `true`.
     pub fuse_fixed_links: bool,
+    /// What an `<inertial>` that no rigid body can have does: a tensor that is not positive
+    /// semi-definite, breaks the triangle inequality `I1 + I2 >= I3` or is not symmetric.
+    /// Default [`InertiaCheck::Strict`]: an error naming the link, the element and its line.
+    pub inertia_check: InertiaCheck,
+}
+
+/// How the loader treats a physically impossible `<inertial>` (see [`LoadOptions::inertia_check`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum InertiaCheck {
+    /// Refuse it: [`UrdfError::ImplausibleInertia`].
+    #[default]
+    Strict,
+    /// Load it as given, with a warning in [`LoadedRobot::warnings`] (negative principal moments
+    /// are clamped to 0). Some published robot descriptions need this: their tensors were
+    /// typed by hand or rounded.
+    Warn,
 }
 
 impl Default for LoadOptions {
@@ -64,6 +80,7 @@ impl Default for LoadOptions {
             friction: 1.0,
             ground_half_extent_m: 1.0,
             fuse_fixed_links: true,
+            inertia_check: InertiaCheck::Strict,
         }
     }
 }
@@ -364,6 +381,17 @@ fn build(
             if let Some(i) = &link.inertial {
                 let mp = i.mass_properties();
                 if let Err(e) = mp.validate() {
+                    if options.inertia_check == InertiaCheck::Strict {
+                        return Err(UrdfError::ImplausibleInertia {
+                            at: crate::urdf::Location {
+                                file: link.at.file.clone(),
+                                line: i.line_column.0,
+                                column: i.line_column.1,
+                            },
+                            link: link.name.clone(),
+                            reason: e,
+                        });
+                    }
                     warnings.push(format!(
                         "{}: link `{}`: implausible <inertial> ({e}); used as given (negative principal moments are clamped to 0)",
                         link.at, link.name

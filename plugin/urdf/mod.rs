@@ -33,8 +33,10 @@
 //! - a body's frame is at its centre of mass with its first link's axes; its mass properties
 //!   are the f64 composite of its links' `<inertial>`s (any `<origin rpy>`), kept exactly by
 //!   [`crate::rapier::inertia`] (rapier's own diagonalisation permutes gram-scale axes);
-//!   implausible tensors of real files (indefinite, breaking the triangle inequality) are taken
-//!   as given, with a warning in [`LoadedRobot::warnings`];
+//!   a physically impossible tensor (indefinite, breaking the triangle inequality) is an error
+//!   naming the link and the line ([`UrdfError::ImplausibleInertia`]), or, with
+//!   [`InertiaCheck::Warn`] for real files typed by hand, taken as given with a warning in
+//!   [`LoadedRobot::warnings`];
 //! - colliders: box, cylinder, sphere, capsule, and STL/OBJ meshes as convex hulls
 //!   (`package://PKG/...`, `file://` and relative paths; a missing file is an error naming it;
 //!   COLLADA is skipped with a warning); massless, friction [`LoadOptions::friction`];
@@ -92,8 +94,8 @@ pub use generate::{
 };
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use loader::{
-    load_file, load_str, load_str_in, mass_properties, to_pose, BaseMode, LoadOptions, LoadedBody,
-    LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
+    load_file, load_str, load_str_in, mass_properties, to_pose, BaseMode, InertiaCheck,
+    LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 
