@@ -293,3 +293,46 @@ fn runs_longer_than_the_recording_limit_are_refused_before_allocating() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..Default::default() })]
+    /// With no motor and no drag (a reaction wheel spinning freely), any robot keeps its energy:
+    /// RK4's drift stays below 1e-6 of the energy scale over 2 s, for masses from 1 g to 10 kg,
+    /// legs from 1 cm to 1 m, and any start.
+    #[test]
+    fn any_passive_robot_keeps_its_energy(
+        leg_mass in 0.0f64..2.0,
+        body_mass_log in -3.0f64..1.0,
+        tail_mass_log in -3.0f64..0.0,
+        half_length_log in -2.0f64..0.0,
+        tail_half_log in -2.0f64..-0.5,
+        theta1 in 0.0f64..(2.0 * PI),
+        omega1 in -5.0f64..5.0,
+        tail_speed in -300.0f64..300.0,
+    ) {
+        let mut t = tail(TailKind::Rw, 10f64.powf(tail_mass_log));
+        t.half_length_m = 10f64.powf(tail_half_log);
+        let mut p = robot(t);
+        p.leg_mass_kg = leg_mass;
+        p.body_mass_kg = 10f64.powf(body_mass_log);
+        p.leg_half_length_m = 10f64.powf(half_length_log);
+        let model = PlanarModel::new(p).unwrap();
+        let start = PlanarState { theta1, omega1, tail_speed, ..Default::default() };
+        // The energy scale: the potential range plus the kinetic energy at the start.
+        let scale = 2.0 * p.gravity_coefficient_nm()
+            + (model.mechanical_energy_j(&start) - p.potential_energy_j(theta1)).abs();
+        // The step resolves the pendulum's own time scale sqrt(Jb / G).
+        let period = (model.body_inertia_kg_m2() / p.gravity_coefficient_nm()).sqrt();
+        let dt = (period / 200.0).min(1e-3);
+        let duration = (2.0f64).min(2e5 * dt);
+        let run = model
+            .simulate(start, duration, dt, Integrator::Rk4, |_, _| 0.0)
+            .unwrap();
+        let e0 = model.mechanical_energy_j(&start);
+        for s in run.iter().step_by(97) {
+            let st = PlanarState { theta1: s.theta1, omega1: s.omega1, tail_speed: s.tail_speed, ..Default::default() };
+            let drift = (model.mechanical_energy_j(&st) - e0).abs() / scale;
+            proptest::prop_assert!(drift < 1e-6, "drift {drift} at t = {}", s.t);
+        }
+    }
+}

@@ -773,3 +773,97 @@ fn a_varying_wind_is_sampled_at_each_face() {
         assert!(t.force_world.z * wind > 0.0, "pushed along the wind");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    /// Drag never adds energy, at any step from 1 µs to 1 s, on bodies from 10 mg to 100 kg at
+    /// up to 300 m/s and 1000 rad/s: a ball (isotropic inertia, so rapier adds no gyroscopic
+    /// change) with two faces, no gravity, still air. Its kinetic energy never rises, and the
+    /// drag's telemetry power is never positive.
+    #[test]
+    fn drag_dissipates_at_any_step(
+        v in prop::array::uniform3(-300.0f32..300.0),
+        w in prop::array::uniform3(-1000.0f32..1000.0),
+        dt_log in -6.0f32..0.0,
+        density_log in -1.0f32..5.0,
+        area_log in -6.0f64..0.0,
+    ) {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = 10f32.powf(dt_log);
+        let (b, _) = world.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vector::from_array(v))
+                .angvel(Vector::from_array(w))
+                .can_sleep(false),
+            ColliderBuilder::ball(0.05).density(10f32.powf(density_log)),
+        );
+        world.bodies[b].recompute_mass_properties_from_colliders(&world.colliders);
+        let mut drag = DragInducerSet::new();
+        let area = 10f64.powf(area_log);
+        for (frame, k) in [
+            (Pose::new(Vector::new(0.05, 0.0, 0.0), Vector::new(0.0, 1.2, 0.0)), 1.0),
+            (Pose::new(Vector::new(0.0, -0.03, 0.02), Vector::new(0.7, 0.0, 0.4)), 0.3),
+        ] {
+            drag.add(b, frame, Inducer { area_m2: area * k, ..Default::default() }).unwrap();
+        }
+        let mut e = world.bodies[b].kinetic_energy() as f64;
+        for _ in 0..4 {
+            let r = drag.step_world(&mut world).unwrap();
+            prop_assert_eq!(r.non_finite, 0);
+            let e1 = world.bodies[b].kinetic_energy() as f64;
+            // f32 state: rounding of the velocities is the only slack.
+            prop_assert!(e1 <= e * (1.0 + 1e-5) + 1e-12, "energy {} -> {} J", e, e1);
+            for (_, _, t) in drag.iter() {
+                let scale = t.force_world.norm() * t.airspeed_world.norm()
+                    + t.torque_com_world.norm() * 1000.0;
+                prop_assert!(t.power_w <= 1e-9 * scale + 1e-12, "power {} W", t.power_w);
+            }
+            e = e1;
+        }
+    }
+
+    /// The closed form of one lumped face and the Newton solve (the same face split into two
+    /// coincident halves) give the same drag, for any state, pose, area and step.
+    #[test]
+    fn closed_form_and_newton_agree(
+        v in prop::array::uniform3(-100.0f32..100.0),
+        w in prop::array::uniform3(-300.0f32..300.0),
+        at in prop::array::uniform3(-0.05f32..0.05),
+        rot in prop::array::uniform3(-3.0f32..3.0),
+        area_log in -5.0f64..-1.0,
+        dt_log in -5.0f32..-0.5,
+        density_log in 0.0f32..4.0,
+    ) {
+        let mut wrenches = Vec::new();
+        for halves in [1, 2] {
+            let mut world = PhysicsWorld::new();
+            let (b, _) = world.insert(
+                RigidBodyBuilder::dynamic()
+                    .linvel(Vector::from_array(v))
+                    .angvel(Vector::from_array(w)),
+                ColliderBuilder::cuboid(0.03, 0.01, 0.02).density(10f32.powf(density_log)),
+            );
+            world.bodies[b].recompute_mass_properties_from_colliders(&world.colliders);
+            let mut drag = DragInducerSet::new();
+            let frame = Pose::new(Vector::from_array(at), Vector::from_array(rot));
+            for _ in 0..halves {
+                let face = Inducer { area_m2: 10f64.powf(area_log) / halves as f64, ..Default::default() };
+                drag.add(b, frame, face).unwrap();
+            }
+            let report = drag
+                .apply(&mut world.bodies, 10f32.powf(dt_log), world.gravity, 0.0)
+                .unwrap();
+            prop_assert_eq!(report.unconverged, 0);
+            let (f, t) = drag.iter().fold((Vector3::zeros(), Vector3::zeros()), |acc, (_, _, t)| {
+                (acc.0 + t.force_world, acc.1 + t.torque_com_world)
+            });
+            wrenches.push((f, t));
+        }
+        let (f0, t0) = wrenches[0];
+        let (f1, t1) = wrenches[1];
+        let scale = f0.norm() + 1e-12;
+        prop_assert!((f0 - f1).norm() <= 1e-7 * scale, "{:?} vs {:?}", f0, f1);
+        prop_assert!((t0 - t1).norm() <= 1e-7 * (t0.norm() + 0.05 * scale), "{:?} vs {:?}", t0, t1);
+    }
+}
