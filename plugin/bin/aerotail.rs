@@ -88,7 +88,19 @@ enum Engine {
 
 fn main() {
     if let Err(e) = real_main() {
-        eprintln!("error: {e:#}");
+        // The chain of causes, each once: an error that already shows its cause in its own
+        // message is not followed by the cause again.
+        let mut msg = String::new();
+        for cause in e.chain() {
+            let s = cause.to_string();
+            if !msg.contains(&s) {
+                if !msg.is_empty() {
+                    msg.push_str(": ");
+                }
+                msg.push_str(&s);
+            }
+        }
+        eprintln!("error: {msg}");
         std::process::exit(1);
     }
 }

@@ -476,6 +476,7 @@ impl MonopodSim {
     ) -> Result<Self, MonopodError> {
         let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
             path: path.display().to_string(),
+            operation: "read",
             source,
         })?;
         Self::from_urdf_str(&xml, &path.display().to_string(), options)

@@ -320,7 +320,11 @@ impl StandaloneScene {
         let dt = world.integration_parameters.dt as f64;
         let tau = self.motor.torque_nm;
         let mut out = Vec::with_capacity(crate::blowup::initial_capacity(steps));
-        let energy_start = world.bodies[tail].kinetic_energy() as f64;
+        // The energy about the axle, from the tail's own inertia in f64 (rapier's kinetic energy
+        // of a heavy tail carries f32 noise of the axle joint's drift).
+        let inertia = self.inertia_kg_m2();
+        let energy_of = |omega: f64| 0.5 * inertia * omega * omega;
+        let energy_start = energy_of(world.bodies[tail].angvel().y as f64);
         let (mut angle, mut e_abs, mut e_signed) = (0.0, 0.0, 0.0);
         let mut last_q = world.bodies[tail].rotation().y as f64;
         let mut last_w = world.bodies[tail].rotation().w as f64;
@@ -338,7 +342,7 @@ impl StandaloneScene {
             e_signed += tau * omega * dt;
             let aero: f64 = drag.iter().map(|(_, _, t)| -t.torque_com_world.y).sum();
             // Drag only takes energy out: the tail's energy is bounded by the motor's work.
-            let gain = rb.kinetic_energy() as f64 - energy_start;
+            let gain = energy_of(omega) - energy_start;
             if !(omega.is_finite() && aero.is_finite())
                 || crate::blowup::energy_out_of_envelope(gain, e_abs, 1e-12)
             {

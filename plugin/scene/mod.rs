@@ -300,6 +300,12 @@ impl Checker<'_> {
             );
             return Err(self.invalid(key, dt, &expected));
         }
+        if duration_s / dt < 0.5 {
+            let expected = format!(
+                "at least one step: a step no longer than twice run.duration_s = {duration_s} s"
+            );
+            return Err(self.invalid(key, dt, &expected));
+        }
         Ok(dt)
     }
 

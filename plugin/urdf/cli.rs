@@ -98,8 +98,9 @@ impl UrdfArgs {
 pub fn run(args: &UrdfArgs) -> Result<String, UrdfError> {
     let text = args.spec().to_urdf_string()?;
     if let Some(path) = &args.output {
-        std::fs::write(path, &text).map_err(|source| UrdfError::Io {
+        crate::report::write_atomic(path, text.as_bytes()).map_err(|source| UrdfError::Io {
             path: path.display().to_string(),
+            operation: "write",
             source,
         })?;
     }

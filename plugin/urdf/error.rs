@@ -133,10 +133,12 @@ pub enum UrdfError {
         message: String,
     },
     /// The file cannot be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: cannot {operation}: {source}")]
     Io {
         /// The path.
         path: String,
+        /// What was being done: `read`, `write`.
+        operation: &'static str,
         /// The I/O error.
         #[source]
         source: std::io::Error,
@@ -188,6 +190,13 @@ pub enum UrdfError {
         value: f64,
         /// What was expected.
         expected: &'static str,
+    },
+    /// Valid parameters whose generated robot is not: a derived mass, inertia or length
+    /// overflows f64 (`--leg-length 1e300` squares to infinity), or the tensor is impossible.
+    #[error("the parameters give a robot that cannot be simulated ({inner}): expected lengths and masses whose products stay finite")]
+    Generated {
+        /// What the generated file's own check found.
+        inner: Box<UrdfError>,
     },
     /// The derived planar parameters are invalid.
     #[error("{file}: derived planar parameters: {source}")]

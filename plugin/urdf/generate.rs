@@ -445,6 +445,23 @@ impl MonopodSpec {
             }
         }
         let _ = writeln!(w, "  </link>\n</robot>");
+        // Every derived number must be finite and every tensor possible: the generated file
+        // goes through the same checks as any user's URDF.
+        let doc = super::UrdfDocument::parse(&s, "generated.urdf")
+            .map_err(|e| UrdfError::Generated { inner: Box::new(e) })?;
+        for link in &doc.links {
+            if let Some(i) = &link.inertial {
+                i.mass_properties()
+                    .validate()
+                    .map_err(|reason| UrdfError::Generated {
+                        inner: Box::new(UrdfError::ImplausibleInertia {
+                            at: link.at.clone(),
+                            link: link.name.clone(),
+                            reason,
+                        }),
+                    })?;
+            }
+        }
         Ok(s)
     }
 }

@@ -188,6 +188,7 @@ pub fn load_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Loaded
     let path = path.as_ref();
     let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
         path: path.display().to_string(),
+        operation: "read",
         source,
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));

@@ -1,0 +1,241 @@
+#!/usr/bin/env python3
+"""Hostile inputs against the `aerotail` binary: every one must end in success or in a clear
+error, never a panic, an abort (a signal), a hang, or a non-finite number in an output that
+exited 0.
+
+    cargo build --release
+    python3 scripts/hostile.py [--aerotail target/release/aerotail] [--jobs 2] [--timeout 120]
+
+It writes its inputs and outputs under out/hostile/ and prints a table by class: how many
+inputs, how many succeeded, how many were refused with an error, and the failures (panic,
+signal, hang, NaN with exit 0, an error that names nothing). Exit status 1 if any failed.
+"""
+
+import argparse
+import concurrent.futures as cf
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "out" / "hostile"
+URDF = ROOT / "urdf" / "monopod_aerotail.urdf"
+
+NUMBERS = ["nan", "inf", "-inf", "-1.0", "0.0", "1e-300", "1e300", "1e6", "4294967295", '"x"']
+
+PLANAR_BASE = {
+    "robot": {"leg_mass_kg": "0.0", "leg_half_length_m": "0.0406", "body_mass_kg": "0.02",
+              "gravity_m_s2": "9.81"},
+    "tails.t": {"kind": '"mass-drag"', "mass_kg": "0.001", "half_length_m": "0.05",
+                "rotor_mass_kg": "0.0", "rotor_inertia_kg_m2": "0.0", "inducer_area_m2": "5e-4",
+                "inducer_count": "2", "cd_front": "2.0", "cd_back": "2.0"},
+    "air": {"density_kg_m3": "1.225"},
+    "controller": {"kp": "16.34", "kd": "3.99", "max_torque_nm": "0.5",
+                   "max_speed_rad_s": "1000.0"},
+    "run": {"correction_deg": "30", "duration_s": "0.5", "dt_s": "1e-4"},
+}
+
+RAPIER_BASE = {
+    "tails.t": {"kind": '"mass-drag"', "urdf": f'"{URDF}"'},
+    "run": {"correction_deg": "30", "duration_s": "0.3", "dt_s": "1e-4"},
+    "rapier": {"base": '"contact"', "dt_s": "1e-3", "solver_iterations": "1", "friction": "1.0",
+               "pillar_half_width_m": "0.02", "fall_tilt_deg": "60",
+               "push_every_s": "0.1", "push_impulse_n_s": "0.001"},
+}
+
+STANDALONE_BASE = {
+    "tails.t": {"kind": '"mass-drag"', "mass_kg": "0.01", "half_length_m": "0.05",
+                "inducer_area_m2": "5e-4"},
+    "controller": {"kind": '"constant-torque"', "torque_nm": "0.01"},
+    "run": {"mode": '"standalone"', "duration_s": "0.3", "dt_s": "1e-4"},
+    "rapier": {"dt_s": "1e-3"},
+}
+
+
+def toml(tables):
+    out = []
+    for name, keys in tables.items():
+        out.append(f"[{name}]")
+        out += [f"{k} = {v}" for k, v in keys.items()]
+    return "\n".join(out) + "\n"
+
+
+def scene_cases():
+    cases = []
+    for label, base, engine in [("planar", PLANAR_BASE, "planar"), ("rapier", RAPIER_BASE, "both"),
+                                ("standalone", STANDALONE_BASE, "both")]:
+        for table, keys in base.items():
+            for key, good in keys.items():
+                if good.startswith('"'):
+                    continue
+                for v in NUMBERS:
+                    t = {n: dict(k) for n, k in base.items()}
+                    t[table][key] = v
+                    cases.append((f"scene {label}", f"{table}.{key} = {v}", toml(t), engine))
+    # Structure: unknown keys, wrong types, missing or empty sections, garbage.
+    weird = [
+        "", "\x00\x01\x02", "[run]\n", "[tails]\n", "name = 3\n", "[tails.t]\nkind = \"warp\"\n",
+        toml(PLANAR_BASE) + "[run2]\nx = 1\n", toml(PLANAR_BASE) + "bogus = 1\n",
+        toml(PLANAR_BASE).replace("[run]", "[run]\nbogus = 2"),
+        toml(PLANAR_BASE) + "[sweep]\nparameter = \"correction_deg\"\nvalues = []\n",
+        toml(PLANAR_BASE) + "[sweep]\nparameter = \"correction_deg\"\nvalues = [nan, 1e300]\n",
+        toml(PLANAR_BASE) + "[sweep]\nparameter = \"warp\"\nvalues = [1]\n",
+        toml(PLANAR_BASE).replace('"mass-drag"', '"aerotail"'),
+        toml(RAPIER_BASE).replace(str(URDF), "/nonexistent.urdf"),
+        toml(RAPIER_BASE).replace(str(URDF), str(ROOT / "README.md")),
+        toml(RAPIER_BASE).replace('"contact"', '"floating"'),
+        toml(RAPIER_BASE) + "pushes = [{ time_s = nan, impulse_n_s = 1 }]\n",
+        toml(RAPIER_BASE) + "pushes = [{ time_s = 0.1, impulse_n_s = 1e300 }]\n",
+        toml(RAPIER_BASE) + "pushes = [{ time_s = -1, impulse_n_s = 0.01 }]\n",
+        "x" * 5_000_000, "[" * 100_000, "a = " + "[" * 100_000,
+        toml(PLANAR_BASE).replace("0.5", "1e300"), toml(PLANAR_BASE).replace("1e-4", "1e-12"),
+    ]
+    for i, text in enumerate(weird):
+        cases.append(("scene structure", f"structure #{i}", text, "both"))
+    return cases
+
+
+def urdf_cases():
+    xml = URDF.read_text()
+    cases = []
+    attrs = ["value", "ixx", "iyy", "izz", "ixy", "xyz", "rpy", "area_m2", "lever_m", "cd_front",
+             "radius", "length", "size"]
+    values = ["nan", "inf", "-1", "0", "1e300", "", "1 2", "a"]
+    for a in attrs:
+        for occurrence in (0, 2):
+            for v in values:
+                matches = list(re.finditer(rf'\b{a}="[^"]*"', xml))
+                if occurrence >= len(matches):
+                    continue
+                m = matches[occurrence]
+                mutated = xml[:m.start()] + f'{a}="{v}"' + xml[m.end():]
+                cases.append(("urdf attribute", f"{a}#{occurrence} = {v!r}", mutated, None))
+    deep = "<robot name=\"r\">" + "<a>" * 40_000 + "</a>" * 40_000 + "</robot>"
+    chain = ['<robot name="c">'] + [
+        f'<link name="l{i}"><inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" '
+        f'iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>' for i in range(20_000)] + [
+        f'<joint name="j{i}" type="fixed"><parent link="l{i}"/><child link="l{i + 1}"/></joint>'
+        for i in range(19_999)] + ["</robot>"]
+    laughs = ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">'
+              + "".join(f'<!ENTITY {chr(98 + i)} "{("&" + chr(97 + i) + ";") * 10}">'
+                        for i in range(8))
+              + ']><robot name="&i;"><link name="a"/></robot>')
+    structural = [
+        "", "not xml", "<robot/>", deep, "\n".join(chain), laughs,
+        xml.replace('<child link="body"', '<child link="nowhere"'),
+        xml.replace("</robot>", '<joint name="loop" type="fixed"><parent link="tail"/>'
+                    '<child link="leg"/></joint></robot>'),
+        xml.replace("</robot>", '<link name="orphan"/></robot>'),
+        xml.replace('type="continuous"', 'type="warp"'),
+        xml.replace('type="continuous"', 'type="revolute"'),
+        xml.encode("utf-16").decode("latin-1"),
+        xml.replace("<mass", "<mass value=\"1\" value2=\"1\"", 1),
+    ]
+    for i, text in enumerate(structural):
+        cases.append(("urdf structure", f"structure #{i}", text, None))
+    return cases
+
+
+def cli_cases():
+    cases = []
+    for flag in ["--tail-mass", "--body-mass", "--body-radius", "--leg-length", "--leg-mass",
+                 "--tail-half-length", "--inducer-area", "--cd-front", "--cd-back",
+                 "--inducer-span", "--inducer-span-samples"]:
+        for v in ["nan", "inf", "-1", "0", "1e300", "x", "-0.01"]:
+            cases.append(("cli urdf flags", f"urdf {flag} {v}", ["urdf", "--tail-kind",
+                                                                 "aerotail", flag, v], None))
+    scene = str(ROOT / "scenes" / "rapier" / "example_pinned_aerotail.toml")
+    for args in [["bench", scene, "--runs", "0"], ["bench", scene, "--steps", "0"],
+                 ["bench", scene, "--runs", "-1"], ["bench", scene, "--steps", "1e9"],
+                 ["bench", scene, "--runs", "1", "--steps", "100000000000"],
+                 ["run", "/nonexistent.toml"], ["run", scene, "--engine", "warp"],
+                 ["run", scene, "--tail", "nope"], ["inspect", "/nonexistent.urdf"],
+                 ["inspect", str(ROOT / "README.md")], ["paper", "--set", "warp"],
+                 ["run", scene, "--out", "/dev/null/x"], ["run", scene, "--out", str(URDF)],
+                 ["frobnicate"], ["run"], ["urdf", "-o", "/dev/null/x.urdf"]]:
+        cases.append(("cli commands", " ".join(a.replace(str(ROOT) + "/", "") for a in args),
+                      args, None))
+    return cases
+
+
+FINITE_FAIL = re.compile(r"\b(NaN|nan|-?inf|Infinity)\b")
+
+
+def run_one(i, cls, label, payload, engine, binary, timeout):
+    d = OUT / f"{i:04d}"
+    shutil.rmtree(d, ignore_errors=True)
+    d.mkdir(parents=True)
+    if cls.startswith("scene"):
+        f = d / "scene.toml"
+        f.write_text(payload)
+        args = ["run", str(f), "--engine", engine, "--out", str(d / "out")]
+    elif cls.startswith("urdf"):
+        f = d / "robot.urdf"
+        f.write_text(payload, errors="surrogateescape")
+        args = ["inspect", str(f)]
+    else:
+        args = [a if a != "OUT" else str(d) for a in payload]
+    try:
+        p = subprocess.run([binary] + args, capture_output=True, timeout=timeout, cwd=d)
+    except subprocess.TimeoutExpired:
+        return cls, label, "hang", ""
+    err = p.stderr.decode(errors="replace")
+    if p.returncode < 0:
+        return cls, label, f"signal {-p.returncode}", err[-300:]
+    if "panicked" in err:
+        return cls, label, "panic", err[-300:]
+    if p.returncode == 0:
+        bad = []
+        for out in list((d / "out").glob("*.csv")) + list((d / "out").glob("*.json")):
+            if FINITE_FAIL.search(out.read_text(errors="replace")):
+                bad.append(out.name)
+        if cls.startswith("cli urdf") and FINITE_FAIL.search(p.stdout.decode(errors="replace")):
+            bad.append("stdout")
+        if bad:
+            return cls, label, "non-finite output with exit 0", ", ".join(bad)
+        return cls, label, "ok", ""
+    if len(err.strip()) < 10:
+        return cls, label, "error without a message", err
+    return cls, label, "refused", err.strip().splitlines()[-1][:200]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--aerotail", default=str(ROOT / "target" / "release" / "aerotail"))
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--timeout", type=float, default=120.0)
+    ap.add_argument("--verbose", action="store_true", help="print every refusal's message")
+    a = ap.parse_args()
+    cases = scene_cases() + urdf_cases() + cli_cases()
+    OUT.mkdir(parents=True, exist_ok=True)
+    with cf.ThreadPoolExecutor(a.jobs) as ex:
+        results = list(ex.map(lambda x: run_one(x[0], *x[1], a.aerotail, a.timeout),
+                              enumerate(cases)))
+    classes = {}
+    failures = []
+    for cls, label, outcome, detail in results:
+        row = classes.setdefault(cls, {"inputs": 0, "ok": 0, "refused": 0, "failed": 0})
+        row["inputs"] += 1
+        if outcome in ("ok", "refused"):
+            row[outcome] += 1
+            if a.verbose and outcome == "refused":
+                print(f"  {cls}: {label}: {detail}")
+        else:
+            row["failed"] += 1
+            failures.append((cls, label, outcome, detail))
+    print(f"{'class':<20} {'inputs':>7} {'ran':>5} {'refused':>8} {'failed':>7}")
+    for cls, r in classes.items():
+        print(f"{cls:<20} {r['inputs']:>7} {r['ok']:>5} {r['refused']:>8} {r['failed']:>7}")
+    total = {k: sum(r[k] for r in classes.values()) for k in ("inputs", "ok", "refused", "failed")}
+    print(f"{'total':<20} {total['inputs']:>7} {total['ok']:>5} {total['refused']:>8} "
+          f"{total['failed']:>7}")
+    for f in failures:
+        print("FAILED", *f, sep=" | ")
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()
