@@ -377,9 +377,8 @@ impl PlanarModel {
         let steps = steps_f as usize;
         let mut out = Vec::with_capacity(initial_capacity(steps));
         let mut s = initial;
-        let e0 = self.mechanical_energy_for_envelope(&s);
+        let e0 = self.mechanical_energy_for_envelope(s.theta1, s.omega1, s.tail_speed);
         let slack = self.energy_slack_j();
-        let (mut peak_tail_speed, mut peak_torque) = (0.0f64, 0.0f64);
         for i in 0..=steps {
             let sin = s.theta1.sin();
             let tau = torque(&s, sin);
@@ -387,34 +386,14 @@ impl PlanarModel {
                 s.tail_speed = self.tail_speed_for(&s, tau);
             }
             let sample = self.sample(i as f64 * dt, &s, tau);
-            let gain = self.mechanical_energy_for_envelope(&s) - e0;
-            if !sample.is_finite() || energy_out_of_envelope(gain, s.energy_abs, slack) {
-                let what = if sample.is_finite() {
-                    format!(
-                        "the mechanical energy rose {gain:.4e} J above its start, while the motor \
-                         supplied {:.4e} J",
-                        s.energy_abs
-                    )
-                } else {
-                    format!(
-                        "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, \
-                         motor torque = {tau})",
-                        s.theta1, s.omega1, s.tail_speed
-                    )
-                };
-                return Err(RunError::Diverged(Box::new(Diverged {
-                    blow_up: BlowUp {
-                        engine: "planar",
-                        step: i,
-                        t_s: i as f64 * dt,
-                        what,
-                        cause: self.stiffness_hint(dt, peak_tail_speed, peak_torque.max(tau.abs())),
-                    },
-                    partial: out,
-                })));
+            // Checked every ENVELOPE_EVERY steps (a check per step would cost a third of the
+            // step); the first step out of the envelope is then found by going back. A state
+            // gone non-finite stays so, and a non-finite energy is out of the envelope.
+            if (i % ENVELOPE_EVERY == 0 || i == steps)
+                && (!sample.is_finite() || self.out_of_envelope(&sample, e0, slack))
+            {
+                return Err(self.diverged(out, sample, i, dt, e0, slack));
             }
-            peak_tail_speed = peak_tail_speed.max(sample.tail_speed.abs());
-            peak_torque = peak_torque.max(tau.abs());
             out.push(sample);
             if i == steps {
                 break;
@@ -422,6 +401,67 @@ impl PlanarModel {
             s = self.step_from(&s, sin, tau, dt, integrator, &mut torque);
         }
         Ok(out)
+    }
+
+    /// Whether sample `s` is outside the energy envelope of [`crate::blowup`].
+    #[inline]
+    fn out_of_envelope(&self, s: &Sample, e0: f64, slack: f64) -> bool {
+        let gain = self.mechanical_energy_for_envelope(s.theta1, s.omega1, s.tail_speed) - e0;
+        energy_out_of_envelope(gain, s.energy_abs, slack)
+    }
+
+    /// The blow-up at step `i` (sample `bad`): the first recorded step since the last check
+    /// that is already out of the envelope, if any, with the samples before it.
+    #[cold]
+    #[inline(never)]
+    fn diverged(
+        &self,
+        mut out: Vec<Sample>,
+        bad: Sample,
+        i: usize,
+        dt: f64,
+        e0: f64,
+        slack: f64,
+    ) -> RunError {
+        let since = out.len().saturating_sub(ENVELOPE_EVERY);
+        let breach = |s: &Sample| !s.is_finite() || self.out_of_envelope(s, e0, slack);
+        let (step, bad) = match (since..out.len()).find(|&j| breach(&out[j])) {
+            Some(j) => {
+                let first = out[j];
+                out.truncate(j);
+                (j, first)
+            }
+            None => (i, bad),
+        };
+        let what = if bad.is_finite() {
+            let gain =
+                self.mechanical_energy_for_envelope(bad.theta1, bad.omega1, bad.tail_speed) - e0;
+            format!(
+                "the mechanical energy rose {gain:.4e} J above its start, while the motor \
+                 supplied {:.4e} J",
+                bad.energy_abs
+            )
+        } else {
+            format!(
+                "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
+                 torque = {})",
+                bad.theta1, bad.omega1, bad.tail_speed, bad.tau_motor
+            )
+        };
+        let peak_tail_speed = out.iter().fold(0.0f64, |m, s| m.max(s.tail_speed.abs()));
+        let peak_torque = out
+            .iter()
+            .fold(bad.tau_motor.abs(), |m, s| m.max(s.tau_motor.abs()));
+        RunError::Diverged(Box::new(Diverged {
+            blow_up: BlowUp {
+                engine: "planar",
+                step,
+                t_s: step as f64 * dt,
+                what,
+                cause: self.stiffness_hint(dt, peak_tail_speed, peak_torque),
+            },
+            partial: out,
+        }))
     }
 
     /// The tail's drag time constant `It / (2K|φ̇|)` at tail speed `tail_speed` (rad/s), s: the
@@ -470,17 +510,17 @@ impl PlanarModel {
 
     /// The energy the envelope watches: kinetic plus the potential of the equations in use
     /// (the stand-alone tail has no body energy).
-    fn mechanical_energy_for_envelope(&self, s: &PlanarState) -> f64 {
-        let tail = 0.5 * self.it * s.tail_speed * s.tail_speed;
+    fn mechanical_energy_for_envelope(&self, theta1: f64, omega1: f64, tail_speed: f64) -> f64 {
+        let tail = 0.5 * self.it * tail_speed * tail_speed;
         if self.body_fixed {
             return tail;
         }
-        let u = self.params.gravity_coefficient_nm() * s.theta1.cos();
+        let u = self.params.gravity_coefficient_nm() * theta1.cos();
         let u = match self.params.equations {
             EquationSet::Corrected => -u,
             EquationSet::AsPrinted => u,
         };
-        0.5 * self.jb * s.omega1 * s.omega1 + tail + u
+        0.5 * self.jb * omega1 * omega1 + tail + u
     }
 
     /// The envelope's slack: the body's whole potential range `2G` (J), and a femtojoule floor.
@@ -493,6 +533,9 @@ impl PlanarModel {
         2.0 * g + 1e-15
     }
 }
+
+/// Steps between two checks of the energy envelope in [`PlanarModel::simulate`].
+const ENVELOPE_EVERY: usize = 16;
 
 /// Why [`PlanarModel::simulate`] did not complete.
 #[derive(Debug, thiserror::Error)]
