@@ -12,7 +12,7 @@ fn example_test(c: &mut Criterion) {
         .unwrap();
     for case in scene.cases(Some(ParamSet::Reference)).unwrap() {
         c.bench_function(&format!("example_3s_dt1e-4_rk4_{}", case.tail_name), |b| {
-            b.iter(|| black_box(case.run_planar().unwrap()).len())
+            b.iter(|| black_box(aerotail::experiments::run_planar(&case).unwrap()).len())
         });
     }
 }

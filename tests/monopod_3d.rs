@@ -18,7 +18,7 @@ fn case(scene: &str) -> Case {
 }
 
 fn run3d(case: &Case) -> MonopodRun {
-    case.run_rapier()
+    aerotail::experiments::run_rapier(&case)
         .expect("a 3D scene")
         .unwrap_or_else(|e| panic!("{e}"))
 }
@@ -62,7 +62,11 @@ fn pinned_rw_example_matches_the_planar_model() {
     assert!(run.fell_at_s.is_none());
     assert_matches(
         "RW",
-        &Comparison::of(&c.run_planar().unwrap(), &run.samples).unwrap(),
+        &Comparison::of(
+            &aerotail::experiments::run_planar(&c).unwrap(),
+            &run.samples,
+        )
+        .unwrap(),
         0.2,
         0.02,
     );
@@ -75,11 +79,17 @@ fn pinned_aerotail_example_matches_the_mass_drag_tail_and_the_massless_ideal() {
     let run = run3d(&c);
     assert_matches(
         "AeroTail vs mass+drag",
-        &Comparison::of(&c.run_planar().unwrap(), &run.samples).unwrap(),
+        &Comparison::of(
+            &aerotail::experiments::run_planar(&c).unwrap(),
+            &run.samples,
+        )
+        .unwrap(),
         0.2,
         0.02,
     );
-    let ideal = c.massless_twin().unwrap().run_planar().unwrap();
+    let ideal =
+        aerotail::experiments::run_planar(&aerotail::experiments::massless_twin(&c).unwrap())
+            .unwrap();
     assert_matches(
         "AeroTail vs massless",
         &Comparison::of(&ideal, &run.samples).unwrap(),
@@ -95,7 +105,11 @@ fn full_airspeed_adds_body_damping_the_planar_model_lacks() {
     // swing, so the 3D overshoot is smaller than the planar one.
     let c = case("example_pinned_aerotail_full_airspeed.toml");
     let run = run3d(&c);
-    let cmp = Comparison::of(&c.run_planar().unwrap(), &run.samples).unwrap();
+    let cmp = Comparison::of(
+        &aerotail::experiments::run_planar(&c).unwrap(),
+        &run.samples,
+    )
+    .unwrap();
     eprintln!(
         "full airspeed: rms {:.3}°, overshoots 3D {:?}, planar {:?}",
         cmp.rms_theta1_deg, cmp.rapier.overshoots_deg, cmp.planar.overshoots_deg

@@ -281,7 +281,7 @@ fn run_scene(
     let mut blow_ups = Vec::new();
     let planar = match engine {
         Engine::Rapier => None,
-        Engine::Planar | Engine::Both => Some(match case.run_planar() {
+        Engine::Planar | Engine::Both => Some(match aerotail::experiments::run_planar(&case) {
             Ok(p) => p,
             Err(aerotail::planar::RunError::Diverged(d)) => {
                 blow_ups.push(("planar.csv", d.blow_up));
@@ -293,7 +293,7 @@ fn run_scene(
     let rapier = match engine {
         Engine::Planar => None,
         Engine::Rapier | Engine::Both => Some(
-            match case.run_rapier().with_context(|| {
+            match aerotail::experiments::run_rapier(&case).with_context(|| {
                 format!(
                     "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
                     path.display()
@@ -355,9 +355,8 @@ fn run_scene(
         anyhow::bail!("{}: {}", path.display(), lines.join("; "));
     }
     if let (Some(p), Some(r)) = (&planar, &rapier) {
-        let ideal = case
-            .massless_twin()
-            .map(|c| c.run_planar())
+        let ideal = aerotail::experiments::massless_twin(&case)
+            .map(|c| aerotail::experiments::run_planar(&c))
             .transpose()
             .with_context(|| context("massless twin planar"))?;
         let cmp = report::write_compare(out, &name, p, r, ideal.as_deref())?;

@@ -7,9 +7,10 @@
 mod compare;
 mod metrics;
 pub mod paper;
-mod sets;
+mod run;
 pub mod three_d;
 
+pub use crate::scene::ParamSet;
 pub use compare::{interpolate, Comparison, RelativeDifference};
 pub use metrics::{Metrics, SETTLE_BAND_DEG};
-pub use sets::ParamSet;
+pub use run::{massless_twin, run_planar, run_rapier};

@@ -231,10 +231,11 @@ pub fn run(set: ParamSet) -> Result<PaperRun, PaperError> {
     let runs: Vec<(Metrics, Vec<Sample>)> = unique
         .into_par_iter()
         .map(|(case, keep)| {
-            let samples = case.run_planar().map_err(|source| PaperError::Run {
-                case: format!("{} ({})", case.tail_name, set.name()),
-                source,
-            })?;
+            let samples =
+                crate::experiments::run_planar(&case).map_err(|source| PaperError::Run {
+                    case: format!("{} ({})", case.tail_name, set.name()),
+                    source,
+                })?;
             let metrics = Metrics::of(&samples).expect("a planar run records its initial state");
             Ok((metrics, if keep { samples } else { Vec::new() }))
         })

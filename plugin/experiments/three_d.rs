@@ -259,8 +259,7 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
     let runs = unique
         .into_par_iter()
         .map(|(case, file)| {
-            let rapier = case
-                .run_rapier()
+            let rapier = crate::experiments::run_rapier(&case)
                 .ok_or_else(|| ThreeDError::NotThreeD(file.clone()))?
                 .map_err(|source| ThreeDError::Run {
                     scene: file.clone(),
@@ -270,10 +269,9 @@ pub fn run_pairs(dir: &Path, files: &[&str]) -> Result<Vec<Pair>, ThreeDError> {
                 scene: file.clone(),
                 source,
             };
-            let planar = case.run_planar().map_err(planar_err)?;
-            let massless = case
-                .massless_twin()
-                .map(|m| m.run_planar())
+            let planar = crate::experiments::run_planar(&case).map_err(planar_err)?;
+            let massless = crate::experiments::massless_twin(&case)
+                .map(|m| crate::experiments::run_planar(&m))
                 .transpose()
                 .map_err(planar_err)?;
             Ok((planar, massless, rapier))

@@ -6,16 +6,15 @@
 //! (sweep value, tail), each a ready-to-run planar model with its drive.
 
 mod schema;
+mod sets;
 
 pub use schema::*;
+pub use sets::ParamSet;
 
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
-use crate::experiments::ParamSet;
-use crate::planar::{
-    Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailKind, TailParams,
-};
-use crate::rapier::monopod::{MonopodError, MonopodOptions, MonopodRun, MonopodSim, Push};
+use crate::planar::{Integrator, PlanarModel, PlanarState, RobotParams, TailKind, TailParams};
+use crate::rapier::monopod::{MonopodOptions, Push};
 use crate::rapier::standalone::{self as standalone3d, StandaloneScene};
 use crate::urdf::{self, BaseMode, MonopodSpec, MonopodTail, UrdfDocument};
 use std::path::{Path, PathBuf};
@@ -148,91 +147,6 @@ pub struct RapierCase {
     pub urdf_file: String,
     /// Monopod options (base, step, solver, friction, gains, limits, pushes...).
     pub options: MonopodOptions,
-}
-
-impl Case {
-    /// Runs it in 3D (rapier); `None` when the case has no 3D robot.
-    pub fn run_rapier(&self) -> Option<Result<MonopodRun, MonopodError>> {
-        match self.rapier.as_ref()? {
-            RapierSetup::Monopod(r) => Some(
-                MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
-                    .and_then(|sim| sim.run(self.duration_s)),
-            ),
-            RapierSetup::Standalone(sc) => {
-                let theta1 = self.initial.theta1;
-                let convert = |run: &[standalone3d::TailSample]| MonopodRun {
-                    foot: vec![Default::default(); run.len()],
-                    samples: run
-                        .iter()
-                        .map(|x| Sample {
-                            t: x.t_s,
-                            theta1,
-                            omega1: 0.0,
-                            theta2: x.angle_rad,
-                            omega2: x.speed_rad_s,
-                            tail_speed: x.speed_rad_s,
-                            tau_motor: x.motor_torque_nm,
-                            tau_aero: x.aero_torque_nm,
-                            energy_abs: x.energy_abs_j,
-                            energy_signed: x.energy_signed_j,
-                        })
-                        .collect(),
-                    fell_at_s: None,
-                };
-                Some(
-                    match sc.simulate(crate::rapier::Integration::BackwardEuler) {
-                        Ok(run) => Ok(convert(&run)),
-                        Err(standalone3d::StandaloneError::BlowUp(d)) => {
-                            Err(MonopodError::BlowUp(Box::new(crate::blowup::Diverged {
-                                partial: convert(&d.partial),
-                                blow_up: d.blow_up,
-                            })))
-                        }
-                        Err(e) => Err(MonopodError::from(e)),
-                    },
-                )
-            }
-        }
-    }
-
-    /// The same case with the massless ideal AeroTail of the same inducers as planar twin, when
-    /// this case's planar tail is a tail with mass and drag.
-    pub fn massless_twin(&self) -> Option<Case> {
-        if self.tail_kind != TailKind::MassDrag {
-            return None;
-        }
-        let mut p = *self.model.params();
-        p.tail.kind = TailKind::Aerotail;
-        p.tail.mass_kg = 0.0;
-        p.tail.rotor_inertia_kg_m2 = 0.0;
-        let model = PlanarModel::new(p).ok()?;
-        let drive = match self.drive {
-            Drive::Balance(mut b) => {
-                b.model = ControlModel::of(model.params());
-                Drive::Balance(b)
-            }
-            d => d,
-        };
-        Some(Case {
-            tail_kind: TailKind::Aerotail,
-            model,
-            drive,
-            rapier: None,
-            ..self.clone()
-        })
-    }
-
-    /// Runs it on the planar model, recording every step; a blow-up is an error that keeps the
-    /// samples before it ([`crate::planar::RunError`]).
-    pub fn run_planar(&self) -> Result<Vec<Sample>, crate::planar::RunError> {
-        self.model.simulate(
-            self.initial,
-            self.duration_s,
-            self.dt_s,
-            self.integrator,
-            |s, sin| self.drive.torque(s, sin),
-        )
-    }
 }
 
 /// Reads and parses a scene file.

@@ -1,6 +1,6 @@
 //! The scene file's schema (TOML). Every table rejects unknown keys.
 
-use crate::experiments::ParamSet;
+use super::ParamSet;
 use crate::planar::{EquationSet, Integrator, TailKind};
 use serde::Deserialize;
 use std::collections::BTreeMap;

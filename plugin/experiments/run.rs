@@ -1,0 +1,91 @@
+//! Running a case: one function per engine, used by `run`, `sweep`, the main job and the 3D
+//! experiments. The scene module only describes cases ([`crate::scene::Case`]); this one runs them.
+
+use crate::control::ControlModel;
+use crate::planar::{PlanarModel, Sample, TailKind};
+use crate::rapier::monopod::{MonopodError, MonopodRun, MonopodSim};
+use crate::rapier::standalone as standalone3d;
+use crate::scene::{Case, Drive, RapierSetup};
+
+/// Runs it in 3D (rapier); `None` when the case has no 3D robot.
+pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
+    match case.rapier.as_ref()? {
+        RapierSetup::Monopod(r) => Some(
+            MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
+                .and_then(|sim| sim.run(case.duration_s)),
+        ),
+        RapierSetup::Standalone(sc) => {
+            let theta1 = case.initial.theta1;
+            let convert = |run: &[standalone3d::TailSample]| MonopodRun {
+                foot: vec![Default::default(); run.len()],
+                samples: run
+                    .iter()
+                    .map(|x| Sample {
+                        t: x.t_s,
+                        theta1,
+                        omega1: 0.0,
+                        theta2: x.angle_rad,
+                        omega2: x.speed_rad_s,
+                        tail_speed: x.speed_rad_s,
+                        tau_motor: x.motor_torque_nm,
+                        tau_aero: x.aero_torque_nm,
+                        energy_abs: x.energy_abs_j,
+                        energy_signed: x.energy_signed_j,
+                    })
+                    .collect(),
+                fell_at_s: None,
+            };
+            Some(
+                match sc.simulate(crate::rapier::Integration::BackwardEuler) {
+                    Ok(run) => Ok(convert(&run)),
+                    Err(standalone3d::StandaloneError::BlowUp(d)) => {
+                        Err(MonopodError::BlowUp(Box::new(crate::blowup::Diverged {
+                            partial: convert(&d.partial),
+                            blow_up: d.blow_up,
+                        })))
+                    }
+                    Err(e) => Err(MonopodError::from(e)),
+                },
+            )
+        }
+    }
+}
+
+/// The same case with the massless ideal AeroTail of the same inducers as planar twin, when
+/// this case's planar tail is a tail with mass and drag.
+pub fn massless_twin(case: &Case) -> Option<Case> {
+    if case.tail_kind != TailKind::MassDrag {
+        return None;
+    }
+    let mut p = *case.model.params();
+    p.tail.kind = TailKind::Aerotail;
+    p.tail.mass_kg = 0.0;
+    p.tail.rotor_inertia_kg_m2 = 0.0;
+    let model = PlanarModel::new(p).ok()?;
+    let drive = match case.drive {
+        Drive::Balance(mut b) => {
+            b.model = ControlModel::of(model.params());
+            Drive::Balance(b)
+        }
+        d => d,
+    };
+    Some(Case {
+        tail_kind: TailKind::Aerotail,
+        model,
+        drive,
+        rapier: None,
+        ..case.clone()
+    })
+}
+
+/// Runs it on the planar model, recording every step; a blow-up is an error that keeps the
+/// samples before it ([`crate::planar::RunError`]).
+pub fn run_planar(case: &Case) -> Result<Vec<Sample>, crate::planar::RunError> {
+    case.model.simulate(
+        case.initial,
+        case.duration_s,
+        case.dt_s,
+        case.integrator,
+        |s, sin| case.drive.torque(s, sin),
+    )
+}
