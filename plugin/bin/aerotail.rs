@@ -45,6 +45,36 @@ enum Command {
         #[arg(long)]
         tail: Option<String>,
     },
+    /// Run every case of a scene (its [grid], [sweep] and tails) into DIR/cases.csv, cases.json
+    /// and summary.json: in parallel, resumable, one shard of several machines' work.
+    Sweep {
+        /// The scene (TOML).
+        scene: PathBuf,
+        /// Output directory (a sweep killed part-way resumes from its journal there).
+        #[arg(long)]
+        out: PathBuf,
+        /// Threads (default: all cores).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Run the cases numbered I modulo N (0-based), e.g. `--shard $SLURM_ARRAY_TASK_ID/8`.
+        #[arg(long, value_parser = parse_shard, default_value = "0/1")]
+        shard: (usize, usize),
+        /// Engines (default: both, planar alone for cases without a 3D robot).
+        #[arg(long, value_enum, default_value_t = Engine::Both)]
+        engine: Engine,
+        /// Parameter set overriding the scene's.
+        #[arg(long, value_enum)]
+        set: Option<ParamSet>,
+    },
+    /// Merge sweep shards' directories into one, byte for byte the unsharded output.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Time the 3D engine on a scene: prints `us_per_step=<median>` as the last line.
     Bench {
         /// The scene (TOML) with a [rapier] section.
@@ -105,10 +135,130 @@ fn main() {
     }
 }
 
+/// `I/N` with `0 <= I < N`.
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("`{s}`: expected I/N, e.g. 0/4"))?;
+    let i: usize = i
+        .trim()
+        .parse()
+        .map_err(|e| format!("`{s}`: shard index: {e}"))?;
+    let n: usize = n
+        .trim()
+        .parse()
+        .map_err(|e| format!("`{s}`: shard count: {e}"))?;
+    if n == 0 || i >= n {
+        return Err(format!("`{s}`: expected 0 <= I < N"));
+    }
+    Ok((i, n))
+}
+
+fn sweep(
+    scene: &std::path::Path,
+    out: &std::path::Path,
+    jobs: usize,
+    shard: (usize, usize),
+    engine: Engine,
+    set: Option<ParamSet>,
+) -> Result<()> {
+    use aerotail::experiments::sweep::{self, Engines, SweepOptions};
+    use std::io::IsTerminal;
+    let opts = SweepOptions {
+        engines: match engine {
+            Engine::Planar => Engines::Planar,
+            Engine::Rapier => Engines::Rapier,
+            Engine::Both => Engines::Both,
+        },
+        set,
+        jobs,
+        shard,
+    };
+    // A bar with rate and ETA on a terminal; plain lines every 5 s otherwise (CI, Slurm logs).
+    let bar = std::io::stderr().is_terminal().then(|| {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} cases  {per_sec}  ETA {eta}",
+            )
+            .expect("a valid template"),
+        );
+        b
+    });
+    let last_line = std::sync::Mutex::new(-5.0f64);
+    let progress = |done: usize, total: usize, secs: f64| {
+        if let Some(b) = &bar {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+            return;
+        }
+        let mut last = last_line.lock().unwrap_or_else(|e| e.into_inner());
+        if secs - *last >= 5.0 || done == total {
+            *last = secs;
+            let rate = if secs > 0.0 { done as f64 / secs } else { 0.0 };
+            eprintln!("sweep: {done}/{total} cases, {rate:.1} cases/s");
+        }
+    };
+    let r = sweep::run(scene, out, &opts, &progress)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let failed = r
+        .rows
+        .iter()
+        .filter(|x| x.outcome == sweep::Outcome::Error)
+        .count();
+    println!(
+        "shard {}/{}: {} of {} cases ({} resumed, {} run in {:.2} s, {:.1} cases/s), {} failed",
+        shard.0,
+        shard.1,
+        r.shard_cases,
+        r.total,
+        r.resumed,
+        r.ran,
+        r.seconds,
+        r.ran as f64 / r.seconds.max(1e-9),
+        failed
+    );
+    for (label, o) in [
+        ("planar", &r.summary.planar_optimum),
+        ("rapier", &r.summary.rapier_optimum),
+    ] {
+        if let Some(o) = o {
+            println!(
+                "{label} optimum: case {} ({}{}): {:.4} J, peak torque {:.4} N m",
+                o.index,
+                o.tail,
+                o.params
+                    .iter()
+                    .map(|(k, v)| format!(", {k} = {v}"))
+                    .collect::<String>(),
+                o.energy_abs_j,
+                o.peak_torque_nm
+            );
+        }
+    }
+    println!("wrote {}", out.join("cases.csv").display());
+    Ok(())
+}
+
 fn real_main() -> Result<()> {
     let cli = Cli::parse();
     match cli.command {
         None => main_job(),
+        Some(Command::Sweep {
+            scene,
+            out,
+            jobs,
+            shard,
+            engine,
+            set,
+        }) => sweep(&scene, &out, jobs, shard, engine, set),
+        Some(Command::Merge { dirs, out }) => {
+            let rows = aerotail::experiments::sweep::merge(&dirs, &out)?;
+            println!("merged {} cases into {}", rows.len(), out.display());
+            Ok(())
+        }
         Some(Command::Paper { out, set }) => {
             let (primary, other) = run_sets(set)?;
             report::write_paper(&out, &primary, &other)
@@ -202,26 +352,55 @@ fn pick_case(
     tail: Option<&str>,
 ) -> Result<aerotail::scene::Case> {
     let scene = aerotail::scene::load(path)?;
-    let mut cases = scene.cases(set)?;
-    let names: Vec<String> = cases.iter().map(|c| c.tail_name.clone()).collect();
-    let i = match tail {
-        Some(t) => cases
-            .iter()
-            .position(|c| c.tail_name == t)
-            .with_context(|| {
-                format!(
-                    "{}: no tail `{t}` (the scene has: {})",
-                    path.display(),
-                    names.join(", ")
-                )
-            })?,
-        None if cases.len() == 1 => 0,
-        None => anyhow::bail!(
-            "{}: the scene has {} cases (tails: {}); pick one with --tail NAME",
+    if let Some(grid) = &scene.content.grid {
+        let points: usize = grid.values().map(Vec::len).product();
+        anyhow::bail!(
+            "{}: the scene has a [grid] of {points} points: run them with `aerotail sweep {} --out DIR`",
             path.display(),
-            cases.len(),
-            names.join(", ")
+            path.display()
+        );
+    }
+    let mut cases = scene.cases(set)?;
+    let mut names: Vec<String> = cases.iter().map(|c| c.tail_name.clone()).collect();
+    names.sort();
+    names.dedup();
+    let sweep_hint = |n: usize| {
+        format!(
+            "{}: the scene has {n} cases ({} tails: {}, × {} [sweep] values): run them all with \
+             `aerotail sweep {} --out DIR`",
+            path.display(),
+            names.len(),
+            names.join(", "),
+            cases.len() / names.len().max(1),
+            path.display()
+        )
+    };
+    let i = match tail {
+        Some(t) => {
+            let of_tail = cases.iter().filter(|c| c.tail_name == t).count();
+            if of_tail > 1 {
+                anyhow::bail!(
+                    "{} (tail `{t}` alone has {of_tail})",
+                    sweep_hint(cases.len())
+                );
+            }
+            cases
+                .iter()
+                .position(|c| c.tail_name == t)
+                .with_context(|| {
+                    format!(
+                        "{}: no tail `{t}` (the scene has: {})",
+                        path.display(),
+                        names.join(", ")
+                    )
+                })?
+        }
+        None if cases.len() == 1 => 0,
+        None if cases.len() == names.len() => anyhow::bail!(
+            "{}; or pick one tail with --tail NAME",
+            sweep_hint(cases.len())
         ),
+        None => anyhow::bail!("{}", sweep_hint(cases.len())),
     };
     Ok(cases.swap_remove(i))
 }

@@ -8,6 +8,7 @@ mod compare;
 mod metrics;
 pub mod paper;
 mod run;
+pub mod sweep;
 pub mod three_d;
 
 pub use crate::scene::ParamSet;

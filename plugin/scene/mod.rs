@@ -149,6 +149,125 @@ pub struct RapierCase {
     pub options: MonopodOptions,
 }
 
+/// One point of a scene's `[grid]`: the values set there and the scene with them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPoint {
+    /// `(dotted key, value)`, in the grid's key order.
+    pub values: Vec<(String, f64)>,
+    /// The scene with those values written in, or why it is not a valid scene.
+    pub scene: Result<Scene, String>,
+}
+
+/// The most grid points a scene may have.
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// Reads a scene file and expands its `[grid]` (one point without a grid). The base file must be
+/// valid; a grid point whose values make it invalid carries its error (a sweep records it and
+/// goes on).
+pub fn load_grid(path: &Path) -> Result<Vec<GridPoint>, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        file: path.to_path_buf(),
+        source,
+    })?;
+    parse_grid(path, &text)
+}
+
+/// [`load_grid`] on text; `file` names it in errors and anchors relative paths.
+pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError> {
+    let base = parse(file, text)?;
+    let Some(grid) = base.content.grid.clone() else {
+        return Ok(vec![GridPoint {
+            values: vec![],
+            scene: Ok(base),
+        }]);
+    };
+    let c = Checker { file };
+    let mut points = 1usize;
+    for (key, values) in &grid {
+        let at = format!("grid.\"{key}\"");
+        if values.is_empty() {
+            return Err(c.invalid(&at, "[]", "at least one value"));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(c.invalid(&at, v, "finite values"));
+        }
+        if key.split('.').any(str::is_empty) || key == "grid" || key.starts_with("grid.") {
+            return Err(c.invalid(
+                &at,
+                key,
+                "a dotted key path of the scene (`run.correction_deg`)",
+            ));
+        }
+        points = points.saturating_mul(values.len());
+    }
+    if points > MAX_GRID_POINTS {
+        return Err(c.invalid("grid", points, &format!("at most {MAX_GRID_POINTS} points")));
+    }
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| SceneError::Parse {
+            file: file.to_path_buf(),
+            key: "(top level)".into(),
+            line: 1,
+            column: 1,
+            message: e.message().to_string(),
+        })?;
+    table.remove("grid");
+    let keys: Vec<(&String, &Vec<f64>)> = grid.iter().collect();
+    let mut out = Vec::with_capacity(points);
+    for p in 0..points {
+        // Mixed radix, the first key slowest.
+        let mut rest = p;
+        let mut values = vec![(String::new(), 0.0); keys.len()];
+        for (k, (key, vals)) in keys.iter().enumerate().rev() {
+            values[k] = ((*key).clone(), vals[rest % vals.len()]);
+            rest /= vals.len();
+        }
+        let mut t = table.clone();
+        let scene = values
+            .iter()
+            .try_for_each(|(key, v)| set_dotted(&mut t, key, *v))
+            .and_then(|()| {
+                let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+                parse(file, &text).map_err(|e| e.to_string())
+            });
+        out.push(GridPoint { values, scene });
+    }
+    Ok(out)
+}
+
+/// Sets `key` (dotted) to `value` in a TOML table, creating tables on the way. An integer key
+/// (`tails.t.inducer_count`) gets an integer when the value is whole.
+fn set_dotted(table: &mut toml::Table, key: &str, value: f64) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut t = table;
+    for p in &parts[..parts.len() - 1] {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("grid key `{key}`: `{p}` is not a table"))?;
+    }
+    let last = parts[parts.len() - 1].to_string();
+    let v = match t.get(&last) {
+        Some(toml::Value::Integer(_)) if value.fract() == 0.0 && value.abs() < 9e15 => {
+            toml::Value::Integer(value as i64)
+        }
+        _ if last.ends_with("_count") || last == "solver_iterations" => {
+            if value.fract() != 0.0 || value < 0.0 || value > u32::MAX as f64 {
+                return Err(format!(
+                    "grid key `{key}` = {value}: expected a whole number"
+                ));
+            }
+            toml::Value::Integer(value as i64)
+        }
+        _ => toml::Value::Float(value),
+    };
+    t.insert(last, v);
+    Ok(())
+}
+
 /// Reads and parses a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {

@@ -32,6 +32,9 @@ pub struct SceneFile {
     pub sweep: Option<SweepSection>,
     /// The 3D engine's settings (`aerotail run --engine rapier|both`).
     pub rapier: Option<RapierSection>,
+    /// A cartesian grid over any scene keys, for `aerotail sweep`: `"tails.NAME.half_length_m" =
+    /// [0.03, 0.05]` (dotted key paths, in name order; the first key varies slowest).
+    pub grid: Option<BTreeMap<String, Vec<f64>>>,
 }
 
 /// `[robot]`: the double-rod robot. Unset keys come from the parameter set.
@@ -157,6 +160,17 @@ pub enum SweepParameter {
     CorrectionDeg,
     /// The mass of every `rw` tail as a percentage of the body mass.
     RwMassPct,
+}
+
+impl SweepParameter {
+    /// The name in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepParameter::BodyMassKg => "body_mass_kg",
+            SweepParameter::CorrectionDeg => "correction_deg",
+            SweepParameter::RwMassPct => "rw_mass_pct",
+        }
+    }
 }
 
 /// `[sweep]`.

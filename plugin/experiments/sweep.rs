@@ -1,0 +1,732 @@
+//! Sweeps at scale: every case of a scene (its `[grid]` × its `[sweep]` × its tails), on all
+//! cores, sharded across machines, resumable, with outputs that merge byte for byte.
+//!
+//! Cases are numbered in one order that does not depend on the machine: grid points (the first
+//! key slowest), then the `[sweep]` values, then the tails in name order. Shard `i/n` runs the
+//! cases whose number is `i` modulo `n`. Each finished case is appended to `DIR/journal.jsonl` at
+//! once, so a sweep killed part-way resumes where it stopped; when every case of the shard is
+//! done, `cases.csv`, `cases.json` and `summary.json` are written from the rows sorted by number.
+//! [`merge`] writes the same files from several shards' journals, so the merged output equals
+//! the unsharded one byte for byte, whatever `--jobs` and `--shard` were.
+
+use std::collections::BTreeMap;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::{run_planar, run_rapier, Comparison, Metrics, SETTLE_BAND_DEG};
+use crate::report::write_atomic;
+use crate::scene::{Case, ParamSet, SceneError};
+
+/// Which engines a sweep runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Engines {
+    /// The planar model only.
+    Planar,
+    /// rapier only (cases without a 3D robot are errors).
+    Rapier,
+    /// Both, and their differences (cases without a 3D robot run planar only).
+    Both,
+}
+
+/// Error of a sweep as a whole (a failing case is a row, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// `--shard I/N` is not `0 <= I < N`.
+    #[error("invalid shard {index}/{count}: expected I/N with 0 <= I < N")]
+    Shard {
+        /// I.
+        index: usize,
+        /// N.
+        count: usize,
+    },
+    /// The output directory holds another sweep.
+    #[error("{dir}: holds a sweep of {found}, not of {expected}: use another --out, or remove it")]
+    OtherSweep {
+        /// The directory.
+        dir: PathBuf,
+        /// What its `sweep.json` says.
+        found: String,
+        /// What this sweep is.
+        expected: String,
+    },
+    /// Merging found cases missing or in conflict.
+    #[error("merge: {0}")]
+    Merge(String),
+    /// A file cannot be read or written.
+    #[error("{path}: cannot {operation}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// What was being done.
+        operation: &'static str,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not what a sweep writes.
+    #[error("{path}: {message}")]
+    Format {
+        /// The path.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+fn io(path: &Path, operation: &'static str) -> impl FnOnce(std::io::Error) -> SweepError {
+    let path = path.to_path_buf();
+    move |source| SweepError::Io {
+        path,
+        operation,
+        source,
+    }
+}
+
+/// The headline metrics of one engine's run of a case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EngineResult {
+    /// Largest `|τ_motor|`, N·m.
+    pub peak_torque_nm: f64,
+    /// Largest motor shaft speed, rad/s.
+    pub peak_speed_rad_s: f64,
+    /// Largest tail speed, rad/s.
+    pub peak_tail_speed_rad_s: f64,
+    /// `∫|τ ω2| dt`, J.
+    pub energy_abs_j: f64,
+    /// Last exit from ±1° around upright, s; `None` if outside at the end.
+    pub settle_time_s: Option<f64>,
+    /// `θ1 − π` at the end, degrees.
+    pub final_error_deg: f64,
+    /// When the 3D robot fell, s.
+    pub fell_at_s: Option<f64>,
+}
+
+impl EngineResult {
+    fn of(m: &Metrics, fell_at_s: Option<f64>) -> Self {
+        Self {
+            peak_torque_nm: m.peak_torque_nm,
+            peak_speed_rad_s: m.peak_speed_rad_s,
+            peak_tail_speed_rad_s: m.peak_tail_speed_rad_s,
+            energy_abs_j: m.energy_abs_j,
+            settle_time_s: m.settle_time_s,
+            final_error_deg: m.final_error_deg,
+            fell_at_s,
+        }
+    }
+
+    /// Settled within ±1° and did not fall.
+    pub fn balanced(&self) -> bool {
+        self.fell_at_s.is_none()
+            && self.settle_time_s.is_some()
+            && self.final_error_deg.abs() <= SETTLE_BAND_DEG
+    }
+}
+
+/// How a case ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Outcome {
+    /// Every engine run settled within ±1° of upright.
+    Balanced,
+    /// It did not settle by the end (and did not fall).
+    Unsettled,
+    /// The 3D robot fell.
+    Fell,
+    /// A run failed (blew up, or the case is invalid): see `error`.
+    Error,
+}
+
+/// One case of a sweep: its parameters, each engine's metrics, and their differences.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseRow {
+    /// The case's number in the scene's order.
+    pub index: usize,
+    /// The tail's name.
+    pub tail: String,
+    /// The varied parameters: grid keys, and `sweep.PARAMETER` for a `[sweep]`.
+    pub params: BTreeMap<String, f64>,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// The planar run.
+    pub planar: Option<EngineResult>,
+    /// The 3D run.
+    pub rapier: Option<EngineResult>,
+    /// RMS of `θ1,3D − θ1,planar`, degrees.
+    pub rms_theta1_deg: Option<f64>,
+    /// 3D − planar energy `∫|τω2|dt`, J.
+    pub diff_energy_abs_j: Option<f64>,
+    /// 3D − planar peak torque, N·m.
+    pub diff_peak_torque_nm: Option<f64>,
+    /// Why the case failed.
+    pub error: Option<String>,
+}
+
+/// What a sweep is, written to `DIR/sweep.json`: a directory holds one sweep.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The scene file, as given.
+    pub scene: String,
+    /// FNV-1a hash of the scene's text, hex.
+    pub scene_hash: String,
+    /// The parameter set.
+    pub set: ParamSet,
+    /// The engines.
+    pub engines: Engines,
+    /// Cases in the whole sweep.
+    pub cases: usize,
+}
+
+/// The best case of each engine: the balanced case with the least energy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Cases in all, and how many balanced, fell, did not settle, failed.
+    pub counts: BTreeMap<String, usize>,
+    /// The planar optimum.
+    pub planar_optimum: Option<Optimum>,
+    /// The 3D optimum.
+    pub rapier_optimum: Option<Optimum>,
+}
+
+/// The case with the least energy among the balanced ones.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Optimum {
+    /// Its number.
+    pub index: usize,
+    /// Its tail.
+    pub tail: String,
+    /// Its parameters.
+    pub params: BTreeMap<String, f64>,
+    /// Its energy `∫|τω2|dt`, J.
+    pub energy_abs_j: f64,
+    /// Its peak torque, N·m.
+    pub peak_torque_nm: f64,
+}
+
+/// A sweep's options.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Engines to run.
+    pub engines: Engines,
+    /// Parameter set override.
+    pub set: Option<ParamSet>,
+    /// Threads (0: all cores).
+    pub jobs: usize,
+    /// `(i, n)`: run the cases numbered `i` modulo `n`.
+    pub shard: (usize, usize),
+}
+
+/// One case to run: its number, its parameters, and the case (or why the grid point is invalid).
+struct Job {
+    index: usize,
+    tail: String,
+    params: BTreeMap<String, f64>,
+    case: Result<Case, String>,
+}
+
+fn fnv1a(text: &str) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Every case of the scene at `path`, numbered, and the manifest of the sweep.
+fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepError> {
+    let text = std::fs::read_to_string(path).map_err(io(path, "read"))?;
+    let points = crate::scene::parse_grid(path, &text)?;
+    let mut jobs = Vec::new();
+    let mut set = opts.set;
+    for point in points {
+        let params: BTreeMap<String, f64> = point.values.iter().cloned().collect();
+        let cases = point.scene.and_then(|s| {
+            set.get_or_insert(s.param_set(opts.set));
+            let sweep = s
+                .content
+                .sweep
+                .as_ref()
+                .map(|w| format!("sweep.{}", w.parameter.name()));
+            s.cases(opts.set)
+                .map(|cs| (cs, sweep))
+                .map_err(|e| e.to_string())
+        });
+        match cases {
+            Ok((cases, sweep)) => {
+                for case in cases {
+                    let mut params = params.clone();
+                    if let (Some(k), Some(v)) = (&sweep, case.sweep_value) {
+                        params.insert(k.clone(), v);
+                    }
+                    jobs.push(Job {
+                        index: jobs.len(),
+                        tail: case.tail_name.clone(),
+                        params,
+                        case: Ok(case),
+                    });
+                }
+            }
+            Err(e) => jobs.push(Job {
+                index: jobs.len(),
+                tail: String::new(),
+                params,
+                case: Err(e),
+            }),
+        }
+    }
+    let manifest = Manifest {
+        scene: path.display().to_string(),
+        scene_hash: fnv1a(&text),
+        set: set.unwrap_or_default(),
+        engines: opts.engines,
+        cases: jobs.len(),
+    };
+    Ok((jobs, manifest))
+}
+
+/// Runs one case on the chosen engines.
+fn run_job(job: &Job, engines: Engines) -> CaseRow {
+    let mut row = CaseRow {
+        index: job.index,
+        tail: job.tail.clone(),
+        params: job.params.clone(),
+        outcome: Outcome::Error,
+        planar: None,
+        rapier: None,
+        rms_theta1_deg: None,
+        diff_energy_abs_j: None,
+        diff_peak_torque_nm: None,
+        error: None,
+    };
+    let case = match &job.case {
+        Ok(c) => c,
+        Err(e) => {
+            row.error = Some(e.clone());
+            return row;
+        }
+    };
+    let planar = match engines {
+        Engines::Rapier => None,
+        _ => match run_planar(case) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                row.error = Some(format!("planar: {e}"));
+                return row;
+            }
+        },
+    };
+    let rapier = match (engines, run_rapier_if(case, engines)) {
+        (_, None) if engines == Engines::Rapier => {
+            row.error = Some("no 3D robot: add a [rapier] section (or a tail `urdf`)".into());
+            return row;
+        }
+        (_, None) => None,
+        (_, Some(Ok(r))) => Some(r),
+        (_, Some(Err(e))) => {
+            row.error = Some(format!("rapier: {e}"));
+            return row;
+        }
+    };
+    if let Some(p) = &planar {
+        row.planar = Metrics::of(p).map(|m| EngineResult::of(&m, None));
+    }
+    if let Some(r) = &rapier {
+        row.rapier = Metrics::of(&r.samples).map(|m| EngineResult::of(&m, r.fell_at_s));
+    }
+    if let (Some(p), Some(r)) = (&planar, &rapier) {
+        if let Some(c) = Comparison::of(p, &r.samples) {
+            row.rms_theta1_deg = Some(c.rms_theta1_deg);
+            row.diff_energy_abs_j = Some(c.rapier.energy_abs_j - c.planar.energy_abs_j);
+            row.diff_peak_torque_nm = Some(c.rapier.peak_torque_nm - c.planar.peak_torque_nm);
+        }
+    }
+    let runs: Vec<&EngineResult> = row.planar.iter().chain(row.rapier.iter()).collect();
+    row.outcome = if runs.is_empty() {
+        row.error = Some("no samples".into());
+        Outcome::Error
+    } else if runs.iter().any(|r| r.fell_at_s.is_some()) {
+        Outcome::Fell
+    } else if runs.iter().all(|r| r.balanced()) {
+        Outcome::Balanced
+    } else {
+        Outcome::Unsettled
+    };
+    row
+}
+
+fn run_rapier_if(
+    case: &Case,
+    engines: Engines,
+) -> Option<Result<crate::rapier::monopod::MonopodRun, crate::rapier::monopod::MonopodError>> {
+    match engines {
+        Engines::Planar => None,
+        _ => run_rapier(case),
+    }
+}
+
+/// Progress of a sweep: cases done (this shard), cases in the shard, seconds since the start.
+pub type Progress<'a> = &'a (dyn Fn(usize, usize, f64) + Sync);
+
+/// What [`run`] did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepRun {
+    /// Cases in the whole sweep.
+    pub total: usize,
+    /// Cases of this shard.
+    pub shard_cases: usize,
+    /// Of them, already in the journal (resumed).
+    pub resumed: usize,
+    /// Of them, run now.
+    pub ran: usize,
+    /// Seconds spent running.
+    pub seconds: f64,
+    /// This shard's rows, by number.
+    pub rows: Vec<CaseRow>,
+    /// Their summary.
+    pub summary: Summary,
+}
+
+/// Runs shard `opts.shard` of the sweep of the scene at `scene` into `dir` (see the module
+/// docs): resumes from `dir/journal.jsonl`, then writes `cases.csv`, `cases.json` and
+/// `summary.json` for the shard's cases.
+pub fn run(
+    scene: &Path,
+    dir: &Path,
+    opts: &SweepOptions,
+    progress: Progress,
+) -> Result<SweepRun, SweepError> {
+    let (index, count) = opts.shard;
+    if count == 0 || index >= count {
+        return Err(SweepError::Shard { index, count });
+    }
+    let (jobs, manifest) = jobs(scene, opts)?;
+    std::fs::create_dir_all(dir).map_err(io(dir, "create"))?;
+    let manifest_path = dir.join("sweep.json");
+    if manifest_path.exists() {
+        let found = read_manifest(&manifest_path)?;
+        if (&found.scene_hash, found.set, found.engines, found.cases)
+            != (
+                &manifest.scene_hash,
+                manifest.set,
+                manifest.engines,
+                manifest.cases,
+            )
+        {
+            return Err(SweepError::OtherSweep {
+                dir: dir.to_path_buf(),
+                found: describe(&found),
+                expected: describe(&manifest),
+            });
+        }
+    } else {
+        write_json(&manifest_path, &manifest)?;
+    }
+    let journal_path = dir.join("journal.jsonl");
+    let mut done: BTreeMap<usize, CaseRow> = read_journal(&journal_path)?
+        .into_iter()
+        .map(|r| (r.index, r))
+        .collect();
+    let mine: Vec<&Job> = jobs.iter().filter(|j| j.index % count == index).collect();
+    let pending: Vec<&Job> = mine
+        .iter()
+        .copied()
+        .filter(|j| !done.contains_key(&j.index))
+        .collect();
+    let resumed = mine.len() - pending.len();
+    let journal = Mutex::new(
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&journal_path)
+            .map_err(io(&journal_path, "open"))?,
+    );
+    let finished = AtomicUsize::new(resumed);
+    let start = std::time::Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs)
+        .build()
+        .map_err(|e| SweepError::Format {
+            path: dir.to_path_buf(),
+            message: format!("cannot start {} threads: {e}", opts.jobs),
+        })?;
+    progress(resumed, mine.len(), 0.0);
+    let rows: Vec<Result<CaseRow, SweepError>> = pool.install(|| {
+        pending
+            .par_iter()
+            .map(|job| {
+                let row = run_job(job, opts.engines);
+                let mut line = serde_json::to_string(&row).expect("rows serialise");
+                line.push('\n');
+                journal
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .write_all(line.as_bytes())
+                    .map_err(io(&journal_path, "append to"))?;
+                let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                progress(n, mine.len(), start.elapsed().as_secs_f64());
+                Ok(row)
+            })
+            .collect()
+    });
+    for r in rows {
+        let r = r?;
+        done.insert(r.index, r);
+    }
+    let rows: Vec<CaseRow> = mine
+        .iter()
+        .filter_map(|j| done.get(&j.index).cloned())
+        .collect();
+    let summary = write_outputs(dir, &rows, done.values())?;
+    Ok(SweepRun {
+        total: jobs.len(),
+        shard_cases: mine.len(),
+        resumed,
+        ran: pending.len(),
+        seconds: start.elapsed().as_secs_f64(),
+        rows,
+        summary,
+    })
+}
+
+fn describe(m: &Manifest) -> String {
+    format!(
+        "{} (text hash {}, set {}, engines {:?}, {} cases)",
+        m.scene,
+        m.scene_hash,
+        m.set.name(),
+        m.engines,
+        m.cases
+    )
+}
+
+fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
+    let text = std::fs::read_to_string(path).map_err(io(path, "read"))?;
+    serde_json::from_str(&text).map_err(|e| SweepError::Format {
+        path: path.to_path_buf(),
+        message: format!("not a sweep manifest: {e}"),
+    })
+}
+
+/// The journal's complete rows (a line cut short by a kill is dropped: its case runs again).
+fn read_journal(path: &Path) -> Result<Vec<CaseRow>, SweepError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
+        Err(e) => return Err(io(path, "read")(e)),
+    };
+    let complete = if text.ends_with('\n') {
+        &text[..]
+    } else {
+        &text[..text.rfind('\n').map_or(0, |i| i + 1)]
+    };
+    complete
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            serde_json::from_str(l).map_err(|e| SweepError::Format {
+                path: path.to_path_buf(),
+                message: format!("line {}: not a sweep row: {e}", i + 1),
+            })
+        })
+        .collect()
+}
+
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), SweepError> {
+    let mut text = serde_json::to_string_pretty(value).expect("sweep files serialise");
+    text.push('\n');
+    write_atomic(path, text.as_bytes()).map_err(io(path, "write"))
+}
+
+/// Writes `cases.csv`, `cases.json` and `summary.json` for `rows` (sorted by number), and the
+/// journal sorted (every row the directory holds), and returns the summary.
+fn write_outputs<'a>(
+    dir: &Path,
+    rows: &[CaseRow],
+    journal_rows: impl Iterator<Item = &'a CaseRow>,
+) -> Result<Summary, SweepError> {
+    let summary = summarise(rows);
+    write_json(&dir.join("cases.json"), &rows)?;
+    write_json(&dir.join("summary.json"), &summary)?;
+    let csv = dir.join("cases.csv");
+    write_atomic(&csv, cases_csv(rows).as_bytes()).map_err(io(&csv, "write"))?;
+    let mut journal = String::new();
+    for r in journal_rows {
+        journal.push_str(&serde_json::to_string(r).expect("rows serialise"));
+        journal.push('\n');
+    }
+    let j = dir.join("journal.jsonl");
+    write_atomic(&j, journal.as_bytes()).map_err(io(&j, "write"))?;
+    Ok(summary)
+}
+
+fn summarise(rows: &[CaseRow]) -> Summary {
+    let mut counts = BTreeMap::new();
+    counts.insert("cases".to_string(), rows.len());
+    for r in rows {
+        let k = serde_json::to_value(r.outcome).expect("outcome serialises");
+        *counts
+            .entry(k.as_str().unwrap_or("?").to_string())
+            .or_insert(0) += 1;
+    }
+    let best = |pick: fn(&CaseRow) -> Option<&EngineResult>| {
+        rows.iter()
+            .filter_map(|r| pick(r).filter(|e| e.balanced()).map(|e| (r, e)))
+            .min_by(|a, b| a.1.energy_abs_j.total_cmp(&b.1.energy_abs_j))
+            .map(|(r, e)| Optimum {
+                index: r.index,
+                tail: r.tail.clone(),
+                params: r.params.clone(),
+                energy_abs_j: e.energy_abs_j,
+                peak_torque_nm: e.peak_torque_nm,
+            })
+    };
+    Summary {
+        counts,
+        planar_optimum: best(|r| r.planar.as_ref()),
+        rapier_optimum: best(|r| r.rapier.as_ref()),
+    }
+}
+
+/// One CSV field: quoted when it holds a comma, a quote or a line break.
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map(|v| v.to_string()).unwrap_or_default()
+}
+
+/// `cases.csv`: one row per case; the parameter columns are the union of every row's keys.
+fn cases_csv(rows: &[CaseRow]) -> String {
+    let keys: std::collections::BTreeSet<&String> =
+        rows.iter().flat_map(|r| r.params.keys()).collect();
+    let engine_cols = [
+        "peak_torque_nm",
+        "peak_speed_rad_s",
+        "peak_tail_speed_rad_s",
+        "energy_abs_j",
+        "settle_time_s",
+        "final_error_deg",
+        "fell_at_s",
+    ];
+    let mut head: Vec<String> = vec!["index".into(), "tail".into()];
+    head.extend(keys.iter().map(|k| field(k)));
+    head.push("outcome".into());
+    for e in ["planar", "rapier"] {
+        head.extend(engine_cols.iter().map(|c| format!("{e}_{c}")));
+    }
+    head.extend(
+        [
+            "rms_theta1_deg",
+            "diff_energy_abs_j",
+            "diff_peak_torque_nm",
+            "error",
+        ]
+        .map(String::from),
+    );
+    let mut out = head.join(",");
+    out.push('\n');
+    for r in rows {
+        let mut cells = vec![r.index.to_string(), field(&r.tail)];
+        cells.extend(keys.iter().map(|k| opt(r.params.get(*k).copied())));
+        cells.push(
+            serde_json::to_value(r.outcome)
+                .expect("outcome")
+                .as_str()
+                .unwrap_or("")
+                .into(),
+        );
+        for e in [&r.planar, &r.rapier] {
+            match e {
+                Some(e) => cells.extend([
+                    e.peak_torque_nm.to_string(),
+                    e.peak_speed_rad_s.to_string(),
+                    e.peak_tail_speed_rad_s.to_string(),
+                    e.energy_abs_j.to_string(),
+                    opt(e.settle_time_s),
+                    e.final_error_deg.to_string(),
+                    opt(e.fell_at_s),
+                ]),
+                None => cells.extend(std::iter::repeat_n(String::new(), engine_cols.len())),
+            }
+        }
+        cells.extend([
+            opt(r.rms_theta1_deg),
+            opt(r.diff_energy_abs_j),
+            opt(r.diff_peak_torque_nm),
+            field(r.error.as_deref().unwrap_or("")),
+        ]);
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// Merges the journals of sweep directories (shards of one sweep) into `out`: the same files,
+/// byte for byte, as the unsharded sweep writes. Every case must be present exactly once (the
+/// same row twice is allowed: a shard run twice).
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
+    let mut manifest: Option<Manifest> = None;
+    let mut rows: BTreeMap<usize, CaseRow> = BTreeMap::new();
+    for d in dirs {
+        let m = read_manifest(&d.join("sweep.json"))?;
+        if let Some(first) = &manifest {
+            if (&first.scene_hash, first.set, first.engines, first.cases)
+                != (&m.scene_hash, m.set, m.engines, m.cases)
+            {
+                return Err(SweepError::Merge(format!(
+                    "{} holds {}, but {} holds {}",
+                    d.display(),
+                    describe(&m),
+                    dirs[0].display(),
+                    describe(first)
+                )));
+            }
+        } else {
+            manifest = Some(m);
+        }
+        for r in read_journal(&d.join("journal.jsonl"))? {
+            match rows.get(&r.index) {
+                Some(old) if old != &r => {
+                    return Err(SweepError::Merge(format!(
+                        "case {} differs between shards ({} and another directory)",
+                        r.index,
+                        d.display()
+                    )))
+                }
+                _ => {
+                    rows.insert(r.index, r);
+                }
+            }
+        }
+    }
+    let manifest = manifest.ok_or_else(|| SweepError::Merge("no directories given".into()))?;
+    let missing: Vec<usize> = (0..manifest.cases)
+        .filter(|i| !rows.contains_key(i))
+        .collect();
+    if !missing.is_empty() {
+        return Err(SweepError::Merge(format!(
+            "{} of {} cases missing (the first: {:?}): run the remaining shards",
+            missing.len(),
+            manifest.cases,
+            &missing[..missing.len().min(5)]
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(io(out, "create"))?;
+    write_json(&out.join("sweep.json"), &manifest)?;
+    let rows: Vec<CaseRow> = rows.into_values().collect();
+    write_outputs(out, &rows, rows.iter())?;
+    Ok(rows)
+}
