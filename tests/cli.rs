@@ -476,3 +476,29 @@ fn a_rapier_solver_blow_up_is_an_error_not_a_fall() {
     }
     assert!(!out.join("compare.json").exists());
 }
+
+#[test]
+fn run_on_a_sweep_scene_points_to_sweep_and_sweep_refuses_bad_shards() {
+    let test1 =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rapier/test1_body_mass_pinned.toml");
+    let t = test1.to_str().unwrap();
+    fails_with(
+        &["run", t, "--engine", "both"],
+        &["22 cases", "aerotail sweep"],
+    );
+    fails_with(
+        &["run", t, "--tail", "aerotail"],
+        &["aerotail sweep", "tail `aerotail` alone has 11"],
+    );
+    let design = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/design/tail_length_area.toml");
+    fails_with(
+        &["run", design.to_str().unwrap()],
+        &["[grid] of 100 points", "aerotail sweep"],
+    );
+    for bad in ["3/3", "1/0", "x/2", "1"] {
+        fails_with(
+            &["sweep", t, "--out", "/tmp/x", "--shard", bad],
+            &["--shard"],
+        );
+    }
+}

@@ -1,0 +1,185 @@
+//! `aerotail sweep`: the same rows whatever the threads and shards, merged shards equal to the
+//! unsharded output byte for byte, a killed sweep resumed with nothing lost or duplicated, and a
+//! failing case recorded while the sweep goes on.
+
+use aerotail::experiments::sweep::{self, Engines, Outcome, SweepOptions};
+use std::path::{Path, PathBuf};
+
+const FILES: [&str; 5] = [
+    "cases.csv",
+    "cases.json",
+    "summary.json",
+    "journal.jsonl",
+    "sweep.json",
+];
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aerotail-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A 3 × 4 grid over the tail and the tilt, two tails, with a 3D robot generated from the
+/// parameters: 24 cases, a few seconds in all.
+fn grid_scene(dir: &Path, extra: &str) -> PathBuf {
+    let f = dir.join("grid.toml");
+    std::fs::write(
+        &f,
+        format!(
+            r#"name = "grid"
+[tails.aerotail]
+kind = "mass-drag"
+mass_kg = 0.0001
+[tails.light]
+kind = "mass-drag"
+mass_kg = 0.0002
+inducer_area_m2 = 3e-4
+[run]
+correction_deg = 30
+duration_s = 3.0
+dt_s = 2e-4
+[rapier]
+base = "pinned"
+dt_s = 2e-3
+[grid]
+"tails.aerotail.half_length_m" = [0.03, 0.05, {extra}0.07]
+"run.correction_deg" = [10, 20, 40, 60]
+"#
+        ),
+    )
+    .unwrap();
+    f
+}
+
+fn opts(jobs: usize, shard: (usize, usize)) -> SweepOptions {
+    SweepOptions {
+        engines: Engines::Both,
+        set: None,
+        jobs,
+        shard,
+    }
+}
+
+fn read(dir: &Path, f: &str) -> Vec<u8> {
+    std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}/{f}: {e}", dir.display()))
+}
+
+#[test]
+fn shards_and_threads_give_the_unsharded_output_byte_for_byte() {
+    let root = temp("shards");
+    let scene = grid_scene(&root, "");
+    let whole = root.join("whole");
+    let r = sweep::run(&scene, &whole, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    assert_eq!((r.total, r.shard_cases, r.ran), (24, 24, 24));
+    assert!(
+        r.rows.iter().all(|x| x.outcome == Outcome::Balanced),
+        "{:?}",
+        r.rows
+    );
+    assert!(r
+        .rows
+        .iter()
+        .all(|x| x.rms_theta1_deg.is_some() && x.rapier.is_some()));
+    // One thread, and three shards merged: the same bytes.
+    let single = root.join("single");
+    sweep::run(&scene, &single, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
+    let shards: Vec<PathBuf> = (0..3).map(|i| root.join(format!("shard{i}"))).collect();
+    for (i, d) in shards.iter().enumerate() {
+        let r = sweep::run(&scene, d, &opts(1, (i, 3)), &|_, _, _| {}).unwrap();
+        assert_eq!(r.shard_cases, 8);
+        assert!(r.rows.iter().all(|x| x.index % 3 == i));
+    }
+    let merged = root.join("merged");
+    sweep::merge(&shards, &merged).unwrap();
+    for f in FILES {
+        assert!(
+            read(&whole, f) == read(&single, f),
+            "{f}: 1 thread differs from 2"
+        );
+        assert!(
+            read(&whole, f) == read(&merged, f),
+            "{f}: merged shards differ"
+        );
+    }
+    // A shard missing is refused, naming the count.
+    let e = sweep::merge(&shards[..2], &root.join("partial")).unwrap_err();
+    assert!(e.to_string().contains("8 of 24 cases missing"), "{e}");
+}
+
+#[test]
+fn a_killed_sweep_resumes_with_nothing_lost_or_duplicated() {
+    let root = temp("resume");
+    let scene = grid_scene(&root, "");
+    let whole = root.join("whole");
+    sweep::run(&scene, &whole, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    // A sweep killed after 9 cases, in the middle of writing the 10th line.
+    let killed = root.join("killed");
+    std::fs::create_dir_all(&killed).unwrap();
+    std::fs::copy(whole.join("sweep.json"), killed.join("sweep.json")).unwrap();
+    let journal = String::from_utf8(read(&whole, "journal.jsonl")).unwrap();
+    let lines: Vec<&str> = journal.lines().collect();
+    // Finished cases come in any order: take every other one.
+    let mut cut: String = lines
+        .iter()
+        .step_by(2)
+        .take(9)
+        .map(|l| format!("{l}\n"))
+        .collect();
+    cut.push_str(&lines[1][..lines[1].len() / 2]);
+    std::fs::write(killed.join("journal.jsonl"), cut).unwrap();
+    let r = sweep::run(&scene, &killed, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    assert_eq!((r.resumed, r.ran), (9, 15));
+    for f in FILES {
+        assert!(
+            read(&whole, f) == read(&killed, f),
+            "{f}: the resumed sweep differs"
+        );
+    }
+    // Run again: everything is resumed, nothing runs.
+    let again = sweep::run(&scene, &killed, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    assert_eq!((again.resumed, again.ran), (24, 0));
+    // Another scene into the same directory is refused.
+    let other = grid_scene(&root.join("other").tap_mkdir(), "0.09, ");
+    let e = sweep::run(&other, &killed, &opts(2, (0, 1)), &|_, _, _| {}).unwrap_err();
+    assert!(e.to_string().contains("holds a sweep of"), "{e}");
+}
+
+trait TapMkdir {
+    fn tap_mkdir(self) -> Self;
+}
+
+impl TapMkdir for PathBuf {
+    fn tap_mkdir(self) -> Self {
+        std::fs::create_dir_all(&self).unwrap();
+        self
+    }
+}
+
+#[test]
+fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
+    let root = temp("failing");
+    // A negative length at one grid point: that point's cases fail, the others run.
+    let scene = grid_scene(&root, "-0.05, ");
+    let out = root.join("out");
+    let r = sweep::run(&scene, &out, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    let failed: Vec<_> = r
+        .rows
+        .iter()
+        .filter(|x| x.outcome == Outcome::Error)
+        .collect();
+    assert_eq!(failed.len(), 4, "one grid value × 4 tilts");
+    assert!(failed
+        .iter()
+        .all(|x| x.error.as_deref().unwrap().contains("half_length_m")));
+    assert_eq!(
+        r.rows
+            .iter()
+            .filter(|x| x.outcome == Outcome::Balanced)
+            .count(),
+        24
+    );
+    let csv = String::from_utf8(read(&out, "cases.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 28);
+    assert!(csv.lines().nth(1).unwrap().starts_with("0,"));
+}
