@@ -61,6 +61,7 @@ pub mod bevy;
 pub mod blowup;
 pub mod control;
 pub mod experiments;
+pub mod files;
 pub mod planar;
 pub mod rapier;
 pub mod report;

@@ -239,6 +239,9 @@ fn sweep(
         }
     }
     println!("wrote {}", out.join("cases.csv").display());
+    for f in report::write_sweep_plots(out, &r.rows)? {
+        println!("wrote {}", f.display());
+    }
     Ok(())
 }
 
@@ -257,6 +260,9 @@ fn real_main() -> Result<()> {
         Some(Command::Merge { dirs, out }) => {
             let rows = aerotail::experiments::sweep::merge(&dirs, &out)?;
             println!("merged {} cases into {}", rows.len(), out.display());
+            for f in report::write_sweep_plots(&out, &rows)? {
+                println!("wrote {}", f.display());
+            }
             Ok(())
         }
         Some(Command::Paper { out, set }) => {

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{run_planar, run_rapier, Comparison, Metrics, SETTLE_BAND_DEG};
-use crate::report::write_atomic;
+use crate::files::write_atomic;
 use crate::scene::{Case, ParamSet, SceneError};
 
 /// Which engines a sweep runs.

@@ -36,7 +36,7 @@ pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError
             ft.yaw_deg
         ));
     }
-    super::atomic::write_atomic(path, body.as_bytes()).map_err(io(path))
+    crate::files::write_atomic(path, body.as_bytes()).map_err(io(path))
 }
 
 /// `compare.json`.
@@ -72,7 +72,7 @@ pub fn write_compare(
         file: file.clone(),
         source,
     })?;
-    super::atomic::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
+    crate::files::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
     let line = |name: &str, s: &[Sample], f: fn(&Sample) -> f64, style| Series {
         name: name.into(),
         points: s.iter().map(|x| (x.t, f(x))).collect(),

@@ -54,7 +54,7 @@ pub fn write_labelled_trajectories_csv(
             }
         }
     }
-    super::atomic::write_atomic(path, &f)
+    crate::files::write_atomic(path, &f)
 }
 
 /// Writes a table: a header and rows of numbers (`None` is written empty).
@@ -72,5 +72,5 @@ pub fn write_table_csv(
             .collect();
         writeln!(f, "{}", cells.join(","))?;
     }
-    super::atomic::write_atomic(path, &f)
+    crate::files::write_atomic(path, &f)
 }

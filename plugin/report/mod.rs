@@ -1,17 +1,18 @@
 //! Reports: CSV trajectories and tables, PNG figures, summary.json and report.md.
 
-mod atomic;
 mod compare;
 mod csv;
 mod paper;
 mod plot;
+mod sweep;
 mod three_d;
 
-pub use atomic::write_atomic;
+pub use crate::files::write_atomic;
 pub use compare::{write_compare, write_rapier_csv, FOOT_COLUMNS};
 pub use csv::{
     write_labelled_trajectories_csv, write_table_csv, write_trajectory_csv, TRAJECTORY_COLUMNS,
 };
 pub use paper::{paper_table, write_paper, ReportError};
 pub use plot::*;
+pub use sweep::write_sweep_plots;
 pub use three_d::{three_d_table, write_three_d};

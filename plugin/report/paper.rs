@@ -50,11 +50,11 @@ pub fn write_paper(dir: &Path, run: &PaperRun, other: &PaperRun) -> Result<(), R
         file: json_path.clone(),
         source,
     })?;
-    super::atomic::write_atomic(&json_path, (json + "\n").as_bytes()).map_err(io(&json_path))?;
+    crate::files::write_atomic(&json_path, (json + "\n").as_bytes()).map_err(io(&json_path))?;
     write_csvs(dir, run)?;
     write_figures(dir, run)?;
     let md_path = dir.join("report.md");
-    super::atomic::write_atomic(&md_path, (markdown(run, other)).as_bytes())
+    crate::files::write_atomic(&md_path, (markdown(run, other)).as_bytes())
         .map_err(io(&md_path))?;
     Ok(())
 }

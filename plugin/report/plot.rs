@@ -199,7 +199,7 @@ fn render_to(figure: &Figure, file: &Path) -> Result<(), Fail> {
 }
 
 /// A unique sibling of `path` ending in `.png` (the encoder picks the format by extension).
-fn temp_path(path: &Path) -> Option<PathBuf> {
+pub(crate) fn temp_path(path: &Path) -> Option<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name()?.to_string_lossy();
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -211,7 +211,7 @@ fn temp_path(path: &Path) -> Option<PathBuf> {
 ///
 /// It is also registered as `sans-serif`, plotters' default family, so no text can fall back to
 /// an unregistered font.
-fn fonts_registered() -> bool {
+pub(crate) fn fonts_registered() -> bool {
     static OK: OnceLock<bool> = OnceLock::new();
     *OK.get_or_init(|| {
         [FONT_FAMILY, "sans-serif"].iter().all(|family| {
@@ -221,11 +221,11 @@ fn fonts_registered() -> bool {
     })
 }
 
-fn font(size: f64) -> TextStyle<'static> {
+pub(crate) fn font(size: f64) -> TextStyle<'static> {
     (FONT_FAMILY, size).into_font().color(&BLACK)
 }
 
-fn bold_font(size: f64) -> TextStyle<'static> {
+pub(crate) fn bold_font(size: f64) -> TextStyle<'static> {
     (FONT_FAMILY, size, FontStyle::Bold)
         .into_font()
         .color(&BLACK)

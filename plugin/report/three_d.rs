@@ -32,12 +32,12 @@ pub fn write_three_d(dir: &Path, run: &ThreeDRun) -> Result<(), ReportError> {
         file: file.clone(),
         source,
     })?;
-    super::atomic::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
+    crate::files::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
     if !s.tests_rapier.test1.body_mass_kg.is_empty() {
         write_test_figures(dir, s)?;
     }
     let md = dir.join("report.md");
-    super::atomic::write_atomic(&md, (markdown(s)).as_bytes()).map_err(io(&md))?;
+    crate::files::write_atomic(&md, (markdown(s)).as_bytes()).map_err(io(&md))?;
     Ok(())
 }
 

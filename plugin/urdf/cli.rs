@@ -98,7 +98,7 @@ impl UrdfArgs {
 pub fn run(args: &UrdfArgs) -> Result<String, UrdfError> {
     let text = args.spec().to_urdf_string()?;
     if let Some(path) = &args.output {
-        crate::report::write_atomic(path, text.as_bytes()).map_err(|source| UrdfError::Io {
+        crate::files::write_atomic(path, text.as_bytes()).map_err(|source| UrdfError::Io {
             path: path.display().to_string(),
             operation: "write",
             source,

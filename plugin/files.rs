@@ -1,4 +1,4 @@
-//! Writing an output file so that a reader never sees half of it and a symlink at its path is
+//! Output files (used by reports, sweeps and the URDF generator). Writing an output file so that a reader never sees half of it and a symlink at its path is
 //! never followed: the bytes go to a new temporary file beside it (created exclusively, so an
 //! existing file or symlink of that name is not reused), which is then renamed over the path.
 //! A rename replaces a symlink itself, not what it points to. Errors name the operation and the
