@@ -64,6 +64,7 @@ pub mod experiments;
 pub mod files;
 pub mod planar;
 pub mod rapier;
+pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod urdf;

@@ -18,7 +18,7 @@ fn case(scene: &str) -> Case {
 }
 
 fn run3d(case: &Case) -> MonopodRun {
-    aerotail::experiments::run_rapier(&case)
+    aerotail::experiments::run_rapier(case)
         .expect("a 3D scene")
         .unwrap_or_else(|e| panic!("{e}"))
 }

@@ -124,8 +124,8 @@ impl Default for Inducer {
     /// Table I of the paper: 5 cm², `C_D = 2.0`, lumped.
     fn default() -> Self {
         Self {
-            area_m2: 5e-4,
-            cd: DragCoefficients::symmetric(2.0),
+            area_m2: crate::reference::INDUCER_AREA_M2,
+            cd: DragCoefficients::symmetric(crate::reference::INDUCER_CD),
             span_m: None,
             span_samples: 4,
         }

@@ -22,6 +22,23 @@ pub struct RotaryDrag {
 }
 
 impl RotaryDrag {
+    /// The closed-form spin-up of a tail of inertia `inertia_kg_m2` (kg·m²) from rest under a
+    /// constant torque `torque_nm` (N·m), at time `t_s` (s): `ω∞ tanh(t/t_c)` with `ω∞ = √(|τ|/k)`
+    /// and `t_c = It/√(|τ| k)` (signed as the torque), or `τ t / It` without drag.
+    pub fn spin_up_speed(&self, torque_nm: f64, inertia_kg_m2: f64, t_s: f64) -> f64 {
+        let k = if torque_nm >= 0.0 {
+            self.k_positive
+        } else {
+            self.k_negative
+        };
+        if k == 0.0 {
+            return torque_nm * t_s / inertia_kg_m2;
+        }
+        let w_inf = (torque_nm.abs() / k).sqrt();
+        let tc = inertia_kg_m2 / (torque_nm.abs() * k).sqrt();
+        torque_nm.signum() * w_inf * (t_s / tc).tanh()
+    }
+
     /// The sum over inducers of the lumped (eq. 13) or strip-integrated (eq. 12) coefficients.
     pub fn from_inducers(inducers: &[TipInducer], air: Air) -> Self {
         let mut out = Self::default();

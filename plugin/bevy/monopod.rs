@@ -85,14 +85,11 @@ impl Default for PinnedMonopod {
             aerotail_mass_kg: 0.001,
             rw_mass_kg: 0.010,
             tail_half_length_m: 0.05,
-            inducer_area_m2: 5e-4,
-            inducer_cd: 2.0,
+            inducer_area_m2: crate::reference::INDUCER_AREA_M2,
+            inducer_cd: crate::reference::INDUCER_CD,
             density_kg_m3: crate::aero::AIR_DENSITY_SEA_LEVEL,
             gravity_m_s2: 9.81,
-            gains: PdGains {
-                kp: 16.34,
-                kd: 3.99,
-            },
+            gains: crate::reference::REFERENCE_GAINS,
             correction_deg: 90.0,
             origin: Vec3::ZERO,
         }

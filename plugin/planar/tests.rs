@@ -104,6 +104,13 @@ fn dragged_tail_reaches_terminal_speed_along_tanh() {
         .map(|s| (s.tail_speed - w_inf * (s.t / tc).tanh()).abs() / w_inf)
         .fold(0.0, f64::max);
     assert!(worst < 1e-6, "largest departure from tanh: {worst}");
+    // The library's closed form (used by the Fig. 4 plot) is the same curve.
+    let drag = model.params().tail.drag;
+    for s in run.iter().step_by(500) {
+        let closed = drag.spin_up_speed(tau, model.tail_inertia_kg_m2(), s.t);
+        assert!((closed - w_inf * (s.t / tc).tanh()).abs() < 1e-12 * w_inf);
+    }
+    assert!((RotaryDrag::default().spin_up_speed(0.01, 1e-5, 2.0) - 2000.0).abs() < 1e-9);
 }
 
 #[test]

@@ -152,10 +152,7 @@ impl Default for MonopodOptions {
             solver_iterations: 1,
             friction: 1.0,
             pillar_half_width_m: 0.02,
-            gains: PdGains {
-                kp: 16.34,
-                kd: 3.99,
-            },
+            gains: crate::reference::REFERENCE_GAINS,
             limits: MotorLimits::default(),
             air: Air::default(),
             pushes: Vec::new(),

@@ -138,9 +138,9 @@ impl StandaloneScene {
             },
             motor: MotorSection { torque_nm: 0.01 },
             inducers: Some(InducersSection {
-                area_m2: 5e-4,
-                cd_front: 2.0,
-                cd_back: 2.0,
+                area_m2: crate::reference::INDUCER_AREA_M2,
+                cd_front: crate::reference::INDUCER_CD,
+                cd_back: crate::reference::INDUCER_CD,
             }),
             run: RunSection {
                 dt_s: 1e-3,

@@ -206,14 +206,10 @@ fn write_figures(dir: &Path, run: &PaperRun) -> Result<(), ReportError> {
         let it = c.case.model.tail_inertia_kg_m2();
         let tau = c.samples.first().map(|s| s.tau_motor).unwrap_or(0.0);
         let drag = c.case.model.params().tail.drag;
-        let (w_inf, tc) = (
-            drag.speed_for_torque(tau),
-            it / (tau * drag.k_positive).sqrt(),
-        );
         let closed = c
             .samples
             .iter()
-            .map(|s| (s.t, w_inf * (s.t / tc).tanh()))
+            .map(|s| (s.t, drag.spin_up_speed(tau, it, s.t)))
             .collect();
         let accel = c
             .samples
@@ -666,7 +662,11 @@ fn markdown(run: &PaperRun, other: &PaperRun) -> String {
     let _ = writeln!(md, "\nEnergy is reported both as `∫|τ ω2| dt` (a motor that cannot regenerate) and `∫τ ω2 dt` (signed); the paper does not define it. Peak speed is the motor shaft speed `|ω2| = |φ̇ − ω1|`.\n");
     let _ = writeln!(md, "## The paper's inconsistencies\n");
     let _ = writeln!(md, "- **4.05 J vs 7.42 J.** The example test gives the AeroTail 4.05 J; Test 3, \"under identical conditions\", gives 7.42 J. Both cannot hold: here one run gives {:.2} J.", a.example.aerotail.energy_abs_j);
-    let it = 0.010 * 0.05f64.powi(2) / 3.0 + 2.5e-7;
+    // The RW tail of the Fig. 5 comparison, as the run modelled it.
+    let it = run
+        .scene("fig5")
+        .find(|c| c.case.tail_kind == crate::planar::TailKind::Rw)
+        .map_or(f64::NAN, |c| c.case.model.tail_inertia_kg_m2());
     let w = a.standalone.terminal_speed_rad_s;
     let _ = writeln!(md, "- **4.53 J vs 11.99 J.** A massless AeroTail at 0.01 N·m spends 0.01·√(τ/k) = {:.4} W, so 4.53 J takes {:.2} s; a 10 g RW tail (It = {:.3e} kg·m² with the rotor) spends τ²t²/(2 It), so 11.99 J takes {:.2} s. No single duration gives both; this reproduction states its duration ({} s).", 0.01 * w, 4.53 / (0.01 * w), it, (2.0 * it * 11.99).sqrt() / 0.01, a.standalone.duration_s);
     let _ = writeln!(

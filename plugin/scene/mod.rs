@@ -535,7 +535,9 @@ impl Scene {
                     leg_length_m: 2.0 * p.leg_half_length_m,
                     leg_mass_kg: p.leg_mass_kg,
                     tail_half_length_m: p.tail.half_length_m,
-                    inducer_area_m2: t.inducer_area_m2.unwrap_or(5e-4),
+                    inducer_area_m2: t
+                        .inducer_area_m2
+                        .unwrap_or(crate::reference::INDUCER_AREA_M2),
                     cd_front: t.cd_front.unwrap_or(2.0),
                     cd_back: t.cd_back.unwrap_or(2.0),
                     inducer_span_m: t.inducer_span_m,
@@ -624,7 +626,9 @@ impl Scene {
         }
         let r = self.content.rapier.as_ref().cloned().unwrap_or_default();
         let inducers = (t.kind == TailKind::MassDrag).then(|| standalone3d::InducersSection {
-            area_m2: t.inducer_area_m2.unwrap_or(5e-4),
+            area_m2: t
+                .inducer_area_m2
+                .unwrap_or(crate::reference::INDUCER_AREA_M2),
             cd_front: t.cd_front.unwrap_or(2.0),
             cd_back: t.cd_back.unwrap_or(2.0),
         });
@@ -808,7 +812,13 @@ impl Scene {
             }
             RotaryDrag::default()
         } else {
-            let area = c.num(&key("inducer_area_m2"), t.inducer_area_m2, 5e-4, 0.0, true)?;
+            let area = c.num(
+                &key("inducer_area_m2"),
+                t.inducer_area_m2,
+                crate::reference::INDUCER_AREA_M2,
+                0.0,
+                true,
+            )?;
             let cd = DragCoefficients {
                 front: c.num(&key("cd_front"), t.cd_front, 2.0, 0.0, true)?,
                 back: c.num(&key("cd_back"), t.cd_back, 2.0, 0.0, true)?,

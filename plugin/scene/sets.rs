@@ -60,11 +60,8 @@ impl ParamSet {
     /// PD gains.
     pub fn gains(self) -> PdGains {
         match self {
-            ParamSet::Reference => PdGains {
-                kp: 16.34,
-                kd: 3.99,
-            },
-            ParamSet::AsPrinted => PdGains { kp: 9.44, kd: 2.98 },
+            ParamSet::Reference => crate::reference::REFERENCE_GAINS,
+            ParamSet::AsPrinted => crate::reference::AS_PRINTED_GAINS,
         }
     }
 }

@@ -32,7 +32,7 @@ pub struct UrdfArgs {
     #[arg(long, default_value_t = 0.05)]
     pub tail_half_length: f64,
     /// Area of each of the two inducers, m^2 (aerotail).
-    #[arg(long, default_value_t = 5e-4)]
+    #[arg(long, default_value_t = crate::reference::INDUCER_AREA_M2)]
     pub inducer_area: f64,
     /// Drag coefficient with the face's +z side leading (tail turning about +y).
     #[arg(long, default_value_t = 2.0)]
