@@ -862,8 +862,15 @@ proptest! {
         }
         let (f0, t0) = wrenches[0];
         let (f1, t1) = wrenches[1];
-        let scale = f0.norm() + 1e-12;
-        prop_assert!((f0 - f1).norm() <= 1e-7 * scale, "{:?} vs {:?}", f0, f1);
-        prop_assert!((t0 - t1).norm() <= 1e-7 * (t0.norm() + 0.05 * scale), "{:?} vs {:?}", t0, t1);
+        // Newton stops at a velocity residual of 1e-11 (1 + |u|): a force floor of ten times
+        // that, m · 1e-10 / dt, covers nearly-still bodies whose drag is ~1e-12 N.
+        let mass = 10f64.powf(density_log as f64) * 0.06 * 0.02 * 0.04;
+        let floor = mass * 1e-10 * (1.0 + 100.0) / 10f64.powf(dt_log as f64);
+        let scale = f0.norm();
+        prop_assert!((f0 - f1).norm() <= 1e-7 * scale + floor, "{:?} vs {:?}", f0, f1);
+        prop_assert!(
+            (t0 - t1).norm() <= 1e-7 * (t0.norm() + 0.05 * scale) + 0.05 * floor,
+            "{:?} vs {:?}", t0, t1
+        );
     }
 }
