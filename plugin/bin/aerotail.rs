@@ -544,7 +544,16 @@ fn run_scene(
             .map(|c| aerotail::experiments::run_planar(&c))
             .transpose()
             .with_context(|| context("massless twin planar"))?;
-        let cmp = report::write_compare(out, &name, p, r, ideal.as_deref())?;
+        let cmp = aerotail::experiments::Comparison::of(p, &r.samples).with_context(|| {
+            format!(
+                "{}: a run recorded no samples: nothing to compare",
+                path.display()
+            )
+        })?;
+        let ideal_cmp = ideal
+            .as_deref()
+            .and_then(|m| aerotail::experiments::Comparison::of(m, &r.samples));
+        report::write_compare(out, &name, p, r, ideal.as_deref(), &cmp, ideal_cmp)?;
         println!(
             "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
             cmp.rms_theta1_deg,

@@ -139,6 +139,17 @@ pub struct Pair {
 }
 
 impl Pair {
+    /// The 3D run against the planar one, and against the massless ideal when there is one
+    /// (`None` if a run has no samples).
+    pub fn comparisons(&self) -> Option<(Comparison, Option<Comparison>)> {
+        let cmp = Comparison::of(&self.planar, &self.rapier.samples)?;
+        let ideal = self
+            .massless
+            .as_deref()
+            .and_then(|m| Comparison::of(m, &self.rapier.samples));
+        Some((cmp, ideal))
+    }
+
     /// The comparison row (`None` if a run has no samples).
     pub fn row(&self) -> Option<RunComparison> {
         let r = self

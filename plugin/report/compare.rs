@@ -50,23 +50,23 @@ struct CompareFile<'a> {
     massless_ideal: Option<Comparison>,
 }
 
-/// Writes compare.json and compare.png (θ1 and tail speed, planar against 3D) into `dir`.
+/// Writes compare.json (the comparisons as computed by the caller,
+/// [`crate::experiments::Comparison::of`]) and compare.png (θ1 and tail speed, planar against
+/// 3D) into `dir`.
 pub fn write_compare(
     dir: &Path,
     title: &str,
     planar: &[Sample],
     rapier: &MonopodRun,
     massless: Option<&[Sample]>,
-) -> Result<Comparison, ReportError> {
-    let cmp = Comparison::of(planar, &rapier.samples).ok_or_else(|| ReportError::Io {
-        file: dir.join("compare.json"),
-        source: std::io::Error::other("a run has no samples"),
-    })?;
+    cmp: &Comparison,
+    massless_ideal: Option<Comparison>,
+) -> Result<(), ReportError> {
     let file = dir.join("compare.json");
     let body = CompareFile {
-        cmp: &cmp,
+        cmp,
         fell_at_s: rapier.fell_at_s,
-        massless_ideal: massless.and_then(|m| Comparison::of(m, &rapier.samples)),
+        massless_ideal,
     };
     let json = serde_json::to_string_pretty(&body).map_err(|source| ReportError::Json {
         file: file.clone(),
@@ -138,5 +138,5 @@ pub fn write_compare(
         },
         &dir.join("compare.png"),
     )?;
-    Ok(cmp)
+    Ok(())
 }

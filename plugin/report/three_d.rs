@@ -24,7 +24,17 @@ pub fn write_three_d(dir: &Path, run: &ThreeDRun) -> Result<(), ReportError> {
         std::fs::create_dir_all(&sub).map_err(io(&sub))?;
         write_trajectory_csv(&sub.join("planar.csv"), &p.planar, 10).map_err(io(&sub))?;
         write_rapier_csv(&sub.join("rapier.csv"), &p.rapier)?;
-        write_compare(&sub, &p.scene, &p.planar, &p.rapier, p.massless.as_deref())?;
+        if let Some((cmp, ideal)) = p.comparisons() {
+            write_compare(
+                &sub,
+                &p.scene,
+                &p.planar,
+                &p.rapier,
+                p.massless.as_deref(),
+                &cmp,
+                ideal,
+            )?;
+        }
     }
     let s = &run.summary;
     let file = dir.join("summary.json");
