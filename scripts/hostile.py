@@ -13,6 +13,7 @@ signal, hang, NaN with exit 0, an error that names nothing). Exit status 1 if an
 
 import argparse
 import concurrent.futures as cf
+import csv
 import os
 import re
 import shutil
@@ -139,6 +140,22 @@ def urdf_cases():
     return cases
 
 
+def sweep_cases():
+    base = toml(PLANAR_BASE).replace('duration_s = 0.5', 'duration_s = 0.2')
+    grids = [
+        '"run.correction_deg" = [nan]', '"run.correction_deg" = []', '"run.correction_deg" = [inf, 1]',
+        '"run.duration_s.x" = [1]', '"grid.a" = [1]', '"" = [1]', '"a" = [1]', '"tails" = [1]',
+        "\n".join(f'"run.k{i}" = [1,2,3,4,5,6,7,8,9,10]' for i in range(7)),
+        '"tails.t.inducer_count" = [0.5, 1e30]', '"run.dt_s" = [1e-12, -1, 0]',
+        '"tails.t.mass_kg" = [1e300, -1, 0.001]', '"robot.body_mass_kg" = [0, 1e-300, 1e6]',
+        '"controller.kp" = [1e12, 16]', '"run.correction_deg" = [0, 180, 359.9, 720]',
+        '"tails.t.half_length_m" = [1e-9, 1e3]\n"tails.t.inducer_area_m2" = [1e-12, 1e4]',
+    ]
+    cases = [("sweep grid", g.splitlines()[0][:60], base + "[grid]\n" + g + "\n", None)
+             for g in grids]
+    return cases
+
+
 def cli_cases():
     cases = []
     for flag in ["--tail-mass", "--body-mass", "--body-radius", "--leg-length", "--leg-mass",
@@ -168,7 +185,11 @@ def run_one(i, cls, label, payload, engine, binary, timeout):
     d = OUT / f"{i:04d}"
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
-    if cls.startswith("scene"):
+    if cls.startswith("sweep"):
+        f = d / "scene.toml"
+        f.write_text(payload)
+        args = ["sweep", str(f), "--jobs", "1", "--out", str(d / "out")]
+    elif cls.startswith("scene"):
         f = d / "scene.toml"
         f.write_text(payload)
         args = ["run", str(f), "--engine", engine, "--out", str(d / "out")]
@@ -190,7 +211,15 @@ def run_one(i, cls, label, payload, engine, binary, timeout):
     if p.returncode == 0:
         bad = []
         for out in list((d / "out").glob("*.csv")) + list((d / "out").glob("*.json")):
-            if FINITE_FAIL.search(out.read_text(errors="replace")):
+            text = out.read_text(errors="replace")
+            if out.name == "cases.csv":
+                # Error messages may quote a NaN the input had: check the number cells only.
+                rows = list(csv.reader(text.splitlines()))
+                text = "\n".join(",".join(c for c, h in zip(r, rows[0]) if h != "error")
+                                  for r in rows)
+            elif out.name in ("cases.json", "journal.jsonl"):
+                text = re.sub(r'"error": ?"(\\.|[^"\\])*"', "", text)
+            if FINITE_FAIL.search(text):
                 bad.append(out.name)
         if cls.startswith("cli urdf") and FINITE_FAIL.search(p.stdout.decode(errors="replace")):
             bad.append("stdout")
@@ -209,7 +238,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--verbose", action="store_true", help="print every refusal's message")
     a = ap.parse_args()
-    cases = scene_cases() + urdf_cases() + cli_cases()
+    cases = scene_cases() + sweep_cases() + urdf_cases() + cli_cases()
     OUT.mkdir(parents=True, exist_ok=True)
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda x: run_one(x[0], *x[1], a.aerotail, a.timeout),
