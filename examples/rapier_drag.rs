@@ -5,7 +5,7 @@
 use aerotail::{aero::Inducer, rapier::DragInducerSet};
 use rapier3d::prelude::*;
 
-fn main() -> anyhow::Result<()> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut world = PhysicsWorld::new(); // gravity −y, 1/60 s steps
     let mut drag = DragInducerSet::new(); // still sea-level air, C_D = 2 faces by default
 

@@ -43,8 +43,13 @@
 //!
 //! # Feature flags
 //!
-//! None are needed: the default build has the drag plugin, the URDF loader, both engines, the
-//! experiments and the reports (PNG plots with a bundled font, no system libraries).
+//! - `cli` (default): the `aerotail` binary (clap, a progress bar) and `report`.
+//! - `report` (default, through `cli`): [`report`]: CSV, JSON, PNG figures (plotters, a bundled
+//!   font) and report.md.
+//!
+//! With `default-features = false` the library keeps the drag plugin, the URDF loader, both
+//! engines, the controller, scenes, sweeps and the experiments, and depends on rapier, nalgebra,
+//! serde, toml, roxmltree, rayon and mesh-loader only: no clap, plotters, fonts or Bevy.
 //!
 //! - `bevy`: the headless Bevy plugin (`aerotail::bevy`) over bevy_rapier3d; no system libraries.
 //! - `gizmos`: drag arrows with Bevy gizmos.
@@ -65,6 +70,7 @@ pub mod files;
 pub mod planar;
 pub mod rapier;
 pub mod reference;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod scene;
 pub mod urdf;

@@ -32,7 +32,8 @@ use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
 /// Which tail the generated robot carries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum MonopodTail {
     /// A reaction-wheel rod (mass, no drag).
     Rw,

@@ -72,6 +72,7 @@
 // hot path, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+#[cfg(feature = "cli")]
 mod cli;
 mod document;
 mod error;
@@ -82,6 +83,7 @@ mod loader;
 mod mesh;
 mod planar;
 
+#[cfg(feature = "cli")]
 pub use cli::{run, UrdfArgs};
 pub use document::{
     CollisionDesc, Geometry, Inertial, JointDesc, JointKind, LinkDesc, Origin, UrdfDocument,

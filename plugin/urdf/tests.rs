@@ -362,6 +362,7 @@ fn contact_mode_stands_on_its_foot() {
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn cli_run_writes_the_variant() {
     let dir = std::env::temp_dir().join(format!("aerotail-urdf-{}", std::process::id()));
@@ -502,6 +503,7 @@ fn a_fast_spinning_aerotail_stays_stable() {
     }
 }
 
+#[cfg(feature = "cli")]
 #[test]
 fn urdf_args_parse_as_a_clap_subcommand_with_the_reference_defaults() {
     use clap::Parser;
