@@ -146,17 +146,7 @@ pub fn spawn_urdf(
         let body = body_of(&link.name);
         if let Some(i) = &link.inertial {
             // As the rapier loader's default (`InertiaCheck::Strict`): no impossible tensors.
-            if let Err(reason) = i.mass_properties().validate() {
-                return Err(UrdfError::ImplausibleInertia {
-                    at: crate::urdf::Location {
-                        file: link.at.file.clone(),
-                        line: i.line_column.0,
-                        column: i.line_column.1,
-                    },
-                    link: link.name.clone(),
-                    reason,
-                });
-            }
+            i.check_plausible(&link.at.file, &link.name)?;
             let placed = i.mass_properties().transformed(&in_body(&link.name));
             let sum = masses.entry(body).or_default();
             *sum = sum.add(&placed);

@@ -48,6 +48,23 @@ pub struct Inertial {
 }
 
 impl Inertial {
+    /// [`UrdfError::ImplausibleInertia`] if no rigid body can have this mass distribution (not
+    /// positive semi-definite, triangle inequality broken), naming the `<inertia>` element of
+    /// link `link` in `file`.
+    pub fn check_plausible(&self, file: &str, link: &str) -> Result<(), UrdfError> {
+        self.mass_properties()
+            .validate()
+            .map_err(|reason| UrdfError::ImplausibleInertia {
+                at: Location {
+                    file: file.to_string(),
+                    line: self.line_column.0,
+                    column: self.line_column.1,
+                },
+                link: link.to_string(),
+                reason,
+            })
+    }
+
     /// The link's mass distribution in its own frame, f64 (no plausibility check).
     pub fn mass_properties(&self) -> crate::rapier::BodyMassProperties {
         crate::rapier::BodyMassProperties {

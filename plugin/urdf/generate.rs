@@ -452,15 +452,8 @@ impl MonopodSpec {
             .map_err(|e| UrdfError::Generated { inner: Box::new(e) })?;
         for link in &doc.links {
             if let Some(i) = &link.inertial {
-                i.mass_properties()
-                    .validate()
-                    .map_err(|reason| UrdfError::Generated {
-                        inner: Box::new(UrdfError::ImplausibleInertia {
-                            at: link.at.clone(),
-                            link: link.name.clone(),
-                            reason,
-                        }),
-                    })?;
+                i.check_plausible(&link.at.file, &link.name)
+                    .map_err(|e| UrdfError::Generated { inner: Box::new(e) })?;
             }
         }
         Ok(s)

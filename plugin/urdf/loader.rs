@@ -383,15 +383,7 @@ fn build(
                 let mp = i.mass_properties();
                 if let Err(e) = mp.validate() {
                     if options.inertia_check == InertiaCheck::Strict {
-                        return Err(UrdfError::ImplausibleInertia {
-                            at: crate::urdf::Location {
-                                file: link.at.file.clone(),
-                                line: i.line_column.0,
-                                column: i.line_column.1,
-                            },
-                            link: link.name.clone(),
-                            reason: e,
-                        });
+                        return Err(i.check_plausible(&link.at.file, &link.name).unwrap_err());
                     }
                     warnings.push(format!(
                         "{}: link `{}`: implausible <inertial> ({e}); used as given (negative principal moments are clamped to 0)",
