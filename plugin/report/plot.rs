@@ -158,6 +158,19 @@ pub fn write_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
             reason: format!("size {w}x{h} px is outside 1..={MAX_SIDE_PX} per side"),
         });
     }
+    render_png_atomic(path, (w, h), |root| {
+        draw_figure(root, figure).map_err(|e| e.into())
+    })
+}
+
+/// Draws with `draw` onto a `size` bitmap and writes it as a PNG at `path` atomically (a
+/// temporary file beside it, renamed over it; removed on failure), with the bundled font
+/// registered. Errors name the path: [`PlotError::Font`], `Draw` (from `draw`) or `Write`.
+pub(crate) fn render_png_atomic(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<(), Box<dyn StdError + Send + Sync>>,
+) -> Result<(), PlotError> {
     if !fonts_registered() {
         return Err(PlotError::Font {
             path: path.to_path_buf(),
@@ -167,8 +180,11 @@ pub fn write_png(figure: &Figure, path: &Path) -> Result<(), PlotError> {
         path: path.to_path_buf(),
         source: "the path has no file name".into(),
     })?;
-
-    let result = render_to(figure, &tmp);
+    let result = (|| {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        draw(&root).map_err(Fail::Draw)?;
+        root.present().map_err(|e| Fail::Write(Box::new(e)))
+    })();
     let result =
         result.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| Fail::Write(Box::new(e))));
     match result {
@@ -191,15 +207,8 @@ enum Fail {
     Write(Box<dyn StdError + Send + Sync>),
 }
 
-/// Draw into a file-backed bitmap at `file` and encode it there.
-fn render_to(figure: &Figure, file: &Path) -> Result<(), Fail> {
-    let root = BitMapBackend::new(file, (figure.width_px, figure.height_px)).into_drawing_area();
-    draw_figure(&root, figure).map_err(|e| Fail::Draw(Box::new(e)))?;
-    root.present().map_err(|e| Fail::Write(Box::new(e)))
-}
-
 /// A unique sibling of `path` ending in `.png` (the encoder picks the format by extension).
-pub(crate) fn temp_path(path: &Path) -> Option<PathBuf> {
+fn temp_path(path: &Path) -> Option<PathBuf> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let name = path.file_name()?.to_string_lossy();
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -211,7 +220,7 @@ pub(crate) fn temp_path(path: &Path) -> Option<PathBuf> {
 ///
 /// It is also registered as `sans-serif`, plotters' default family, so no text can fall back to
 /// an unregistered font.
-pub(crate) fn fonts_registered() -> bool {
+fn fonts_registered() -> bool {
     static OK: OnceLock<bool> = OnceLock::new();
     *OK.get_or_init(|| {
         [FONT_FAMILY, "sans-serif"].iter().all(|family| {

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::plot::{bold_font, font, fonts_registered, temp_path};
+use super::plot::{bold_font, font, render_png_atomic};
 use super::{write_png, Figure, Panel, PlotError, Series, SeriesStyle};
 use crate::experiments::sweep::{CaseRow, EngineResult, Outcome};
 
@@ -160,21 +160,11 @@ fn write_heat(
     (ky, ys): (&str, &[f64]),
     rows: &[&CaseRow],
 ) -> Result<(), PlotError> {
-    if !fonts_registered() {
-        return Err(PlotError::Font {
-            path: path.to_path_buf(),
-        });
-    }
-    let tmp = temp_path(path).ok_or_else(|| PlotError::Write {
-        path: path.to_path_buf(),
-        source: "the path has no file name".into(),
-    })?;
     let cell = |ix: usize, iy: usize| {
         rows.iter()
             .find(|r| r.params.get(kx) == Some(&xs[ix]) && r.params.get(ky) == Some(&ys[iy]))
     };
-    let draw = || -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
-        let root = BitMapBackend::new(&tmp, (1800, 1100)).into_drawing_area();
+    render_png_atomic(path, (1800, 1100), |root| {
         root.fill(&WHITE)?;
         let root = root.titled(
             &format!("sweep of `{tail}`: {kx} × {ky} (grey: not balanced)"),
@@ -245,17 +235,6 @@ fn write_heat(
                 }
             }
         }
-        root.present()?;
         Ok(())
-    };
-    match draw().and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.into())) {
-        Ok(()) => Ok(()),
-        Err(source) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(PlotError::Draw {
-                path: path.to_path_buf(),
-                source,
-            })
-        }
-    }
+    })
 }
