@@ -38,3 +38,69 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     }
     result
 }
+
+/// A CSV table written through the `csv` crate (RFC 4180 quoting: a field holding a comma, a
+/// quote or a line break is quoted), then to its file with [`write_atomic`]. Every table the
+/// crate writes (trajectories, sweeps, the paper's tests) goes through it. Numbers are written
+/// with Rust's shortest round-trip formatting ([`number`]), `None` as an empty field.
+///
+/// ```
+/// let mut t = aerotail::files::CsvTable::new(["tail", "energy_j"]);
+/// t.push(["a, \"quoted\" name", &aerotail::files::number(0.5)]).unwrap();
+/// assert_eq!(t.into_bytes(), b"tail,energy_j\n\"a, \"\"quoted\"\" name\",0.5\n");
+/// ```
+pub struct CsvTable {
+    writer: csv::Writer<Vec<u8>>,
+}
+
+impl CsvTable {
+    /// A table with this header row. Every row must have as many fields.
+    pub fn new<S: AsRef<[u8]>>(header: impl IntoIterator<Item = S>) -> Self {
+        let mut writer = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        // Writing into memory cannot fail; a header is a row like any other.
+        let _ = writer.write_record(header);
+        Self { writer }
+    }
+
+    /// Appends a row. A row whose field count differs from the header's is refused
+    /// (`InvalidInput`), never written ragged.
+    pub fn push<S: AsRef<[u8]>>(
+        &mut self,
+        row: impl IntoIterator<Item = S>,
+    ) -> std::io::Result<()> {
+        self.writer
+            .write_record(row)
+            .map_err(|e| match e.into_kind() {
+                csv::ErrorKind::Io(e) => e,
+                other => std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    format!("CSV row: {other:?}"),
+                ),
+            })
+    }
+
+    /// The table's bytes.
+    pub fn into_bytes(self) -> Vec<u8> {
+        // The inner writer is a Vec: flushing into it cannot fail.
+        self.writer
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner().get_ref().clone())
+    }
+
+    /// Writes the table to `path` atomically.
+    pub fn write(self, path: &Path) -> std::io::Result<()> {
+        write_atomic(path, &self.into_bytes())
+    }
+}
+
+/// A number as a CSV field: the shortest text that reads back to the same `f64`.
+pub fn number(x: f64) -> String {
+    x.to_string()
+}
+
+/// An optional number as a CSV field: empty for `None`.
+pub fn optional(x: Option<f64>) -> String {
+    x.map(number).unwrap_or_default()
+}

@@ -13,6 +13,8 @@
 //! - [`scene`]: scene files (TOML) with errors that name the file and the key.
 //! - [`experiments`]: the paper's experiments, the 3D-vs-planar comparison, metrics.
 //! - [`report`]: CSV, JSON, PNG figures (bundled font) and markdown reports.
+//! - [`model`]: the model the crate implements, its derivation, the paper's errata and the
+//!   parameters the paper leaves out (`docs/model.md`).
 //! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and
 //!   `TailBalancer` components, URDF spawning, telemetry, gizmo arrows.
 //!
@@ -60,6 +62,12 @@
 //! `.cargo/config.toml` (`cargo test-bevy`, `cargo viewer`), which pass `--ignore-rust-version`.
 #![warn(missing_docs)]
 
+// The README's Rust snippets, compiled and run as doc tests so that they cannot rot. Its Bevy
+// snippet needs the `bevy` feature (`cargo test-bevy`, which CI runs).
+#[cfg(all(doctest, feature = "bevy"))]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 pub mod aero;
 #[cfg(feature = "bevy")]
 pub mod bevy;
@@ -67,6 +75,8 @@ pub mod blowup;
 pub mod control;
 pub mod experiments;
 pub mod files;
+#[doc = include_str!("../docs/model.md")]
+pub mod model {}
 pub mod planar;
 pub mod rapier;
 pub mod reference;

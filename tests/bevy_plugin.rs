@@ -342,7 +342,7 @@ fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
     let (tilt, telemetry, peak_tail) = (run.tilt, run.last, run.peak_tail_rad_s);
     let plain = plain_rapier_monopod(&robot, dt, steps);
     let rms_plain = rms_deg(&tilt, |i| plain[i]);
-    // Not asserted: the inducers also feel the hip's own motion (SCIENCE.md section 6), a net
+    // Not asserted: the inducers also feel the hip's own motion (docs/model.md §6), a net
     // force on the tail that the planar law does not model, so 3D lags the ideal response.
     let rms_closed = rms_deg(&tilt, |i| {
         closed_form_tilt(&robot, (i + 1) as f64 * dt as f64)
@@ -375,7 +375,7 @@ fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
 #[test]
 fn pinned_rw_monopod_follows_the_computed_torque_closed_form() {
     // No drag: the body only feels the motor's reaction, so the law makes the tilt exactly
-    // the damped oscillator (SCIENCE.md section 2), whatever the tail.
+    // the damped oscillator (docs/model.md §2), whatever the tail.
     let (dt, steps) = (1e-3f32, 3000);
     let robot = PinnedMonopod {
         tail: MonopodTail::Rw,

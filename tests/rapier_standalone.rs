@@ -1,5 +1,5 @@
 //! The stand-alone tails of the paper in 3D (rapier), held against their closed forms
-//! (SCIENCE.md §1): `ω∞ = √(τ/k)`, `ω = ω∞ tanh(t/t_c)`, and `ω̇ = τ/It` without drag.
+//! (docs/model.md §1): `ω∞ = √(τ/k)`, `ω = ω∞ tanh(t/t_c)`, and `ω̇ = τ/It` without drag.
 
 use aerotail::rapier::standalone::StandaloneScene;
 use aerotail::rapier::Integration;

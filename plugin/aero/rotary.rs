@@ -119,7 +119,7 @@ mod tests {
         let drag = RotaryDrag::from_inducers(&[tip, tip], Air::default());
         let k = 1.225 * 2.0 * 5e-4 * 0.05f64.powi(3);
         assert_relative_eq!(drag.k_positive, k, max_relative = 1e-12);
-        // √(τ/k) for 0.01 N·m: 255.55 rad/s (SCIENCE.md).
+        // √(τ/k) for 0.01 N·m: 255.55 rad/s (docs/model.md §1).
         assert_relative_eq!(drag.speed_for_torque(0.01), 255.551, max_relative = 1e-5);
         assert_relative_eq!(
             drag.torque(drag.speed_for_torque(-0.01)),

@@ -1,4 +1,4 @@
-//! The pinned AeroTail monopod (SCIENCE.md §1, §4) spawned as Bevy entities, with names.
+//! The pinned AeroTail monopod (docs/model.md §1, §4) spawned as Bevy entities, with names.
 //!
 //! The robot, in URDF conventions (x forward, y left, z up, pitch about y): a fixed `foot` at
 //! [`PinnedMonopod::origin`]; the `leg`, a uniform rod of mass `m1` from the foot up to `2 l1`

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{run_planar, run_rapier, Comparison, Metrics, SETTLE_BAND_DEG};
-use crate::files::write_atomic;
+use crate::files::{number, optional, write_atomic, CsvTable};
 use crate::scene::{Case, ParamSet, SceneError};
 
 /// Which engines a sweep runs.
@@ -142,6 +142,18 @@ pub enum Outcome {
     Fell,
     /// A run failed (blew up, or the case is invalid): see `error`.
     Error,
+}
+
+impl Outcome {
+    /// Its name in `cases.csv` and `cases.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Balanced => "balanced",
+            Outcome::Unsettled => "unsettled",
+            Outcome::Fell => "fell",
+            Outcome::Error => "error",
+        }
+    }
 }
 
 /// One case of a sweep: its parameters, each engine's metrics, and their differences.
@@ -556,7 +568,8 @@ fn write_outputs<'a>(
     write_json(&dir.join("cases.json"), &rows)?;
     write_json(&dir.join("summary.json"), &summary)?;
     let csv = dir.join("cases.csv");
-    write_atomic(&csv, cases_csv(rows).as_bytes()).map_err(io(&csv, "write"))?;
+    let table = cases_csv(rows).map_err(io(&csv, "write"))?;
+    write_atomic(&csv, &table).map_err(io(&csv, "write"))?;
     let mut journal = String::new();
     for r in journal_rows {
         journal.push_str(&serde_json::to_string(r).expect("rows serialise"));
@@ -595,21 +608,8 @@ fn summarise(rows: &[CaseRow]) -> Summary {
     }
 }
 
-/// One CSV field: quoted when it holds a comma, a quote or a line break.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-fn opt(x: Option<f64>) -> String {
-    x.map(|v| v.to_string()).unwrap_or_default()
-}
-
 /// `cases.csv`: one row per case; the parameter columns are the union of every row's keys.
-fn cases_csv(rows: &[CaseRow]) -> String {
+fn cases_csv(rows: &[CaseRow]) -> std::io::Result<Vec<u8>> {
     let keys: std::collections::BTreeSet<&String> =
         rows.iter().flat_map(|r| r.params.keys()).collect();
     let engine_cols = [
@@ -622,7 +622,7 @@ fn cases_csv(rows: &[CaseRow]) -> String {
         "fell_at_s",
     ];
     let mut head: Vec<String> = vec!["index".into(), "tail".into()];
-    head.extend(keys.iter().map(|k| field(k)));
+    head.extend(keys.iter().map(|k| k.to_string()));
     head.push("outcome".into());
     for e in ["planar", "rapier"] {
         head.extend(engine_cols.iter().map(|c| format!("{e}_{c}")));
@@ -636,42 +636,34 @@ fn cases_csv(rows: &[CaseRow]) -> String {
         ]
         .map(String::from),
     );
-    let mut out = head.join(",");
-    out.push('\n');
+    let mut table = CsvTable::new(&head);
     for r in rows {
-        let mut cells = vec![r.index.to_string(), field(&r.tail)];
-        cells.extend(keys.iter().map(|k| opt(r.params.get(*k).copied())));
-        cells.push(
-            serde_json::to_value(r.outcome)
-                .expect("outcome")
-                .as_str()
-                .unwrap_or("")
-                .into(),
-        );
+        let mut cells = vec![r.index.to_string(), r.tail.clone()];
+        cells.extend(keys.iter().map(|k| optional(r.params.get(*k).copied())));
+        cells.push(r.outcome.name().into());
         for e in [&r.planar, &r.rapier] {
             match e {
                 Some(e) => cells.extend([
-                    e.peak_torque_nm.to_string(),
-                    e.peak_speed_rad_s.to_string(),
-                    e.peak_tail_speed_rad_s.to_string(),
-                    e.energy_abs_j.to_string(),
-                    opt(e.settle_time_s),
-                    e.final_error_deg.to_string(),
-                    opt(e.fell_at_s),
+                    number(e.peak_torque_nm),
+                    number(e.peak_speed_rad_s),
+                    number(e.peak_tail_speed_rad_s),
+                    number(e.energy_abs_j),
+                    optional(e.settle_time_s),
+                    number(e.final_error_deg),
+                    optional(e.fell_at_s),
                 ]),
                 None => cells.extend(std::iter::repeat_n(String::new(), engine_cols.len())),
             }
         }
         cells.extend([
-            opt(r.rms_theta1_deg),
-            opt(r.diff_energy_abs_j),
-            opt(r.diff_peak_torque_nm),
-            field(r.error.as_deref().unwrap_or("")),
+            optional(r.rms_theta1_deg),
+            optional(r.diff_energy_abs_j),
+            optional(r.diff_peak_torque_nm),
+            r.error.clone().unwrap_or_default(),
         ]);
-        out.push_str(&cells.join(","));
-        out.push('\n');
+        table.push(&cells)?;
     }
-    out
+    Ok(table.into_bytes())
 }
 
 /// Merges the journals of sweep directories (shards of one sweep) into `out`: the same files,
@@ -729,4 +721,55 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
     let rows: Vec<CaseRow> = rows.into_values().collect();
     write_outputs(out, &rows, rows.iter())?;
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tail name from a TOML key and an error message can hold commas, quotes and line
+    /// breaks: `cases.csv` quotes them, and a CSV reader gets them back whole.
+    #[test]
+    fn cases_csv_quotes_names_and_messages() {
+        let row = CaseRow {
+            index: 3,
+            tail: "long, \"light\" tail".into(),
+            params: BTreeMap::from([("tails.a,b.mass_kg".into(), 0.25)]),
+            outcome: Outcome::Error,
+            planar: None,
+            rapier: None,
+            rms_theta1_deg: None,
+            diff_energy_abs_j: Some(-1.5e-3),
+            diff_peak_torque_nm: None,
+            error: Some("line 1,\nline \"2\"".into()),
+        };
+        let bytes = cases_csv(std::slice::from_ref(&row)).unwrap();
+        let mut reader = csv::Reader::from_reader(bytes.as_slice());
+        let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+        let records: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+        assert_eq!(records.len(), 1);
+        let get = |name: &str| {
+            let i = header.iter().position(|h| h == name).unwrap();
+            records[0][i].to_string()
+        };
+        assert_eq!(get("tail"), row.tail);
+        assert_eq!(get("tails.a,b.mass_kg"), "0.25");
+        assert_eq!(get("error"), "line 1,\nline \"2\"");
+        assert_eq!(get("outcome"), "error");
+        assert_eq!(get("diff_energy_abs_j").parse::<f64>().unwrap(), -1.5e-3);
+        assert_eq!(get("planar_peak_torque_nm"), "");
+        assert_eq!(records[0].len(), header.len());
+        for o in [
+            Outcome::Balanced,
+            Outcome::Unsettled,
+            Outcome::Fell,
+            Outcome::Error,
+        ] {
+            assert_eq!(
+                serde_json::to_value(o).unwrap(),
+                o.name(),
+                "cases.json and cases.csv agree"
+            );
+        }
+    }
 }

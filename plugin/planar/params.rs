@@ -24,10 +24,10 @@ pub enum PlanarError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum EquationSet {
-    /// The corrected model of SCIENCE.md §1 (default).
+    /// The corrected model of docs/model.md §1 (default).
     #[default]
     Corrected,
-    /// The paper's printed eqs. (5), (7) and (10), errors included (SCIENCE.md §3).
+    /// The paper's printed eqs. (5), (7) and (10), errors included (docs/model.md §3).
     AsPrinted,
 }
 
@@ -71,7 +71,7 @@ pub struct TailParams {
     pub drag: RotaryDrag,
 }
 
-/// The double-rod robot of the paper (SCIENCE.md §1).
+/// The double-rod robot of the paper (docs/model.md §1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RobotParams {
     /// Leg mass `m1`, kg (a uniform rod from the foot to the body).

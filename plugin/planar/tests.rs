@@ -164,7 +164,7 @@ fn massless_aerotail_speed_is_the_algebraic_root_at_every_step() {
         );
         assert!((s.tau_aero - s.tau_motor).abs() <= 1e-15 + 1e-12 * s.tau_motor.abs());
     }
-    // The paper's 355 rad/s example peak (SCIENCE.md §4 fits l1 to it).
+    // The paper's 355 rad/s example peak (docs/model.md §4 fits l1 to it).
     let peak = run.iter().map(|s| s.tail_speed.abs()).fold(0.0, f64::max);
     assert!((peak - 355.0).abs() < 1.0, "peak tail speed {peak}");
 }

@@ -9,7 +9,7 @@
 //! (lumped at the tip, as in the paper's eq. 13), its normal along the tip's direction of travel
 //! for `ω > 0`, so the drag torque is `−k ω|ω|` with `k = ρ C_D A l2³`.
 //!
-//! Closed forms a run is held against (SCIENCE.md §1): `ω∞ = √(τ/k)`,
+//! Closed forms a run is held against (docs/model.md §1): `ω∞ = √(τ/k)`,
 //! `ω(t) = ω∞ tanh(t/t_c)` with `t_c = It/√(τ k)`; without drag `ω̇ = τ/It`.
 //!
 //! # Scenes

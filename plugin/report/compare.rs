@@ -1,9 +1,9 @@
 //! Outputs of a two-engine run: rapier.csv (with the foot's columns), compare.json, compare.png.
 
-use super::csv::TRAJECTORY_COLUMNS;
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::Comparison;
+use crate::files::{number, CsvTable};
 use crate::planar::Sample;
 use crate::rapier::monopod::MonopodRun;
 use serde::Serialize;
@@ -22,21 +22,22 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 
 /// Writes a 3D run: the trajectory columns, then the foot's.
 pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError> {
-    let mut body = format!("{TRAJECTORY_COLUMNS},{FOOT_COLUMNS}\n");
+    let mut table = CsvTable::new(super::csv::trajectory_header().chain(FOOT_COLUMNS.split(',')));
     for (s, ft) in run.samples.iter().zip(&run.foot) {
-        body.push_str(&format!(
-            "{},{},{},{},{},{},{},{}\n",
-            super::csv::row(s),
+        let foot = [
             ft.normal_force_n,
             ft.friction_ratio,
             ft.slip_x_m,
             ft.slip_y_m,
             ft.lift_m,
             ft.roll_deg,
-            ft.yaw_deg
-        ));
+            ft.yaw_deg,
+        ];
+        table
+            .push(super::csv::row(s).into_iter().chain(foot.map(number)))
+            .map_err(io(path))?;
     }
-    crate::files::write_atomic(path, body.as_bytes()).map_err(io(path))
+    table.write(path).map_err(io(path))
 }
 
 /// `compare.json`.

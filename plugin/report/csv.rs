@@ -1,17 +1,21 @@
 //! CSV files: trajectories (the columns other tools read) and sweep tables.
 
+use crate::files::{number, optional, CsvTable};
 use crate::planar::Sample;
-use std::io::Write;
 use std::path::Path;
 
 /// The trajectory columns, in order (ARCHITECTURE.md).
 pub const TRAJECTORY_COLUMNS: &str =
     "t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed";
 
+/// The trajectory column names, in order.
+pub(crate) fn trajectory_header() -> impl Iterator<Item = &'static str> {
+    TRAJECTORY_COLUMNS.split(',')
+}
+
 /// One trajectory row, in [`TRAJECTORY_COLUMNS`] order.
-pub(crate) fn row(s: &Sample) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{},{}",
+pub(crate) fn row(s: &Sample) -> [String; 10] {
+    [
         s.t,
         s.theta1,
         s.omega1,
@@ -21,8 +25,9 @@ pub(crate) fn row(s: &Sample) -> String {
         s.tau_motor,
         s.tau_aero,
         s.energy_abs,
-        s.energy_signed
-    )
+        s.energy_signed,
+    ]
+    .map(number)
 }
 
 /// Writes a trajectory, every `stride`-th sample (and always the last).
@@ -37,24 +42,19 @@ pub fn write_labelled_trajectories_csv(
     runs: &[(&str, &[Sample])],
     stride: usize,
 ) -> std::io::Result<()> {
-    let mut f = Vec::new();
     let labelled = !(runs.len() == 1 && runs[0].0.is_empty());
-    if labelled {
-        write!(f, "tail,")?;
-    }
-    writeln!(f, "{TRAJECTORY_COLUMNS}")?;
+    let label_column = labelled.then_some("tail");
+    let mut table = CsvTable::new(label_column.into_iter().chain(trajectory_header()));
     let stride = stride.max(1);
     for (label, samples) in runs {
         for (i, s) in samples.iter().enumerate() {
             if i % stride == 0 || i + 1 == samples.len() {
-                if labelled {
-                    write!(f, "{label},")?;
-                }
-                writeln!(f, "{}", row(s))?;
+                let label = labelled.then(|| label.to_string());
+                table.push(label.into_iter().chain(row(s)))?;
             }
         }
     }
-    crate::files::write_atomic(path, &f)
+    table.write(path)
 }
 
 /// Writes a table: a header and rows of numbers (`None` is written empty).
@@ -63,14 +63,9 @@ pub fn write_table_csv(
     header: &[&str],
     rows: &[Vec<Option<f64>>],
 ) -> std::io::Result<()> {
-    let mut f = Vec::new();
-    writeln!(f, "{}", header.join(","))?;
+    let mut table = CsvTable::new(header);
     for r in rows {
-        let cells: Vec<String> = r
-            .iter()
-            .map(|c| c.map(|v| v.to_string()).unwrap_or_default())
-            .collect();
-        writeln!(f, "{}", cells.join(","))?;
+        table.push(r.iter().map(|c| optional(*c)))?;
     }
-    crate::files::write_atomic(path, &f)
+    table.write(path)
 }

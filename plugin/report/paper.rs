@@ -673,7 +673,7 @@ fn markdown(run: &PaperRun, other: &PaperRun) -> String {
         md,
         "- **Energy** is not defined in the paper; both definitions are given above."
     );
-    let _ = writeln!(md, "- **Missing parameters**: the leg's mass and length and the gains are not given; the two sets above are fits of the paper's own constraints (SCIENCE.md §4). Test 1's 33.2 % needs the RW tail's mass to scale as half the body's.");
+    let _ = writeln!(md, "- **Missing parameters**: the leg's mass and length and the gains are not given; the two sets above are fits of the paper's own constraints (docs/model.md §4). Test 1's 33.2 % needs the RW tail's mass to scale as half the body's.");
     let _ = writeln!(md, "- **Errata**: the printed eqs. (2), (5), (7), (10) have sign and index errors; the `as-printed` set runs them as printed. With the computed-torque law the body trajectory is the same under either set's model, only the torques, speeds and energies change.");
     md
 }

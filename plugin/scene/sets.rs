@@ -1,4 +1,4 @@
-//! The two parameter sets of SCIENCE.md §4: leg, gains and equations the paper leaves out.
+//! The two parameter sets of docs/model.md §4: leg, gains and equations the paper leaves out.
 
 use crate::control::PdGains;
 use crate::planar::EquationSet;

@@ -1,6 +1,6 @@
 //! Writing the monopod-and-tail URDF from parameters.
 //!
-//! The robot of SCIENCE.md §4, in REP 103 axes (x forward, y left, z up), upright at zero joint
+//! The robot of docs/model.md §4, in REP 103 axes (x forward, y left, z up), upright at zero joint
 //! displacement:
 //!
 //! | link | frame origin | inertial (about its centre of mass) | geometry |
@@ -62,7 +62,7 @@ pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-4;
 /// RW tail mass of the paper's scenario tests, kg.
 pub const REFERENCE_RW_MASS_KG: f64 = 0.010;
 
-/// The parameters of a monopod variant. `Default` is the reference robot of SCIENCE.md §4.
+/// The parameters of a monopod variant. `Default` is the reference robot of docs/model.md §4.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MonopodSpec {
     /// The tail. Default [`MonopodTail::Rw`].
