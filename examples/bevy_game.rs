@@ -2,13 +2,13 @@
 //!
 //! Run headless (prints what happens): `cargo bevy-game`. Adding drag to a body is one
 //! component, [`DragInducer`], on the rigid-body entity or on a child entity placed where the face
-//! is; the [`Air`] resource holds the density and the wind. Bevy's conventions are kept: `y` is
+//! is; the [`Wind`] resource holds the wind (and `Air` the density). Bevy's conventions are kept: `y` is
 //! up and bevy_rapier's gravity is `−y`.
 
 use std::time::Duration;
 
 use aerotail::aero::GustWind;
-use aerotail::bevy::{AeroTailPlugins, Air, DragInducer, DragStats};
+use aerotail::bevy::{AeroTailPlugins, DragInducer, DragStats, Wind};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_rapier3d::prelude::*;
@@ -121,7 +121,7 @@ fn main() {
             dt,
         )))
         // The wind: 3 m/s along +x with 30 % turbulence, the same wherever the frame rate.
-        .insert_resource(Air::default().with_field(GustWind::new(
+        .insert_resource(Wind::default().with_field(GustWind::new(
             Vector3::new(3.0, 0.0, 0.0),
             0.3,
             16,

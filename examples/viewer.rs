@@ -39,7 +39,7 @@ fn parse_args() -> Result<Options, String> {
     let mut o = Options {
         screenshot: None,
         frames: 40,
-        tail: MonopodTail::AeroTail,
+        tail: MonopodTail::Aerotail,
         tilt_deg: 90.0,
     };
     let mut args = std::env::args().skip(1);
@@ -233,7 +233,7 @@ fn spawn_robot(
     let steel = materials.add(Color::srgb(0.25, 0.27, 0.32));
     let body = materials.add(Color::srgb(0.2, 0.45, 0.8));
     let tail_color = materials.add(match tail {
-        MonopodTail::AeroTail => Color::srgb(0.85, 0.35, 0.15),
+        MonopodTail::Aerotail => Color::srgb(0.85, 0.35, 0.15),
         MonopodTail::Rw => Color::srgb(0.3, 0.6, 0.3),
     });
     let plate = materials.add(Color::srgba(0.95, 0.6, 0.2, 0.9));
@@ -300,8 +300,8 @@ fn keys(
     let switch = input.just_pressed(KeyCode::KeyT);
     if switch {
         robot.tail = match robot.tail {
-            MonopodTail::AeroTail => MonopodTail::Rw,
-            MonopodTail::Rw => MonopodTail::AeroTail,
+            MonopodTail::Aerotail => MonopodTail::Rw,
+            MonopodTail::Rw => MonopodTail::Aerotail,
         };
     }
     if switch || input.just_pressed(KeyCode::KeyR) {
@@ -339,7 +339,7 @@ fn hud(
     let Ok(t) = telemetry.get(e.leg) else { return };
     let paused = configs.iter().any(|c| !c.physics_pipeline_active);
     let name = match robot.tail {
-        MonopodTail::AeroTail => "AeroTail",
+        MonopodTail::Aerotail => "AeroTail",
         MonopodTail::Rw => "reaction wheel",
     };
     for mut text in &mut text {

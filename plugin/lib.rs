@@ -72,6 +72,7 @@ pub mod aero;
 #[cfg(feature = "bevy")]
 pub mod bevy;
 pub mod blowup;
+mod check;
 pub mod control;
 pub mod experiments;
 pub mod files;

@@ -226,7 +226,7 @@ fn plain_rapier_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> Vec<f64
         cd: DragCoefficients::symmetric(robot.inducer_cd),
         ..Inducer::default()
     };
-    if robot.tail == MonopodTail::AeroTail {
+    if robot.tail == MonopodTail::Aerotail {
         for frame in robot.inducer_frames() {
             drag.add(tail, frame, face).unwrap();
         }
@@ -299,7 +299,7 @@ fn bevy_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> BevyRun {
         spawned
     };
     assert_eq!(spawned.by_name["tail"], spawned.tail);
-    let expected_inducers = if robot.tail == MonopodTail::AeroTail {
+    let expected_inducers = if robot.tail == MonopodTail::Aerotail {
         2
     } else {
         0

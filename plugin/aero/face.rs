@@ -1,5 +1,6 @@
 //! Flat-face drag: one inducer, lumped at a point or strip-integrated along its span.
 
+use crate::check::{require, Invalid};
 use nalgebra::{Matrix6, Vector3, Vector6};
 
 use super::Air;
@@ -19,20 +20,13 @@ pub enum InducerError {
     },
 }
 
-fn check(
-    field: &'static str,
-    value: f64,
-    expected: &'static str,
-    ok: bool,
-) -> Result<(), InducerError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(InducerError::Invalid {
-            field,
-            value,
-            expected,
-        })
+impl From<Invalid> for InducerError {
+    fn from(e: Invalid) -> Self {
+        InducerError::Invalid {
+            field: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }
 
@@ -150,32 +144,32 @@ pub struct InducerWrench {
 impl Inducer {
     /// Checks every field: finite, non-negative area and coefficients, positive span, 1..=8 samples.
     pub fn validate(&self) -> Result<(), InducerError> {
-        check(
+        require(
             "area_m2",
             self.area_m2,
-            "a finite area >= 0 m^2",
             self.area_m2 >= 0.0,
+            "a finite area >= 0 m^2",
         )?;
-        check(
+        require(
             "cd_front",
             self.cd.front,
-            "a finite drag coefficient >= 0",
             self.cd.front >= 0.0,
+            "a finite drag coefficient >= 0",
         )?;
-        check(
+        require(
             "cd_back",
             self.cd.back,
-            "a finite drag coefficient >= 0",
             self.cd.back >= 0.0,
+            "a finite drag coefficient >= 0",
         )?;
         if let Some(span) = self.span_m {
-            check("span_m", span, "a finite span > 0 m", span > 0.0)?;
+            require("span_m", span, span > 0.0, "a finite span > 0 m")?;
             let n = self.span_samples as f64;
-            check(
+            require(
                 "span_samples",
                 n,
-                "between 1 and 8 strips",
                 (1..=MAX_SPAN_SAMPLES).contains(&self.span_samples),
+                "between 1 and 8 strips",
             )?;
         }
         Ok(())

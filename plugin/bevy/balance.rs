@@ -61,8 +61,8 @@ pub struct TailBalancer {
     pub body_inertia_kg_m2: f64,
     /// `G` of the law, N·m ([`ControlModel::gravity_coefficient_nm`]).
     pub gravity_coefficient_nm: f64,
-    /// Use the paper's printed gravity sign instead of the corrected one. Default `false`.
-    pub as_printed: bool,
+    /// The equations of the law: corrected (default) or the paper's printed gravity sign.
+    pub equations: EquationSet,
     /// Peak motor torque, N·m. Default `None` (ideal motor).
     pub max_torque_nm: Option<f64>,
     /// Peak motor shaft speed, rad/s. Default `None`.
@@ -84,7 +84,7 @@ impl TailBalancer {
             target_rad: std::f64::consts::PI,
             body_inertia_kg_m2: model.body_inertia_kg_m2,
             gravity_coefficient_nm: model.gravity_coefficient_nm,
-            as_printed: model.equations == EquationSet::AsPrinted,
+            equations: model.equations,
             max_torque_nm: None,
             max_speed_rad_s: None,
             enabled: true,
@@ -101,11 +101,7 @@ impl TailBalancer {
             ControlModel {
                 body_inertia_kg_m2: self.body_inertia_kg_m2,
                 gravity_coefficient_nm: self.gravity_coefficient_nm,
-                equations: if self.as_printed {
-                    EquationSet::AsPrinted
-                } else {
-                    EquationSet::Corrected
-                },
+                equations: self.equations,
             },
         );
         c.target_rad = self.target_rad;

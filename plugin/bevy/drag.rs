@@ -19,6 +19,7 @@ use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::math::Pose;
 
 use super::step::frame_dt;
+pub use crate::aero::Air;
 use crate::aero::{self, DragCoefficients, Inducer, WindField};
 use crate::rapier::{DragInducerSet, InducerHandle, InducerTelemetry};
 
@@ -168,7 +169,7 @@ pub struct DragTelemetry {
     pub power_w: f64,
 }
 
-/// A wind field shared with the [`Air`] resource (any [`WindField`], e.g. [`aero::GustWind`]).
+/// A wind field shared with the [`Wind`] resource (any [`WindField`], e.g. [`aero::GustWind`]).
 #[derive(Clone, Default)]
 pub struct SharedWind(pub Option<Arc<dyn WindField>>);
 
@@ -182,31 +183,28 @@ impl std::fmt::Debug for SharedWind {
     }
 }
 
-/// The air every inducer moves through: density and wind (uniform plus an optional field).
-#[derive(Resource, Reflect, Clone, Debug)]
+/// The wind every inducer feels: a uniform wind plus an optional field. The air's density is
+/// the [`Air`] resource ([`crate::aero::Air`], the same type the rapier module uses).
+#[derive(Resource, Reflect, Clone, Debug, Default)]
 #[reflect(Resource, Default)]
-pub struct Air {
-    /// Density, kg/m³. Default 1.225 (sea level). Invalid values stop drag ([`DragStats::error`]).
-    pub density_kg_m3: f64,
+pub struct Wind {
     /// Uniform wind, m/s, world. Default zero.
-    pub wind_world: Vec3,
-    /// A wind field added to `wind_world`, sampled at each inducer's origin and the physics time.
-    /// Default none.
+    pub uniform_world: Vec3,
+    /// A wind field added to `uniform_world`, sampled at each inducer's origin and the physics
+    /// time. Default none.
     #[reflect(ignore)]
     pub field: SharedWind,
 }
 
-impl Default for Air {
-    fn default() -> Self {
+impl Wind {
+    /// A uniform wind, m/s, world.
+    pub fn uniform(velocity_world: Vec3) -> Self {
         Self {
-            density_kg_m3: aero::AIR_DENSITY_SEA_LEVEL,
-            wind_world: Vec3::ZERO,
+            uniform_world: velocity_world,
             field: SharedWind(None),
         }
     }
-}
 
-impl Air {
     /// Adds a wind field (for example [`aero::GustWind`]).
     #[must_use]
     pub fn with_field(mut self, field: impl WindField + 'static) -> Self {
@@ -237,7 +235,7 @@ pub struct DragStats {
     pub error: Option<String>,
 }
 
-/// The wind a context's [`DragInducerSet`] samples: [`Air`]'s uniform wind plus its field.
+/// The wind a context's [`DragInducerSet`] samples: [`Wind`]'s uniform wind plus its field.
 struct AirWind {
     uniform: Vector3<f64>,
     field: Option<Arc<dyn WindField>>,
@@ -330,8 +328,10 @@ impl Plugin for DragPlugin {
         app.register_type::<DragInducer>()
             .register_type::<DragTelemetry>()
             .register_type::<Air>()
+            .register_type::<Wind>()
             .register_type::<DragStats>()
             .init_resource::<Air>()
+            .init_resource::<Wind>()
             .init_resource::<DragStats>()
             .init_resource::<DragBackend>()
             .configure_sets(
@@ -400,6 +400,7 @@ fn find_body(
 fn sync_inducers(
     mut backend: ResMut<DragBackend>,
     air: Res<Air>,
+    wind: Res<Wind>,
     mut stats: ResMut<DragStats>,
     mut removed: RemovedComponents<DragInducer>,
     mut inducers: Query<(Entity, &DragInducer, &mut DragTelemetry)>,
@@ -446,7 +447,7 @@ fn sync_inducers(
         backend.remove_entry(entity);
         let drag = backend.contexts.entry(context).or_insert_with(|| {
             let mut c = ContextDrag::default();
-            configure_air(&mut c.set, &air, &mut stats);
+            configure_air(&mut c.set, &air, &wind, &mut stats);
             c
         });
         match drag.set.add(rigid_body, frame_local, inducer) {
@@ -470,9 +471,9 @@ fn sync_inducers(
             Err(e) => set_problem(&mut telemetry, format!("{e}")),
         }
     }
-    if air.is_changed() {
+    if air.is_changed() || wind.is_changed() {
         for c in backend.contexts.values_mut() {
-            configure_air(&mut c.set, &air, &mut stats);
+            configure_air(&mut c.set, &air, &wind, &mut stats);
         }
     }
 }
@@ -486,14 +487,14 @@ fn set_problem(telemetry: &mut Mut<DragTelemetry>, problem: String) {
     }
 }
 
-fn configure_air(set: &mut DragInducerSet, air: &Air, stats: &mut DragStats) {
+fn configure_air(set: &mut DragInducerSet, air: &Air, wind: &Wind, stats: &mut DragStats) {
     if let Err(e) = set.set_density(air.density_kg_m3) {
         stats.error = Some(format!("Air: {e}"));
     }
-    let w = air.wind_world;
+    let w = wind.uniform_world;
     set.set_wind(Box::new(AirWind {
         uniform: Vector3::new(w.x as f64, w.y as f64, w.z as f64),
-        field: air.field.0.clone(),
+        field: wind.field.0.clone(),
     }));
 }
 

@@ -23,7 +23,8 @@
 //! | --- | --- | --- |
 //! | [`DragInducer`] | a face on a rigid body or on a child entity (the child's transform is the frame, `+z` the normal) | m², — |
 //! | [`DragTelemetry`] (required by it) | airspeed, force, torque about the COM, power of the last step | m/s, N, N·m, W |
-//! | [`Air`] | density, uniform wind, optional [`WindField`](crate::aero::WindField) | kg/m³, m/s |
+//! | [`Air`] | the air's density (the same type as [`crate::aero::Air`]) | kg/m³ |
+//! | [`Wind`] | uniform wind, optional [`WindField`](crate::aero::WindField) | m/s |
 //! | [`DragStats`] | bodies, inducers, Newton iterations, errors of the last step | |
 //! | [`TailBalancer`] | body and tail entities, gains, the law's model | 1/s², 1/s, kg·m², N·m |
 //! | [`TailBalancerTelemetry`] (required by it) | tilt, tail speed, motor torque, energy | rad, rad/s, N·m, J |
@@ -76,7 +77,9 @@ mod step;
 mod urdf;
 
 pub use balance::{TailBalancer, TailBalancerPlugin, TailBalancerSystems, TailBalancerTelemetry};
-pub use drag::{Air, DragInducer, DragPlugin, DragStats, DragSystems, DragTelemetry, SharedWind};
+pub use drag::{
+    Air, DragInducer, DragPlugin, DragStats, DragSystems, DragTelemetry, SharedWind, Wind,
+};
 #[cfg(feature = "gizmos")]
 pub use gizmos::{DragGizmoSystems, DragGizmos, DragGizmosPlugin};
 pub use monopod::{MonopodEntities, MonopodTail, PinnedMonopod};

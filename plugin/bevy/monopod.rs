@@ -31,15 +31,7 @@ use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::control::{ControlModel, PdGains};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
-/// Which tail the monopod carries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Reflect)]
-pub enum MonopodTail {
-    /// A light rod with a drag inducer at each tip (default).
-    #[default]
-    AeroTail,
-    /// A reaction wheel: a heavier rod, no drag.
-    Rw,
-}
+pub use crate::urdf::MonopodTail;
 
 /// The pinned monopod's parameters (SI units); defaults are the project's reference set.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,7 +42,7 @@ pub struct PinnedMonopod {
     pub leg_half_length_m: f64,
     /// Body point mass `m3` at the top of the leg, kg. Default 0.020.
     pub body_mass_kg: f64,
-    /// The tail. Default [`MonopodTail::AeroTail`].
+    /// The tail. Default [`MonopodTail::Aerotail`].
     pub tail: MonopodTail,
     /// AeroTail rod mass, kg. Default 0.001.
     pub aerotail_mass_kg: f64,
@@ -81,7 +73,7 @@ impl Default for PinnedMonopod {
             leg_mass_kg: 0.001,
             leg_half_length_m: 0.0406,
             body_mass_kg: 0.020,
-            tail: MonopodTail::AeroTail,
+            tail: MonopodTail::Aerotail,
             aerotail_mass_kg: 0.001,
             rw_mass_kg: 0.010,
             tail_half_length_m: 0.05,
@@ -133,7 +125,7 @@ impl PinnedMonopod {
     /// The tail rod's mass, kg.
     pub fn tail_mass_kg(&self) -> f64 {
         match self.tail {
-            MonopodTail::AeroTail => self.aerotail_mass_kg,
+            MonopodTail::Aerotail => self.aerotail_mass_kg,
             MonopodTail::Rw => self.rw_mass_kg,
         }
     }
@@ -167,7 +159,7 @@ impl PinnedMonopod {
             lever_m: self.tail_half_length_m,
         };
         let (kind, drag) = match self.tail {
-            MonopodTail::AeroTail => (
+            MonopodTail::Aerotail => (
                 TailKind::MassDrag,
                 RotaryDrag::from_inducers(
                     &[tip, tip],
@@ -289,7 +281,7 @@ impl PinnedMonopod {
             ("tail".to_owned(), tail),
         ]);
         let mut inducers = Vec::new();
-        if self.tail == MonopodTail::AeroTail {
+        if self.tail == MonopodTail::Aerotail {
             for (name, frame) in ["tail_tip_pos", "tail_tip_neg"]
                 .into_iter()
                 .zip(self.inducer_frames())

@@ -1,6 +1,7 @@
 //! The robot's parameters, validated, and the constants of its equations of motion.
 
 use crate::aero::RotaryDrag;
+use crate::check::{require, Invalid};
 
 /// Error in the planar model's parameters.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -23,6 +24,7 @@ pub enum PlanarError {
 /// Which equations of motion to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "bevy", derive(::bevy::reflect::Reflect))]
 pub enum EquationSet {
     /// The corrected model of docs/model.md §1 (default).
     #[default]
@@ -92,20 +94,13 @@ pub struct RobotParams {
     pub equations: EquationSet,
 }
 
-fn finite(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), PlanarError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(PlanarError::Invalid {
-            field,
-            value,
-            expected,
-        })
+impl From<Invalid> for PlanarError {
+    fn from(e: Invalid) -> Self {
+        PlanarError::Invalid {
+            field: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }
 
@@ -131,25 +126,25 @@ impl TailParams {
 
     /// Checks the fields for this kind of tail.
     pub fn validate(&self) -> Result<(), PlanarError> {
-        finite(
+        require(
             "tail.mass_kg",
             self.mass_kg,
             self.mass_kg >= 0.0,
             "a finite mass >= 0 kg",
         )?;
-        finite(
+        require(
             "tail.half_length_m",
             self.half_length_m,
             self.half_length_m > 0.0,
             "a finite length > 0 m",
         )?;
-        finite(
+        require(
             "tail.rotor_mass_kg",
             self.rotor_mass_kg,
             self.rotor_mass_kg >= 0.0,
             "a finite mass >= 0 kg",
         )?;
-        finite(
+        require(
             "tail.rotor_inertia_kg_m2",
             self.rotor_inertia_kg_m2,
             self.rotor_inertia_kg_m2 >= 0.0,
@@ -159,7 +154,7 @@ impl TailParams {
             ("tail drag coefficient (front)", self.drag.k_positive),
             ("tail drag coefficient (back)", self.drag.k_negative),
         ] {
-            finite(field, k, k >= 0.0, "a finite coefficient >= 0 N m s^2")?;
+            require(field, k, k >= 0.0, "a finite coefficient >= 0 N m s^2")?;
         }
         match self.kind {
             TailKind::Rw if !self.drag.is_zero() => Err(PlanarError::Inconsistent(
@@ -194,31 +189,31 @@ impl TailParams {
 impl RobotParams {
     /// Checks every field; the error names the scene key and what was expected.
     pub fn validate(&self) -> Result<(), PlanarError> {
-        finite(
+        require(
             "robot.leg_mass_kg",
             self.leg_mass_kg,
             self.leg_mass_kg >= 0.0,
             "a finite mass >= 0 kg",
         )?;
-        finite(
+        require(
             "robot.leg_half_length_m",
             self.leg_half_length_m,
             self.leg_half_length_m > 0.0,
             "a finite length > 0 m",
         )?;
-        finite(
+        require(
             "robot.body_mass_kg",
             self.body_mass_kg,
             self.body_mass_kg >= 0.0,
             "a finite mass >= 0 kg",
         )?;
-        finite(
+        require(
             "robot.body_pitch_inertia_kg_m2",
             self.body_pitch_inertia_kg_m2,
             self.body_pitch_inertia_kg_m2 >= 0.0,
             "a finite moment >= 0 kg m^2",
         )?;
-        finite(
+        require(
             "robot.gravity_m_s2",
             self.gravity_m_s2,
             self.gravity_m_s2 >= 0.0,
@@ -226,12 +221,13 @@ impl RobotParams {
         )?;
         self.tail.validate()?;
         let jb = self.body_inertia_kg_m2();
-        finite(
+        require(
             "body inertia Jb (from the masses)",
             jb,
             jb > 0.0,
             "a positive inertia: give the leg, body or tail some mass",
-        )
+        )?;
+        Ok(())
     }
 
     /// `Jb`: the body's (leg + body + carried tail mass) inertia about the foot, kg·m², such that

@@ -38,6 +38,7 @@ use crate::aero::Air;
 use crate::blowup::{
     energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
 };
+use crate::check::{require, Invalid};
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use crate::planar::{RobotParams, Sample};
 use crate::rapier::{DragError, DragInducerSet, InducerHandle};
@@ -221,20 +222,13 @@ pub struct MonopodSim {
     energy_slack_j: f64,
 }
 
-fn check(
-    field: &'static str,
-    value: f64,
-    ok: bool,
-    expected: &'static str,
-) -> Result<(), MonopodError> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(MonopodError::Option {
-            field,
-            value,
-            expected,
-        })
+impl From<Invalid> for MonopodError {
+    fn from(e: Invalid) -> Self {
+        MonopodError::Option {
+            field: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }
 
@@ -246,25 +240,25 @@ impl MonopodSim {
         options: MonopodOptions,
     ) -> Result<Self, MonopodError> {
         let o = &options;
-        check(
+        require(
             "rapier.dt_s",
             o.dt_s,
             o.dt_s > 0.0 && o.dt_s <= 0.1,
             "a time step in (0, 0.1] s",
         )?;
-        check(
+        require(
             "run.correction_deg",
             o.correction_deg,
             (0.0..=180.0).contains(&o.correction_deg),
             "0..=180 degrees",
         )?;
-        check(
+        require(
             "rapier.friction",
             o.friction,
             o.friction >= 0.0,
             "a friction coefficient >= 0",
         )?;
-        check(
+        require(
             "rapier.pillar_half_width_m",
             o.pillar_half_width_m,
             o.pillar_half_width_m > 0.0,
@@ -278,13 +272,13 @@ impl MonopodSim {
             });
         }
         for p in &o.pushes {
-            check(
+            require(
                 "rapier.pushes.time_s",
                 p.time_s,
                 p.time_s >= 0.0,
                 "a time >= 0 s",
             )?;
-            check(
+            require(
                 "rapier.pushes.impulse_n_s",
                 p.impulse_n_s,
                 true,
@@ -292,7 +286,7 @@ impl MonopodSim {
             )?;
         }
         if let Some(v) = o.fall_tilt_deg {
-            check(
+            require(
                 "rapier.fall_tilt_deg",
                 v,
                 v > 0.0,
@@ -638,7 +632,7 @@ impl MonopodSim {
     /// the step before: a solver blow-up is never reported as a fall. More than
     /// [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused before anything is allocated.
     pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
-        check(
+        require(
             "run.duration_s",
             duration_s,
             duration_s > 0.0,

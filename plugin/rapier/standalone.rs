@@ -19,6 +19,7 @@
 //! loader builds a [`StandaloneScene`] from them, and `aerotail run SCENE --engine both` holds the
 //! 3D run against the planar model.
 
+use crate::check::require;
 use rapier3d::prelude::*;
 
 use super::{DragError, DragInducerSet, Integration};
@@ -153,16 +154,12 @@ impl StandaloneScene {
     /// Checks every value, naming the key of the first bad one.
     pub fn validate(&self, file: &str) -> Result<(), StandaloneError> {
         let check = |key, value: f64, ok: bool, expected| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(StandaloneError::Invalid {
-                    file: file.to_owned(),
-                    key,
-                    value,
-                    expected,
-                })
-            }
+            require(key, value, ok, expected).map_err(|e| StandaloneError::Invalid {
+                file: file.to_owned(),
+                key: e.field,
+                value: e.value,
+                expected: e.expected,
+            })
         };
         let t = &self.tail;
         check("tail.mass_kg", t.mass_kg, t.mass_kg > 0.0, "a mass > 0 kg")?;

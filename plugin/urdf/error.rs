@@ -208,3 +208,14 @@ pub enum UrdfError {
         source: PlanarError,
     },
 }
+
+impl From<crate::check::Invalid> for UrdfError {
+    /// A loader option or generator parameter out of its range.
+    fn from(e: crate::check::Invalid) -> Self {
+        UrdfError::Option {
+            option: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
+    }
+}

@@ -24,6 +24,7 @@
 //! when `φ̇ > 0`. A lumped inducer sits at the tip (`x = ±l2`); one with a span has its outer
 //! edge at the tip and its centre at `l2 − span/2`, its span along the radius.
 
+use crate::check::require;
 use std::fmt::Write as _;
 
 use super::error::UrdfError;
@@ -31,13 +32,15 @@ use super::extension::INDUCER_NAMESPACE;
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
-/// Which tail the generated robot carries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which tail a monopod carries (the generated URDF, the Bevy monopod, the viewer).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[cfg_attr(feature = "bevy", derive(::bevy::reflect::Reflect))]
 pub enum MonopodTail {
     /// A reaction-wheel rod (mass, no drag).
     Rw,
-    /// A light rod with two drag inducers at its ends.
+    /// A light rod with two drag inducers at its ends (default).
+    #[default]
     Aerotail,
 }
 
@@ -129,15 +132,7 @@ impl Default for MonopodSpec {
 }
 
 fn positive(option: &'static str, value: f64) -> Result<(), UrdfError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(UrdfError::Option {
-            option,
-            value,
-            expected: "a finite value > 0",
-        })
-    }
+    Ok(require(option, value, value > 0.0, "a finite value > 0")?)
 }
 
 /// A number written so that it parses back to the same f64 (shortest round-trip form).
@@ -207,13 +202,9 @@ impl MonopodSpec {
         positive("--foot-width", self.foot_width_m)?;
         positive("--leg-radius", self.leg_radius_m)?;
         positive("--tail-radius", self.tail_radius_m)?;
-        if !(self.body_radius_m.is_finite() && self.body_radius_m >= 0.0) {
-            return Err(UrdfError::Option {
-                option: "--body-radius",
-                value: self.body_radius_m,
-                expected: "a finite radius >= 0 m (0: a point mass)",
-            });
-        }
+        let r = self.body_radius_m;
+        let point_or_sphere = "a finite radius >= 0 m (0: a point mass)";
+        require("--body-radius", r, r >= 0.0, point_or_sphere)?;
         if self.tail == MonopodTail::Aerotail {
             positive("--inducer-area", self.inducer_area_m2)?;
             positive("--cd-front", self.cd_front)?;

@@ -2,6 +2,7 @@
 //! mass properties, colliders (primitives and mesh hulls), multibody joints with limits and
 //! `<dynamics>`, the base (a pin, a ground, or bolted down), and the inducers resolved to bodies.
 
+use crate::check::require;
 use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
@@ -223,30 +224,12 @@ pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
 }
 
 fn check_options(o: &LoadOptions) -> Result<(), UrdfError> {
-    let bad = |option, value, expected| {
-        Err(UrdfError::Option {
-            option,
-            value,
-            expected,
-        })
-    };
-    if !o.initial_pitch_rad.is_finite() {
-        return bad(
-            "initial_pitch_rad",
-            o.initial_pitch_rad,
-            "a finite angle, rad",
-        );
-    }
-    if !(o.friction.is_finite() && o.friction >= 0.0) {
-        return bad("friction", o.friction, "a finite coefficient >= 0");
-    }
-    if !(o.ground_half_extent_m.is_finite() && o.ground_half_extent_m > 0.0) {
-        return bad(
-            "ground_half_extent_m",
-            o.ground_half_extent_m,
-            "a finite size > 0 m",
-        );
-    }
+    let p = o.initial_pitch_rad;
+    require("initial_pitch_rad", p, true, "a finite angle, rad")?;
+    let f = o.friction;
+    require("friction", f, f >= 0.0, "a finite coefficient >= 0")?;
+    let g = o.ground_half_extent_m;
+    require("ground_half_extent_m", g, g > 0.0, "a finite size > 0 m")?;
     Ok(())
 }
 
