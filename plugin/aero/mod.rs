@@ -32,6 +32,9 @@ pub use lift::FlatPlateLift;
 pub use rotary::{RotaryDrag, TipInducer};
 pub use wind::{GustWind, NoWind, UniformWind, WindField};
 
+#[cfg(feature = "bevy")]
+use ::bevy::prelude::{ReflectDefault, ReflectResource};
+
 /// Standard sea-level air density, kg/m³ (the paper does not give one).
 pub const AIR_DENSITY_SEA_LEVEL: f64 = 1.225;
 

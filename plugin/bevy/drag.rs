@@ -20,7 +20,7 @@ use rapier3d::math::Pose;
 
 use super::step::frame_dt;
 pub use crate::aero::Air;
-use crate::aero::{self, DragCoefficients, Inducer, WindField};
+use crate::aero::{DragCoefficients, Inducer, WindField};
 use crate::rapier::{DragInducerSet, InducerHandle, InducerTelemetry};
 
 /// The drag plugin's systems, in the physics schedule, in this order:
@@ -169,7 +169,7 @@ pub struct DragTelemetry {
     pub power_w: f64,
 }
 
-/// A wind field shared with the [`Wind`] resource (any [`WindField`], e.g. [`aero::GustWind`]).
+/// A wind field shared with the [`Wind`] resource (any [`WindField`], e.g. [`crate::aero::GustWind`]).
 #[derive(Clone, Default)]
 pub struct SharedWind(pub Option<Arc<dyn WindField>>);
 
@@ -205,7 +205,7 @@ impl Wind {
         }
     }
 
-    /// Adds a wind field (for example [`aero::GustWind`]).
+    /// Adds a wind field (for example [`crate::aero::GustWind`]).
     #[must_use]
     pub fn with_field(mut self, field: impl WindField + 'static) -> Self {
         self.field = SharedWind(Some(Arc::new(field)));
