@@ -12,7 +12,7 @@
 //! - [`control`]: the computed-torque balance controller shared by both engines.
 //! - [`scene`]: scene files (TOML) with errors that name the file and the key.
 //! - [`experiments`]: the paper's experiments, the 3D-vs-planar comparison, metrics.
-//! - [`report`]: CSV, JSON, PNG figures (bundled font) and markdown reports.
+//! - `report` (feature `report`): CSV, JSON, PNG figures (bundled font) and markdown reports.
 //! - [`model`]: the model the crate implements, its derivation, the paper's errata and the
 //!   parameters the paper leaves out (`docs/model.md`).
 //! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and
@@ -46,7 +46,7 @@
 //! # Feature flags
 //!
 //! - `cli` (default): the `aerotail` binary (clap, a progress bar) and `report`.
-//! - `report` (default, through `cli`): [`report`]: CSV, JSON, PNG figures (plotters, a bundled
+//! - `report` (default, through `cli`): `aerotail::report`: CSV, JSON, PNG figures (plotters, a bundled
 //!   font) and report.md.
 //!
 //! With `default-features = false` the library keeps the drag plugin, the URDF loader, both

@@ -1,8 +1,8 @@
-//! Replays the fuzz targets (fuzz/targets.rs) on stable, in every `cargo test`: the inputs
-//! fuzzing once crashed on (fuzz/regressions/TARGET/), the seed corpora (the repository's own
+//! Replays the fuzz targets (tests/fuzz/targets.rs) on stable, in every `cargo test`: the inputs
+//! fuzzing once crashed on (tests/fuzz/regressions/TARGET/), the seed corpora (the repository's own
 //! scenes and URDFs), and mutations of the seeds (truncations and byte flips).
 
-#[path = "../fuzz/targets.rs"]
+#[path = "fuzz/targets.rs"]
 #[allow(dead_code)]
 mod targets;
 
@@ -43,7 +43,7 @@ fn replay(target: fn(&[u8]), inputs: &[PathBuf]) -> usize {
 
 #[test]
 fn scene_target_replays_its_regressions_and_seeds() {
-    let mut inputs = files("fuzz/regressions/scene", None);
+    let mut inputs = files("tests/fuzz/regressions/scene", None);
     inputs.extend(files("scenes/paper", Some("toml")));
     inputs.extend(files("scenes/rapier", Some("toml")));
     assert!(replay(targets::scene, &inputs) > 10);
@@ -51,14 +51,14 @@ fn scene_target_replays_its_regressions_and_seeds() {
 
 #[test]
 fn urdf_target_replays_its_regressions_and_seeds() {
-    let mut inputs = files("fuzz/regressions/urdf", None);
+    let mut inputs = files("tests/fuzz/regressions/urdf", None);
     inputs.extend(files("urdf", Some("urdf")));
     assert!(replay(targets::urdf, &inputs) >= 2);
 }
 
 #[test]
 fn drag_target_replays_its_regressions_and_random_states() {
-    let inputs = files("fuzz/regressions/drag", None);
+    let inputs = files("tests/fuzz/regressions/drag", None);
     replay(targets::drag, &inputs);
     // A deterministic stream of byte patterns: every f32 class (NaN, ±inf, subnormal, huge).
     let mut x: u64 = 0x9E37_79B9_7F4A_7C15;

@@ -1,7 +1,7 @@
 #![no_main]
-//! cargo-fuzz target `drag`: see fuzz/targets.rs.
+//! cargo-fuzz target `drag`: see tests/fuzz/targets.rs.
 
-#[path = "../targets.rs"]
+#[path = "../../tests/fuzz/targets.rs"]
 #[allow(dead_code)]
 mod targets;
 

@@ -1,7 +1,7 @@
 #![no_main]
-//! cargo-fuzz target `urdf`: see fuzz/targets.rs.
+//! cargo-fuzz target `urdf`: see tests/fuzz/targets.rs.
 
-#[path = "../targets.rs"]
+#[path = "../../tests/fuzz/targets.rs"]
 #[allow(dead_code)]
 mod targets;
 

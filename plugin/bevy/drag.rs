@@ -45,7 +45,7 @@ pub enum DragSystems {
 /// or on a descendant entity of one without its own `RigidBody` (the frame is the entity's
 /// transform relative to the body, then `offset`): a child entity placed at a wing tip is the
 /// inducer there. Scale is applied to the offset's translation only. The fields mirror
-/// [`aero::Inducer`]; the drag law is [`aero::Inducer::wrench`], nothing here restates it.
+/// [`crate::aero::Inducer`]; the drag law is [`crate::aero::Inducer::wrench`], nothing here restates it.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default)]
 #[require(DragTelemetry, Transform)]
@@ -79,7 +79,7 @@ impl DragInducer {
         }
     }
 
-    /// The component for an [`aero::Inducer`].
+    /// The component for an [`crate::aero::Inducer`].
     pub fn from_inducer(inducer: Inducer) -> Self {
         Self {
             area_m2: inducer.area_m2,

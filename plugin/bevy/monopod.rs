@@ -54,7 +54,7 @@ pub struct PinnedMonopod {
     pub inducer_area_m2: f64,
     /// Their drag coefficient, both sides. Default 2.0.
     pub inducer_cd: f64,
-    /// Air density the law's model assumes, kg/m³ (the [`Air`](super::Air) resource sets the
+    /// Air density the law's model assumes, kg/m³ (the [`Air`] resource sets the
     /// simulated one). Default 1.225.
     pub density_kg_m3: f64,
     /// Gravity, m/s² (down `−z`). Default 9.81.

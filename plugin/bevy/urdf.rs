@@ -101,7 +101,7 @@ fn vec3(v: [f64; 3]) -> Vec3 {
     Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
 }
 
-/// Spawns `doc` (a checked [`UrdfDocument`]) as bevy_rapier entities; see the [module docs](self).
+/// Spawns `doc` (a checked [`UrdfDocument`]) as bevy_rapier entities; see the [module docs](crate::bevy).
 // The error carries file, line and element by design (as in `crate::urdf`); not a hot path.
 #[allow(clippy::result_large_err)]
 pub fn spawn_urdf(

@@ -14,7 +14,7 @@
 //! | load into rapier | [`load_str`], [`load_file`] | [`LoadedRobot`]: a [`PhysicsWorld`](rapier3d::prelude::PhysicsWorld), handles by name, [`LoadedInducer`]s |
 //! | read back what rapier holds | [`LoadedRobot::inspect`] (`aerotail inspect`) | [`Inspection`] |
 //! | planar parameters | [`planar_from_urdf`], [`LoadedRobot::planar`] | [`PlanarFromUrdf`] |
-//! | write a variant | [`MonopodSpec::to_urdf_string`], [`run`] with [`UrdfArgs`] | URDF text |
+//! | write a variant | [`MonopodSpec::to_urdf_string`], `run` with `UrdfArgs` (feature `cli`) | URDF text |
 //!
 //! Conventions (REP 103): x forward, y left, z up, gravity `(0, 0, −9.81)` m/s². The root link's
 //! frame is the foot; the tail turns about `y`. The root's pitch `β` about `+y` (positive tips
