@@ -399,8 +399,7 @@ fn find_body(
 #[allow(clippy::type_complexity)]
 fn sync_inducers(
     mut backend: ResMut<DragBackend>,
-    air: Res<Air>,
-    wind: Res<Wind>,
+    (air, wind): (Res<Air>, Res<Wind>),
     mut stats: ResMut<DragStats>,
     mut removed: RemovedComponents<DragInducer>,
     mut inducers: Query<(Entity, &DragInducer, &mut DragTelemetry)>,

@@ -10,10 +10,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 100.0, 0.0)),
         ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0),
     );
-    let mut drag = DragInducerSet::new(); // still sea-level air (1.225 kg/m³)
+    // Still sea-level air (1.225 kg/m³).
+    let mut drag = DragInducerSet::new();
     // The inducer frame is relative to the body's pose; its +z is the face normal.
     let face_up = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
-    drag.add(plate, face_up, Inducer { area_m2: 0.04, ..Default::default() })?; // C_D = 2
+    let face = Inducer {
+        area_m2: 0.04,
+        ..Default::default() // C_D = 2
+    };
+    drag.add(plate, face_up, face)?;
     for _ in 0..600 {
         drag.step_world(&mut world)?; // apply drag, world.step(), take the drag out again
     }
