@@ -46,6 +46,15 @@ pub struct UrdfArgs {
     /// Gauss-Legendre strips when a span is given (1..=8).
     #[arg(long, default_value_t = 4)]
     pub inducer_span_samples: usize,
+    /// Tails: 1 (pitch, knife-edge foot) or 2 (pitch about y and roll about x, spherical foot).
+    #[arg(long, default_value_t = 1)]
+    pub tails: usize,
+    /// Foot radius, m: the knife edge's (1 tail) or the ball's (2 tails).
+    #[arg(long, default_value_t = 0.001)]
+    pub foot_radius: f64,
+    /// Two tails: the roll tail's axle above the body, m [default: 2 l2 + 1 cm].
+    #[arg(long)]
+    pub roll_tail_height: Option<f64>,
     /// Write the URDF to this file instead of standard output.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -67,13 +76,16 @@ impl Default for UrdfArgs {
             cd_back: s.cd_back,
             inducer_span: s.inducer_span_m,
             inducer_span_samples: s.inducer_span_samples,
+            tails: s.tails,
+            foot_radius: s.foot_radius_m,
+            roll_tail_height: s.roll_tail_height_m,
             output: None,
         }
     }
 }
 
 impl UrdfArgs {
-    /// The generator parameters these options describe (geometry of foot and rods at defaults).
+    /// The generator parameters these options describe (foot width and rod radii at defaults).
     pub fn spec(&self) -> MonopodSpec {
         MonopodSpec {
             tail: self.tail_kind,
@@ -88,6 +100,9 @@ impl UrdfArgs {
             cd_back: self.cd_back,
             inducer_span_m: self.inducer_span,
             inducer_span_samples: self.inducer_span_samples,
+            tails: self.tails,
+            foot_radius_m: self.foot_radius,
+            roll_tail_height_m: self.roll_tail_height,
             ..MonopodSpec::default()
         }
     }

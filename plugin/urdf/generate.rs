@@ -98,6 +98,13 @@ pub struct MonopodSpec {
     pub leg_radius_m: f64,
     /// Tail rod radius (visual, and its axial inertia), m. Default 0.0015.
     pub tail_radius_m: f64,
+    /// Tails: 1 (pitch, the paper's robot, on a knife-edge foot) or 2 (a pitch tail about `y`
+    /// and a roll tail about `x`, on a spherical foot of radius `foot_radius_m`: a point foot
+    /// that must balance both axes). Default 1.
+    pub tails: usize,
+    /// Two tails: the roll tail's axle above the body, m (on a massless mast, so that the two
+    /// spinning rods never cross). Default `None`: `2 l2 + 1 cm`.
+    pub roll_tail_height_m: Option<f64>,
     /// Radius of the body, a uniform solid sphere (`I = 2/5 m3 r²` about every axis), m; 0 makes
     /// it the paper's point mass. Default [`REFERENCE_BODY_RADIUS_M`] (1.5 cm: a 20 g body of
     /// about 1.4 g/cm³, plastic and electronics).
@@ -127,6 +134,8 @@ impl Default for MonopodSpec {
             leg_radius_m: 0.002,
             tail_radius_m: 0.0015,
             body_radius_m: REFERENCE_BODY_RADIUS_M,
+            tails: 1,
+            roll_tail_height_m: None,
         }
     }
 }
@@ -161,6 +170,12 @@ impl MonopodSpec {
             MonopodTail::Rw => REFERENCE_RW_MASS_KG,
             MonopodTail::Aerotail => REFERENCE_AEROTAIL_MASS_KG,
         })
+    }
+
+    /// Two tails: the roll tail's axle above the body, m.
+    pub fn roll_tail_height(&self) -> f64 {
+        self.roll_tail_height_m
+            .unwrap_or(2.0 * self.tail_half_length_m + 0.01)
     }
 
     /// Half leg length `l1`, m.
@@ -205,6 +220,23 @@ impl MonopodSpec {
         let r = self.body_radius_m;
         let point_or_sphere = "a finite radius >= 0 m (0: a point mass)";
         require("--body-radius", r, r >= 0.0, point_or_sphere)?;
+        let n = self.tails as f64;
+        require(
+            "--tails",
+            n,
+            self.tails == 1 || self.tails == 2,
+            "1 or 2 tails",
+        )?;
+        if self.tails == 2 {
+            let h = self.roll_tail_height();
+            let clear = "a height >= 2 l2 (the two tails' discs must not cross)";
+            require(
+                "--roll-tail-height",
+                h,
+                h >= 2.0 * self.tail_half_length_m,
+                clear,
+            )?;
+        }
         if self.tail == MonopodTail::Aerotail {
             positive("--inducer-area", self.inducer_area_m2)?;
             positive("--cd-front", self.cd_front)?;
@@ -269,7 +301,10 @@ impl MonopodSpec {
         let (rl, rt, rf) = (self.leg_radius_m, self.tail_radius_m, self.foot_radius_m);
         let half_pi = num(std::f64::consts::FRAC_PI_2);
         let pi = num(std::f64::consts::PI);
-        let name = format!("monopod_{}", self.tail.name());
+        let name = match self.tails {
+            2 => format!("monopod_{}_2tails", self.tail.name()),
+            _ => format!("monopod_{}", self.tail.name()),
+        };
         let mut s = String::new();
         let w = &mut s;
         // `write!` to a String cannot fail.
@@ -301,26 +336,43 @@ impl MonopodSpec {
             );
         }
         // Foot: the root, massless, its frame at the pivot; the leg hangs on it by a fixed joint.
+        // One tail: a knife edge along y (it cannot roll). Two tails: a sphere, a point foot,
+        // centred a radius above the pivot so that the pivot is the contact point.
+        let foot_shape = if self.tails == 2 {
+            format!(
+                r#"<origin xyz="0 0 {rf}" rpy="0 0 0"/>
+      <geometry><sphere radius="{rf}"/></geometry>"#,
+                rf = num(rf)
+            )
+        } else {
+            format!(
+                r#"<origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>"#,
+                rf = num(rf),
+                fw = num(self.foot_width_m),
+            )
+        };
+        let foot_name = if self.tails == 2 {
+            "ball"
+        } else {
+            "knife_edge"
+        };
         let _ = writeln!(
             w,
             r#"  <link name="foot">
     <visual>
-      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
-      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+      {foot_shape}
       <material name="leg"/>
     </visual>
-    <collision name="knife_edge">
-      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
-      <geometry><cylinder radius="{rf}" length="{fw}"/></geometry>
+    <collision name="{foot_name}">
+      {foot_shape}
     </collision>
   </link>
   <joint name="foot_to_leg" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <parent link="foot"/>
     <child link="leg"/>
-  </joint>"#,
-            rf = num(rf),
-            fw = num(self.foot_width_m),
+  </joint>"#
         );
         let _ = writeln!(
             w,
@@ -436,7 +488,11 @@ impl MonopodSpec {
                 );
             }
         }
-        let _ = writeln!(w, "  </link>\n</robot>");
+        let _ = writeln!(w, "  </link>");
+        if self.tails == 2 {
+            self.write_roll_tail(w);
+        }
+        let _ = writeln!(w, "</robot>");
         // Every derived number must be finite and every tensor possible: the generated file
         // goes through the same checks as any user's URDF.
         let doc = super::UrdfDocument::parse(&s, "generated.urdf")
@@ -448,5 +504,100 @@ impl MonopodSpec {
             }
         }
         Ok(s)
+    }
+}
+
+impl MonopodSpec {
+    /// The second tail of a two-tail robot: `roll_tail_joint` about `x` on a massless mast
+    /// `roll_tail_height` above the body, the rod along `y`, its inducers at `±y` (frame `x`
+    /// radial out, `z` along the travel of a positive spin about `x`).
+    fn write_roll_tail(&self, w: &mut String) {
+        let (m2, l2, rt) = (
+            self.tail_mass(),
+            self.tail_half_length_m,
+            self.tail_radius_m,
+        );
+        let half_pi = num(std::f64::consts::FRAC_PI_2);
+        let pi = num(std::f64::consts::PI);
+        let _ = writeln!(
+            w,
+            r#"  <joint name="roll_tail_joint" type="continuous">
+    <origin xyz="0 0 {h}" rpy="0 0 0"/>
+    <parent link="body"/>
+    <child link="roll_tail"/>
+    <axis xyz="1 0 0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="roll_tail">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m2}"/>
+      <inertia ixx="{it}" ixy="0" ixz="0" iyy="{ia}" iyz="0" izz="{it}"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 {mast_mid}" rpy="0 0 0"/>
+      <geometry><cylinder radius="{rm}" length="{h}"/></geometry>
+      <material name="leg"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
+      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
+      <material name="tail"/>
+    </visual>"#,
+            h = num(self.roll_tail_height()),
+            mast_mid = num(-0.5 * self.roll_tail_height()),
+            rm = num(0.5 * self.leg_radius_m),
+            m2 = num(m2),
+            ia = num(m2 * rt * rt / 2.0),
+            it = num(m2 * l2 * l2 / 3.0),
+            rt = num(rt),
+            len = num(2.0 * l2),
+        );
+        if self.tail == MonopodTail::Aerotail {
+            let ind = self.inducer();
+            let lever = num(self.inducer_lever_m());
+            let (sx, sy) = match ind.span_m {
+                Some(sp) => (sp, ind.area_m2 / sp),
+                None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
+            };
+            // +y end: a positive spin about x moves it along +z: the frame is Rz(π/2).
+            // −y end: it moves along −z: the frame is Rz(−π/2) Rx(π) (x → −y, z → −z).
+            for (tip, y, rpy) in [
+                (
+                    "roll_tail_tip_pos_y",
+                    lever.clone(),
+                    format!("0 0 {half_pi}"),
+                ),
+                (
+                    "roll_tail_tip_neg_y",
+                    format!("-{lever}"),
+                    format!("{pi} 0 -{half_pi}"),
+                ),
+            ] {
+                let span = match ind.span_m {
+                    Some(sp) => {
+                        format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples)
+                    }
+                    None => String::new(),
+                };
+                let _ = writeln!(
+                    w,
+                    r#"    <visual>
+      <origin xyz="0 {y} 0" rpy="{rpy}"/>
+      <geometry><box size="{sx} {sy} 0.001"/></geometry>
+      <material name="inducer"/>
+    </visual>
+    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
+      <origin xyz="0 {y} 0" rpy="{rpy}"/>
+    </aerotail:inducer>"#,
+                    sx = num(sx),
+                    sy = num(sy),
+                    a = num(ind.area_m2),
+                    f = num(ind.cd.front),
+                    b = num(ind.cd.back),
+                );
+            }
+        }
+        let _ = writeln!(w, "  </link>");
     }
 }

@@ -584,3 +584,57 @@ fn link_inertia_keeps_its_axes() {
         );
     }
 }
+
+fn two_tail_xml() -> String {
+    MonopodSpec {
+        tails: 2,
+        ..MonopodSpec::reference(MonopodTail::Aerotail)
+    }
+    .to_urdf_string()
+    .unwrap()
+}
+
+#[test]
+fn the_two_tail_robot_is_checked_in_and_standard_tools_read_it() {
+    let path = repo_file("monopod_aerotail_2tails.urdf");
+    let want = two_tail_xml();
+    if std::env::var_os("AEROTAIL_BLESS").is_some() {
+        std::fs::write(&path, &want).unwrap();
+    }
+    assert!(
+        std::fs::read_to_string(&path).unwrap() == want,
+        "{} is stale: run `aerotail urdf --tail-kind aerotail --tails 2 -o {}`",
+        path.display(),
+        path.display()
+    );
+    let robot = rapier3d_urdf::urdf_rs::read_from_string(&want).unwrap();
+    assert_eq!(robot.links.len(), 5);
+    let axes: Vec<[f64; 3]> = robot
+        .joints
+        .iter()
+        .filter(|j| j.name.ends_with("tail_joint"))
+        .map(|j| j.axis.xyz.0)
+        .collect();
+    assert_eq!(axes, vec![[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]);
+    let doc = UrdfDocument::parse(&want, "two").unwrap();
+    assert_eq!(doc.inducers.len(), 4);
+}
+
+/// Each roll-tail inducer's normal is the travel of its centre for a positive spin about `x`
+/// (`ω x̂ × r`), as the pitch tail's are for a spin about `y`: `cd_front` leads on both tails.
+#[test]
+fn roll_tail_inducers_face_their_travel() {
+    let robot = load_str(&two_tail_xml(), "two", &LoadOptions::default()).unwrap();
+    for ind in robot.inducers.iter().filter(|i| i.link == "roll_tail") {
+        let pose = robot.inducer_pose_world(ind);
+        let body = robot.world.bodies[ind.body].position().translation;
+        let r = pose.translation - body;
+        let travel = rapier3d::math::Vector::X.cross(r).normalize();
+        let normal = pose.rotation * rapier3d::math::Vector::Z;
+        assert!(
+            (normal - travel).length() < 1e-6,
+            "{}: {normal:?} vs {travel:?}",
+            ind.name
+        );
+    }
+}
