@@ -49,6 +49,12 @@
       <geometry><sphere radius="0.015"/></geometry>
       <material name="body"/>
     </visual>
+    <aerotail:inducer name="body_face_x" area="0.0007068583470577034" cd_front="0.47" cd_back="0.47">
+      <origin xyz="0 0 0" rpy="0 1.5707963267948966 0"/>
+    </aerotail:inducer>
+    <aerotail:inducer name="body_face_y" area="0.0007068583470577034" cd_front="0.47" cd_back="0.47">
+      <origin xyz="0 0 0" rpy="-1.5707963267948966 0 0"/>
+    </aerotail:inducer>
   </link>
   <joint name="tail_joint" type="continuous">
     <origin xyz="0 0 0" rpy="0 0 0"/>

@@ -10,6 +10,7 @@ pub mod paper;
 mod run;
 pub mod sweep;
 pub mod three_d;
+pub mod two_axis;
 
 pub use crate::scene::ParamSet;
 pub use compare::{interpolate, Comparison, RelativeDifference};

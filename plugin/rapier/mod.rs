@@ -117,6 +117,7 @@ pub mod monopod;
 mod multibody;
 mod solve;
 pub mod standalone;
+pub mod two_axis;
 mod telemetry;
 #[cfg(test)]
 mod tests;

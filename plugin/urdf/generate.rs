@@ -411,7 +411,7 @@ impl MonopodSpec {
     <visual>
       <geometry><sphere radius="{rb}"/></geometry>
       <material name="body"/>
-    </visual>
+    </visual>{body_faces}
   </link>
   <joint name="tail_joint" type="continuous">
     <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -423,6 +423,7 @@ impl MonopodSpec {
             h = num(self.leg_length_m),
             m3 = num(m3),
             ib = num(self.body_pitch_inertia_kg_m2()),
+            body_faces = self.body_faces(),
             rb = num(if self.body_radius_m > 0.0 {
                 self.body_radius_m
             } else {
@@ -507,7 +508,38 @@ impl MonopodSpec {
     }
 }
 
+/// Drag coefficient of a sphere (subcritical Reynolds number), for the two-tail robot's body.
+pub const SPHERE_CD: f64 = 0.47;
+
 impl MonopodSpec {
+    /// Two tails: the body's own drag, so that wind and the body's motion push on it. The
+    /// sphere is two faces of its frontal area `π r²` and `C_D` [`SPHERE_CD`], normal to `x`
+    /// and to `y`: exact for horizontal motion along either axis, and `(|v_x| v_x, |v_y| v_y)`
+    /// instead of `|v| v` otherwise (at 45° the force is 1/√2 of a sphere's). The one-tail
+    /// robots have none (the paper's body has no drag).
+    fn body_faces(&self) -> String {
+        if self.tails != 2 || self.body_radius_m <= 0.0 {
+            return String::new();
+        }
+        let area = num(std::f64::consts::PI * self.body_radius_m * self.body_radius_m);
+        let cd = num(SPHERE_CD);
+        let half_pi = num(std::f64::consts::FRAC_PI_2);
+        let mut out = String::new();
+        for (name, rpy) in [
+            ("body_face_x", format!("0 {half_pi} 0")),
+            ("body_face_y", format!("-{half_pi} 0 0")),
+        ] {
+            let _ = write!(
+                out,
+                r#"
+    <aerotail:inducer name="{name}" area="{area}" cd_front="{cd}" cd_back="{cd}">
+      <origin xyz="0 0 0" rpy="{rpy}"/>
+    </aerotail:inducer>"#
+            );
+        }
+        out
+    }
+
     /// The second tail of a two-tail robot: `roll_tail_joint` about `x` on a massless mast
     /// `roll_tail_height` above the body, the rod along `y`, its inducers at `±y` (frame `x`
     /// radial out, `z` along the travel of a positive spin about `x`).

@@ -46,6 +46,10 @@ pub struct LoadOptions {
     /// Initial pitch of the root about the world `y` axis through the foot, rad; positive tips the
     /// top towards `+x`. It equals `θ1 − π` of the planar model. Default 0 (upright).
     pub initial_pitch_rad: f64,
+    /// Initial roll of the root about the world `x` axis through the foot, rad, applied before
+    /// the pitch (`R = Ry(pitch) Rx(roll)`); positive tips the top towards `−y`. Contact mode
+    /// only (the pin turns about `y`): anything but 0 with another base is an error. Default 0.
+    pub initial_roll_rad: f64,
     /// Friction coefficient of the robot's colliders and of the ground. Default 1.0.
     pub friction: f64,
     /// Half size of the ground box (contact mode), m. Default 1.0.
@@ -78,6 +82,7 @@ impl Default for LoadOptions {
         Self {
             base: BaseMode::Pinned,
             initial_pitch_rad: 0.0,
+            initial_roll_rad: 0.0,
             friction: 1.0,
             ground_half_extent_m: 1.0,
             fuse_fixed_links: true,
@@ -226,6 +231,10 @@ pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
 fn check_options(o: &LoadOptions) -> Result<(), UrdfError> {
     let p = o.initial_pitch_rad;
     require("initial_pitch_rad", p, true, "a finite angle, rad")?;
+    let r = o.initial_roll_rad;
+    let contact = o.base == BaseMode::Contact;
+    let roll_ok = contact || r == 0.0;
+    require("initial_roll_rad", r, roll_ok, "a finite angle, rad (0 unless the base is contact)")?;
     let f = o.friction;
     require("friction", f, f >= 0.0, "a finite coefficient >= 0")?;
     let g = o.ground_half_extent_m;
@@ -343,7 +352,11 @@ fn build(
     let base_pose = match options.base {
         BaseMode::Contact => Isometry3::from_parts(
             nalgebra::Translation3::identity(),
-            nalgebra::UnitQuaternion::from_euler_angles(0.0, options.initial_pitch_rad, 0.0),
+            nalgebra::UnitQuaternion::from_euler_angles(
+                options.initial_roll_rad,
+                options.initial_pitch_rad,
+                0.0,
+            ),
         ),
         _ => Isometry3::identity(),
     };

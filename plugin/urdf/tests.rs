@@ -617,7 +617,7 @@ fn the_two_tail_robot_is_checked_in_and_standard_tools_read_it() {
         .collect();
     assert_eq!(axes, vec![[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]);
     let doc = UrdfDocument::parse(&want, "two").unwrap();
-    assert_eq!(doc.inducers.len(), 4);
+    assert_eq!(doc.inducers.len(), 6, "two per tail, two body faces");
 }
 
 /// Each roll-tail inducer's normal is the travel of its centre for a positive spin about `x`

@@ -1,0 +1,299 @@
+//! The paper's computed-torque law on two axes: a pitch tail and a roll tail balancing a body
+//! on a point foot (docs/model.md §2, extended to 3D).
+//!
+//! **The tilt.** The leg's up axis `u` (world) is upright when `u = ẑ`. The tilt is the rotation
+//! that carries `ẑ` onto `u`: its angle `α = acos u_z` and its axis `n = ẑ × u / |ẑ × u|`, the
+//! rotation vector `r = α n`. No Euler angles: `r` is smooth through upright and defined for
+//! every tilt below 180°. The error of a tail's axis `a` (its joint axis, world) is `e_a = r·a`
+//! and its rate `ė_a = ω·a` (`ω` the leg's angular velocity): the rotation about the axis the
+//! tail can act on.
+//!
+//! **The law, per axis.** With `α_in = −Kp e − Kd ė` the commanded angular acceleration,
+//! `τ = τg − J α_in`, where `τg = G sin α (n·a)` is gravity's moment about the foot along `a`
+//! (`G = g Σ m h`, the weight times the height of the centre of mass) and `J` the body's
+//! inertia about the foot (the 2 × 2 block on the two tail axes). On one axis, with the other
+//! tail idle, this is exactly the planar law of [`super::BalanceController`].
+//!
+//! **What couples the axes**, each compensated on its own switch ([`Compensation`]) so that
+//! runs with and without it show what it is worth:
+//! - *Gyroscopic*: a tail spinning at `s` about `a` carries `h = It s a`; turning the body at `ω`
+//!   turns `h`, and the body feels `−ω × h` through the tail's bearing. The body itself obeys
+//!   Euler's `J ω̇ + ω × J ω = τ` about the foot: when it yaws at `Ω` while tilting at `ω_h`,
+//!   `ω × J ω ≈ Ω (J_h − J_zz) u × ω_h`, as large as gravity's moment on this robot (its yaw
+//!   inertia is 1/70 of its tilt inertia). Each motor adds both terms' components on its own
+//!   axis (their yaw components no tail can cancel).
+//! - *Cross terms of the inertia*: the off-diagonal `J_pr`, which couples one axis's
+//!   acceleration into the other's torque. Without it, `J` is its diagonal.
+//! - *Yaw*: the errors are taken on the tails' own axes as they turn with the body, and the
+//!   rates exclude the spin about the leg's own axis (a tilted tail axis would read the yaw
+//!   rate as a tilt rate). Without it, on the world's `y` (pitch) and `x` (roll), which are the
+//!   tails' axes only until the body yaws.
+
+use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+
+use super::{MotorLimits, PdGains};
+
+/// Which couplings the law compensates (all by default).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Compensation {
+    /// Cancel each tail axis's component of the gyroscopic torque of the spinning tails.
+    pub gyroscopic: bool,
+    /// Cancel each tail axis's component of the body's own Euler term `ω × J ω`.
+    pub euler: bool,
+    /// Use the full 2 × 2 inertia (its cross terms), not its diagonal.
+    pub cross_inertia: bool,
+    /// Measure the errors on the tails' axes as they yaw with the body, not on world `y`, `x`.
+    pub yaw: bool,
+}
+
+impl Default for Compensation {
+    fn default() -> Self {
+        Self::ALL
+    }
+}
+
+impl Compensation {
+    /// Every compensation.
+    pub const ALL: Self = Self {
+        gyroscopic: true,
+        euler: true,
+        cross_inertia: true,
+        yaw: true,
+    };
+    /// None: two independent planar laws on world `y` and `x`.
+    pub const NONE: Self = Self {
+        gyroscopic: false,
+        euler: false,
+        cross_inertia: false,
+        yaw: false,
+    };
+}
+
+/// The body the law assumes: its inertia about the foot on the two tail axes and its gravity
+/// coefficient.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoAxisModel {
+    /// `J` about the foot on (pitch axis, roll axis), kg·m²: the body and both tails' masses,
+    /// not the tails' own spin inertias.
+    pub inertia_kg_m2: Matrix2<f64>,
+    /// The same body's full inertia about the foot in the leg's frame, kg·m² (Euler's term).
+    pub inertia_foot_leg_frame_kg_m2: Matrix3<f64>,
+    /// `G = g Σ m h`, N·m: gravity's moment about the foot is `G sin α`.
+    pub gravity_coefficient_nm: f64,
+    /// Each tail's inertia about its own axis `It`, kg·m² (pitch, roll): for the gyroscopic term.
+    pub spin_inertia_kg_m2: [f64; 2],
+}
+
+/// What the law reads each step (world frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoAxisReading {
+    /// The leg's up axis (foot to body), unit.
+    pub up: Vector3<f64>,
+    /// The tails' joint axes (pitch, roll), unit.
+    pub axes: [Vector3<f64>; 2],
+    /// The leg's angular velocity, rad/s.
+    pub omega: Vector3<f64>,
+    /// Each tail's absolute spin about its axis, rad/s.
+    pub tail_spin: [f64; 2],
+    /// The leg's orientation: leg frame to world.
+    pub leg_to_world: Matrix3<f64>,
+}
+
+impl TwoAxisReading {
+    /// The tilt rotation vector `r = α n` (see the module docs).
+    pub fn tilt_vector(&self) -> Vector3<f64> {
+        let z = Vector3::z();
+        let c = z.cross(&self.up);
+        let s = c.norm();
+        if s < 1e-15 {
+            return Vector3::zeros();
+        }
+        let alpha = s.atan2(self.up.z);
+        c * (alpha / s)
+    }
+
+    /// Each motor's shaft speed (tail spin relative to the body), rad/s.
+    pub fn motor_speed(&self) -> [f64; 2] {
+        [0, 1].map(|i| self.tail_spin[i] - self.omega.dot(&self.axes[i]))
+    }
+}
+
+/// The two-axis balance law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TwoAxisController {
+    /// PD gains, the same on both axes.
+    pub gains: PdGains,
+    /// The body the law assumes.
+    pub model: TwoAxisModel,
+    /// Motor limits, the same for both tails.
+    pub limits: MotorLimits,
+    /// Which couplings are compensated.
+    pub compensation: Compensation,
+}
+
+impl TwoAxisController {
+    /// The axes the errors are taken on: the tails' own (yaw compensated) or world `y`, `x`.
+    fn error_axes(&self, r: &TwoAxisReading) -> [Vector3<f64>; 2] {
+        if self.compensation.yaw {
+            r.axes
+        } else {
+            [Vector3::y(), Vector3::x()]
+        }
+    }
+
+    /// The errors `e = r·a` (rad) and rates `ė` (rad/s) on (pitch, roll). With the yaw
+    /// compensation the rate is the tilting part of `ω` (its spin about the leg's own axis
+    /// `u` removed: `(ω − (ω·u) u)·a`), since a tail's axis tilts with the body and would
+    /// otherwise read the yaw rate as a tilt rate; without it, `ω·ŷ` and `ω·x̂`.
+    pub fn errors(&self, r: &TwoAxisReading) -> (Vector2<f64>, Vector2<f64>) {
+        let axes = self.error_axes(r);
+        let tilt = r.tilt_vector();
+        let omega = if self.compensation.yaw {
+            r.omega - r.up * r.omega.dot(&r.up)
+        } else {
+            r.omega
+        };
+        (
+            Vector2::new(tilt.dot(&axes[0]), tilt.dot(&axes[1])),
+            Vector2::new(omega.dot(&axes[0]), omega.dot(&axes[1])),
+        )
+    }
+
+    /// The spinning tails' gyroscopic torque on the body, `−ω × Σ It s a`, N·m (world).
+    pub fn gyroscopic_torque(&self, r: &TwoAxisReading) -> Vector3<f64> {
+        let h: Vector3<f64> = (0..2)
+            .map(|i| r.axes[i] * (self.model.spin_inertia_kg_m2[i] * r.tail_spin[i]))
+            .sum();
+        -r.omega.cross(&h)
+    }
+
+    /// The body's own Euler term as a torque on it, `−ω × J ω` about the foot, N·m (world).
+    pub fn euler_torque(&self, r: &TwoAxisReading) -> Vector3<f64> {
+        let rot = &r.leg_to_world;
+        let j_world = rot * self.model.inertia_foot_leg_frame_kg_m2 * rot.transpose();
+        -r.omega.cross(&(j_world * r.omega))
+    }
+
+    /// The motor torques (pitch tail, roll tail), N·m, limited.
+    pub fn torques(&self, r: &TwoAxisReading) -> [f64; 2] {
+        let (e, de) = self.errors(r);
+        let g = &self.gains;
+        let alpha_in = -e * g.kp - de * g.kd;
+        let j = if self.compensation.cross_inertia {
+            self.model.inertia_kg_m2
+        } else {
+            Matrix2::from_diagonal(&self.model.inertia_kg_m2.diagonal())
+        };
+        // Gravity's moment about the foot, G sin α along n (= ẑ × u / |ẑ × u|).
+        let gravity = Vector3::z().cross(&r.up) * self.model.gravity_coefficient_nm;
+        let axes = self.error_axes(r);
+        let tau_g = Vector2::new(gravity.dot(&axes[0]), gravity.dot(&axes[1]));
+        let mut tau = tau_g - j * alpha_in;
+        let mut d = Vector3::zeros();
+        if self.compensation.gyroscopic {
+            d += self.gyroscopic_torque(r);
+        }
+        if self.compensation.euler {
+            d += self.euler_torque(r);
+        }
+        tau += Vector2::new(d.dot(&r.axes[0]), d.dot(&r.axes[1]));
+        let w = r.motor_speed();
+        [self.limits.apply(tau[0], w[0]), self.limits.apply(tau[1], w[1])]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{BalanceController, BodyReading, ControlModel};
+    use crate::planar::EquationSet;
+
+    fn controller(compensation: Compensation) -> TwoAxisController {
+        TwoAxisController {
+            gains: PdGains { kp: 16.34, kd: 3.99 },
+            model: TwoAxisModel {
+                inertia_kg_m2: Matrix2::new(1.4e-4, 0.0, 0.0, 1.5e-4),
+                inertia_foot_leg_frame_kg_m2: Matrix3::from_diagonal(&Vector3::new(1.5e-4, 1.4e-4, 2e-6)),
+                gravity_coefficient_nm: 0.0327,
+                spin_inertia_kg_m2: [8.3e-8, 8.3e-8],
+            },
+            limits: MotorLimits::default(),
+            compensation,
+        }
+    }
+
+    /// A tilt about world y alone, the roll tail idle: the pitch torque is the planar law's.
+    #[test]
+    fn one_axis_is_the_planar_law() {
+        let c = controller(Compensation::ALL);
+        let planar = BalanceController::new(
+            c.gains,
+            ControlModel {
+                body_inertia_kg_m2: 1.4e-4,
+                gravity_coefficient_nm: 0.0327,
+                equations: EquationSet::Corrected,
+            },
+        );
+        for (tilt, rate) in [(0.3f64, -0.5), (-1.2, 2.0), (0.01, 0.0)] {
+            let r = TwoAxisReading {
+                up: Vector3::new(tilt.sin(), 0.0, tilt.cos()),
+                axes: [Vector3::y(), Vector3::x()],
+                omega: Vector3::new(0.0, rate, 0.0),
+                tail_spin: [0.0, 0.0],
+                leg_to_world: *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), tilt).matrix(),
+            };
+            let tau = c.torques(&r);
+            let want = planar.motor_torque(&BodyReading {
+                theta1: std::f64::consts::PI + tilt,
+                omega1: rate,
+                motor_speed: 0.0,
+            });
+            assert!((tau[0] - want).abs() < 1e-12 * want.abs().max(1e-9), "{tau:?} vs {want}");
+            assert!(tau[1].abs() < 1e-15);
+        }
+    }
+
+    /// The tilt vector is the rotation carrying ẑ onto the up axis, at any azimuth.
+    #[test]
+    fn tilt_vector_has_the_tilt_angle_and_a_horizontal_axis() {
+        for az in (0..12).map(|k| (k as f64 * 30.0).to_radians()) {
+            let alpha = 0.5f64;
+            let d = Vector3::new(az.cos(), az.sin(), 0.0);
+            let up = d * alpha.sin() + Vector3::z() * alpha.cos();
+            let r = TwoAxisReading {
+                up,
+                axes: [Vector3::y(), Vector3::x()],
+                omega: Vector3::zeros(),
+                tail_spin: [0.0; 2],
+                leg_to_world: Matrix3::identity(),
+            };
+            let v = r.tilt_vector();
+            assert!((v.norm() - alpha).abs() < 1e-12);
+            assert!(v.z.abs() < 1e-15);
+            let rotated = nalgebra::Rotation3::from_scaled_axis(v) * Vector3::z();
+            assert!((rotated - up).norm() < 1e-12);
+        }
+    }
+
+    /// The gyroscopic feed-forward is the tails' `−ω × h` on each tail's axis, and only with it.
+    #[test]
+    fn gyroscopic_term_acts_only_when_switched_on() {
+        let r = TwoAxisReading {
+            up: Vector3::z(),
+            axes: [Vector3::y(), Vector3::x()],
+            omega: Vector3::new(0.0, 0.0, 3.0), // yawing
+            tail_spin: [300.0, 0.0],
+            leg_to_world: Matrix3::identity(),
+        };
+        let with = controller(Compensation::ALL).torques(&r);
+        let without = controller(Compensation {
+            gyroscopic: false,
+            ..Compensation::ALL
+        })
+        .torques(&r);
+        // h = It·300 ŷ; −ω × h = −(3 ẑ) × (h ŷ) = 3h x̂: on the roll axis.
+        let h = 8.3e-8 * 300.0;
+        assert!((with[1] - without[1] - 3.0 * h).abs() < 1e-15);
+        assert!((with[0] - without[0]).abs() < 1e-18);
+    }
+}

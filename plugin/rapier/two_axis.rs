@@ -1,0 +1,515 @@
+//! Two AeroTails balancing pitch and roll on a point foot, in contact: the robot of
+//! `aerotail urdf --tails 2` (a pitch tail `tail_joint` about `y`, a roll tail
+//! `roll_tail_joint` about `x`, a spherical foot) standing free on a ground with friction,
+//! driven by the two-axis law of [`crate::control::two_axis`].
+//!
+//! Each step reads the leg's orientation and angular velocity (an IMU) and the tails' spins
+//! (encoders), asks the law for both torques, applies each as an ideal actuator (`+τ a` on the
+//! tail, `−τ a` on the body), applies a due push, and steps the world through
+//! [`DragInducerSet::step_world`] (drag on the four inducers solved implicitly). The law's model
+//! (`J`, `G`, each tail's `It`) is computed from the loaded bodies' true mass properties.
+
+use nalgebra::{Matrix2, Matrix3, Vector3};
+use rapier3d::prelude::*;
+
+use crate::aero::{Air, WindField};
+use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
+use crate::check::require;
+use crate::control::{
+    Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
+};
+use crate::rapier::inertia::isometry_of;
+use crate::rapier::monopod::MonopodError;
+use crate::rapier::{DragInducerSet, InducerHandle};
+use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
+
+/// The joints the two-axis robot must have: (pitch tail, roll tail).
+pub const TAIL_JOINTS: [&str; 2] = ["tail_joint", "roll_tail_joint"];
+
+/// A push on the body: an impulse delivered as a force over one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Push3 {
+    /// When, s.
+    pub time_s: f64,
+    /// Impulse, N·s, world.
+    pub impulse_n_s: [f64; 3],
+}
+
+/// A gust: the wind rises and falls as `V (1 − cos(2π (t − t0)/T)) / 2` over `T` from `t0`
+/// (the standard one-minus-cosine gust), still air otherwise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gust {
+    /// Start `t0`, s.
+    pub start_s: f64,
+    /// Duration `T`, s.
+    pub duration_s: f64,
+    /// Peak wind `V`, m/s, world.
+    pub peak_m_s: [f64; 3],
+}
+
+impl WindField for Gust {
+    fn wind_at(&self, _: Vector3<f64>, t_s: f64) -> Vector3<f64> {
+        self.uniform(t_s).unwrap_or_else(Vector3::zeros)
+    }
+
+    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+        let x = (t_s - self.start_s) / self.duration_s;
+        let k = if (0.0..=1.0).contains(&x) {
+            0.5 * (1.0 - (2.0 * std::f64::consts::PI * x).cos())
+        } else {
+            0.0
+        };
+        Some(Vector3::from(self.peak_m_s) * k)
+    }
+}
+
+/// Options of a two-axis run, with `..Default::default()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoAxisOptions {
+    /// Initial tilt from upright, degrees. Default 30.
+    pub tilt_deg: f64,
+    /// Direction the top starts tipped towards, degrees from `+x` towards `+y`. Default 0.
+    pub azimuth_deg: f64,
+    /// Time step, s. Default 1e-3.
+    pub dt_s: f64,
+    /// rapier solver iterations. Default 1.
+    pub solver_iterations: usize,
+    /// Friction of the foot and the ground. Default 1.0.
+    pub friction: f64,
+    /// PD gains, both axes. Default the reference set.
+    pub gains: PdGains,
+    /// Motor limits, both tails. Default none.
+    pub limits: MotorLimits,
+    /// What the law compensates. Default all.
+    pub compensation: Compensation,
+    /// Air. Default sea level.
+    pub air: Air,
+    /// A gust. Default none.
+    pub gust: Option<Gust>,
+    /// Pushes, in time order. Default none.
+    pub pushes: Vec<Push3>,
+    /// Tilt beyond which the robot has fallen, degrees. Default 80, or 10° past the start.
+    pub fall_tilt_deg: Option<f64>,
+}
+
+impl Default for TwoAxisOptions {
+    fn default() -> Self {
+        Self {
+            tilt_deg: 30.0,
+            azimuth_deg: 0.0,
+            dt_s: 1e-3,
+            solver_iterations: 1,
+            friction: 1.0,
+            gains: crate::reference::REFERENCE_GAINS,
+            limits: MotorLimits::default(),
+            compensation: Compensation::ALL,
+            air: Air::default(),
+            gust: None,
+            pushes: Vec::new(),
+            fall_tilt_deg: None,
+        }
+    }
+}
+
+/// One step's state (at its start) and what the step did.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct TwoAxisSample {
+    /// Time, s.
+    pub t: f64,
+    /// Tilt from upright `α`, degrees.
+    pub tilt_deg: f64,
+    /// The tilt on the pitch and roll tails' axes (`r·a`), degrees.
+    pub error_deg: [f64; 2],
+    /// Yaw of the leg about the world `z` from its start, degrees (its `x` axis's heading).
+    pub yaw_deg: f64,
+    /// Motor torques (pitch, roll), N·m.
+    pub torque_nm: [f64; 2],
+    /// Tails' absolute spins about their axes, rad/s.
+    pub tail_speed_rad_s: [f64; 2],
+    /// Motor energy so far `∫|τ ω2| dt` per tail, J.
+    pub energy_abs_j: [f64; 2],
+    /// Foot displacement from its start, m (x, y).
+    pub slip_m: [f64; 2],
+}
+
+/// A finished two-axis run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoAxisRun {
+    /// One sample per step.
+    pub samples: Vec<TwoAxisSample>,
+    /// When the robot fell, s.
+    pub fell_at_s: Option<f64>,
+}
+
+/// The two-tail robot in contact, ready to step.
+pub struct TwoAxisSim {
+    robot: LoadedRobot,
+    drag: DragInducerSet,
+    controller: TwoAxisController,
+    leg: RigidBodyHandle,
+    body: RigidBodyHandle,
+    tails: [RigidBodyHandle; 2],
+    axes_local: [Vector; 2],
+    foot_in_body: Vector,
+    foot_start: Vector,
+    heading_start: f64,
+    options: TwoAxisOptions,
+    steps: u64,
+    energy_abs: [f64; 2],
+    next_push: usize,
+    push_work: f64,
+    energy_start_j: f64,
+    energy_slack_j: f64,
+    fall_tilt_rad: f64,
+    _inducers: Vec<InducerHandle>,
+}
+
+fn v64(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+impl TwoAxisSim {
+    /// Loads the URDF text (`file` names it in errors) standing on its foot, tilted as the
+    /// options say.
+    pub fn from_urdf_str(
+        xml: &str,
+        file: &str,
+        options: TwoAxisOptions,
+    ) -> Result<Self, MonopodError> {
+        let o = &options;
+        let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
+        require("rapier.dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
+        let tilt_ok = (0.0..90.0).contains(&o.tilt_deg);
+        require("tilt_deg", o.tilt_deg, tilt_ok, "a tilt in [0, 90) degrees")?;
+        require("azimuth_deg", o.azimuth_deg, true, "a finite angle, degrees")?;
+        let f = o.friction;
+        require("rapier.friction", f, f >= 0.0, "a friction coefficient >= 0")?;
+        if o.solver_iterations == 0 || o.solver_iterations > 1000 {
+            return Err(MonopodError::Option {
+                field: "rapier.solver_iterations",
+                value: o.solver_iterations as f64,
+                expected: "1..=1000 iterations",
+            });
+        }
+        for p in &o.pushes {
+            require("pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
+            for c in p.impulse_n_s {
+                require("pushes.impulse_n_s", c, true, "a finite impulse, N s")?;
+            }
+        }
+        if let Some(g) = &o.gust {
+            require("gust.start_s", g.start_s, true, "a finite time, s")?;
+            let d = g.duration_s;
+            require("gust.duration_s", d, d > 0.0, "a duration > 0 s")?;
+            for c in g.peak_m_s {
+                require("gust.peak_m_s", c, true, "a finite wind, m/s")?;
+            }
+        }
+        if let Some(v) = o.fall_tilt_deg {
+            require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+        }
+        // Tilt the leg's axis towards the azimuth: u = (sin α cos ψ, sin α sin ψ, cos α), as
+        // R = Ry(pitch) Rx(roll) with roll = asin(−u_y), pitch = atan2(u_x, u_z).
+        let (a, psi) = (o.tilt_deg.to_radians(), o.azimuth_deg.to_radians());
+        let u = Vector3::new(a.sin() * psi.cos(), a.sin() * psi.sin(), a.cos());
+        let load = LoadOptions {
+            base: BaseMode::Contact,
+            initial_pitch_rad: u.x.atan2(u.z),
+            initial_roll_rad: (-u.y).asin(),
+            friction: o.friction,
+            ground_half_extent_m: 1.0,
+            ..Default::default()
+        };
+        let mut robot = urdf::load_str(xml, file, &load)?;
+        let structure = |message: String| MonopodError::Structure {
+            file: file.to_string(),
+            message,
+        };
+        let mut tails = [RigidBodyHandle::invalid(); 2];
+        let mut body = RigidBodyHandle::invalid();
+        for (i, name) in TAIL_JOINTS.iter().enumerate() {
+            let j = robot.joints.get(*name).ok_or_else(|| {
+                structure(format!(
+                    "no joint `{name}`: a two-axis robot has `tail_joint` (pitch) and \
+                     `roll_tail_joint` (roll); generate one with `aerotail urdf --tails 2`"
+                ))
+            })?;
+            tails[i] = j.child;
+            body = j.parent;
+        }
+        let leg = robot
+            .body(&robot.root_link.clone())
+            .ok_or_else(|| structure(format!("no body for the root link `{}`", robot.root_link)))?;
+        robot.world.integration_parameters.dt = o.dt_s as Real;
+        robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
+        let wind: Box<dyn WindField> = match o.gust {
+            Some(g) => Box::new(g),
+            None => Box::new(crate::aero::NoWind),
+        };
+        let mut drag = DragInducerSet::with_atmosphere(o.air, wind)?;
+        let mut inducers = Vec::new();
+        for ind in &robot.inducers {
+            inducers.push(drag.add(ind.body, ind.frame_local, ind.inducer)?);
+        }
+        let foot_in_body = v64_to(robot.links[&robot.root_link].pose_in_body.translation.vector);
+        let leg_pose = *robot.world.bodies[leg].position();
+        let foot_start = leg_pose * foot_in_body;
+        // The axes in the leg's frame: the joints' world axes at load, turned back.
+        let mut axes_local = [Vector::ZERO; 2];
+        for (i, &t) in tails.iter().enumerate() {
+            let joint_axis = robot.document.joints.iter().find(|j| j.name == TAIL_JOINTS[i]);
+            let axis_in_tail = joint_axis.map_or(Vector3::y(), |j| Vector3::from(j.axis).normalize());
+            let tail_rot = robot.world.bodies[t].position().rotation;
+            let world = tail_rot * v64_to(axis_in_tail);
+            axes_local[i] = leg_pose.rotation.inverse() * world;
+        }
+        let model = model_of(&robot, leg, &tails, foot_start, &leg_pose, &axes_local);
+        let fall = o.fall_tilt_deg.unwrap_or(80.0f64.max(o.tilt_deg + 10.0));
+        let x = leg_pose.rotation * Vector::X;
+        let mut sim = Self {
+            controller: TwoAxisController {
+                gains: o.gains,
+                model,
+                limits: o.limits,
+                compensation: o.compensation,
+            },
+            robot,
+            drag,
+            leg,
+            body,
+            tails,
+            axes_local,
+            foot_in_body,
+            foot_start,
+            heading_start: (x.y as f64).atan2(x.x as f64),
+            steps: 0,
+            energy_abs: [0.0; 2],
+            next_push: 0,
+            push_work: 0.0,
+            energy_start_j: 0.0,
+            energy_slack_j: 0.0,
+            fall_tilt_rad: fall.to_radians(),
+            _inducers: inducers,
+            options,
+        };
+        sim.energy_start_j = sim.mechanical_energy_j();
+        let mass: f64 = sim.robot.bodies.iter().map(|b| sim.robot.world.bodies[b.body].mass() as f64).sum();
+        sim.energy_slack_j = mass * 9.81 * 0.5 + 1e-12;
+        Ok(sim)
+    }
+
+    /// Reads the file and loads it (see [`Self::from_urdf_str`]).
+    pub fn from_urdf_file(
+        path: &std::path::Path,
+        options: TwoAxisOptions,
+    ) -> Result<Self, MonopodError> {
+        let xml = std::fs::read_to_string(path).map_err(|source| {
+            MonopodError::Urdf(Box::new(urdf::UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            }))
+        })?;
+        Self::from_urdf_str(&xml, &path.display().to_string(), options)
+    }
+
+    /// The law (its model and compensations).
+    pub fn controller(&self) -> &TwoAxisController {
+        &self.controller
+    }
+
+    /// The loaded robot.
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
+    }
+
+    /// Kinetic plus gravitational energy of every dynamic body, J.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let w = &self.robot.world;
+        w.bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| {
+                b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, w.gravity) as f64
+            })
+            .sum()
+    }
+
+    fn reading(&self) -> TwoAxisReading {
+        let b = &self.robot.world.bodies;
+        let leg = &b[self.leg];
+        let rot = leg.position().rotation;
+        let axes = self.axes_local.map(|a| v64(rot * a));
+        TwoAxisReading {
+            up: v64(rot * Vector::Z),
+            axes,
+            omega: v64(leg.angvel()),
+            tail_spin: [0, 1].map(|i| v64(b[self.tails[i]].angvel()).dot(&axes[i])),
+            leg_to_world: *isometry_of(leg.position()).rotation.to_rotation_matrix().matrix(),
+        }
+    }
+
+    /// One step; returns the sample of the state at its start.
+    pub fn step(&mut self) -> Result<TwoAxisSample, MonopodError> {
+        let dt = self.options.dt_s;
+        let t = self.steps as f64 * dt;
+        let r = self.reading();
+        let tau = self.controller.torques(&r);
+        let (e, _) = self.controller.errors(&r);
+        let w2 = r.motor_speed();
+        let push = match self.options.pushes.get(self.next_push) {
+            Some(p) if p.time_s <= t + 0.5 * dt => {
+                self.next_push += 1;
+                Vector3::from(p.impulse_n_s) / dt
+            }
+            _ => Vector3::zeros(),
+        };
+        {
+            let bodies = &mut self.robot.world.bodies;
+            let mut on_body = Vector::ZERO;
+            for i in 0..2 {
+                let a = r.axes[i];
+                let torque = Vector::new(a.x as Real, a.y as Real, a.z as Real) * tau[i] as Real;
+                let tail = &mut bodies[self.tails[i]];
+                tail.reset_torques(true);
+                tail.add_torque(torque, true);
+                on_body -= torque;
+            }
+            let body = &mut bodies[self.body];
+            body.reset_torques(true);
+            body.add_torque(on_body, true);
+            body.reset_forces(true);
+            body.add_force(Vector::new(push.x as Real, push.y as Real, push.z as Real), true);
+        }
+        let v_before = v64(self.robot.world.bodies[self.body].linvel());
+        self.drag.step_world(&mut self.robot.world)?;
+        if push != Vector3::zeros() {
+            let v_after = v64(self.robot.world.bodies[self.body].linvel());
+            self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
+        }
+        let leg = &self.robot.world.bodies[self.leg];
+        let foot = leg.position() * self.foot_in_body - self.foot_start;
+        let x = r_heading(leg.position().rotation);
+        let mut yaw = x - self.heading_start;
+        yaw = (yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+            - std::f64::consts::PI;
+        let sample = TwoAxisSample {
+            t,
+            tilt_deg: r.up.z.clamp(-1.0, 1.0).acos().to_degrees(),
+            error_deg: [e[0].to_degrees(), e[1].to_degrees()],
+            yaw_deg: yaw.to_degrees(),
+            torque_nm: tau,
+            tail_speed_rad_s: r.tail_spin,
+            energy_abs_j: self.energy_abs,
+            slip_m: [foot.x as f64, foot.y as f64],
+        };
+        let w2_end = self.reading().motor_speed();
+        for i in 0..2 {
+            self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
+        }
+        self.steps += 1;
+        Ok(sample)
+    }
+
+    /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
+    /// gain beyond what the motors and pushes supplied, is an error naming the step.
+    pub fn run(mut self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
+        let d = duration_s;
+        require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
+        let steps = (d / self.options.dt_s).round();
+        if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
+            return Err(MonopodError::TooManySteps {
+                steps,
+                duration_s: d,
+                dt_s: self.options.dt_s,
+            });
+        }
+        let steps = steps as usize;
+        let mut samples = Vec::with_capacity(initial_capacity(steps));
+        let mut fell_at_s = None;
+        for _ in 0..steps {
+            let s = self.step()?;
+            let finite = s.tilt_deg.is_finite()
+                && s.torque_nm.iter().chain(&s.tail_speed_rad_s).all(|x| x.is_finite());
+            let gain = self.mechanical_energy_j() - self.energy_start_j;
+            let supplied = self.energy_abs.iter().sum::<f64>() + self.push_work;
+            let in_still_air = self.options.gust.is_none();
+            if !finite || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j)) {
+                return Err(MonopodError::Structure {
+                    file: "two-axis run".into(),
+                    message: format!(
+                        "blew up at step {} (t = {:.4} s): {}; use a smaller rapier.dt_s",
+                        self.steps,
+                        s.t,
+                        if finite {
+                            format!("energy rose {gain:.3e} J, the motors supplied {supplied:.3e} J")
+                        } else {
+                            "the state went non-finite".into()
+                        }
+                    ),
+                });
+            }
+            let fell = s.tilt_deg.to_radians() > self.fall_tilt_rad;
+            samples.push(s);
+            if fell {
+                fell_at_s = Some(s.t);
+                break;
+            }
+        }
+        Ok(TwoAxisRun { samples, fell_at_s })
+    }
+}
+
+fn v64_to(v: Vector3<f64>) -> Vector {
+    Vector::new(v.x as Real, v.y as Real, v.z as Real)
+}
+
+/// The heading of a rotation's `x` axis in the world's x–y plane, rad.
+fn r_heading(rot: Rotation) -> f64 {
+    let x = rot * Vector::X;
+    (x.y as f64).atan2(x.x as f64)
+}
+
+/// `J` on the two tail axes about the foot, `G = g Σ m h` and each tail's `It`, from the bodies'
+/// true mass properties: the non-tail bodies whole, the tails as point masses at their centres
+/// (their own inertia is their spin, `It`).
+fn model_of(
+    robot: &LoadedRobot,
+    leg: RigidBodyHandle,
+    tails: &[RigidBodyHandle; 2],
+    foot: Vector,
+    leg_pose: &Pose,
+    axes_local: &[Vector; 2],
+) -> TwoAxisModel {
+    let foot = v64(foot);
+    let up = v64(leg_pose.rotation * Vector::Z);
+    let axes = axes_local.map(|a| v64(leg_pose.rotation * a));
+    let mut j = Matrix3::zeros();
+    let mut g = 0.0;
+    let mut spin = [0.0; 2];
+    for b in &robot.bodies {
+        let rb = &robot.world.bodies[b.body];
+        let Some(mp) = robot.masses.get(b.body) else {
+            continue;
+        };
+        let (com, inertia) = mp.world(&isometry_of(rb.position()));
+        let d = com - foot;
+        let m = mp.mass_kg;
+        j += Matrix3::identity() * (m * d.norm_squared()) - d * d.transpose() * m;
+        if let Some(i) = tails.iter().position(|&t| t == b.body) {
+            spin[i] = axes[i].dot(&(inertia * axes[i]));
+        } else {
+            j += inertia;
+        }
+        g += 9.81 * m * d.dot(&up);
+    }
+    let _ = leg;
+    let block = Matrix2::from_fn(|r, c| axes[r].dot(&(j * axes[c])));
+    let rot = *isometry_of(leg_pose).rotation.to_rotation_matrix().matrix();
+    TwoAxisModel {
+        inertia_kg_m2: block,
+        inertia_foot_leg_frame_kg_m2: rot.transpose() * j * rot,
+        gravity_coefficient_nm: g,
+        spin_inertia_kg_m2: spin,
+    }
+}
