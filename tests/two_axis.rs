@@ -1,13 +1,176 @@
-use aerotail::experiments::two_axis;
+//! Two AeroTails balancing pitch and roll on a point foot, in 3D contact
+//! (`aerotail::rapier::two_axis`, `aerotail::experiments::two_axis`).
+
+use aerotail::control::Compensation;
+use aerotail::experiments::two_axis::{twin_of, two_tail_spec, RunRow, TWO_TAIL_URDF};
+use aerotail::rapier::monopod::MonopodError;
+use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
+
+const FILE: &str = "urdf/monopod_aerotail_2tails.urdf";
+
+fn run(options: TwoAxisOptions, duration_s: f64) -> (RunRow, TwoAxisRun) {
+    let sim = TwoAxisSim::from_urdf_str(TWO_TAIL_URDF, FILE, options.clone()).unwrap();
+    let r = sim.run(duration_s).unwrap();
+    let row = aerotail::experiments::two_axis::row_of("test", "tilt", &options, &r);
+    (row, r)
+}
+
+/// From 30° in every direction the full law balances within ±1° in under 2 s, and neither tail
+/// needs more torque than one tail does for the same tilt along its own axis.
 #[test]
-fn explore() {
-    let t = std::time::Instant::now();
-    let (s, _) = two_axis::run(30.0, 4.0, 60.0).unwrap();
-    println!("took {:?}", t.elapsed());
-    for r in s.runs.iter() {
-        println!("{:17} {:6} az {:5} bal {} fell {:?} settle {:?} fin {:.3} max {:.1} tau [{:.4} {:.4}] w [{:.0} {:.0}] E [{:.3} {:.3}] slip {:.3} yaw {:.2} maxyaw {:.2}",
-            r.variant, r.scenario, r.azimuth_deg, r.balanced, r.fell_at_s, r.settle_time_s, r.final_tilt_deg, r.max_tilt_deg,
-            r.peak_torque_nm[0], r.peak_torque_nm[1], r.peak_tail_speed_rad_s[0], r.peak_tail_speed_rad_s[1], r.energy_abs_j[0], r.energy_abs_j[1], r.max_slip_mm, r.final_yaw_deg, r.max_yaw_deg);
+fn every_azimuth_balances_from_30_degrees() {
+    let (on_axis, _) = run(TwoAxisOptions::default(), 4.0);
+    for k in 0..12 {
+        let az = 30.0 * k as f64;
+        let (r, _) = run(
+            TwoAxisOptions {
+                azimuth_deg: az,
+                ..Default::default()
+            },
+            4.0,
+        );
+        assert!(r.balanced, "azimuth {az}: {r:?}");
+        assert!(r.settle_time_s.unwrap() < 2.0, "azimuth {az}: {r:?}");
+        for tail in 0..2 {
+            assert!(
+                r.peak_torque_nm[tail] <= on_axis.peak_torque_nm[0] * 1.001,
+                "azimuth {az}: {r:?}"
+            );
+        }
+        assert!(
+            r.max_slip_mm < 2.0,
+            "the ball foot rolls, it does not slide: {r:?}"
+        );
     }
-    for t in &s.twins { println!("{t:?}"); }
+}
+
+/// A tilt along one tail's axis never moves the other axis (the law and the robot are
+/// symmetric), and the pitch axis alone is its planar twin: same peak torque and tail speed
+/// within 1 %, θ1 within 0.5° RMS.
+#[test]
+fn one_axis_alone_is_its_planar_twin() {
+    let t = twin_of(&two_tail_spec(None), 0, 30.0, 4.0).unwrap();
+    assert!(t.rms_diff_deg < 0.5, "{t:?}");
+    assert!(
+        (t.peak_torque_nm[0] / t.peak_torque_nm[1] - 1.0).abs() < 0.01,
+        "{t:?}"
+    );
+    assert!(
+        (t.peak_tail_speed_rad_s[0] / t.peak_tail_speed_rad_s[1] - 1.0).abs() < 0.01,
+        "{t:?}"
+    );
+    assert!(t.other_axis_max_deg < 0.01, "{t:?}");
+    let roll = twin_of(&two_tail_spec(None), 1, 30.0, 4.0).unwrap();
+    assert!(roll.other_axis_max_deg < 0.05, "{roll:?}");
+    assert!(
+        (roll.peak_torque_nm[0] / roll.peak_torque_nm[1] - 1.0).abs() < 0.01,
+        "{roll:?}"
+    );
+}
+
+/// The roll axis departs from its twin because its tail rides on a mast, where the body's own
+/// motion adds airspeed: the departure grows with the mast's height.
+#[test]
+fn the_roll_departure_grows_with_the_roll_tail_height() {
+    let rms: Vec<f64> = [0.1, 0.2, 0.3]
+        .map(|h| {
+            twin_of(&two_tail_spec(Some(h)), 1, 30.0, 3.0)
+                .unwrap()
+                .rms_diff_deg
+        })
+        .to_vec();
+    assert!(rms[0] < rms[1] && rms[1] < rms[2], "{rms:?}");
+}
+
+/// Measured: the body's own Euler term is what a diagonal tilt needs once the robot yaws;
+/// without it the 30° azimuth does not settle, with it it does.
+#[test]
+fn the_euler_term_settles_a_diagonal_tilt() {
+    let o = |c| TwoAxisOptions {
+        azimuth_deg: 30.0,
+        compensation: c,
+        ..Default::default()
+    };
+    let (with, _) = run(o(Compensation::ALL), 4.0);
+    let (without, _) = run(
+        o(Compensation {
+            euler: false,
+            ..Compensation::ALL
+        }),
+        4.0,
+    );
+    assert!(with.balanced, "{with:?}");
+    assert!(!without.balanced, "{without:?}");
+}
+
+/// In still air with the motors off, nothing adds energy: the robot falls, and its kinetic
+/// plus potential energy never rises above the start.
+#[test]
+fn a_passive_robot_never_gains_energy() {
+    let mut sim = TwoAxisSim::from_urdf_str(
+        TWO_TAIL_URDF,
+        FILE,
+        TwoAxisOptions {
+            tilt_deg: 10.0,
+            azimuth_deg: 45.0,
+            gains: aerotail::control::PdGains { kp: 0.0, kd: 0.0 },
+            limits: aerotail::control::MotorLimits {
+                max_torque_nm: Some(0.0),
+                max_speed_rad_s: None,
+            },
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let e0 = sim.mechanical_energy_j();
+    for _ in 0..600 {
+        sim.step().unwrap();
+        assert!(
+            sim.mechanical_energy_j() <= e0 + 1e-6,
+            "{} > {e0}",
+            sim.mechanical_energy_j()
+        );
+    }
+}
+
+#[test]
+fn bad_input_names_the_key_or_the_joint() {
+    let one_tail = include_str!("../urdf/monopod_aerotail.urdf");
+    let err = TwoAxisSim::from_urdf_str(one_tail, "one.urdf", TwoAxisOptions::default())
+        .err()
+        .unwrap();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("one.urdf") && msg.contains("roll_tail_joint"),
+        "{msg}"
+    );
+    for (field, o) in [
+        (
+            "tilt_deg",
+            TwoAxisOptions {
+                tilt_deg: 95.0,
+                ..Default::default()
+            },
+        ),
+        (
+            "azimuth_deg",
+            TwoAxisOptions {
+                azimuth_deg: f64::NAN,
+                ..Default::default()
+            },
+        ),
+        (
+            "rapier.dt_s",
+            TwoAxisOptions {
+                dt_s: 0.0,
+                ..Default::default()
+            },
+        ),
+    ] {
+        match TwoAxisSim::from_urdf_str(TWO_TAIL_URDF, FILE, o) {
+            Err(MonopodError::Option { field: f, .. }) => assert_eq!(f, field),
+            Err(e) => panic!("{field}: {e}"),
+            Ok(_) => panic!("{field} accepted"),
+        }
+    }
 }

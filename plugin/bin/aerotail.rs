@@ -28,6 +28,22 @@ enum Command {
         #[arg(long, value_enum, default_value_t = ParamSet::Reference)]
         set: ParamSet,
     },
+    /// Two AeroTails balancing pitch and roll on a point foot in 3D contact: the azimuth sweep
+    /// with and without each compensation, pushes, side gusts, each axis against its planar twin.
+    TwoAxis {
+        /// Output directory.
+        #[arg(long, default_value = "out/two_axis")]
+        out: PathBuf,
+        /// Initial tilt of the azimuth sweep, degrees.
+        #[arg(long, default_value_t = 30.0)]
+        tilt_deg: f64,
+        /// Duration of each tilt run, s.
+        #[arg(long, default_value_t = 4.0)]
+        duration_s: f64,
+        /// Duration of the random-push runs, s.
+        #[arg(long, default_value_t = 60.0)]
+        pushes_s: f64,
+    },
     /// Run one scene file and write its trajectory CSV.
     Run {
         /// The scene (TOML).
@@ -265,6 +281,12 @@ fn real_main() -> Result<()> {
             }
             Ok(())
         }
+        Some(Command::TwoAxis {
+            out,
+            tilt_deg,
+            duration_s,
+            pushes_s,
+        }) => two_axis(&out, tilt_deg, duration_s, pushes_s),
         Some(Command::Paper { out, set }) => {
             let (primary, other) = run_sets(set)?;
             report::write_paper(&out, &primary, &other)
@@ -347,7 +369,19 @@ fn main_job() -> Result<()> {
     report::write_three_d(&out.join("rapier"), &three_d)?;
     println!("\nThe example test in 3D (rapier) against the planar model (out/rapier)");
     print!("{}", report::three_d_table(&three_d.summary));
+    two_axis(&out.join("two_axis"), 30.0, 4.0, 60.0)?;
     println!("done in {:.2} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn two_axis(out: &std::path::Path, tilt_deg: f64, duration_s: f64, pushes_s: f64) -> Result<()> {
+    let (summary, runs) = aerotail::experiments::two_axis::run(tilt_deg, duration_s, pushes_s)?;
+    report::write_two_axis(out, &summary, &runs)?;
+    println!(
+        "\nTwo AeroTails on a point foot, 3D contact, from {tilt_deg}° at 12 azimuths ({})",
+        out.display()
+    );
+    print!("{}", report::two_axis_table(&summary));
     Ok(())
 }
 

@@ -14,10 +14,9 @@
 //! Nothing here knows an engine: the caller passes the body's angle and rate (from the planar
 //! state, or from an IMU-like reading of a rapier body) and the model constants.
 
-
 pub mod two_axis;
-pub use two_axis::{Compensation, TwoAxisController, TwoAxisModel, TwoAxisReading};
 use crate::planar::{EquationSet, RobotParams};
+pub use two_axis::{Compensation, TwoAxisController, TwoAxisModel, TwoAxisReading};
 
 /// PD gains.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

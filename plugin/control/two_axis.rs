@@ -198,7 +198,10 @@ impl TwoAxisController {
         }
         tau += Vector2::new(d.dot(&r.axes[0]), d.dot(&r.axes[1]));
         let w = r.motor_speed();
-        [self.limits.apply(tau[0], w[0]), self.limits.apply(tau[1], w[1])]
+        [
+            self.limits.apply(tau[0], w[0]),
+            self.limits.apply(tau[1], w[1]),
+        ]
     }
 }
 
@@ -210,10 +213,15 @@ mod tests {
 
     fn controller(compensation: Compensation) -> TwoAxisController {
         TwoAxisController {
-            gains: PdGains { kp: 16.34, kd: 3.99 },
+            gains: PdGains {
+                kp: 16.34,
+                kd: 3.99,
+            },
             model: TwoAxisModel {
                 inertia_kg_m2: Matrix2::new(1.4e-4, 0.0, 0.0, 1.5e-4),
-                inertia_foot_leg_frame_kg_m2: Matrix3::from_diagonal(&Vector3::new(1.5e-4, 1.4e-4, 2e-6)),
+                inertia_foot_leg_frame_kg_m2: Matrix3::from_diagonal(&Vector3::new(
+                    1.5e-4, 1.4e-4, 2e-6,
+                )),
                 gravity_coefficient_nm: 0.0327,
                 spin_inertia_kg_m2: [8.3e-8, 8.3e-8],
             },
@@ -240,7 +248,8 @@ mod tests {
                 axes: [Vector3::y(), Vector3::x()],
                 omega: Vector3::new(0.0, rate, 0.0),
                 tail_spin: [0.0, 0.0],
-                leg_to_world: *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), tilt).matrix(),
+                leg_to_world: *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), tilt)
+                    .matrix(),
             };
             let tau = c.torques(&r);
             let want = planar.motor_torque(&BodyReading {
@@ -248,7 +257,10 @@ mod tests {
                 omega1: rate,
                 motor_speed: 0.0,
             });
-            assert!((tau[0] - want).abs() < 1e-12 * want.abs().max(1e-9), "{tau:?} vs {want}");
+            assert!(
+                (tau[0] - want).abs() < 1e-12 * want.abs().max(1e-9),
+                "{tau:?} vs {want}"
+            );
             assert!(tau[1].abs() < 1e-15);
         }
     }

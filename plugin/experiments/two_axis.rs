@@ -50,10 +50,10 @@ pub const VARIANTS: [(&str, Compensation); 6] = [
     ("none", Compensation::NONE),
 ];
 
-/// Each random push, N·s: 0.05 m/s on the 21 g robot.
-pub const PUSH_IMPULSE_N_S: f64 = 1e-3;
-/// The side gust's peak wind along `+y`, m/s (a one-minus-cosine gust of 1 s from t = 1 s).
-pub const GUST_PEAK_M_S: f64 = 8.0;
+/// The random pushes' impulses, N·s (0.024 and 0.047 m/s on the 21 g robot).
+pub const PUSH_IMPULSES_N_S: [f64; 2] = [5e-4, 1e-3];
+/// The side gusts' peak winds along `+y`, m/s (one-minus-cosine gusts of 1 s from t = 1 s).
+pub const GUST_PEAKS_M_S: [f64; 4] = [1.0, 2.0, 3.0, 4.0];
 
 /// Settled: the tilt stays within this band, degrees (the paper's ±1°).
 pub const SETTLE_DEG: f64 = 1.0;
@@ -96,6 +96,11 @@ pub struct RunRow {
     pub error: Option<String>,
 }
 
+/// The row of a finished run (what [`run`] records for each).
+pub fn row_of(variant: &str, scenario: &str, o: &TwoAxisOptions, run: &TwoAxisRun) -> RunRow {
+    RunRow::of(variant, scenario, o, run)
+}
+
 impl RunRow {
     fn of(variant: &str, scenario: &str, o: &TwoAxisOptions, run: &TwoAxisRun) -> Self {
         let s = &run.samples;
@@ -105,6 +110,7 @@ impl RunRow {
         };
         let outside = s.iter().rposition(|x| x.tilt_deg > SETTLE_DEG);
         let settle_time_s = match outside {
+            None if s.is_empty() => None,
             None => Some(0.0),
             Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
             Some(_) => None,
@@ -136,6 +142,8 @@ impl RunRow {
 pub struct TwinRow {
     /// `pitch` or `roll`.
     pub axis: String,
+    /// The roll tail's axle above the body, m.
+    pub roll_tail_height_m: f64,
     /// Initial tilt, degrees.
     pub tilt_deg: f64,
     /// RMS of (3D error on the axis − planar `θ1 − π`) over the run, degrees.
@@ -179,18 +187,39 @@ fn sim(o: TwoAxisOptions) -> Result<TwoAxisSim, MonopodError> {
 
 /// One axis of the robot in `xml` (a two-tail URDF) tilted alone by `tilt_deg`, against its
 /// planar twin ([`planar_twin`]).
-pub fn twin_of(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<TwinRow, MonopodError> {
-    twin_in(xml, axis, tilt_deg, duration_s)
+pub fn twin_of(
+    spec: &MonopodSpec,
+    axis: usize,
+    tilt_deg: f64,
+    duration_s: f64,
+) -> Result<TwinRow, MonopodError> {
+    let xml = spec.to_urdf_string()?;
+    let mut row = twin_in(&xml, axis, tilt_deg, duration_s)?;
+    row.roll_tail_height_m = spec.roll_tail_height();
+    Ok(row)
+}
+
+/// The two-tail reference robot with its roll tail `height_m` above the body.
+pub fn two_tail_spec(height_m: Option<f64>) -> MonopodSpec {
+    MonopodSpec {
+        tails: 2,
+        roll_tail_height_m: height_m,
+        ..MonopodSpec::reference(MonopodTail::Aerotail)
+    }
 }
 
 /// Random pushes every 2 s from `t = 1 s`, each of `impulse_n_s` from a direction drawn from
 /// `seed` (a fixed generator: the same pushes on every machine).
 pub fn random_pushes(duration_s: f64, impulse_n_s: f64, seed: u64) -> Vec<Push3> {
-    let mut x = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut x = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut pushes = Vec::new();
     let mut t = 1.0;
     while t < duration_s - 1.0 {
-        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let az = (x >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU;
         pushes.push(Push3 {
             time_s: t,
@@ -216,7 +245,12 @@ pub fn planar_twin(j_axis: f64, g: f64) -> Option<RobotParams> {
     })
 }
 
-fn twin_in(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<TwinRow, MonopodError> {
+fn twin_in(
+    xml: &str,
+    axis: usize,
+    tilt_deg: f64,
+    duration_s: f64,
+) -> Result<TwinRow, MonopodError> {
     // Azimuth 0 tips the top towards +x: a pitch about +y. Azimuth 90 towards +y: a roll about −x.
     let o = TwoAxisOptions {
         tilt_deg,
@@ -227,12 +261,13 @@ fn twin_in(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<Twi
     let m = s.controller().model;
     let gains = s.controller().gains;
     let run = s.run(duration_s)?;
-    let params = planar_twin(m.inertia_kg_m2[(axis, axis)], m.gravity_coefficient_nm).ok_or_else(
-        || MonopodError::Structure {
-            file: "urdf/monopod_aerotail_2tails.urdf".into(),
-            message: "no planar twin has this J and G".into(),
-        },
-    )?;
+    let params =
+        planar_twin(m.inertia_kg_m2[(axis, axis)], m.gravity_coefficient_nm).ok_or_else(|| {
+            MonopodError::Structure {
+                file: "urdf/monopod_aerotail_2tails.urdf".into(),
+                message: "no planar twin has this J and G".into(),
+            }
+        })?;
     let model = PlanarModel::new(params).map_err(|e| MonopodError::Structure {
         file: "planar twin".into(),
         message: e.to_string(),
@@ -278,6 +313,7 @@ fn twin_in(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<Twi
     let last = run.samples.last().copied().unwrap_or_default();
     Ok(TwinRow {
         axis: ["pitch", "roll"][axis].into(),
+        roll_tail_height_m: f64::NAN,
         tilt_deg,
         rms_diff_deg: rms,
         peak_torque_nm: [
@@ -300,7 +336,11 @@ fn twin_in(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<Twi
 /// Runs the whole study: the azimuth sweep (0–330° in 30° steps at `tilt_deg`) for every
 /// variant, `pushes_s` of random pushes and a side gust (full law, upright start), and both
 /// planar twins. Runs go in parallel; the result does not depend on the thread count.
-pub fn run(tilt_deg: f64, duration_s: f64, pushes_s: f64) -> Result<(TwoAxisSummary, TwoAxisRuns), MonopodError> {
+pub fn run(
+    tilt_deg: f64,
+    duration_s: f64,
+    pushes_s: f64,
+) -> Result<(TwoAxisSummary, TwoAxisRuns), MonopodError> {
     let mut jobs: Vec<(String, String, TwoAxisOptions, f64)> = Vec::new();
     for (name, c) in VARIANTS {
         for k in 0..12 {
@@ -317,30 +357,49 @@ pub fn run(tilt_deg: f64, duration_s: f64, pushes_s: f64) -> Result<(TwoAxisSumm
             ));
         }
     }
-    jobs.push((
-        "all".into(),
-        "pushes".into(),
-        TwoAxisOptions {
-            tilt_deg: 0.0,
-            pushes: random_pushes(pushes_s, PUSH_IMPULSE_N_S, 7),
-            ..Default::default()
-        },
-        pushes_s,
-    ));
-    jobs.push((
-        "all".into(),
-        "gust".into(),
-        TwoAxisOptions {
-            tilt_deg: 0.0,
-            gust: Some(Gust {
-                start_s: 1.0,
-                duration_s: 1.0,
-                peak_m_s: [0.0, GUST_PEAK_M_S, 0.0],
-            }),
-            ..Default::default()
-        },
-        duration_s.max(4.0),
-    ));
+    // Further than 30°, as far as the torque allows, full law: along an axis and diagonally.
+    for tilt in [45.0, 60.0, 75.0] {
+        for az in [0.0, 45.0] {
+            jobs.push((
+                "all".into(),
+                "large-tilt".into(),
+                TwoAxisOptions {
+                    tilt_deg: tilt,
+                    azimuth_deg: az,
+                    ..Default::default()
+                },
+                duration_s,
+            ));
+        }
+    }
+    for impulse in PUSH_IMPULSES_N_S {
+        jobs.push((
+            "all".into(),
+            format!("pushes-{:.1}mNs", impulse * 1e3),
+            TwoAxisOptions {
+                tilt_deg: 0.0,
+                pushes: random_pushes(pushes_s, impulse, 7),
+                ..Default::default()
+            },
+            pushes_s,
+        ));
+    }
+    for peak in GUST_PEAKS_M_S {
+        jobs.push((
+            "all".into(),
+            format!("gust-{peak}m/s"),
+            TwoAxisOptions {
+                tilt_deg: 0.0,
+                gust: Some(Gust {
+                    start_s: 1.0,
+                    duration_s: 1.0,
+                    peak_m_s: [0.0, peak, 0.0],
+                }),
+                ..Default::default()
+            },
+            duration_s.max(4.0),
+        ));
+    }
     let runs: Vec<(RunRow, TwoAxisRun)> = jobs
         .par_iter()
         .map(|(variant, scenario, o, d)| {
@@ -359,9 +418,18 @@ pub fn run(tilt_deg: f64, duration_s: f64, pushes_s: f64) -> Result<(TwoAxisSumm
             })
         })
         .collect::<Result<_, MonopodError>>()?;
-    let twins = [0, 1]
+    // Each axis against its planar twin; the roll axis also with its tail lower and higher,
+    // which shows where the roll axis's difference comes from.
+    let twin_jobs = [
+        (0, None),
+        (1, None),
+        (1, Some(0.1)),
+        (1, Some(0.2)),
+        (1, Some(0.3)),
+    ];
+    let twins = twin_jobs
         .par_iter()
-        .map(|&a| twin_in(TWO_TAIL_URDF, a, tilt_deg, duration_s))
+        .map(|&(a, h)| twin_of(&two_tail_spec(h), a, tilt_deg, duration_s))
         .collect::<Result<Vec<_>, _>>()?;
     let m = sim(TwoAxisOptions::default())?.controller().model;
     let j = m.inertia_kg_m2;

@@ -117,12 +117,12 @@ pub mod monopod;
 mod multibody;
 mod solve;
 pub mod standalone;
-pub mod two_axis;
 mod telemetry;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod tests_tail;
+pub mod two_axis;
 
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,

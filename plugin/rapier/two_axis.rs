@@ -120,6 +120,9 @@ pub struct TwoAxisSample {
     pub tilt_deg: f64,
     /// The tilt on the pitch and roll tails' axes (`r·a`), degrees.
     pub error_deg: [f64; 2],
+    /// Where the top leans, seen from above: the tilt times the horizontal direction from the
+    /// foot to the top (world `x`, `y`), degrees.
+    pub lean_deg: [f64; 2],
     /// Yaw of the leg about the world `z` from its start, degrees (its `x` axis's heading).
     pub yaw_deg: f64,
     /// Motor torques (pitch, roll), N·m.
@@ -181,9 +184,19 @@ impl TwoAxisSim {
         require("rapier.dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
         let tilt_ok = (0.0..90.0).contains(&o.tilt_deg);
         require("tilt_deg", o.tilt_deg, tilt_ok, "a tilt in [0, 90) degrees")?;
-        require("azimuth_deg", o.azimuth_deg, true, "a finite angle, degrees")?;
+        require(
+            "azimuth_deg",
+            o.azimuth_deg,
+            true,
+            "a finite angle, degrees",
+        )?;
         let f = o.friction;
-        require("rapier.friction", f, f >= 0.0, "a friction coefficient >= 0")?;
+        require(
+            "rapier.friction",
+            f,
+            f >= 0.0,
+            "a friction coefficient >= 0",
+        )?;
         if o.solver_iterations == 0 || o.solver_iterations > 1000 {
             return Err(MonopodError::Option {
                 field: "rapier.solver_iterations",
@@ -251,14 +264,24 @@ impl TwoAxisSim {
         for ind in &robot.inducers {
             inducers.push(drag.add(ind.body, ind.frame_local, ind.inducer)?);
         }
-        let foot_in_body = v64_to(robot.links[&robot.root_link].pose_in_body.translation.vector);
+        let foot_in_body = v64_to(
+            robot.links[&robot.root_link]
+                .pose_in_body
+                .translation
+                .vector,
+        );
         let leg_pose = *robot.world.bodies[leg].position();
         let foot_start = leg_pose * foot_in_body;
         // The axes in the leg's frame: the joints' world axes at load, turned back.
         let mut axes_local = [Vector::ZERO; 2];
         for (i, &t) in tails.iter().enumerate() {
-            let joint_axis = robot.document.joints.iter().find(|j| j.name == TAIL_JOINTS[i]);
-            let axis_in_tail = joint_axis.map_or(Vector3::y(), |j| Vector3::from(j.axis).normalize());
+            let joint_axis = robot
+                .document
+                .joints
+                .iter()
+                .find(|j| j.name == TAIL_JOINTS[i]);
+            let axis_in_tail =
+                joint_axis.map_or(Vector3::y(), |j| Vector3::from(j.axis).normalize());
             let tail_rot = robot.world.bodies[t].position().rotation;
             let world = tail_rot * v64_to(axis_in_tail);
             axes_local[i] = leg_pose.rotation.inverse() * world;
@@ -293,7 +316,12 @@ impl TwoAxisSim {
             options,
         };
         sim.energy_start_j = sim.mechanical_energy_j();
-        let mass: f64 = sim.robot.bodies.iter().map(|b| sim.robot.world.bodies[b.body].mass() as f64).sum();
+        let mass: f64 = sim
+            .robot
+            .bodies
+            .iter()
+            .map(|b| sim.robot.world.bodies[b.body].mass() as f64)
+            .sum();
         sim.energy_slack_j = mass * 9.81 * 0.5 + 1e-12;
         Ok(sim)
     }
@@ -345,7 +373,10 @@ impl TwoAxisSim {
             axes,
             omega: v64(leg.angvel()),
             tail_spin: [0, 1].map(|i| v64(b[self.tails[i]].angvel()).dot(&axes[i])),
-            leg_to_world: *isometry_of(leg.position()).rotation.to_rotation_matrix().matrix(),
+            leg_to_world: *isometry_of(leg.position())
+                .rotation
+                .to_rotation_matrix()
+                .matrix(),
         }
     }
 
@@ -379,7 +410,10 @@ impl TwoAxisSim {
             body.reset_torques(true);
             body.add_torque(on_body, true);
             body.reset_forces(true);
-            body.add_force(Vector::new(push.x as Real, push.y as Real, push.z as Real), true);
+            body.add_force(
+                Vector::new(push.x as Real, push.y as Real, push.z as Real),
+                true,
+            );
         }
         let v_before = v64(self.robot.world.bodies[self.body].linvel());
         self.drag.step_world(&mut self.robot.world)?;
@@ -393,9 +427,17 @@ impl TwoAxisSim {
         let mut yaw = x - self.heading_start;
         yaw = (yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
             - std::f64::consts::PI;
+        let tilt_deg = r.up.z.clamp(-1.0, 1.0).acos().to_degrees();
+        let h = r.up.x.hypot(r.up.y);
+        let lean_deg = if h > 0.0 {
+            [tilt_deg * r.up.x / h, tilt_deg * r.up.y / h]
+        } else {
+            [0.0; 2]
+        };
         let sample = TwoAxisSample {
             t,
-            tilt_deg: r.up.z.clamp(-1.0, 1.0).acos().to_degrees(),
+            tilt_deg,
+            lean_deg,
             error_deg: [e[0].to_degrees(), e[1].to_degrees()],
             yaw_deg: yaw.to_degrees(),
             torque_nm: tau,
@@ -430,11 +472,16 @@ impl TwoAxisSim {
         for _ in 0..steps {
             let s = self.step()?;
             let finite = s.tilt_deg.is_finite()
-                && s.torque_nm.iter().chain(&s.tail_speed_rad_s).all(|x| x.is_finite());
+                && s.torque_nm
+                    .iter()
+                    .chain(&s.tail_speed_rad_s)
+                    .all(|x| x.is_finite());
             let gain = self.mechanical_energy_j() - self.energy_start_j;
             let supplied = self.energy_abs.iter().sum::<f64>() + self.push_work;
             let in_still_air = self.options.gust.is_none();
-            if !finite || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j)) {
+            if !finite
+                || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j))
+            {
                 return Err(MonopodError::Structure {
                     file: "two-axis run".into(),
                     message: format!(
@@ -442,7 +489,9 @@ impl TwoAxisSim {
                         self.steps,
                         s.t,
                         if finite {
-                            format!("energy rose {gain:.3e} J, the motors supplied {supplied:.3e} J")
+                            format!(
+                                "energy rose {gain:.3e} J, the motors supplied {supplied:.3e} J"
+                            )
                         } else {
                             "the state went non-finite".into()
                         }
@@ -511,5 +560,26 @@ fn model_of(
         inertia_foot_leg_frame_kg_m2: rot.transpose() * j * rot,
         gravity_coefficient_nm: g,
         spin_inertia_kg_m2: spin,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-minus-cosine gust: still before and after, `V` at its middle, `V/2` at a quarter.
+    #[test]
+    fn gust_is_one_minus_cosine() {
+        let g = Gust {
+            start_s: 1.0,
+            duration_s: 2.0,
+            peak_m_s: [0.0, 4.0, 0.0],
+        };
+        let at = |t: f64| g.wind_at(Vector3::zeros(), t).y;
+        assert_eq!(at(0.5), 0.0);
+        assert_eq!(at(3.5), 0.0);
+        assert!((at(2.0) - 4.0).abs() < 1e-12);
+        assert!((at(1.5) - 2.0).abs() < 1e-12);
+        assert_eq!(g.uniform(2.0).unwrap().y, at(2.0));
     }
 }

@@ -6,6 +6,7 @@ mod paper;
 mod plot;
 mod sweep;
 mod three_d;
+mod two_axis;
 
 pub use crate::files::write_atomic;
 pub use compare::{write_compare, write_rapier_csv, FOOT_COLUMNS};
@@ -16,3 +17,4 @@ pub use paper::{paper_table, write_paper, ReportError};
 pub use plot::*;
 pub use sweep::write_sweep_plots;
 pub use three_d::{three_d_table, write_three_d};
+pub use two_axis::{two_axis_table, write_two_axis};

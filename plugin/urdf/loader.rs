@@ -234,7 +234,12 @@ fn check_options(o: &LoadOptions) -> Result<(), UrdfError> {
     let r = o.initial_roll_rad;
     let contact = o.base == BaseMode::Contact;
     let roll_ok = contact || r == 0.0;
-    require("initial_roll_rad", r, roll_ok, "a finite angle, rad (0 unless the base is contact)")?;
+    require(
+        "initial_roll_rad",
+        r,
+        roll_ok,
+        "a finite angle, rad (0 unless the base is contact)",
+    )?;
     let f = o.friction;
     require("friction", f, f >= 0.0, "a finite coefficient >= 0")?;
     let g = o.ground_half_extent_m;
