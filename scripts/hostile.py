@@ -164,6 +164,15 @@ def cli_cases():
         for v in ["nan", "inf", "-1", "0", "1e300", "x", "-0.01"]:
             cases.append(("cli urdf flags", f"urdf {flag} {v}", ["urdf", "--tail-kind",
                                                                  "aerotail", flag, v], None))
+    # The two-tail robot's own flags (issue 15), with --tails 2.
+    for flag in ["--tails", "--foot-radius", "--roll-tail-height"]:
+        for v in ["nan", "inf", "-1", "0", "1e300", "x", "-0.01", "3"]:
+            cases.append(("cli urdf flags", f"urdf --tails 2 {flag} {v}",
+                          ["urdf", "--tail-kind", "aerotail", "--tails", "2", flag, v], None))
+    for args in [["two-axis", "--tilt-deg", "nan"], ["two-axis", "--tilt-deg", "95"],
+                 ["two-axis", "--duration-s", "0"], ["two-axis", "--pushes-s", "-1"],
+                 ["two-axis", "--out", "/dev/null/x"]]:
+        cases.append(("cli commands", " ".join(args), args, None))
     scene = str(ROOT / "scenes" / "rapier" / "example_pinned_aerotail.toml")
     for args in [["bench", scene, "--runs", "0"], ["bench", scene, "--steps", "0"],
                  ["bench", scene, "--runs", "-1"], ["bench", scene, "--steps", "1e9"],

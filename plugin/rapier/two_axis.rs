@@ -123,7 +123,8 @@ pub struct TwoAxisSample {
     /// Where the top leans, seen from above: the tilt times the horizontal direction from the
     /// foot to the top (world `x`, `y`), degrees.
     pub lean_deg: [f64; 2],
-    /// Yaw of the leg about the world `z` from its start, degrees (its `x` axis's heading).
+    /// Yaw of the leg about the world `z` from its start, degrees, unwrapped (720 = two turns;
+    /// its `x` axis's heading).
     pub yaw_deg: f64,
     /// Motor torques (pitch, roll), N·m.
     pub torque_nm: [f64; 2],
@@ -155,7 +156,8 @@ pub struct TwoAxisSim {
     axes_local: [Vector; 2],
     foot_in_body: Vector,
     foot_start: Vector,
-    heading_start: f64,
+    heading_last: f64,
+    yaw_rad: f64,
     options: TwoAxisOptions,
     steps: u64,
     energy_abs: [f64; 2],
@@ -304,7 +306,8 @@ impl TwoAxisSim {
             axes_local,
             foot_in_body,
             foot_start,
-            heading_start: (x.y as f64).atan2(x.x as f64),
+            heading_last: (x.y as f64).atan2(x.x as f64),
+            yaw_rad: 0.0,
             steps: 0,
             energy_abs: [0.0; 2],
             next_push: 0,
@@ -423,10 +426,13 @@ impl TwoAxisSim {
         }
         let leg = &self.robot.world.bodies[self.leg];
         let foot = leg.position() * self.foot_in_body - self.foot_start;
-        let x = r_heading(leg.position().rotation);
-        let mut yaw = x - self.heading_start;
-        yaw = (yaw + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
+        let heading = r_heading(leg.position().rotation);
+        let turn = (heading - self.heading_last + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
             - std::f64::consts::PI;
+        self.heading_last = heading;
+        self.yaw_rad += turn;
+        let yaw = self.yaw_rad;
         let tilt_deg = r.up.z.clamp(-1.0, 1.0).acos().to_degrees();
         let h = r.up.x.hypot(r.up.y);
         let lean_deg = if h > 0.0 {
