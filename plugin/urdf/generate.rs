@@ -450,44 +450,24 @@ impl MonopodSpec {
             len = num(2.0 * l2),
         );
         if self.tail == MonopodTail::Aerotail {
-            let ind = self.inducer();
             let lever = num(self.inducer_lever_m());
-            let (sx, sy) = match ind.span_m {
-                Some(sp) => (sp, ind.area_m2 / sp),
-                None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
-            };
             // +x end: travel for φ̇ > 0 is −z, so the frame is Rx(π) (x radial out, z = −z_tail).
             // −x end: travel is +z, so the frame is Rz(π) (x radial out, z = +z_tail).
-            for (tip, x, rpy) in [
-                ("tail_tip_pos_x", lever.clone(), format!("{pi} 0 0")),
-                ("tail_tip_neg_x", format!("-{lever}"), format!("0 0 {pi}")),
-            ] {
-                let _ = writeln!(
-                    w,
-                    r#"    <visual>
-      <origin xyz="{x} 0 0" rpy="{rpy}"/>
-      <geometry><box size="{sx} {sy} 0.001"/></geometry>
-      <material name="inducer"/>
-    </visual>"#,
-                    sx = num(sx),
-                    sy = num(sy),
-                );
-                let span = match ind.span_m {
-                    Some(sp) => {
-                        format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples)
-                    }
-                    None => String::new(),
-                };
-                let _ = writeln!(
-                    w,
-                    r#"    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
-      <origin xyz="{x} 0 0" rpy="{rpy}"/>
-    </aerotail:inducer>"#,
-                    a = num(ind.area_m2),
-                    f = num(ind.cd.front),
-                    b = num(ind.cd.back),
-                );
-            }
+            self.write_tip_inducers(
+                w,
+                [
+                    (
+                        "tail_tip_pos_x",
+                        format!("{lever} 0 0"),
+                        format!("{pi} 0 0"),
+                    ),
+                    (
+                        "tail_tip_neg_x",
+                        format!("-{lever} 0 0"),
+                        format!("0 0 {pi}"),
+                    ),
+                ],
+            );
         }
         let _ = writeln!(w, "  </link>");
         if self.tails == 2 {
@@ -540,6 +520,38 @@ impl MonopodSpec {
         out
     }
 
+    /// A tail's two inducers, each `(name, xyz, rpy)` in the tail's frame: a visual plate and
+    /// the `<aerotail:inducer>` (frame `x` radial out, `z` the face normal).
+    fn write_tip_inducers(&self, w: &mut String, tips: [(&str, String, String); 2]) {
+        let ind = self.inducer();
+        let (sx, sy) = match ind.span_m {
+            Some(sp) => (sp, ind.area_m2 / sp),
+            None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
+        };
+        let span = match ind.span_m {
+            Some(sp) => format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples),
+            None => String::new(),
+        };
+        for (tip, xyz, rpy) in tips {
+            let _ = writeln!(
+                w,
+                r#"    <visual>
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+      <geometry><box size="{sx} {sy} 0.001"/></geometry>
+      <material name="inducer"/>
+    </visual>
+    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+    </aerotail:inducer>"#,
+                sx = num(sx),
+                sy = num(sy),
+                a = num(ind.area_m2),
+                f = num(ind.cd.front),
+                b = num(ind.cd.back),
+            );
+        }
+    }
+
     /// The second tail of a two-tail robot: `roll_tail_joint` about `x` on a massless mast
     /// `roll_tail_height` above the body, the rod along `y`, its inducers at `±y` (frame `x`
     /// radial out, `z` along the travel of a positive spin about `x`).
@@ -586,49 +598,24 @@ impl MonopodSpec {
             len = num(2.0 * l2),
         );
         if self.tail == MonopodTail::Aerotail {
-            let ind = self.inducer();
             let lever = num(self.inducer_lever_m());
-            let (sx, sy) = match ind.span_m {
-                Some(sp) => (sp, ind.area_m2 / sp),
-                None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
-            };
             // +y end: a positive spin about x moves it along +z: the frame is Rz(π/2).
             // −y end: it moves along −z: the frame is Rz(−π/2) Rx(π) (x → −y, z → −z).
-            for (tip, y, rpy) in [
-                (
-                    "roll_tail_tip_pos_y",
-                    lever.clone(),
-                    format!("0 0 {half_pi}"),
-                ),
-                (
-                    "roll_tail_tip_neg_y",
-                    format!("-{lever}"),
-                    format!("{pi} 0 -{half_pi}"),
-                ),
-            ] {
-                let span = match ind.span_m {
-                    Some(sp) => {
-                        format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples)
-                    }
-                    None => String::new(),
-                };
-                let _ = writeln!(
-                    w,
-                    r#"    <visual>
-      <origin xyz="0 {y} 0" rpy="{rpy}"/>
-      <geometry><box size="{sx} {sy} 0.001"/></geometry>
-      <material name="inducer"/>
-    </visual>
-    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
-      <origin xyz="0 {y} 0" rpy="{rpy}"/>
-    </aerotail:inducer>"#,
-                    sx = num(sx),
-                    sy = num(sy),
-                    a = num(ind.area_m2),
-                    f = num(ind.cd.front),
-                    b = num(ind.cd.back),
-                );
-            }
+            self.write_tip_inducers(
+                w,
+                [
+                    (
+                        "roll_tail_tip_pos_y",
+                        format!("0 {lever} 0"),
+                        format!("0 0 {half_pi}"),
+                    ),
+                    (
+                        "roll_tail_tip_neg_y",
+                        format!("0 -{lever} 0"),
+                        format!("{pi} 0 -{half_pi}"),
+                    ),
+                ],
+            );
         }
         let _ = writeln!(w, "  </link>");
     }
