@@ -502,3 +502,46 @@ fn run_on_a_sweep_scene_points_to_sweep_and_sweep_refuses_bad_shards() {
         );
     }
 }
+
+/// A reader that stops early (`aerotail inspect X | head -1`) ends the output quietly: exit 0,
+/// no panic about a broken pipe.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::io::{BufRead, BufReader};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // 3,000 unfused links: some 300 kB of output, far beyond a pipe's buffer, so the writer
+    // meets the closed pipe.
+    let mut xml = String::from(
+        r#"<robot name="chain"><link name="l0"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>"#,
+    );
+    for i in 1..3000 {
+        xml += &format!(
+            r#"<link name="l{i}"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><joint name="j{i}" type="revolute"><parent link="l{p}"/><child link="l{i}"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+            p = i - 1
+        );
+    }
+    xml += "</robot>";
+    let big = temp("pipe").join("chain.urdf");
+    std::fs::create_dir_all(big.parent().unwrap()).unwrap();
+    std::fs::write(&big, xml).unwrap();
+    let big = big.to_str().unwrap();
+    for args in [vec!["inspect", big], vec!["inspect", big, "--json"]] {
+        let mut child = aerotail()
+            .args(&args)
+            .current_dir(root)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        assert!(!first.is_empty(), "{args:?}");
+        // The reader is gone: the rest of the output meets a closed pipe.
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}

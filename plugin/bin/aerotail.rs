@@ -316,7 +316,7 @@ fn real_main() -> Result<()> {
         Some(Command::Urdf(args)) => {
             let text = aerotail::urdf::run(&args)?;
             if args.output.is_none() {
-                print!("{text}");
+                emit(&text)?;
             }
             Ok(())
         }
@@ -339,9 +339,9 @@ fn real_main() -> Result<()> {
             let robot = aerotail::urdf::load_file(&urdf, &options)?;
             let inspection = robot.inspect();
             if json {
-                println!("{}", serde_json::to_string_pretty(&inspection)?);
+                emit(&(serde_json::to_string_pretty(&inspection)? + "\n"))?;
             } else {
-                print!("{inspection}");
+                emit(&inspection.to_string())?;
             }
             Ok(())
         }
@@ -353,6 +353,17 @@ fn run_sets(set: ParamSet) -> Result<(paper::PaperRun, paper::PaperRun)> {
     let other = ParamSet::ALL.into_iter().find(|s| *s != set).unwrap_or(set);
     let (a, b) = rayon::join(|| paper::run(set), || paper::run(other));
     Ok((a?, b?))
+}
+
+/// Writes a command's output to stdout. A reader that stops early (`aerotail inspect X | head`)
+/// closes the pipe: that ends the output quietly, as for any Unix filter, instead of a panic.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
 }
 
 fn main_job() -> Result<()> {
