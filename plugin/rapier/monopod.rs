@@ -95,6 +95,29 @@ pub enum MonopodError {
     },
 }
 
+/// Kinetic plus gravitational energy (height 0 at `z = 0`) of every dynamic body of `world`, J.
+pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
+    world
+        .bodies
+        .iter()
+        .filter(|(_, b)| b.is_dynamic())
+        .map(|(_, b)| {
+            b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, world.gravity) as f64
+        })
+        .sum()
+}
+
+/// `rapier.solver_iterations`: 1 to 1000 sub-steps.
+pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
+    let ok = (1..=1000).contains(&n);
+    Ok(require(
+        "rapier.solver_iterations",
+        n as f64,
+        ok,
+        "1..=1000 iterations",
+    )?)
+}
+
 impl From<UrdfError> for MonopodError {
     fn from(e: UrdfError) -> Self {
         MonopodError::Urdf(Box::new(e))
@@ -264,13 +287,7 @@ impl MonopodSim {
             o.pillar_half_width_m > 0.0,
             "a half width > 0 m",
         )?;
-        if o.solver_iterations == 0 || o.solver_iterations > 1000 {
-            return Err(MonopodError::Option {
-                field: "rapier.solver_iterations",
-                value: o.solver_iterations as f64,
-                expected: "1..=1000 iterations",
-            });
-        }
+        check_solver_iterations(o.solver_iterations)?;
         for p in &o.pushes {
             require(
                 "rapier.pushes.time_s",
@@ -415,14 +432,7 @@ impl MonopodSim {
 
     /// Kinetic plus gravitational energy of every dynamic body, J.
     pub fn mechanical_energy_j(&self) -> f64 {
-        let w = &self.robot.world;
-        w.bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(_, b)| {
-                b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, w.gravity) as f64
-            })
-            .sum()
+        mechanical_energy_j(&self.robot.world)
     }
 
     /// The blow-up at the step just taken, if its state left the envelope of [`crate::blowup`].

@@ -19,7 +19,7 @@ use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
 use crate::rapier::inertia::isometry_of;
-use crate::rapier::monopod::MonopodError;
+use crate::rapier::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
 use crate::rapier::{DragInducerSet, InducerHandle};
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
 
@@ -199,13 +199,7 @@ impl TwoAxisSim {
             f >= 0.0,
             "a friction coefficient >= 0",
         )?;
-        if o.solver_iterations == 0 || o.solver_iterations > 1000 {
-            return Err(MonopodError::Option {
-                field: "rapier.solver_iterations",
-                value: o.solver_iterations as f64,
-                expected: "1..=1000 iterations",
-            });
-        }
+        check_solver_iterations(o.solver_iterations)?;
         for p in &o.pushes {
             require("pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
             for c in p.impulse_n_s {
@@ -288,7 +282,7 @@ impl TwoAxisSim {
             let world = tail_rot * v64_to(axis_in_tail);
             axes_local[i] = leg_pose.rotation.inverse() * world;
         }
-        let model = model_of(&robot, leg, &tails, foot_start, &leg_pose, &axes_local);
+        let model = model_of(&robot, &tails, foot_start, &leg_pose, &axes_local);
         let fall = o.fall_tilt_deg.unwrap_or(80.0f64.max(o.tilt_deg + 10.0));
         let x = leg_pose.rotation * Vector::X;
         let mut sim = Self {
@@ -325,7 +319,9 @@ impl TwoAxisSim {
             .iter()
             .map(|b| sim.robot.world.bodies[b.body].mass() as f64)
             .sum();
-        sim.energy_slack_j = mass * 9.81 * 0.5 + 1e-12;
+        // The robot's weight lifted over half a metre (twice its size).
+        let g = sim.robot.world.gravity.length() as f64;
+        sim.energy_slack_j = mass * g * 0.5 + 1e-12;
         Ok(sim)
     }
 
@@ -334,12 +330,10 @@ impl TwoAxisSim {
         path: &std::path::Path,
         options: TwoAxisOptions,
     ) -> Result<Self, MonopodError> {
-        let xml = std::fs::read_to_string(path).map_err(|source| {
-            MonopodError::Urdf(Box::new(urdf::UrdfError::Io {
-                path: path.display().to_string(),
-                operation: "read",
-                source,
-            }))
+        let xml = std::fs::read_to_string(path).map_err(|source| urdf::UrdfError::Io {
+            path: path.display().to_string(),
+            operation: "read",
+            source,
         })?;
         Self::from_urdf_str(&xml, &path.display().to_string(), options)
     }
@@ -356,14 +350,7 @@ impl TwoAxisSim {
 
     /// Kinetic plus gravitational energy of every dynamic body, J.
     pub fn mechanical_energy_j(&self) -> f64 {
-        let w = &self.robot.world;
-        w.bodies
-            .iter()
-            .filter(|(_, b)| b.is_dynamic())
-            .map(|(_, b)| {
-                b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, w.gravity) as f64
-            })
-            .sum()
+        mechanical_energy_j(&self.robot.world)
     }
 
     fn reading(&self) -> TwoAxisReading {
@@ -530,7 +517,6 @@ fn r_heading(rot: Rotation) -> f64 {
 /// (their own inertia is their spin, `It`).
 fn model_of(
     robot: &LoadedRobot,
-    leg: RigidBodyHandle,
     tails: &[RigidBodyHandle; 2],
     foot: Vector,
     leg_pose: &Pose,
@@ -542,6 +528,7 @@ fn model_of(
     let mut j = Matrix3::zeros();
     let mut g = 0.0;
     let mut spin = [0.0; 2];
+    let gravity = robot.world.gravity.length() as f64;
     for b in &robot.bodies {
         let rb = &robot.world.bodies[b.body];
         let Some(mp) = robot.masses.get(b.body) else {
@@ -556,9 +543,8 @@ fn model_of(
         } else {
             j += inertia;
         }
-        g += 9.81 * m * d.dot(&up);
+        g += gravity * m * d.dot(&up);
     }
-    let _ = leg;
     let block = Matrix2::from_fn(|r, c| axes[r].dot(&(j * axes[c])));
     let rot = *isometry_of(leg_pose).rotation.to_rotation_matrix().matrix();
     TwoAxisModel {

@@ -69,11 +69,7 @@ pub fn write_compare(
         fell_at_s: rapier.fell_at_s,
         massless_ideal,
     };
-    let json = serde_json::to_string_pretty(&body).map_err(|source| ReportError::Json {
-        file: file.clone(),
-        source,
-    })?;
-    crate::files::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
+    super::paper::write_json(&file, &body)?;
     let line = |name: &str, s: &[Sample], f: fn(&Sample) -> f64, style| Series {
         name: name.into(),
         points: s.iter().map(|x| (x.t, f(x))).collect(),

@@ -42,15 +42,20 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 /// CSV rows are written every this many steps (1 ms at the scenes' 0.1 ms step).
 const CSV_STRIDE: usize = 10;
 
+/// Writes `value` as pretty JSON (and a final newline) to `file`, atomically: every report's
+/// JSON goes through here.
+pub(super) fn write_json(file: &Path, value: &impl serde::Serialize) -> Result<(), ReportError> {
+    let json = serde_json::to_string_pretty(value).map_err(|source| ReportError::Json {
+        file: file.to_path_buf(),
+        source,
+    })?;
+    crate::files::write_atomic(file, (json + "\n").as_bytes()).map_err(io(file))
+}
+
 /// Writes everything for `run` into `dir`; `other` is the other parameter set, shown beside it in report.md.
 pub fn write_paper(dir: &Path, run: &PaperRun, other: &PaperRun) -> Result<(), ReportError> {
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let json_path = dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&run.summary).map_err(|source| ReportError::Json {
-        file: json_path.clone(),
-        source,
-    })?;
-    crate::files::write_atomic(&json_path, (json + "\n").as_bytes()).map_err(io(&json_path))?;
+    write_json(&dir.join("summary.json"), &run.summary)?;
     write_csvs(dir, run)?;
     write_figures(dir, run)?;
     let md_path = dir.join("report.md");

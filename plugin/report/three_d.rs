@@ -37,12 +37,7 @@ pub fn write_three_d(dir: &Path, run: &ThreeDRun) -> Result<(), ReportError> {
         }
     }
     let s = &run.summary;
-    let file = dir.join("summary.json");
-    let json = serde_json::to_string_pretty(s).map_err(|source| ReportError::Json {
-        file: file.clone(),
-        source,
-    })?;
-    crate::files::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
+    super::paper::write_json(&dir.join("summary.json"), s)?;
     if !s.tests_rapier.test1.body_mass_kg.is_empty() {
         write_test_figures(dir, s)?;
     }

@@ -104,12 +104,7 @@ pub fn write_two_axis(
     }
     t.write(&file).map_err(io(&file))?;
 
-    let file = dir.join("summary.json");
-    let json = serde_json::to_string_pretty(s).map_err(|source| ReportError::Json {
-        file: file.clone(),
-        source,
-    })?;
-    crate::files::write_atomic(&file, (json + "\n").as_bytes()).map_err(io(&file))?;
+    super::paper::write_json(&dir.join("summary.json"), s)?;
 
     let tilt_runs: Vec<_> = runs
         .runs

@@ -298,7 +298,7 @@ impl MonopodSpec {
         self.validate()?;
         let (m1, l1, m3) = (self.leg_mass_kg, self.leg_half_length(), self.body_mass_kg);
         let (m2, l2) = (self.tail_mass(), self.tail_half_length_m);
-        let (rl, rt, rf) = (self.leg_radius_m, self.tail_radius_m, self.foot_radius_m);
+        let (rl, rf) = (self.leg_radius_m, self.foot_radius_m);
         let half_pi = num(std::f64::consts::FRAC_PI_2);
         let pi = num(std::f64::consts::PI);
         let name = match self.tails {
@@ -430,25 +430,7 @@ impl MonopodSpec {
                 0.006
             }),
         );
-        let _ = writeln!(
-            w,
-            r#"  <link name="tail">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="{m2}"/>
-      <inertia ixx="{ia}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{it}"/>
-    </inertial>
-    <visual>
-      <origin xyz="0 0 0" rpy="0 {half_pi} 0"/>
-      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
-      <material name="tail"/>
-    </visual>"#,
-            m2 = num(m2),
-            ia = num(m2 * rt * rt / 2.0),
-            it = num(m2 * l2 * l2 / 3.0),
-            rt = num(rt),
-            len = num(2.0 * l2),
-        );
+        self.write_tail_rod(w, "tail", true, "");
         if self.tail == MonopodTail::Aerotail {
             let lever = num(self.inducer_lever_m());
             // +x end: travel for φ̇ > 0 is −z, so the frame is Rx(π) (x radial out, z = −z_tail).
@@ -520,6 +502,41 @@ impl MonopodSpec {
         out
     }
 
+    /// A tail's link: its rod (mass `m2`, half length `l2`, about its centre) along `x` or `y`,
+    /// the inertial and the rod's visual, after `extra` visuals; the link is left open for the
+    /// inducers.
+    fn write_tail_rod(&self, w: &mut String, name: &str, along_x: bool, extra: &str) {
+        let (m2, l2, rt) = (
+            self.tail_mass(),
+            self.tail_half_length_m,
+            self.tail_radius_m,
+        );
+        let (ia, it) = (num(m2 * rt * rt / 2.0), num(m2 * l2 * l2 / 3.0));
+        let half_pi = num(std::f64::consts::FRAC_PI_2);
+        let (ixx, iyy, rpy) = if along_x {
+            (&ia, &it, format!("0 {half_pi} 0"))
+        } else {
+            (&it, &ia, format!("{half_pi} 0 0"))
+        };
+        let _ = writeln!(
+            w,
+            r#"  <link name="{name}">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m2}"/>
+      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{it}"/>
+    </inertial>{extra}
+    <visual>
+      <origin xyz="0 0 0" rpy="{rpy}"/>
+      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
+      <material name="tail"/>
+    </visual>"#,
+            m2 = num(m2),
+            rt = num(rt),
+            len = num(2.0 * l2),
+        );
+    }
+
     /// A tail's two inducers, each `(name, xyz, rpy)` in the tail's frame: a visual plate and
     /// the `<aerotail:inducer>` (frame `x` radial out, `z` the face normal).
     fn write_tip_inducers(&self, w: &mut String, tips: [(&str, String, String); 2]) {
@@ -556,13 +573,9 @@ impl MonopodSpec {
     /// `roll_tail_height` above the body, the rod along `y`, its inducers at `±y` (frame `x`
     /// radial out, `z` along the travel of a positive spin about `x`).
     fn write_roll_tail(&self, w: &mut String) {
-        let (m2, l2, rt) = (
-            self.tail_mass(),
-            self.tail_half_length_m,
-            self.tail_radius_m,
-        );
         let half_pi = num(std::f64::consts::FRAC_PI_2);
         let pi = num(std::f64::consts::PI);
+        let h = num(self.roll_tail_height());
         let _ = writeln!(
             w,
             r#"  <joint name="roll_tail_joint" type="continuous">
@@ -571,32 +584,19 @@ impl MonopodSpec {
     <child link="roll_tail"/>
     <axis xyz="1 0 0"/>
     <dynamics damping="0" friction="0"/>
-  </joint>
-  <link name="roll_tail">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="{m2}"/>
-      <inertia ixx="{it}" ixy="0" ixz="0" iyy="{ia}" iyz="0" izz="{it}"/>
-    </inertial>
+  </joint>"#
+        );
+        let mast = format!(
+            r#"
     <visual>
       <origin xyz="0 0 {mast_mid}" rpy="0 0 0"/>
       <geometry><cylinder radius="{rm}" length="{h}"/></geometry>
       <material name="leg"/>
-    </visual>
-    <visual>
-      <origin xyz="0 0 0" rpy="{half_pi} 0 0"/>
-      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
-      <material name="tail"/>
     </visual>"#,
-            h = num(self.roll_tail_height()),
             mast_mid = num(-0.5 * self.roll_tail_height()),
             rm = num(0.5 * self.leg_radius_m),
-            m2 = num(m2),
-            ia = num(m2 * rt * rt / 2.0),
-            it = num(m2 * l2 * l2 / 3.0),
-            rt = num(rt),
-            len = num(2.0 * l2),
         );
+        self.write_tail_rod(w, "roll_tail", false, &mast);
         if self.tail == MonopodTail::Aerotail {
             let lever = num(self.inducer_lever_m());
             // +y end: a positive spin about x moves it along +z: the frame is Rz(π/2).
