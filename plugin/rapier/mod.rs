@@ -109,6 +109,7 @@
 //! assert!((world.bodies[plate].linvel().y as f64 + terminal).abs() < 0.01 * terminal);
 //! ```
 
+pub mod contacts;
 mod drag;
 mod gather;
 pub mod inertia;
@@ -124,6 +125,7 @@ mod tests;
 mod tests_tail;
 pub mod two_axis;
 
+pub use contacts::exact_contacts;
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
 };

@@ -159,7 +159,9 @@ pub struct LoadedRobot {
     /// The rapier world: `bodies` (the links and the ground), `colliders` (the robot's and, in
     /// contact mode, the ground's), `multibody_joints` (the robot and the pin, one multibody;
     /// `impulse_joints` stays empty), gravity `(0, 0, −9.81)` m/s², rapier's default integration
-    /// parameters (set `world.integration_parameters.dt` and the solver iterations to taste).
+    /// parameters but for contact recycling, which is off so that the contact lever arms are
+    /// exact ([`crate::rapier::contacts`]); set `world.integration_parameters.dt` and the solver
+    /// iterations to taste.
     pub world: PhysicsWorld,
     /// Links by URDF name.
     pub links: BTreeMap<String, LoadedLink>,
@@ -616,14 +618,17 @@ fn build(
             }
         })
         .collect();
+    let mut world = PhysicsWorld {
+        gravity: Vector::new(0.0, 0.0, -GRAVITY_M_S2 as Real),
+        bodies,
+        colliders,
+        multibody_joints,
+        ..Default::default()
+    };
+    // A robot on a small foot needs its contact lever arms exact: see `crate::rapier::contacts`.
+    crate::rapier::exact_contacts(&mut world.integration_parameters);
     Ok(LoadedRobot {
-        world: PhysicsWorld {
-            gravity: Vector::new(0.0, 0.0, -GRAVITY_M_S2 as Real),
-            bodies,
-            colliders,
-            multibody_joints,
-            ..Default::default()
-        },
+        world,
         links,
         bodies: loaded_groups,
         joints,
