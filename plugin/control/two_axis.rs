@@ -112,6 +112,12 @@ impl TwoAxisReading {
         c * (alpha / s)
     }
 
+    /// The tilt `α`, the angle from `ẑ` to the leg's up axis, rad: `atan2(|ẑ × u|, u_z)`, exact
+    /// near upright (where `acos u_z` of an f32 orientation resolves no finer than 0.02°).
+    pub fn tilt_rad(&self) -> f64 {
+        self.up.x.hypot(self.up.y).atan2(self.up.z)
+    }
+
     /// Each motor's shaft speed (tail spin relative to the body), rad/s.
     pub fn motor_speed(&self) -> [f64; 2] {
         [0, 1].map(|i| self.tail_spin[i] - self.omega.dot(&self.axes[i]))

@@ -420,7 +420,7 @@ impl TwoAxisSim {
         self.heading_last = heading;
         self.yaw_rad += turn;
         let yaw = self.yaw_rad;
-        let tilt_deg = r.up.z.clamp(-1.0, 1.0).acos().to_degrees();
+        let tilt_deg = r.tilt_rad().to_degrees();
         let h = r.up.x.hypot(r.up.y);
         let lean_deg = if h > 0.0 {
             [tilt_deg * r.up.x / h, tilt_deg * r.up.y / h]
