@@ -172,3 +172,105 @@ fn spawned_bodies_keep_true_gram_scale_inertias() {
         expected.inertia_com_local_kg_m2
     );
 }
+
+/// The two-tail robot on its ball foot, free on a ground with friction, tilted 30° towards four
+/// azimuths (pitch only, both tails, roll only, and one with yaw): `TwoAxisBalancer` brings it
+/// upright in Bevy on impulse joints along the path the rapier runner takes on the same file
+/// with multibody joints, with the same law and model.
+#[test]
+fn two_tail_urdf_balances_pitch_and_roll_in_bevy_like_the_rapier_runner() {
+    use aerotail::bevy::{TwoAxisBalancer, TwoAxisBalancerTelemetry};
+    use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
+    use bevy_rapier3d::prelude::{Collider, ColliderMassProperties, Friction, RigidBody};
+
+    let file = "monopod_aerotail_2tails.urdf";
+    let xml = include_str!("../urdf/monopod_aerotail_2tails.urdf");
+    let doc = UrdfDocument::parse(xml, file).unwrap();
+    let r = 0.001f32;
+    let dt = 1e-3f32;
+    for az_deg in [0.0f32, 45.0, 90.0, 210.0] {
+        let (tilt, az) = (30f32.to_radians(), az_deg.to_radians());
+        let mut app = support::app(dt, Vec3::new(0.0, 0.0, -9.81));
+        // Tipped towards (cos az, sin az) as the rapier runner does: R = Ry(pitch) Rx(roll)
+        // with the leg's axis u = (sin α cos ψ, sin α sin ψ, cos α).
+        let u = Vec3::new(tilt.sin() * az.cos(), tilt.sin() * az.sin(), tilt.cos());
+        let start = Quat::from_rotation_y(u.x.atan2(u.z)) * Quat::from_rotation_x((-u.y).asin());
+        let options = UrdfSpawnOptions {
+            root: Transform::from_rotation(start),
+            base: UrdfBase::Free,
+            ..UrdfSpawnOptions::default()
+        };
+        let spawned = spawn(&mut app, &doc, &options);
+        assert_eq!(spawned.inducers.len(), 6);
+        // The ground under the 1 mm ball's lowest point, and the ball of the file's
+        // `<collision>` on the foot link (the spawner makes no colliders), massless: the links'
+        // `<inertial>`s carry the mass.
+        let top = r * tilt.cos() - r;
+        app.world_mut().spawn((
+            RigidBody::Fixed,
+            Collider::cuboid(1.0, 1.0, 0.05),
+            Friction::coefficient(1.0),
+            Transform::from_xyz(0.0, 0.0, top - 0.05),
+        ));
+        app.world_mut().spawn((
+            Collider::ball(r),
+            ColliderMassProperties::Density(0.0),
+            Friction::coefficient(1.0),
+            Transform::from_xyz(0.0, 0.0, r),
+            ChildOf(spawned.links["foot"]),
+        ));
+        let root = spawned.root.unwrap();
+        let tails = [spawned.links["tail"], spawned.links["roll_tail"]];
+        let rapier_options = TwoAxisOptions {
+            azimuth_deg: az_deg as f64,
+            ..Default::default()
+        };
+        let sim = TwoAxisSim::from_urdf_str(xml, file, rapier_options).unwrap();
+        app.world_mut()
+            .entity_mut(root)
+            .insert(TwoAxisBalancer::new(root, tails, *sim.controller()));
+
+        let mut peak = [0.0f64; 2];
+        let mut tilts = Vec::new();
+        for _ in 0..4000 {
+            app.update();
+            let t = app.world().get::<TwoAxisBalancerTelemetry>(root).unwrap();
+            assert!(t.problem.is_none(), "{:?}", t.problem);
+            tilts.push(t.tilt_rad.to_degrees());
+            for (p, tau) in peak.iter_mut().zip(t.motor_torque_nm) {
+                *p = p.max(tau.abs());
+            }
+        }
+        let run = sim.run(4.0).unwrap();
+        let mut want = [0.0f64; 2];
+        for s in &run.samples {
+            for (w, tau) in want.iter_mut().zip(s.torque_nm) {
+                *w = w.max(tau.abs());
+            }
+        }
+        // Rapier's sample k is the state at the start of step k; Bevy's tilt is after step k.
+        let n = tilts.len().min(run.samples.len()) - 1;
+        let rms = ((0..n)
+            .map(|k| (tilts[k] - run.samples[k + 1].tilt_deg).powi(2))
+            .sum::<f64>()
+            / n as f64)
+            .sqrt();
+        let end = tilts[tilts.len() - 1];
+        println!(
+            "azimuth {az_deg}°: Bevy ends at {end:.4}°, rapier at {:.4}°; peak torques Bevy \
+             {peak:?}, rapier {want:?} N m; tilt RMS {rms:.3}°",
+            run.samples.last().unwrap().tilt_deg
+        );
+        assert!(end < 0.5, "azimuth {az_deg}: ends at {end}°");
+        assert!(rms < 0.5, "azimuth {az_deg}: tilt RMS {rms}°");
+        for i in 0..2 {
+            // An idle tail's peak is noise; a working tail's is the law's first torque.
+            if want[i] > 1e-3 {
+                assert!(
+                    (peak[i] / want[i] - 1.0).abs() < 0.01,
+                    "azimuth {az_deg}, tail {i}: {peak:?} vs {want:?}"
+                );
+            }
+        }
+    }
+}

@@ -1,4 +1,5 @@
-//! [`TailBalancerPlugin`]: the [`control`](crate::control) balance law driving a tail's motor.
+//! [`TailBalancerPlugin`]: the [`control`](crate::control) balance law driving a tail's motor
+//! ([`TailBalancer`]), or two tails balancing pitch and roll ([`TwoAxisBalancer`]).
 
 use std::collections::HashMap;
 
@@ -15,7 +16,10 @@ use rapier3d::math::Vector;
 
 use super::drag::DragSystems;
 use super::step::frame_dt;
-use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
+use crate::control::{
+    BalanceController, BodyReading, ControlModel, MotorLimits, PdGains, TwoAxisController,
+    TwoAxisReading,
+};
 use crate::planar::EquationSet;
 
 /// The balancer's systems: `Actuate` after [`PhysicsSet::SyncBackend`] and before
@@ -165,6 +169,225 @@ struct InFlight {
 #[derive(Resource, Default)]
 struct BalancerBackend {
     in_flight: HashMap<Entity, InFlight>,
+    in_flight_two_axis: HashMap<Entity, InFlightTwoAxis>,
+}
+
+/// Balances a body on two tails, pitch and roll, with the two-axis law of
+/// [`crate::control::two_axis`] (a point foot: the robot of `aerotail urdf --tails 2`).
+///
+/// Each physics step it reads the body's orientation and angular velocity (an IMU) and each
+/// tail's spin about its axis (encoders), asks [`TwoAxisController::torques`] for both motor
+/// torques, and applies each as `+τ a` on its tail and `−τ a` on the body for that step only.
+/// The world's up is `−gravity`. Build the controller with the robot's model, for example the
+/// one [`crate::rapier::two_axis::TwoAxisSim`] computes from the same URDF.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(TwoAxisBalancerTelemetry)]
+pub struct TwoAxisBalancer {
+    /// The balanced rigid body (leg and body).
+    pub body: Entity,
+    /// The tails' rigid bodies: (pitch, roll).
+    pub tails: [Entity; 2],
+    /// Each tail's joint axis in the body's frame. Default `+y` (pitch) and `+x` (roll).
+    pub axes_local: [Vec3; 2],
+    /// The body's up axis (foot to body) in its frame. Default `+z`.
+    pub up_local: Vec3,
+    /// The law, with the robot's model and the compensations.
+    pub controller: TwoAxisController,
+    /// Drive the motors. Default `true`.
+    pub enabled: bool,
+}
+
+impl TwoAxisBalancer {
+    /// A balancer of `body` on the pitch and roll `tails` with `controller`, axes `+y`, `+x`.
+    pub fn new(body: Entity, tails: [Entity; 2], controller: TwoAxisController) -> Self {
+        Self {
+            body,
+            tails,
+            axes_local: [Vec3::Y, Vec3::X],
+            up_local: Vec3::Z,
+            controller,
+            enabled: true,
+        }
+    }
+}
+
+/// What a [`TwoAxisBalancer`] did in the last step.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwoAxisBalancerTelemetry {
+    /// Simulated time of the balancer, s.
+    pub time_s: f64,
+    /// Tilt from upright after the step, rad.
+    pub tilt_rad: f64,
+    /// Motor torques in the step (pitch, roll), N·m.
+    pub motor_torque_nm: [f64; 2],
+    /// Tails' spins about their axes after the step, rad/s.
+    pub tail_speed_rad_s: [f64; 2],
+    /// Motor energy `∫|τ ω2| dt` per tail, J.
+    pub energy_abs_j: [f64; 2],
+    /// Why the balancer did not act, if it did not.
+    pub problem: Option<&'static str>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct InFlightTwoAxis {
+    context: Entity,
+    body: Written,
+    tails: [Written; 2],
+    torque_nm: [f64; 2],
+    axes_local: [Vec3; 2],
+    up_local: Vec3,
+    up_world: Vec3,
+    dt: f32,
+}
+
+fn v64(v: Vec3) -> nalgebra::Vector3<f64> {
+    nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+/// The two-axis law's reading of a body and its tails in a world whose up is `up_world` (the
+/// law's `ẑ`: the reading is rotated so that `up_world` becomes `+z`).
+fn two_axis_reading(
+    body: &RigidBody,
+    tails: [&RigidBody; 2],
+    axes_local: [Vec3; 2],
+    up_local: Vec3,
+    up_world: Vec3,
+) -> TwoAxisReading {
+    let to_z = Quat::from_rotation_arc(up_world, Vec3::Z);
+    let rot = body.position().rotation;
+    let axes = axes_local.map(|a| (rot * a).normalize_or(Vec3::X));
+    let leg_to_world = to_z * rot;
+    let m = Mat3::from_quat(leg_to_world);
+    TwoAxisReading {
+        up: v64(to_z * (rot * up_local).normalize_or(Vec3::Z)),
+        axes: axes.map(|a| v64(to_z * a)),
+        omega: v64(to_z * body.angvel()),
+        tail_spin: [0, 1].map(|i| tails[i].angvel().dot(axes[i]) as f64),
+        leg_to_world: nalgebra::Matrix3::from_fn(|r, c| m.col(c)[r] as f64),
+    }
+}
+
+#[allow(clippy::type_complexity)]
+fn actuate_two_axis(
+    mut backend: ResMut<BalancerBackend>,
+    mode: Res<TimestepMode>,
+    time: Res<Time>,
+    mut balancers: Query<(Entity, &TwoAxisBalancer, &mut TwoAxisBalancerTelemetry)>,
+    handles: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink)>,
+    mut contexts: Query<(
+        &mut RapierRigidBodySet,
+        &RapierConfiguration,
+        Option<&SimulationToRenderTime>,
+    )>,
+) {
+    backend.in_flight_two_axis.clear();
+    for (entity, b, mut telemetry) in &mut balancers {
+        if !b.enabled {
+            continue;
+        }
+        let (Ok((body_h, link)), Ok((p_h, p_link)), Ok((r_h, r_link))) = (
+            handles.get(b.body),
+            handles.get(b.tails[0]),
+            handles.get(b.tails[1]),
+        ) else {
+            telemetry.problem = Some("body or a tail has no rapier rigid body (yet)");
+            continue;
+        };
+        if link.0 != p_link.0 || link.0 != r_link.0 {
+            telemetry.problem = Some("body and tails are in different rapier contexts");
+            continue;
+        }
+        let Ok((mut set, config, sim_to_render)) = contexts.get_mut(link.0) else {
+            continue;
+        };
+        let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
+            continue;
+        };
+        let up_world = (-config.gravity).normalize_or(Vec3::Z);
+        let bodies = &mut set.bodies;
+        let (Some(body), Some(pitch_tail), Some(roll_tail)) =
+            (bodies.get(body_h.0), bodies.get(p_h.0), bodies.get(r_h.0))
+        else {
+            continue;
+        };
+        let reading = two_axis_reading(
+            body,
+            [pitch_tail, roll_tail],
+            b.axes_local,
+            b.up_local,
+            up_world,
+        );
+        let tau = b.controller.torques(&reading);
+        if !tau.iter().all(|t| t.is_finite()) {
+            telemetry.problem = Some("motor torque is not finite");
+            continue;
+        }
+        let rot = body.position().rotation;
+        let torques = [0, 1].map(|i| (rot * b.axes_local[i]).normalize_or(Vec3::X) * tau[i] as f32);
+        let mut tails = [None, None];
+        for (i, h) in [p_h.0, r_h.0].into_iter().enumerate() {
+            if let Some(rb) = bodies.get_mut(h) {
+                tails[i] = Some(write(rb, h, torques[i]));
+            }
+        }
+        let (Some(tp), Some(tr), Some(body_rb)) = (tails[0], tails[1], bodies.get_mut(body_h.0))
+        else {
+            continue;
+        };
+        let body_w = write(body_rb, body_h.0, -(torques[0] + torques[1]));
+        telemetry.problem = None;
+        backend.in_flight_two_axis.insert(
+            entity,
+            InFlightTwoAxis {
+                context: link.0,
+                body: body_w,
+                tails: [tp, tr],
+                torque_nm: tau,
+                axes_local: b.axes_local,
+                up_local: b.up_local,
+                up_world,
+                dt,
+            },
+        );
+    }
+}
+
+fn release_two_axis(
+    mut backend: ResMut<BalancerBackend>,
+    mut contexts: Query<&mut RapierRigidBodySet>,
+    mut balancers: Query<&mut TwoAxisBalancerTelemetry>,
+) {
+    for (entity, f) in backend.in_flight_two_axis.drain() {
+        let Ok(mut set) = contexts.get_mut(f.context) else {
+            continue;
+        };
+        let bodies = &mut set.bodies;
+        for w in f.tails.iter().chain([&f.body]) {
+            if let Some(rb) = bodies.get_mut(w.handle) {
+                take_back(rb, w);
+            }
+        }
+        let (Some(body), Some(p), Some(r)) = (
+            bodies.get(f.body.handle),
+            bodies.get(f.tails[0].handle),
+            bodies.get(f.tails[1].handle),
+        ) else {
+            continue;
+        };
+        let Ok(mut t) = balancers.get_mut(entity) else {
+            continue;
+        };
+        let reading = two_axis_reading(body, [p, r], f.axes_local, f.up_local, f.up_world);
+        let w2 = reading.motor_speed();
+        let dt = f.dt as f64;
+        t.time_s += dt;
+        t.tilt_rad = reading.tilt_rad();
+        t.motor_torque_nm = f.torque_nm;
+        t.tail_speed_rad_s = reading.tail_spin;
+        for ((e, tau), w) in t.energy_abs_j.iter_mut().zip(f.torque_nm).zip(w2) {
+            *e += (tau * w).abs() * dt;
+        }
+    }
 }
 
 /// The [`TailBalancer`] component's systems. Add it after `RapierPhysicsPlugin`, in its schedule.
@@ -212,8 +435,8 @@ impl Plugin for TailBalancerPlugin {
             .add_systems(
                 self.schedule,
                 (
-                    actuate.in_set(TailBalancerSystems::Actuate),
-                    release.in_set(TailBalancerSystems::Release),
+                    (actuate, actuate_two_axis).in_set(TailBalancerSystems::Actuate),
+                    (release, release_two_axis).in_set(TailBalancerSystems::Release),
                 ),
             );
     }

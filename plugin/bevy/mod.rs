@@ -76,7 +76,10 @@ pub mod monopod;
 mod step;
 mod urdf;
 
-pub use balance::{TailBalancer, TailBalancerPlugin, TailBalancerSystems, TailBalancerTelemetry};
+pub use balance::{
+    TailBalancer, TailBalancerPlugin, TailBalancerSystems, TailBalancerTelemetry, TwoAxisBalancer,
+    TwoAxisBalancerTelemetry,
+};
 pub use drag::{
     Air, DragInducer, DragPlugin, DragStats, DragSystems, DragTelemetry, SharedWind, Wind,
 };

@@ -14,7 +14,8 @@
 //! | the root link | [`UrdfBase`]: pinned about world `y` at its origin (default), fixed, or free |
 //!
 //! What it changes: [`UrdfSpawnOptions::min_inertia_ratio`] raises a body's smallest principal
-//! inertia to a share of its largest (a rod's inertia about its own axis), see there.
+//! inertia to a share of its largest (a rod's inertia about its own axis), see there; and
+//! [`UrdfSpawnOptions::exact_contacts`] turns rapier's contact recycling off, see there.
 //!
 //! What it ignores: `<limit>` (joint limits; a revolute's zero angle is not aligned with the
 //! URDF's), `<dynamics>`, `<mimic>`, visuals and collisions (add your own meshes and colliders
@@ -25,6 +26,7 @@
 use std::collections::HashMap;
 
 use bevy::prelude::*;
+use bevy_rapier3d::plugin::context::RapierContextSimulation;
 use bevy_rapier3d::prelude::{
     AdditionalMassProperties, AllowFastRotation, GenericJoint, ImpulseJoint, MassProperties,
     PrismaticJointBuilder, RevoluteJointBuilder, RigidBody, Sleeping, SphericalJointBuilder,
@@ -62,6 +64,11 @@ pub struct UrdfSpawnOptions {
     /// body; raising the rod's inertia about its own axis does not change planar motion.
     /// 0 keeps the file's inertia exactly.
     pub min_inertia_ratio: f32,
+    /// Turn rapier's contact recycling off in every rapier context (default `true`), so that
+    /// the contacts' lever arms are exact each step: a robot on a small foot otherwise comes to
+    /// rest on a stale arm, away from its equilibrium (see [`crate::rapier::contacts`]). Costs one
+    /// narrow-phase update per contact pair and step. `false` leaves the contexts as they are.
+    pub exact_contacts: bool,
 }
 
 impl Default for UrdfSpawnOptions {
@@ -70,6 +77,7 @@ impl Default for UrdfSpawnOptions {
             root: Transform::IDENTITY,
             base: UrdfBase::Pinned,
             min_inertia_ratio: 0.25,
+            exact_contacts: true,
         }
     }
 }
@@ -122,6 +130,14 @@ pub fn spawn_urdf(
             "joint `{}`: planar joints are not supported in Bevy",
             j.name
         )));
+    }
+    if options.exact_contacts {
+        commands.queue(|world: &mut World| {
+            let mut contexts = world.query::<&mut RapierContextSimulation>();
+            for mut context in contexts.iter_mut(world) {
+                crate::rapier::exact_contacts(&mut context.integration_parameters);
+            }
+        });
     }
     let mut out = SpawnedUrdf::default();
     // Each link's rigid body: the nearest ancestor-or-self not welded to its parent.
