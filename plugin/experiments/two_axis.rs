@@ -94,6 +94,8 @@ pub struct RunRow {
     /// The run stopped with an error (a solver blow-up after the law lost the robot): the
     /// metrics cover the run up to it. `None` for a finished run.
     pub error: Option<String>,
+    /// The time of the last sample, s: the run's end, its fall or the step before a blow-up.
+    pub end_s: f64,
 }
 
 /// The row of a finished run (what [`run`] records for each).
@@ -133,6 +135,7 @@ impl RunRow {
             final_yaw_deg: last.yaw_deg,
             max_yaw_deg: peak(&|x| x.yaw_deg.abs()),
             error: None,
+            end_s: last.t,
         }
     }
 }
@@ -403,19 +406,14 @@ pub fn run(
     let runs: Vec<(RunRow, TwoAxisRun)> = jobs
         .par_iter()
         .map(|(variant, scenario, o, d)| {
-            Ok(match sim(o.clone())?.run(*d) {
-                Ok(r) => (RunRow::of(variant, scenario, o, &r), r),
-                Err(e) => {
-                    let r = TwoAxisRun {
-                        samples: Vec::new(),
-                        fell_at_s: None,
-                    };
-                    let mut row = RunRow::of(variant, scenario, o, &r);
-                    row.balanced = false;
-                    row.error = Some(e.to_string());
-                    (row, r)
-                }
-            })
+            let (r, error) = sim(o.clone())?.run_to_failure(*d);
+            let mut row = RunRow::of(variant, scenario, o, &r);
+            if let Some(e) = error {
+                row.balanced = false;
+                row.settle_time_s = None;
+                row.error = Some(e.to_string());
+            }
+            Ok((row, r))
         })
         .collect::<Result<_, MonopodError>>()?;
     // Each axis against its planar twin; the roll axis also with its tail lower and higher,

@@ -448,7 +448,26 @@ impl TwoAxisSim {
 
     /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
     /// gain beyond what the motors and pushes supplied, is an error naming the step.
-    pub fn run(mut self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
+    pub fn run(self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
+        let (run, error) = self.run_to_failure(duration_s);
+        match error {
+            Some(e) => Err(e),
+            None => Ok(run),
+        }
+    }
+
+    /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
+    /// error comes back beside them (a study's row can show how the robot got there).
+    pub fn run_to_failure(mut self, duration_s: f64) -> (TwoAxisRun, Option<MonopodError>) {
+        let mut run = TwoAxisRun {
+            samples: Vec::new(),
+            fell_at_s: None,
+        };
+        let error = self.run_into(duration_s, &mut run).err();
+        (run, error)
+    }
+
+    fn run_into(&mut self, duration_s: f64, run: &mut TwoAxisRun) -> Result<(), MonopodError> {
         let d = duration_s;
         require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
         let steps = (d / self.options.dt_s).round();
@@ -460,8 +479,7 @@ impl TwoAxisSim {
             });
         }
         let steps = steps as usize;
-        let mut samples = Vec::with_capacity(initial_capacity(steps));
-        let mut fell_at_s = None;
+        run.samples.reserve(initial_capacity(steps));
         for _ in 0..steps {
             let s = self.step()?;
             let finite = s.tilt_deg.is_finite()
@@ -492,13 +510,13 @@ impl TwoAxisSim {
                 });
             }
             let fell = s.tilt_deg.to_radians() > self.fall_tilt_rad;
-            samples.push(s);
+            run.samples.push(s);
             if fell {
-                fell_at_s = Some(s.t);
+                run.fell_at_s = Some(s.t);
                 break;
             }
         }
-        Ok(TwoAxisRun { samples, fell_at_s })
+        Ok(())
     }
 }
 

@@ -48,6 +48,7 @@ pub fn write_two_axis(
         "final_yaw_deg",
         "max_yaw_deg",
         "error",
+        "end_s",
     ]);
     for r in &s.runs {
         let mut row = vec![
@@ -69,6 +70,7 @@ pub fn write_two_axis(
             number(r.final_yaw_deg),
             number(r.max_yaw_deg),
             r.error.clone().unwrap_or_default(),
+            number(r.end_s),
         ]);
         t.push(&row).map_err(io(&file))?;
     }
@@ -196,7 +198,7 @@ fn row_md(r: &RunRow) -> String {
         r.tilt_deg,
         r.azimuth_deg,
         match (&r.error, r.fell_at_s, r.balanced) {
-            (Some(_), _, _) => "blew up".to_string(),
+            (Some(_), _, _) => format!("blew up at {:.2} s", r.end_s),
             (_, Some(t), _) => format!("fell at {t:.2} s"),
             (_, _, true) => "yes".into(),
             _ => "no".into(),
