@@ -181,7 +181,7 @@ fn spawned_bodies_keep_true_gram_scale_inertias() {
 fn two_tail_urdf_balances_pitch_and_roll_in_bevy_like_the_rapier_runner() {
     use aerotail::bevy::{TwoAxisBalancer, TwoAxisBalancerTelemetry};
     use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
-    use bevy_rapier3d::prelude::{Collider, ColliderMassProperties, Friction, RigidBody};
+    use bevy_rapier3d::prelude::{Collider, Friction, RigidBody};
 
     let file = "monopod_aerotail_2tails.urdf";
     let xml = include_str!("../urdf/monopod_aerotail_2tails.urdf");
@@ -202,22 +202,15 @@ fn two_tail_urdf_balances_pitch_and_roll_in_bevy_like_the_rapier_runner() {
         };
         let spawned = spawn(&mut app, &doc, &options);
         assert_eq!(spawned.inducers.len(), 6);
-        // The ground under the 1 mm ball's lowest point, and the ball of the file's
-        // `<collision>` on the foot link (the spawner makes no colliders), massless: the links'
-        // `<inertial>`s carry the mass.
+        // The ground under the lowest point of the 1 mm ball (the file's `<collision>`, which
+        // the spawner made a collider of).
+        assert_eq!(spawned.colliders["foot"].len(), 1);
         let top = r * tilt.cos() - r;
         app.world_mut().spawn((
             RigidBody::Fixed,
             Collider::cuboid(1.0, 1.0, 0.05),
             Friction::coefficient(1.0),
             Transform::from_xyz(0.0, 0.0, top - 0.05),
-        ));
-        app.world_mut().spawn((
-            Collider::ball(r),
-            ColliderMassProperties::Density(0.0),
-            Friction::coefficient(1.0),
-            Transform::from_xyz(0.0, 0.0, r),
-            ChildOf(spawned.links["foot"]),
         ));
         let root = spawned.root.unwrap();
         let tails = [spawned.links["tail"], spawned.links["roll_tail"]];

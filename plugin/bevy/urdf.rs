@@ -11,6 +11,7 @@
 //! | `<joint>` revolute / continuous / prismatic / spherical | an `ImpulseJoint` on the child link's entity, frame 1 = the joint origin |
 //! | `<joint>` floating | no joint (the child is free) |
 //! | `<aerotail:inducer>` | a child entity of its link with `Name`, the inducer's origin as `Transform`, and a [`DragInducer`] |
+//! | `<collision>` | a child entity of its link with `Name` (`link/collision name`), a massless `Collider` at its origin and `Friction` ([`UrdfSpawnOptions::colliders`]) |
 //! | the root link | [`UrdfBase`]: pinned about world `y` at its origin (default), fixed, or free |
 //!
 //! What it changes: [`UrdfSpawnOptions::min_inertia_ratio`] raises a body's smallest principal
@@ -18,8 +19,9 @@
 //! [`UrdfSpawnOptions::exact_contacts`] turns rapier's contact recycling off, see there.
 //!
 //! What it ignores: `<limit>` (joint limits; a revolute's zero angle is not aligned with the
-//! URDF's), `<dynamics>`, `<mimic>`, visuals and collisions (add your own meshes and colliders
-//! to the link entities); `planar` joints are refused. Impulse joints are used, not rapier's
+//! URDF's), `<dynamics>`, `<mimic>` and visuals (add your own meshes to the link entities);
+//! `planar` joints are refused. Links that no joint joins can touch each other (the rapier
+//! loader turns all of a robot's self-contacts off). Impulse joints are used, not rapier's
 //! multibody joints (the rapier loader's choice), so that a [`TailBalancer`](super::TailBalancer)
 //! and users' forces act on ordinary bodies.
 
@@ -28,14 +30,16 @@ use std::collections::HashMap;
 use bevy::prelude::*;
 use bevy_rapier3d::plugin::context::RapierContextSimulation;
 use bevy_rapier3d::prelude::{
-    AdditionalMassProperties, AllowFastRotation, GenericJoint, ImpulseJoint, MassProperties,
-    PrismaticJointBuilder, RevoluteJointBuilder, RigidBody, Sleeping, SphericalJointBuilder,
+    AdditionalMassProperties, AllowFastRotation, Collider, ColliderMassProperties, Friction,
+    GenericJoint, ImpulseJoint, MassProperties, PrismaticJointBuilder, RevoluteJointBuilder,
+    RigidBody, Sleeping, SphericalJointBuilder,
 };
 use nalgebra::Isometry3;
 use rapier3d::math::Pose;
 
 use super::DragInducer;
 use crate::rapier::BodyMassProperties;
+use crate::urdf::loader::collision_shapes;
 use crate::urdf::{JointKind, UrdfDocument, UrdfError};
 
 /// How the root link is held.
@@ -69,6 +73,13 @@ pub struct UrdfSpawnOptions {
     /// rest on a stale arm, away from its equilibrium (see [`crate::rapier::contacts`]). Costs one
     /// narrow-phase update per contact pair and step. `false` leaves the contexts as they are.
     pub exact_contacts: bool,
+    /// Spawn each `<collision>` as a collider (default `true`): a child entity of its link
+    /// with the shape at its origin, massless (the `<inertial>`s carry the mass) and with
+    /// [`friction`](Self::friction); primitives as they are, meshes as the rapier loader's convex
+    /// hulls. The joints of the file do not make contacts between the two links they join.
+    pub colliders: bool,
+    /// Friction coefficient of the colliders. Default 1.0 (the rapier loader's).
+    pub friction: f32,
 }
 
 impl Default for UrdfSpawnOptions {
@@ -78,6 +89,8 @@ impl Default for UrdfSpawnOptions {
             base: UrdfBase::Pinned,
             min_inertia_ratio: 0.25,
             exact_contacts: true,
+            colliders: true,
+            friction: 1.0,
         }
     }
 }
@@ -96,6 +109,11 @@ pub struct SpawnedUrdf {
     pub joints: HashMap<String, Entity>,
     /// Inducer entities by inducer name.
     pub inducers: HashMap<String, Entity>,
+    /// Collider entities by link name, in the order of the link's `<collision>`s.
+    pub colliders: HashMap<String, Vec<Entity>>,
+    /// What was left out, each naming the file, line and link (a `<collision>` without a
+    /// geometry, a zero-size box, a mesh with nothing to hull).
+    pub warnings: Vec<String>,
 }
 
 fn transform_of(iso: &Isometry3<f64>) -> Transform {
@@ -221,10 +239,42 @@ pub fn spawn_urdf(
         let origin = transform_of(&(in_body(&j.parent) * j.origin.isometry()));
         let frame1 = Pose::from_parts(origin.translation, origin.rotation) * joint.local_frame1();
         joint.set_local_frame1(frame1);
+        joint.set_contacts_enabled(false);
         commands
             .entity(child)
             .insert(ImpulseJoint::new(parent, joint));
         out.joints.insert(j.name.clone(), child);
+    }
+    if options.colliders {
+        let dir = std::path::Path::new(&doc.file)
+            .parent()
+            .unwrap_or(std::path::Path::new("."));
+        for link in &doc.links {
+            let entity = out.links[&link.name];
+            for c in &link.collisions {
+                let shapes = collision_shapes(c, &link.name, dir, &mut out.warnings)?;
+                for (shape, local) in shapes {
+                    let origin = transform_of(&c.origin.isometry());
+                    let local = Transform::from_translation(local.translation)
+                        .with_rotation(local.rotation);
+                    let e = commands
+                        .spawn((
+                            Name::new(format!(
+                                "{}/{}",
+                                link.name,
+                                c.name.as_deref().unwrap_or("collision")
+                            )),
+                            Collider::from(shape),
+                            ColliderMassProperties::Density(0.0),
+                            Friction::coefficient(options.friction),
+                            origin * local,
+                            ChildOf(entity),
+                        ))
+                        .id();
+                    out.colliders.entry(link.name.clone()).or_default().push(e);
+                }
+            }
+        }
     }
     for j in doc.joints.iter().filter(|j| j.kind == JointKind::Fixed) {
         if let Some(&child) = out.links.get(&j.child) {

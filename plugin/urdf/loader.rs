@@ -657,7 +657,7 @@ fn lowest_z(shape: &SharedShape, pose: &Pose) -> Real {
 }
 
 /// The rapier shapes of a `<collision>`, each with its pose in the collision frame.
-fn collision_shapes(
+pub(crate) fn collision_shapes(
     c: &CollisionDesc,
     link: &str,
     dir: &Path,

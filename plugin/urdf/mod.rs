@@ -79,7 +79,7 @@ mod error;
 mod extension;
 mod generate;
 mod inspect;
-mod loader;
+pub(crate) mod loader;
 mod mesh;
 mod planar;
 
