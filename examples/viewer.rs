@@ -1,11 +1,14 @@
-//! The pinned AeroTail monopod balancing in 3D, with drag arrows and a HUD.
+//! The AeroTail monopods balancing in 3D, with drag arrows and a HUD.
 //!
-//! `cargo viewer` opens a window. Keys: `P` push, `R` reset, `T` switch the tail (AeroTail /
-//! reaction wheel), `Space` pause, `G` drag arrows on/off.
+//! `cargo viewer` opens a window. Keys: `P` push, `R` reset, `T` the next robot (the pinned
+//! monopod with an AeroTail, the same with a reaction wheel, and two AeroTails balancing pitch
+//! and roll on a 1 mm ball foot, free on the ground), `Space` pause, `G` drag arrows on/off.
 //!
 //! `cargo viewer -- --screenshot docs/viewer.png --frames 15` renders without a window (to an
 //! image, software Vulkan from Debian's mesa-vulkan-drivers is enough) and saves frame N as a
-//! PNG. `--rw` starts with the reaction wheel, `--tilt DEG` sets the initial tilt (default 90).
+//! PNG. `--robot aerotail|rw|two-tails` picks the first robot (`--rw` is `--robot rw`),
+//! `--tilt DEG` the robots' initial tilt in [0, 90) (default: 90° for the pinned monopods, 30°
+//! towards azimuth 45° for the two tails).
 //!
 //! The physics runs in `FixedUpdate` at 1 kHz (the control law's rate), drawn at the frame rate.
 
@@ -13,9 +16,13 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use aerotail::bevy::{
-    DragGizmos, DragGizmosPlugin, DragPlugin, MonopodEntities, MonopodTail, PinnedMonopod,
-    TailBalancerPlugin, TailBalancerTelemetry,
+    spawn_urdf, DragGizmos, DragGizmosPlugin, DragPlugin, MonopodEntities, MonopodTail,
+    PinnedMonopod, TailBalancerPlugin, TailBalancerTelemetry, TwoAxisBalancer,
+    TwoAxisBalancerTelemetry, UrdfBase, UrdfSpawnOptions,
 };
+use aerotail::experiments::two_axis::TWO_TAIL_URDF;
+use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
+use aerotail::urdf::{Geometry, UrdfDocument};
 use bevy::app::ScheduleRunnerPlugin;
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
@@ -31,16 +38,52 @@ use bevy_rapier3d::prelude::*;
 struct Options {
     screenshot: Option<PathBuf>,
     frames: u32,
-    tail: MonopodTail,
-    tilt_deg: f64,
+    robot: RobotKind,
+    tilt_deg: Option<f64>,
+}
+
+/// The robots, in the order `T` goes through them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum RobotKind {
+    /// The pinned monopod with an AeroTail.
+    Aerotail,
+    /// The pinned monopod with a reaction wheel.
+    Rw,
+    /// Two AeroTails, pitch and roll, on a ball foot (`urdf/monopod_aerotail_2tails.urdf`).
+    TwoTails,
+}
+
+impl RobotKind {
+    fn next(self) -> Self {
+        match self {
+            Self::Aerotail => Self::Rw,
+            Self::Rw => Self::TwoTails,
+            Self::TwoTails => Self::Aerotail,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Aerotail => "AeroTail",
+            Self::Rw => "reaction wheel",
+            Self::TwoTails => "two AeroTails, pitch and roll, ball foot",
+        }
+    }
+
+    fn default_tilt_deg(self) -> f64 {
+        match self {
+            Self::TwoTails => 30.0,
+            _ => 90.0,
+        }
+    }
 }
 
 fn parse_args() -> Result<Options, String> {
     let mut o = Options {
         screenshot: None,
         frames: 40,
-        tail: MonopodTail::Aerotail,
-        tilt_deg: 90.0,
+        robot: RobotKind::Aerotail,
+        tilt_deg: None,
     };
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -53,11 +96,26 @@ fn parse_args() -> Result<Options, String> {
                     .map_err(|e| format!("--frames: {e}"))?
             }
             "--tilt" => {
-                o.tilt_deg = value("--tilt")?
-                    .parse()
-                    .map_err(|e| format!("--tilt: {e}"))?
+                let v = value("--tilt")?;
+                let t: f64 = v.parse().map_err(|e| format!("--tilt `{v}`: {e}"))?;
+                if !(0.0..90.0).contains(&t) {
+                    return Err(format!("--tilt `{v}`: expected a tilt in [0, 90) degrees"));
+                }
+                o.tilt_deg = Some(t);
             }
-            "--rw" => o.tail = MonopodTail::Rw,
+            "--rw" => o.robot = RobotKind::Rw,
+            "--robot" => {
+                o.robot = match value("--robot")?.as_str() {
+                    "aerotail" => RobotKind::Aerotail,
+                    "rw" => RobotKind::Rw,
+                    "two-tails" => RobotKind::TwoTails,
+                    other => {
+                        return Err(format!(
+                            "--robot `{other}`: expected aerotail, rw or two-tails"
+                        ))
+                    }
+                }
+            }
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -67,8 +125,26 @@ fn parse_args() -> Result<Options, String> {
 /// The robot in the scene.
 #[derive(Resource)]
 struct Robot {
-    tail: MonopodTail,
-    entities: Option<MonopodEntities>,
+    kind: RobotKind,
+    spawned: Option<Spawned>,
+}
+
+/// A spawned robot's entities.
+enum Spawned {
+    /// A pinned monopod.
+    Pinned(MonopodEntities),
+    /// The two-tail robot: its root (leg and body) and its rigid bodies.
+    TwoTails { root: Entity, bodies: Vec<Entity> },
+}
+
+impl Spawned {
+    /// The entity pushes act on, and the rigid bodies to despawn.
+    fn root_and_bodies(&self) -> (Entity, Vec<Entity>) {
+        match self {
+            Self::Pinned(e) => (e.leg, vec![e.tail, e.leg, e.foot]),
+            Self::TwoTails { root, bodies } => (*root, bodies.clone()),
+        }
+    }
 }
 
 /// The HUD text.
@@ -136,8 +212,8 @@ fn main() -> AppExit {
         })
         .insert_resource(ClearColor(Color::srgb(0.93, 0.94, 0.96)))
         .insert_resource(Robot {
-            tail: options.tail,
-            entities: None,
+            kind: options.robot,
+            spawned: None,
         })
         .insert_resource(options)
         .add_systems(Startup, (setup, set_gravity).chain())
@@ -186,9 +262,16 @@ fn setup(
         },
         Transform::from_xyz(0.3, -0.5, 1.0).looking_at(Vec3::ZERO, Vec3::Z),
     ));
+    // The floor: drawn, and a collider (friction 1) for the robot that stands on its foot.
     commands.spawn((
         Mesh3d(meshes.add(Plane3d::new(Vec3::Z, Vec2::splat(0.4)))),
         MeshMaterial3d(materials.add(Color::srgb(0.75, 0.78, 0.8))),
+    ));
+    commands.spawn((
+        RigidBody::Fixed,
+        Collider::cuboid(0.4, 0.4, 0.05),
+        Friction::coefficient(1.0),
+        Transform::from_xyz(0.0, 0.0, -0.05),
     ));
     commands.spawn((
         Hud,
@@ -202,17 +285,161 @@ fn setup(
         },
         UiTargetCamera(camera),
     ));
-    let tail = robot.tail;
-    robot.entities = Some(spawn_robot(
+    let kind = robot.kind;
+    robot.spawned = Some(spawn_robot(
         &mut commands,
         &mut meshes,
         &mut materials,
-        tail,
-        options.tilt_deg,
+        kind,
+        &options,
     ));
 }
 
 fn spawn_robot(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    kind: RobotKind,
+    options: &Options,
+) -> Spawned {
+    let tilt_deg = options.tilt_deg.unwrap_or(kind.default_tilt_deg());
+    match kind {
+        RobotKind::Aerotail => Spawned::Pinned(spawn_pinned(
+            commands,
+            meshes,
+            materials,
+            MonopodTail::Aerotail,
+            tilt_deg,
+        )),
+        RobotKind::Rw => Spawned::Pinned(spawn_pinned(
+            commands,
+            meshes,
+            materials,
+            MonopodTail::Rw,
+            tilt_deg,
+        )),
+        RobotKind::TwoTails => spawn_two_tails(commands, meshes, materials, tilt_deg),
+    }
+}
+
+/// The azimuth the two-tail robot starts tilted towards, degrees: both tails work.
+const TWO_TAILS_AZIMUTH_DEG: f64 = 45.0;
+
+/// `urdf/monopod_aerotail_2tails.urdf` through `spawn_urdf`, free on the floor, tilted
+/// `tilt_deg` towards azimuth 45°, with a `TwoAxisBalancer` whose model the rapier runner
+/// computes from the same file.
+fn spawn_two_tails(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    tilt_deg: f64,
+) -> Spawned {
+    let file = "urdf/monopod_aerotail_2tails.urdf";
+    let doc = UrdfDocument::parse(TWO_TAIL_URDF, file).expect("the built-in two-tail URDF parses");
+    let sim = TwoAxisSim::from_urdf_str(
+        TWO_TAIL_URDF,
+        file,
+        TwoAxisOptions {
+            tilt_deg,
+            azimuth_deg: TWO_TAILS_AZIMUTH_DEG,
+            ..default()
+        },
+    )
+    .expect("the built-in two-tail URDF loads into rapier");
+    // R = Ry(pitch) Rx(roll) carrying the leg onto u = (sin α cos ψ, sin α sin ψ, cos α), as the
+    // rapier runner tilts it; lifted so that the ball foot touches the floor.
+    let (a, psi) = (
+        (tilt_deg as f32).to_radians(),
+        (TWO_TAILS_AZIMUTH_DEG as f32).to_radians(),
+    );
+    let u = Vec3::new(a.sin() * psi.cos(), a.sin() * psi.sin(), a.cos());
+    let rotation = Quat::from_rotation_y(u.x.atan2(u.z)) * Quat::from_rotation_x((-u.y).asin());
+    let radius = doc
+        .links
+        .iter()
+        .find(|l| l.name == "foot")
+        .and_then(|l| l.collisions.first())
+        .and_then(|c| match c.geometry {
+            Some(Geometry::Sphere { radius }) => Some(radius as f32),
+            _ => None,
+        })
+        .expect("the two-tail URDF's foot is a ball");
+    let options = UrdfSpawnOptions {
+        root: Transform::from_xyz(0.0, 0.0, radius * (1.0 - a.cos())).with_rotation(rotation),
+        base: UrdfBase::Free,
+        ..default()
+    };
+    let spawned = spawn_urdf(commands, &doc, &options).expect("the two-tail URDF spawns");
+    let root = spawned.root.expect("a root link");
+    let (pitch, roll) = (spawned.links["tail"], spawned.links["roll_tail"]);
+    commands
+        .entity(root)
+        .insert(TwoAxisBalancer::new(root, [pitch, roll], *sim.controller()));
+    for &e in spawned.links.values().chain(spawned.inducers.values()) {
+        commands.entity(e).insert(Visibility::default());
+    }
+    let steel = materials.add(Color::srgb(0.25, 0.27, 0.32));
+    let body = materials.add(Color::srgb(0.2, 0.45, 0.8));
+    let tail_color = materials.add(Color::srgb(0.85, 0.35, 0.15));
+    let plate = materials.add(Color::srgba(0.95, 0.6, 0.2, 0.9));
+    let leg_top = 0.0812f32;
+    let mast_top = 0.11f32;
+    commands.spawn((
+        Mesh3d(meshes.add(Sphere::new(radius.max(0.002)))),
+        MeshMaterial3d(steel.clone()),
+        Transform::from_xyz(0.0, 0.0, radius),
+        ChildOf(spawned.links["foot"]),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Cylinder::new(0.0015, leg_top))),
+        MeshMaterial3d(steel.clone()),
+        Transform::from_xyz(0.0, 0.0, leg_top / 2.0)
+            .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
+        ChildOf(spawned.links["leg"]),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Sphere::new(0.008))),
+        MeshMaterial3d(body),
+        ChildOf(spawned.links["body"]),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Cylinder::new(0.001, mast_top))),
+        MeshMaterial3d(steel),
+        Transform::from_xyz(0.0, 0.0, mast_top / 2.0)
+            .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
+        ChildOf(spawned.links["body"]),
+    ));
+    let l2 = 0.05f32;
+    commands.spawn((
+        Mesh3d(meshes.add(Cuboid::new(2.0 * l2, 0.003, 0.003))),
+        MeshMaterial3d(tail_color.clone()),
+        Transform::from_xyz(0.0, -0.006, 0.0),
+        ChildOf(pitch),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Cuboid::new(0.003, 2.0 * l2, 0.003))),
+        MeshMaterial3d(tail_color),
+        Transform::from_xyz(-0.006, 0.0, 0.0),
+        ChildOf(roll),
+    ));
+    let side = 5e-4f32.sqrt();
+    for (name, &inducer) in &spawned.inducers {
+        if name.starts_with("body_face") {
+            continue;
+        }
+        commands.spawn((
+            Mesh3d(meshes.add(Cuboid::new(side, side, 0.0008))),
+            MeshMaterial3d(plate.clone()),
+            ChildOf(inducer),
+        ));
+    }
+    Spawned::TwoTails {
+        root,
+        bodies: vec![root, pitch, roll],
+    }
+}
+
+fn spawn_pinned(
     commands: &mut Commands,
     meshes: &mut Assets<Mesh>,
     materials: &mut Assets<StandardMaterial>,
@@ -290,33 +517,37 @@ fn keys(
     options: Res<Options>,
 ) {
     if input.just_pressed(KeyCode::KeyP) {
-        if let Some(e) = &robot.entities {
-            commands.entity(e.leg).insert(ExternalImpulse {
-                impulse: Vec3::ZERO,
-                torque_impulse: Vec3::Y * 1.5e-4,
-            });
+        if let Some(s) = &robot.spawned {
+            // About y for the pinned monopods; about a diagonal for the two tails.
+            let axis = match s {
+                Spawned::Pinned(_) => Vec3::Y,
+                Spawned::TwoTails { .. } => Vec3::new(1.0, 1.0, 0.0).normalize(),
+            };
+            commands
+                .entity(s.root_and_bodies().0)
+                .insert(ExternalImpulse {
+                    impulse: Vec3::ZERO,
+                    torque_impulse: axis * 1.5e-4,
+                });
         }
     }
     let switch = input.just_pressed(KeyCode::KeyT);
     if switch {
-        robot.tail = match robot.tail {
-            MonopodTail::Aerotail => MonopodTail::Rw,
-            MonopodTail::Rw => MonopodTail::Aerotail,
-        };
+        robot.kind = robot.kind.next();
     }
     if switch || input.just_pressed(KeyCode::KeyR) {
-        if let Some(e) = robot.entities.take() {
-            for entity in [e.tail, e.leg, e.foot] {
+        if let Some(s) = robot.spawned.take() {
+            for entity in s.root_and_bodies().1 {
                 commands.entity(entity).despawn();
             }
         }
-        let tail = robot.tail;
-        robot.entities = Some(spawn_robot(
+        let kind = robot.kind;
+        robot.spawned = Some(spawn_robot(
             &mut commands,
             &mut meshes,
             &mut materials,
-            tail,
-            options.tilt_deg,
+            kind,
+            &options,
         ));
     }
     if input.just_pressed(KeyCode::Space) {
@@ -331,28 +562,48 @@ fn keys(
 
 fn hud(
     robot: Res<Robot>,
-    telemetry: Query<&TailBalancerTelemetry>,
+    one: Query<&TailBalancerTelemetry>,
+    two: Query<&TwoAxisBalancerTelemetry>,
     configs: Query<&RapierConfiguration>,
     mut text: Query<&mut Text, With<Hud>>,
 ) {
-    let Some(e) = &robot.entities else { return };
-    let Ok(t) = telemetry.get(e.leg) else { return };
-    let paused = configs.iter().any(|c| !c.physics_pipeline_active);
-    let name = match robot.tail {
-        MonopodTail::Aerotail => "AeroTail",
-        MonopodTail::Rw => "reaction wheel",
+    let Some(s) = &robot.spawned else { return };
+    let root = s.root_and_bodies().0;
+    let paused = if configs.iter().any(|c| !c.physics_pipeline_active) {
+        " (paused)"
+    } else {
+        ""
     };
-    for mut text in &mut text {
-        text.0 = format!(
-            "{name}{}   t = {:.2} s\ntilt {:7.2} deg\ntail speed {:7.1} rad/s\nmotor torque {:7.2} mN m\n\
-             energy {:6.3} J (|tau w2|)\n[P] push  [R] reset  [T] tail  [Space] pause  [G] arrows",
-            if paused { " (paused)" } else { "" },
+    let name = robot.kind.name();
+    let keys = "[P] push  [R] reset  [T] next robot  [Space] pause  [G] arrows";
+    let body = if let Ok(t) = one.get(root) {
+        format!(
+            "{name}{paused}   t = {:.2} s\ntilt {:7.2} deg\ntail speed {:7.1} rad/s\n\
+             motor torque {:7.2} mN m\nenergy {:6.3} J (|tau w2|)",
             t.time_s,
             t.tilt_rad.to_degrees(),
             t.tail_speed_rad_s,
             1e3 * t.motor_torque_nm,
             t.energy_abs_j,
-        );
+        )
+    } else if let Ok(t) = two.get(root) {
+        format!(
+            "{name}{paused}   t = {:.2} s\ntilt {:7.2} deg\ntail speeds {:7.1} / {:7.1} rad/s \
+             (pitch / roll)\nmotor torques {:7.2} / {:7.2} mN m\nenergy {:6.3} / {:6.3} J (|tau w2|)",
+            t.time_s,
+            t.tilt_rad.to_degrees(),
+            t.tail_speed_rad_s[0],
+            t.tail_speed_rad_s[1],
+            1e3 * t.motor_torque_nm[0],
+            1e3 * t.motor_torque_nm[1],
+            t.energy_abs_j[0],
+            t.energy_abs_j[1],
+        )
+    } else {
+        return;
+    };
+    for mut text in &mut text {
+        text.0 = format!("{body}\n{keys}");
     }
 }
 
