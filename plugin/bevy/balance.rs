@@ -5,13 +5,14 @@ use std::collections::HashMap;
 
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
+use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use bevy_rapier3d::plugin::context::RapierRigidBodySet;
 use bevy_rapier3d::plugin::{
     PhysicsSet, RapierConfiguration, RapierContextEntityLink, SimulationToRenderTime, TimestepMode,
 };
 use bevy_rapier3d::prelude::RapierRigidBodyHandle;
-use rapier3d::dynamics::{RigidBody, RigidBodyHandle};
+use rapier3d::dynamics::{RigidBody, RigidBodyHandle, RigidBodySet};
 use rapier3d::math::Vector;
 
 use super::drag::DragSystems;
@@ -244,6 +245,80 @@ fn v64(v: Vec3) -> nalgebra::Vector3<f64> {
     nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
+/// What both balancers' `Actuate` systems read: the step mode and time, each entity's rapier
+/// body and context, and each context's bodies and configuration.
+#[derive(SystemParam)]
+struct Physics<'w, 's> {
+    mode: Res<'w, TimestepMode>,
+    time: Res<'w, Time>,
+    handles: Query<
+        'w,
+        's,
+        (
+            &'static RapierRigidBodyHandle,
+            &'static RapierContextEntityLink,
+        ),
+    >,
+    contexts: Query<
+        'w,
+        's,
+        (
+            &'static mut RapierRigidBodySet,
+            &'static RapierConfiguration,
+            Option<&'static SimulationToRenderTime>,
+        ),
+    >,
+}
+
+/// The bodies of a balancer's entities in their one rapier context, for the coming step.
+struct Step<'a, const N: usize> {
+    context: Entity,
+    bodies: &'a mut RigidBodySet,
+    handles: [RigidBodyHandle; N],
+    dt: f32,
+    up_world: Vec3,
+}
+
+impl Physics<'_, '_> {
+    /// `entities`' rapier bodies, which must share one context. `Err` says what is missing;
+    /// `Ok(None)`: no step runs in this frame (or the context is gone).
+    fn step_of<const N: usize>(
+        &mut self,
+        entities: [Entity; N],
+    ) -> Result<Option<Step<'_, N>>, &'static str> {
+        let mut links = [(RigidBodyHandle::invalid(), Entity::PLACEHOLDER); N];
+        for (link, &e) in links.iter_mut().zip(&entities) {
+            let (h, l) = self
+                .handles
+                .get(e)
+                .map_err(|_| "the body or a tail has no rapier rigid body (yet)")?;
+            *link = (h.0, l.0);
+        }
+        let context = links[0].1;
+        if links.iter().any(|l| l.1 != context) {
+            return Err("the body and its tail(s) are in different rapier contexts");
+        }
+        let Ok((set, config, sim_to_render)) = self.contexts.get_mut(context) else {
+            return Ok(None);
+        };
+        let Some(dt) = frame_dt(&self.mode, &self.time, config, sim_to_render) else {
+            return Ok(None);
+        };
+        let up_world = (-config.gravity).normalize_or(Vec3::Z);
+        let bodies = &mut set.into_inner().bodies;
+        if links.iter().any(|l| bodies.get(l.0).is_none()) {
+            return Ok(None);
+        }
+        Ok(Some(Step {
+            context,
+            bodies,
+            handles: links.map(|l| l.0),
+            dt,
+            up_world,
+        }))
+    }
+}
+
 /// The two-axis law's reading of a body and its tails in a world whose up is `up_world` (the
 /// law's `ẑ`: the reading is rotated so that `up_world` becomes `+z`).
 fn two_axis_reading(
@@ -267,55 +342,33 @@ fn two_axis_reading(
     }
 }
 
-#[allow(clippy::type_complexity)]
 fn actuate_two_axis(
     mut backend: ResMut<BalancerBackend>,
-    mode: Res<TimestepMode>,
-    time: Res<Time>,
+    mut physics: Physics,
     mut balancers: Query<(Entity, &TwoAxisBalancer, &mut TwoAxisBalancerTelemetry)>,
-    handles: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink)>,
-    mut contexts: Query<(
-        &mut RapierRigidBodySet,
-        &RapierConfiguration,
-        Option<&SimulationToRenderTime>,
-    )>,
 ) {
     backend.in_flight_two_axis.clear();
     for (entity, b, mut telemetry) in &mut balancers {
         if !b.enabled {
             continue;
         }
-        let (Ok((body_h, link)), Ok((p_h, p_link)), Ok((r_h, r_link))) = (
-            handles.get(b.body),
-            handles.get(b.tails[0]),
-            handles.get(b.tails[1]),
-        ) else {
-            telemetry.problem = Some("body or a tail has no rapier rigid body (yet)");
-            continue;
+        let step = match physics.step_of([b.body, b.tails[0], b.tails[1]]) {
+            Ok(Some(step)) => step,
+            Ok(None) => continue,
+            Err(problem) => {
+                telemetry.problem = Some(problem);
+                continue;
+            }
         };
-        if link.0 != p_link.0 || link.0 != r_link.0 {
-            telemetry.problem = Some("body and tails are in different rapier contexts");
-            continue;
-        }
-        let Ok((mut set, config, sim_to_render)) = contexts.get_mut(link.0) else {
-            continue;
-        };
-        let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
-            continue;
-        };
-        let up_world = (-config.gravity).normalize_or(Vec3::Z);
-        let bodies = &mut set.bodies;
-        let (Some(body), Some(pitch_tail), Some(roll_tail)) =
-            (bodies.get(body_h.0), bodies.get(p_h.0), bodies.get(r_h.0))
-        else {
-            continue;
-        };
+        let [body_h, p_h, r_h] = step.handles;
+        let bodies = step.bodies;
+        let (body, pitch_tail, roll_tail) = (&bodies[body_h], &bodies[p_h], &bodies[r_h]);
         let reading = two_axis_reading(
             body,
             [pitch_tail, roll_tail],
             b.axes_local,
             b.up_local,
-            up_world,
+            step.up_world,
         );
         let tau = b.controller.torques(&reading);
         if !tau.iter().all(|t| t.is_finite()) {
@@ -324,29 +377,23 @@ fn actuate_two_axis(
         }
         let rot = body.position().rotation;
         let torques = [0, 1].map(|i| (rot * b.axes_local[i]).normalize_or(Vec3::X) * tau[i] as f32);
-        let mut tails = [None, None];
-        for (i, h) in [p_h.0, r_h.0].into_iter().enumerate() {
-            if let Some(rb) = bodies.get_mut(h) {
-                tails[i] = Some(write(rb, h, torques[i]));
-            }
-        }
-        let (Some(tp), Some(tr), Some(body_rb)) = (tails[0], tails[1], bodies.get_mut(body_h.0))
-        else {
-            continue;
-        };
-        let body_w = write(body_rb, body_h.0, -(torques[0] + torques[1]));
+        let tails = [
+            write(&mut bodies[p_h], p_h, torques[0]),
+            write(&mut bodies[r_h], r_h, torques[1]),
+        ];
+        let body_w = write(&mut bodies[body_h], body_h, -(torques[0] + torques[1]));
         telemetry.problem = None;
         backend.in_flight_two_axis.insert(
             entity,
             InFlightTwoAxis {
-                context: link.0,
+                context: step.context,
                 body: body_w,
-                tails: [tp, tr],
+                tails,
                 torque_nm: tau,
                 axes_local: b.axes_local,
                 up_local: b.up_local,
-                up_world,
-                dt,
+                up_world: step.up_world,
+                dt: step.dt,
             },
         );
     }
@@ -468,45 +515,28 @@ fn take_back(rb: &mut RigidBody, w: &Written) {
     }
 }
 
-#[allow(clippy::type_complexity)]
 fn actuate(
     mut backend: ResMut<BalancerBackend>,
-    mode: Res<TimestepMode>,
-    time: Res<Time>,
+    mut physics: Physics,
     mut balancers: Query<(Entity, &TailBalancer, &mut TailBalancerTelemetry)>,
-    handles: Query<(&RapierRigidBodyHandle, &RapierContextEntityLink)>,
-    mut contexts: Query<(
-        &mut RapierRigidBodySet,
-        &RapierConfiguration,
-        Option<&SimulationToRenderTime>,
-    )>,
 ) {
     backend.in_flight.clear();
     for (entity, balancer, mut telemetry) in &mut balancers {
         if !balancer.enabled {
             continue;
         }
-        let (Ok((body_h, body_link)), Ok((tail_h, tail_link))) =
-            (handles.get(balancer.body), handles.get(balancer.tail))
-        else {
-            telemetry.problem = Some("body or tail has no rapier rigid body (yet)".into());
-            continue;
+        let step = match physics.step_of([balancer.body, balancer.tail]) {
+            Ok(Some(step)) => step,
+            Ok(None) => continue,
+            Err(problem) => {
+                telemetry.problem = Some(problem.into());
+                continue;
+            }
         };
-        if body_link.0 != tail_link.0 {
-            telemetry.problem = Some("body and tail are in different rapier contexts".into());
-            continue;
-        }
-        let Ok((mut set, config, sim_to_render)) = contexts.get_mut(body_link.0) else {
-            continue;
-        };
-        let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
-            continue;
-        };
-        let bodies = &mut set.bodies;
-        let (Some(body), Some(tail)) = (bodies.get(body_h.0), bodies.get(tail_h.0)) else {
-            continue;
-        };
-        let up_world = (-config.gravity).normalize_or(Vec3::Z);
+        let [body_h, tail_h] = step.handles;
+        let bodies = step.bodies;
+        let (body, tail) = (&bodies[body_h], &bodies[tail_h]);
+        let (up_world, dt) = (step.up_world, step.dt);
         let rot = body.position().rotation;
         let axis_world = (rot * balancer.axis_local).normalize_or(Vec3::Y);
         let psi = pitch(rot * balancer.up_local, axis_world, up_world);
@@ -522,19 +552,13 @@ fn actuate(
             continue;
         }
         let torque = axis_world * tau as f32;
-        let Some(tail_rb) = bodies.get_mut(tail_h.0) else {
-            continue;
-        };
-        let tail_w = write(tail_rb, tail_h.0, torque);
-        let Some(body_rb) = bodies.get_mut(body_h.0) else {
-            continue;
-        };
-        let body_w = write(body_rb, body_h.0, -torque);
+        let tail_w = write(&mut bodies[tail_h], tail_h, torque);
+        let body_w = write(&mut bodies[body_h], body_h, -torque);
         telemetry.problem = None;
         backend.in_flight.insert(
             entity,
             InFlight {
-                context: body_link.0,
+                context: step.context,
                 body: body_w,
                 tail: tail_w,
                 axis_world,
