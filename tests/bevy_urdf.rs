@@ -267,3 +267,96 @@ fn two_tail_urdf_balances_pitch_and_roll_in_bevy_like_the_rapier_runner() {
         }
     }
 }
+
+/// `spawn_urdf` makes each `<collision>` a collider where the rapier loader puts it (world AABBs
+/// equal at zero joint angles), says what it leaves out, and the file's joint makes no contact
+/// between the two links it joins: their overlapping shapes do not push each other apart.
+#[test]
+fn collisions_become_colliders_where_the_rapier_loader_puts_them() {
+    use aerotail::urdf::{load_str, BaseMode, LoadOptions};
+    use bevy_rapier3d::plugin::context::RapierContextColliders;
+    use bevy_rapier3d::prelude::RapierColliderHandle;
+    let xml = r#"<robot name="shapes">
+  <link name="a">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+    <collision name="block"><origin xyz="0 0 0.05" rpy="0 0 0.3"/><geometry><box size="0.02 0.04 0.06"/></geometry></collision>
+  </link>
+  <joint name="hinge" type="revolute"><origin xyz="0 0 0.08" rpy="0.2 0 0"/>
+    <parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="b">
+    <inertial><mass value="0.05"/><inertia ixx="1e-5" ixy="0" ixz="0" iyy="1e-5" iyz="0" izz="1e-5"/></inertial>
+    <collision name="rod"><origin xyz="0.03 0 0" rpy="0 1.5707963 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <collision name="flat"><geometry><box size="0.01 0 0.01"/></geometry></collision>
+  </link>
+</robot>"#;
+    let doc = UrdfDocument::parse(xml, "shapes.urdf").unwrap();
+    let mut app = support::app(1e-3, Vec3::ZERO);
+    let options = UrdfSpawnOptions {
+        base: UrdfBase::Free,
+        ..UrdfSpawnOptions::default()
+    };
+    let spawned = spawn(&mut app, &doc, &options);
+    assert_eq!(spawned.colliders["a"].len(), 1);
+    assert_eq!(spawned.colliders["b"].len(), 1);
+    assert_eq!(spawned.warnings.len(), 1);
+    assert!(
+        spawned.warnings[0].contains("shapes.urdf") && spawned.warnings[0].contains("`b`"),
+        "{:?}",
+        spawned.warnings
+    );
+    app.update();
+    let mut loaded = load_str(
+        xml,
+        "shapes.urdf",
+        &LoadOptions {
+            base: BaseMode::Fixed,
+            ..LoadOptions::default()
+        },
+    )
+    .unwrap();
+    // One step without gravity brings the colliders' world poses up to date (the loader
+    // re-expresses them in their bodies' frames).
+    loaded.world.gravity = rapier3d::math::Vector::ZERO;
+    loaded.world.step();
+    let aabb_of = |app: &mut App, e: Entity| {
+        let h = app.world().get::<RapierColliderHandle>(e).unwrap().0;
+        let set = app
+            .world_mut()
+            .query::<&RapierContextColliders>()
+            .single(app.world())
+            .unwrap();
+        set.colliders[h].compute_aabb()
+    };
+    let b_start = app
+        .world()
+        .get::<GlobalTransform>(spawned.links["b"])
+        .unwrap()
+        .translation();
+    for link in ["a", "b"] {
+        let got = aabb_of(&mut app, spawned.colliders[link][0]);
+        // The loader keeps a placed shape as a one-part compound at the body's origin (see
+        // `aerotail::rapier::inertia`), whose own AABB is looser: take its part's.
+        let co = &loaded.world.colliders[loaded.links[link].colliders[0]];
+        let want = match co.shape().as_compound() {
+            Some(c) => {
+                let (p, part) = &c.shapes()[0];
+                part.compute_aabb(&(*co.position() * *p))
+            }
+            None => co.compute_aabb(),
+        };
+        assert!(
+            (got.mins - want.mins).length() < 1e-6 && (got.maxs - want.maxs).length() < 1e-6,
+            "{link}: {got:?} vs {want:?}"
+        );
+    }
+    // The block and the rod overlap at the hinge; without gravity nothing may move them.
+    for _ in 0..200 {
+        app.update();
+    }
+    let b_end = app
+        .world()
+        .get::<GlobalTransform>(spawned.links["b"])
+        .unwrap()
+        .translation();
+    assert!((b_end - b_start).length() < 1e-6, "{b_start} -> {b_end}");
+}
