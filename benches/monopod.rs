@@ -1,6 +1,9 @@
-//! µs per step of the 3D monopod (rapier + drag + controller) at dt = 1 ms, pinned and in contact.
+//! µs per step of the 3D monopod (rapier + drag + controller) at dt = 1 ms, pinned and in contact,
+//! and of the two-tail robot in contact.
 
+use aerotail::experiments::two_axis::TWO_TAIL_URDF;
 use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
+use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::urdf::BaseMode;
 use criterion::{criterion_group, criterion_main, Criterion};
 use rapier3d::prelude::*;
@@ -52,6 +55,23 @@ fn monopod(c: &mut Criterion) {
         }
         c.bench_function(name, |b| b.iter(|| black_box(sim.step().unwrap())));
     }
+    // The two-tail robot on its ball foot (contact, exact contact lever arms), from 30° towards
+    // azimuth 45°, both tails working: warmed for 0.5 s, then single steps.
+    let mut sim = TwoAxisSim::from_urdf_str(
+        TWO_TAIL_URDF,
+        "urdf/monopod_aerotail_2tails.urdf",
+        TwoAxisOptions {
+            azimuth_deg: 45.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    c.bench_function("two_axis_contact_dt1ms", |b| {
+        b.iter(|| black_box(sim.step().unwrap()))
+    });
 }
 
 /// rapier alone on the simplest worlds, at dt = 1 ms and one sub-step: the floor under any
