@@ -237,7 +237,8 @@ fn setup(
 ) {
     let camera = (
         Camera3d::default(),
-        Transform::from_xyz(0.05, -0.42, 0.11).looking_at(Vec3::new(0.0, 0.0, 0.055), Vec3::Z),
+        // Frames the pinned monopods and the two-tail robot's roll tail, 19 cm up.
+        Transform::from_xyz(0.07, -0.56, 0.15).looking_at(Vec3::new(0.0, 0.0, 0.085), Vec3::Z),
     );
     let camera = if options.screenshot.is_some() {
         let image = images.add(Image::new_target_texture(
