@@ -21,7 +21,7 @@
 //!
 //! [`exact_contacts`] turns recycling off. The URDF loader's worlds have it off
 //! ([`crate::urdf::load_str`]), and so do the Bevy worlds a URDF robot is spawned into
-//! ([`UrdfSpawnOptions::exact_contacts`](crate::bevy::UrdfSpawnOptions), under the `bevy`
+//! (`bevy::UrdfSpawnOptions::exact_contacts`, under the `bevy`
 //! feature). The cost is one narrow-phase update per contact pair and step.
 
 use rapier3d::dynamics::IntegrationParameters;
