@@ -249,12 +249,26 @@ fn two_tail_urdf_balances_pitch_and_roll_in_bevy_like_the_rapier_runner() {
             / n as f64)
             .sqrt();
         let end = tilts[tilts.len() - 1];
+        let energy = app
+            .world()
+            .get::<TwoAxisBalancerTelemetry>(root)
+            .unwrap()
+            .energy_abs_j;
+        let want_energy = run.samples.last().unwrap().energy_abs_j;
         println!(
             "azimuth {az_deg}°: Bevy ends at {end:.4}°, rapier at {:.4}°; peak torques Bevy \
-             {peak:?}, rapier {want:?} N m; tilt RMS {rms:.3}°",
+             {peak:?}, rapier {want:?} N m; tilt RMS {rms:.3}°; energy Bevy {energy:?}, \
+             rapier {want_energy:?} J",
             run.samples.last().unwrap().tilt_deg
         );
         assert!(end < 0.5, "azimuth {az_deg}: ends at {end}°");
+        // The motors' work over the run, both tails (the split between them follows the yaw,
+        // which impulse and multibody joints integrate a little differently).
+        let (e, w) = (energy[0] + energy[1], want_energy[0] + want_energy[1]);
+        assert!(
+            (e / w - 1.0).abs() < 0.05,
+            "azimuth {az_deg}: {e} J vs {w} J"
+        );
         assert!(rms < 0.5, "azimuth {az_deg}: tilt RMS {rms}°");
         for i in 0..2 {
             // An idle tail's peak is noise; a working tail's is the law's first torque.

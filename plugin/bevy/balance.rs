@@ -223,7 +223,7 @@ pub struct TwoAxisBalancerTelemetry {
     pub motor_torque_nm: [f64; 2],
     /// Tails' spins about their axes after the step, rad/s.
     pub tail_speed_rad_s: [f64; 2],
-    /// Motor energy `∫|τ ω2| dt` per tail, J.
+    /// Motor energy `∫|τ ω2| dt` per tail (trapezoid over each step, as the rapier runner), J.
     pub energy_abs_j: [f64; 2],
     /// Why the balancer did not act, if it did not.
     pub problem: Option<&'static str>,
@@ -235,6 +235,7 @@ struct InFlightTwoAxis {
     body: Written,
     tails: [Written; 2],
     torque_nm: [f64; 2],
+    motor_speed_start: [f64; 2],
     axes_local: [Vec3; 2],
     up_local: Vec3,
     up_world: Vec3,
@@ -390,6 +391,7 @@ fn actuate_two_axis(
                 body: body_w,
                 tails,
                 torque_nm: tau,
+                motor_speed_start: reading.motor_speed(),
                 axes_local: b.axes_local,
                 up_local: b.up_local,
                 up_world: step.up_world,
@@ -431,8 +433,10 @@ fn release_two_axis(
         t.tilt_rad = reading.tilt_rad();
         t.motor_torque_nm = f.torque_nm;
         t.tail_speed_rad_s = reading.tail_spin;
-        for ((e, tau), w) in t.energy_abs_j.iter_mut().zip(f.torque_nm).zip(w2) {
-            *e += (tau * w).abs() * dt;
+        // The trapezoid over the step, as the rapier runner's.
+        let steps = f.torque_nm.iter().zip(f.motor_speed_start).zip(w2);
+        for (e, ((tau, start), end)) in t.energy_abs_j.iter_mut().zip(steps) {
+            *e += 0.5 * ((tau * start).abs() + (tau * end).abs()) * dt;
         }
     }
 }
