@@ -383,8 +383,23 @@ fn spawn_two_tails(
     let body = materials.add(Color::srgb(0.2, 0.45, 0.8));
     let tail_color = materials.add(Color::srgb(0.85, 0.35, 0.15));
     let plate = materials.add(Color::srgba(0.95, 0.6, 0.2, 0.9));
-    let leg_top = 0.0812f32;
-    let mast_top = 0.11f32;
+    // The visuals' sizes from the file: the body's and the roll tail's joints up the leg, the
+    // tips' distance from the axle, each inducer's area.
+    let joint_z = |name: &str| {
+        doc.joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| j.origin.xyz[2] as f32)
+            .expect("the two-tail URDF's joints")
+    };
+    let inducer = |name: &str| {
+        doc.inducers
+            .iter()
+            .find(|i| i.name == name)
+            .expect("the two-tail URDF's inducers")
+    };
+    let leg_top = joint_z("leg_to_body");
+    let mast_top = joint_z("roll_tail_joint");
     commands.spawn((
         Mesh3d(meshes.add(Sphere::new(radius.max(0.002)))),
         MeshMaterial3d(steel.clone()),
@@ -410,7 +425,8 @@ fn spawn_two_tails(
             .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
         ChildOf(spawned.links["body"]),
     ));
-    let l2 = 0.05f32;
+    let tip = inducer("tail_tip_pos_x").origin.xyz;
+    let l2 = tip[0].hypot(tip[1]).hypot(tip[2]) as f32;
     commands.spawn((
         Mesh3d(meshes.add(Cuboid::new(2.0 * l2, 0.003, 0.003))),
         MeshMaterial3d(tail_color.clone()),
@@ -423,15 +439,15 @@ fn spawn_two_tails(
         Transform::from_xyz(-0.006, 0.0, 0.0),
         ChildOf(roll),
     ));
-    let side = 5e-4f32.sqrt();
-    for (name, &inducer) in &spawned.inducers {
+    for (name, &entity) in &spawned.inducers {
         if name.starts_with("body_face") {
             continue;
         }
+        let side = (inducer(name).inducer.area_m2 as f32).sqrt();
         commands.spawn((
             Mesh3d(meshes.add(Cuboid::new(side, side, 0.0008))),
             MeshMaterial3d(plate.clone()),
-            ChildOf(inducer),
+            ChildOf(entity),
         ));
     }
     Spawned::TwoTails {
