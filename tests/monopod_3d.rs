@@ -159,6 +159,28 @@ fn contact_balances_from_30_degrees_and_the_foot_slides_less_than_a_millimetre()
     );
 }
 
+/// The knife edge (a 1 mm cylinder on its side) rolls: over the example test its centre travels
+/// `r Δθ`, pure rolling, within 5 %, and it does not lean sideways (its mean roll over the last
+/// second is under 0.005°).
+#[test]
+fn the_knife_edge_rolls_and_stands_upright_sideways() {
+    let c = case("example_contact_aerotail.toml");
+    let run = run3d(&c);
+    let n = run.foot.len();
+    let r = 1e-3;
+    let theta = run.samples[n - 1].theta1 - PI;
+    let pure = r * (theta + 30f64.to_radians());
+    let travel = run.foot[n - 1].slip_x_m;
+    let last_second = &run.foot[n - 1000..];
+    let roll = last_second.iter().map(|f| f.roll_deg).sum::<f64>() / last_second.len() as f64;
+    eprintln!("knife edge: travel {travel} m, pure rolling {pure} m, mean roll {roll}°");
+    assert!(
+        (travel / pure - 1.0).abs() < 0.05,
+        "travel {travel} m, pure rolling {pure} m"
+    );
+    assert!(roll.abs() < 0.005, "steady roll {roll}°");
+}
+
 #[test]
 fn a_repeated_3d_run_is_bit_identical() {
     let c = case("example_contact_aerotail.toml");

@@ -174,3 +174,95 @@ fn bad_input_names_the_key_or_the_joint() {
         }
     }
 }
+
+/// Rolling without slipping: from 30° at every azimuth the ball's material point at the contact
+/// never slides more than 0.05 mm (`∫ (v + ω × (p − c)) dt`, 0 for pure rolling), and on the
+/// tails' axes, where nothing yaws, the foot link's origin (the ball's bottom when upright)
+/// moves `r (θ − sin θ)` = 0.024 mm, as a rolling 1 mm ball's does; pivoting about the ball's
+/// centre would move it `r sin θ` = 0.5 mm.
+#[test]
+fn the_ball_foot_rolls_without_slipping() {
+    let r = 1e-3;
+    let theta = 30f64.to_radians();
+    let rolling_mm = 1e3 * r * (theta - theta.sin());
+    for k in 0..12 {
+        let az = 30.0 * k as f64;
+        let (row, _) = run(
+            TwoAxisOptions {
+                azimuth_deg: az,
+                ..Default::default()
+            },
+            4.0,
+        );
+        assert!(row.balanced, "azimuth {az}: {row:?}");
+        assert!(row.max_contact_slip_mm <= 0.05, "azimuth {az}: {row:?}");
+        if k % 3 == 0 {
+            assert!(
+                (row.max_slip_mm - rolling_mm).abs() < 0.01,
+                "azimuth {az}: foot moved {} mm, rolling gives {rolling_mm} mm",
+                row.max_slip_mm
+            );
+        }
+    }
+}
+
+/// Mirror symmetry: a start on the roll tail's axis (azimuth 90° or 270°) stays in that axis's
+/// plane. The robot is symmetric about it, so the yaw and the idle pitch tail's torque are zero;
+/// measured 2e-7° and 1e-12 N·m (under 0.01° and 1e-8 N·m). On the pitch axis (0°, 180°) the
+/// same bounds are not met: 0.013° and 1.6e-8 N·m, from f32 rounding inside rapier's
+/// multibody step (1e-7 rad/s of roll and yaw rate after the first step, with the pitch tail
+/// at 114 rad/s), which the free yaw then amplifies; that is asserted at its measured size, so
+/// a change that makes it worse shows.
+#[test]
+fn on_axis_starts_keep_mirror_symmetry() {
+    for (az, yaw_bound, torque_bound) in [
+        (90.0, 0.01, 1e-8),
+        (270.0, 0.01, 1e-8),
+        (0.0, 0.02, 2e-8),
+        (180.0, 0.02, 2e-8),
+    ] {
+        let (row, r) = run(
+            TwoAxisOptions {
+                azimuth_deg: az,
+                ..Default::default()
+            },
+            4.0,
+        );
+        let idle = if az % 180.0 == 0.0 { 1 } else { 0 };
+        let idle_torque = r
+            .samples
+            .iter()
+            .map(|s| s.torque_nm[idle].abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "azimuth {az}: max yaw {}°, idle torque {idle_torque:e} N·m",
+            row.max_yaw_deg
+        );
+        assert!(row.max_yaw_deg < yaw_bound, "azimuth {az}: {row:?}");
+        assert!(
+            idle_torque < torque_bound,
+            "azimuth {az}: idle tail {idle_torque} N·m"
+        );
+    }
+}
+
+/// The upstream behaviour the crate's contact settings work around: with rapier 0.36's
+/// friction solved only after positions move (`friction_in_bias_pass = false`) and its soft
+/// contacts, the normal push-out impulse, 8 cm below the centre of mass, turns the robot about
+/// its centre of mass and the ball pivots about its own centre instead of rolling: the foot
+/// moves about `r sin θ` (0.5 mm from 30°). When this fails, upstream rolls the ball.
+#[test]
+fn upstream_rapier_friction_after_the_push_out_pivots_the_ball() {
+    let (row, _) = run(
+        TwoAxisOptions {
+            contact: aerotail::rapier::ContactSettings {
+                recycling: false,
+                ..aerotail::rapier::ContactSettings::RAPIER
+            },
+            ..Default::default()
+        },
+        4.0,
+    );
+    eprintln!("rapier's friction: foot moved {} mm", row.max_slip_mm);
+    assert!(row.max_slip_mm > 0.3, "{row:?}");
+}

@@ -34,15 +34,26 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "out/two_axis")]
         out: PathBuf,
-        /// Initial tilt of the azimuth sweep, degrees.
-        #[arg(long, default_value_t = 30.0)]
-        tilt_deg: f64,
+        /// Initial tilt of the azimuth sweep, degrees (the same as `--tilts D`).
+        #[arg(long, conflicts_with = "tilts")]
+        tilt_deg: Option<f64>,
+        /// Initial tilts of the azimuth sweep, degrees, comma-separated (the planar twins use
+        /// the first). Default 30.
+        #[arg(long, value_delimiter = ',', num_args = 1..)]
+        tilts: Vec<f64>,
+        /// Azimuths of the sweep, degrees from `+x` towards `+y`, comma-separated. Default
+        /// 0,30,…,330.
+        #[arg(long, value_delimiter = ',', num_args = 1..)]
+        azimuths: Vec<f64>,
         /// Duration of each tilt run, s.
         #[arg(long, default_value_t = 4.0)]
         duration_s: f64,
         /// Duration of the random-push runs, s.
         #[arg(long, default_value_t = 60.0)]
         pushes_s: f64,
+        /// Also write every run's per-step samples: `OUT/trajectories/*.csv`.
+        #[arg(long)]
+        trajectories: bool,
     },
     /// Run one scene file and write its trajectory CSV.
     Run {
@@ -284,9 +295,29 @@ fn real_main() -> Result<()> {
         Some(Command::TwoAxis {
             out,
             tilt_deg,
+            tilts,
+            azimuths,
             duration_s,
             pushes_s,
-        }) => two_axis(&out, tilt_deg, duration_s, pushes_s),
+            trajectories,
+        }) => {
+            let defaults = aerotail::experiments::two_axis::StudyOptions::default();
+            let study = aerotail::experiments::two_axis::StudyOptions {
+                tilts_deg: match (tilt_deg, tilts.is_empty()) {
+                    (Some(t), _) => vec![t],
+                    (None, false) => tilts,
+                    (None, true) => defaults.tilts_deg,
+                },
+                azimuths_deg: if azimuths.is_empty() {
+                    defaults.azimuths_deg
+                } else {
+                    azimuths
+                },
+                duration_s,
+                pushes_s,
+            };
+            two_axis(&out, &study, trajectories)
+        }
         Some(Command::Paper { out, set }) => {
             let (primary, other) = run_sets(set)?;
             report::write_paper(&out, &primary, &other)
@@ -380,16 +411,27 @@ fn main_job() -> Result<()> {
     report::write_three_d(&out.join("rapier"), &three_d)?;
     println!("\nThe example test in 3D (rapier) against the planar model (out/rapier)");
     print!("{}", report::three_d_table(&three_d.summary));
-    two_axis(&out.join("two_axis"), 30.0, 4.0, 60.0)?;
+    let study = aerotail::experiments::two_axis::StudyOptions::default();
+    two_axis(&out.join("two_axis"), &study, false)?;
     println!("done in {:.2} s", start.elapsed().as_secs_f64());
     Ok(())
 }
 
-fn two_axis(out: &std::path::Path, tilt_deg: f64, duration_s: f64, pushes_s: f64) -> Result<()> {
-    let (summary, runs) = aerotail::experiments::two_axis::run(tilt_deg, duration_s, pushes_s)?;
+fn two_axis(
+    out: &std::path::Path,
+    study: &aerotail::experiments::two_axis::StudyOptions,
+    trajectories: bool,
+) -> Result<()> {
+    let (summary, runs) = aerotail::experiments::two_axis::run(study)?;
     report::write_two_axis(out, &summary, &runs)?;
+    if trajectories {
+        report::write_two_axis_trajectories(out, &runs)?;
+    }
+    let tilts: Vec<String> = study.tilts_deg.iter().map(|t| format!("{t}°")).collect();
     println!(
-        "\nTwo AeroTails on a point foot, 3D contact, from {tilt_deg}° at 12 azimuths ({})",
+        "\nTwo AeroTails on a point foot, 3D contact, from {} at {} azimuths ({})",
+        tilts.join(", "),
+        study.azimuths_deg.len(),
         out.display()
     );
     print!("{}", report::two_axis_table(&summary));

@@ -85,8 +85,17 @@ pub struct RunRow {
     pub peak_tail_speed_rad_s: [f64; 2],
     /// Motor energy `∫|τ ω2| dt` per tail, J.
     pub energy_abs_j: [f64; 2],
-    /// Largest foot displacement from its start, mm.
+    /// Largest foot displacement from its start, mm: the foot link's origin, the ball's bottom
+    /// when upright (pure rolling from a tilt `θ` moves it `r (θ − sin θ)`).
     pub max_slip_mm: f64,
+    /// Largest sliding of the ball's material point at the contact, mm (`∫ v_contact dt`; 0 for
+    /// rolling without slipping).
+    pub max_contact_slip_mm: f64,
+    /// Angular momentum gained about the vertical through the contact over the run, kg·m²/s.
+    pub yaw_momentum_gain: f64,
+    /// The external torque (drag) about it, integrated over the run, N·m·s: the budget closes
+    /// when this equals [`Self::yaw_momentum_gain`].
+    pub yaw_torque_impulse: f64,
     /// Yaw at the end, degrees from the start.
     pub final_yaw_deg: f64,
     /// Largest |yaw|, degrees.
@@ -132,6 +141,9 @@ impl RunRow {
             peak_tail_speed_rad_s: [0, 1].map(|i| peak(&|x| x.tail_speed_rad_s[i].abs())),
             energy_abs_j: last.energy_abs_j,
             max_slip_mm: 1e3 * peak(&|x| x.slip_m[0].hypot(x.slip_m[1])),
+            max_contact_slip_mm: 1e3 * peak(&|x| x.contact_slip_m[0].hypot(x.contact_slip_m[1])),
+            yaw_momentum_gain: last.yaw_momentum_gain,
+            yaw_torque_impulse: last.yaw_torque_impulse,
             final_yaw_deg: last.yaw_deg,
             max_yaw_deg: peak(&|x| x.yaw_deg.abs()),
             error: None,
@@ -336,28 +348,82 @@ fn twin_in(
     })
 }
 
-/// Runs the whole study: the azimuth sweep (0–330° in 30° steps at `tilt_deg`) for every
-/// variant, `pushes_s` of random pushes and a side gust (full law, upright start), and both
-/// planar twins. Runs go in parallel; the result does not depend on the thread count.
-pub fn run(
-    tilt_deg: f64,
-    duration_s: f64,
-    pushes_s: f64,
-) -> Result<(TwoAxisSummary, TwoAxisRuns), MonopodError> {
+/// What the study sweeps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyOptions {
+    /// Initial tilts of the azimuth sweep, degrees, each in `[0, 90)`. Default `[30]`; the
+    /// planar twins use the first.
+    pub tilts_deg: Vec<f64>,
+    /// Azimuths of the sweep, degrees. Default 0–330° in 30° steps.
+    pub azimuths_deg: Vec<f64>,
+    /// Duration of each tilt run, s. Default 4.
+    pub duration_s: f64,
+    /// Duration of the random-push runs, s. Default 60.
+    pub pushes_s: f64,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        Self {
+            tilts_deg: vec![30.0],
+            azimuths_deg: (0..12).map(|k| 30.0 * k as f64).collect(),
+            duration_s: 4.0,
+            pushes_s: 60.0,
+        }
+    }
+}
+
+impl StudyOptions {
+    fn check(&self) -> Result<(), MonopodError> {
+        let empty = |key: &str| MonopodError::Structure {
+            file: "two-axis study".into(),
+            message: format!("`{key}` is empty: give at least one value"),
+        };
+        if self.tilts_deg.is_empty() {
+            return Err(empty("tilts"));
+        }
+        if self.azimuths_deg.is_empty() {
+            return Err(empty("azimuths"));
+        }
+        for &t in &self.tilts_deg {
+            let ok = (0.0..90.0).contains(&t);
+            crate::check::require("tilts", t, ok, "a tilt in [0, 90) degrees")?;
+        }
+        for &a in &self.azimuths_deg {
+            crate::check::require("azimuths", a, true, "a finite azimuth, degrees")?;
+        }
+        let d = self.duration_s;
+        crate::check::require("duration_s", d, d > 0.0, "a duration > 0 s")?;
+        let p = self.pushes_s;
+        crate::check::require("pushes_s", p, p > 0.0, "a duration > 0 s")?;
+        Ok(())
+    }
+}
+
+/// Runs the whole study: the azimuth sweep (every azimuth at every tilt of `study`) for every
+/// variant, larger tilts, `pushes_s` of random pushes and a side gust (full law, upright
+/// start), and both planar twins. Runs go in parallel; the result does not depend on the
+/// thread count.
+pub fn run(study: &StudyOptions) -> Result<(TwoAxisSummary, TwoAxisRuns), MonopodError> {
+    study.check()?;
+    let (duration_s, pushes_s) = (study.duration_s, study.pushes_s);
+    let tilt_deg = study.tilts_deg[0];
     let mut jobs: Vec<(String, String, TwoAxisOptions, f64)> = Vec::new();
     for (name, c) in VARIANTS {
-        for k in 0..12 {
-            jobs.push((
-                name.into(),
-                "tilt".into(),
-                TwoAxisOptions {
-                    tilt_deg,
-                    azimuth_deg: 30.0 * k as f64,
-                    compensation: c,
-                    ..Default::default()
-                },
-                duration_s,
-            ));
+        for &tilt in &study.tilts_deg {
+            for &azimuth in &study.azimuths_deg {
+                jobs.push((
+                    name.into(),
+                    "tilt".into(),
+                    TwoAxisOptions {
+                        tilt_deg: tilt,
+                        azimuth_deg: azimuth,
+                        compensation: c,
+                        ..Default::default()
+                    },
+                    duration_s,
+                ));
+            }
         }
     }
     // Further than 30°, as far as the torque allows, full law: along an axis and diagonally.

@@ -295,9 +295,64 @@ impl BodyMassProperties {
         (moments, rotation)
     }
 
-    /// rapier's mass properties, built from the f64 principal frame (no f32 diagonalisation).
+    /// Principal moments and frame as [`Self::principal`], but with the axes ordered and signed
+    /// to lie closest to the body's own (each principal axis on the body axis it is nearest,
+    /// pointing the same way), so a diagonal tensor gets the identity frame exactly. A frame of
+    /// permuted axes is a quaternion of `√½` components, which f32 cannot hold: rapier's world
+    /// inertia then carries cross terms of 2e-7 of the moments and a rotor spun about one of
+    /// its principal axes wobbles about an axis 2e-7 rad off it.
+    pub fn principal_near_identity(&self) -> ([f64; 3], UnitQuaternion<f64>) {
+        let i = &self.inertia_com_local_kg_m2;
+        let sym = (i + i.transpose()) * 0.5;
+        let off_diagonal_zero = sym[(0, 1)] == 0.0 && sym[(0, 2)] == 0.0 && sym[(1, 2)] == 0.0;
+        if off_diagonal_zero {
+            return (
+                [sym[(0, 0)], sym[(1, 1)], sym[(2, 2)]],
+                UnitQuaternion::identity(),
+            );
+        }
+        let eigen = SymmetricEigen::new(sym);
+        // The permutation of the eigenvectors onto the axes with the largest |diagonal|.
+        let perms = [
+            [0, 1, 2],
+            [0, 2, 1],
+            [1, 0, 2],
+            [1, 2, 0],
+            [2, 0, 1],
+            [2, 1, 0],
+        ];
+        let v = &eigen.eigenvectors;
+        let best = perms
+            .iter()
+            .max_by(|a, b| {
+                let score = |p: &[usize; 3]| (0..3).map(|k| v[(k, p[k])].abs()).product::<f64>();
+                score(a).total_cmp(&score(b))
+            })
+            .expect("six permutations");
+        let mut axes = Matrix3::zeros();
+        let mut moments = [0.0; 3];
+        for k in 0..3 {
+            let o = best[k];
+            moments[k] = eigen.eigenvalues[o];
+            let c = v.column(o);
+            let c = if c[k] < 0.0 { -c } else { c.into_owned() };
+            axes.set_column(k, &c);
+        }
+        if axes.determinant() < 0.0 {
+            // Flip the axis least aligned with its body axis.
+            let k = (0..3)
+                .min_by(|&a, &b| axes[(a, a)].abs().total_cmp(&axes[(b, b)].abs()))
+                .expect("three axes");
+            let c = -axes.column(k);
+            axes.set_column(k, &c);
+        }
+        (moments, UnitQuaternion::from_matrix(&axes))
+    }
+
+    /// rapier's mass properties, built from the f64 principal frame (no f32 diagonalisation),
+    /// the frame nearest the body's axes ([`Self::principal_near_identity`]).
     pub fn to_rapier(&self) -> MassProperties {
-        let (moments, q) = self.principal();
+        let (moments, q) = self.principal_near_identity();
         let q = q.quaternion();
         let c = self.com_local_m;
         MassProperties::with_principal_inertia_frame(

@@ -125,7 +125,7 @@ mod tests;
 mod tests_tail;
 pub mod two_axis;
 
-pub use contacts::exact_contacts;
+pub use contacts::{exact_contacts, ContactSettings};
 pub use drag::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
 };

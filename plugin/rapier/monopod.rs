@@ -165,6 +165,10 @@ pub struct MonopodOptions {
     /// Fuse the links joined by fixed joints (foot, leg, body) into one rigid body
     /// ([`LoadOptions::fuse_fixed_links`]). Default `true`.
     pub fuse_fixed_links: bool,
+    /// How the contacts are set up ([`LoadOptions::contact`]). Default exact.
+    pub contact: crate::rapier::ContactSettings,
+    /// Keep the massless foot a body of its own ([`LoadOptions::foot_apart`]). Default `true`.
+    pub foot_apart: bool,
 }
 
 impl Default for MonopodOptions {
@@ -183,6 +187,8 @@ impl Default for MonopodOptions {
             fall_tilt_deg: None,
             spin_only_airspeed: false,
             fuse_fixed_links: true,
+            contact: crate::rapier::ContactSettings::EXACT,
+            foot_apart: true,
         }
     }
 }
@@ -325,6 +331,8 @@ impl MonopodSim {
             ground_half_extent_m: o.pillar_half_width_m,
             fuse_fixed_links: o.fuse_fixed_links,
             inertia_check: urdf::InertiaCheck::Strict,
+            contact: o.contact,
+            foot_apart: o.foot_apart,
         };
         let mut robot = urdf::load_str(xml, file, &load)?;
         let derived = robot.planar(o.air)?;
@@ -541,22 +549,14 @@ impl MonopodSim {
         let (Some(foot), Some(ground)) = (self.foot, self.robot.ground_collider) else {
             return out;
         };
-        let Some(pair) = self.robot.world.narrow_phase.contact_pair(foot, ground) else {
-            return out;
-        };
-        let dt = self.options.dt_s;
-        let (mut normal, mut tangent) = (0.0, 0.0);
-        for m in pair.manifolds() {
-            let mut t = [0.0f64; 2];
-            for pt in &m.points {
-                normal += pt.data.impulse as f64;
-                t[0] += pt.data.tangent_impulse[0] as f64;
-                t[1] += pt.data.tangent_impulse[1] as f64;
-            }
-            tangent += t[0].hypot(t[1]);
-        }
-        out.normal_force_n = normal / dt;
-        out.friction_ratio = if normal > 0.0 { tangent / normal } else { 0.0 };
+        let f = crate::rapier::contacts::pair_forces(
+            &self.robot.world,
+            foot,
+            ground,
+            self.options.dt_s,
+        );
+        out.normal_force_n = f.normal_force_n;
+        out.friction_ratio = f.friction_ratio();
         out
     }
 

@@ -18,6 +18,7 @@ use crate::check::require;
 use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
+use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::rapier::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
 use crate::rapier::{DragInducerSet, InducerHandle};
@@ -90,6 +91,10 @@ pub struct TwoAxisOptions {
     pub pushes: Vec<Push3>,
     /// Tilt beyond which the robot has fallen, degrees. Default 80, or 10° past the start.
     pub fall_tilt_deg: Option<f64>,
+    /// How the contacts are set up ([`LoadOptions::contact`]). Default exact.
+    pub contact: crate::rapier::ContactSettings,
+    /// Keep the massless foot a body of its own ([`LoadOptions::foot_apart`]). Default `true`.
+    pub foot_apart: bool,
 }
 
 impl Default for TwoAxisOptions {
@@ -107,6 +112,8 @@ impl Default for TwoAxisOptions {
             gust: None,
             pushes: Vec::new(),
             fall_tilt_deg: None,
+            contact: crate::rapier::ContactSettings::EXACT,
+            foot_apart: true,
         }
     }
 }
@@ -132,8 +139,25 @@ pub struct TwoAxisSample {
     pub tail_speed_rad_s: [f64; 2],
     /// Motor energy so far `∫|τ ω2| dt` per tail, J.
     pub energy_abs_j: [f64; 2],
-    /// Foot displacement from its start, m (x, y).
+    /// Foot displacement from its start, m (x, y): the foot link's origin (the ball's bottom
+    /// when upright), so pure rolling from a tilt `θ` moves it `r (θ − sin θ)`.
     pub slip_m: [f64; 2],
+    /// The foot's lowest point after the step (where it touches the ground), m, world.
+    pub foot_m: [f64; 3],
+    /// The ground's normal force on the foot in the step, N.
+    pub normal_force_n: f64,
+    /// Contact points between the foot and the ground that carried load in the step.
+    pub contact_points: usize,
+    /// Sliding of the foot's material point at the contact so far, `∫ (v + ω × (p − c)) dt`
+    /// (horizontal), m: zero for rolling without slipping, whatever the foot's path.
+    pub contact_slip_m: [f64; 2],
+    /// Angular momentum about the vertical through the contact gained so far: each step's
+    /// change `ΔL_z` about the contact point at its start, summed, kg·m²/s.
+    pub yaw_momentum_gain: f64,
+    /// The external torque about the same verticals, integrated over each step and summed, N·m·s:
+    /// drag on every face (gravity and a point contact's force have no moment about it).
+    /// Equals [`Self::yaw_momentum_gain`] when the angular-momentum budget closes.
+    pub yaw_torque_impulse: f64,
 }
 
 /// A finished two-axis run.
@@ -166,7 +190,11 @@ pub struct TwoAxisSim {
     energy_start_j: f64,
     energy_slack_j: f64,
     fall_tilt_rad: f64,
-    _inducers: Vec<InducerHandle>,
+    inducers: Vec<InducerHandle>,
+    foot: Option<ColliderHandle>,
+    contact_slip: Vector3<f64>,
+    yaw_momentum_gain: f64,
+    yaw_torque_impulse: f64,
 }
 
 fn v64(v: Vector) -> Vector3<f64> {
@@ -219,14 +247,19 @@ impl TwoAxisSim {
         }
         // Tilt the leg's axis towards the azimuth: u = (sin α cos ψ, sin α sin ψ, cos α), as
         // R = Ry(pitch) Rx(roll) with roll = asin(−u_y), pitch = atan2(u_x, u_z).
-        let (a, psi) = (o.tilt_deg.to_radians(), o.azimuth_deg.to_radians());
-        let u = Vector3::new(a.sin() * psi.cos(), a.sin() * psi.sin(), a.cos());
+        // Exact on the axes: at azimuth 90° the pitch must be 0, not cos(π/2) = 6e-17 (a seed
+        // that breaks the mirror symmetry, which the free yaw then amplifies).
+        let (sa, ca) = sin_cos_deg(o.tilt_deg);
+        let (sp, cp) = sin_cos_deg(o.azimuth_deg);
+        let u = Vector3::new(sa * cp, sa * sp, ca);
         let load = LoadOptions {
             base: BaseMode::Contact,
             initial_pitch_rad: u.x.atan2(u.z),
             initial_roll_rad: (-u.y).asin(),
             friction: o.friction,
             ground_half_extent_m: 1.0,
+            contact: o.contact,
+            foot_apart: o.foot_apart,
             ..Default::default()
         };
         let mut robot = urdf::load_str(xml, file, &load)?;
@@ -268,6 +301,7 @@ impl TwoAxisSim {
         );
         let leg_pose = *robot.world.bodies[leg].position();
         let foot_start = leg_pose * foot_in_body;
+        let foot = robot.links[&robot.root_link].colliders.first().copied();
         // The axes in the leg's frame: the joints' world axes at load, turned back.
         let mut axes_local = [Vector::ZERO; 2];
         for (i, &t) in tails.iter().enumerate() {
@@ -309,7 +343,11 @@ impl TwoAxisSim {
             energy_start_j: 0.0,
             energy_slack_j: 0.0,
             fall_tilt_rad: fall.to_radians(),
-            _inducers: inducers,
+            inducers,
+            foot,
+            contact_slip: Vector3::zeros(),
+            yaw_momentum_gain: 0.0,
+            yaw_torque_impulse: 0.0,
             options,
         };
         sim.energy_start_j = sim.mechanical_energy_j();
@@ -348,9 +386,30 @@ impl TwoAxisSim {
         &self.robot
     }
 
+    /// The drag on the robot's faces (each inducer's telemetry of the last step).
+    pub fn drag(&self) -> &DragInducerSet {
+        &self.drag
+    }
+
     /// Kinetic plus gravitational energy of every dynamic body, J.
     pub fn mechanical_energy_j(&self) -> f64 {
         mechanical_energy_j(&self.robot.world)
+    }
+
+    /// Angular momentum of the robot about the vertical through `a`, kg·m²/s: each body's
+    /// `m (c − a) × v + I ω`, from its true mass properties.
+    fn yaw_momentum_about(&self, a: Vector3<f64>) -> f64 {
+        let mut l = 0.0;
+        for b in &self.robot.bodies {
+            let rb = &self.robot.world.bodies[b.body];
+            let Some(mp) = self.robot.masses.get(b.body) else {
+                continue;
+            };
+            let (com, inertia) = mp.world(&isometry_of(rb.position()));
+            let lin = (com - a).cross(&(v64(rb.linvel()) * mp.mass_kg));
+            l += lin.z + (inertia * v64(rb.angvel())).z;
+        }
+        l
     }
 
     fn reading(&self) -> TwoAxisReading {
@@ -406,7 +465,35 @@ impl TwoAxisSim {
             );
         }
         let v_before = v64(self.robot.world.bodies[self.body].linvel());
+        // The budget's reference: the vertical through the contact point at the step's start.
+        let anchor = self.foot.map(|f| v64(lowest_point(&self.robot.world, f)));
+        let coms: Vec<(RigidBodyHandle, Vector3<f64>)> = self
+            .robot
+            .bodies
+            .iter()
+            .map(|b| {
+                (
+                    b.body,
+                    v64(self.robot.world.bodies[b.body].center_of_mass()),
+                )
+            })
+            .collect();
+        let momentum_before = anchor.map(|a| self.yaw_momentum_about(a));
         self.drag.step_world(&mut self.robot.world)?;
+        if let (Some(a), Some(before)) = (anchor, momentum_before) {
+            self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
+            let mut torque = 0.0;
+            for &h in &self.inducers {
+                let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
+                    continue;
+                };
+                let Some(&(_, c)) = coms.iter().find(|(b, _)| *b == ind.body) else {
+                    continue;
+                };
+                torque += (tel.torque_com_world + (c - a).cross(&tel.force_world)).z;
+            }
+            self.yaw_torque_impulse += torque * dt;
+        }
         if push != Vector3::zeros() {
             let v_after = v64(self.robot.world.bodies[self.body].linvel());
             self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
@@ -427,6 +514,17 @@ impl TwoAxisSim {
         } else {
             [0.0; 2]
         };
+        let (foot_m, forces) = match (self.foot, self.robot.ground_collider) {
+            (Some(f), Some(g)) => {
+                let p = v64(lowest_point(&self.robot.world, f));
+                let leg = &self.robot.world.bodies[self.leg];
+                let c = v64(leg.center_of_mass());
+                let v = v64(leg.linvel()) + v64(leg.angvel()).cross(&(p - c));
+                self.contact_slip += Vector3::new(v.x, v.y, 0.0) * dt;
+                (p, pair_forces(&self.robot.world, f, g, dt))
+            }
+            _ => (Vector3::zeros(), PairForces::default()),
+        };
         let sample = TwoAxisSample {
             t,
             tilt_deg,
@@ -437,6 +535,12 @@ impl TwoAxisSim {
             tail_speed_rad_s: r.tail_spin,
             energy_abs_j: self.energy_abs,
             slip_m: [foot.x as f64, foot.y as f64],
+            foot_m: foot_m.into(),
+            normal_force_n: forces.normal_force_n,
+            contact_points: forces.points,
+            contact_slip_m: [self.contact_slip.x, self.contact_slip.y],
+            yaw_momentum_gain: self.yaw_momentum_gain,
+            yaw_torque_impulse: self.yaw_torque_impulse,
         };
         let w2_end = self.reading().motor_speed();
         for i in 0..2 {
@@ -517,6 +621,18 @@ impl TwoAxisSim {
             }
         }
         Ok(())
+    }
+}
+
+/// `(sin, cos)` of an angle in degrees, exact at multiples of 90°.
+pub(crate) fn sin_cos_deg(deg: f64) -> (f64, f64) {
+    let d = deg.rem_euclid(360.0);
+    match d {
+        0.0 => (0.0, 1.0),
+        90.0 => (1.0, 0.0),
+        180.0 => (0.0, -1.0),
+        270.0 => (-1.0, 0.0),
+        _ => d.to_radians().sin_cos(),
     }
 }
 

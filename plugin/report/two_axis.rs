@@ -20,6 +20,103 @@ fn pair(x: [f64; 2]) -> [String; 2] {
     x.map(number)
 }
 
+/// The columns of a trajectory CSV ([`write_two_axis_trajectories`]), one row per step.
+pub const TWO_AXIS_TRAJECTORY_COLUMNS: [&str; 26] = [
+    "t",
+    "tilt_deg",
+    "error_pitch_deg",
+    "error_roll_deg",
+    "lean_x_deg",
+    "lean_y_deg",
+    "yaw_deg",
+    "torque_pitch_nm",
+    "torque_roll_nm",
+    "tail_speed_pitch_rad_s",
+    "tail_speed_roll_rad_s",
+    "energy_pitch_j",
+    "energy_roll_j",
+    "slip_x_m",
+    "slip_y_m",
+    "foot_x_m",
+    "foot_y_m",
+    "foot_z_m",
+    "normal_force_n",
+    "contact_points",
+    "contact_slip_x_m",
+    "contact_slip_y_m",
+    "yaw_momentum_gain_kg_m2_s",
+    "yaw_torque_impulse_n_m_s",
+    "azimuth_deg",
+    "initial_tilt_deg",
+];
+
+/// The file name of a run's trajectory: `VARIANT_SCENARIO_tiltT_azA.csv`, every character
+/// outside `[A-Za-z0-9.-]` replaced by `_`.
+pub fn trajectory_file_name(r: &RunRow) -> String {
+    let raw = format!(
+        "{}_{}_tilt{}_az{}",
+        r.variant,
+        r.scenario,
+        number(r.tilt_deg),
+        number(r.azimuth_deg)
+    );
+    let safe: String = raw
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    format!("{safe}.csv")
+}
+
+/// Writes every run's per-step samples into `dir/trajectories/`, one CSV per run
+/// ([`TWO_AXIS_TRAJECTORY_COLUMNS`], named by [`trajectory_file_name`]). Two runs that would share a
+/// name are an error, never one file over the other.
+pub fn write_two_axis_trajectories(dir: &Path, runs: &TwoAxisRuns) -> Result<(), ReportError> {
+    let dir = dir.join("trajectories");
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let mut seen = std::collections::BTreeSet::new();
+    for (row, run) in &runs.runs {
+        let name = trajectory_file_name(row);
+        let file = dir.join(&name);
+        if !seen.insert(name) {
+            return Err(ReportError::Io {
+                file,
+                source: std::io::Error::new(
+                    std::io::ErrorKind::AlreadyExists,
+                    "two runs share this trajectory file name",
+                ),
+            });
+        }
+        let mut t = CsvTable::new(TWO_AXIS_TRAJECTORY_COLUMNS);
+        for x in &run.samples {
+            let mut f: Vec<String> = vec![number(x.t), number(x.tilt_deg)];
+            f.extend(pair(x.error_deg));
+            f.extend(pair(x.lean_deg));
+            f.push(number(x.yaw_deg));
+            f.extend(pair(x.torque_nm));
+            f.extend(pair(x.tail_speed_rad_s));
+            f.extend(pair(x.energy_abs_j));
+            f.extend(pair(x.slip_m));
+            f.extend(x.foot_m.map(number));
+            f.push(number(x.normal_force_n));
+            f.push(x.contact_points.to_string());
+            f.extend(pair(x.contact_slip_m));
+            f.push(number(x.yaw_momentum_gain));
+            f.push(number(x.yaw_torque_impulse));
+            f.push(number(row.azimuth_deg));
+            f.push(number(row.tilt_deg));
+            t.push(&f).map_err(io(&file))?;
+        }
+        t.write(&file).map_err(io(&file))?;
+    }
+    Ok(())
+}
+
 /// Writes the two-axis study into `dir`.
 pub fn write_two_axis(
     dir: &Path,
@@ -45,6 +142,9 @@ pub fn write_two_axis(
         "energy_pitch_j",
         "energy_roll_j",
         "max_slip_mm",
+        "max_contact_slip_mm",
+        "yaw_momentum_gain_kg_m2_s",
+        "yaw_torque_impulse_n_m_s",
         "final_yaw_deg",
         "max_yaw_deg",
         "error",
@@ -67,6 +167,9 @@ pub fn write_two_axis(
         row.extend(pair(r.energy_abs_j));
         row.extend([
             number(r.max_slip_mm),
+            number(r.max_contact_slip_mm),
+            number(r.yaw_momentum_gain),
+            number(r.yaw_torque_impulse),
             number(r.final_yaw_deg),
             number(r.max_yaw_deg),
             r.error.clone().unwrap_or_default(),
@@ -222,8 +325,8 @@ pub fn two_axis_table(s: &TwoAxisSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "  {:22} {:>9} {:>12} {:>11}",
-        "law", "balanced", "settle (s)", "max yaw"
+        "  {:22} {:>9} {:>12} {:>11} {:>11}",
+        "law", "balanced", "settle (s)", "max yaw", "slip (mm)"
     );
     let mut variants: Vec<&str> = Vec::new();
     for r in &s.runs {
@@ -243,9 +346,13 @@ pub fn two_axis_table(s: &TwoAxisSummary) -> String {
             .filter_map(|r| r.settle_time_s)
             .fold(0.0, f64::max);
         let yaw = rows.iter().map(|r| r.max_yaw_deg).fold(0.0, f64::max);
+        let slip = rows
+            .iter()
+            .map(|r| r.max_contact_slip_mm)
+            .fold(0.0, f64::max);
         let _ = writeln!(
             out,
-            "  {v:22} {:>6}/{:<2} {settle:>12.2} {yaw:>10.0}°",
+            "  {v:22} {:>6}/{:<2} {settle:>12.2} {yaw:>10.0}° {slip:>11.4}",
             ok,
             rows.len()
         );

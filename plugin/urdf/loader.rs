@@ -18,7 +18,7 @@ use super::document::{CollisionDesc, Geometry, JointDesc, JointKind, UrdfDocumen
 use super::error::UrdfError;
 use super::mesh;
 use crate::aero::Inducer;
-use crate::rapier::{BodyMassProperties, TrueMassProperties};
+use crate::rapier::{BodyMassProperties, ContactSettings, TrueMassProperties};
 
 /// Standard gravity used by the loaded world, m/s² (along −z).
 pub const GRAVITY_M_S2: f64 = 9.81;
@@ -63,6 +63,14 @@ pub struct LoadOptions {
     /// semi-definite, breaks the triangle inequality `I1 + I2 >= I3` or is not symmetric.
     /// Default [`InertiaCheck::Strict`]: an error naming the link, the element and its line.
     pub inertia_check: InertiaCheck,
+    /// How the world's contacts are set up. Default [`ContactSettings::EXACT`] (see
+    /// [`crate::rapier::contacts`]).
+    pub contact: ContactSettings,
+    /// In contact mode, keep a massless root link (a foot) a body of its own on a fixed joint,
+    /// even with [`Self::fuse_fixed_links`]. Default `true`: on a
+    /// massless root the contact sits at the multibody's root frame (see
+    /// [`crate::rapier::contacts`]).
+    pub foot_apart: bool,
 }
 
 /// How the loader treats a physically impossible `<inertial>` (see [`LoadOptions::inertia_check`]).
@@ -87,6 +95,8 @@ impl Default for LoadOptions {
             ground_half_extent_m: 1.0,
             fuse_fixed_links: true,
             inertia_check: InertiaCheck::Strict,
+            contact: ContactSettings::EXACT,
+            foot_apart: true,
         }
     }
 }
@@ -320,7 +330,8 @@ fn build(
     // In contact mode a massless root link (the foot) stays a body of its own: rapier 0.36
     // loses the foot of a free multibody root whose frame is away from the contact (the monopod
     // fused into one body fell from every contact scene; with its massless foot apart it stands).
-    let root_apart = options.base == BaseMode::Contact
+    let root_apart = options.foot_apart
+        && options.base == BaseMode::Contact
         && document.links[root]
             .inertial
             .is_none_or(|i| i.mass_kg == 0.0 && i.inertia_kg_m2.iter().all(|&x| x == 0.0));
@@ -626,7 +637,7 @@ fn build(
         ..Default::default()
     };
     // A robot on a small foot needs its contact lever arms exact: see `crate::rapier::contacts`.
-    crate::rapier::exact_contacts(&mut world.integration_parameters);
+    options.contact.apply(&mut world.integration_parameters);
     Ok(LoadedRobot {
         world,
         links,
