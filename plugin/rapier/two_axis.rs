@@ -73,7 +73,11 @@ pub struct TwoAxisOptions {
     pub azimuth_deg: f64,
     /// Time step, s. Default 1e-3.
     pub dt_s: f64,
-    /// rapier solver iterations. Default 1.
+    /// rapier solver iterations (sub-steps). Default 4: rapier's multibody step does not keep
+    /// the angular momentum of the fast tails exactly, and the free yaw shows it. Measured from
+    /// 30° at azimuth 30°: the yaw budget's residual `ΔL_z − ∫τ_z dt` is 2.3e-5, 3.0e-6, 1.3e-6
+    /// and 5.9e-7 kg·m²/s at 1, 4, 8 and 16 sub-steps, and without the Euler term the law
+    /// balances 8 of 12 azimuths at 1 sub-step, 12 of 12 at 4.
     pub solver_iterations: usize,
     /// Friction of the foot and the ground. Default 1.0.
     pub friction: f64,
@@ -103,7 +107,7 @@ impl Default for TwoAxisOptions {
             tilt_deg: 30.0,
             azimuth_deg: 0.0,
             dt_s: 1e-3,
-            solver_iterations: 1,
+            solver_iterations: 4,
             friction: 1.0,
             gains: crate::reference::REFERENCE_GAINS,
             limits: MotorLimits::default(),
@@ -384,6 +388,11 @@ impl TwoAxisSim {
     /// The loaded robot.
     pub fn robot(&self) -> &LoadedRobot {
         &self.robot
+    }
+
+    /// The foot's collider and the ground's, when the robot has both.
+    pub fn foot_and_ground(&self) -> Option<(ColliderHandle, ColliderHandle)> {
+        Some((self.foot?, self.robot.ground_collider?))
     }
 
     /// The drag on the robot's faces (each inducer's telemetry of the last step).
