@@ -55,23 +55,28 @@ fn monopod(c: &mut Criterion) {
         }
         c.bench_function(name, |b| b.iter(|| black_box(sim.step().unwrap())));
     }
-    // The two-tail robot on its ball foot (contact, exact contact lever arms), from 30° towards
-    // azimuth 45°, both tails working: warmed for 0.5 s, then single steps.
-    let mut sim = TwoAxisSim::from_urdf_str(
-        TWO_TAIL_URDF,
-        "urdf/monopod_aerotail_2tails.urdf",
-        TwoAxisOptions {
-            azimuth_deg: 45.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    for _ in 0..500 {
-        sim.step().unwrap();
+    // The two-tail robot on its ball foot (contact, exact contacts), from 30° towards azimuth
+    // 45°, both tails working: warmed for 0.5 s, then single steps. The default four sub-steps
+    // (what the yaw's angular-momentum budget needs), and one.
+    for (name, iterations) in [
+        ("two_axis_contact_dt1ms", 4),
+        ("two_axis_contact_dt1ms_1substep", 1),
+    ] {
+        let mut sim = TwoAxisSim::from_urdf_str(
+            TWO_TAIL_URDF,
+            "urdf/monopod_aerotail_2tails.urdf",
+            TwoAxisOptions {
+                azimuth_deg: 45.0,
+                solver_iterations: iterations,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for _ in 0..500 {
+            sim.step().unwrap();
+        }
+        c.bench_function(name, |b| b.iter(|| black_box(sim.step().unwrap())));
     }
-    c.bench_function("two_axis_contact_dt1ms", |b| {
-        b.iter(|| black_box(sim.step().unwrap()))
-    });
 }
 
 /// rapier alone on the simplest worlds, at dt = 1 ms and one sub-step: the floor under any
