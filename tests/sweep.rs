@@ -183,3 +183,172 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
     assert_eq!(csv.lines().count(), 1 + 28);
     assert!(csv.lines().nth(1).unwrap().starts_with("0,"));
 }
+
+/// Rewrites line `n` of `dir/journal.jsonl` with `edit` applied to its JSON.
+fn edit_row(dir: &Path, n: usize, edit: impl Fn(&mut serde_json::Value)) {
+    let text = String::from_utf8(read(dir, "journal.jsonl")).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut v: serde_json::Value = serde_json::from_str(&lines[n]).unwrap();
+    edit(&mut v);
+    lines[n] = v.to_string();
+    std::fs::write(dir.join("journal.jsonl"), lines.join("\n") + "\n").unwrap();
+}
+
+fn copy_sweep(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for f in FILES {
+        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    }
+}
+
+/// A sweep never takes a row that is not its own: resume and merge refuse, with the line and
+/// the case, a row whose tail or parameters are another case's, a row numbered past the sweep,
+/// two different rows for one case, an oversized error message, an error on a balanced row,
+/// and rows whose manifest is gone. Neither follows a journal symlink; merge never writes over
+/// another sweep and leaves no manifest when it fails.
+#[test]
+fn forged_or_foreign_journal_rows_are_refused() {
+    let root = temp("forged");
+    let scene = grid_scene(&root, "");
+    let whole = root.join("whole");
+    sweep::run(&scene, &whole, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    let resume = |dir: &Path| sweep::run(&scene, dir, &opts(2, (0, 1)), &|_, _, _| {});
+    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+        (
+            "tail",
+            Box::new(|v| v["tail"] = "rw".into()),
+            "but the row is",
+        ),
+        (
+            "params",
+            Box::new(|v| v["params"]["run.correction_deg"] = 77.0.into()),
+            "but the row is",
+        ),
+        (
+            "index",
+            Box::new(|v| v["index"] = 57.into()),
+            "not one of the sweep's 24 cases",
+        ),
+        (
+            "error",
+            Box::new(|v| v["error"] = "x".repeat(100_000).into()),
+            "an error message of 100000 bytes",
+        ),
+        (
+            "balanced-error",
+            Box::new(|v| v["error"] = "made up".into()),
+            "with an error message",
+        ),
+    ];
+    for (name, edit, expect) in &cases {
+        let d = root.join(format!("bad-{name}"));
+        copy_sweep(&whole, &d);
+        edit_row(&d, 3, edit);
+        let e = resume(&d).unwrap_err().to_string();
+        assert!(
+            e.contains("journal.jsonl: line 4") && e.contains(expect),
+            "{name}: {e}"
+        );
+        let e = sweep::merge(&[d.clone()], &root.join(format!("merged-{name}")))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 4") && e.contains(expect),
+            "{name}: merge: {e}"
+        );
+        assert!(!root.join(format!("merged-{name}/sweep.json")).exists());
+    }
+    // Two different rows for one case: resume refuses, as merge does.
+    let d = root.join("twice");
+    copy_sweep(&whole, &d);
+    let mut text = String::from_utf8(read(&d, "journal.jsonl")).unwrap();
+    let first = text.lines().next().unwrap().to_string();
+    let mut v: serde_json::Value = serde_json::from_str(&first).unwrap();
+    v["planar"]["energy_abs_j"] = 123.0.into();
+    text.push_str(&format!("{v}\n"));
+    std::fs::write(d.join("journal.jsonl"), text).unwrap();
+    let e = resume(&d).unwrap_err().to_string();
+    assert!(e.contains("has two different rows"), "{e}");
+    // Rows without their manifest are not taken for this sweep.
+    let d = root.join("no-manifest");
+    copy_sweep(&whole, &d);
+    std::fs::remove_file(d.join("sweep.json")).unwrap();
+    let e = resume(&d).unwrap_err().to_string();
+    assert!(e.contains("without its sweep.json"), "{e}");
+    // A journal that is a symlink is not followed.
+    let d = root.join("link");
+    std::fs::create_dir_all(&d).unwrap();
+    let outside = root.join("outside.txt");
+    std::fs::write(&outside, "keep\n").unwrap();
+    std::os::unix::fs::symlink(&outside, d.join("journal.jsonl")).unwrap();
+    let e = resume(&d).unwrap_err().to_string();
+    assert!(e.contains("symbolic link"), "{e}");
+    assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep\n");
+    // Merge into another sweep's directory is refused, and leaves it as it was.
+    let other_scene = grid_scene(&root.join("other").tap_mkdir(), "0.09, ");
+    let other = root.join("other-sweep");
+    sweep::run(&other_scene, &other, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
+    let before = read(&other, "journal.jsonl");
+    let e = sweep::merge(&[whole.clone()], &other)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("holds a sweep of"), "{e}");
+    assert_eq!(read(&other, "journal.jsonl"), before);
+    // Merging into a fresh directory, or into the sweep's own, works.
+    sweep::merge(&[whole.clone()], &root.join("fresh")).unwrap();
+    assert_eq!(
+        read(&root.join("fresh"), "cases.csv"),
+        read(&whole, "cases.csv")
+    );
+}
+
+/// The manifest covers what a case's result depends on: a URDF the scene names, changed after
+/// the sweep, makes the resumed sweep refuse the directory instead of keeping the old robot's
+/// rows.
+#[test]
+fn a_changed_urdf_is_another_sweep() {
+    let root = temp("urdf-changed");
+    let urdf = root.join("robot.urdf");
+    let original = include_str!("../urdf/monopod_aerotail.urdf");
+    std::fs::write(&urdf, original).unwrap();
+    let scene = root.join("s.toml");
+    std::fs::write(
+        &scene,
+        "name = \"u\"\n[tails.aerotail]\nkind = \"mass-drag\"\nurdf = \"robot.urdf\"\n\
+         [run]\ncorrection_deg = 20\nduration_s = 0.5\ndt_s = 1e-3\n\
+         [rapier]\nbase = \"pinned\"\ndt_s = 1e-3\n[grid]\n\"run.correction_deg\" = [10, 20]\n",
+    )
+    .unwrap();
+    let out = root.join("out");
+    sweep::run(&scene, &out, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
+    std::fs::write(
+        &urdf,
+        original.replace("<mass value=\"0.02\"/>", "<mass value=\"0.03\"/>"),
+    )
+    .unwrap();
+    let e = sweep::run(&scene, &out, &opts(1, (0, 1)), &|_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("holds a sweep of"), "{e}");
+}
+
+/// `--jobs` far beyond the cases is capped at the cases: it neither fails to start the threads
+/// nor spends seconds starting them.
+#[test]
+fn more_jobs_than_cases_are_capped() {
+    let root = temp("jobs");
+    let scene = grid_scene(&root, "");
+    let t = std::time::Instant::now();
+    let r = sweep::run(
+        &scene,
+        &root.join("out"),
+        &opts(100_000, (0, 1)),
+        &|_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(r.ran, 24);
+    eprintln!(
+        "100000 jobs on 24 cases: {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+}

@@ -188,6 +188,13 @@ pub struct Manifest {
     pub scene: String,
     /// FNV-1a hash of the scene's text, hex.
     pub scene_hash: String,
+    /// FNV-1a hash of everything a case's result depends on, hex: the scene's text, the text
+    /// of every URDF its cases load, and the crate's version. A resumed sweep or a merge whose
+    /// inputs changed is refused.
+    pub inputs_hash: String,
+    /// Each case's identity, by number: its tail and parameters ([`case_key`]). A journal row
+    /// is taken only when its number is a case's and its key is that case's.
+    pub case_keys: Vec<String>,
     /// The parameter set.
     pub set: ParamSet,
     /// The engines.
@@ -244,12 +251,104 @@ struct Job {
 }
 
 fn fnv1a(text: &str) -> String {
+    fnv1a_parts(&[text])
+}
+
+/// FNV-1a over several texts, each followed by a 0 byte (so `["ab", "c"]` ≠ `["a", "bc"]`).
+fn fnv1a_parts(parts: &[&str]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
+    for part in parts {
+        for b in part.bytes().chain([0u8]) {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
     }
     format!("{h:016x}")
+}
+
+/// A case's identity: its tail and its parameters, as JSON.
+pub fn case_key(tail: &str, params: &BTreeMap<String, f64>) -> String {
+    serde_json::to_string(&(tail, params)).expect("keys serialise")
+}
+
+/// The longest error message a journal row may hold, bytes.
+pub const MAX_ROW_ERROR_BYTES: usize = 64 * 1024;
+
+/// Why a journal row cannot be one of this sweep's results, or `None` when it can.
+fn row_problem(row: &CaseRow, m: &Manifest) -> Option<String> {
+    let Some(key) = m.case_keys.get(row.index) else {
+        return Some(format!(
+            "case {} is not one of the sweep's {} cases",
+            row.index, m.cases
+        ));
+    };
+    if &case_key(&row.tail, &row.params) != key {
+        return Some(format!(
+            "case {} is {key} in the sweep, but the row is {}",
+            row.index,
+            case_key(&row.tail, &row.params)
+        ));
+    }
+    if let Some(e) = &row.error {
+        if e.len() > MAX_ROW_ERROR_BYTES {
+            return Some(format!(
+                "case {}: an error message of {} bytes (at most {MAX_ROW_ERROR_BYTES})",
+                row.index,
+                e.len()
+            ));
+        }
+        if row.outcome != Outcome::Error {
+            return Some(format!(
+                "case {}: outcome `{}` with an error message",
+                row.index,
+                row.outcome.name()
+            ));
+        }
+    }
+    None
+}
+
+/// The journal's rows checked against the manifest, one per case: a row that is not the
+/// case's, or two different rows for one case, is an error naming the line.
+fn checked_rows(
+    path: &Path,
+    rows: Vec<CaseRow>,
+    m: &Manifest,
+) -> Result<BTreeMap<usize, CaseRow>, SweepError> {
+    let mut out: BTreeMap<usize, CaseRow> = BTreeMap::new();
+    for (line, r) in rows.into_iter().enumerate() {
+        let bad = |message: String| SweepError::Format {
+            path: path.to_path_buf(),
+            message: format!("line {}: {message}", line + 1),
+        };
+        if let Some(p) = row_problem(&r, m) {
+            return Err(bad(p));
+        }
+        match out.get(&r.index) {
+            Some(old) if old != &r => {
+                return Err(bad(format!(
+                    "case {} has two different rows: the journal is not one sweep's",
+                    r.index
+                )))
+            }
+            _ => {
+                out.insert(r.index, r);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Refuses a path that is a symbolic link: a sweep writes regular files in its directory only.
+fn refuse_symlink(path: &Path) -> Result<(), SweepError> {
+    match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => Err(SweepError::Format {
+            path: path.to_path_buf(),
+            message: "is a symbolic link: a sweep writes only regular files in its directory"
+                .into(),
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Every case of the scene at `path`, numbered, and the manifest of the sweep.
@@ -294,12 +393,23 @@ fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepE
             }),
         }
     }
+    let mut urdfs: Vec<&str> = jobs
+        .iter()
+        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.monopod())
+        .map(|m| m.urdf_xml.as_str())
+        .collect();
+    urdfs.sort_unstable();
+    urdfs.dedup();
+    let mut parts = vec![text.as_str(), env!("CARGO_PKG_VERSION")];
+    parts.extend(urdfs);
     let manifest = Manifest {
         scene: path.display().to_string(),
         scene_hash: fnv1a(&text),
+        inputs_hash: fnv1a_parts(&parts),
         set: set.unwrap_or_default(),
         engines: opts.engines,
         cases: jobs.len(),
+        case_keys: jobs.iter().map(|j| case_key(&j.tail, &j.params)).collect(),
     };
     Ok((jobs, manifest))
 }
@@ -422,30 +532,29 @@ pub fn run(
     let (jobs, manifest) = jobs(scene, opts)?;
     std::fs::create_dir_all(dir).map_err(io(dir, "create"))?;
     let manifest_path = dir.join("sweep.json");
+    let journal_path = dir.join("journal.jsonl");
+    refuse_symlink(&journal_path)?;
     if manifest_path.exists() {
         let found = read_manifest(&manifest_path)?;
-        if (&found.scene_hash, found.set, found.engines, found.cases)
-            != (
-                &manifest.scene_hash,
-                manifest.set,
-                manifest.engines,
-                manifest.cases,
-            )
-        {
+        if !same_sweep(&found, &manifest) {
             return Err(SweepError::OtherSweep {
                 dir: dir.to_path_buf(),
                 found: describe(&found),
                 expected: describe(&manifest),
             });
         }
+    } else if journal_path.exists() {
+        // Rows without their manifest: whose sweep they are is unknown, so none is taken.
+        return Err(SweepError::Format {
+            path: journal_path,
+            message: "a journal without its sweep.json: these rows may be another sweep's; \
+                      remove the journal or use another --out"
+                .into(),
+        });
     } else {
         write_json(&manifest_path, &manifest)?;
     }
-    let journal_path = dir.join("journal.jsonl");
-    let mut done: BTreeMap<usize, CaseRow> = read_journal(&journal_path)?
-        .into_iter()
-        .map(|r| (r.index, r))
-        .collect();
+    let mut done = checked_rows(&journal_path, read_journal(&journal_path)?, &manifest)?;
     let mine: Vec<&Job> = jobs.iter().filter(|j| j.index % count == index).collect();
     let pending: Vec<&Job> = mine
         .iter()
@@ -462,8 +571,13 @@ pub fn run(
     );
     let finished = AtomicUsize::new(resumed);
     let start = std::time::Instant::now();
+    // More threads than cases only costs: at most one per pending case.
+    let threads = match opts.jobs {
+        0 => 0,
+        n => n.min(pending.len().max(1)),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs)
+        .num_threads(threads)
         .build()
         .map_err(|e| SweepError::Format {
             path: dir.to_path_buf(),
@@ -508,11 +622,17 @@ pub fn run(
     })
 }
 
+/// Whether two manifests describe one sweep (the scene path may differ: a shard ran elsewhere).
+fn same_sweep(a: &Manifest, b: &Manifest) -> bool {
+    (&a.inputs_hash, a.set, a.engines, a.cases, &a.case_keys)
+        == (&b.inputs_hash, b.set, b.engines, b.cases, &b.case_keys)
+}
+
 fn describe(m: &Manifest) -> String {
     format!(
-        "{} (text hash {}, set {}, engines {:?}, {} cases)",
+        "{} (inputs hash {}, set {}, engines {:?}, {} cases)",
         m.scene,
-        m.scene_hash,
+        m.inputs_hash,
         m.set.name(),
         m.engines,
         m.cases
@@ -670,41 +790,47 @@ fn cases_csv(rows: &[CaseRow]) -> std::io::Result<Vec<u8>> {
 /// byte for byte, as the unsharded sweep writes. Every case must be present exactly once (the
 /// same row twice is allowed: a shard run twice).
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
-    let mut manifest: Option<Manifest> = None;
-    let mut rows: BTreeMap<usize, CaseRow> = BTreeMap::new();
+    let mut manifest: Option<(Manifest, &PathBuf)> = None;
+    let mut rows: BTreeMap<usize, (CaseRow, &PathBuf)> = BTreeMap::new();
     for d in dirs {
         let m = read_manifest(&d.join("sweep.json"))?;
-        if let Some(first) = &manifest {
-            if (&first.scene_hash, first.set, first.engines, first.cases)
-                != (&m.scene_hash, m.set, m.engines, m.cases)
-            {
+        if let Some((first, first_dir)) = &manifest {
+            if !same_sweep(first, &m) {
                 return Err(SweepError::Merge(format!(
                     "{} holds {}, but {} holds {}",
                     d.display(),
                     describe(&m),
-                    dirs[0].display(),
+                    first_dir.display(),
                     describe(first)
                 )));
             }
         } else {
-            manifest = Some(m);
+            manifest = Some((m.clone(), d));
         }
-        for r in read_journal(&d.join("journal.jsonl"))? {
+        let journal = d.join("journal.jsonl");
+        for (i, r) in read_journal(&journal)?.into_iter().enumerate() {
+            if let Some(p) = row_problem(&r, &m) {
+                return Err(SweepError::Format {
+                    path: journal,
+                    message: format!("line {}: {p}", i + 1),
+                });
+            }
             match rows.get(&r.index) {
-                Some(old) if old != &r => {
+                Some((old, other)) if old != &r => {
                     return Err(SweepError::Merge(format!(
-                        "case {} differs between shards ({} and another directory)",
+                        "case {} differs between {} and {}",
                         r.index,
+                        other.display(),
                         d.display()
                     )))
                 }
                 _ => {
-                    rows.insert(r.index, r);
+                    rows.insert(r.index, (r, d));
                 }
             }
         }
     }
-    let manifest = manifest.ok_or_else(|| SweepError::Merge("no directories given".into()))?;
+    let (manifest, _) = manifest.ok_or_else(|| SweepError::Merge("no directories given".into()))?;
     let missing: Vec<usize> = (0..manifest.cases)
         .filter(|i| !rows.contains_key(i))
         .collect();
@@ -716,10 +842,29 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
             &missing[..missing.len().min(5)]
         )));
     }
+    // The output may be a fresh directory or this sweep's own; never another sweep's.
+    let out_manifest = out.join("sweep.json");
+    if out_manifest.exists() {
+        let found = read_manifest(&out_manifest)?;
+        if !same_sweep(&found, &manifest) {
+            return Err(SweepError::OtherSweep {
+                dir: out.to_path_buf(),
+                found: describe(&found),
+                expected: describe(&manifest),
+            });
+        }
+    } else if out.join("journal.jsonl").exists() {
+        return Err(SweepError::Format {
+            path: out.join("journal.jsonl"),
+            message: "a journal without its sweep.json: use another --out".into(),
+        });
+    }
     std::fs::create_dir_all(out).map_err(io(out, "create"))?;
-    write_json(&out.join("sweep.json"), &manifest)?;
-    let rows: Vec<CaseRow> = rows.into_values().collect();
+    refuse_symlink(&out.join("journal.jsonl"))?;
+    let rows: Vec<CaseRow> = rows.into_values().map(|(r, _)| r).collect();
     write_outputs(out, &rows, rows.iter())?;
+    // The manifest last: a merge that failed part way leaves no sweep.json claiming its rows.
+    write_json(&out_manifest, &manifest)?;
     Ok(rows)
 }
 
