@@ -7,8 +7,10 @@
 //!   form: 0);
 //! - `roly`: the roly-poly's rest error at 10°, degrees (closed form: 0);
 //! - `2t`: the two-tail robot from 30°: the largest contact-point slip over azimuths 0°, 90°, 30°,
-//!   mm (closed form: 0), the yaw on the roll axis (azimuth 90°, mirror symmetry: 0), its largest
-//!   idle pitch-tail torque, and µs per step (law and drag included);
+//!   mm (closed form: 0), the foot link origin's largest displacement at azimuth 0° (`2t foot`,
+//!   mm; rolling gives `r (θ − sin θ)` = 0.024, pivoting about the ball's centre 0.5), the yaw
+//!   on the roll axis (azimuth 90°, mirror symmetry: 0), its largest idle pitch-tail torque, and
+//!   µs per step (law and drag included);
 //! - `1t`: the one-tail monopod's knife edge in the example test: its travel over pure rolling
 //!   `r Δθ`, and its largest sideways roll after 1.5 s, degrees.
 
@@ -25,49 +27,42 @@ fn main() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let two = root.join("urdf/monopod_aerotail_2tails.urdf");
     let one = root.join("urdf/monopod_aerotail.urdf");
-    let with = |f: &dyn Fn(&mut ContactSettings)| {
-        let mut s = ContactSettings::EXACT;
-        f(&mut s);
-        s
+    let off = ContactSettings {
+        recycling: false,
+        ..ContactSettings::RAPIER
     };
     let rows: Vec<(&str, ContactSettings)> = vec![
         ("rapier 0.36 defaults", ContactSettings::RAPIER),
+        ("recycling off", off),
         (
-            "recycling off",
+            "off, friction in bias",
             ContactSettings {
-                recycling: false,
-                ..ContactSettings::RAPIER
-            },
-        ),
-        (
-            "+ friction in bias pass",
-            ContactSettings {
-                recycling: false,
                 friction_in_bias_pass: true,
-                ..ContactSettings::RAPIER
+                ..off
             },
         ),
         (
-            "+ 300 Hz, ζ 1",
-            with(&|s| {
-                s.stiffness_hz = Some(300.0);
-                s.damping_ratio = 1.0;
-                s.pgs_iterations = 1;
-            }),
+            "off, 300 Hz ζ 1",
+            ContactSettings {
+                stiffness_hz: Some(300.0),
+                damping_ratio: 1.0,
+                ..off
+            },
         ),
         (
-            "+ 300 Hz, ζ 5, 4 PGS",
-            with(&|s| {
-                s.stiffness_hz = Some(300.0);
-                s.damping_ratio = 5.0;
-                s.pgs_iterations = 4;
-            }),
+            "off, 300 Hz ζ 5, 4 PGS",
+            ContactSettings {
+                stiffness_hz: Some(300.0),
+                damping_ratio: 5.0,
+                pgs_iterations: 4,
+                ..off
+            },
         ),
-        ("EXACT", ContactSettings::EXACT),
+        ("EXACT: 1000 Hz ζ 10, 4 PGS", ContactSettings::EXACT),
     ];
     let iterations: &[usize] = if quick { &[1] } else { &[1, 4] };
     println!(
-        "{:<24} {:>2} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>9} {:>9} {:>6} {:>7} {:>7}",
+        "{:<26} {:>2} {:>7} {:>7} {:>7} {:>7} {:>7} {:>8} {:>8} {:>9} {:>9} {:>6} {:>7} {:>7}",
         "setting",
         "it",
         "ball",
@@ -76,6 +71,7 @@ fn main() {
         "cyl60",
         "roly",
         "2t slip",
+        "2t foot",
         "2t yaw90",
         "idle N·m",
         "µs",
@@ -92,7 +88,8 @@ fn main() {
             let b60 = pct(Roller::Ball, 0.1, 1.0 / 60.0);
             let c60 = pct(Roller::Cylinder, 0.1, 1.0 / 60.0);
             let roly = roly_poly_rest_deg(s, it, 10.0) - 10.0;
-            let (mut slip, mut yaw90, mut idle, mut us) = (0.0f64, f64::NAN, f64::NAN, 0.0);
+            let (mut slip, mut foot, mut yaw90, mut idle, mut us) =
+                (0.0f64, f64::NAN, f64::NAN, f64::NAN, 0.0);
             for az in [0.0, 90.0, 30.0] {
                 let o = TwoAxisOptions {
                     azimuth_deg: az,
@@ -111,6 +108,9 @@ fn main() {
                             };
                         slip = slip
                             .max(1e3 * peak(&|x| x.contact_slip_m[0].hypot(x.contact_slip_m[1])));
+                        if az == 0.0 {
+                            foot = 1e3 * peak(&|x| x.slip_m[0].hypot(x.slip_m[1]));
+                        }
                         if az == 90.0 {
                             yaw90 = run.samples.last().map_or(f64::NAN, |x| x.yaw_deg);
                             idle = peak(&|x| x.torque_nm[0].abs());
@@ -146,8 +146,8 @@ fn main() {
                 }
             };
             println!(
-                "{:<24} {:>2} {:>6.3}% {:>6.3}% {:>6.3}% {:>6.3}% {:>+7.3} {:>8.4} {:>+9.4} {:>9.1e} {:>6.1} {:>7.3} {:>7.4}",
-                name, it, b1, c1, b60, c60, roly, slip, yaw90, idle, us, travel, roll
+                "{:<26} {:>2} {:>6.3}% {:>6.3}% {:>6.3}% {:>6.3}% {:>+7.3} {:>8.4} {:>8.4} {:>+9.4} {:>9.1e} {:>6.1} {:>7.3} {:>7.4}",
+                name, it, b1, c1, b60, c60, roly, slip, foot, yaw90, idle, us, travel, roll
             );
         }
     }

@@ -184,6 +184,9 @@ fn a_failing_case_is_recorded_and_the_sweep_goes_on() {
     assert!(csv.lines().nth(1).unwrap().starts_with("0,"));
 }
 
+/// A change to a journal row's JSON.
+type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+
 /// Rewrites line `n` of `dir/journal.jsonl` with `edit` applied to its JSON.
 fn edit_row(dir: &Path, n: usize, edit: impl Fn(&mut serde_json::Value)) {
     let text = String::from_utf8(read(dir, "journal.jsonl")).unwrap();
@@ -213,7 +216,7 @@ fn forged_or_foreign_journal_rows_are_refused() {
     let whole = root.join("whole");
     sweep::run(&scene, &whole, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
     let resume = |dir: &Path| sweep::run(&scene, dir, &opts(2, (0, 1)), &|_, _, _| {});
-    let cases: Vec<(&str, Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "tail",
             Box::new(|v| v["tail"] = "rw".into()),
@@ -249,9 +252,12 @@ fn forged_or_foreign_journal_rows_are_refused() {
             e.contains("journal.jsonl: line 4") && e.contains(expect),
             "{name}: {e}"
         );
-        let e = sweep::merge(&[d.clone()], &root.join(format!("merged-{name}")))
-            .unwrap_err()
-            .to_string();
+        let e = sweep::merge(
+            std::slice::from_ref(&d),
+            &root.join(format!("merged-{name}")),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(
             e.contains("line 4") && e.contains(expect),
             "{name}: merge: {e}"
@@ -289,13 +295,13 @@ fn forged_or_foreign_journal_rows_are_refused() {
     let other = root.join("other-sweep");
     sweep::run(&other_scene, &other, &opts(2, (0, 1)), &|_, _, _| {}).unwrap();
     let before = read(&other, "journal.jsonl");
-    let e = sweep::merge(&[whole.clone()], &other)
+    let e = sweep::merge(std::slice::from_ref(&whole), &other)
         .unwrap_err()
         .to_string();
     assert!(e.contains("holds a sweep of"), "{e}");
     assert_eq!(read(&other, "journal.jsonl"), before);
     // Merging into a fresh directory, or into the sweep's own, works.
-    sweep::merge(&[whole.clone()], &root.join("fresh")).unwrap();
+    sweep::merge(std::slice::from_ref(&whole), &root.join("fresh")).unwrap();
     assert_eq!(
         read(&root.join("fresh"), "cases.csv"),
         read(&whole, "cases.csv")
