@@ -1,28 +1,50 @@
-//! Exact contact lever arms: rapier's contact recycling turned off for small robots.
+//! Exact contacts for small robots: what rapier 0.36's defaults get wrong, and the settings
+//! that make a foot roll.
 //!
 //! # Why
 //!
-//! rapier 0.36 *recycles* a contact pair (`IntegrationParameters::contact_recycling`, on by
-//! default): while the two colliders' relative pose has drifted less than
-//! `normalized_contact_recycle_distance · length_unit` (0.05 m) since the pair's last full
-//! narrow-phase update, and neither body has turned more than `acos 0.98` (11.5°), it skips
-//! contact determination and keeps the solver's lever arms (contact point minus centre of mass,
-//! world frame) *frozen*. That is a speed-up for resting stacks. For a robot that balances on a
-//! small foot it is a wrong force: the contact's normal force acts through a point that no
-//! longer is the contact, and the robot comes to rest where gravity, the motor and that stale
-//! arm balance, not where the physics would. The two-tail monopod (an 8 cm robot on a 1 mm ball)
-//! stood still at 3.79° of tilt in Bevy, its tail spinning at 90 rad/s against drag, instead of
-//! upright; with recycling off it stands upright, as it does on rapier's multibody joints.
-//! Test `upstream_rapier_recycled_contacts_rest_off_equilibrium` shows the upstream behaviour on
-//! a weighted ball (a roly-poly toy) held by a constant torque, so it can be reported and this
-//! workaround dropped.
+//! Two defaults of rapier 0.36 are wrong for a robot that balances on a small foot.
+//!
+//! - **Recycled contacts freeze the lever arms.** rapier *recycles* a contact pair
+//!   (`IntegrationParameters::contact_recycling`, on by default): while the two colliders'
+//!   relative pose has drifted less than `normalized_contact_recycle_distance · length_unit`
+//!   (0.05 m) and neither body has turned more than `acos 0.98` (11.5°), it keeps the solver's
+//!   lever arms (contact point minus centre of mass, world frame) *frozen*. The normal force then
+//!   acts through a point that no longer is the contact: the two-tail monopod (an 8 cm robot on
+//!   a 1 mm ball) stood still at 3.79° of tilt in Bevy instead of upright. Test
+//!   `upstream_rapier_recycled_contacts_rest_off_equilibrium` shows it on a weighted ball (a
+//!   roly-poly) held by a constant torque.
+//! - **Soft contacts let a small foot pivot.** The default softness (30 Hz, 60 Hz against a fixed
+//!   body, damping ratio 10) lets a 1 mm ball sink most of its radius, and the push-out impulse,
+//!   8 cm below the centre of mass, turns the robot about its centre of mass: the ball pivots
+//!   about its own centre instead of rolling (the foot moves `r sin θ` = 0.5 mm from 30°, where
+//!   rolling gives `r (θ − sin θ)` = 0.024 mm). Test
+//!   `upstream_rapier_friction_after_the_push_out_pivots_the_ball` (tests/two_axis.rs) shows it.
+//!   Solving friction in the push-out pass as well (`friction_in_bias_pass`) also stops the
+//!   pivot, but under pushes it pumps the knife edge's sideways roll until it falls (rapier's
+//!   own warning about that flag); stiff contacts do not.
 //!
 //! # What
 //!
-//! [`exact_contacts`] turns recycling off. The URDF loader's worlds have it off
-//! ([`crate::urdf::load_str`]), and so do the Bevy worlds a URDF robot is spawned into
-//! (`bevy::UrdfSpawnOptions::exact_contacts`, under the `bevy`
-//! feature). The cost is one narrow-phase update per contact pair and step.
+//! [`ContactSettings::EXACT`] turns recycling off, makes both contact softness sets 1000 Hz at
+//! damping ratio 10, and runs four Gauss–Seidel sweeps per solver iteration. The URDF loader's
+//! worlds use it ([`crate::urdf::LoadOptions::contact`]), and so do the Bevy worlds a URDF robot
+//! is spawned into (`bevy::UrdfSpawnOptions::exact_contacts`, under the `bevy` feature), so a
+//! crate that depends on this one gets it without asking. These are world settings: every body
+//! of that world gets the stiffer contacts (for a game scene, still stable at 1/60 s: the rigs
+//! below roll within 0.6 % there).
+//!
+//! Measured (`cargo run --release --example contact_table`): the two-tail robot's ball slides
+//! 0.003 mm at its contact and its foot moves 0.032 mm from 30° (rolling: 0.024); the knife
+//! edge travels 1.004 times pure rolling `r Δθ` with no steady sideways roll; a rolling ball and
+//! cylinder keep `x = r φ` within 0.2 % at 1 ms and 0.6 % at 1/60 s; the roly-poly rests within
+//! 0.001° of `T = m g d sin ψ`. The cost is a narrow-phase update per pair and step, and the
+//! extra sweeps.
+//!
+//! Not a contact matter, but seen with these rigs: rapier turns a body in its solver by
+//! `2 atan(|ω| dt / 2)` per sub-step, not `|ω| dt` (test
+//! `upstream_rapier_turns_two_atan_half_omega_dt_per_step`), so a ball that turns near a
+//! radian per step under-rolls; keep `ω dt` small.
 
 use rapier3d::dynamics::{IntegrationParameters, SpringCoefficients};
 use rapier3d::prelude::{ColliderHandle, PhysicsWorld, Vector};
