@@ -365,3 +365,62 @@ fn impossible_inertias_are_refused_with_the_line_or_loaded_with_a_warning() {
         );
     }
 }
+
+/// An axis too large for its norm (`1e200 0 0`, whose norm overflows to infinity) is scaled
+/// before it is normalised: it is the `x` axis, not a zero axis.
+#[test]
+fn a_huge_axis_is_normalised_not_zeroed() {
+    let joint = |xyz: &str| {
+        two_links(
+            &format!(r#"<link name="b">{INERTIAL}</link>"#),
+            &format!(
+                r#"<joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="{xyz}"/></joint>"#
+            ),
+        )
+    };
+    let doc = UrdfDocument::parse(&joint("1e200 0 0"), "big.urdf").unwrap();
+    assert_eq!(doc.joints[0].axis, [1.0, 0.0, 0.0]);
+    let doc = UrdfDocument::parse(&joint("0 3e-310 4e-310"), "tiny.urdf").unwrap();
+    let a = doc.joints[0].axis;
+    assert!(
+        (a[1] - 0.6).abs() < 1e-12 && (a[2] - 0.8).abs() < 1e-12,
+        "{a:?}"
+    );
+    let e = UrdfDocument::parse(&joint("0 0 0"), "zero.urdf").unwrap_err();
+    assert!(e.to_string().contains("a non-zero axis"), "{e}");
+}
+
+/// Whitespace before the XML declaration (a blank line, as in pybullet_data's `diff_ring.urdf`)
+/// is accepted, as urdfdom, PyBullet and MuJoCo accept it, and errors keep their lines.
+#[test]
+fn whitespace_before_the_xml_declaration_is_accepted() {
+    let xml = format!("\n  <?xml version=\"1.0\"?>\n{}", two_links("", ""));
+    let doc = UrdfDocument::parse(&xml, "ws.urdf").unwrap();
+    assert_eq!(doc.links.len(), 1);
+    let bad =
+        "\n<?xml version=\"1.0\"?>\n<robot name=\"r\">\n  <link name=\"a\">\n  </lnk>\n</robot>";
+    match UrdfDocument::parse(bad, "ws.urdf").unwrap_err() {
+        UrdfError::Xml { at, .. } => assert_eq!(at.line, 5),
+        other => panic!("{other}"),
+    }
+}
+
+/// Bullet's "no limit" (`lower="1" upper="-1"` on a revolute or prismatic joint) loads without
+/// position limits and with a warning naming the joint; the loader passes the warning on.
+#[test]
+fn bullet_no_limit_is_unlimited_with_a_warning() {
+    let xml = two_links(
+        &format!(r#"<link name="b">{INERTIAL}</link>"#),
+        r#"<joint name="wheel" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="1" upper="-1" effort="1" velocity="10"/></joint>"#,
+    );
+    let doc = UrdfDocument::parse(&xml, "bullet.urdf").unwrap();
+    assert_eq!(doc.joints[0].position_limits, None);
+    assert_eq!(doc.warnings.len(), 1, "{:?}", doc.warnings);
+    assert!(doc.warnings[0].contains("joint `wheel`") && doc.warnings[0].contains("no limit"));
+    let robot = load_str(&xml, "bullet.urdf", &LoadOptions::default()).unwrap();
+    assert!(
+        robot.warnings.iter().any(|w| w.contains("joint `wheel`")),
+        "{:?}",
+        robot.warnings
+    );
+}

@@ -229,6 +229,9 @@ pub struct UrdfDocument {
     pub joints: Vec<JointDesc>,
     /// Drag inducers, in file order.
     pub inducers: Vec<InducerDesc>,
+    /// What was read other than as written, with file and line (e.g. Bullet's `upper < lower`
+    /// for "no limit").
+    pub warnings: Vec<String>,
 }
 
 /// Reading context: the document and the file label for locations.
@@ -461,7 +464,7 @@ fn read_collision(cx: &Ctx, c: Node) -> Result<CollisionDesc, UrdfError> {
     })
 }
 
-fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
+fn read_joint(cx: &Ctx, j: Node, warnings: &mut Vec<String>) -> Result<JointDesc, UrdfError> {
     let name = cx.required(j, "name")?.to_string();
     let ty = cx.required(j, "type")?;
     let kind = JointKind::parse(ty).ok_or_else(|| {
@@ -486,6 +489,12 @@ fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
     let mut axis = [1.0, 0.0, 0.0];
     if let Some(a) = urdf_children(j, "axis").next() {
         axis = cx.vec3(a, "xyz", axis)?;
+        // Scaled by its largest component first: `1e200 0 0` would overflow the norm to
+        // infinity and normalise to zero.
+        let big = axis.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if big > 0.0 {
+            axis = axis.map(|x| x / big);
+        }
         let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
         if n == 0.0 && kind != JointKind::Fixed {
             return Err(cx.attr_err(
@@ -533,14 +542,16 @@ fn read_joint(cx: &Ctx, j: Node) -> Result<JointDesc, UrdfError> {
         let upper = cx.number(l, "upper", Some(0.0), |_| true, "a finite limit")?;
         if matches!(kind, JointKind::Revolute | JointKind::Prismatic) {
             if upper < lower {
-                return Err(cx.attr_err(
-                    l,
-                    "upper",
-                    l.attribute("upper").unwrap_or(""),
-                    "an upper limit >= the lower limit",
+                // Bullet's (and pybullet_data's) spelling of "no limit": read it as unlimited,
+                // and say so.
+                warnings.push(format!(
+                    "{}: joint `{name}`: <limit lower=\"{lower}\" upper=\"{upper}\"> has upper < lower, \
+                     which Bullet reads as no limit; loaded without position limits",
+                    cx.at_node(l)
                 ));
+            } else {
+                position_limits = Some([lower, upper]);
             }
-            position_limits = Some([lower, upper]);
         }
     } else if kind == JointKind::Revolute || kind == JointKind::Prismatic {
         return Err(UrdfError::Element {
@@ -587,6 +598,26 @@ fn check_unique<'a>(
 impl UrdfDocument {
     /// Reads and checks a URDF. `file` labels errors (a path, or e.g. `<string>`).
     pub fn parse(xml: &str, file: &str) -> Result<Self, UrdfError> {
+        // Whitespace before the XML declaration (pybullet_data's `diff_ring.urdf` has a blank
+        // line there) is refused by XML, accepted by urdfdom, PyBullet and MuJoCo: blank the
+        // declaration out (same length, so every line and column stays where it was).
+        let blanked;
+        let xml = match xml.trim_start().strip_prefix("<?xml") {
+            Some(rest) if xml.len() != xml.trim_start().len() => match rest.find("?>") {
+                Some(end) => {
+                    let start = xml.len() - xml.trim_start().len();
+                    let stop = start + "<?xml".len() + end + 2;
+                    let blank: String = xml[start..stop]
+                        .chars()
+                        .map(|c| if c == '\n' { '\n' } else { ' ' })
+                        .collect();
+                    blanked = format!("{}{blank}{}", &xml[..start], &xml[stop..]);
+                    blanked.as_str()
+                }
+                None => xml,
+            },
+            _ => xml,
+        };
         let doc = roxmltree::Document::parse(xml).map_err(|e| {
             let p = e.pos();
             UrdfError::Xml {
@@ -621,6 +652,7 @@ impl UrdfDocument {
             links: vec![],
             joints: vec![],
             inducers: vec![],
+            warnings: vec![],
         };
         for n in doc.descendants().filter(|n| n.is_element()) {
             if n.tag_name().namespace() != Some(INDUCER_NAMESPACE) {
@@ -671,7 +703,7 @@ impl UrdfDocument {
             });
         }
         for j in urdf_children(root, "joint") {
-            out.joints.push(read_joint(&cx, j)?);
+            out.joints.push(read_joint(&cx, j, &mut out.warnings)?);
         }
         check_unique(out.links.iter().map(|l| (l.name.as_str(), &l.at)), "link")?;
         check_unique(out.joints.iter().map(|j| (j.name.as_str(), &j.at)), "joint")?;

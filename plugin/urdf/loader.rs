@@ -293,7 +293,7 @@ fn build(
     if options.base != BaseMode::Fixed {
         document.check_movable_root()?;
     }
-    let mut warnings = vec![];
+    let mut warnings = document.warnings.clone();
     let index: HashMap<&str, usize> = document
         .links
         .iter()
