@@ -358,3 +358,60 @@ fn more_jobs_than_cases_are_capped() {
         t.elapsed().as_secs_f64()
     );
 }
+
+/// Grids that could only give error rows are refused before the sweep starts, naming the key:
+/// a key the scene does not have (a typo), a key naming a table, a key the `[sweep]` also sets,
+/// a key of 100,000 parts, and `--engine rapier` on a scene without a 3D robot.
+#[test]
+fn grids_that_cannot_run_are_refused_before_they_start() {
+    let root = temp("bad-grid");
+    let base = "name = \"g\"\n[tails.aerotail]\nkind = \"mass-drag\"\nmass_kg = 0.0001\n[run]\ncorrection_deg = 30\nduration_s = 0.5\ndt_s = 1e-3\n";
+    let cases = [
+        (
+            "\"tails.aerotail.half_lenght_m\" = [0.03, 0.05]",
+            "",
+            "grid.\"tails.aerotail.half_lenght_m\"",
+        ),
+        ("\"tails.aerotail\" = [1, 2]", "", "grid.\"tails.aerotail\""),
+        (
+            "\"run.correction_deg\" = [10, 20]",
+            "[sweep]\nparameter = \"correction_deg\"\nvalues = [30, 40]\n",
+            "the [sweep] does not set",
+        ),
+    ];
+    for (i, (grid, sweep_table, expect)) in cases.iter().enumerate() {
+        let f = root.join(format!("s{i}.toml"));
+        std::fs::write(&f, format!("{base}{sweep_table}[grid]\n{grid}\n")).unwrap();
+        let e = sweep::run(
+            &f,
+            &root.join(format!("out{i}")),
+            &opts(1, (0, 1)),
+            &|_, _, _| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(expect), "{grid}: {e}");
+        assert!(!root.join(format!("out{i}/journal.jsonl")).exists());
+    }
+    let deep = vec!["a"; 100_000].join(".");
+    let f = root.join("deep.toml");
+    std::fs::write(&f, format!("{base}[grid]\n\"{deep}\" = [1]\n")).unwrap();
+    let e = sweep::run(&f, &root.join("deep"), &opts(1, (0, 1)), &|_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("at most 8 parts"), "{e}");
+    let f = root.join("planar-only.toml");
+    std::fs::write(
+        &f,
+        format!("{base}[grid]\n\"run.correction_deg\" = [10, 20]\n"),
+    )
+    .unwrap();
+    let rapier_only = SweepOptions {
+        engines: Engines::Rapier,
+        ..opts(1, (0, 1))
+    };
+    let e = sweep::run(&f, &root.join("r"), &rapier_only, &|_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no 3D robot"), "{e}");
+}

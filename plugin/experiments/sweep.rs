@@ -530,6 +530,24 @@ pub fn run(
         return Err(SweepError::Shard { index, count });
     }
     let (jobs, manifest) = jobs(scene, opts)?;
+    // What can only give error rows is refused before anything runs, as `run` refuses it.
+    let no_3d = |j: &Job| j.case.as_ref().is_ok_and(|c| c.rapier.is_none());
+    if opts.engines == Engines::Rapier && jobs.iter().any(no_3d) {
+        return Err(SweepError::Format {
+            path: scene.to_path_buf(),
+            message: "--engine rapier, but a case has no 3D robot: add a [rapier] section \
+                      (or a tail `urdf`), or use --engine planar|both"
+                .into(),
+        });
+    }
+    if let Some(Err(e)) = jobs.first().map(|j| &j.case) {
+        if jobs.iter().all(|j| j.case.is_err()) {
+            return Err(SweepError::Format {
+                path: scene.to_path_buf(),
+                message: format!("no case of the grid is a valid scene; the first: {e}"),
+            });
+        }
+    }
     std::fs::create_dir_all(dir).map_err(io(dir, "create"))?;
     let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("journal.jsonl");

@@ -161,6 +161,9 @@ pub struct GridPoint {
 /// The most grid points a scene may have.
 pub const MAX_GRID_POINTS: usize = 1_000_000;
 
+/// The most parts a `[grid]` key may have (`tails.NAME.key` has three).
+pub const MAX_GRID_KEY_PARTS: usize = 8;
+
 /// Reads a scene file and expands its `[grid]` (one point without a grid). The base file must be
 /// valid; a grid point whose values make it invalid carries its error (a sweep records it and
 /// goes on).
@@ -198,6 +201,24 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
                 "a dotted key path of the scene (`run.correction_deg`)",
             ));
         }
+        if key.split('.').count() > MAX_GRID_KEY_PARTS {
+            return Err(c.invalid(
+                &at,
+                format!("{} parts", key.split('.').count()),
+                &format!("a dotted key path of at most {MAX_GRID_KEY_PARTS} parts"),
+            ));
+        }
+        let swept = base.content.sweep.as_ref().map(|w| w.parameter);
+        if let Some(p) = swept.filter(|p| p.overrides_key() == Some(key.as_str())) {
+            return Err(c.invalid(
+                &at,
+                key,
+                &format!(
+                    "a key the [sweep] does not set (`sweep.parameter = \"{}\"` sets it in every case)",
+                    p.name()
+                ),
+            ));
+        }
         points = points.saturating_mul(values.len());
     }
     if points > MAX_GRID_POINTS {
@@ -213,6 +234,34 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
             message: e.message().to_string(),
         })?;
     table.remove("grid");
+    // Each key must name a number of the scene: set alone to its first value, it may make the
+    // scene invalid (a value out of range is a case's error), but not name a key the scene
+    // does not have, or a table.
+    for (key, values) in &grid {
+        let mut t = table.clone();
+        let named = set_dotted(&mut t, key, values[0]).and_then(|()| {
+            let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+            match parse(file, &text) {
+                Err(e) => {
+                    let m = e.to_string();
+                    let not_a_key = ["unknown field", "invalid type", "is not a table"];
+                    if not_a_key.iter().any(|p| m.contains(p)) {
+                        Err(m)
+                    } else {
+                        Ok(())
+                    }
+                }
+                Ok(_) => Ok(()),
+            }
+        });
+        if let Err(m) = named {
+            return Err(c.invalid(
+                &format!("grid.\"{key}\""),
+                key,
+                &format!("a key of the scene that holds a number ({m})"),
+            ));
+        }
+    }
     let keys: Vec<(&String, &Vec<f64>)> = grid.iter().collect();
     let mut out = Vec::with_capacity(points);
     for p in 0..points {

@@ -171,6 +171,16 @@ impl SweepParameter {
             SweepParameter::RwMassPct => "rw_mass_pct",
         }
     }
+
+    /// The scene key each case's sweep value overrides, when it is one key (`rw_mass_pct` sets
+    /// every `rw` tail's mass and has none).
+    pub fn overrides_key(self) -> Option<&'static str> {
+        match self {
+            SweepParameter::BodyMassKg => Some("robot.body_mass_kg"),
+            SweepParameter::CorrectionDeg => Some("run.correction_deg"),
+            SweepParameter::RwMassPct => None,
+        }
+    }
 }
 
 /// `[sweep]`.
