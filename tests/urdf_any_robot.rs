@@ -346,3 +346,43 @@ fn a_massless_root_loads_on_a_fixed_base_only() {
         "{e}"
     );
 }
+
+/// A URDF's relative mesh paths resolve from the URDF's folder on every path that loads it, as
+/// `load_file` and `inspect` resolve them: the 3D monopod runner (`run`) and the two-axis runner
+/// too, whatever the working directory.
+#[test]
+fn runners_resolve_meshes_from_the_urdf_folder() {
+    let dir = std::env::temp_dir().join(format!("aerotail-meshdir-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    std::fs::write(dir.join("meshes/cube.stl"), cube_stl(0.005)).unwrap();
+    let mesh = r#"<collision><geometry><mesh filename="meshes/cube.stl"/></geometry></collision>"#;
+    let with_mesh = |xml: &str| {
+        xml.replacen(
+            "<link name=\"body\">",
+            &format!("<link name=\"body\">{mesh}"),
+            1,
+        )
+    };
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let one = dir.join("one.urdf");
+    std::fs::write(
+        &one,
+        with_mesh(&std::fs::read_to_string(root.join("urdf/monopod_aerotail.urdf")).unwrap()),
+    )
+    .unwrap();
+    let two = dir.join("two.urdf");
+    std::fs::write(
+        &two,
+        with_mesh(
+            &std::fs::read_to_string(root.join("urdf/monopod_aerotail_2tails.urdf")).unwrap(),
+        ),
+    )
+    .unwrap();
+    assert!(std::env::current_dir().unwrap() != dir);
+    let m = aerotail::rapier::monopod::MonopodSim::from_urdf_file(&one, Default::default());
+    assert!(m.is_ok(), "{:?}", m.err().map(|e| e.to_string()));
+    let t = aerotail::rapier::two_axis::TwoAxisSim::from_urdf_file(&two, Default::default());
+    assert!(t.is_ok(), "{:?}", t.err().map(|e| e.to_string()));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -334,7 +334,7 @@ impl MonopodSim {
             contact: o.contact,
             foot_apart: o.foot_apart,
         };
-        let mut robot = urdf::load_str(xml, file, &load)?;
+        let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), &load)?;
         let derived = robot.planar(o.air)?;
         let tail_joint =
             robot

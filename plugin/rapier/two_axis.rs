@@ -266,7 +266,7 @@ impl TwoAxisSim {
             foot_apart: o.foot_apart,
             ..Default::default()
         };
-        let mut robot = urdf::load_str(xml, file, &load)?;
+        let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), &load)?;
         let structure = |message: String| MonopodError::Structure {
             file: file.to_string(),
             message,

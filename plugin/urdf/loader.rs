@@ -266,6 +266,17 @@ pub fn load_str(xml: &str, file: &str, options: &LoadOptions) -> Result<LoadedRo
     load_str_in(xml, file, Path::new("."), options)
 }
 
+/// Where the relative and `package://` mesh paths of the URDF labelled `file` resolve from: the
+/// file's folder when `file` is a path to a file (as [`load_file`] and `aerotail inspect` do),
+/// the current directory otherwise (a label such as `generated from SCENE`).
+pub fn mesh_dir(file: &str) -> std::path::PathBuf {
+    let p = Path::new(file);
+    match p.parent() {
+        Some(d) if p.is_file() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    }
+}
+
 /// [`load_str`] with mesh paths resolved from `dir`.
 pub fn load_str_in(
     xml: &str,

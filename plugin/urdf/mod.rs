@@ -96,7 +96,7 @@ pub use generate::{
 };
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use loader::{
-    load_file, load_str, load_str_in, mass_properties, to_pose, BaseMode, InertiaCheck,
+    load_file, load_str, load_str_in, mass_properties, mesh_dir, to_pose, BaseMode, InertiaCheck,
     LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
