@@ -415,3 +415,32 @@ fn grids_that_cannot_run_are_refused_before_they_start() {
         .to_string();
     assert!(e.contains("no 3D robot"), "{e}");
 }
+
+/// Two tails whose file-safe names collide (`a b` and `a_b`) each get their own figure.
+#[test]
+fn tails_with_colliding_file_names_keep_both_figures() {
+    let root = temp("collide");
+    let mut rows = vec![];
+    for tail in ["a b", "a_b"] {
+        for x in [1.0, 2.0, 3.0] {
+            let mut params = std::collections::BTreeMap::new();
+            params.insert("run.correction_deg".to_string(), x);
+            rows.push(sweep::CaseRow {
+                index: rows.len(),
+                tail: tail.into(),
+                params,
+                outcome: Outcome::Error,
+                planar: None,
+                rapier: None,
+                rms_theta1_deg: None,
+                diff_energy_abs_j: None,
+                diff_peak_torque_nm: None,
+                error: Some("none".into()),
+            });
+        }
+    }
+    let files = aerotail::report::write_sweep_plots(&root, &rows).unwrap();
+    assert_eq!(files.len(), 2, "{files:?}");
+    assert_ne!(files[0], files[1]);
+    assert!(files.iter().all(|f| f.exists()), "{files:?}");
+}

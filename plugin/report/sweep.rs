@@ -42,6 +42,7 @@ pub fn write_sweep_plots(dir: &Path, rows: &[CaseRow]) -> Result<Vec<PathBuf>, P
         by_tail.entry(&r.tail).or_default().push(r);
     }
     let mut out = vec![];
+    let mut used: BTreeSet<String> = BTreeSet::new();
     for (tail, rows) in by_tail {
         let mut values: BTreeMap<&str, BTreeSet<u64>> = BTreeMap::new();
         for r in &rows {
@@ -68,6 +69,18 @@ pub fn write_sweep_plots(dir: &Path, rows: &[CaseRow]) -> Result<Vec<PathBuf>, P
                 }
             })
             .collect();
+        // Two tails whose names differ only outside [A-Za-z0-9_-] ("a b", "a_b") get a suffix
+        // from the name's hash, so that neither figure is lost.
+        let safe = if used.insert(safe.clone()) {
+            safe
+        } else {
+            let h = tail.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                (h ^ b as u64).wrapping_mul(0x0100_0000_01b3)
+            });
+            let s = format!("{safe}-{:08x}", h as u32);
+            used.insert(s.clone());
+            s
+        };
         match varied.as_slice() {
             [(k, xs)] => {
                 let path = dir.join(format!("lines_{safe}.png"));
@@ -86,15 +99,22 @@ pub fn write_sweep_plots(dir: &Path, rows: &[CaseRow]) -> Result<Vec<PathBuf>, P
 }
 
 fn lines(tail: &str, key: &str, xs: &[f64], rows: &[&CaseRow]) -> Figure {
+    // Each point's row by its value (the first row of a value, as a search would find it):
+    // one pass over the rows, not one per point.
+    let mut by_x: BTreeMap<u64, &CaseRow> = BTreeMap::new();
+    for r in rows {
+        if let Some(x) = r.params.get(key) {
+            by_x.entry(x.to_bits()).or_insert(r);
+        }
+    }
     let panels = QUANTITIES
         .iter()
         .map(|(label, q)| {
             let points: Vec<(f64, f64)> = xs
                 .iter()
                 .map(|x| {
-                    let y = rows
-                        .iter()
-                        .find(|r| r.params.get(key) == Some(x))
+                    let y = by_x
+                        .get(&x.to_bits())
                         .and_then(|r| q(r))
                         .unwrap_or(f64::NAN);
                     (*x, y)
@@ -160,10 +180,13 @@ fn write_heat(
     (ky, ys): (&str, &[f64]),
     rows: &[&CaseRow],
 ) -> Result<(), PlotError> {
-    let cell = |ix: usize, iy: usize| {
-        rows.iter()
-            .find(|r| r.params.get(kx) == Some(&xs[ix]) && r.params.get(ky) == Some(&ys[iy]))
-    };
+    let mut cells: BTreeMap<(u64, u64), &CaseRow> = BTreeMap::new();
+    for r in rows {
+        if let (Some(x), Some(y)) = (r.params.get(kx), r.params.get(ky)) {
+            cells.entry((x.to_bits(), y.to_bits())).or_insert(r);
+        }
+    }
+    let cell = |ix: usize, iy: usize| cells.get(&(xs[ix].to_bits(), ys[iy].to_bits())).copied();
     render_png_atomic(path, (1800, 1100), |root| {
         root.fill(&WHITE)?;
         let root = root.titled(
@@ -210,7 +233,7 @@ fn write_heat(
             for ix in 0..xs.len() {
                 for iy in 0..ys.len() {
                     let r = cell(ix, iy);
-                    let v = r.and_then(|r| q(r)).filter(|v| v.is_finite());
+                    let v = r.and_then(&q).filter(|v| v.is_finite());
                     let balanced = r.is_some_and(|r| r.outcome == Outcome::Balanced);
                     let color = match v {
                         Some(v) if balanced => {
