@@ -16,7 +16,7 @@
 //!
 //! What it changes: [`UrdfSpawnOptions::min_inertia_ratio`] raises a body's smallest principal
 //! inertia to a share of its largest (a rod's inertia about its own axis), see there; and
-//! [`UrdfSpawnOptions::exact_contacts`] turns rapier's contact recycling off, see there.
+//! [`UrdfSpawnOptions::exact_contacts`] makes the contacts exact, see there.
 //!
 //! What it ignores: `<limit>` (joint limits; a revolute's zero angle is not aligned with the
 //! URDF's), `<dynamics>`, `<mimic>` and visuals (add your own meshes to the link entities);
@@ -68,10 +68,11 @@ pub struct UrdfSpawnOptions {
     /// body; raising the rod's inertia about its own axis does not change planar motion.
     /// 0 keeps the file's inertia exactly.
     pub min_inertia_ratio: f32,
-    /// Turn rapier's contact recycling off in every rapier context (default `true`), so that
-    /// the contacts' lever arms are exact each step: a robot on a small foot otherwise comes to
-    /// rest on a stale arm, away from its equilibrium (see [`crate::rapier::contacts`]). Costs one
-    /// narrow-phase update per contact pair and step. `false` leaves the contexts as they are.
+    /// Make every rapier context's contacts exact (default `true`): recycling off, so the lever
+    /// arms are the contact's each step, and stiff contacts with four Gauss–Seidel sweeps, so
+    /// that a small foot rolls instead of pivoting ([`crate::rapier::ContactSettings::EXACT`],
+    /// see [`crate::rapier::contacts`]). A world setting: every body of the context gets it.
+    /// `false` leaves the contexts as they are.
     pub exact_contacts: bool,
     /// Spawn each `<collision>` as a collider (default `true`): a child entity of its link
     /// with the shape at its origin, massless (the `<inertial>`s carry the mass) and with
