@@ -30,6 +30,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
             .map_err(|e| named("creating", &tmp, e))?;
         f.write_all(bytes).map_err(|e| named("writing", &tmp, e))?;
         f.flush().map_err(|e| named("writing", &tmp, e))?;
+        // On disk before it takes the name: a crash after the rename never leaves a torn file.
+        f.sync_all().map_err(|e| named("syncing", &tmp, e))?;
         drop(f);
         std::fs::rename(&tmp, path).map_err(|e| named("renaming onto", path, e))
     })();

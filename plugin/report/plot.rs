@@ -180,13 +180,40 @@ pub(crate) fn render_png_atomic(
         path: path.to_path_buf(),
         source: "the path has no file name".into(),
     })?;
+    render_png_via(path, &tmp, size, draw)
+}
+
+/// [`render_png_atomic`] through the temporary file `tmp`.
+fn render_png_via(
+    path: &Path,
+    tmp: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<(), Box<dyn StdError + Send + Sync>>,
+) -> Result<(), PlotError> {
+    // The temporary file is created here, exclusively (`create_new`): a file or symlink already
+    // at that name is an error, never written through. plotters then writes into it.
+    if let Err(e) = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)
+    {
+        return Err(PlotError::Write {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        });
+    }
     let result = (|| {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         draw(&root).map_err(Fail::Draw)?;
         root.present().map_err(|e| Fail::Write(Box::new(e)))
     })();
-    let result =
-        result.and_then(|()| std::fs::rename(&tmp, path).map_err(|e| Fail::Write(Box::new(e))));
+    // On disk before it takes the name: a crash after the rename never leaves a torn figure.
+    let result = result.and_then(|()| {
+        std::fs::File::open(&tmp)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&tmp, path))
+            .map_err(|e| Fail::Write(Box::new(e)))
+    });
     match result {
         Ok(()) => Ok(()),
         Err(fail) => {
@@ -713,6 +740,26 @@ fn legend_corner(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A file or symlink already at the temporary name is an error, never written through: the
+    /// symlink's target keeps its bytes and the figure is not written.
+    #[test]
+    fn a_planted_temporary_file_is_not_followed() {
+        let dir = temp_dir("planted");
+        let outside = dir.join("outside.txt");
+        std::fs::write(&outside, "keep").unwrap();
+        let tmp = dir.join(".fig.png.tmp.png");
+        std::os::unix::fs::symlink(&outside, &tmp).unwrap();
+        let path = dir.join("fig.png");
+        let e = render_png_via(&path, &tmp, (10, 10), |root| {
+            root.fill(&WHITE)?;
+            Ok(())
+        })
+        .unwrap_err();
+        assert!(matches!(e, PlotError::Write { .. }), "{e}");
+        assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep");
+        assert!(!path.exists());
+    }
 
     /// A fresh, empty directory under the system temp dir.
     fn temp_dir(tag: &str) -> PathBuf {
