@@ -195,7 +195,7 @@ fn render_png_via(
     if let Err(e) = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
-        .open(&tmp)
+        .open(tmp)
     {
         return Err(PlotError::Write {
             path: path.to_path_buf(),
@@ -209,16 +209,16 @@ fn render_png_via(
     })();
     // On disk before it takes the name: a crash after the rename never leaves a torn figure.
     let result = result.and_then(|()| {
-        std::fs::File::open(&tmp)
+        std::fs::File::open(tmp)
             .and_then(|f| f.sync_all())
-            .and_then(|()| std::fs::rename(&tmp, path))
+            .and_then(|()| std::fs::rename(tmp, path))
             .map_err(|e| Fail::Write(Box::new(e)))
     });
     match result {
         Ok(()) => Ok(()),
         Err(fail) => {
             // The temporary file may or may not exist (drawing error, failed rename).
-            let _ = std::fs::remove_file(&tmp);
+            let _ = std::fs::remove_file(tmp);
             let path = path.to_path_buf();
             Err(match fail {
                 Fail::Draw(source) => PlotError::Draw { path, source },
