@@ -545,3 +545,19 @@ fn a_closed_pipe_ends_the_output_quietly() {
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }
+
+/// A negative number after a generator flag is its (refused) value, also in exponent form: the
+/// range check answers, naming the flag, instead of `unexpected argument '-5'`.
+#[test]
+fn negative_flag_values_reach_the_range_check() {
+    for (flag, value) in [
+        ("--inducer-area", "-5e-4"),
+        ("--tail-mass", "-1e-3"),
+        ("--leg-length", "-0.08"),
+    ] {
+        fails_with(
+            &["urdf", "--tail-kind", "aerotail", flag, value],
+            &[&format!("invalid {flag}"), "expected"],
+        );
+    }
+}

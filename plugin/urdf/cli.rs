@@ -14,34 +14,34 @@ pub struct UrdfArgs {
     #[arg(long, value_enum, default_value = "rw")]
     pub tail_kind: MonopodTail,
     /// Tail rod mass m2, kg [default: 0.010 for rw, 0.001 for aerotail].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub tail_mass: Option<f64>,
     /// Body mass m3, kg.
-    #[arg(long, default_value_t = 0.020)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.020)]
     pub body_mass: f64,
     /// Body radius, m: a solid sphere (2/5 m3 r^2 about every axis); 0 is the paper's point mass.
-    #[arg(long, default_value_t = super::generate::REFERENCE_BODY_RADIUS_M)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = super::generate::REFERENCE_BODY_RADIUS_M)]
     pub body_radius: f64,
     /// Leg length 2 l1 (foot to body), m.
-    #[arg(long, default_value_t = 0.0812)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0812)]
     pub leg_length: f64,
     /// Leg mass m1, kg (the paper's leg is massless; see urdf/README.md).
-    #[arg(long, default_value_t = super::generate::REFERENCE_LEG_MASS_KG)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = super::generate::REFERENCE_LEG_MASS_KG)]
     pub leg_mass: f64,
     /// Tail half length l2 (axle to tip), m.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
     pub tail_half_length: f64,
     /// Area of each of the two inducers, m^2 (aerotail).
-    #[arg(long, default_value_t = crate::reference::INDUCER_AREA_M2)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = crate::reference::INDUCER_AREA_M2)]
     pub inducer_area: f64,
     /// Drag coefficient with the face's +z side leading (tail turning about +y).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0)]
     pub cd_front: f64,
     /// Drag coefficient with the -z side leading.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0)]
     pub cd_back: f64,
     /// Inducer span along the tail for strip integration, m [default: lumped at the tip].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub inducer_span: Option<f64>,
     /// Gauss-Legendre strips when a span is given (1..=8).
     #[arg(long, default_value_t = 4)]
@@ -50,10 +50,10 @@ pub struct UrdfArgs {
     #[arg(long, default_value_t = 1)]
     pub tails: usize,
     /// Foot radius, m: the knife edge's (1 tail) or the ball's (2 tails).
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.001)]
     pub foot_radius: f64,
     /// Two tails: the roll tail's axle above the body, m [default: 2 l2 + 1 cm].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub roll_tail_height: Option<f64>,
     /// Write the URDF to this file instead of standard output.
     #[arg(short = 'o', long)]
