@@ -41,6 +41,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     result
 }
 
+/// `name` with every character outside `[A-Za-z0-9]` and `keep` replaced by `_`: a file name
+/// part that no shell, OS or path separator can misread.
+pub fn file_safe(name: &str, keep: &[char]) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || keep.contains(&c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
 /// A CSV table written through the `csv` crate (RFC 4180 quoting: a field holding a comma, a
 /// quote or a line break is quoted), then to its file with [`write_atomic`]. Every table the
 /// crate writes (trajectories, sweeps, the paper's tests) goes through it. Numbers are written

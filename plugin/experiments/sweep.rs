@@ -551,25 +551,7 @@ pub fn run(
     std::fs::create_dir_all(dir).map_err(io(dir, "create"))?;
     let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("journal.jsonl");
-    refuse_symlink(&journal_path)?;
-    if manifest_path.exists() {
-        let found = read_manifest(&manifest_path)?;
-        if !same_sweep(&found, &manifest) {
-            return Err(SweepError::OtherSweep {
-                dir: dir.to_path_buf(),
-                found: describe(&found),
-                expected: describe(&manifest),
-            });
-        }
-    } else if journal_path.exists() {
-        // Rows without their manifest: whose sweep they are is unknown, so none is taken.
-        return Err(SweepError::Format {
-            path: journal_path,
-            message: "a journal without its sweep.json: these rows may be another sweep's; \
-                      remove the journal or use another --out"
-                .into(),
-        });
-    } else {
+    if !holds_this_sweep(dir, &manifest)? {
         write_json(&manifest_path, &manifest)?;
     }
     let mut done = checked_rows(&journal_path, read_journal(&journal_path)?, &manifest)?;
@@ -638,6 +620,35 @@ pub fn run(
         rows,
         summary,
     })
+}
+
+/// Whether `dir` already holds this sweep (`true`) or no sweep at all (`false`); another
+/// sweep's manifest, a journal without its manifest (rows whose sweep is unknown) and a
+/// journal symlink are errors. `sweep` and `merge` write into a directory only after this.
+fn holds_this_sweep(dir: &Path, manifest: &Manifest) -> Result<bool, SweepError> {
+    let manifest_path = dir.join("sweep.json");
+    let journal_path = dir.join("journal.jsonl");
+    refuse_symlink(&journal_path)?;
+    if manifest_path.exists() {
+        let found = read_manifest(&manifest_path)?;
+        if !same_sweep(&found, manifest) {
+            return Err(SweepError::OtherSweep {
+                dir: dir.to_path_buf(),
+                found: describe(&found),
+                expected: describe(manifest),
+            });
+        }
+        Ok(true)
+    } else if journal_path.exists() {
+        Err(SweepError::Format {
+            path: journal_path,
+            message: "a journal without its sweep.json: these rows may be another sweep's; \
+                      remove the journal or use another --out"
+                .into(),
+        })
+    } else {
+        Ok(false)
+    }
 }
 
 /// Whether two manifests describe one sweep (the scene path may differ: a shard ran elsewhere).
@@ -862,23 +873,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
     }
     // The output may be a fresh directory or this sweep's own; never another sweep's.
     let out_manifest = out.join("sweep.json");
-    if out_manifest.exists() {
-        let found = read_manifest(&out_manifest)?;
-        if !same_sweep(&found, &manifest) {
-            return Err(SweepError::OtherSweep {
-                dir: out.to_path_buf(),
-                found: describe(&found),
-                expected: describe(&manifest),
-            });
-        }
-    } else if out.join("journal.jsonl").exists() {
-        return Err(SweepError::Format {
-            path: out.join("journal.jsonl"),
-            message: "a journal without its sweep.json: use another --out".into(),
-        });
-    }
+    holds_this_sweep(out, &manifest)?;
     std::fs::create_dir_all(out).map_err(io(out, "create"))?;
-    refuse_symlink(&out.join("journal.jsonl"))?;
     let rows: Vec<CaseRow> = rows.into_values().map(|(r, _)| r).collect();
     write_outputs(out, &rows, rows.iter())?;
     // The manifest last: a merge that failed part way leaves no sweep.json claiming its rows.

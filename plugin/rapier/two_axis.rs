@@ -196,6 +196,10 @@ pub struct TwoAxisSim {
     fall_tilt_rad: f64,
     inducers: Vec<InducerHandle>,
     foot: Option<ColliderHandle>,
+    /// The foot's lowest point now (after the last step), world.
+    foot_point: Option<Vector3<f64>>,
+    /// Each body's centre of mass at the step's start (a buffer reused every step).
+    coms: Vec<(RigidBodyHandle, Vector3<f64>)>,
     contact_slip: Vector3<f64>,
     yaw_momentum_gain: f64,
     yaw_torque_impulse: f64,
@@ -306,6 +310,7 @@ impl TwoAxisSim {
         let leg_pose = *robot.world.bodies[leg].position();
         let foot_start = leg_pose * foot_in_body;
         let foot = robot.links[&robot.root_link].colliders.first().copied();
+        let foot_point = foot.map(|f| v64(lowest_point(&robot.world, f)));
         // The axes in the leg's frame: the joints' world axes at load, turned back.
         let mut axes_local = [Vector::ZERO; 2];
         for (i, &t) in tails.iter().enumerate() {
@@ -348,6 +353,8 @@ impl TwoAxisSim {
             energy_slack_j: 0.0,
             fall_tilt_rad: fall.to_radians(),
             inducers,
+            foot_point,
+            coms: Vec::new(),
             foot,
             contact_slip: Vector3::zeros(),
             yaw_momentum_gain: 0.0,
@@ -474,19 +481,14 @@ impl TwoAxisSim {
             );
         }
         let v_before = v64(self.robot.world.bodies[self.body].linvel());
-        // The budget's reference: the vertical through the contact point at the step's start.
-        let anchor = self.foot.map(|f| v64(lowest_point(&self.robot.world, f)));
-        let coms: Vec<(RigidBodyHandle, Vector3<f64>)> = self
-            .robot
-            .bodies
-            .iter()
-            .map(|b| {
-                (
-                    b.body,
-                    v64(self.robot.world.bodies[b.body].center_of_mass()),
-                )
-            })
-            .collect();
+        // The budget's reference: the vertical through the contact point at the step's start
+        // (the foot's lowest point after the last step: nothing has moved since).
+        let anchor = self.foot_point;
+        self.coms.clear();
+        for b in &self.robot.bodies {
+            let c = v64(self.robot.world.bodies[b.body].center_of_mass());
+            self.coms.push((b.body, c));
+        }
         let momentum_before = anchor.map(|a| self.yaw_momentum_about(a));
         self.drag.step_world(&mut self.robot.world)?;
         if let (Some(a), Some(before)) = (anchor, momentum_before) {
@@ -496,7 +498,7 @@ impl TwoAxisSim {
                 let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
                     continue;
                 };
-                let Some(&(_, c)) = coms.iter().find(|(b, _)| *b == ind.body) else {
+                let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) else {
                     continue;
                 };
                 torque += (tel.torque_com_world + (c - a).cross(&tel.force_world)).z;
@@ -523,9 +525,9 @@ impl TwoAxisSim {
         } else {
             [0.0; 2]
         };
-        let (foot_m, forces) = match (self.foot, self.robot.ground_collider) {
-            (Some(f), Some(g)) => {
-                let p = v64(lowest_point(&self.robot.world, f));
+        self.foot_point = self.foot.map(|f| v64(lowest_point(&self.robot.world, f)));
+        let (foot_m, forces) = match (self.foot, self.foot_point, self.robot.ground_collider) {
+            (Some(f), Some(p), Some(g)) => {
                 let leg = &self.robot.world.bodies[self.leg];
                 let c = v64(leg.center_of_mass());
                 let v = v64(leg.linvel()) + v64(leg.angvel()).cross(&(p - c));

@@ -59,16 +59,7 @@ pub fn write_sweep_plots(dir: &Path, rows: &[CaseRow]) -> Result<Vec<PathBuf>, P
                 (k, xs)
             })
             .collect();
-        let safe: String = tail
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '_' || c == '-' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect();
+        let safe = crate::files::file_safe(tail, &['_', '-']);
         // Two tails whose names differ only outside [A-Za-z0-9_-] ("a b", "a_b") get a suffix
         // from the name's hash, so that neither figure is lost.
         let safe = if used.insert(safe.clone()) {

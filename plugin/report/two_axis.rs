@@ -7,7 +7,7 @@ use std::path::Path;
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::two_axis::{RunRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
-use crate::files::{number, optional, CsvTable};
+use crate::files::{file_safe, number, optional, CsvTable};
 
 fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     move |source| ReportError::Io {
@@ -60,17 +60,7 @@ pub fn trajectory_file_name(r: &RunRow) -> String {
         number(r.tilt_deg),
         number(r.azimuth_deg)
     );
-    let safe: String = raw
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '.' || c == '-' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    format!("{safe}.csv")
+    format!("{}.csv", file_safe(&raw, &['.', '-']))
 }
 
 /// Writes every run's per-step samples into `dir/trajectories/`, one CSV per run
