@@ -837,13 +837,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
             manifest = Some((m.clone(), d));
         }
         let journal = d.join("journal.jsonl");
-        for (i, r) in read_journal(&journal)?.into_iter().enumerate() {
-            if let Some(p) = row_problem(&r, &m) {
-                return Err(SweepError::Format {
-                    path: journal,
-                    message: format!("line {}: {p}", i + 1),
-                });
-            }
+        // Each journal checked as resume checks it; then across the directories.
+        for r in checked_rows(&journal, read_journal(&journal)?, &m)?.into_values() {
             match rows.get(&r.index) {
                 Some((old, other)) if old != &r => {
                     return Err(SweepError::Merge(format!(
