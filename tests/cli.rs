@@ -561,3 +561,51 @@ fn negative_flag_values_reach_the_range_check() {
         );
     }
 }
+
+/// `two-axis --azimuths --tilts --trajectories`: only the asked azimuths and tilts run, and each
+/// run's per-step CSV has the documented columns; the on-axis run stands on one contact point
+/// that rolls (its contact slip stays under 0.05 mm) and never yaws.
+#[test]
+fn two_axis_sweeps_the_asked_azimuths_and_writes_trajectories() {
+    let dir = temp("two-axis");
+    let out = dir.join("out");
+    succeeds(
+        aerotail().args([
+            "two-axis",
+            "--azimuths",
+            "0,45",
+            "--tilts",
+            "20",
+            "--duration-s",
+            "1",
+            "--pushes-s",
+            "3",
+            "--trajectories",
+            "--out",
+            out.to_str().unwrap(),
+        ]),
+        "two-axis",
+    );
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let tilt_runs: Vec<&str> = runs
+        .lines()
+        .filter(|l| l.starts_with("all,tilt,"))
+        .collect();
+    assert_eq!(tilt_runs.len(), 2, "{runs}");
+    let csv = std::fs::read_to_string(out.join("trajectories/all_tilt_tilt20_az0.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, aerotail::report::TWO_AXIS_TRAJECTORY_COLUMNS);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 1000);
+    for r in &rows[5..] {
+        assert_eq!(r[col("contact_points")], 1.0);
+        assert!(r[col("contact_slip_x_m")].hypot(r[col("contact_slip_y_m")]) < 5e-5);
+        assert!(r[col("yaw_deg")].abs() < 0.02);
+        assert!(r[col("normal_force_n")] > 0.0);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
