@@ -116,6 +116,67 @@ pub fn number(x: f64) -> String {
     x.to_string()
 }
 
+/// The largest scene file read, bytes (16 MiB).
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+/// The largest URDF read, bytes (64 MiB; the largest of 20+ real robots' files is under 1 MiB).
+pub const MAX_URDF_BYTES: u64 = 64 << 20;
+/// The largest sweep manifest (`sweep.json`) read, bytes (1 GiB: a million cases' keys).
+pub const MAX_MANIFEST_BYTES: u64 = 1 << 30;
+
+/// Creates the output directory `dir` (and its parents). A file already at that path is an
+/// error saying so (it was `File exists (os error 17)`), never replaced.
+pub fn create_dir(dir: &Path) -> std::io::Result<()> {
+    match std::fs::metadata(dir) {
+        Ok(m) if !m.is_dir() => Err(std::io::Error::new(
+            std::io::ErrorKind::AlreadyExists,
+            "is a file: expected a directory (or a path that does not exist yet)",
+        )),
+        _ => std::fs::create_dir_all(dir),
+    }
+}
+
+/// Reads a whole file of at most `limit` bytes: a larger one (or an endless one, `/dev/zero`)
+/// is an error saying so, read no further than `limit + 1` bytes.
+pub fn read_bounded(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(limit + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {limit} bytes (the most this file may have)"),
+        ));
+    }
+    Ok(bytes)
+}
+
+/// [`read_bounded`] as UTF-8 text.
+pub fn read_text_bounded(path: &Path, limit: u64) -> std::io::Result<String> {
+    String::from_utf8(read_bounded(path, limit)?)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e.to_string()))
+}
+
+/// A number for a message: the shortest text that reads back to the same `f64`, in scientific
+/// form outside `[1e-4, 1e15)` (`1e-300`, not three hundred zeros).
+pub fn short(x: f64) -> String {
+    let a = x.abs();
+    if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+        x.to_string()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// A value for a message: numbers as [`short`], any other text as it is.
+pub fn shown(value: String) -> String {
+    match value.parse::<f64>().map(short) {
+        Ok(s) if s.len() < value.len() => s,
+        _ => value,
+    }
+}
+
 /// An optional number as a CSV field: empty for `None`.
 pub fn optional(x: Option<f64>) -> String {
     x.map(number).unwrap_or_default()

@@ -562,6 +562,33 @@ fn negative_flag_values_reach_the_range_check() {
     }
 }
 
+/// A generator flag that the variant does not use is refused, naming it, instead of ignored:
+/// `--tail-kind rw --inducer-area 1e-3` wrote a reaction wheel with no sign of the area.
+#[test]
+fn generator_flags_that_do_not_apply_are_refused() {
+    for args in [
+        &["urdf", "--tail-kind", "rw", "--inducer-area", "1e-3"][..],
+        &["urdf", "--tail-kind", "rw", "--cd-back", "1.5"],
+        &[
+            "urdf",
+            "--tail-kind",
+            "aerotail",
+            "--inducer-span-samples",
+            "6",
+        ],
+        &[
+            "urdf",
+            "--tail-kind",
+            "aerotail",
+            "--roll-tail-height",
+            "0.2",
+        ],
+    ] {
+        let flag = args[3];
+        fails_with(args, &[&format!("invalid {flag}"), "expected no"]);
+    }
+}
+
 /// `two-axis --azimuths --tilts --trajectories`: only the asked azimuths and tilts run, and each
 /// run's per-step CSV has the documented columns; the on-axis run stands on one contact point
 /// that rolls (its contact slip stays under 0.05 mm) and never yaws.
@@ -608,4 +635,27 @@ fn two_axis_sweeps_the_asked_azimuths_and_writes_trajectories() {
         assert!(r[col("normal_force_n")] > 0.0);
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An `--out` that is a file is refused as one (it was `File exists (os error 17)`), by every
+/// command that writes a directory, and the file is left as it was.
+#[test]
+fn an_out_that_is_a_file_is_refused_as_one() {
+    let dir = temp("out-file");
+    let file = dir.join("taken");
+    std::fs::write(&file, "keep").unwrap();
+    let f = file.to_str().unwrap();
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/paper/fig6_example.toml"
+    );
+    for args in [
+        &["run", scene, "--tail", "rw", "--out", f][..],
+        &["sweep", scene, "--out", f],
+        &["paper", "--out", f],
+    ] {
+        fails_with(args, &["is a file: expected a directory"]);
+    }
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
+    std::fs::remove_dir_all(&dir).ok();
 }

@@ -386,3 +386,74 @@ fn runners_resolve_meshes_from_the_urdf_folder() {
     assert!(t.is_ok(), "{:?}", t.err().map(|e| e.to_string()));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A mesh that cannot be read says why: a directory or a FIFO at the path (it was `file not
+/// found`), an OBJ face index 0 with its line (it was `face index out of bounds
+/// (4294967295)`), a zero scale or a NaN vertex as the cause of a failed hull; an OBJ's
+/// `mtllib` is not read (a `mtllib /dev/zero` read 2 GB), and `/dev/zero` as the mesh is refused
+/// after a bounded read.
+#[test]
+fn unreadable_meshes_say_why() {
+    let root = std::env::temp_dir().join(format!("aerotail-badmesh-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(root.join("a_dir.stl")).unwrap();
+    let tet = |extra: &str, faces: &str| {
+        let mut obj = String::from(extra);
+        for (x, y, z) in [(0., 0., 0.), (0.03, 0., 0.), (0., 0.03, 0.), (0., 0., 0.03)] {
+            obj += &format!("v {x} {y} {z}\n");
+        }
+        obj + faces
+    };
+    std::fs::write(root.join("zero.obj"), tet("", "f 0 2 3\n")).unwrap();
+    std::fs::write(
+        root.join("mtl.obj"),
+        tet("mtllib /dev/zero\n", "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"),
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("nan.obj"),
+        tet("v nan 0 0\n", "f 1 2 3\nf 2 3 4\nf 2 4 5\nf 3 4 5\n"),
+    )
+    .unwrap();
+    std::fs::write(root.join("cube.stl"), cube_stl(0.02)).unwrap();
+    let load = |mesh: &str, scale: &str| {
+        let xml = format!(
+            r#"<robot name="m"><link name="a">
+  <inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+  <collision><geometry><mesh filename="{mesh}" scale="{scale}"/></geometry></collision>
+</link></robot>"#
+        );
+        let path = root.join("m.urdf");
+        std::fs::write(&path, xml).unwrap();
+        load_file(&path, &fixed(true))
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    let e = load("a_dir.stl", "1 1 1").unwrap_err();
+    assert!(
+        e.contains("is a directory") && !e.contains("not found"),
+        "{e}"
+    );
+    let e = load("zero.obj", "1 1 1").unwrap_err();
+    assert!(e.contains("line 5: face index 0"), "{e}");
+    load("mtl.obj", "1 1 1").unwrap();
+    let e = load("nan.obj", "1 1 1").unwrap_err();
+    assert!(
+        e.contains("NaN") && e.contains("expected finite coordinates"),
+        "{e}"
+    );
+    let e = load("cube.stl", "1 0 1").unwrap_err();
+    assert!(e.contains("0 along y"), "{e}");
+    #[cfg(unix)]
+    {
+        let fifo = root.join("fifo.stl");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let e = load("fifo.stl", "1 1 1").unwrap_err();
+            assert!(e.contains("not a regular file"), "{e}");
+        }
+        let e = load("/dev/zero", "1 1 1").unwrap_err();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
+    std::fs::remove_dir_all(&root).ok();
+}

@@ -148,7 +148,7 @@ fn extension_misuse_is_reported_with_element_and_attribute() {
     assert!(matches!(err(&nan), UrdfError::Attribute { ref attribute, .. } if attribute == "area"));
     let missing = base.replacen(r#" area="0.0005""#, "", 1);
     assert!(
-        matches!(err(&missing), UrdfError::Attribute { ref attribute, .. } if attribute == "area")
+        matches!(err(&missing), UrdfError::MissingAttribute { ref attribute, .. } if attribute == "area")
     );
     let outside = base.replacen(
         "</robot>",
@@ -207,6 +207,26 @@ fn planar_derivation_refuses_robots_it_cannot_represent() {
         planar_from_urdf(&doc, Default::default()),
         Err(UrdfError::NotPlanar { .. })
     ));
+    // A tail without inertia about its axle: said so, not as `tail.half_length_m`, a key a
+    // URDF does not have.
+    let reference = reference_xml(MonopodTail::Aerotail);
+    let tail_at = reference.find("<link name=\"tail\">").unwrap();
+    let (head, tail) = reference.split_at(tail_at);
+    let start = tail.find("<inertia ").unwrap();
+    let end = start + tail[start..].find("/>").unwrap() + 2;
+    let xml = format!(
+        "{head}{}<inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>{}",
+        &tail[..start],
+        &tail[end..]
+    );
+    let doc = UrdfDocument::parse(&xml, "x").unwrap();
+    let m = planar_from_urdf(&doc, Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("no inertia about its axle") && !m.contains("half_length"),
+        "{m}"
+    );
     // An inducer on the body.
     let xml = reference_xml(MonopodTail::Aerotail).replacen(
         "<link name=\"body\">",
@@ -423,4 +443,55 @@ fn bullet_no_limit_is_unlimited_with_a_warning() {
         "{:?}",
         robot.warnings
     );
+}
+
+/// A required attribute that is absent is said to be missing (it was shown as
+/// ``attribute `velocity` = ""``), and `effort` and `velocity` follow one rule: URDF (and
+/// urdfdom) requires both in a `<limit>`.
+#[test]
+fn missing_attributes_are_said_missing_and_limits_need_effort_and_velocity() {
+    let joint = |limit: &str| {
+        two_links(
+            &format!(r#"<link name="b">{INERTIAL}</link>"#),
+            &format!(
+                r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>{limit}</joint>"#
+            ),
+        )
+    };
+    for (limit, attr) in [
+        (r#"<limit lower="-1" upper="1" effort="1"/>"#, "velocity"),
+        (r#"<limit lower="-1" upper="1" velocity="1"/>"#, "effort"),
+    ] {
+        let e = err(&joint(limit));
+        let m = e.to_string();
+        assert!(matches!(e, UrdfError::MissingAttribute { .. }), "{m}");
+        assert!(m.contains(&format!("attribute `{attr}` is missing")), "{m}");
+        assert!(m.contains("required by URDF"), "{m}");
+        assert!(!m.contains("\"\""), "{m}");
+    }
+    let m = err(&two_links("<link/>", "")).to_string();
+    assert!(m.contains("attribute `name` is missing"), "{m}");
+    load_str(
+        &joint(r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#),
+        "ok.urdf",
+        &LoadOptions::default(),
+    )
+    .unwrap();
+}
+
+/// An origin, size or mass beyond single precision is refused with its attribute: `1e39` is
+/// finite in f64, but rapier holds it as an f32 infinity (`inspect` printed `inf`, exit 0).
+#[test]
+fn numbers_beyond_single_precision_are_refused() {
+    for link2 in [
+        r#"<link name="b"><inertial><origin xyz="1e39 0 0"/><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>"#.to_string(),
+        r#"<link name="b"><inertial><mass value="1e40"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>"#.to_string(),
+    ] {
+        let xml = two_links(
+            &link2,
+            r#"<joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>"#,
+        );
+        let m = err(&xml).to_string();
+        assert!(m.contains("single precision"), "{m}");
+    }
 }

@@ -9,7 +9,7 @@ use super::Air;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum InducerError {
     /// A parameter is non-finite or out of range.
-    #[error("invalid {field} = {value}: expected {expected}")]
+    #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
     Invalid {
         /// The parameter's name.
         field: &'static str,

@@ -547,7 +547,7 @@ fn run_scene(
 ) -> Result<()> {
     let case = pick_case(path, set, tail)?;
     let name = aerotail::scene::load(path)?.name();
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    aerotail::files::create_dir(out).with_context(|| format!("creating {}", out.display()))?;
     let context = |engine: &str| format!("{}: {engine} run", path.display());
     // A blow-up keeps the rows before it: they are written, then the run fails.
     let mut blow_ups = Vec::new();
@@ -562,8 +562,30 @@ fn run_scene(
             Err(e) => return Err(e).with_context(|| context("planar")),
         }),
     };
+    // The two-tail robot also writes its own columns (both tails, the foot, the yaw budget).
+    let mut two_axis_failed = None;
+    let two_axis_case = match case.rapier.as_ref() {
+        Some(aerotail::scene::RapierSetup::TwoAxis(t)) => Some(t),
+        _ => None,
+    };
+    let two_axis = match engine {
+        Engine::Planar => None,
+        Engine::Rapier | Engine::Both => aerotail::experiments::run_two_axis(&case),
+    };
+    let two_axis_run = match two_axis {
+        None => None,
+        Some(r) => {
+            let (run, error) = r.with_context(|| context("3D"))?;
+            two_axis_failed = error;
+            Some(run)
+        }
+    };
     let rapier = match engine {
         Engine::Planar => None,
+        Engine::Rapier | Engine::Both if two_axis_run.is_some() => two_axis_run
+            .as_ref()
+            .zip(two_axis_case)
+            .map(|(run, t)| run.as_planar(t.twin_axis, t.options.azimuth_deg)),
         Engine::Rapier | Engine::Both => Some(
             match aerotail::experiments::run_rapier(&case).with_context(|| {
                 format!(
@@ -583,12 +605,27 @@ fn run_scene(
     // Files an earlier run of the other engines left here would be read as this run's.
     let written: &[&str] = match engine {
         Engine::Planar => &["planar.csv"],
-        Engine::Rapier => &["rapier.csv"],
-        Engine::Both => &["planar.csv", "rapier.csv", "compare.json", "compare.png"],
+        Engine::Rapier => &["rapier.csv", "two_axis.csv"],
+        Engine::Both => &[
+            "planar.csv",
+            "rapier.csv",
+            "two_axis.csv",
+            "compare.json",
+            "compare.png",
+        ],
     };
-    for stale in ["planar.csv", "rapier.csv", "compare.json", "compare.png"] {
+    let outputs = [
+        "planar.csv",
+        "rapier.csv",
+        "two_axis.csv",
+        "compare.json",
+        "compare.png",
+    ];
+    for stale in outputs {
         let file = out.join(stale);
-        if !written.contains(&stale) && std::fs::symlink_metadata(&file).is_ok() {
+        let two_axis_stale = stale == "two_axis.csv" && two_axis_run.is_none();
+        if (!written.contains(&stale) || two_axis_stale) && std::fs::symlink_metadata(&file).is_ok()
+        {
             std::fs::remove_file(&file)
                 .with_context(|| format!("removing the stale {}", file.display()))?;
             println!("removed {} (from an earlier run)", file.display());
@@ -607,6 +644,24 @@ fn run_scene(
         if let Some(t) = r.fell_at_s {
             println!("the robot fell at t = {t:.3} s");
         }
+    }
+    if let Some((run, t)) = two_axis_run.as_ref().zip(two_axis_case) {
+        let file = out.join("two_axis.csv");
+        report::write_two_axis_csv(&file, run, t.options.azimuth_deg, t.options.tilt_deg)?;
+        println!("wrote {}", file.display());
+    }
+    if let Some(e) = two_axis_failed {
+        for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
+            if std::fs::symlink_metadata(&stale).is_ok() {
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing the stale {}", stale.display()))?;
+            }
+        }
+        anyhow::bail!(
+            "{}: 3D run: {e} (the rows before it are in {})",
+            path.display(),
+            out.join("two_axis.csv").display()
+        );
     }
     if !blow_ups.is_empty() {
         for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {

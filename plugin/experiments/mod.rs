@@ -15,4 +15,4 @@ pub mod two_axis;
 pub use crate::scene::ParamSet;
 pub use compare::{interpolate, Comparison, RelativeDifference};
 pub use metrics::{Metrics, SETTLE_BAND_DEG};
-pub use run::{massless_twin, run_planar, run_rapier};
+pub use run::{massless_twin, run_planar, run_rapier, run_two_axis};

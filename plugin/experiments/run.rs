@@ -5,11 +5,31 @@ use crate::control::ControlModel;
 use crate::planar::{PlanarModel, Sample, TailKind};
 use crate::rapier::monopod::{MonopodError, MonopodRun, MonopodSim};
 use crate::rapier::standalone as standalone3d;
+use crate::rapier::two_axis::{TwoAxisRun, TwoAxisSim};
 use crate::scene::{Case, Drive, RapierSetup};
 
-/// Runs it in 3D (rapier); `None` when the case has no 3D robot.
+/// Runs a `[two_axis]` case in 3D; `None` for any other case. A run that blows up keeps its
+/// samples up to the step before, and the error comes back beside them.
+pub fn run_two_axis(
+    case: &Case,
+) -> Option<Result<(TwoAxisRun, Option<MonopodError>), MonopodError>> {
+    let RapierSetup::TwoAxis(t) = case.rapier.as_ref()? else {
+        return None;
+    };
+    Some(
+        TwoAxisSim::from_urdf_str(&t.urdf_xml, &t.urdf_file, t.options.clone())
+            .map(|sim| sim.run_to_failure(case.duration_s)),
+    )
+}
+
+/// Runs it in 3D (rapier); `None` when the case has no 3D robot. A two-axis case comes back
+/// in the planar model's columns, seen from its twin axis's tail ([`TwoAxisRun::as_planar`]).
 pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
     match case.rapier.as_ref()? {
+        RapierSetup::TwoAxis(t) => Some(match run_two_axis(case)? {
+            Ok((run, None)) => Ok(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
+            Ok((_, Some(e))) | Err(e) => Err(e),
+        }),
         RapierSetup::Monopod(r) => Some(
             MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
                 .and_then(|sim| sim.run(case.duration_s)),

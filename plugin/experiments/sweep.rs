@@ -353,7 +353,8 @@ fn refuse_symlink(path: &Path) -> Result<(), SweepError> {
 
 /// Every case of the scene at `path`, numbered, and the manifest of the sweep.
 fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepError> {
-    let text = std::fs::read_to_string(path).map_err(io(path, "read"))?;
+    let text = crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES)
+        .map_err(io(path, "read"))?;
     let points = crate::scene::parse_grid(path, &text)?;
     let mut jobs = Vec::new();
     let mut set = opts.set;
@@ -395,8 +396,7 @@ fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepE
     }
     let mut urdfs: Vec<&str> = jobs
         .iter()
-        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.monopod())
-        .map(|m| m.urdf_xml.as_str())
+        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.urdf_xml())
         .collect();
     urdfs.sort_unstable();
     urdfs.dedup();
@@ -548,13 +548,17 @@ pub fn run(
             });
         }
     }
-    std::fs::create_dir_all(dir).map_err(io(dir, "create"))?;
+    crate::files::create_dir(dir).map_err(io(dir, "create"))?;
     let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("journal.jsonl");
     if !holds_this_sweep(dir, &manifest)? {
         write_json(&manifest_path, &manifest)?;
     }
-    let mut done = checked_rows(&journal_path, read_journal(&journal_path)?, &manifest)?;
+    let mut done = checked_rows(
+        &journal_path,
+        read_journal(&journal_path, &manifest)?,
+        &manifest,
+    )?;
     let mine: Vec<&Job> = jobs.iter().filter(|j| j.index % count == index).collect();
     let pending: Vec<&Job> = mine
         .iter()
@@ -669,16 +673,26 @@ fn describe(m: &Manifest) -> String {
 }
 
 fn read_manifest(path: &Path) -> Result<Manifest, SweepError> {
-    let text = std::fs::read_to_string(path).map_err(io(path, "read"))?;
+    let text = crate::files::read_text_bounded(path, crate::files::MAX_MANIFEST_BYTES)
+        .map_err(io(path, "read"))?;
     serde_json::from_str(&text).map_err(|e| SweepError::Format {
         path: path.to_path_buf(),
         message: format!("not a sweep manifest: {e}"),
     })
 }
 
-/// The journal's complete rows (a line cut short by a kill is dropped: its case runs again).
-fn read_journal(path: &Path) -> Result<Vec<CaseRow>, SweepError> {
-    let text = match std::fs::read_to_string(path) {
+/// The most bytes a journal row may take: its error (at most [`MAX_ROW_ERROR_BYTES`]) and
+/// 64 KiB for the rest. A journal is read only up to this times the sweep's cases.
+pub const MAX_ROW_BYTES: u64 = MAX_ROW_ERROR_BYTES as u64 + (64 << 10);
+
+/// The journal's complete rows (a line cut short by a kill is dropped: its case runs again),
+/// read no further than [`MAX_ROW_BYTES`] per case of `m` (a `/dev/zero` there is refused,
+/// not read to the end).
+fn read_journal(path: &Path, m: &Manifest) -> Result<Vec<CaseRow>, SweepError> {
+    let limit = (m.cases as u64)
+        .saturating_mul(MAX_ROW_BYTES)
+        .saturating_add(1 << 20);
+    let text = match crate::files::read_text_bounded(path, limit) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(vec![]),
         Err(e) => return Err(io(path, "read")(e)),
@@ -838,7 +852,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
         }
         let journal = d.join("journal.jsonl");
         // Each journal checked as resume checks it; then across the directories.
-        for r in checked_rows(&journal, read_journal(&journal)?, &m)?.into_values() {
+        for r in checked_rows(&journal, read_journal(&journal, &m)?, &m)?.into_values() {
             match rows.get(&r.index) {
                 Some((old, other)) if old != &r => {
                     return Err(SweepError::Merge(format!(
@@ -869,7 +883,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
     // The output may be a fresh directory or this sweep's own; never another sweep's.
     let out_manifest = out.join("sweep.json");
     holds_this_sweep(out, &manifest)?;
-    std::fs::create_dir_all(out).map_err(io(out, "create"))?;
+    crate::files::create_dir(out).map_err(io(out, "create"))?;
     let rows: Vec<CaseRow> = rows.into_values().map(|(r, _)| r).collect();
     write_outputs(out, &rows, rows.iter())?;
     // The manifest last: a merge that failed part way leaves no sweep.json claiming its rows.

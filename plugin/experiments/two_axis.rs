@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::control::{BalanceController, BodyReading, Compensation, ControlModel};
-use crate::planar::{Integrator, PlanarModel, PlanarState, RobotParams, Sample};
+use crate::planar::{Integrator, PlanarModel, PlanarState, Sample, TailKind};
 use crate::rapier::monopod::MonopodError;
 use crate::rapier::two_axis::{Gust, Push3, TwoAxisOptions, TwoAxisRun, TwoAxisSim};
 use crate::urdf::{MonopodSpec, MonopodTail};
@@ -245,21 +245,6 @@ pub fn random_pushes(duration_s: f64, impulse_n_s: f64, seed: u64) -> Vec<Push3>
     pushes
 }
 
-/// The planar twin of one axis: the one-tail reference robot with the body's mass and inertia
-/// set so that its `Jb` and `G` are the two-tail robot's on that axis.
-pub fn planar_twin(j_axis: f64, g: f64) -> Option<RobotParams> {
-    let mut p = MonopodSpec::reference(MonopodTail::Aerotail).robot_params();
-    let (m1, l1) = (p.leg_mass_kg, p.leg_half_length_m);
-    let m2 = p.tail.carried_mass_kg();
-    let m3 = (g / (p.gravity_m_s2 * l1) - m1) / 2.0 - m2;
-    let ib = j_axis - 4.0 / 3.0 * m1 * l1 * l1 - 4.0 * (m2 + m3) * l1 * l1;
-    (m3 > 0.0 && ib >= 0.0).then(|| {
-        p.body_mass_kg = m3;
-        p.body_pitch_inertia_kg_m2 = ib;
-        p
-    })
-}
-
 fn twin_in(
     xml: &str,
     axis: usize,
@@ -273,16 +258,9 @@ fn twin_in(
         ..Default::default()
     };
     let s = TwoAxisSim::from_urdf_str(xml, "two-axis robot", o)?;
-    let m = s.controller().model;
     let gains = s.controller().gains;
+    let params = s.planar_twin(axis, TailKind::MassDrag)?;
     let run = s.run(duration_s)?;
-    let params =
-        planar_twin(m.inertia_kg_m2[(axis, axis)], m.gravity_coefficient_nm).ok_or_else(|| {
-            MonopodError::Structure {
-                file: "urdf/monopod_aerotail_2tails.urdf".into(),
-                message: "no planar twin has this J and G".into(),
-            }
-        })?;
     let model = PlanarModel::new(params).map_err(|e| MonopodError::Structure {
         file: "planar twin".into(),
         message: e.to_string(),

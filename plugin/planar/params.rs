@@ -7,7 +7,7 @@ use crate::check::{require, Invalid};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlanarError {
     /// A parameter is non-finite or out of range.
-    #[error("invalid {field} = {value}: expected {expected}")]
+    #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
     Invalid {
         /// The parameter's name (the scene key).
         field: &'static str,

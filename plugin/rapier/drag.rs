@@ -34,7 +34,7 @@ pub enum DragError {
     #[error("invalid frame_local: expected a finite pose (translation in m, unit rotation)")]
     Frame,
     /// A step parameter is non-finite or out of range.
-    #[error("invalid {field} = {value}: expected {expected}")]
+    #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
     Step {
         /// The parameter's name.
         field: &'static str,

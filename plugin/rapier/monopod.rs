@@ -73,7 +73,7 @@ pub enum MonopodError {
     #[error("drag: {0}")]
     Drag(#[from] DragError),
     /// An option is out of range.
-    #[error("invalid {field} = {value}: expected {expected}")]
+    #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
     Option {
         /// The option's name (the scene key).
         field: &'static str,
@@ -107,9 +107,12 @@ pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
         .sum()
 }
 
-/// `rapier.solver_iterations`: 1 to 1000 sub-steps.
+/// The most solver iterations (sub-steps per step) a 3D run takes.
+pub const MAX_SOLVER_ITERATIONS: usize = 1000;
+
+/// `rapier.solver_iterations`: 1 to [`MAX_SOLVER_ITERATIONS`] sub-steps.
 pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
-    let ok = (1..=1000).contains(&n);
+    let ok = (1..=MAX_SOLVER_ITERATIONS).contains(&n);
     Ok(require(
         "rapier.solver_iterations",
         n as f64,
@@ -484,11 +487,13 @@ impl MonopodSim {
         path: &std::path::Path,
         options: MonopodOptions,
     ) -> Result<Self, MonopodError> {
-        let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
-            path: path.display().to_string(),
-            operation: "read",
-            source,
-        })?;
+        let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
+            |source| UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            },
+        )?;
         Self::from_urdf_str(&xml, &path.display().to_string(), options)
     }
 

@@ -29,7 +29,7 @@ use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StandaloneError {
     /// A value is out of range.
-    #[error("{file}: invalid {key} = {value}: expected {expected}")]
+    #[error("{file}: invalid {key} = {}: expected {expected}", crate::files::short(*value))]
     Invalid {
         /// The scene file (`<code>` when built in code).
         file: String,

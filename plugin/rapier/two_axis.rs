@@ -12,15 +12,18 @@
 use nalgebra::{Matrix2, Matrix3, Vector3};
 use rapier3d::prelude::*;
 
-use crate::aero::{Air, WindField};
+use crate::aero::{Air, DragCoefficients, RotaryDrag, TipInducer, WindField};
 use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
 use crate::check::require;
 use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
+use crate::planar::{RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
-use crate::rapier::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
+use crate::rapier::monopod::{
+    check_solver_iterations, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
+};
 use crate::rapier::{DragInducerSet, InducerHandle};
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
 
@@ -143,6 +146,13 @@ pub struct TwoAxisSample {
     pub tail_speed_rad_s: [f64; 2],
     /// Motor energy so far `∫|τ ω2| dt` per tail, J.
     pub energy_abs_j: [f64; 2],
+    /// Signed motor work so far `∫ τ ω2 dt` per tail, J.
+    pub energy_signed_j: [f64; 2],
+    /// Each motor's angle so far (the tail relative to the body, `∫ ω2 dt` from 0), rad.
+    pub motor_angle_rad: [f64; 2],
+    /// The drag torque on each tail about its axle in the step, N·m (the inducers' torques
+    /// about the tail's centre, on its axis).
+    pub aero_torque_nm: [f64; 2],
     /// Foot displacement from its start, m (x, y): the foot link's origin (the ball's bottom
     /// when upright), so pure rolling from a tilt `θ` moves it `r (θ − sin θ)`.
     pub slip_m: [f64; 2],
@@ -150,6 +160,8 @@ pub struct TwoAxisSample {
     pub foot_m: [f64; 3],
     /// The ground's normal force on the foot in the step, N.
     pub normal_force_n: f64,
+    /// The ground's friction force over its normal force in the step (0 without contact).
+    pub friction_ratio: f64,
     /// Contact points between the foot and the ground that carried load in the step.
     pub contact_points: usize,
     /// Sliding of the foot's material point at the contact so far, `∫ (v + ω × (p − c)) dt`
@@ -173,6 +185,103 @@ pub struct TwoAxisRun {
     pub fell_at_s: Option<f64>,
 }
 
+impl TwoAxisRun {
+    /// The axis (0 pitch, 1 roll) a start towards `azimuth_deg` tilts most about: pitch when
+    /// the top leans nearer `±x`, roll nearer `±y`. Its planar twin is exact on the axes.
+    pub fn twin_axis(azimuth_deg: f64) -> usize {
+        let (s, c) = sin_cos_deg(azimuth_deg);
+        usize::from(s.abs() > c.abs())
+    }
+
+    /// The sign of the error on [`Self::twin_axis`] at a start towards `azimuth_deg`: the law
+    /// measures the pitch error along `+y` (a lean towards `+x` is positive) and the roll error
+    /// along `+x` (a lean towards `+y` is negative).
+    pub fn twin_sign(azimuth_deg: f64) -> f64 {
+        let (s, c) = sin_cos_deg(azimuth_deg);
+        let e = if Self::twin_axis(azimuth_deg) == 0 {
+            c
+        } else {
+            -s
+        };
+        if e < 0.0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
+    /// The run in the planar model's columns, seen from the tail on `axis`, for comparing with
+    /// that axis's planar twin ([`TwoAxisSim::planar_twin`]) and for the metrics every engine
+    /// shares:
+    /// - `θ1 − π` is the whole tilt, signed as the error on `axis` at the start
+    ///   ([`Self::twin_sign`]) while the lean stays on the start's side (its component along
+    ///   the azimuth `azimuth_deg`), and the other sign past it: on an axis it is the error on
+    ///   that axis, so the torque's sign is the twin's;
+    /// - `ω1` its rate (central differences, one-sided at the ends);
+    /// - `θ2`, `ω2`, the tail speed, `τ_motor` and `τ_aero` are `axis`'s tail's (`θ2` from 0:
+    ///   the motor's angle), so peak torques and speeds are that tail's;
+    /// - the energies are both motors' (the robot's), so a sweep's energy is the whole cost.
+    ///
+    /// On an axis the other tail is idle and everything is the twin axis's. Each tail's own
+    /// figures stay in [`Self::samples`].
+    pub fn as_planar(&self, axis: usize, azimuth_deg: f64) -> MonopodRun {
+        let i = axis.min(1);
+        let (s, c) = sin_cos_deg(azimuth_deg);
+        let start = Self::twin_sign(azimuth_deg);
+        let theta1: Vec<f64> = self
+            .samples
+            .iter()
+            .map(|x| {
+                let along = x.lean_deg[0] * c + x.lean_deg[1] * s;
+                let sign = if along < 0.0 { -1.0 } else { 1.0 };
+                std::f64::consts::PI + start * sign * x.tilt_deg.to_radians()
+            })
+            .collect();
+        let n = theta1.len();
+        let rate = |k: usize| -> f64 {
+            let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+            if b > a {
+                (theta1[b] - theta1[a]) / (self.samples[b].t - self.samples[a].t)
+            } else {
+                0.0
+            }
+        };
+        let first = self.samples.first().map_or(0.0, |x| x.foot_m[2]);
+        let mut samples = Vec::with_capacity(n);
+        let mut foot = Vec::with_capacity(n);
+        for (k, x) in self.samples.iter().enumerate() {
+            let omega1 = rate(k);
+            let omega2 = x.tail_speed_rad_s[i] - omega1;
+            samples.push(Sample {
+                t: x.t,
+                theta1: theta1[k],
+                omega1,
+                theta2: x.motor_angle_rad[i],
+                omega2,
+                tail_speed: x.tail_speed_rad_s[i],
+                tau_motor: x.torque_nm[i],
+                tau_aero: x.aero_torque_nm[i],
+                energy_abs: x.energy_abs_j[0] + x.energy_abs_j[1],
+                energy_signed: x.energy_signed_j[0] + x.energy_signed_j[1],
+            });
+            foot.push(FootSample {
+                normal_force_n: x.normal_force_n,
+                friction_ratio: x.friction_ratio,
+                slip_x_m: x.slip_m[0],
+                slip_y_m: x.slip_m[1],
+                lift_m: x.foot_m[2] - first,
+                roll_deg: x.error_deg[1],
+                yaw_deg: x.yaw_deg,
+            });
+        }
+        MonopodRun {
+            samples,
+            foot,
+            fell_at_s: self.fell_at_s,
+        }
+    }
+}
+
 /// The two-tail robot in contact, ready to step.
 pub struct TwoAxisSim {
     robot: LoadedRobot,
@@ -189,6 +298,8 @@ pub struct TwoAxisSim {
     options: TwoAxisOptions,
     steps: u64,
     energy_abs: [f64; 2],
+    energy_signed: [f64; 2],
+    motor_angle: [f64; 2],
     next_push: usize,
     push_work: f64,
     energy_start_j: f64,
@@ -347,6 +458,8 @@ impl TwoAxisSim {
             yaw_rad: 0.0,
             steps: 0,
             energy_abs: [0.0; 2],
+            energy_signed: [0.0; 2],
+            motor_angle: [0.0; 2],
             next_push: 0,
             push_work: 0.0,
             energy_start_j: 0.0,
@@ -379,11 +492,13 @@ impl TwoAxisSim {
         path: &std::path::Path,
         options: TwoAxisOptions,
     ) -> Result<Self, MonopodError> {
-        let xml = std::fs::read_to_string(path).map_err(|source| urdf::UrdfError::Io {
-            path: path.display().to_string(),
-            operation: "read",
-            source,
-        })?;
+        let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
+            |source| urdf::UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            },
+        )?;
         Self::from_urdf_str(&xml, &path.display().to_string(), options)
     }
 
@@ -405,6 +520,125 @@ impl TwoAxisSim {
     /// The drag on the robot's faces (each inducer's telemetry of the last step).
     pub fn drag(&self) -> &DragInducerSet {
         &self.drag
+    }
+
+    /// The drag of tail `i`'s inducers (0 pitch, 1 roll) about its axle, as the planar model's
+    /// `τ = −k ω|ω|`: each face's lever is its distance from the axle, and the side it leads
+    /// with when the tail turns positively picks `C_D` front or back. With the tail's mass
+    /// and `It`, this is what the planar twin of that axis needs.
+    ///
+    /// An inducer whose normal is not along its travel is an error naming it: its drag is not a
+    /// rotary `k ω|ω|`.
+    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, MonopodError> {
+        let name = TAIL_JOINTS[i.min(1)];
+        let structure = |message: String| MonopodError::Structure {
+            file: self.robot.document.file.clone(),
+            message,
+        };
+        let joint = self
+            .robot
+            .document
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .ok_or_else(|| structure(format!("no joint `{name}`")))?;
+        let link = self
+            .robot
+            .links
+            .get(&joint.child)
+            .ok_or_else(|| structure(format!("no body for the link `{}`", joint.child)))?;
+        let axle = link.pose_in_body.translation.vector;
+        let axis = (link.pose_in_body.rotation * Vector3::from(joint.axis)).normalize();
+        let mut tips = Vec::new();
+        for ind in self
+            .robot
+            .inducers
+            .iter()
+            .filter(|d| d.body == self.tails[i])
+        {
+            let r = v64(ind.frame_local.translation) - axle;
+            let r = r - axis * axis.dot(&r);
+            let lever = r.norm();
+            let travel = axis.cross(&r) / lever.max(f64::MIN_POSITIVE);
+            let cos = v64(ind.frame_local.rotation * Vector::Z).dot(&travel);
+            if lever <= 0.0 || (cos.abs() - 1.0).abs() > 1e-4 {
+                return Err(structure(format!(
+                    "inducer `{}` on the `{name}` tail: its normal is not along its travel \
+                     (|cos| = {:.6}), so its drag is not a rotary k w|w|",
+                    ind.name,
+                    cos.abs()
+                )));
+            }
+            let mut inducer = ind.inducer;
+            if cos < 0.0 {
+                inducer.cd = DragCoefficients {
+                    front: inducer.cd.back,
+                    back: inducer.cd.front,
+                };
+            }
+            tips.push(TipInducer {
+                inducer,
+                lever_m: lever,
+            });
+        }
+        Ok(RotaryDrag::from_inducers(&tips, self.options.air))
+    }
+
+    /// The planar twin of axis `i` (0 pitch, 1 roll): the one-tail reference robot's leg, with
+    /// the body's mass and pitch inertia set so that the twin's `J` about the foot and `G`
+    /// are this robot's on that axis ([`Self::controller`]'s model), and this robot's tail on
+    /// that axis (its mass, `It` and [`Self::tail_drag`]). `kind` `aerotail` gives the massless
+    /// ideal of the same faces (the tail's mass goes to the body, so `J` and `G` stay).
+    ///
+    /// The planar model needs only `J`, `G`, `It` and the drag, so the leg's split is free:
+    /// on an axis, one tail alone obeys the twin's equations.
+    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
+        let i = i.min(1);
+        let m = self.controller.model;
+        let (j, g) = (m.inertia_kg_m2[(i, i)], m.gravity_coefficient_nm);
+        let it = m.spin_inertia_kg_m2[i];
+        let m2 = self.tail_mass_kg(i);
+        let twin_error = |message: String| MonopodError::Structure {
+            file: self.robot.document.file.clone(),
+            message,
+        };
+        if m2 <= 0.0 || it <= 0.0 {
+            return Err(twin_error(format!(
+                "the `{}` tail has mass {m2} kg and It = {it} kg m^2: a planar twin needs both > 0",
+                TAIL_JOINTS[i]
+            )));
+        }
+        let tail = TailParams {
+            kind,
+            mass_kg: if kind == TailKind::Aerotail { 0.0 } else { m2 },
+            half_length_m: (3.0 * it / m2).sqrt(),
+            rotor_mass_kg: 0.0,
+            rotor_inertia_kg_m2: 0.0,
+            drag: self.tail_drag(i)?,
+        };
+        let mut p = urdf::MonopodSpec::reference(urdf::MonopodTail::Aerotail).robot_params();
+        let (m1, l1) = (p.leg_mass_kg, p.leg_half_length_m);
+        let m3 = (g / (p.gravity_m_s2 * l1) - m1) / 2.0 - tail.carried_mass_kg();
+        let ib = j - 4.0 / 3.0 * m1 * l1 * l1 - 4.0 * (tail.carried_mass_kg() + m3) * l1 * l1;
+        if !(m3 > 0.0 && ib >= 0.0) {
+            return Err(twin_error(format!(
+                "no planar twin has J = {j} kg m^2 and G = {g} N m on the `{}` axis with the \
+                 reference leg (body mass {m3} kg, inertia {ib} kg m^2)",
+                TAIL_JOINTS[i]
+            )));
+        }
+        p.body_mass_kg = m3;
+        p.body_pitch_inertia_kg_m2 = ib;
+        p.tail = tail;
+        Ok(p)
+    }
+
+    /// Tail `i`'s mass, kg.
+    pub fn tail_mass_kg(&self, i: usize) -> f64 {
+        self.robot
+            .masses
+            .get(self.tails[i.min(1)])
+            .map_or(0.0, |m| m.mass_kg)
     }
 
     /// Kinetic plus gravitational energy of every dynamic body, J.
@@ -491,6 +725,15 @@ impl TwoAxisSim {
         }
         let momentum_before = anchor.map(|a| self.yaw_momentum_about(a));
         self.drag.step_world(&mut self.robot.world)?;
+        let mut aero = [0.0; 2];
+        for &h in &self.inducers {
+            let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
+                continue;
+            };
+            if let Some(i) = self.tails.iter().position(|&t| t == ind.body) {
+                aero[i] += tel.torque_com_world.dot(&r.axes[i]);
+            }
+        }
         if let (Some(a), Some(before)) = (anchor, momentum_before) {
             self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
             let mut torque = 0.0;
@@ -545,9 +788,13 @@ impl TwoAxisSim {
             torque_nm: tau,
             tail_speed_rad_s: r.tail_spin,
             energy_abs_j: self.energy_abs,
+            energy_signed_j: self.energy_signed,
+            motor_angle_rad: self.motor_angle,
+            aero_torque_nm: aero,
             slip_m: [foot.x as f64, foot.y as f64],
             foot_m: foot_m.into(),
             normal_force_n: forces.normal_force_n,
+            friction_ratio: forces.friction_ratio(),
             contact_points: forces.points,
             contact_slip_m: [self.contact_slip.x, self.contact_slip.y],
             yaw_momentum_gain: self.yaw_momentum_gain,
@@ -556,6 +803,8 @@ impl TwoAxisSim {
         let w2_end = self.reading().motor_speed();
         for i in 0..2 {
             self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
+            self.energy_signed[i] += 0.5 * tau[i] * (w2[i] + w2_end[i]) * dt;
+            self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
         }
         self.steps += 1;
         Ok(sample)

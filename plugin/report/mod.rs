@@ -18,6 +18,6 @@ pub use plot::*;
 pub use sweep::write_sweep_plots;
 pub use three_d::{three_d_table, write_three_d};
 pub use two_axis::{
-    trajectory_file_name, two_axis_table, write_two_axis, write_two_axis_trajectories,
-    TWO_AXIS_TRAJECTORY_COLUMNS,
+    trajectory_file_name, two_axis_table, write_two_axis, write_two_axis_csv,
+    write_two_axis_trajectories, TWO_AXIS_TRAJECTORY_COLUMNS,
 };

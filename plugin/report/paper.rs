@@ -54,7 +54,7 @@ pub(super) fn write_json(file: &Path, value: &impl serde::Serialize) -> Result<(
 
 /// Writes everything for `run` into `dir`; `other` is the other parameter set, shown beside it in report.md.
 pub fn write_paper(dir: &Path, run: &PaperRun, other: &PaperRun) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::files::create_dir(dir).map_err(io(dir))?;
     write_json(&dir.join("summary.json"), &run.summary)?;
     write_csvs(dir, run)?;
     write_figures(dir, run)?;

@@ -18,7 +18,7 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 
 /// Writes the 3D report into `dir`.
 pub fn write_three_d(dir: &Path, run: &ThreeDRun) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::files::create_dir(dir).map_err(io(dir))?;
     for p in &run.examples {
         let sub = dir.join(&p.scene);
         std::fs::create_dir_all(&sub).map_err(io(&sub))?;

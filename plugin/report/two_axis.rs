@@ -8,6 +8,7 @@ use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::two_axis::{RunRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
 use crate::files::{file_safe, number, optional, CsvTable};
+use crate::rapier::two_axis::TwoAxisRun;
 
 fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     move |source| ReportError::Io {
@@ -21,7 +22,7 @@ fn pair(x: [f64; 2]) -> [String; 2] {
 }
 
 /// The columns of a trajectory CSV ([`write_two_axis_trajectories`]), one row per step.
-pub const TWO_AXIS_TRAJECTORY_COLUMNS: [&str; 26] = [
+pub const TWO_AXIS_TRAJECTORY_COLUMNS: [&str; 33] = [
     "t",
     "tilt_deg",
     "error_pitch_deg",
@@ -35,12 +36,19 @@ pub const TWO_AXIS_TRAJECTORY_COLUMNS: [&str; 26] = [
     "tail_speed_roll_rad_s",
     "energy_pitch_j",
     "energy_roll_j",
+    "energy_signed_pitch_j",
+    "energy_signed_roll_j",
+    "motor_angle_pitch_rad",
+    "motor_angle_roll_rad",
+    "aero_torque_pitch_nm",
+    "aero_torque_roll_nm",
     "slip_x_m",
     "slip_y_m",
     "foot_x_m",
     "foot_y_m",
     "foot_z_m",
     "normal_force_n",
+    "friction_ratio",
     "contact_points",
     "contact_slip_x_m",
     "contact_slip_y_m",
@@ -82,29 +90,44 @@ pub fn write_two_axis_trajectories(dir: &Path, runs: &TwoAxisRuns) -> Result<(),
                 ),
             });
         }
-        let mut t = CsvTable::new(TWO_AXIS_TRAJECTORY_COLUMNS);
-        for x in &run.samples {
-            let mut f: Vec<String> = vec![number(x.t), number(x.tilt_deg)];
-            f.extend(pair(x.error_deg));
-            f.extend(pair(x.lean_deg));
-            f.push(number(x.yaw_deg));
-            f.extend(pair(x.torque_nm));
-            f.extend(pair(x.tail_speed_rad_s));
-            f.extend(pair(x.energy_abs_j));
-            f.extend(pair(x.slip_m));
-            f.extend(x.foot_m.map(number));
-            f.push(number(x.normal_force_n));
-            f.push(x.contact_points.to_string());
-            f.extend(pair(x.contact_slip_m));
-            f.push(number(x.yaw_momentum_gain));
-            f.push(number(x.yaw_torque_impulse));
-            f.push(number(row.azimuth_deg));
-            f.push(number(row.tilt_deg));
-            t.push(&f).map_err(io(&file))?;
-        }
-        t.write(&file).map_err(io(&file))?;
+        write_two_axis_csv(&file, run, row.azimuth_deg, row.tilt_deg)?;
     }
     Ok(())
+}
+
+/// Writes one run's per-step samples to `file` ([`TWO_AXIS_TRAJECTORY_COLUMNS`]; the run
+/// started from `tilt_deg` towards `azimuth_deg`).
+pub fn write_two_axis_csv(
+    file: &Path,
+    run: &TwoAxisRun,
+    azimuth_deg: f64,
+    tilt_deg: f64,
+) -> Result<(), ReportError> {
+    let mut t = CsvTable::new(TWO_AXIS_TRAJECTORY_COLUMNS);
+    for x in &run.samples {
+        let mut f: Vec<String> = vec![number(x.t), number(x.tilt_deg)];
+        f.extend(pair(x.error_deg));
+        f.extend(pair(x.lean_deg));
+        f.push(number(x.yaw_deg));
+        f.extend(pair(x.torque_nm));
+        f.extend(pair(x.tail_speed_rad_s));
+        f.extend(pair(x.energy_abs_j));
+        f.extend(pair(x.energy_signed_j));
+        f.extend(pair(x.motor_angle_rad));
+        f.extend(pair(x.aero_torque_nm));
+        f.extend(pair(x.slip_m));
+        f.extend(x.foot_m.map(number));
+        f.push(number(x.normal_force_n));
+        f.push(number(x.friction_ratio));
+        f.push(x.contact_points.to_string());
+        f.extend(pair(x.contact_slip_m));
+        f.push(number(x.yaw_momentum_gain));
+        f.push(number(x.yaw_torque_impulse));
+        f.push(number(azimuth_deg));
+        f.push(number(tilt_deg));
+        t.push(&f).map_err(io(file))?;
+    }
+    t.write(file).map_err(io(file))
 }
 
 /// Writes the two-axis study into `dir`.
@@ -113,7 +136,7 @@ pub fn write_two_axis(
     s: &TwoAxisSummary,
     runs: &TwoAxisRuns,
 ) -> Result<(), ReportError> {
-    std::fs::create_dir_all(dir).map_err(io(dir))?;
+    crate::files::create_dir(dir).map_err(io(dir))?;
     let file = dir.join("runs.csv");
     let mut t = CsvTable::new([
         "variant",

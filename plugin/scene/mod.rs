@@ -16,6 +16,7 @@ use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, 
 use crate::planar::{Integrator, PlanarModel, PlanarState, RobotParams, TailKind, TailParams};
 use crate::rapier::monopod::{MonopodOptions, Push};
 use crate::rapier::standalone::{self as standalone3d, StandaloneScene};
+use crate::rapier::two_axis::{Gust, Push3, TwoAxisOptions, TwoAxisRun, TwoAxisSim};
 use crate::urdf::{self, BaseMode, MonopodSpec, MonopodTail, UrdfDocument};
 use std::path::{Path, PathBuf};
 
@@ -42,6 +43,16 @@ pub enum SceneError {
         /// 1-based column.
         column: usize,
         /// What went wrong and what was expected.
+        message: String,
+    },
+    /// The robot a key names or builds cannot be loaded: the cause, as its loader says it.
+    #[error("{file}: key `{key}`: {message}")]
+    Robot {
+        /// The file.
+        file: PathBuf,
+        /// The key path.
+        key: String,
+        /// What the loader said.
         message: String,
     },
     /// A value is out of range or a combination is inconsistent.
@@ -126,6 +137,8 @@ pub enum RapierSetup {
     Monopod(RapierCase),
     /// A tail alone on an axle fixed to the world (the stand-alone tests).
     Standalone(StandaloneScene),
+    /// The two-tail robot on its ball foot (`[two_axis]`).
+    TwoAxis(TwoAxisCase),
 }
 
 impl RapierSetup {
@@ -133,9 +146,33 @@ impl RapierSetup {
     pub fn monopod(&self) -> Option<&RapierCase> {
         match self {
             RapierSetup::Monopod(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    /// The URDF text the case loads, if it loads one.
+    pub fn urdf_xml(&self) -> Option<&str> {
+        match self {
+            RapierSetup::Monopod(m) => Some(&m.urdf_xml),
+            RapierSetup::TwoAxis(t) => Some(&t.urdf_xml),
             RapierSetup::Standalone(_) => None,
         }
     }
+}
+
+/// The 3D side of a two-axis case: the two-tail robot's URDF and the run's options. The case's
+/// planar model is the twin of the axis the start tilts most about
+/// ([`TwoAxisRun::twin_axis`](crate::rapier::two_axis::TwoAxisRun::twin_axis)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoAxisCase {
+    /// URDF text.
+    pub urdf_xml: String,
+    /// Where it came from (a path, or `generated from SCENE`), for errors.
+    pub urdf_file: String,
+    /// The run's options.
+    pub options: TwoAxisOptions,
+    /// The axis of the planar twin (0 pitch, 1 roll).
+    pub twin_axis: usize,
 }
 
 /// The 3D side of a case: the URDF (read or generated) and the monopod options.
@@ -168,10 +205,13 @@ pub const MAX_GRID_KEY_PARTS: usize = 8;
 /// valid; a grid point whose values make it invalid carries its error (a sweep records it and
 /// goes on).
 pub fn load_grid(path: &Path) -> Result<Vec<GridPoint>, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let text =
+        crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES).map_err(|source| {
+            SceneError::Io {
+                file: path.to_path_buf(),
+                source,
+            }
+        })?;
     parse_grid(path, &text)
 }
 
@@ -319,10 +359,13 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: f64) -> Result<(), Stri
 
 /// Reads and parses a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-        file: path.to_path_buf(),
-        source,
-    })?;
+    let text =
+        crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES).map_err(|source| {
+            SceneError::Io {
+                file: path.to_path_buf(),
+                source,
+            }
+        })?;
     parse(path, &text)
 }
 
@@ -346,8 +389,13 @@ pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
             message: message.replace('\n', " ").trim().to_string(),
         }
     };
-    let de = toml::Deserializer::parse(text)
-        .map_err(|e| parse_err("(top level)".into(), e.span(), e.message()))?;
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let key = e
+            .span()
+            .and_then(|span| key_at(text, span.start))
+            .unwrap_or_else(|| "(top level)".into());
+        parse_err(key, e.span(), e.message())
+    })?;
     let content: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
         let key = if key == "." {
@@ -361,6 +409,28 @@ pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
     Ok(Scene {
         file: file.to_path_buf(),
         content,
+    })
+}
+
+/// The dotted key whose line starts at `offset` (`run.dt_s` for `dt_s = …` under `[run]`), for
+/// a syntax error there (a duplicate key); `None` when the line is not a `key = value`.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let before = text.get(..offset)?;
+    let line = text.get(offset..)?.lines().next()?;
+    let (name, _) = line.split_once('=')?;
+    let name = name.trim().trim_matches('"');
+    if name.is_empty() || name.starts_with('[') {
+        return None;
+    }
+    let table = before
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('['))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    Some(match table {
+        Some(t) if !t.is_empty() => format!("{t}.{name}"),
+        _ => name.to_string(),
     })
 }
 
@@ -384,18 +454,50 @@ impl Checker<'_> {
         }
         if duration_s / dt < 0.5 {
             let expected = format!(
-                "at least one step: a step no longer than twice run.duration_s = {duration_s} s"
+                "at least one step: a duration at least half {key} = {} s",
+                crate::files::short(dt)
+            );
+            return Err(self.invalid("run.duration_s", duration_s, &expected));
+        }
+        Ok(dt)
+    }
+
+    /// A planar step `dt` (key `key`) that the integrator resolves: the balance problem's
+    /// fastest rate is the pendulum's `√(G/Jb)` or the closed loop's (`s² + Kd s + Kp`: at most
+    /// `√Kp` or `Kd`), and `dt` times it must stay within 1 (RK4 is stable to about 2.8; a
+    /// larger step gives a trajectory that is not the model's, with no blow-up to see).
+    fn resolvable_step(
+        &self,
+        key: &str,
+        dt: f64,
+        model: &PlanarModel,
+        gains: Option<PdGains>,
+    ) -> Result<(), SceneError> {
+        let m = ControlModel::of(model.params());
+        let pendulum = (m.gravity_coefficient_nm / m.body_inertia_kg_m2)
+            .abs()
+            .sqrt();
+        let (kp, kd) = gains.map_or((0.0, 0.0), |g| (g.kp.sqrt(), g.kd));
+        let rate = pendulum.max(kp).max(kd);
+        if rate.is_finite() && dt * rate > 1.0 {
+            let expected = format!(
+                "a step the integrator resolves: {key} × max(√(G/Jb), √kp, kd) ≤ 1, here \
+                 at most {} s (√(G/Jb) = {}/s, √kp = {}/s, kd = {}/s)",
+                crate::files::short(1.0 / rate),
+                crate::files::short(pendulum),
+                crate::files::short(kp),
+                crate::files::short(kd)
             );
             return Err(self.invalid(key, dt, &expected));
         }
-        Ok(dt)
+        Ok(())
     }
 
     fn invalid(&self, key: &str, value: impl ToString, expected: &str) -> SceneError {
         SceneError::Invalid {
             file: self.file.to_path_buf(),
             key: key.to_string(),
-            value: value.to_string(),
+            value: crate::files::shown(value.to_string()),
             expected: expected.to_string(),
         }
     }
@@ -470,6 +572,40 @@ impl Scene {
         Ok(out)
     }
 
+    /// A loader's or generator's error about the robot `key` names or builds: its own message,
+    /// not wrapped in "expected".
+    fn robot_error(&self, key: &str, e: impl ToString) -> SceneError {
+        SceneError::Robot {
+            file: self.file.clone(),
+            key: key.to_string(),
+            message: e.to_string(),
+        }
+    }
+
+    /// The planar model's refusal of a case's parameters, on the scene key they came from: a
+    /// tail's parameter on `tails.NAME.…`, a robot's on `robot.…` (on `tails.NAME.urdf` when
+    /// the robot comes from a file); the body inertia (all masses zero) on
+    /// `robot.body_mass_kg`.
+    fn model_error(
+        &self,
+        name: &str,
+        from_urdf: bool,
+        e: crate::planar::PlanarError,
+    ) -> SceneError {
+        use crate::planar::PlanarError;
+        let key = match &e {
+            _ if from_urdf => format!("tails.{name}.urdf"),
+            PlanarError::Invalid { field, .. } => match field.split_once('.') {
+                Some(("tail", k)) => format!("tails.{name}.{k}"),
+                Some(("robot", k)) => format!("robot.{k}"),
+                _ if field.starts_with("body inertia") => "robot.body_mass_kg".into(),
+                _ => format!("tails.{name}"),
+            },
+            PlanarError::Inconsistent(_) => format!("tails.{name}"),
+        };
+        self.robot_error(&key, e)
+    }
+
     /// The scene's air.
     fn air(&self, c: &Checker) -> Result<Air, SceneError> {
         Ok(Air {
@@ -481,6 +617,66 @@ impl Scene {
                 false,
             )?,
         })
+    }
+
+    /// The URDF file of a tail with a `urdf` key (`path`): its text and resolved path. The
+    /// tail's geometry keys and `[robot]` must not be given (the file has them).
+    fn urdf_file(
+        &self,
+        c: &Checker,
+        name: &str,
+        t: &TailSection,
+        path: &str,
+    ) -> Result<(String, String), SceneError> {
+        let s = &self.content;
+        let key = |k: &str| format!("tails.{name}.{k}");
+        let given = [
+            ("mass_kg", t.mass_kg.is_some()),
+            ("mass_ratio_to_body", t.mass_ratio_to_body.is_some()),
+            ("half_length_m", t.half_length_m.is_some()),
+            ("rotor_mass_kg", t.rotor_mass_kg.is_some()),
+            ("rotor_inertia_kg_m2", t.rotor_inertia_kg_m2.is_some()),
+            ("inducer_area_m2", t.inducer_area_m2.is_some()),
+            ("inducer_count", t.inducer_count.is_some()),
+            ("cd_front", t.cd_front.is_some()),
+            ("cd_back", t.cd_back.is_some()),
+            ("inducer_span_m", t.inducer_span_m.is_some()),
+        ];
+        if let Some((k, _)) = given.iter().find(|(_, g)| *g) {
+            return Err(c.invalid(&key(k), "set", "nothing: the tail comes from the URDF file"));
+        }
+        let r = &s.robot;
+        if r.leg_mass_kg.is_some() || r.leg_half_length_m.is_some() || r.body_mass_kg.is_some() {
+            return Err(c.invalid(
+                "robot",
+                "set",
+                "no [robot] keys: the robot comes from the URDF file",
+            ));
+        }
+        if matches!(
+            s.sweep.as_ref().map(|w| w.parameter),
+            Some(SweepParameter::BodyMassKg | SweepParameter::RwMassPct)
+        ) {
+            return Err(c.invalid(
+                "sweep.parameter",
+                "a mass",
+                "correction_deg with a URDF file (generate the robot to sweep masses)",
+            ));
+        }
+        let base = self.file.parent().unwrap_or(Path::new("."));
+        let resolved = [base.join(path), PathBuf::from(path)]
+            .into_iter()
+            .find(|p| p.exists());
+        let Some(resolved) = resolved else {
+            return Err(c.invalid(
+                &key("urdf"),
+                path,
+                "an existing URDF file (relative to the scene or the working directory)",
+            ));
+        };
+        let xml = crate::files::read_text_bounded(&resolved, crate::files::MAX_URDF_BYTES)
+            .map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
+        Ok((xml, resolved.display().to_string()))
     }
 
     /// The planar twin of a 3D robot, and the robot: from the tail's `urdf` file, or generated
@@ -497,62 +693,7 @@ impl Scene {
         let key = |k: &str| format!("tails.{name}.{k}");
         let air = self.air(c)?;
         let (xml, file) = match &t.urdf {
-            Some(path) => {
-                let given = [
-                    ("mass_kg", t.mass_kg.is_some()),
-                    ("mass_ratio_to_body", t.mass_ratio_to_body.is_some()),
-                    ("half_length_m", t.half_length_m.is_some()),
-                    ("rotor_mass_kg", t.rotor_mass_kg.is_some()),
-                    ("rotor_inertia_kg_m2", t.rotor_inertia_kg_m2.is_some()),
-                    ("inducer_area_m2", t.inducer_area_m2.is_some()),
-                    ("inducer_count", t.inducer_count.is_some()),
-                    ("cd_front", t.cd_front.is_some()),
-                    ("cd_back", t.cd_back.is_some()),
-                    ("inducer_span_m", t.inducer_span_m.is_some()),
-                ];
-                if let Some((k, _)) = given.iter().find(|(_, g)| *g) {
-                    return Err(c.invalid(
-                        &key(k),
-                        "set",
-                        "nothing: the tail comes from the URDF file",
-                    ));
-                }
-                let r = &s.robot;
-                if r.leg_mass_kg.is_some()
-                    || r.leg_half_length_m.is_some()
-                    || r.body_mass_kg.is_some()
-                {
-                    return Err(c.invalid(
-                        "robot",
-                        "set",
-                        "no [robot] keys: the robot comes from the URDF file",
-                    ));
-                }
-                if matches!(
-                    s.sweep.as_ref().map(|w| w.parameter),
-                    Some(SweepParameter::BodyMassKg | SweepParameter::RwMassPct)
-                ) {
-                    return Err(c.invalid(
-                        "sweep.parameter",
-                        "a mass",
-                        "correction_deg with a URDF file (generate the robot to sweep masses)",
-                    ));
-                }
-                let base = self.file.parent().unwrap_or(Path::new("."));
-                let resolved = [base.join(path), PathBuf::from(path)]
-                    .into_iter()
-                    .find(|p| p.exists());
-                let Some(resolved) = resolved else {
-                    return Err(c.invalid(
-                        &key("urdf"),
-                        path,
-                        "an existing URDF file (relative to the scene or the working directory)",
-                    ));
-                };
-                let xml = std::fs::read_to_string(&resolved)
-                    .map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
-                (xml, resolved.display().to_string())
-            }
+            Some(path) => self.urdf_file(c, name, t, path)?,
             None => {
                 let mut p = self.scene_params(c, set, name, t, value)?;
                 if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
@@ -592,19 +733,19 @@ impl Scene {
                     inducer_span_m: t.inducer_span_m,
                     ..MonopodSpec::default()
                 };
-                let xml = spec.to_urdf_string().map_err(|e| {
-                    c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string())
-                })?;
+                let xml = spec
+                    .to_urdf_string()
+                    .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
                 (
                     xml,
                     format!("{} (tail `{name}`, generated)", self.file.display()),
                 )
             }
         };
-        let doc = UrdfDocument::parse(&xml, &file)
-            .map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
-        let derived = urdf::planar_from_urdf(&doc, air)
-            .map_err(|e| c.invalid(&key("urdf"), &file, &e.to_string()))?;
+        let doc =
+            UrdfDocument::parse(&xml, &file).map_err(|e| self.robot_error(&key("urdf"), e))?;
+        let derived =
+            urdf::planar_from_urdf(&doc, air).map_err(|e| self.robot_error(&key("urdf"), e))?;
         let mut params = derived.params;
         if let Some(g) = s.robot.gravity_m_s2 {
             if g != params.gravity_m_s2 {
@@ -701,8 +842,281 @@ impl Scene {
         };
         scene
             .validate(&self.file.display().to_string())
-            .map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
+            .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
         Ok(scene)
+    }
+
+    /// A case of a `[two_axis]` scene: the two-tail robot (the tail's `urdf`, or generated from
+    /// the tail's and `[robot]`'s keys), its options, and the planar twin of the axis the start
+    /// tilts most about as the case's planar model.
+    fn two_axis_case(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+        two: &TwoAxisSection,
+    ) -> Result<Case, SceneError> {
+        let s = &self.content;
+        let run = &s.run;
+        let key = |k: &str| format!("tails.{name}.{k}");
+        if s.rapier.is_some() {
+            return Err(c.invalid(
+                "rapier",
+                "set",
+                "either [rapier] (the one-tail monopod) or [two_axis] (the two-tail robot), not both",
+            ));
+        }
+        if run.mode == Some(RunMode::Standalone) {
+            return Err(c.invalid("run.mode", "standalone", "balance with [two_axis]"));
+        }
+        if let Some(v) = run.correction_deg {
+            return Err(c.invalid(
+                "run.correction_deg",
+                v,
+                "nothing with [two_axis]: two_axis.tilt_deg is the starting tilt",
+            ));
+        }
+        match (s.sweep.as_ref().map(|w| w.parameter), &t.urdf) {
+            (None, _) | (Some(SweepParameter::BodyMassKg), None) => {}
+            (Some(p), _) => {
+                return Err(c.invalid(
+                    "sweep.parameter",
+                    p.name(),
+                    "body_mass_kg (of a generated robot) with [two_axis]; sweep the tilt and \
+                     azimuth with a [grid] on two_axis.tilt_deg and two_axis.azimuth_deg",
+                ))
+            }
+        }
+        if t.kind == TailKind::Rw {
+            return Err(c.invalid(
+                &key("kind"),
+                "rw",
+                "mass-drag or aerotail: the two-tail robot's tails have inducers",
+            ));
+        }
+        if s.controller.kind == Some(ControllerKind::ConstantTorque) {
+            return Err(c.invalid(
+                "controller.kind",
+                "constant-torque",
+                "computed-torque for the two-axis robot",
+            ));
+        }
+        let (xml, file) = match &t.urdf {
+            Some(path) => {
+                if let Some(h) = two.roll_tail_height_m {
+                    return Err(c.invalid(
+                        "two_axis.roll_tail_height_m",
+                        h,
+                        "nothing: the tail comes from the URDF file",
+                    ));
+                }
+                self.urdf_file(c, name, t, path)?
+            }
+            None => {
+                let mut p = self.scene_params(c, set, name, t, value)?;
+                if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
+                    return Err(c.invalid(
+                        &key("rotor_mass_kg"),
+                        "set",
+                        "no rotor in a generated 3D robot (not in the URDF generator)",
+                    ));
+                }
+                if t.inducer_count.is_some_and(|n| n != 2) {
+                    return Err(c.invalid(
+                        &key("inducer_count"),
+                        t.inducer_count.unwrap_or(2),
+                        "2 inducers in a generated 3D robot",
+                    ));
+                }
+                if p.gravity_m_s2 != urdf::GRAVITY_M_S2 {
+                    return Err(c.invalid(
+                        "robot.gravity_m_s2",
+                        p.gravity_m_s2,
+                        "9.81 with a 3D robot (rapier's gravity)",
+                    ));
+                }
+                if p.leg_mass_kg == 0.0 {
+                    p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
+                }
+                let height = two
+                    .roll_tail_height_m
+                    .map(|h| c.num("two_axis.roll_tail_height_m", Some(h), 0.0, 0.0, true))
+                    .transpose()?;
+                let spec = MonopodSpec {
+                    tail: MonopodTail::Aerotail,
+                    tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
+                    body_mass_kg: p.body_mass_kg,
+                    leg_length_m: 2.0 * p.leg_half_length_m,
+                    leg_mass_kg: p.leg_mass_kg,
+                    tail_half_length_m: p.tail.half_length_m,
+                    inducer_area_m2: t
+                        .inducer_area_m2
+                        .unwrap_or(crate::reference::INDUCER_AREA_M2),
+                    cd_front: t.cd_front.unwrap_or(2.0),
+                    cd_back: t.cd_back.unwrap_or(2.0),
+                    inducer_span_m: t.inducer_span_m,
+                    tails: 2,
+                    roll_tail_height_m: height,
+                    ..MonopodSpec::default()
+                };
+                let xml = spec.to_urdf_string().map_err(|e| SceneError::Robot {
+                    file: self.file.clone(),
+                    key: format!("tails.{name}"),
+                    message: e.to_string(),
+                })?;
+                (
+                    xml,
+                    format!("{} (tail `{name}`, generated)", self.file.display()),
+                )
+            }
+        };
+        let ctl = &s.controller;
+        let g = set.gains();
+        let gains = PdGains {
+            kp: c.num("controller.kp", ctl.kp, g.kp, 0.0, false)?,
+            kd: c.num("controller.kd", ctl.kd, g.kd, 0.0, false)?,
+        };
+        let limits = MotorLimits {
+            max_torque_nm: ctl
+                .max_torque_nm
+                .map(|v| c.num("controller.max_torque_nm", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+            max_speed_rad_s: ctl
+                .max_speed_rad_s
+                .map(|v| c.num("controller.max_speed_rad_s", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+        };
+        let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
+        let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
+        c.recorded_steps("run.dt_s", dt_s, duration_s)?;
+        let tilt_deg = c.num("two_axis.tilt_deg", two.tilt_deg, 30.0, 0.0, false)?;
+        if tilt_deg >= 90.0 {
+            return Err(c.invalid("two_axis.tilt_deg", tilt_deg, "a tilt in [0, 90) degrees"));
+        }
+        let azimuth_deg = two.azimuth_deg.unwrap_or(0.0);
+        if !azimuth_deg.is_finite() {
+            return Err(c.invalid(
+                "two_axis.azimuth_deg",
+                azimuth_deg,
+                "a finite angle, degrees",
+            ));
+        }
+        let defaults = TwoAxisOptions::default();
+        let three_d_dt = c.num("two_axis.dt_s", two.dt_s, defaults.dt_s, 0.0, true)?;
+        if three_d_dt > 0.1 {
+            return Err(c.invalid("two_axis.dt_s", three_d_dt, "a time step in (0, 0.1] s"));
+        }
+        let solver_iterations = two.solver_iterations.unwrap_or(defaults.solver_iterations);
+        if !(1..=crate::rapier::monopod::MAX_SOLVER_ITERATIONS).contains(&solver_iterations) {
+            return Err(c.invalid(
+                "two_axis.solver_iterations",
+                solver_iterations,
+                &format!(
+                    "1 to {} sub-steps",
+                    crate::rapier::monopod::MAX_SOLVER_ITERATIONS
+                ),
+            ));
+        }
+        let mut pushes = Vec::with_capacity(two.pushes.len());
+        for (k, p) in two.pushes.iter().enumerate() {
+            let at = format!("two_axis.pushes[{k}]");
+            let time_s = c.num(&format!("{at}.time_s"), Some(p.time_s), 0.0, 0.0, false)?;
+            if let Some(x) = p.impulse_n_s.iter().find(|x| !x.is_finite()) {
+                return Err(c.invalid(&format!("{at}.impulse_n_s"), x, "a finite impulse, N s"));
+            }
+            pushes.push(Push3 {
+                time_s,
+                impulse_n_s: p.impulse_n_s,
+            });
+        }
+        pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let gust = match two.gust {
+            None => None,
+            Some(g) => {
+                if !g.start_s.is_finite() {
+                    return Err(c.invalid("two_axis.gust.start_s", g.start_s, "a finite time, s"));
+                }
+                let duration_s = c.num(
+                    "two_axis.gust.duration_s",
+                    Some(g.duration_s),
+                    0.0,
+                    0.0,
+                    true,
+                )?;
+                if let Some(x) = g.peak_m_s.iter().find(|x| !x.is_finite()) {
+                    return Err(c.invalid("two_axis.gust.peak_m_s", x, "a finite wind, m/s"));
+                }
+                Some(Gust {
+                    start_s: g.start_s,
+                    duration_s,
+                    peak_m_s: g.peak_m_s,
+                })
+            }
+        };
+        let options = TwoAxisOptions {
+            tilt_deg,
+            azimuth_deg,
+            dt_s: c.recorded_steps("two_axis.dt_s", three_d_dt, duration_s)?,
+            solver_iterations,
+            friction: c.num(
+                "two_axis.friction",
+                two.friction,
+                defaults.friction,
+                0.0,
+                false,
+            )?,
+            gains,
+            limits,
+            compensation: two.compensation.unwrap_or_default().compensation(),
+            air: self.air(c)?,
+            gust,
+            pushes,
+            fall_tilt_deg: two
+                .fall_tilt_deg
+                .map(|v| c.num("two_axis.fall_tilt_deg", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+            ..defaults
+        };
+        let robot_key = if t.urdf.is_some() {
+            key("urdf")
+        } else {
+            format!("tails.{name}")
+        };
+        let robot_error = |e: crate::rapier::monopod::MonopodError| SceneError::Robot {
+            file: self.file.clone(),
+            key: robot_key.clone(),
+            message: e.to_string(),
+        };
+        // The robot is loaded once here: its loader's errors are the scene's, before a run,
+        // and the planar twin needs its true J, G, It and drag.
+        let sim = TwoAxisSim::from_urdf_str(&xml, &file, options.clone()).map_err(robot_error)?;
+        let twin_axis = TwoAxisRun::twin_axis(azimuth_deg);
+        let params = sim.planar_twin(twin_axis, t.kind).map_err(robot_error)?;
+        let model = PlanarModel::new(params).map_err(|e| self.model_error(name, true, e))?;
+        c.resolvable_step("run.dt_s", dt_s, &model, Some(gains))?;
+        let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
+        b.limits = limits;
+        Ok(Case {
+            tail_name: name.to_string(),
+            tail_kind: t.kind,
+            sweep_value: value,
+            model,
+            drive: Drive::Balance(b),
+            initial: PlanarState::at_rest(
+                std::f64::consts::PI + TwoAxisRun::twin_sign(azimuth_deg) * tilt_deg.to_radians(),
+            ),
+            duration_s,
+            dt_s,
+            integrator: run.integrator.unwrap_or_default(),
+            rapier: Some(RapierSetup::TwoAxis(TwoAxisCase {
+                urdf_xml: xml,
+                urdf_file: file,
+                options,
+                twin_axis,
+            })),
+        })
     }
 
     /// The monopod options of the `[rapier]` section.
@@ -954,6 +1368,9 @@ impl Scene {
         value: Option<f64>,
     ) -> Result<Case, SceneError> {
         let s = &self.content;
+        if let Some(two) = &s.two_axis {
+            return self.two_axis_case(c, set, name, t, value, two);
+        }
         let run = &s.run;
         let mode = run.mode.unwrap_or_default();
         let standalone_3d = mode == RunMode::Standalone && s.rapier.is_some();
@@ -976,7 +1393,7 @@ impl Scene {
             RunMode::Balance => PlanarModel::new(params),
             RunMode::Standalone => PlanarModel::standalone(tail),
         }
-        .map_err(|e| c.invalid(&format!("tails.{name}"), t.kind.name(), &e.to_string()))?;
+        .map_err(|e| self.model_error(name, robot3d.is_some() && t.urdf.is_some(), e))?;
         let ctl = &s.controller;
         let limits = MotorLimits {
             max_torque_nm: ctl
@@ -1038,6 +1455,13 @@ impl Scene {
         let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
         let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
         c.recorded_steps("run.dt_s", dt_s, duration_s)?;
+        if mode == RunMode::Balance {
+            let gains = match drive {
+                Drive::Balance(b) => Some(b.gains),
+                Drive::Constant(_) => None,
+            };
+            c.resolvable_step("run.dt_s", dt_s, &model, gains)?;
+        }
         let initial = match mode {
             RunMode::Balance => {
                 PlanarState::at_rest(std::f64::consts::PI - correction.to_radians())

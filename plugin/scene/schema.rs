@@ -32,6 +32,9 @@ pub struct SceneFile {
     pub sweep: Option<SweepSection>,
     /// The 3D engine's settings (`aerotail run --engine rapier|both`).
     pub rapier: Option<RapierSection>,
+    /// The two-tail robot on its ball foot in 3D contact instead of the one-tail monopod
+    /// (`aerotail run`, `aerotail sweep`); not with `[rapier]`.
+    pub two_axis: Option<TwoAxisSection>,
     /// A cartesian grid over any scene keys, for `aerotail sweep`: `"tails.NAME.half_length_m" =
     /// [0.03, 0.05]` (dotted key paths, in name order; the first key varies slowest).
     pub grid: Option<BTreeMap<String, Vec<f64>>>,
@@ -251,4 +254,99 @@ pub struct RapierSection {
     pub push_impulse_n_s: Option<f64>,
     /// Tilt from upright that counts as a fall, degrees. Default 150 (pinned), 100 (contact), or 10° past the starting tilt if that is more.
     pub fall_tilt_deg: Option<f64>,
+}
+
+/// The two-axis law's variants (`[two_axis] compensation`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum CompensationSection {
+    /// Every compensation (default).
+    #[default]
+    All,
+    /// Without the body's Euler term.
+    NoEuler,
+    /// Without the tails' gyroscopic torque.
+    NoGyroscopic,
+    /// Without the cross inertia between the axes.
+    NoCrossInertia,
+    /// Without measuring the errors on the tails' own axes (yaw).
+    NoYaw,
+    /// None: two independent planar laws.
+    None,
+}
+
+impl CompensationSection {
+    /// The law's compensations.
+    pub fn compensation(self) -> crate::control::Compensation {
+        use crate::control::Compensation;
+        let all = Compensation::ALL;
+        match self {
+            Self::All => all,
+            Self::NoEuler => Compensation {
+                euler: false,
+                ..all
+            },
+            Self::NoGyroscopic => Compensation {
+                gyroscopic: false,
+                ..all
+            },
+            Self::NoCrossInertia => Compensation {
+                cross_inertia: false,
+                ..all
+            },
+            Self::NoYaw => Compensation { yaw: false, ..all },
+            Self::None => Compensation::NONE,
+        }
+    }
+}
+
+/// A push of the two-axis robot's body.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Push3Section {
+    /// When, s.
+    pub time_s: f64,
+    /// Impulse, N·s, world `[x, y, z]`.
+    pub impulse_n_s: [f64; 3],
+}
+
+/// A one-minus-cosine gust.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GustSection {
+    /// Start, s.
+    pub start_s: f64,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Peak wind, m/s, world `[x, y, z]`.
+    pub peak_m_s: [f64; 3],
+}
+
+/// `[two_axis]`: two AeroTails, pitch and roll, on a ball foot in contact (the robot of
+/// `aerotail urdf --tails 2`, or the tail's `urdf`), balanced by the two-axis law.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TwoAxisSection {
+    /// Initial tilt from upright, degrees, in `[0, 90)`. Default 30.
+    pub tilt_deg: Option<f64>,
+    /// Direction the top starts tipped towards, degrees from `+x` towards `+y`. Default 0.
+    pub azimuth_deg: Option<f64>,
+    /// rapier's time step, s. Default 1e-3.
+    pub dt_s: Option<f64>,
+    /// rapier's solver iterations (sub-steps per step). Default 4.
+    pub solver_iterations: Option<usize>,
+    /// Friction coefficient of foot and ground. Default 1.0.
+    pub friction: Option<f64>,
+    /// The law's variant: `all` (default), `no-euler`, `no-gyroscopic`, `no-cross-inertia`,
+    /// `no-yaw` or `none`.
+    pub compensation: Option<CompensationSection>,
+    /// The roll tail's axle above the body, m (generated robots). Default `2 l2 + 1 cm`.
+    pub roll_tail_height_m: Option<f64>,
+    /// Tilt that counts as a fall, degrees. Default 80, or 10° past the start.
+    pub fall_tilt_deg: Option<f64>,
+    /// Pushes of the body.
+    #[serde(default)]
+    pub pushes: Vec<Push3Section>,
+    /// A gust. Default none.
+    pub gust: Option<GustSection>,
 }

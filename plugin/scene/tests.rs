@@ -145,3 +145,73 @@ fn steps_beyond_the_recording_limit_are_refused_naming_the_key() {
         assert!(msg.contains(key) && msg.contains("recorded steps"), "{msg}");
     }
 }
+
+/// A planar step the integrator cannot resolve is refused before the run: `run.dt_s = 1.0`
+/// wrote a trajectory to `theta1 = 290 rad` with exit 0. The bound is `dt · max(√(G/Jb), √kp,
+/// kd) ≤ 1` (about 0.09 s for the reference robot); 1e-3 s passes.
+#[test]
+fn a_planar_step_the_integrator_cannot_resolve_is_refused() {
+    let e = err(&GOOD.replace("dt_s = 1e-3", "dt_s = 1.0"));
+    assert!(e.contains("key `run.dt_s` = 1"), "{e}");
+    assert!(e.contains("a step the integrator resolves"), "{e}");
+    let bound = |kp: f64| {
+        let text = GOOD.replace("[run]", &format!("[controller]\nkp = {kp}\n[run]"));
+        let e = err(&text.replace("dt_s = 1e-3", "dt_s = 0.5"));
+        let at_most = e.split("at most ").nth(1).unwrap();
+        at_most.split(' ').next().unwrap().parse::<f64>().unwrap()
+    };
+    // The pendulum's rate bounds the step at a low gain, the gain's at a high one.
+    assert!((bound(1.0) - bound(4.0)).abs() < 1e-12);
+    assert!((bound(1e4) - 0.01).abs() < 1e-12, "{}", bound(1e4));
+    parse(Path::new("scenes/good.toml"), GOOD)
+        .unwrap()
+        .cases(None)
+        .unwrap();
+}
+
+/// Numbers in messages are short: `1e-300`, not three hundred zeros.
+#[test]
+fn numbers_in_messages_are_short() {
+    let e = err(&GOOD.replace("mass_kg = 0.010", "mass_kg = -1e-300"));
+    assert!(e.contains("= -1e-300: expected"), "{e}");
+    assert_eq!(crate::files::short(1.5e150), "1.5e150");
+    assert_eq!(crate::files::short(0.25), "0.25");
+    assert_eq!(crate::files::short(-3e-7), "-3e-7");
+}
+
+/// A refusal names the key that holds the bad value, in the loader's own words: a massless
+/// robot on `robot.body_mass_kg` (it was `tails.t = aerotail: expected invalid body inertia`),
+/// a duration shorter than half a step on `run.duration_s` (not `run.dt_s`), a duplicate key
+/// by its name.
+#[test]
+fn refusals_blame_the_key_that_holds_the_value() {
+    let massless = "[tails.t]\nkind = \"aerotail\"\n[robot]\nbody_mass_kg = 0\n[run]\n\
+                    duration_s = 1.0\ndt_s = 1e-3\n";
+    let e = err(massless);
+    assert!(
+        e.contains("key `robot.body_mass_kg`: invalid body inertia"),
+        "{e}"
+    );
+    assert!(!e.contains("expected invalid"), "{e}");
+    let e = err(&GOOD.replace("duration_s = 1.0", "duration_s = 1e-9"));
+    assert!(e.contains("key `run.duration_s` = 1e-9"), "{e}");
+    let e = err(&GOOD.replace("dt_s = 1e-3", "dt_s = 1e-3\ndt_s = 2e-3"));
+    assert!(
+        e.contains("key `run.dt_s`") && e.contains("duplicate key"),
+        "{e}"
+    );
+}
+
+/// Every read is bounded: `/dev/zero` as a scene is refused after at most
+/// `files::MAX_SCENE_BYTES + 1` bytes (it was read to 2 GB).
+#[cfg(unix)]
+#[test]
+fn an_endless_scene_is_refused_after_a_bounded_read() {
+    let e = load(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(
+        e.contains("/dev/zero: cannot read") && e.contains("larger than"),
+        "{e}"
+    );
+    let e = load_grid(Path::new("/dev/zero")).unwrap_err().to_string();
+    assert!(e.contains("larger than"), "{e}");
+}

@@ -31,21 +31,23 @@ pub struct UrdfArgs {
     /// Tail half length l2 (axle to tip), m.
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.05)]
     pub tail_half_length: f64,
-    /// Area of each of the two inducers, m^2 (aerotail).
-    #[arg(long, allow_hyphen_values = true, default_value_t = crate::reference::INDUCER_AREA_M2)]
-    pub inducer_area: f64,
-    /// Drag coefficient with the face's +z side leading (tail turning about +y).
-    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0)]
-    pub cd_front: f64,
-    /// Drag coefficient with the -z side leading.
-    #[arg(long, allow_hyphen_values = true, default_value_t = 2.0)]
-    pub cd_back: f64,
-    /// Inducer span along the tail for strip integration, m [default: lumped at the tip].
+    /// Area of each of the two inducers, m^2 (aerotail only) [default: 5e-4].
+    #[arg(long, allow_hyphen_values = true)]
+    pub inducer_area: Option<f64>,
+    /// Drag coefficient with the face's +z side leading (tail turning about +y; aerotail only)
+    /// [default: 2].
+    #[arg(long, allow_hyphen_values = true)]
+    pub cd_front: Option<f64>,
+    /// Drag coefficient with the -z side leading (aerotail only) [default: 2].
+    #[arg(long, allow_hyphen_values = true)]
+    pub cd_back: Option<f64>,
+    /// Inducer span along the tail for strip integration, m (aerotail only) [default: lumped
+    /// at the tip].
     #[arg(long, allow_hyphen_values = true)]
     pub inducer_span: Option<f64>,
-    /// Gauss-Legendre strips when a span is given (1..=8).
-    #[arg(long, default_value_t = 4)]
-    pub inducer_span_samples: usize,
+    /// Gauss-Legendre strips when a span is given (1..=8) [default: 4].
+    #[arg(long)]
+    pub inducer_span_samples: Option<usize>,
     /// Tails: 1 (pitch, knife-edge foot) or 2 (pitch about y and roll about x, spherical foot).
     #[arg(long, default_value_t = 1)]
     pub tails: usize,
@@ -71,11 +73,11 @@ impl Default for UrdfArgs {
             leg_length: s.leg_length_m,
             leg_mass: s.leg_mass_kg,
             tail_half_length: s.tail_half_length_m,
-            inducer_area: s.inducer_area_m2,
-            cd_front: s.cd_front,
-            cd_back: s.cd_back,
+            inducer_area: None,
+            cd_front: None,
+            cd_back: None,
             inducer_span: s.inducer_span_m,
-            inducer_span_samples: s.inducer_span_samples,
+            inducer_span_samples: None,
             tails: s.tails,
             foot_radius: s.foot_radius_m,
             roll_tail_height: s.roll_tail_height_m,
@@ -87,6 +89,7 @@ impl Default for UrdfArgs {
 impl UrdfArgs {
     /// The generator parameters these options describe (foot width and rod radii at defaults).
     pub fn spec(&self) -> MonopodSpec {
+        let d = MonopodSpec::default();
         MonopodSpec {
             tail: self.tail_kind,
             tail_mass_kg: self.tail_mass,
@@ -95,22 +98,68 @@ impl UrdfArgs {
             leg_length_m: self.leg_length,
             leg_mass_kg: self.leg_mass,
             tail_half_length_m: self.tail_half_length,
-            inducer_area_m2: self.inducer_area,
-            cd_front: self.cd_front,
-            cd_back: self.cd_back,
+            inducer_area_m2: self.inducer_area.unwrap_or(d.inducer_area_m2),
+            cd_front: self.cd_front.unwrap_or(d.cd_front),
+            cd_back: self.cd_back.unwrap_or(d.cd_back),
             inducer_span_m: self.inducer_span,
-            inducer_span_samples: self.inducer_span_samples,
+            inducer_span_samples: self.inducer_span_samples.unwrap_or(d.inducer_span_samples),
             tails: self.tails,
             foot_radius_m: self.foot_radius,
             roll_tail_height_m: self.roll_tail_height,
-            ..MonopodSpec::default()
+            ..d
         }
+    }
+
+    /// Refuses a flag that this variant does not use, naming it: inducer flags on a reaction
+    /// wheel, strips without a span, a roll tail's height with one tail. A flag is never
+    /// silently ignored.
+    pub fn check_flags(&self) -> Result<(), UrdfError> {
+        let unused = |option: &'static str, value: f64, expected: &'static str| {
+            Err(UrdfError::Option {
+                option,
+                value,
+                expected,
+            })
+        };
+        if self.tail_kind == MonopodTail::Rw {
+            let no_inducers = "no inducer flag with --tail-kind rw (a reaction wheel has no \
+                               inducers: use --tail-kind aerotail)";
+            let given = [
+                ("--inducer-area", self.inducer_area),
+                ("--cd-front", self.cd_front),
+                ("--cd-back", self.cd_back),
+                ("--inducer-span", self.inducer_span),
+                (
+                    "--inducer-span-samples",
+                    self.inducer_span_samples.map(|n| n as f64),
+                ),
+            ];
+            if let Some((option, Some(v))) = given.into_iter().find(|(_, v)| v.is_some()) {
+                return unused(option, v, no_inducers);
+            }
+        }
+        if let (Some(n), None) = (self.inducer_span_samples, self.inducer_span) {
+            return unused(
+                "--inducer-span-samples",
+                n as f64,
+                "no strips without --inducer-span (the inducers are lumped at the tips)",
+            );
+        }
+        if let (Some(h), 1) = (self.roll_tail_height, self.tails) {
+            return unused(
+                "--roll-tail-height",
+                h,
+                "no roll tail height with --tails 1 (there is no roll tail: use --tails 2)",
+            );
+        }
+        Ok(())
     }
 }
 
 /// Runs `aerotail urdf`: generates the variant, writes it to `--output` if given, and returns
 /// the URDF text (the binary prints it when there is no `--output`).
 pub fn run(args: &UrdfArgs) -> Result<String, UrdfError> {
+    args.check_flags()?;
     let text = args.spec().to_urdf_string()?;
     if let Some(path) = &args.output {
         crate::files::write_atomic(path, text.as_bytes()).map_err(|source| UrdfError::Io {

@@ -279,9 +279,18 @@ impl Ctx<'_, '_> {
         }
     }
 
+    fn missing(&self, n: Node, attribute: &str, expected: &str) -> UrdfError {
+        UrdfError::MissingAttribute {
+            at: self.at_node(n),
+            element: qualified(n),
+            attribute: attribute.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
     pub fn required<'n>(&self, n: Node<'n, '_>, attr: &str) -> Result<&'n str, UrdfError> {
         n.attribute(attr)
-            .ok_or_else(|| self.attr_err(n, attr, "", "the attribute to be present"))
+            .ok_or_else(|| self.missing(n, attr, "the attribute to be present"))
     }
 
     /// A finite number, checked by `ok`, described by `expected`.
@@ -294,15 +303,29 @@ impl Ctx<'_, '_> {
         expected: &str,
     ) -> Result<f64, UrdfError> {
         let Some(s) = n.attribute(attr) else {
-            return default.ok_or_else(|| self.attr_err(n, attr, "", expected));
+            return default.ok_or_else(|| self.missing(n, attr, expected));
         };
         match s.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() && ok(v) => Ok(v),
+            Ok(v) if single(v) && ok(v) => Ok(v),
+            Ok(v) if v.is_finite() && ok(v) => Err(self.attr_err(n, attr, s, SINGLE)),
             _ => Err(self.attr_err(n, attr, s, expected)),
         }
     }
 
+    /// Three numbers (an origin, a size, a scale): finite in single precision, as rapier
+    /// holds them (an origin of 1e39 is finite here and infinite there).
     pub fn vec3(&self, n: Node, attr: &str, default: [f64; 3]) -> Result<[f64; 3], UrdfError> {
+        let v = self.vec3_f64(n, attr, default)?;
+        if v.iter().all(|&x| single(x)) {
+            Ok(v)
+        } else {
+            let s = n.attribute(attr).unwrap_or_default();
+            Err(self.attr_err(n, attr, s, SINGLE))
+        }
+    }
+
+    /// Three finite numbers (a direction, normalised after: `1e200 0 0` is the x axis).
+    pub fn vec3_f64(&self, n: Node, attr: &str, default: [f64; 3]) -> Result<[f64; 3], UrdfError> {
         let Some(s) = n.attribute(attr) else {
             return Ok(default);
         };
@@ -488,7 +511,7 @@ fn read_joint(cx: &Ctx, j: Node, warnings: &mut Vec<String>) -> Result<JointDesc
     let (parent, child) = (link_of("parent")?, link_of("child")?);
     let mut axis = [1.0, 0.0, 0.0];
     if let Some(a) = urdf_children(j, "axis").next() {
-        axis = cx.vec3(a, "xyz", axis)?;
+        axis = cx.vec3_f64(a, "xyz", axis)?;
         // Scaled by its largest component first: `1e200 0 0` would overflow the norm to
         // infinity and normalise to zero.
         let big = axis.iter().fold(0.0f64, |m, x| m.max(x.abs()));
@@ -527,10 +550,15 @@ fn read_joint(cx: &Ctx, j: Node, warnings: &mut Vec<String>) -> Result<JointDesc
     }
     let (mut effort_limit, mut velocity_limit, mut position_limits) = (None, None, None);
     if let Some(l) = urdf_children(j, "limit").next() {
-        if l.attribute("effort").is_some() {
-            effort_limit =
-                Some(cx.number(l, "effort", None, |x| x >= 0.0, "a finite effort >= 0")?);
-        }
+        // One rule for both: URDF (and urdfdom, which pinocchio and ROS use) requires effort
+        // and velocity in every <limit>.
+        effort_limit = Some(cx.number(
+            l,
+            "effort",
+            None,
+            |x| x >= 0.0,
+            "a finite effort >= 0 (required by URDF)",
+        )?);
         velocity_limit = Some(cx.number(
             l,
             "velocity",
@@ -876,4 +904,13 @@ impl UrdfDocument {
 /// A unit 3-vector from an array (the axis of a checked joint is already unit).
 pub(super) fn vector(v: [f64; 3]) -> Vector3<f64> {
     Vector3::new(v[0], v[1], v[2])
+}
+
+/// What a number beyond single precision is told: rapier holds every length, mass and inertia
+/// as an `f32`.
+const SINGLE: &str = "numbers finite in single precision (|x| <= 3.4e38: rapier holds them as f32)";
+
+/// Finite as an `f32`.
+fn single(x: f64) -> bool {
+    x.is_finite() && x.abs() <= f32::MAX as f64
 }

@@ -42,8 +42,20 @@ pub enum UrdfError {
         element: String,
         /// The attribute's name.
         attribute: String,
-        /// The value given (empty when missing).
+        /// The value given.
         value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// A required attribute is not there.
+    #[error("{at}: <{element}> attribute `{attribute}` is missing: expected {expected}")]
+    MissingAttribute {
+        /// Where its element is.
+        at: Location,
+        /// The element's name.
+        element: String,
+        /// The attribute's name.
+        attribute: String,
         /// What was expected.
         expected: String,
     },
@@ -182,7 +194,7 @@ pub enum UrdfError {
         message: String,
     },
     /// A generator or loader option is out of range.
-    #[error("invalid {option} = {value}: expected {expected}")]
+    #[error("invalid {option} = {}: expected {expected}", crate::files::short(*value))]
     Option {
         /// The option's name (as on the command line).
         option: &'static str,

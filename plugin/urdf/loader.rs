@@ -204,11 +204,14 @@ pub struct LoadedRobot {
 /// Reads a URDF file and loads it (see [`load_str`]).
 pub fn load_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<LoadedRobot, UrdfError> {
     let path = path.as_ref();
-    let xml = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
-        path: path.display().to_string(),
-        operation: "read",
-        source,
-    })?;
+    let xml =
+        crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(|source| {
+            UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            }
+        })?;
     let dir = path.parent().unwrap_or(Path::new("."));
     load_str_in(&xml, &path.display().to_string(), dir, options)
 }

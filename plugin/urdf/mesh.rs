@@ -18,13 +18,23 @@ use rapier3d::prelude::{MeshConverter, SharedShape};
 /// - anything else: relative to the URDF's folder.
 pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String> {
     let mut tried = vec![];
-    let found = |p: PathBuf, tried: &mut Vec<PathBuf>| {
-        if p.is_file() {
-            Some(p)
-        } else {
-            tried.push(p);
-            None
+    // A path that exists but is not a regular file is not "not found": say what it is.
+    let mut not_a_file: Option<String> = None;
+    let mut found = |p: PathBuf, tried: &mut Vec<PathBuf>| {
+        match std::fs::metadata(&p) {
+            Ok(m) if m.is_file() => return Some(p),
+            Ok(m) if not_a_file.is_none() => {
+                let what = if m.is_dir() {
+                    "a directory"
+                } else {
+                    "not a regular file (a FIFO, socket or device)"
+                };
+                not_a_file = Some(format!("{} is {what}: expected a mesh file", p.display()));
+            }
+            _ => {}
         }
+        tried.push(p);
+        None
     };
     if let Some(rest) = filename.strip_prefix("file://") {
         if let Some(p) = found(PathBuf::from(rest), &mut tried) {
@@ -63,8 +73,63 @@ pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String
             return Ok(p);
         }
     }
+    if let Some(m) = not_a_file {
+        return Err(m);
+    }
     let tried: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
     Err(format!("file not found (tried {})", tried.join(", ")))
+}
+
+/// The largest mesh file read, bytes (256 MiB: a 5-million-triangle binary STL).
+pub const MAX_MESH_BYTES: u64 = 256 << 20;
+
+/// OBJ face indices start at 1 (negative ones count back from the last vertex): a 0 is a
+/// malformed file, said with its line (the reader reported `face index out of bounds
+/// (4294967295)`).
+fn check_obj_faces(bytes: &[u8]) -> Result<(), String> {
+    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let line = String::from_utf8_lossy(line);
+        let mut tokens = line.split_whitespace();
+        if tokens.next() != Some("f") {
+            continue;
+        }
+        for t in tokens {
+            for index in t.split('/').filter(|x| !x.is_empty()) {
+                if index.parse::<i64>() == Ok(0) {
+                    return Err(format!(
+                        "line {}: face index 0 in `{t}`: OBJ indices start at 1 (negative \
+                         ones count back from the last vertex)",
+                        i + 1
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Why points may have no convex hull: all in one place, on a line or in a plane.
+fn degenerate(v: &[Vector]) -> String {
+    let lo = v
+        .iter()
+        .fold(Vector::splat(Real::INFINITY), |a, b| a.min(*b));
+    let hi = v
+        .iter()
+        .fold(Vector::splat(Real::NEG_INFINITY), |a, b| a.max(*b));
+    let e = hi - lo;
+    let flat: Vec<&str> = [("x", e.x), ("y", e.y), ("z", e.z)]
+        .iter()
+        .filter(|(_, x)| *x <= 0.0)
+        .map(|(n, _)| *n)
+        .collect();
+    if flat.is_empty() {
+        "the vertices may be coplanar or collinear: a degenerate mesh has no convex hull".into()
+    } else {
+        format!(
+            "the vertices have no extent along {}: a flat or degenerate mesh has no convex hull",
+            flat.join(", ")
+        )
+    }
 }
 
 /// The result of reading a mesh file.
@@ -95,19 +160,47 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             ))
         }
     }
-    let meshes: Vec<Vec<[f32; 3]>> = match binary_stl(path) {
+    let bytes = crate::files::read_bounded(path, MAX_MESH_BYTES)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let meshes: Vec<Vec<[f32; 3]>> = match binary_stl(path, &bytes) {
         Some(v) => vec![v],
-        None => mesh_loader::Loader::default()
-            .load(path)
-            .map_err(|e| format!("{}: {e}", path.display()))?
-            .meshes
-            .into_iter()
-            .map(|m| m.vertices)
-            .collect(),
+        None => {
+            let loader = mesh_loader::Loader::default();
+            let scene = if ext == "obj" {
+                check_obj_faces(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+                // A collision shape needs no materials: `mtllib` is not read (a `mtllib
+                // /dev/zero` read 2 GB).
+                loader.load_obj_from_slice_with_reader(&bytes, path, |_| Ok(Vec::new()))
+            } else {
+                loader.load_stl_from_slice(&bytes, path)
+            };
+            scene
+                .map_err(|e| format!("{}: {e}", path.display()))?
+                .meshes
+                .into_iter()
+                .map(|m| m.vertices)
+                .collect()
+        }
     };
+    if let Some(k) = scale.iter().position(|&x| x == 0.0) {
+        return Err(format!(
+            "{}: scale {:?} is 0 along {}: a flat mesh has no convex hull",
+            path.display(),
+            scale,
+            ["x", "y", "z"][k]
+        ));
+    }
     let s = Vector::new(scale[0] as Real, scale[1] as Real, scale[2] as Real);
     let mut out = vec![];
     for mesh in &meshes {
+        if let Some(k) = mesh.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
+            return Err(format!(
+                "{}: vertex {} is {:?}: expected finite coordinates",
+                path.display(),
+                k + 1,
+                mesh[k]
+            ));
+        }
         let vertices: Vec<Vector> = mesh
             .iter()
             .map(|v| Vector::new(v[0], v[1], v[2]) * s)
@@ -116,8 +209,8 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             continue;
         }
         let (shape, pose) = MeshConverter::ConvexHull
-            .convert(vertices, vec![])
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .convert(vertices.clone(), vec![])
+            .map_err(|e| format!("{}: {e} ({})", path.display(), degenerate(&vertices)))?;
         out.push(if pose == rapier3d::math::Pose::IDENTITY {
             shape
         } else {
@@ -136,12 +229,11 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
 /// The vertices of a binary STL, recognised by its size (`84 + 50 n` bytes for `n` triangles),
 /// so that a binary file whose 80-byte header starts with `solid` (common in exported meshes)
 /// is not mistaken for ASCII. `None` if the file is not binary STL.
-fn binary_stl(path: &Path) -> Option<Vec<[f32; 3]>> {
+fn binary_stl(path: &Path, bytes: &[u8]) -> Option<Vec<[f32; 3]>> {
     let ext = path.extension()?.to_string_lossy().to_ascii_lowercase();
     if ext != "stl" {
         return None;
     }
-    let bytes = std::fs::read(path).ok()?;
     let n = u32::from_le_bytes(bytes.get(80..84)?.try_into().ok()?) as usize;
     if bytes.len() != 84 + 50 * n {
         return None;

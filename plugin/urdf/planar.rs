@@ -189,6 +189,15 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
         body_pitch
     };
     let it = pitch(&tail_masses, axle);
+    if it.is_nan() || it <= 0.0 {
+        return Err(not_planar(
+            doc,
+            format!(
+                "the tail has no inertia about its axle (It = {it} kg m^2): give the tail's \
+                 <inertial> a moment about the hinge axis, or spread its mass along the rod"
+            ),
+        ));
+    }
 
     let mut tips = vec![];
     for d in &doc.inducers {

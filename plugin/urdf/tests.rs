@@ -371,7 +371,7 @@ fn cli_run_writes_the_variant() {
     let args = UrdfArgs {
         tail_kind: MonopodTail::Aerotail,
         tail_mass: Some(0.002),
-        inducer_area: 6e-4,
+        inducer_area: Some(6e-4),
         output: Some(out.clone()),
         ..Default::default()
     };
@@ -388,6 +388,34 @@ fn cli_run_writes_the_variant() {
         ..Default::default()
     };
     assert!(run(&bad).unwrap_err().to_string().contains("--body-mass"));
+    // A flag the variant does not use is refused, naming it (it was silently ignored).
+    for (bad, flag) in [
+        (
+            UrdfArgs {
+                inducer_area: Some(1e-3),
+                ..Default::default()
+            },
+            "--inducer-area",
+        ),
+        (
+            UrdfArgs {
+                tail_kind: MonopodTail::Aerotail,
+                inducer_span_samples: Some(6),
+                ..Default::default()
+            },
+            "--inducer-span-samples",
+        ),
+        (
+            UrdfArgs {
+                roll_tail_height: Some(0.2),
+                ..Default::default()
+            },
+            "--roll-tail-height",
+        ),
+    ] {
+        let e = run(&bad).unwrap_err().to_string();
+        assert!(e.contains(flag) && e.contains("expected no"), "{e}");
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
