@@ -47,6 +47,13 @@ RAPIER_BASE = {
                "push_every_s": "0.1", "push_impulse_n_s": "0.001"},
 }
 
+TWO_AXIS_BASE = {
+    "tails.t": {"kind": '"mass-drag"', "urdf": f'"{ROOT / "urdf" / "monopod_aerotail_2tails.urdf"}"'},
+    "run": {"duration_s": "0.2", "dt_s": "1e-4"},
+    "two_axis": {"tilt_deg": "30", "azimuth_deg": "45", "dt_s": "1e-3", "solver_iterations": "2",
+                 "friction": "1.0", "fall_tilt_deg": "70"},
+}
+
 STANDALONE_BASE = {
     "tails.t": {"kind": '"mass-drag"', "mass_kg": "0.01", "half_length_m": "0.05",
                 "inducer_area_m2": "5e-4"},
@@ -67,7 +74,8 @@ def toml(tables):
 def scene_cases():
     cases = []
     for label, base, engine in [("planar", PLANAR_BASE, "planar"), ("rapier", RAPIER_BASE, "both"),
-                                ("standalone", STANDALONE_BASE, "both")]:
+                                ("standalone", STANDALONE_BASE, "both"),
+                                ("two-axis", TWO_AXIS_BASE, "both")]:
         for table, keys in base.items():
             for key, good in keys.items():
                 if good.startswith('"'):
@@ -91,6 +99,11 @@ def scene_cases():
         toml(RAPIER_BASE) + "pushes = [{ time_s = nan, impulse_n_s = 1 }]\n",
         toml(RAPIER_BASE) + "pushes = [{ time_s = 0.1, impulse_n_s = 1e300 }]\n",
         toml(RAPIER_BASE) + "pushes = [{ time_s = -1, impulse_n_s = 0.01 }]\n",
+        toml(TWO_AXIS_BASE) + "pushes = [{ time_s = 0.1, impulse_n_s = [nan, 0, 0] }]\n",
+        toml(TWO_AXIS_BASE) + "gust = { start_s = 0, duration_s = 0, peak_m_s = [0, 1, 0] }\n",
+        toml(TWO_AXIS_BASE) + 'compensation = "warp"\n',
+        toml(TWO_AXIS_BASE) + "[rapier]\nbase = \"contact\"\n",
+        toml(TWO_AXIS_BASE).replace("monopod_aerotail_2tails", "monopod_aerotail"),
         "x" * 5_000_000, "[" * 100_000, "a = " + "[" * 100_000,
         toml(PLANAR_BASE).replace("0.5", "1e300"), toml(PLANAR_BASE).replace("1e-4", "1e-12"),
     ]
@@ -156,6 +169,86 @@ def sweep_cases():
     return cases
 
 
+# Forged and foreign sweep directories (issue 22): a sweep runs, then its directory is
+# tampered with, then it is resumed (`sweep`) or merged (`merge`). Each must be refused: an
+# exit 0 here is a wrong table, not a clear error.
+def _rows(d):
+    import json
+    return [json.loads(l) for l in (d / "journal.jsonl").read_text().splitlines() if l]
+
+
+def _write_rows(d, rows):
+    import json
+    (d / "journal.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
+def _tamper(d, name):
+    rows = _rows(d)
+    r0 = dict(rows[0])
+    if name == "foreign tail":
+        rows[0] = {**r0, "tail": "rw"}
+    elif name == "foreign parameter":
+        rows[0] = {**r0, "params": {**r0["params"], "run.correction_deg": 77.0}}
+    elif name == "index past the sweep":
+        rows.append({**r0, "index": 57})
+    elif name == "two rows for one case":
+        rows.append({**r0, "outcome": "fell"})
+    elif name == "made-up parameter keys":
+        rows[0] = {**r0, "params": {**r0["params"], **{f"k{i}": 1.0 for i in range(200)}}}
+    elif name == "huge error on a balanced row":
+        rows[0] = {**r0, "error": "x" * 100_000}
+    elif name == "journal without sweep.json":
+        (d / "sweep.json").unlink()
+        return
+    elif name == "journal symlink":
+        outside = d.parent / "outside.jsonl"
+        outside.write_text("")
+        (d / "journal.jsonl").unlink()
+        (d / "journal.jsonl").symlink_to(outside)
+        return
+    _write_rows(d, rows)
+
+
+FORGERIES = ["foreign tail", "foreign parameter", "index past the sweep",
+             "two rows for one case", "made-up parameter keys", "huge error on a balanced row",
+             "journal without sweep.json", "journal symlink"]
+
+
+def forged_cases():
+    base = toml(PLANAR_BASE).replace("duration_s = 0.5", "duration_s = 0.05")
+    base = base.replace("correction_deg = 30\n", "")
+    scene = base + '[grid]\n"run.correction_deg" = [10, 20, 30]\n'
+    cases = [("sweep forged", f"{mode}: {f}", (scene, f, mode), None)
+             for f in FORGERIES for mode in ("resume", "merge")]
+    cases.append(("sweep forged", "merge over another sweep",
+                  (scene, "other sweep at --out", "merge"), None))
+    return cases
+
+
+def run_forged(d, payload, binary, timeout):
+    scene, forgery, mode = payload
+    f = d / "scene.toml"
+    f.write_text(scene)
+    out = d / "out"
+    setup = subprocess.run([binary, "sweep", str(f), "--jobs", "1", "--out", str(out)],
+                           capture_output=True, timeout=timeout, cwd=d)
+    if setup.returncode != 0:
+        return None, "setup sweep failed: " + setup.stderr.decode(errors="replace")[-200:]
+    merged = d / "merged"
+    if forgery == "other sweep at --out":
+        other = d / "other.toml"
+        other.write_text(scene.replace("[10, 20, 30]", "[40, 50]"))
+        subprocess.run([binary, "sweep", str(other), "--jobs", "1", "--out", str(merged)],
+                       capture_output=True, timeout=timeout, cwd=d)
+    else:
+        _tamper(out, forgery)
+    if mode == "resume":
+        args = ["sweep", str(f), "--jobs", "1", "--out", str(out)]
+    else:
+        args = ["merge", str(out), "--out", str(merged)]
+    return subprocess.run([binary] + args, capture_output=True, timeout=timeout, cwd=d), ""
+
+
 def cli_cases():
     cases = []
     for flag in ["--tail-mass", "--body-mass", "--body-radius", "--leg-length", "--leg-mass",
@@ -194,6 +287,23 @@ def run_one(i, cls, label, payload, engine, binary, timeout):
     d = OUT / f"{i:04d}"
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
+    if cls == "sweep forged":
+        try:
+            p, why = run_forged(d, payload, binary, timeout)
+        except subprocess.TimeoutExpired:
+            return cls, label, "hang", ""
+        if p is None:
+            return cls, label, "setup failed", why
+        err = p.stderr.decode(errors="replace")
+        if p.returncode < 0:
+            return cls, label, f"signal {-p.returncode}", err[-300:]
+        if "panicked" in err:
+            return cls, label, "panic", err[-300:]
+        if p.returncode == 0:
+            return cls, label, "accepted a forged or foreign directory with exit 0", ""
+        if len(err.strip()) < 10:
+            return cls, label, "error without a message", err
+        return cls, label, "refused", err.strip().splitlines()[-1][:200]
     if cls.startswith("sweep"):
         f = d / "scene.toml"
         f.write_text(payload)
@@ -247,7 +357,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--verbose", action="store_true", help="print every refusal's message")
     a = ap.parse_args()
-    cases = scene_cases() + sweep_cases() + urdf_cases() + cli_cases()
+    cases = scene_cases() + sweep_cases() + forged_cases() + urdf_cases() + cli_cases()
     OUT.mkdir(parents=True, exist_ok=True)
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda x: run_one(x[0], *x[1], a.aerotail, a.timeout),
