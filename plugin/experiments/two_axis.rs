@@ -201,7 +201,7 @@ fn sim(o: TwoAxisOptions) -> Result<TwoAxisSim, MonopodError> {
 }
 
 /// One axis of the robot in `xml` (a two-tail URDF) tilted alone by `tilt_deg`, against its
-/// planar twin ([`planar_twin`]).
+/// planar twin ([`TwoAxisSim::planar_twin`]).
 pub fn twin_of(
     spec: &MonopodSpec,
     axis: usize,
