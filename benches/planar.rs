@@ -30,7 +30,8 @@ fn whole_paper(c: &mut Criterion) {
         })
     });
     g.bench_function("both_sets_with_files", |b| {
-        let dir = std::env::temp_dir().join("aerotail-bench-paper");
+        let dir_scratch = tempfile::tempdir().unwrap();
+        let dir = dir_scratch.path().to_path_buf();
         b.iter(|| {
             let (a, r) = rayon::join(
                 || paper::run(ParamSet::Reference).unwrap(),

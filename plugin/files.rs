@@ -11,8 +11,8 @@ fn named(op: &str, path: &Path, e: std::io::Error) -> std::io::Error {
     std::io::Error::new(e.kind(), format!("{op} {}: {e}", path.display()))
 }
 
-/// Writes `bytes` to `path` atomically (see the module docs).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// The temporary file beside `path` that [`write_atomic`] and [`CsvFile`] write first.
+fn temp_beside(path: &Path) -> std::path::PathBuf {
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -21,13 +21,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    dir.join(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// Creates `tmp` exclusively: a file or symlink already there is an error, never followed.
+fn create_new(tmp: &Path) -> std::io::Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(tmp)
+        .map_err(|e| named("creating", tmp, e))
+}
+
+/// Writes `bytes` to `path` atomically (see the module docs).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temp_beside(path);
     let result = (|| {
-        let mut f = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)
-            .map_err(|e| named("creating", &tmp, e))?;
+        let mut f = create_new(&tmp)?;
         f.write_all(bytes).map_err(|e| named("writing", &tmp, e))?;
         f.flush().map_err(|e| named("writing", &tmp, e))?;
         // On disk before it takes the name: a crash after the rename never leaves a torn file.
@@ -39,6 +49,86 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// A CSV file written row by row, as [`CsvTable`] writes one (the same quoting and numbers),
+/// streamed into its temporary file and renamed onto its path by [`CsvFile::finish`]: a
+/// trajectory of 1e7 steps never sits in memory as text (it peaked at 3 GB). Dropped without
+/// `finish` (an error part way), it leaves no file.
+pub struct CsvFile {
+    writer: Option<csv::Writer<std::io::BufWriter<std::fs::File>>>,
+    fields: Option<usize>,
+    tmp: std::path::PathBuf,
+    path: std::path::PathBuf,
+}
+
+impl CsvFile {
+    /// Starts `path` with this header row.
+    pub fn create<S: AsRef<[u8]>>(
+        path: &Path,
+        header: impl IntoIterator<Item = S>,
+    ) -> std::io::Result<Self> {
+        let tmp = temp_beside(path);
+        let file = create_new(&tmp)?;
+        let writer = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(std::io::BufWriter::with_capacity(1 << 16, file));
+        let mut out = Self {
+            writer: Some(writer),
+            fields: None,
+            tmp,
+            path: path.to_path_buf(),
+        };
+        out.push(header)?;
+        Ok(out)
+    }
+
+    /// Appends a row; a row whose field count differs from the header's is refused.
+    pub fn push<S: AsRef<[u8]>>(
+        &mut self,
+        row: impl IntoIterator<Item = S>,
+    ) -> std::io::Result<()> {
+        let row = fields(row, self.fields)?;
+        self.fields = Some(row.len());
+        let tmp = &self.tmp;
+        let w = self
+            .writer
+            .as_mut()
+            .ok_or_else(|| std::io::Error::other("CSV file already finished"))?;
+        w.write_record(row).map_err(|e| match e.into_kind() {
+            csv::ErrorKind::Io(e) => named("writing", tmp, e),
+            other => std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!("CSV row: {other:?}"),
+            ),
+        })
+    }
+
+    /// Flushes, syncs and renames the file onto its path.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        let w = self
+            .writer
+            .take()
+            .ok_or_else(|| std::io::Error::other("CSV file already finished"))?;
+        let file = w
+            .into_inner()
+            .map_err(|e| named("writing", &self.tmp, std::io::Error::other(e.to_string())))?
+            .into_inner()
+            .map_err(|e| named("writing", &self.tmp, e.into_error()))?;
+        file.sync_all()
+            .map_err(|e| named("syncing", &self.tmp, e))?;
+        drop(file);
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| named("renaming onto", &self.path, e))
+    }
+}
+
+impl Drop for CsvFile {
+    fn drop(&mut self) {
+        // Unfinished (or its rename failed): the temporary file goes.
+        if self.writer.take().is_some() || self.tmp.exists() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// `name` with every character outside `[A-Za-z0-9]` and `keep` replaced by `_`: a file name
@@ -67,6 +157,23 @@ pub fn file_safe(name: &str, keep: &[char]) -> String {
 /// ```
 pub struct CsvTable {
     writer: csv::Writer<Vec<u8>>,
+    fields: usize,
+}
+
+/// A row's fields, refused before a byte is written when their count is not the header's (the
+/// `csv` writer finds out only after writing the fields it was given).
+fn fields<S: AsRef<[u8]>>(
+    row: impl IntoIterator<Item = S>,
+    expected: Option<usize>,
+) -> std::io::Result<Vec<S>> {
+    let row: Vec<S> = row.into_iter().collect();
+    match expected {
+        Some(n) if row.len() != n => Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("CSV row of {} fields, the header has {n}", row.len()),
+        )),
+        _ => Ok(row),
+    }
 }
 
 impl CsvTable {
@@ -76,8 +183,10 @@ impl CsvTable {
             .terminator(csv::Terminator::Any(b'\n'))
             .from_writer(Vec::new());
         // Writing into memory cannot fail; a header is a row like any other.
+        let header: Vec<S> = header.into_iter().collect();
+        let fields = header.len();
         let _ = writer.write_record(header);
-        Self { writer }
+        Self { writer, fields }
     }
 
     /// Appends a row. A row whose field count differs from the header's is refused
@@ -86,6 +195,7 @@ impl CsvTable {
         &mut self,
         row: impl IntoIterator<Item = S>,
     ) -> std::io::Result<()> {
+        let row = fields(row, Some(self.fields))?;
         self.writer
             .write_record(row)
             .map_err(|e| match e.into_kind() {
@@ -180,4 +290,62 @@ pub fn shown(value: String) -> String {
 /// An optional number as a CSV field: empty for `None`.
 pub fn optional(x: Option<f64>) -> String {
     x.map(number).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("aerotail-files-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// A streamed CSV file holds the bytes the in-memory table would, appears only when
+    /// finished, and leaves nothing when dropped part way; a file planted at its temporary
+    /// name is an error, not followed.
+    #[test]
+    fn a_streamed_csv_is_the_table_and_appears_only_when_finished() {
+        let d = dir("csv");
+        let path = d.join("t.csv");
+        let rows = [["a, \"b\"", "0.5"], ["c", "1e-300"]];
+        let mut table = CsvTable::new(["name", "x"]);
+        let mut file = CsvFile::create(&path, ["name", "x"]).unwrap();
+        for r in rows {
+            table.push(r).unwrap();
+            file.push(r).unwrap();
+        }
+        assert!(!path.exists());
+        assert!(file.push(["ragged"]).is_err());
+        file.finish().unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), table.into_bytes());
+        let unfinished = CsvFile::create(&d.join("u.csv"), ["x"]).unwrap();
+        drop(unfinished);
+        assert_eq!(
+            std::fs::read_dir(&d).unwrap().count(),
+            1,
+            "only t.csv is left"
+        );
+        std::fs::write(temp_beside(&d.join("p.csv")), "planted").unwrap();
+        assert!(CsvFile::create(&d.join("p.csv"), ["x"]).is_err());
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    /// `read_bounded` refuses a file over its limit after reading one byte past it, and
+    /// `create_dir` refuses a file where the directory should be.
+    #[test]
+    fn reads_are_bounded_and_a_file_is_not_a_directory() {
+        let d = dir("bounded");
+        let f = d.join("f");
+        std::fs::write(&f, [0u8; 10]).unwrap();
+        assert_eq!(read_bounded(&f, 10).unwrap().len(), 10);
+        let e = read_bounded(&f, 9).unwrap_err().to_string();
+        assert!(e.contains("larger than 9 bytes"), "{e}");
+        let e = create_dir(&f).unwrap_err().to_string();
+        assert!(e.contains("is a file"), "{e}");
+        create_dir(&d.join("a/b")).unwrap();
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 }

@@ -1,17 +1,17 @@
 //! The command line: files written, schema kept, bad input reported on one line without a panic.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 fn aerotail() -> Command {
     Command::new(env!("CARGO_BIN_EXE_aerotail"))
 }
 
-fn temp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("aerotail-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+mod common;
+use common::Scratch;
+
+fn temp(name: &str) -> Scratch {
+    common::scratch("aerotail-cli", name)
 }
 
 /// Runs the command, asserts that it succeeded (its stderr in the message, labelled `what`)

@@ -13,11 +13,11 @@ const FILES: [&str; 5] = [
     "sweep.json",
 ];
 
-fn temp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aerotail-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+mod common;
+use common::Scratch;
+
+fn temp(name: &str) -> Scratch {
+    common::scratch("aerotail-sweep", name)
 }
 
 /// A 3 × 4 grid over the tail and the tilt, two tails, with a 3D robot generated from the
@@ -290,6 +290,15 @@ fn forged_or_foreign_journal_rows_are_refused() {
     let e = resume(&d).unwrap_err().to_string();
     assert!(e.contains("symbolic link"), "{e}");
     assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep\n");
+    // Merge does not read through one either (it read the link's target as the journal).
+    let d = root.join("link-merge");
+    copy_sweep(&whole, &d);
+    std::fs::remove_file(d.join("journal.jsonl")).unwrap();
+    std::os::unix::fs::symlink(whole.join("journal.jsonl"), d.join("journal.jsonl")).unwrap();
+    let e = sweep::merge(std::slice::from_ref(&d), &root.join("link-merged"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("symbolic link"), "{e}");
     // Merge into another sweep's directory is refused, and leaves it as it was.
     let other_scene = grid_scene(&root.join("other").tap_mkdir(), "0.09, ");
     let other = root.join("other-sweep");
@@ -393,6 +402,17 @@ fn grids_that_cannot_run_are_refused_before_they_start() {
         assert!(e.contains(expect), "{grid}: {e}");
         assert!(!root.join(format!("out{i}/journal.jsonl")).exists());
     }
+    // rw_mass_pct sets every rw tail's mass: a grid on it would be silently overridden.
+    let rw = "[tails.rw]\nkind = \"rw\"\nmass_kg = 0.01\n[run]\ncorrection_deg = 30\n\
+              duration_s = 0.5\ndt_s = 1e-3\n[sweep]\nparameter = \"rw_mass_pct\"\n\
+              values = [10, 50]\n[grid]\n\"tails.rw.mass_kg\" = [0.01, 0.02]\n";
+    let e = aerotail::scene::parse_grid(std::path::Path::new("rw.toml"), rw)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("grid.\"tails.rw.mass_kg\"") && e.contains("rw_mass_pct"),
+        "{e}"
+    );
     let deep = vec!["a"; 100_000].join(".");
     let f = root.join("deep.toml");
     std::fs::write(&f, format!("{base}[grid]\n\"{deep}\" = [1]\n")).unwrap();

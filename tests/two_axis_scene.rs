@@ -110,7 +110,8 @@ fn on_an_axis_the_case_is_its_planar_twin() {
 /// row's 3D energy is that run's, both motors'.
 #[test]
 fn sweep_takes_a_two_axis_grid() {
-    let dir = std::env::temp_dir().join(format!("aerotail-two-axis-sweep-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().to_path_buf();
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     let text = scene_text("tilt_deg = 20", "")

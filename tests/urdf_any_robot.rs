@@ -6,7 +6,6 @@ use aerotail::rapier::inertia::isometry_of;
 use aerotail::rapier::BodyMassProperties;
 use aerotail::urdf::{load_file, load_str, BaseMode, LoadOptions, LoadedRobot, UrdfError};
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use std::path::PathBuf;
 
 fn load(xml: &str, options: LoadOptions) -> LoadedRobot {
     load_str(xml, "robot.urdf", &options).unwrap_or_else(|e| panic!("{e}"))
@@ -260,8 +259,8 @@ fn cube_stl(half: f32) -> Vec<u8> {
 /// with a warning.
 #[test]
 fn meshes_load_by_package_and_relative_paths() {
-    let root: PathBuf =
-        std::env::temp_dir().join(format!("aerotail-meshes-{}", std::process::id()));
+    let root_scratch = tempfile::tempdir().unwrap();
+    let root = root_scratch.path().to_path_buf();
     let pkg = root.join("my_robot");
     std::fs::create_dir_all(pkg.join("urdf")).unwrap();
     std::fs::create_dir_all(pkg.join("meshes")).unwrap();
@@ -352,7 +351,8 @@ fn a_massless_root_loads_on_a_fixed_base_only() {
 /// too, whatever the working directory.
 #[test]
 fn runners_resolve_meshes_from_the_urdf_folder() {
-    let dir = std::env::temp_dir().join(format!("aerotail-meshdir-{}", std::process::id()));
+    let dir_scratch = tempfile::tempdir().unwrap();
+    let dir = dir_scratch.path().to_path_buf();
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("meshes")).unwrap();
     std::fs::write(dir.join("meshes/cube.stl"), cube_stl(0.005)).unwrap();
@@ -394,7 +394,8 @@ fn runners_resolve_meshes_from_the_urdf_folder() {
 /// after a bounded read.
 #[test]
 fn unreadable_meshes_say_why() {
-    let root = std::env::temp_dir().join(format!("aerotail-badmesh-{}", std::process::id()));
+    let root_scratch = tempfile::tempdir().unwrap();
+    let root = root_scratch.path().to_path_buf();
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(root.join("a_dir.stl")).unwrap();
     let tet = |extra: &str, faces: &str| {

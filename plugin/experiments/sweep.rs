@@ -851,6 +851,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
             manifest = Some((m.clone(), d));
         }
         let journal = d.join("journal.jsonl");
+        refuse_symlink(&journal)?;
         // Each journal checked as resume checks it; then across the directories.
         for r in checked_rows(&journal, read_journal(&journal, &m)?, &m)?.into_values() {
             match rows.get(&r.index) {

@@ -3,7 +3,7 @@
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::Comparison;
-use crate::files::{number, CsvTable};
+use crate::files::number;
 use crate::planar::Sample;
 use crate::rapier::monopod::MonopodRun;
 use serde::Serialize;
@@ -22,7 +22,11 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 
 /// Writes a 3D run: the trajectory columns, then the foot's.
 pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError> {
-    let mut table = CsvTable::new(super::csv::trajectory_header().chain(FOOT_COLUMNS.split(',')));
+    let mut table = crate::files::CsvFile::create(
+        path,
+        super::csv::trajectory_header().chain(FOOT_COLUMNS.split(',')),
+    )
+    .map_err(io(path))?;
     for (s, ft) in run.samples.iter().zip(&run.foot) {
         let foot = [
             ft.normal_force_n,
@@ -37,7 +41,7 @@ pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError
             .push(super::csv::row(s).into_iter().chain(foot.map(number)))
             .map_err(io(path))?;
     }
-    table.write(path).map_err(io(path))
+    table.finish().map_err(io(path))
 }
 
 /// `compare.json`.

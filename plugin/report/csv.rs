@@ -44,7 +44,8 @@ pub fn write_labelled_trajectories_csv(
 ) -> std::io::Result<()> {
     let labelled = !(runs.len() == 1 && runs[0].0.is_empty());
     let label_column = labelled.then_some("tail");
-    let mut table = CsvTable::new(label_column.into_iter().chain(trajectory_header()));
+    let mut table =
+        crate::files::CsvFile::create(path, label_column.into_iter().chain(trajectory_header()))?;
     let stride = stride.max(1);
     for (label, samples) in runs {
         for (i, s) in samples.iter().enumerate() {
@@ -54,7 +55,7 @@ pub fn write_labelled_trajectories_csv(
             }
         }
     }
-    table.write(path)
+    table.finish()
 }
 
 /// Writes a table: a header and rows of numbers (`None` is written empty).

@@ -103,7 +103,8 @@ pub fn write_two_axis_csv(
     azimuth_deg: f64,
     tilt_deg: f64,
 ) -> Result<(), ReportError> {
-    let mut t = CsvTable::new(TWO_AXIS_TRAJECTORY_COLUMNS);
+    let mut t =
+        crate::files::CsvFile::create(file, TWO_AXIS_TRAJECTORY_COLUMNS).map_err(io(file))?;
     for x in &run.samples {
         let mut f: Vec<String> = vec![number(x.t), number(x.tilt_deg)];
         f.extend(pair(x.error_deg));
@@ -127,7 +128,7 @@ pub fn write_two_axis_csv(
         f.push(number(tilt_deg));
         t.push(&f).map_err(io(file))?;
     }
-    t.write(file).map_err(io(file))
+    t.finish().map_err(io(file))
 }
 
 /// Writes the two-axis study into `dir`.

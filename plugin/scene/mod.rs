@@ -259,6 +259,25 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
                 ),
             ));
         }
+        // `rw_mass_pct` sets every rw tail's mass: a grid on that mass would be overridden.
+        if swept == Some(SweepParameter::RwMassPct) {
+            let parts: Vec<&str> = key.split('.').collect();
+            if let ["tails", tail, "mass_kg" | "mass_ratio_to_body"] = parts.as_slice() {
+                if base
+                    .content
+                    .tails
+                    .get(*tail)
+                    .is_some_and(|t| t.kind == TailKind::Rw)
+                {
+                    return Err(c.invalid(
+                        &at,
+                        key,
+                        "a key the [sweep] does not set (`sweep.parameter = \"rw_mass_pct\"` \
+                         sets every rw tail's mass in every case)",
+                    ));
+                }
+            }
+        }
         points = points.saturating_mul(values.len());
     }
     if points > MAX_GRID_POINTS {
@@ -446,8 +465,8 @@ impl Checker<'_> {
         let max = crate::blowup::MAX_RECORDED_STEPS as f64;
         if duration_s / dt > max {
             let expected = format!(
-                "at most {max:.0e} recorded steps: run.duration_s / {key} = {:.3e} (about 100 \
-                 bytes each)",
+                "at most {max:.0e} recorded steps: run.duration_s / {key} = {:.3e} (each step \
+                 is 80 bytes in memory and about 220 bytes of planar.csv, 360 of rapier.csv)",
                 duration_s / dt
             );
             return Err(self.invalid(key, dt, &expected));
