@@ -296,11 +296,11 @@ pub fn optional(x: Option<f64>) -> String {
 mod tests {
     use super::*;
 
-    fn dir(name: &str) -> std::path::PathBuf {
-        let d = std::env::temp_dir().join(format!("aerotail-files-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&d);
-        std::fs::create_dir_all(&d).unwrap();
-        d
+    fn dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("aerotail-files-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     /// A streamed CSV file holds the bytes the in-memory table would, appears only when
@@ -308,7 +308,8 @@ mod tests {
     /// name is an error, not followed.
     #[test]
     fn a_streamed_csv_is_the_table_and_appears_only_when_finished() {
-        let d = dir("csv");
+        let scratch = dir("csv");
+        let d = scratch.path();
         let path = d.join("t.csv");
         let rows = [["a, \"b\"", "0.5"], ["c", "1e-300"]];
         let mut table = CsvTable::new(["name", "x"]);
@@ -324,20 +325,20 @@ mod tests {
         let unfinished = CsvFile::create(&d.join("u.csv"), ["x"]).unwrap();
         drop(unfinished);
         assert_eq!(
-            std::fs::read_dir(&d).unwrap().count(),
+            std::fs::read_dir(d).unwrap().count(),
             1,
             "only t.csv is left"
         );
         std::fs::write(temp_beside(&d.join("p.csv")), "planted").unwrap();
         assert!(CsvFile::create(&d.join("p.csv"), ["x"]).is_err());
-        std::fs::remove_dir_all(&d).unwrap();
     }
 
     /// `read_bounded` refuses a file over its limit after reading one byte past it, and
     /// `create_dir` refuses a file where the directory should be.
     #[test]
     fn reads_are_bounded_and_a_file_is_not_a_directory() {
-        let d = dir("bounded");
+        let scratch = dir("bounded");
+        let d = scratch.path();
         let f = d.join("f");
         std::fs::write(&f, [0u8; 10]).unwrap();
         assert_eq!(read_bounded(&f, 10).unwrap().len(), 10);
@@ -346,6 +347,5 @@ mod tests {
         let e = create_dir(&f).unwrap_err().to_string();
         assert!(e.contains("is a file"), "{e}");
         create_dir(&d.join("a/b")).unwrap();
-        std::fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -445,7 +445,10 @@ impl PlanarModel {
             format!(
                 "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
                  torque = {})",
-                bad.theta1, bad.omega1, bad.tail_speed, bad.tau_motor
+                crate::files::short(bad.theta1),
+                crate::files::short(bad.omega1),
+                crate::files::short(bad.tail_speed),
+                crate::files::short(bad.tau_motor)
             )
         };
         let peak_tail_speed = out.iter().fold(0.0f64, |m, s| m.max(s.tail_speed.abs()));

@@ -457,14 +457,18 @@ impl MonopodSim {
         let what = if finite {
             format!(
                 "the mechanical energy rose {gain:.4e} J above its start, while the motor and the \
-                 pushes supplied {supplied:.4e} J (theta1 rate {:.1} rad/s, tail speed {:.1} rad/s)",
-                s.omega1, s.tail_speed
+                 pushes supplied {supplied:.4e} J (theta1 rate {} rad/s, tail speed {} rad/s)",
+                crate::files::short((s.omega1 * 10.0).round() / 10.0),
+                crate::files::short((s.tail_speed * 10.0).round() / 10.0)
             )
         } else {
             format!(
                 "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
                  torque = {})",
-                s.theta1, s.omega1, s.tail_speed, s.tau_motor
+                crate::files::short(s.theta1),
+                crate::files::short(s.omega1),
+                crate::files::short(s.tail_speed),
+                crate::files::short(s.tau_motor)
             )
         };
         Some(BlowUp {

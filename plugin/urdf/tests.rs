@@ -365,8 +365,8 @@ fn contact_mode_stands_on_its_foot() {
 #[cfg(feature = "cli")]
 #[test]
 fn cli_run_writes_the_variant() {
-    let dir = std::env::temp_dir().join(format!("aerotail-urdf-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path().to_path_buf();
     let out = dir.join("v.urdf");
     let args = UrdfArgs {
         tail_kind: MonopodTail::Aerotail,
