@@ -1,8 +1,13 @@
 //! Loading a URDF into rapier as the link count grows: a chain of fixed links (fused into one
 //! body) and a chain of hinges, each link with an inertial and a box collider. Linear in the
-//! link count (the bar: 20,000 fixed links under 1 s).
+//! link count (the bar: 20,000 fixed links under 1 s). And the planar model derived from the
+//! AeroTail monopod with a chain of fixed links on its body (`planar_from_urdf`, which `run`
+//! does for every URDF scene): linear through one kinematic tree (1,000 links took 2.85 s
+//! when each link searched the joints).
 
-use aerotail::urdf::{load_str, BaseMode, LoadOptions};
+use aerotail::urdf::{
+    load_str, planar_from_urdf, BaseMode, LoadOptions, MonopodSpec, MonopodTail, UrdfDocument,
+};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -46,5 +51,32 @@ fn urdf_load(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, urdf_load);
+fn planar_derivation(c: &mut Criterion) {
+    let mut g = c.benchmark_group("planar_from_urdf");
+    g.sample_size(10);
+    let monopod = MonopodSpec::reference(MonopodTail::Aerotail)
+        .to_urdf_string()
+        .unwrap();
+    for n in [1_000, 20_000] {
+        let mut extra = String::new();
+        let mut parent = "body".to_string();
+        for i in 0..n {
+            let _ = write!(
+                extra,
+                r#"<link name="x{i}"><inertial><mass value="1e-9"/><inertia ixx="1e-15" ixy="0" ixz="0" iyy="1e-15" iyz="0" izz="1e-15"/></inertial></link><joint name="xj{i}" type="fixed"><parent link="{parent}"/><child link="x{i}"/></joint>"#
+            );
+            parent = format!("x{i}");
+        }
+        let xml = monopod.replace("</robot>", &format!("{extra}</robot>"));
+        g.bench_with_input(BenchmarkId::new("fixed_links", n), &xml, |b, xml| {
+            b.iter(|| {
+                let doc = UrdfDocument::parse(xml, "chain.urdf").unwrap();
+                black_box(planar_from_urdf(&doc, Default::default()).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, urdf_load, planar_derivation);
 criterion_main!(benches);

@@ -495,3 +495,29 @@ fn numbers_beyond_single_precision_are_refused() {
         assert!(m.contains("single precision"), "{m}");
     }
 }
+
+/// On a file of one long line (a minified URDF), an error's column is still exact, counted in
+/// characters (`é` is one), and found without rescanning the line for every element.
+#[test]
+fn columns_are_exact_on_one_long_line() {
+    let mut xml = String::from(r#"<robot name="r"><link name="é">"#);
+    xml += INERTIAL;
+    xml += "</link>";
+    for i in 0..3000 {
+        xml += &format!(
+            r#"<link name="l{i}">{INERTIAL}</link><joint name="j{i}" type="fixed"><parent link="é"/><child link="l{i}"/></joint>"#
+        );
+    }
+    let bad = r#"<link name="bad"><inertial><mass value="-1"/>"#;
+    let at = xml.len() + r#"<link name="bad"><inertial><mass "#.len();
+    xml += bad;
+    xml += r#"<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><joint name="jb" type="fixed"><parent link="é"/><child link="bad"/></joint></robot>"#;
+    let m = UrdfDocument::parse(&xml, "one.urdf")
+        .unwrap_err()
+        .to_string();
+    let column = xml[..at].chars().count() + 1;
+    assert!(
+        m.starts_with(&format!("one.urdf:1:{column}:")),
+        "{m} (expected column {column})"
+    );
+}

@@ -159,11 +159,13 @@ pub fn spawn_urdf(
         });
     }
     let mut out = SpawnedUrdf::default();
-    // Each link's rigid body: the nearest ancestor-or-self not welded to its parent.
+    // Each link's rigid body: the nearest ancestor-or-self not welded to its parent. One tree,
+    // computed once: the lookups below are constant time.
+    let kinematic = doc.tree();
     let body_of = |name: &str| -> String {
         let mut cur = name;
         for _ in 0..=doc.links.len() {
-            match doc.parent_joint(cur) {
+            match kinematic.parent_joint(cur) {
                 Some(j) if j.kind == JointKind::Fixed => cur = &j.parent,
                 _ => break,
             }
@@ -171,7 +173,7 @@ pub fn spawn_urdf(
         cur.to_owned()
     };
     let in_body = |name: &str| -> Isometry3<f64> {
-        doc.link_pose_in_root(&body_of(name)).inverse() * doc.link_pose_in_root(name)
+        kinematic.pose_in_root(&body_of(name)).inverse() * kinematic.pose_in_root(name)
     };
     // Summed in f64 and diagonalised in f64 (rapier's own `with_inertia_matrix` permutes
     // gram-scale principal axes: see `crate::rapier::inertia`). The spawner makes no colliders,
@@ -188,7 +190,7 @@ pub fn spawn_urdf(
         }
     }
     for link in doc.links.iter().filter(|l| body_of(&l.name) == l.name) {
-        let pose = options.root * transform_of(&doc.link_pose_in_root(&link.name));
+        let pose = options.root * transform_of(&kinematic.pose_in_root(&link.name));
         let mut e = commands.spawn((
             Name::new(link.name.clone()),
             RigidBody::Dynamic,

@@ -240,19 +240,48 @@ pub(super) struct Ctx<'a, 'i> {
     pub file: &'a str,
     /// Byte offsets where lines start (0 first).
     pub line_starts: Vec<usize>,
+    /// `(byte offset, its column)` about every [`COLUMN_CHECKPOINT_BYTES`]: a column is counted
+    /// from the nearest one before it on its line, not from the line's start (a URDF on one
+    /// line of 6 MB took 7.6 s to locate its 20,000 links).
+    pub checkpoints: Vec<(usize, usize)>,
+}
+
+/// Bytes between two column checkpoints.
+const COLUMN_CHECKPOINT_BYTES: usize = 1024;
+
+/// The column checkpoints of `text` (see [`Ctx::checkpoints`]), in one pass.
+fn column_checkpoints(text: &str) -> Vec<(usize, usize)> {
+    let mut out = vec![(0, 1)];
+    let mut next = COLUMN_CHECKPOINT_BYTES;
+    let mut column = 1;
+    for (i, c) in text.char_indices() {
+        if i >= next {
+            out.push((i, column));
+            next = i + COLUMN_CHECKPOINT_BYTES;
+        }
+        column = if c == '\n' { 1 } else { column + 1 };
+    }
+    out
 }
 
 impl Ctx<'_, '_> {
     /// Line and column (1-based, in characters) of a byte offset: a binary search in the line
-    /// starts, so that locating every element of a large file stays O(n log n) (roxmltree's
-    /// own `text_pos_at` scans from the start of the file each time).
+    /// starts and the column checkpoints, so that locating every element of a large file stays
+    /// O(n log n), even on one line (roxmltree's own `text_pos_at` scans from the start of the
+    /// file each time).
     pub fn at(&self, pos: usize) -> Location {
         let text = self.doc.input_text();
         let line = self.line_starts.partition_point(|&s| s <= pos).max(1);
         let start = self.line_starts[line - 1];
+        let pos = pos.min(text.len());
+        let k = self.checkpoints.partition_point(|&(o, _)| o <= pos).max(1);
+        let (from, base) = match self.checkpoints[k - 1] {
+            (o, c) if o >= start => (o, c),
+            _ => (start, 1),
+        };
         let column = text
-            .get(start..pos.min(text.len()))
-            .map_or(1, |t| t.chars().count() + 1);
+            .get(from..pos)
+            .map_or(base, |t| base + t.chars().count());
         Location {
             file: self.file.to_string(),
             line: line as u32,
@@ -664,6 +693,7 @@ impl UrdfDocument {
             doc: &doc,
             file,
             line_starts,
+            checkpoints: column_checkpoints(doc.input_text()),
         };
         let root = doc.root_element();
         if root.tag_name().name() != "robot" || root.tag_name().namespace().is_some() {
@@ -884,6 +914,46 @@ impl UrdfDocument {
             .find(|l| !children.contains(l.name.as_str()))
     }
 
+    /// The document's tree, computed once in time linear in the links: each link's parent
+    /// joint, children and pose in the root. Use it wherever many links are looked up (the
+    /// per-link [`Self::parent_joint`] and [`Self::link_pose_in_root`] search the joints: a
+    /// loop over them is quadratic, 2.85 s for 1,000 fixed links).
+    pub fn tree(&self) -> KinematicTree<'_> {
+        let mut parent: HashMap<&str, &JointDesc> = HashMap::with_capacity(self.joints.len());
+        let mut children: HashMap<&str, Vec<&JointDesc>> = HashMap::new();
+        for j in &self.joints {
+            parent.insert(j.child.as_str(), j);
+            children.entry(j.parent.as_str()).or_default().push(j);
+        }
+        let mut pose: HashMap<&str, Isometry3<f64>> = HashMap::with_capacity(self.links.len());
+        let mut stack: Vec<&str> = self
+            .links
+            .iter()
+            .map(|l| l.name.as_str())
+            .filter(|l| !parent.contains_key(l))
+            .collect();
+        for &r in &stack {
+            pose.insert(r, Isometry3::identity());
+        }
+        while let Some(link) = stack.pop() {
+            let at = pose[link];
+            for j in children.get(link).into_iter().flatten() {
+                // A checked document is a tree: every child is reached once.
+                if pose
+                    .insert(j.child.as_str(), at * j.origin.isometry())
+                    .is_none()
+                {
+                    stack.push(j.child.as_str());
+                }
+            }
+        }
+        KinematicTree {
+            parent,
+            children,
+            pose,
+        }
+    }
+
     /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement.
     pub fn link_pose_in_root(&self, link: &str) -> Isometry3<f64> {
         let mut pose = Isometry3::identity();
@@ -913,4 +983,44 @@ const SINGLE: &str = "numbers finite in single precision (|x| <= 3.4e38: rapier 
 /// Finite as an `f32`.
 fn single(x: f64) -> bool {
     x.is_finite() && x.abs() <= f32::MAX as f64
+}
+
+/// A document's tree ([`UrdfDocument::tree`]): lookups by link name in constant time.
+#[derive(Clone, Debug)]
+pub struct KinematicTree<'a> {
+    parent: HashMap<&'a str, &'a JointDesc>,
+    children: HashMap<&'a str, Vec<&'a JointDesc>>,
+    pose: HashMap<&'a str, Isometry3<f64>>,
+}
+
+impl<'a> KinematicTree<'a> {
+    /// The joint whose child is `link` (`None` for the root).
+    pub fn parent_joint(&self, link: &str) -> Option<&'a JointDesc> {
+        self.parent.get(link).copied()
+    }
+
+    /// The joints whose parent is `link`.
+    pub fn child_joints(&self, link: &str) -> &[&'a JointDesc] {
+        self.children.get(link).map_or(&[], Vec::as_slice)
+    }
+
+    /// `link`'s frame in the root's, all joints at zero (identity for a link not in the tree).
+    pub fn pose_in_root(&self, link: &str) -> Isometry3<f64> {
+        self.pose
+            .get(link)
+            .copied()
+            .unwrap_or_else(Isometry3::identity)
+    }
+
+    /// `link` and every link below it.
+    pub fn subtree(&self, link: &'a str) -> std::collections::HashSet<&'a str> {
+        let mut out = std::collections::HashSet::new();
+        let mut stack = vec![link];
+        while let Some(l) = stack.pop() {
+            if out.insert(l) {
+                stack.extend(self.child_joints(l).iter().map(|j| j.child.as_str()));
+            }
+        }
+        out
+    }
 }

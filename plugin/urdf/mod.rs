@@ -86,7 +86,8 @@ mod planar;
 #[cfg(feature = "cli")]
 pub use cli::{run, UrdfArgs};
 pub use document::{
-    CollisionDesc, Geometry, Inertial, JointDesc, JointKind, LinkDesc, Origin, UrdfDocument,
+    CollisionDesc, Geometry, Inertial, JointDesc, JointKind, KinematicTree, LinkDesc, Origin,
+    UrdfDocument,
 };
 pub use error::{Location, UrdfError};
 pub use extension::{InducerDesc, INDUCER_NAMESPACE};

@@ -87,7 +87,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
             ))
         }
     };
-    let joint_frame = doc.link_pose_in_root(&tail.parent) * tail.origin.isometry();
+    let joint_frame = doc.tree().pose_in_root(&tail.parent) * tail.origin.isometry();
     let axis = joint_frame.rotation * vector(tail.axis);
     if (axis.y.abs() - 1.0).abs() > TOL {
         return Err(not_planar(
@@ -105,24 +105,15 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
     }
     let l1 = 0.5 * height;
 
-    // Which links are beyond the tail hinge?
-    let in_tail = |link: &str| {
-        let mut cur = link;
-        loop {
-            if cur == tail.child {
-                return true;
-            }
-            match doc.parent_joint(cur) {
-                Some(j) => cur = &j.parent,
-                None => return false,
-            }
-        }
-    };
+    // Which links are beyond the tail hinge? (One tree, computed once: linear in the links.)
+    let tree = doc.tree();
+    let beyond = tree.subtree(tail.child.as_str());
+    let in_tail = |link: &str| beyond.contains(link);
     let mut body = vec![];
     let mut tail_masses = vec![];
     for l in &doc.links {
         let Some(inertial) = l.inertial else { continue };
-        let pose = doc.link_pose_in_root(&l.name);
+        let pose = tree.pose_in_root(&l.name);
         let r = pose.rotation.to_rotation_matrix();
         let mass = Mass {
             m: inertial.mass_kg,
@@ -204,7 +195,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
         if !in_tail(&d.link) {
             return Err(not_planar(doc, format!("inducer `{}` is on link `{}`, not on the tail: the planar model has no drag on the body", d.name, d.link)));
         }
-        let frame = doc.link_pose_in_root(&d.link) * d.origin.isometry();
+        let frame = tree.pose_in_root(&d.link) * d.origin.isometry();
         let r = frame.translation.vector - axle;
         let r = Vector3::new(r.x, 0.0, r.z);
         let lever = r.norm();

@@ -666,3 +666,40 @@ fn roll_tail_inducers_face_their_travel() {
         );
     }
 }
+
+/// The kinematic tree computed once gives every link the pose the per-link walk gives, and the
+/// parents, children and subtrees of the file: on the two-tail robot (a mast, two tails).
+#[test]
+fn the_tree_agrees_with_the_per_link_walk() {
+    let xml = MonopodSpec {
+        tails: 2,
+        ..MonopodSpec::reference(MonopodTail::Aerotail)
+    }
+    .to_urdf_string()
+    .unwrap();
+    let doc = UrdfDocument::parse(&xml, "two.urdf").unwrap();
+    let tree = doc.tree();
+    for l in &doc.links {
+        let (a, b) = (tree.pose_in_root(&l.name), doc.link_pose_in_root(&l.name));
+        assert!(
+            (a.translation.vector - b.translation.vector).norm() < 1e-12,
+            "{}",
+            l.name
+        );
+        assert!(a.rotation.angle_to(&b.rotation) < 1e-12, "{}", l.name);
+        assert_eq!(
+            tree.parent_joint(&l.name).map(|j| &j.name),
+            doc.parent_joint(&l.name).map(|j| &j.name)
+        );
+    }
+    let tail = doc
+        .joints
+        .iter()
+        .find(|j| j.name == "roll_tail_joint")
+        .unwrap();
+    let below = tree.subtree(tail.child.as_str());
+    assert!(below.contains(tail.child.as_str()));
+    assert!(!below.contains(tail.parent.as_str()));
+    let root = doc.root_link().unwrap();
+    assert_eq!(tree.subtree(root.name.as_str()).len(), doc.links.len());
+}
