@@ -345,6 +345,37 @@ fn a_changed_urdf_is_another_sweep() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("holds a sweep of"), "{e}");
+    // A mesh the URDF names is an input too: the same files resume, a changed mesh is another
+    // sweep's.
+    let tet = |s: f32| {
+        let v = [[0.0, 0.0, 0.0], [s, 0.0, 0.0], [0.0, s, 0.0], [0.0, 0.0, s]];
+        let mut t = String::from("solid t\n");
+        for f in [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]] {
+            t += "facet normal 0 0 0\nouter loop\n";
+            for k in f {
+                t += &format!("vertex {} {} {}\n", v[k][0], v[k][1], v[k][2]);
+            }
+            t += "endloop\nendfacet\n";
+        }
+        t + "endsolid t\n"
+    };
+    std::fs::write(root.join("m.stl"), tet(0.01)).unwrap();
+    let with_mesh = original.replacen(
+        "<link name=\"body\">",
+        "<link name=\"body\"><collision><geometry><mesh filename=\"m.stl\"/></geometry></collision>",
+        1,
+    );
+    assert_ne!(with_mesh, original);
+    std::fs::write(&urdf, &with_mesh).unwrap();
+    let out = root.join("out-mesh");
+    sweep::run(&scene, &out, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
+    let again = sweep::run(&scene, &out, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
+    assert_eq!(again.resumed, 2);
+    std::fs::write(root.join("m.stl"), tet(0.02)).unwrap();
+    let e = sweep::run(&scene, &out, &opts(1, (0, 1)), &|_, _, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("holds a sweep of"), "{e}");
 }
 
 /// `--jobs` far beyond the cases is capped at the cases: it neither fails to start the threads

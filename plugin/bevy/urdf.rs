@@ -162,16 +162,30 @@ pub fn spawn_urdf(
     // Each link's rigid body: the nearest ancestor-or-self not welded to its parent. One tree,
     // computed once: the lookups below are constant time.
     let kinematic = doc.tree();
-    let body_of = |name: &str| -> String {
-        let mut cur = name;
-        for _ in 0..=doc.links.len() {
-            match kinematic.parent_joint(cur) {
-                Some(j) if j.kind == JointKind::Fixed => cur = &j.parent,
-                _ => break,
+    // Each walk up the welds stops at a link already placed: linear in the links in all.
+    let mut welded_to: HashMap<&str, &str> = HashMap::with_capacity(doc.links.len());
+    for link in &doc.links {
+        let mut path = vec![];
+        let mut cur = link.name.as_str();
+        let body = loop {
+            if let Some(&b) = welded_to.get(cur) {
+                break b;
             }
+            match kinematic.parent_joint(cur) {
+                Some(j) if j.kind == JointKind::Fixed && path.len() <= doc.links.len() => {
+                    path.push(cur);
+                    cur = &j.parent;
+                }
+                _ => break cur,
+            }
+        };
+        welded_to.insert(cur, body);
+        for l in path {
+            welded_to.insert(l, body);
         }
-        cur.to_owned()
-    };
+    }
+    let body_of =
+        |name: &str| -> String { welded_to.get(name).copied().unwrap_or(name).to_owned() };
     let in_body = |name: &str| -> Isometry3<f64> {
         kinematic.pose_in_root(&body_of(name)).inverse() * kinematic.pose_in_root(name)
     };

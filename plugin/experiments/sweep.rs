@@ -255,6 +255,15 @@ fn fnv1a(text: &str) -> String {
 }
 
 /// FNV-1a over several texts, each followed by a 0 byte (so `["ab", "c"]` ≠ `["a", "bc"]`).
+fn fnv1a_bytes(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
 fn fnv1a_parts(parts: &[&str]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for part in parts {
@@ -394,14 +403,27 @@ fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepE
             }),
         }
     }
-    let mut urdfs: Vec<&str> = jobs
+    let mut urdfs: Vec<(&str, &str)> = jobs
         .iter()
-        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.urdf_xml())
+        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.urdf())
         .collect();
     urdfs.sort_unstable();
     urdfs.dedup();
+    // The meshes each URDF names are inputs too: a changed mesh is another sweep.
+    let mut meshes = Vec::new();
+    for (xml, file) in &urdfs {
+        let Ok(doc) = crate::urdf::UrdfDocument::parse(xml, file) else {
+            continue;
+        };
+        for m in crate::urdf::mesh_files(&doc, &crate::urdf::mesh_dir(file)) {
+            let bytes = crate::files::read_bounded(&m, crate::urdf::MAX_MESH_BYTES)
+                .map_err(io(&m, "read"))?;
+            meshes.push(format!("{}\0{}", m.display(), fnv1a_bytes(&bytes)));
+        }
+    }
     let mut parts = vec![text.as_str(), env!("CARGO_PKG_VERSION")];
-    parts.extend(urdfs);
+    parts.extend(urdfs.iter().map(|(xml, _)| *xml));
+    parts.extend(meshes.iter().map(String::as_str));
     let manifest = Manifest {
         scene: path.display().to_string(),
         scene_hash: fnv1a(&text),

@@ -152,9 +152,15 @@ impl RapierSetup {
 
     /// The URDF text the case loads, if it loads one.
     pub fn urdf_xml(&self) -> Option<&str> {
+        self.urdf().map(|(xml, _)| xml)
+    }
+
+    /// The URDF text the case loads and where it came from (a path, or a label for a
+    /// generated robot), if it loads one.
+    pub fn urdf(&self) -> Option<(&str, &str)> {
         match self {
-            RapierSetup::Monopod(m) => Some(&m.urdf_xml),
-            RapierSetup::TwoAxis(t) => Some(&t.urdf_xml),
+            RapierSetup::Monopod(m) => Some((&m.urdf_xml, &m.urdf_file)),
+            RapierSetup::TwoAxis(t) => Some((&t.urdf_xml, &t.urdf_file)),
             RapierSetup::Standalone(_) => None,
         }
     }

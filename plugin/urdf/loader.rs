@@ -280,6 +280,22 @@ pub fn mesh_dir(file: &str) -> std::path::PathBuf {
     }
 }
 
+/// Every collision mesh file `doc` names, resolved from `dir` as the loader resolves them, in
+/// file order (a mesh that does not resolve is left out: loading it is the error). What a
+/// result computed from the file depends on, besides the file itself.
+pub fn mesh_files(doc: &UrdfDocument, dir: &Path) -> Vec<std::path::PathBuf> {
+    doc.links
+        .iter()
+        .flat_map(|l| &l.collisions)
+        .filter_map(|c| match &c.geometry {
+            Some(super::document::Geometry::Mesh { filename, .. }) => {
+                super::mesh::resolve(filename, dir).ok()
+            }
+            _ => None,
+        })
+        .collect()
+}
+
 /// [`load_str`] with mesh paths resolved from `dir`.
 pub fn load_str_in(
     xml: &str,

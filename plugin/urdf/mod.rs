@@ -81,6 +81,7 @@ mod generate;
 mod inspect;
 pub(crate) mod loader;
 mod mesh;
+pub use mesh::MAX_MESH_BYTES;
 mod planar;
 
 #[cfg(feature = "cli")]
@@ -97,8 +98,9 @@ pub use generate::{
 };
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use loader::{
-    load_file, load_str, load_str_in, mass_properties, mesh_dir, to_pose, BaseMode, InertiaCheck,
-    LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot, GRAVITY_M_S2,
+    load_file, load_str, load_str_in, mass_properties, mesh_dir, mesh_files, to_pose, BaseMode,
+    InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot,
+    GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 
