@@ -745,7 +745,8 @@ mod tests {
     /// symlink's target keeps its bytes and the figure is not written.
     #[test]
     fn a_planted_temporary_file_is_not_followed() {
-        let dir = temp_dir("planted");
+        let scratch = temp_dir("planted");
+        let dir = scratch.path();
         let outside = dir.join("outside.txt");
         std::fs::write(&outside, "keep").unwrap();
         let tmp = dir.join(".fig.png.tmp.png");
@@ -761,17 +762,12 @@ mod tests {
         assert!(!path.exists());
     }
 
-    /// A fresh, empty directory under the system temp dir.
-    fn temp_dir(tag: &str) -> PathBuf {
-        static N: AtomicU64 = AtomicU64::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "aerotail-plot-{tag}-{}-{}",
-            std::process::id(),
-            N.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh, empty scratch directory, removed when the test ends (passed or failed).
+    fn temp_dir(tag: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("aerotail-plot-{tag}-"))
+            .tempdir()
+            .unwrap()
     }
 
     /// Check the PNG signature and return the IHDR width and height.
@@ -843,13 +839,14 @@ mod tests {
 
     #[test]
     fn two_panel_png_has_signature_and_requested_size() {
-        let dir = temp_dir("two");
+        let scratch = temp_dir("two");
+        let dir = scratch.path();
         let path = dir.join("two_panels.png");
         write_png(&two_panel_figure(), &path).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         assert_eq!(png_size(&bytes), (1200, 800));
         // No temporary file left behind.
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
+        assert_eq!(std::fs::read_dir(dir).unwrap().count(), 1);
 
         let mut odd = two_panel_figure();
         odd.width_px = 333;
@@ -858,7 +855,6 @@ mod tests {
         let path = dir.join("odd_size.plot"); // any extension: content is PNG
         write_png(&odd, &path).unwrap();
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (333, 217));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     fn nan_figure() -> Figure {
@@ -924,7 +920,8 @@ mod tests {
 
     #[test]
     fn nan_empty_and_constant_data_do_not_panic() {
-        let dir = temp_dir("nan");
+        let scratch = temp_dir("nan");
+        let dir = scratch.path();
         let path = dir.join("nan.png");
         write_png(&nan_figure(), &path).unwrap();
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (900, 600));
@@ -940,12 +937,12 @@ mod tests {
         let path = dir.join("empty.png");
         write_png(&empty, &path).unwrap();
         assert_eq!(png_size(&std::fs::read(&path).unwrap()), (200, 100));
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn unwritable_path_names_the_file() {
-        let dir = temp_dir("missing");
+        let scratch = temp_dir("missing");
+        let dir = scratch.path();
         let path = dir.join("no_such_dir").join("plot.png");
         let err = write_png(&two_panel_figure(), &path).unwrap_err();
         assert!(matches!(err, PlotError::Write { .. }), "{err:?}");
@@ -959,12 +956,11 @@ mod tests {
         assert!(err.to_string().contains("zero.png"), "{err}");
 
         // A directory in the way of the output file.
-        let err = write_png(&two_panel_figure(), &dir).unwrap_err();
+        let err = write_png(&two_panel_figure(), dir).unwrap_err();
         assert!(
             err.to_string().contains(&dir.display().to_string()),
             "{err}"
         );
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -1058,7 +1054,8 @@ mod tests {
         let mut fig = two_panel_figure();
         fig.panels.extend(fig.panels.clone());
         fig.panels[0].series[0].points = sine(200_000, 3.0, 0.0);
-        let dir = temp_dir("timing");
+        let scratch = temp_dir("timing");
+        let dir = scratch.path();
         let path = dir.join("timing.png");
         write_png(&fig, &path).unwrap();
         let t = std::time::Instant::now();
@@ -1113,6 +1110,5 @@ mod tests {
             "write_png 1200x800, 4x3 noisy 20k series: {:?} each",
             t.elapsed() / 10
         );
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
