@@ -1,8 +1,10 @@
-//! The paper's experiments on the planar model, their metrics and summary.
+//! The experiments: the paper's on the planar model ([`paper`]), the same in 3D against it
+//! ([`three_d`]), the two-tail robot ([`two_axis`]), sweeps of any scene ([`sweep`]), and the
+//! runners and metrics they share.
 //!
-//! The experiments are the scene files of `scenes/paper/` (built into the binary, so the
-//! reproduction needs no files at run time); [`paper::run`] runs them all for one parameter set,
-//! every case in parallel, and gathers the `summary.json` numbers.
+//! The paper's experiments are the scene files of `scenes/paper/` (built into the binary, so
+//! the reproduction needs no files at run time); [`paper::run`] runs them all for one parameter
+//! set, every case in parallel, and gathers the `summary.json` numbers.
 
 mod compare;
 mod metrics;

@@ -4,7 +4,7 @@ use crate::files::{number, optional, CsvTable};
 use crate::planar::Sample;
 use std::path::Path;
 
-/// The trajectory columns, in order (ARCHITECTURE.md).
+/// The trajectory columns, in order (README.md, "The command line").
 pub const TRAJECTORY_COLUMNS: &str =
     "t,theta1,omega1,theta2,omega2,tail_speed,tau_motor,tau_aero,energy_abs,energy_signed";
 
