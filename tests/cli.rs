@@ -659,3 +659,51 @@ fn an_out_that_is_a_file_is_refused_as_one() {
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `run` on a `[two_axis]` scene writes the two-tail robot's own columns beside the planar
+/// view and the comparison, and a planar-only run after it removes them; `bench` times the
+/// two-axis step.
+#[test]
+fn run_and_bench_take_a_two_axis_scene() {
+    let dir = temp("two-axis-run");
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/rapier/two_axis_contact.toml"
+    );
+    succeeds(
+        aerotail()
+            .args(["run", scene, "--engine", "both", "--out"])
+            .arg(&dir),
+        "run two-axis",
+    );
+    let text = std::fs::read_to_string(dir.join("two_axis.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(header, aerotail::report::TWO_AXIS_TRAJECTORY_COLUMNS);
+    assert_eq!(
+        text.lines().count(),
+        4001,
+        "a row per 1 ms step over 4 s, and the header"
+    );
+    for f in ["rapier.csv", "planar.csv", "compare.json"] {
+        assert!(dir.join(f).exists(), "{f}");
+    }
+    let cmp = read_json(&dir.join("compare.json"));
+    // Off the axes the twin is a reference: 0.67° RMS at azimuth 45 (pitch twin).
+    assert!(cmp["rms_theta1_deg"].as_f64().unwrap() < 1.0, "{cmp}");
+    succeeds(
+        aerotail()
+            .args(["run", scene, "--engine", "planar", "--out"])
+            .arg(&dir),
+        "run planar",
+    );
+    assert!(!dir.join("two_axis.csv").exists());
+    let out = succeeds(
+        aerotail().args(["bench", scene, "--runs", "1", "--steps", "20"]),
+        "bench two-axis",
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("solver_iterations=4") && stdout.contains("us_per_step="),
+        "{stdout}"
+    );
+}

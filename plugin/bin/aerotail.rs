@@ -506,11 +506,42 @@ fn bench(
 ) -> Result<()> {
     use aerotail::rapier::monopod::MonopodSim;
     let case = pick_case(path, None, tail)?;
+    if let Some(aerotail::scene::RapierSetup::TwoAxis(t)) = case.rapier.as_ref() {
+        use aerotail::rapier::two_axis::TwoAxisSim;
+        let steps = steps
+            .unwrap_or_else(|| (case.duration_s / t.options.dt_s).round() as usize)
+            .max(1);
+        let mut per_step = Vec::with_capacity(runs);
+        for i in 0..=runs {
+            let mut sim = TwoAxisSim::from_urdf_str(&t.urdf_xml, &t.urdf_file, t.options.clone())?;
+            let start = std::time::Instant::now();
+            for _ in 0..steps {
+                std::hint::black_box(sim.step()?);
+            }
+            if i > 0 {
+                per_step.push(start.elapsed().as_secs_f64() * 1e6 / steps as f64);
+            }
+        }
+        per_step.sort_by(f64::total_cmp);
+        println!(
+            "scene={} steps={steps} runs={runs} dt_s={} solver_iterations={}",
+            path.display(),
+            t.options.dt_s,
+            t.options.solver_iterations
+        );
+        println!("us_per_step={:.3}", per_step[per_step.len() / 2]);
+        return Ok(());
+    }
     let r = case
         .rapier
         .as_ref()
         .and_then(|r| r.monopod())
-        .with_context(|| format!("{}: no 3D robot: add a [rapier] section", path.display()))?;
+        .with_context(|| {
+            format!(
+                "{}: no 3D robot: add a [rapier] or [two_axis] section",
+                path.display()
+            )
+        })?;
     let steps = steps
         .unwrap_or_else(|| (case.duration_s / r.options.dt_s).round() as usize)
         .max(1);
