@@ -498,6 +498,31 @@ fn pick_case(
     Ok(cases.swap_remove(i))
 }
 
+/// The median microseconds per step over `runs` timed runs of `steps` steps, after one
+/// warm-up run (not timed), each run stepping a fresh world that `fresh` makes.
+fn median_us_per_step(
+    runs: usize,
+    steps: usize,
+    mut fresh: impl FnMut() -> Result<Box<dyn FnMut() -> Result<()>>>,
+) -> Result<f64> {
+    let mut per_step = Vec::with_capacity(runs);
+    for i in 0..=runs {
+        let mut step = fresh()?;
+        let start = std::time::Instant::now();
+        for _ in 0..steps {
+            step()?;
+        }
+        if i > 0 {
+            per_step.push(start.elapsed().as_secs_f64() * 1e6 / steps as f64);
+        }
+    }
+    per_step.sort_by(f64::total_cmp);
+    per_step
+        .get(per_step.len() / 2)
+        .copied()
+        .context("no timed run (--runs 0)")
+}
+
 fn bench(
     path: &std::path::Path,
     tail: Option<&str>,
@@ -505,65 +530,47 @@ fn bench(
     steps: Option<usize>,
 ) -> Result<()> {
     use aerotail::rapier::monopod::MonopodSim;
+    use aerotail::rapier::two_axis::TwoAxisSim;
+    use aerotail::scene::RapierSetup;
     let case = pick_case(path, None, tail)?;
-    if let Some(aerotail::scene::RapierSetup::TwoAxis(t)) = case.rapier.as_ref() {
-        use aerotail::rapier::two_axis::TwoAxisSim;
-        let steps = steps
-            .unwrap_or_else(|| (case.duration_s / t.options.dt_s).round() as usize)
-            .max(1);
-        let mut per_step = Vec::with_capacity(runs);
-        for i in 0..=runs {
-            let mut sim = TwoAxisSim::from_urdf_str(&t.urdf_xml, &t.urdf_file, t.options.clone())?;
-            let start = std::time::Instant::now();
-            for _ in 0..steps {
-                std::hint::black_box(sim.step()?);
-            }
-            if i > 0 {
-                per_step.push(start.elapsed().as_secs_f64() * 1e6 / steps as f64);
-            }
+    let steps_of = |dt: f64| {
+        steps
+            .unwrap_or_else(|| (case.duration_s / dt).round() as usize)
+            .max(1)
+    };
+    let (steps, dt, iterations, median) = match case.rapier.as_ref() {
+        Some(RapierSetup::TwoAxis(t)) => {
+            let o = &t.options;
+            let steps = steps_of(o.dt_s);
+            let median = median_us_per_step(runs, steps, || {
+                let mut sim = TwoAxisSim::from_urdf_str(&t.urdf_xml, &t.urdf_file, o.clone())?;
+                Ok(Box::new(move || {
+                    std::hint::black_box(sim.step()?);
+                    Ok(())
+                }))
+            })?;
+            (steps, o.dt_s, o.solver_iterations, median)
         }
-        per_step.sort_by(f64::total_cmp);
-        println!(
-            "scene={} steps={steps} runs={runs} dt_s={} solver_iterations={}",
-            path.display(),
-            t.options.dt_s,
-            t.options.solver_iterations
-        );
-        println!("us_per_step={:.3}", per_step[per_step.len() / 2]);
-        return Ok(());
-    }
-    let r = case
-        .rapier
-        .as_ref()
-        .and_then(|r| r.monopod())
-        .with_context(|| {
-            format!(
-                "{}: no 3D robot: add a [rapier] or [two_axis] section",
-                path.display()
-            )
-        })?;
-    let steps = steps
-        .unwrap_or_else(|| (case.duration_s / r.options.dt_s).round() as usize)
-        .max(1);
-    let mut per_step = Vec::with_capacity(runs);
-    // One warm-up run (not timed), then the timed runs, each from a fresh world.
-    for i in 0..=runs {
-        let mut sim = MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())?;
-        let start = std::time::Instant::now();
-        for _ in 0..steps {
-            std::hint::black_box(sim.step()?);
+        Some(RapierSetup::Monopod(r)) => {
+            let o = &r.options;
+            let steps = steps_of(o.dt_s);
+            let median = median_us_per_step(runs, steps, || {
+                let mut sim = MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, o.clone())?;
+                Ok(Box::new(move || {
+                    std::hint::black_box(sim.step()?);
+                    Ok(())
+                }))
+            })?;
+            (steps, o.dt_s, o.solver_iterations, median)
         }
-        let us = start.elapsed().as_secs_f64() * 1e6 / steps as f64;
-        if i > 0 {
-            per_step.push(us);
-        }
-    }
-    per_step.sort_by(f64::total_cmp);
-    let median = per_step[per_step.len() / 2];
+        _ => anyhow::bail!(
+            "{}: no 3D robot: add a [rapier] or [two_axis] section",
+            path.display()
+        ),
+    };
     println!(
-        "scene={} steps={steps} runs={runs} dt_s={}",
-        path.display(),
-        r.options.dt_s
+        "scene={} steps={steps} runs={runs} dt_s={dt} solver_iterations={iterations}",
+        path.display()
     );
     println!("us_per_step={median:.3}");
     Ok(())

@@ -704,6 +704,98 @@ impl Scene {
         Ok((xml, resolved.display().to_string()))
     }
 
+    /// `[controller]`'s PD gains, the set's where not given.
+    fn gains(&self, c: &Checker, set: ParamSet) -> Result<PdGains, SceneError> {
+        let (ctl, g) = (&self.content.controller, set.gains());
+        Ok(PdGains {
+            kp: c.num("controller.kp", ctl.kp, g.kp, 0.0, false)?,
+            kd: c.num("controller.kd", ctl.kd, g.kd, 0.0, false)?,
+        })
+    }
+
+    /// `[controller]`'s motor limits (none where not given).
+    fn motor_limits(&self, c: &Checker) -> Result<MotorLimits, SceneError> {
+        let ctl = &self.content.controller;
+        let limit = |key: &str, v: Option<f64>| v.map(|v| c.num(key, Some(v), 0.0, 0.0, true));
+        Ok(MotorLimits {
+            max_torque_nm: limit("controller.max_torque_nm", ctl.max_torque_nm).transpose()?,
+            max_speed_rad_s: limit("controller.max_speed_rad_s", ctl.max_speed_rad_s)
+                .transpose()?,
+        })
+    }
+
+    /// The generator's robot (`aerotail urdf`) for a tail given by its keys: the one-tail
+    /// monopod (`tails` 1) or the two-tail robot (2, its roll tail `roll_tail_height_m` up),
+    /// its URDF text and a label. A rotor, other than two inducers and a gravity other than
+    /// rapier's are refused; a massless leg gets the generator's 1 g (urdf/README.md: a
+    /// massless leg is not simulable in 3D).
+    #[allow(clippy::too_many_arguments)]
+    fn generated_urdf(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+        tails: usize,
+        roll_tail_height_m: Option<f64>,
+    ) -> Result<(String, String), SceneError> {
+        let key = |k: &str| format!("tails.{name}.{k}");
+        let mut p = self.scene_params(c, set, name, t, value)?;
+        if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
+            return Err(c.invalid(
+                &key("rotor_mass_kg"),
+                "set",
+                "no rotor in a generated 3D robot (not in the URDF generator)",
+            ));
+        }
+        if t.inducer_count.is_some_and(|n| n != 2) {
+            return Err(c.invalid(
+                &key("inducer_count"),
+                t.inducer_count.unwrap_or(2),
+                "2 inducers in a generated 3D robot",
+            ));
+        }
+        if p.gravity_m_s2 != urdf::GRAVITY_M_S2 {
+            return Err(c.invalid(
+                "robot.gravity_m_s2",
+                p.gravity_m_s2,
+                "9.81 with a 3D robot (rapier's gravity)",
+            ));
+        }
+        if p.leg_mass_kg == 0.0 {
+            p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
+        }
+        let spec = MonopodSpec {
+            tail: if t.kind == TailKind::Rw {
+                MonopodTail::Rw
+            } else {
+                MonopodTail::Aerotail
+            },
+            tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
+            body_mass_kg: p.body_mass_kg,
+            leg_length_m: 2.0 * p.leg_half_length_m,
+            leg_mass_kg: p.leg_mass_kg,
+            tail_half_length_m: p.tail.half_length_m,
+            inducer_area_m2: t
+                .inducer_area_m2
+                .unwrap_or(crate::reference::INDUCER_AREA_M2),
+            cd_front: t.cd_front.unwrap_or(2.0),
+            cd_back: t.cd_back.unwrap_or(2.0),
+            inducer_span_m: t.inducer_span_m,
+            tails,
+            roll_tail_height_m,
+            ..MonopodSpec::default()
+        };
+        let xml = spec
+            .to_urdf_string()
+            .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
+        Ok((
+            xml,
+            format!("{} (tail `{name}`, generated)", self.file.display()),
+        ))
+    }
+
     /// The planar twin of a 3D robot, and the robot: from the tail's `urdf` file, or generated
     /// by the monopod generator from the scene's keys.
     fn urdf_params(
@@ -719,53 +811,7 @@ impl Scene {
         let air = self.air(c)?;
         let (xml, file) = match &t.urdf {
             Some(path) => self.urdf_file(c, name, t, path)?,
-            None => {
-                let mut p = self.scene_params(c, set, name, t, value)?;
-                if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
-                    return Err(c.invalid(
-                        &key("rotor_mass_kg"),
-                        "set",
-                        "no rotor in a generated 3D robot (not in the URDF generator)",
-                    ));
-                }
-                if t.inducer_count.is_some_and(|n| n != 2) {
-                    return Err(c.invalid(
-                        &key("inducer_count"),
-                        t.inducer_count.unwrap_or(2),
-                        "2 inducers in a generated 3D robot",
-                    ));
-                }
-                if p.leg_mass_kg == 0.0 {
-                    // A massless leg is not simulable in 3D: the generator's 1 g (urdf/README.md).
-                    p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
-                }
-                let spec = MonopodSpec {
-                    tail: if t.kind == TailKind::Rw {
-                        MonopodTail::Rw
-                    } else {
-                        MonopodTail::Aerotail
-                    },
-                    tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
-                    body_mass_kg: p.body_mass_kg,
-                    leg_length_m: 2.0 * p.leg_half_length_m,
-                    leg_mass_kg: p.leg_mass_kg,
-                    tail_half_length_m: p.tail.half_length_m,
-                    inducer_area_m2: t
-                        .inducer_area_m2
-                        .unwrap_or(crate::reference::INDUCER_AREA_M2),
-                    cd_front: t.cd_front.unwrap_or(2.0),
-                    cd_back: t.cd_back.unwrap_or(2.0),
-                    inducer_span_m: t.inducer_span_m,
-                    ..MonopodSpec::default()
-                };
-                let xml = spec
-                    .to_urdf_string()
-                    .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
-                (
-                    xml,
-                    format!("{} (tail `{name}`, generated)", self.file.display()),
-                )
-            }
+            None => self.generated_urdf(c, set, name, t, value, 1, None)?,
         };
         let doc =
             UrdfDocument::parse(&xml, &file).map_err(|e| self.robot_error(&key("urdf"), e))?;
@@ -940,79 +986,15 @@ impl Scene {
                 self.urdf_file(c, name, t, path)?
             }
             None => {
-                let mut p = self.scene_params(c, set, name, t, value)?;
-                if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
-                    return Err(c.invalid(
-                        &key("rotor_mass_kg"),
-                        "set",
-                        "no rotor in a generated 3D robot (not in the URDF generator)",
-                    ));
-                }
-                if t.inducer_count.is_some_and(|n| n != 2) {
-                    return Err(c.invalid(
-                        &key("inducer_count"),
-                        t.inducer_count.unwrap_or(2),
-                        "2 inducers in a generated 3D robot",
-                    ));
-                }
-                if p.gravity_m_s2 != urdf::GRAVITY_M_S2 {
-                    return Err(c.invalid(
-                        "robot.gravity_m_s2",
-                        p.gravity_m_s2,
-                        "9.81 with a 3D robot (rapier's gravity)",
-                    ));
-                }
-                if p.leg_mass_kg == 0.0 {
-                    p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
-                }
                 let height = two
                     .roll_tail_height_m
                     .map(|h| c.num("two_axis.roll_tail_height_m", Some(h), 0.0, 0.0, true))
                     .transpose()?;
-                let spec = MonopodSpec {
-                    tail: MonopodTail::Aerotail,
-                    tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
-                    body_mass_kg: p.body_mass_kg,
-                    leg_length_m: 2.0 * p.leg_half_length_m,
-                    leg_mass_kg: p.leg_mass_kg,
-                    tail_half_length_m: p.tail.half_length_m,
-                    inducer_area_m2: t
-                        .inducer_area_m2
-                        .unwrap_or(crate::reference::INDUCER_AREA_M2),
-                    cd_front: t.cd_front.unwrap_or(2.0),
-                    cd_back: t.cd_back.unwrap_or(2.0),
-                    inducer_span_m: t.inducer_span_m,
-                    tails: 2,
-                    roll_tail_height_m: height,
-                    ..MonopodSpec::default()
-                };
-                let xml = spec.to_urdf_string().map_err(|e| SceneError::Robot {
-                    file: self.file.clone(),
-                    key: format!("tails.{name}"),
-                    message: e.to_string(),
-                })?;
-                (
-                    xml,
-                    format!("{} (tail `{name}`, generated)", self.file.display()),
-                )
+                self.generated_urdf(c, set, name, t, value, 2, height)?
             }
         };
-        let ctl = &s.controller;
-        let g = set.gains();
-        let gains = PdGains {
-            kp: c.num("controller.kp", ctl.kp, g.kp, 0.0, false)?,
-            kd: c.num("controller.kd", ctl.kd, g.kd, 0.0, false)?,
-        };
-        let limits = MotorLimits {
-            max_torque_nm: ctl
-                .max_torque_nm
-                .map(|v| c.num("controller.max_torque_nm", Some(v), 0.0, 0.0, true))
-                .transpose()?,
-            max_speed_rad_s: ctl
-                .max_speed_rad_s
-                .map(|v| c.num("controller.max_speed_rad_s", Some(v), 0.0, 0.0, true))
-                .transpose()?,
-        };
+        let gains = self.gains(c, set)?;
+        let limits = self.motor_limits(c)?;
         let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
         let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
         c.recorded_steps("run.dt_s", dt_s, duration_s)?;
@@ -1420,16 +1402,7 @@ impl Scene {
         }
         .map_err(|e| self.model_error(name, robot3d.is_some() && t.urdf.is_some(), e))?;
         let ctl = &s.controller;
-        let limits = MotorLimits {
-            max_torque_nm: ctl
-                .max_torque_nm
-                .map(|v| c.num("controller.max_torque_nm", Some(v), 0.0, 0.0, true))
-                .transpose()?,
-            max_speed_rad_s: ctl
-                .max_speed_rad_s
-                .map(|v| c.num("controller.max_speed_rad_s", Some(v), 0.0, 0.0, true))
-                .transpose()?,
-        };
+        let limits = self.motor_limits(c)?;
         let drive = match ctl.kind.unwrap_or_default() {
             ControllerKind::ComputedTorque => {
                 if mode == RunMode::Standalone {
@@ -1439,11 +1412,7 @@ impl Scene {
                         "constant-torque in standalone mode (there is no body to balance)",
                     ));
                 }
-                let g = set.gains();
-                let gains = PdGains {
-                    kp: c.num("controller.kp", ctl.kp, g.kp, 0.0, false)?,
-                    kd: c.num("controller.kd", ctl.kd, g.kd, 0.0, false)?,
-                };
+                let gains = self.gains(c, set)?;
                 let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
                 b.limits = limits;
                 Drive::Balance(b)
