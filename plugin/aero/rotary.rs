@@ -11,6 +11,19 @@ pub struct TipInducer {
     pub lever_m: f64,
 }
 
+impl TipInducer {
+    /// `inducer` at `lever_m`, seen by a turn whose travel meets its normal (`+z`) with cosine
+    /// `cos` (±1 for a face square to its travel): with `cos < 0` its back faces lead a positive
+    /// turn, so front and back coefficients trade places.
+    pub fn facing(inducer: Inducer, lever_m: f64, cos: f64) -> Self {
+        let mut inducer = inducer;
+        if cos < 0.0 {
+            std::mem::swap(&mut inducer.cd.front, &mut inducer.cd.back);
+        }
+        Self { inducer, lever_m }
+    }
+}
+
 /// The drag torque of a set of inducers turning about one axle: `τ_drag = −K ω |ω|`, with
 /// `K = k_positive` for `ω > 0` and `k_negative` for `ω < 0` (front and back coefficients).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -109,6 +122,27 @@ impl RotaryDrag {
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
+
+    /// A face whose back leads a positive turn trades its coefficients: `k_positive` is then
+    /// the back's, `½ ρ C_back A l³`, and `k_negative` the front's.
+    #[test]
+    fn a_face_turned_back_to_front_trades_its_coefficients() {
+        let face = Inducer {
+            cd: crate::aero::DragCoefficients {
+                front: 2.0,
+                back: 1.0,
+            },
+            ..Inducer::default()
+        };
+        let l = 0.05;
+        let ahead = RotaryDrag::from_inducers(&[TipInducer::facing(face, l, 1.0)], Air::default());
+        let behind =
+            RotaryDrag::from_inducers(&[TipInducer::facing(face, l, -1.0)], Air::default());
+        let half = 0.5 * 1.225 * 5e-4 * l.powi(3);
+        assert_relative_eq!(ahead.k_positive, half * 2.0, max_relative = 1e-12);
+        assert_relative_eq!(behind.k_positive, half * 1.0, max_relative = 1e-12);
+        assert_relative_eq!(behind.k_negative, ahead.k_positive, max_relative = 1e-12);
+    }
 
     #[test]
     fn two_table_one_inducers_give_k_and_terminal_speed() {

@@ -12,7 +12,7 @@
 use nalgebra::{Matrix2, Matrix3, Vector3};
 use rapier3d::prelude::*;
 
-use crate::aero::{Air, DragCoefficients, RotaryDrag, TipInducer, WindField};
+use crate::aero::{Air, RotaryDrag, TipInducer, WindField};
 use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
 use crate::check::require;
 use crate::control::{
@@ -569,17 +569,7 @@ impl TwoAxisSim {
                     cos.abs()
                 )));
             }
-            let mut inducer = ind.inducer;
-            if cos < 0.0 {
-                inducer.cd = DragCoefficients {
-                    front: inducer.cd.back,
-                    back: inducer.cd.front,
-                };
-            }
-            tips.push(TipInducer {
-                inducer,
-                lever_m: lever,
-            });
+            tips.push(TipInducer::facing(ind.inducer, lever, cos));
         }
         Ok(RotaryDrag::from_inducers(&tips, self.options.air))
     }

@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Point3, Vector3};
 
 use super::document::{vector, JointKind, UrdfDocument};
 use super::error::UrdfError;
-use crate::aero::{Air, DragCoefficients, RotaryDrag, TipInducer};
+use crate::aero::{Air, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
 /// Relative tolerance of the structural checks (the generated files are exact to ~1e-16).
@@ -214,17 +214,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
                 ));
             }
         }
-        let mut inducer = d.inducer;
-        if cos < 0.0 {
-            inducer.cd = DragCoefficients {
-                front: inducer.cd.back,
-                back: inducer.cd.front,
-            };
-        }
-        tips.push(TipInducer {
-            inducer,
-            lever_m: lever,
-        });
+        tips.push(TipInducer::facing(d.inducer, lever, cos));
     }
     let drag = RotaryDrag::from_inducers(&tips, air);
     let params = RobotParams {
