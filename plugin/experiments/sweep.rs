@@ -362,8 +362,7 @@ fn refuse_symlink(path: &Path) -> Result<(), SweepError> {
 
 /// Every case of the scene at `path`, numbered, and the manifest of the sweep.
 fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepError> {
-    let text = crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES)
-        .map_err(io(path, "read"))?;
+    let text = crate::scene::read_text(path)?;
     let points = crate::scene::parse_grid(path, &text)?;
     let mut jobs = Vec::new();
     let mut set = opts.set;

@@ -715,7 +715,10 @@ impl TwoAxisSim {
         }
         let momentum_before = anchor.map(|a| self.yaw_momentum_about(a));
         self.drag.step_world(&mut self.robot.world)?;
+        // One pass over the faces' telemetry: each tail's drag torque about its axle, and the
+        // drag's torque about the vertical through the contact (the budget's external torque).
         let mut aero = [0.0; 2];
+        let mut torque_z = 0.0;
         for &h in &self.inducers {
             let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
                 continue;
@@ -723,20 +726,15 @@ impl TwoAxisSim {
             if let Some(i) = self.tails.iter().position(|&t| t == ind.body) {
                 aero[i] += tel.torque_com_world.dot(&r.axes[i]);
             }
+            if let Some(a) = anchor {
+                if let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) {
+                    torque_z += (tel.torque_com_world + (c - a).cross(&tel.force_world)).z;
+                }
+            }
         }
         if let (Some(a), Some(before)) = (anchor, momentum_before) {
             self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
-            let mut torque = 0.0;
-            for &h in &self.inducers {
-                let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
-                    continue;
-                };
-                let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) else {
-                    continue;
-                };
-                torque += (tel.torque_com_world + (c - a).cross(&tel.force_world)).z;
-            }
-            self.yaw_torque_impulse += torque * dt;
+            self.yaw_torque_impulse += torque_z * dt;
         }
         if push != Vector3::zeros() {
             let v_after = v64(self.robot.world.bodies[self.body].linvel());

@@ -207,17 +207,21 @@ pub const MAX_GRID_POINTS: usize = 1_000_000;
 /// The most parts a `[grid]` key may have (`tails.NAME.key` has three).
 pub const MAX_GRID_KEY_PARTS: usize = 8;
 
+/// A scene file's text, read no further than [`crate::files::MAX_SCENE_BYTES`].
+pub fn read_text(path: &Path) -> Result<String, SceneError> {
+    crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES).map_err(|source| {
+        SceneError::Io {
+            file: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
 /// Reads a scene file and expands its `[grid]` (one point without a grid). The base file must be
 /// valid; a grid point whose values make it invalid carries its error (a sweep records it and
 /// goes on).
 pub fn load_grid(path: &Path) -> Result<Vec<GridPoint>, SceneError> {
-    let text =
-        crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES).map_err(|source| {
-            SceneError::Io {
-                file: path.to_path_buf(),
-                source,
-            }
-        })?;
+    let text = read_text(path)?;
     parse_grid(path, &text)
 }
 
@@ -384,13 +388,7 @@ fn set_dotted(table: &mut toml::Table, key: &str, value: f64) -> Result<(), Stri
 
 /// Reads and parses a scene file.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
-    let text =
-        crate::files::read_text_bounded(path, crate::files::MAX_SCENE_BYTES).map_err(|source| {
-            SceneError::Io {
-                file: path.to_path_buf(),
-                source,
-            }
-        })?;
+    let text = read_text(path)?;
     parse(path, &text)
 }
 

@@ -87,7 +87,9 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
             ))
         }
     };
-    let joint_frame = doc.tree().pose_in_root(&tail.parent) * tail.origin.isometry();
+    // One tree, computed once: linear in the links.
+    let tree = doc.tree();
+    let joint_frame = tree.pose_in_root(&tail.parent) * tail.origin.isometry();
     let axis = joint_frame.rotation * vector(tail.axis);
     if (axis.y.abs() - 1.0).abs() > TOL {
         return Err(not_planar(
@@ -105,8 +107,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
     }
     let l1 = 0.5 * height;
 
-    // Which links are beyond the tail hinge? (One tree, computed once: linear in the links.)
-    let tree = doc.tree();
+    // Which links are beyond the tail hinge?
     let beyond = tree.subtree(tail.child.as_str());
     let in_tail = |link: &str| beyond.contains(link);
     let mut body = vec![];
