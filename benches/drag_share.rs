@@ -11,7 +11,7 @@
 
 use std::time::{Duration, Instant};
 
-use aerotail::rapier::DragInducerSet;
+use aerotail::drag::DragInducerSet;
 use rapier3d::prelude::*;
 
 mod support;

@@ -1,10 +1,10 @@
 //! µs per step of the 3D monopod (rapier + drag + controller) at dt = 1 ms, pinned and in contact,
 //! and of the two-tail robot in contact.
 
-use aerotail::experiments::two_axis::TWO_TAIL_URDF;
-use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
-use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
+use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
+use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::urdf::BaseMode;
+use aerotail_lab::experiments::two_axis::TWO_TAIL_URDF;
 use criterion::{criterion_group, criterion_main, Criterion};
 use rapier3d::prelude::*;
 use std::hint::black_box;

@@ -1,6 +1,6 @@
 //! Speed of the planar model: one example test, and the whole paper reproduction (both sets).
 
-use aerotail::experiments::{paper, ParamSet};
+use aerotail_lab::experiments::{paper, ParamSet};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
@@ -12,7 +12,7 @@ fn example_test(c: &mut Criterion) {
         .unwrap();
     for case in scene.cases(Some(ParamSet::Reference)).unwrap() {
         c.bench_function(&format!("example_3s_dt1e-4_rk4_{}", case.tail_name), |b| {
-            b.iter(|| black_box(aerotail::experiments::run_planar(&case).unwrap()).len())
+            b.iter(|| black_box(aerotail_lab::experiments::run_planar(&case).unwrap()).len())
         });
     }
 }
@@ -37,8 +37,8 @@ fn whole_paper(c: &mut Criterion) {
                 || paper::run(ParamSet::Reference).unwrap(),
                 || paper::run(ParamSet::AsPrinted).unwrap(),
             );
-            aerotail::report::write_paper(&dir.join("reference"), &a, &r).unwrap();
-            aerotail::report::write_paper(&dir.join("as-printed"), &r, &a).unwrap();
+            aerotail_lab::report::write_paper(&dir.join("reference"), &a, &r).unwrap();
+            aerotail_lab::report::write_paper(&dir.join("as-printed"), &r, &a).unwrap();
         })
     });
     g.finish();

@@ -17,9 +17,9 @@
 use std::time::Instant;
 
 use aerotail::rapier::contacts::rigs::{rolling, roly_poly_rest_deg, Roller};
-use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
-use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::rapier::ContactSettings;
+use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
+use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::urdf::BaseMode;
 
 fn main() {
@@ -103,7 +103,7 @@ fn main() {
                     Ok(run) => {
                         us = t0.elapsed().as_secs_f64() * 1e6 / run.samples.len() as f64;
                         let peak =
-                            |f: &dyn Fn(&aerotail::rapier::two_axis::TwoAxisSample) -> f64| {
+                            |f: &dyn Fn(&aerotail::robots::two_axis::TwoAxisSample) -> f64| {
                                 run.samples.iter().map(f).fold(0.0, f64::max)
                             };
                         slip = slip

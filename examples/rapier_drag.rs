@@ -2,7 +2,7 @@
 //! and a paddle driven by a motor torque settles where drag balances it, √(τ/k).
 //! Run with `cargo run --release --example rapier_drag`.
 
-use aerotail::{aero::Inducer, rapier::DragInducerSet};
+use aerotail::{aero::Inducer, drag::DragInducerSet};
 use rapier3d::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -1,17 +1,21 @@
 //! The one range check behind every "invalid KEY = VALUE: expected ..." error of the crate
-//! (drag inducers, planar parameters, 3D options, generator parameters, stand-alone scenes).
+//! (drag inducers, planar parameters, 3D options, generator parameters, stand-alone scenes),
+//! and of the lab's scene checks.
 
 /// A number that is non-finite or out of its range: which field, the value, what was expected.
 /// Each module's error type converts it into its own variant (`From`), so `?` carries it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Invalid {
+pub struct Invalid {
+    /// The field, key or flag that was checked.
     pub field: &'static str,
+    /// Its value.
     pub value: f64,
+    /// What was expected, for the message.
     pub expected: &'static str,
 }
 
 /// `Ok` when `value` is finite and `ok` holds; otherwise [`Invalid`] naming `field`.
-pub(crate) fn require(
+pub fn require(
     field: &'static str,
     value: f64,
     ok: bool,

@@ -1,22 +1,27 @@
 //! # aerotail
 //!
 //! Aerodynamic drag on [rapier](https://rapier.rs) rigid bodies, applied per *drag inducer* (a
-//! flat face fixed to a body) and stable at game time steps; and the AeroTail balancing robot of
-//! Sun & Zhou (ICAC 2023), on an exact planar model and in full 3D contact simulation.
+//! flat face fixed to a body) and stable at game time steps; rapier made exact for small robots
+//! (true inertias, contacts that roll); URDF robots with the drag-inducer extension; and the
+//! AeroTail balancing robot of Sun & Zhou (ICAC 2023), with its balance laws and an exact planar
+//! model.
 //!
-//! - [`aero`]: the drag law, engine-agnostic (one formula for every engine), and wind fields.
-//! - [`rapier`]: [`rapier::DragInducerSet`] (implicit per-body drag, user forces kept) and the
-//!   3D monopod ([`rapier::monopod`]).
-//! - [`urdf`]: the monopod URDF with drag inducers: rapier loading, planar parameters, variants.
-//! - [`planar`]: the analytic double-rod model (RW tail, massless AeroTail, tail with mass and drag).
-//! - [`control`]: the computed-torque balance controller shared by both engines.
-//! - [`scene`]: scene files (TOML) with errors that name the file and the key.
-//! - [`experiments`]: the paper's experiments, the 3D-vs-planar comparison, metrics.
-//! - `report` (feature `report`): CSV, JSON, PNG figures (bundled font) and markdown reports.
+//! The crate is layered like rapier's own family (`parry` below `rapier` below `bevy_rapier`), and
+//! like MuJoCo keeps its pure formulas apart from the engine. Each layer uses only those below it:
+//!
+//! | layer | modules | knows |
+//! | --- | --- | --- |
+//! | formulas | [`aero`] (the drag law, air, wind), [`planar`] (the double-rod model), [`control`] (the laws) | no engine |
+//! | engine | [`rapier`] (true inertias, exact contacts, multibody velocities), [`drag`] (the drag plugin: [`drag::DragInducerSet`]) | rapier |
+//! | robots | [`urdf`] (loading with the inducer extension, generating variants, planar parameters), [`reference`] (the paper's robot, once), [`robots`] (the monopod, two tails, the stand-alone tails in 3D) | rapier, URDF |
+//!
+//! [`files`], [`check`] and [`blowup`] are the small shared helpers (bounded reads, input checks,
+//! the energy envelope of a run). The Bevy plugin is the crate `bevy_aerotail`; the paper's
+//! experiments, scene files, sweeps and reports are the lab (`aerotail-lab`, with the `aerotail`
+//! command), beside this crate in its repository.
+//!
 //! - [`model`]: the model the crate implements, its derivation, the paper's errata and the
-//!   parameters the paper leaves out (`docs/model.md`).
-//! - `bevy` (feature `bevy`): the Bevy plugin over bevy_rapier3d: `DragInducer` and
-//!   `TailBalancer` components, URDF spawning, telemetry, gizmo arrows.
+//!   parameters the paper leaves out.
 //!
 //! # Example: drag on a rapier body
 //!
@@ -43,60 +48,34 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! # Feature flags
+//! # Dependencies
 //!
-//! - `cli` (default): the `aerotail` binary (clap, a progress bar) and `report`.
-//! - `report` (default, through `cli`): `aerotail::report`: CSV, JSON, PNG figures (plotters, a bundled
-//!   font) and report.md.
-//!
-//! With `default-features = false` the library keeps the drag plugin, the URDF loader, both
-//! engines, the controller, scenes, sweeps and the experiments, and depends on rapier, nalgebra,
-//! serde, toml, roxmltree, rayon and mesh-loader only: no clap, plotters, fonts or Bevy.
-//!
-//! - `bevy`: the headless Bevy plugin (`aerotail::bevy`) over bevy_rapier3d; no system libraries.
-//! - `gizmos`: drag arrows with Bevy gizmos.
-//! - `viewer`: the 3D viewer example (renderer, window, UI); needs Debian's udev, ALSA, X11,
-//!   xkbcommon and Wayland development packages.
-//!
-//! bevy 0.20 declares Rust 1.97.1 but builds on 1.95: use the cargo aliases of
-//! `.cargo/config.toml` (`cargo test-bevy`, `cargo viewer`), which pass `--ignore-rust-version`.
+//! rapier3d, nalgebra (inside the per-body solves and the planar model; the public API speaks
+//! rapier's glam types), serde (derives only), thiserror, roxmltree, mesh-loader, rayon and
+//! smallvec: no command line, plots, fonts or Bevy.
 #![warn(missing_docs)]
 
-// The README's Rust snippets, compiled and run as doc tests so that they cannot rot. Its Bevy
-// snippet needs the `bevy` feature (`cargo test-bevy`, which CI runs).
-#[cfg(all(doctest, feature = "bevy"))]
-#[doc = include_str!("../README.md")]
-struct ReadmeDoctests;
-
 pub mod aero;
-#[cfg(feature = "bevy")]
-pub mod bevy;
 pub mod blowup;
-mod check;
+pub mod check;
 pub mod control;
-pub mod experiments;
+pub mod drag;
 pub mod files;
-#[doc = include_str!("../docs/model.md")]
+#[doc = include_str!("docs/model.md")]
 pub mod model {}
 pub mod planar;
 pub mod rapier;
 pub mod reference;
-#[cfg(feature = "report")]
-pub mod report;
-pub mod scene;
+pub mod robots;
 pub mod urdf;
 
-/// The types most programs need: `use aerotail::prelude::*;`.
+/// The types most programs need: `use aerotail::prelude::*;`: the drag plugin and its law.
+/// The robots, the planar model and the URDF loader are used by their module paths.
 pub mod prelude {
     pub use crate::aero::{
         Air, DragCoefficients, FlatPlateLift, GustWind, Inducer, NoWind, RotaryDrag, UniformWind,
         WindField,
     };
-    pub use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
-    pub use crate::planar::{
-        EquationSet, Integrator, PlanarModel, PlanarState, RobotParams, TailKind, TailParams,
-    };
-    pub use crate::rapier::monopod::{MonopodOptions, MonopodRun, MonopodSim};
-    pub use crate::rapier::{DragError, DragInducerSet, InducerHandle, InducerTelemetry};
-    pub use crate::urdf::{BaseMode, LoadOptions, MonopodSpec, MonopodTail};
+    pub use crate::drag::{DragError, DragInducerSet, InducerHandle, InducerTelemetry};
+    pub use crate::rapier::{exact_contacts, ContactSettings};
 }

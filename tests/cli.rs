@@ -622,7 +622,7 @@ fn two_axis_sweeps_the_asked_azimuths_and_writes_trajectories() {
     let csv = std::fs::read_to_string(out.join("trajectories/all_tilt_tilt20_az0.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header, aerotail::report::TWO_AXIS_TRAJECTORY_COLUMNS);
+    assert_eq!(header, aerotail_lab::report::TWO_AXIS_TRAJECTORY_COLUMNS);
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -678,7 +678,7 @@ fn run_and_bench_take_a_two_axis_scene() {
     );
     let text = std::fs::read_to_string(dir.join("two_axis.csv")).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    assert_eq!(header, aerotail::report::TWO_AXIS_TRAJECTORY_COLUMNS);
+    assert_eq!(header, aerotail_lab::report::TWO_AXIS_TRAJECTORY_COLUMNS);
     assert_eq!(
         text.lines().count(),
         4001,

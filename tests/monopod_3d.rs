@@ -1,9 +1,9 @@
 //! The 3D monopod (rapier) against its planar twin, in contact, pushed, saturated.
 
-use aerotail::experiments::Comparison;
 use aerotail::planar::TailKind;
-use aerotail::rapier::monopod::MonopodRun;
-use aerotail::scene::{self, Case};
+use aerotail::robots::monopod::MonopodRun;
+use aerotail_lab::experiments::Comparison;
+use aerotail_lab::scene::{self, Case};
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -18,7 +18,7 @@ fn case(scene: &str) -> Case {
 }
 
 fn run3d(case: &Case) -> MonopodRun {
-    aerotail::experiments::run_rapier(case)
+    aerotail_lab::experiments::run_rapier(case)
         .expect("a 3D scene")
         .unwrap_or_else(|e| panic!("{e}"))
 }
@@ -63,7 +63,7 @@ fn pinned_rw_example_matches_the_planar_model() {
     assert_matches(
         "RW",
         &Comparison::of(
-            &aerotail::experiments::run_planar(&c).unwrap(),
+            &aerotail_lab::experiments::run_planar(&c).unwrap(),
             &run.samples,
         )
         .unwrap(),
@@ -80,16 +80,17 @@ fn pinned_aerotail_example_matches_the_mass_drag_tail_and_the_massless_ideal() {
     assert_matches(
         "AeroTail vs mass+drag",
         &Comparison::of(
-            &aerotail::experiments::run_planar(&c).unwrap(),
+            &aerotail_lab::experiments::run_planar(&c).unwrap(),
             &run.samples,
         )
         .unwrap(),
         0.2,
         0.02,
     );
-    let ideal =
-        aerotail::experiments::run_planar(&aerotail::experiments::massless_twin(&c).unwrap())
-            .unwrap();
+    let ideal = aerotail_lab::experiments::run_planar(
+        &aerotail_lab::experiments::massless_twin(&c).unwrap(),
+    )
+    .unwrap();
     assert_matches(
         "AeroTail vs massless",
         &Comparison::of(&ideal, &run.samples).unwrap(),
@@ -106,7 +107,7 @@ fn full_airspeed_adds_body_damping_the_planar_model_lacks() {
     let c = case("example_pinned_aerotail_full_airspeed.toml");
     let run = run3d(&c);
     let cmp = Comparison::of(
-        &aerotail::experiments::run_planar(&c).unwrap(),
+        &aerotail_lab::experiments::run_planar(&c).unwrap(),
         &run.samples,
     )
     .unwrap();
@@ -266,7 +267,7 @@ fn a_saturated_motor_falls_and_the_fall_is_reported_without_nan() {
 
 #[test]
 fn the_urdf_effort_limit_bounds_the_motor() {
-    use aerotail::rapier::monopod::{MonopodOptions, MonopodSim};
+    use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
     let xml = std::fs::read_to_string(
         Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/monopod_aerotail.urdf"),
     )

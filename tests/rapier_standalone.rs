@@ -1,13 +1,13 @@
 //! The stand-alone tails of the paper in 3D (rapier), held against their closed forms
 //! (docs/model.md §1): `ω∞ = √(τ/k)`, `ω = ω∞ tanh(t/t_c)`, and `ω̇ = τ/It` without drag.
 
-use aerotail::rapier::standalone::StandaloneScene;
-use aerotail::rapier::Integration;
-use aerotail::scene::RapierSetup;
+use aerotail::drag::Integration;
+use aerotail::robots::standalone::StandaloneScene;
+use aerotail_lab::scene::RapierSetup;
 
 fn scene(name: &str) -> StandaloneScene {
     let path = format!("{}/scenes/rapier/{name}", env!("CARGO_MANIFEST_DIR"));
-    let scene = aerotail::scene::load(std::path::Path::new(&path)).unwrap();
+    let scene = aerotail_lab::scene::load(std::path::Path::new(&path)).unwrap();
     match scene.cases(None).unwrap().remove(0).rapier {
         Some(RapierSetup::Standalone(s)) => s,
         other => panic!("{name}: not a stand-alone 3D scene: {other:?}"),
@@ -101,7 +101,7 @@ fn scene_errors_name_the_file_and_key() {
     );
     let text = std::fs::read_to_string(&path).unwrap();
     let parse = |t: &str, f: &str| {
-        aerotail::scene::parse(std::path::Path::new(f), t)
+        aerotail_lab::scene::parse(std::path::Path::new(f), t)
             .and_then(|s| s.cases(None))
             .map(|_| ())
             .unwrap_err()
@@ -125,6 +125,7 @@ fn scene_errors_name_the_file_and_key() {
         msg.contains("step.toml") && msg.contains("rapier.dt_s"),
         "{msg}"
     );
-    let missing = aerotail::scene::load(std::path::Path::new("no/such/scene.toml")).unwrap_err();
+    let missing =
+        aerotail_lab::scene::load(std::path::Path::new("no/such/scene.toml")).unwrap_err();
     assert!(missing.to_string().contains("no/such/scene.toml"));
 }

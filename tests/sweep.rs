@@ -2,7 +2,7 @@
 //! unsharded output byte for byte, a killed sweep resumed with nothing lost or duplicated, and a
 //! failing case recorded while the sweep goes on.
 
-use aerotail::experiments::sweep::{self, Engines, Outcome, SweepOptions};
+use aerotail_lab::experiments::sweep::{self, Engines, Outcome, SweepOptions};
 use std::path::{Path, PathBuf};
 
 const FILES: [&str; 5] = [
@@ -437,7 +437,7 @@ fn grids_that_cannot_run_are_refused_before_they_start() {
     let rw = "[tails.rw]\nkind = \"rw\"\nmass_kg = 0.01\n[run]\ncorrection_deg = 30\n\
               duration_s = 0.5\ndt_s = 1e-3\n[sweep]\nparameter = \"rw_mass_pct\"\n\
               values = [10, 50]\n[grid]\n\"tails.rw.mass_kg\" = [0.01, 0.02]\n";
-    let e = aerotail::scene::parse_grid(std::path::Path::new("rw.toml"), rw)
+    let e = aerotail_lab::scene::parse_grid(std::path::Path::new("rw.toml"), rw)
         .unwrap_err()
         .to_string();
     assert!(
@@ -490,7 +490,7 @@ fn tails_with_colliding_file_names_keep_both_figures() {
             });
         }
     }
-    let files = aerotail::report::write_sweep_plots(&root, &rows).unwrap();
+    let files = aerotail_lab::report::write_sweep_plots(&root, &rows).unwrap();
     assert_eq!(files.len(), 2, "{files:?}");
     assert_ne!(files[0], files[1]);
     assert!(files.iter().all(|f| f.exists()), "{files:?}");

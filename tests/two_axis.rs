@@ -1,17 +1,17 @@
 //! Two AeroTails balancing pitch and roll on a point foot, in 3D contact
-//! (`aerotail::rapier::two_axis`, `aerotail::experiments::two_axis`).
+//! (`aerotail::robots::two_axis`, `aerotail_lab::experiments::two_axis`).
 
 use aerotail::control::Compensation;
-use aerotail::experiments::two_axis::{twin_of, two_tail_spec, RunRow, TWO_TAIL_URDF};
-use aerotail::rapier::monopod::MonopodError;
-use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
+use aerotail::robots::monopod::MonopodError;
+use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
+use aerotail_lab::experiments::two_axis::{twin_of, two_tail_spec, RunRow, TWO_TAIL_URDF};
 
 const FILE: &str = "urdf/monopod_aerotail_2tails.urdf";
 
 fn run(options: TwoAxisOptions, duration_s: f64) -> (RunRow, TwoAxisRun) {
     let sim = TwoAxisSim::from_urdf_str(TWO_TAIL_URDF, FILE, options.clone()).unwrap();
     let r = sim.run(duration_s).unwrap();
-    let row = aerotail::experiments::two_axis::row_of("test", "tilt", &options, &r);
+    let row = aerotail_lab::experiments::two_axis::row_of("test", "tilt", &options, &r);
     (row, r)
 }
 

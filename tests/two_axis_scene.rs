@@ -5,11 +5,11 @@
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
-use aerotail::experiments::sweep::{self, Engines, SweepOptions};
-use aerotail::experiments::two_axis::{twin_of, two_tail_spec, TWO_TAIL_URDF};
-use aerotail::experiments::{run_planar, run_two_axis, Comparison};
-use aerotail::rapier::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
-use aerotail::scene::{self, Case, RapierSetup};
+use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
+use aerotail_lab::experiments::sweep::{self, Engines, SweepOptions};
+use aerotail_lab::experiments::two_axis::{twin_of, two_tail_spec, TWO_TAIL_URDF};
+use aerotail_lab::experiments::{run_planar, run_two_axis, Comparison};
+use aerotail_lab::scene::{self, Case, RapierSetup};
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

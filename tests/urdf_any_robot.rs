@@ -380,9 +380,9 @@ fn runners_resolve_meshes_from_the_urdf_folder() {
     )
     .unwrap();
     assert!(std::env::current_dir().unwrap() != dir);
-    let m = aerotail::rapier::monopod::MonopodSim::from_urdf_file(&one, Default::default());
+    let m = aerotail::robots::monopod::MonopodSim::from_urdf_file(&one, Default::default());
     assert!(m.is_ok(), "{:?}", m.err().map(|e| e.to_string()));
-    let t = aerotail::rapier::two_axis::TwoAxisSim::from_urdf_file(&two, Default::default());
+    let t = aerotail::robots::two_axis::TwoAxisSim::from_urdf_file(&two, Default::default());
     assert!(t.is_ok(), "{:?}", t.err().map(|e| e.to_string()));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! The benches' shared scene: a fixed seed, so every run and every bench builds the same bodies.
 
 use aerotail::aero::{DragCoefficients, Inducer};
-use aerotail::rapier::DragInducerSet;
+use aerotail::drag::DragInducerSet;
 use rapier3d::prelude::*;
 
 /// splitmix64 in [−1, 1): a fixed-seed, dependency-free generator.

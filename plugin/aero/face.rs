@@ -114,15 +114,24 @@ pub struct Inducer {
     pub span_samples: usize,
 }
 
+impl Inducer {
+    /// The paper's inducer (Table I): 5 cm², a semi-circle prism with `C_D = 2` on both faces,
+    /// lumped (4 strips if a span is set).
+    pub const TABLE_I: Inducer = Inducer {
+        area_m2: 5e-4,
+        cd: DragCoefficients {
+            front: 2.0,
+            back: 2.0,
+        },
+        span_m: None,
+        span_samples: 4,
+    };
+}
+
 impl Default for Inducer {
-    /// Table I of the paper: 5 cm², `C_D = 2.0`, lumped.
+    /// [`Inducer::TABLE_I`]: 5 cm², `C_D = 2.0`, lumped.
     fn default() -> Self {
-        Self {
-            area_m2: crate::reference::INDUCER_AREA_M2,
-            cd: DragCoefficients::symmetric(crate::reference::INDUCER_CD),
-            span_m: None,
-            span_samples: 4,
-        }
+        Self::TABLE_I
     }
 }
 

@@ -32,20 +32,11 @@ pub use lift::FlatPlateLift;
 pub use rotary::{RotaryDrag, TipInducer};
 pub use wind::{GustWind, NoWind, UniformWind, WindField};
 
-#[cfg(feature = "bevy")]
-use ::bevy::prelude::{ReflectDefault, ReflectResource};
-
 /// Standard sea-level air density, kg/m³ (the paper does not give one).
 pub const AIR_DENSITY_SEA_LEVEL: f64 = 1.225;
 
-/// The air an inducer moves through. With the `bevy` feature it is also the Bevy resource of
-/// the drag plugin (`aerotail::bevy::Air`, the same type; the wind is `aerotail::bevy::Wind`).
+/// The air an inducer moves through (in Bevy, `bevy_aerotail::Air` wraps it as a resource).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(
-    feature = "bevy",
-    derive(::bevy::prelude::Resource, ::bevy::reflect::Reflect),
-    reflect(Resource, Default)
-)]
 pub struct Air {
     /// Density, kg/m³. Default [`AIR_DENSITY_SEA_LEVEL`] (1.225).
     pub density_kg_m3: f64,

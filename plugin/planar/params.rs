@@ -24,7 +24,6 @@ pub enum PlanarError {
 /// Which equations of motion to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
-#[cfg_attr(feature = "bevy", derive(::bevy::reflect::Reflect))]
 pub enum EquationSet {
     /// The corrected model of docs/model.md §1 (default).
     #[default]

@@ -34,8 +34,6 @@ use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
 /// Which tail a monopod carries (the generated URDF, the Bevy monopod, the viewer).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-#[cfg_attr(feature = "bevy", derive(::bevy::reflect::Reflect))]
 pub enum MonopodTail {
     /// A reaction-wheel rod (mass, no drag).
     Rw,
@@ -53,17 +51,6 @@ impl MonopodTail {
         }
     }
 }
-
-/// Reference leg mass `m1`, kg. The paper's leg is massless and its Test 1 needs `m1 ≲ 1 g`;
-/// 1 g is also the lightest leg with which rapier keeps the robot standing in contact mode
-/// (1e-4 kg and below blow up at 1/60, 1/240 and 1/1000 s). The planar parameters derived from the
-/// URDF include it, so both engines simulate the same robot (see `urdf/README.md`).
-pub const REFERENCE_LEG_MASS_KG: f64 = 1e-3;
-/// Reference AeroTail rod mass, kg: 0.1 g, within 1 % of the massless AeroTail in torque and
-/// energy, and stable at 1 ms to 1/60 s steps with the implicit drag (see `urdf/README.md`).
-pub const REFERENCE_AEROTAIL_MASS_KG: f64 = 1e-4;
-/// RW tail mass of the paper's scenario tests, kg.
-pub const REFERENCE_RW_MASS_KG: f64 = 0.010;
 
 /// The parameters of a monopod variant. `Default` is the reference robot of docs/model.md §4.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -106,37 +93,15 @@ pub struct MonopodSpec {
     /// spinning rods never cross). Default `None`: `2 l2 + 1 cm`.
     pub roll_tail_height_m: Option<f64>,
     /// Radius of the body, a uniform solid sphere (`I = 2/5 m3 r²` about every axis), m; 0 makes
-    /// it the paper's point mass. Default [`REFERENCE_BODY_RADIUS_M`] (1.5 cm: a 20 g body of
+    /// it the paper's point mass. Default [`crate::reference::BODY_RADIUS_M`] (1.5 cm: a 20 g body of
     /// about 1.4 g/cm³, plastic and electronics).
     pub body_radius_m: f64,
 }
 
-/// Reference body radius, m: a 20 g sphere of 1.5 cm radius has a mean density of 1.4 g/cm³ and a
-/// moment `2/5 m r² = 1.8e-6` kg·m² (1.4 % of the reference `Jb`).
-pub const REFERENCE_BODY_RADIUS_M: f64 = 0.015;
-
 impl Default for MonopodSpec {
+    /// The reference robot with a reaction-wheel tail: [`MonopodSpec::reference`].
     fn default() -> Self {
-        Self {
-            tail: MonopodTail::Rw,
-            tail_mass_kg: None,
-            body_mass_kg: 0.020,
-            leg_length_m: 0.0812,
-            leg_mass_kg: REFERENCE_LEG_MASS_KG,
-            tail_half_length_m: 0.05,
-            inducer_area_m2: crate::reference::INDUCER_AREA_M2,
-            cd_front: crate::reference::INDUCER_CD,
-            cd_back: crate::reference::INDUCER_CD,
-            inducer_span_m: None,
-            inducer_span_samples: 4,
-            foot_radius_m: 0.001,
-            foot_width_m: 0.03,
-            leg_radius_m: 0.002,
-            tail_radius_m: 0.0015,
-            body_radius_m: REFERENCE_BODY_RADIUS_M,
-            tails: 1,
-            roll_tail_height_m: None,
-        }
+        Self::reference(MonopodTail::Rw)
     }
 }
 
@@ -156,19 +121,48 @@ fn num(x: f64) -> String {
 }
 
 impl MonopodSpec {
-    /// The reference robot with the given tail.
+    /// The reference robot with the given tail: every number from [`crate::reference`], the one
+    /// place they are written.
     pub fn reference(tail: MonopodTail) -> Self {
+        use crate::reference as r;
         Self {
             tail,
-            ..Default::default()
+            tail_mass_kg: None,
+            body_mass_kg: r::BODY_MASS_KG,
+            leg_length_m: r::LEG_LENGTH_M,
+            leg_mass_kg: r::LEG_MASS_KG,
+            tail_half_length_m: r::TAIL_HALF_LENGTH_M,
+            inducer_area_m2: r::INDUCER.area_m2,
+            cd_front: r::INDUCER.cd.front,
+            cd_back: r::INDUCER.cd.back,
+            inducer_span_m: r::INDUCER.span_m,
+            inducer_span_samples: r::INDUCER.span_samples,
+            foot_radius_m: r::FOOT_RADIUS_M,
+            foot_width_m: r::FOOT_WIDTH_M,
+            leg_radius_m: r::LEG_RADIUS_M,
+            tail_radius_m: r::TAIL_RADIUS_M,
+            body_radius_m: r::BODY_RADIUS_M,
+            tails: 1,
+            roll_tail_height_m: None,
+        }
+    }
+
+    /// The two-tail reference robot (a pitch and a roll AeroTail on a ball foot), its roll tail
+    /// `roll_tail_height_m` above the body (`None`: `2 l2 + 1 cm`). `urdf/monopod_aerotail_2tails.urdf`
+    /// is its URDF with the default height.
+    pub fn reference_two_tails(roll_tail_height_m: Option<f64>) -> Self {
+        Self {
+            tails: 2,
+            roll_tail_height_m,
+            ..Self::reference(MonopodTail::Aerotail)
         }
     }
 
     /// The tail rod mass `m2` actually used, kg.
     pub fn tail_mass(&self) -> f64 {
         self.tail_mass_kg.unwrap_or(match self.tail {
-            MonopodTail::Rw => REFERENCE_RW_MASS_KG,
-            MonopodTail::Aerotail => REFERENCE_AEROTAIL_MASS_KG,
+            MonopodTail::Rw => crate::reference::RW_MASS_KG,
+            MonopodTail::Aerotail => crate::reference::AEROTAIL_MASS_KG,
         })
     }
 

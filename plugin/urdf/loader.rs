@@ -697,8 +697,9 @@ fn lowest_z(shape: &SharedShape, pose: &Pose) -> Real {
     }
 }
 
-/// The rapier shapes of a `<collision>`, each with its pose in the collision frame.
-pub(crate) fn collision_shapes(
+/// The rapier shapes of a `<collision>`, each with its pose in the collision frame (meshes
+/// read from `mesh_dir`); what the loader attaches, for engines that build their own colliders.
+pub fn collision_shapes(
     c: &CollisionDesc,
     link: &str,
     dir: &Path,

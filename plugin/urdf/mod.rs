@@ -14,7 +14,7 @@
 //! | load into rapier | [`load_str`], [`load_file`] | [`LoadedRobot`]: a [`PhysicsWorld`](rapier3d::prelude::PhysicsWorld), handles by name, [`LoadedInducer`]s |
 //! | read back what rapier holds | [`LoadedRobot::inspect`] (`aerotail inspect`) | [`Inspection`] |
 //! | planar parameters | [`planar_from_urdf`], [`LoadedRobot::planar`] | [`PlanarFromUrdf`] |
-//! | write a variant | [`MonopodSpec::to_urdf_string`], `run` with `UrdfArgs` (feature `cli`) | URDF text |
+//! | write a variant | [`MonopodSpec::to_urdf_string`] (the `aerotail urdf` command of the lab) | URDF text |
 //!
 //! Conventions (REP 103): x forward, y left, z up, gravity `(0, 0, −9.81)` m/s². The root link's
 //! frame is the foot; the tail turns about `y`. The root's pitch `β` about `+y` (positive tips
@@ -72,35 +72,28 @@
 // hot path, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
-#[cfg(feature = "cli")]
-mod cli;
 mod document;
 mod error;
 mod extension;
 mod generate;
 mod inspect;
-pub(crate) mod loader;
+mod loader;
 mod mesh;
 pub use mesh::MAX_MESH_BYTES;
 mod planar;
 
-#[cfg(feature = "cli")]
-pub use cli::{run, UrdfArgs};
 pub use document::{
     CollisionDesc, Geometry, Inertial, JointDesc, JointKind, KinematicTree, LinkDesc, Origin,
     UrdfDocument,
 };
 pub use error::{Location, UrdfError};
 pub use extension::{InducerDesc, INDUCER_NAMESPACE};
-pub use generate::{
-    MonopodSpec, MonopodTail, REFERENCE_AEROTAIL_MASS_KG, REFERENCE_BODY_RADIUS_M,
-    REFERENCE_LEG_MASS_KG, REFERENCE_RW_MASS_KG,
-};
+pub use generate::{MonopodSpec, MonopodTail};
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use loader::{
-    load_file, load_str, load_str_in, mass_properties, mesh_dir, mesh_files, to_pose, BaseMode,
-    InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot,
-    GRAVITY_M_S2,
+    collision_shapes, load_file, load_str, load_str_in, mass_properties, mesh_dir, mesh_files,
+    to_pose, BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint,
+    LoadedLink, LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 

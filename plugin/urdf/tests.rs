@@ -37,31 +37,6 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
-fn repo_file(name: &str) -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(name)
-}
-
-#[test]
-fn checked_in_urdf_files_equal_the_generator_output() {
-    for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
-        let path = repo_file(&format!("monopod_{}.urdf", tail.name()));
-        let want = reference_xml(tail);
-        if std::env::var_os("AEROTAIL_BLESS").is_some() {
-            std::fs::write(&path, &want).unwrap();
-        }
-        let have = std::fs::read_to_string(&path).unwrap();
-        assert!(
-            have == want,
-            "{} is stale: run `aerotail urdf --tail-kind {} -o {}` (or AEROTAIL_BLESS=1 cargo test --release)",
-            path.display(),
-            tail.name(),
-            path.display()
-        );
-    }
-}
-
 #[test]
 fn urdf_rs_reads_the_files_unchanged_and_skips_the_extension() {
     for tail in [MonopodTail::Rw, MonopodTail::Aerotail] {
@@ -362,63 +337,6 @@ fn contact_mode_stands_on_its_foot() {
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
 
-#[cfg(feature = "cli")]
-#[test]
-fn cli_run_writes_the_variant() {
-    let scratch = tempfile::tempdir().unwrap();
-    let dir = scratch.path().to_path_buf();
-    let out = dir.join("v.urdf");
-    let args = UrdfArgs {
-        tail_kind: MonopodTail::Aerotail,
-        tail_mass: Some(0.002),
-        inducer_area: Some(6e-4),
-        output: Some(out.clone()),
-        ..Default::default()
-    };
-    let text = run(&args).unwrap();
-    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
-    let p = load_file(&out, &LoadOptions::default())
-        .unwrap()
-        .planar(Default::default())
-        .unwrap();
-    assert!(rel(p.params.tail.mass_kg, 0.002) < 1e-12);
-    assert_eq!(UrdfArgs::default().spec(), MonopodSpec::default());
-    let bad = UrdfArgs {
-        body_mass: -1.0,
-        ..Default::default()
-    };
-    assert!(run(&bad).unwrap_err().to_string().contains("--body-mass"));
-    // A flag the variant does not use is refused, naming it (it was silently ignored).
-    for (bad, flag) in [
-        (
-            UrdfArgs {
-                inducer_area: Some(1e-3),
-                ..Default::default()
-            },
-            "--inducer-area",
-        ),
-        (
-            UrdfArgs {
-                tail_kind: MonopodTail::Aerotail,
-                inducer_span_samples: Some(6),
-                ..Default::default()
-            },
-            "--inducer-span-samples",
-        ),
-        (
-            UrdfArgs {
-                roll_tail_height: Some(0.2),
-                ..Default::default()
-            },
-            "--roll-tail-height",
-        ),
-    ] {
-        let e = run(&bad).unwrap_err().to_string();
-        assert!(e.contains(flag) && e.contains("expected no"), "{e}");
-    }
-    std::fs::remove_dir_all(&dir).ok();
-}
-
 /// A 5° fall on the ground for 0.2 s (to about 23°, before the foot would need more than μ = 1):
 /// the knife edge holds (it only rolls: r·β ≈ 0.3 mm) and the tilt tracks the pinned robot.
 #[test]
@@ -531,45 +449,6 @@ fn a_fast_spinning_aerotail_stays_stable() {
     }
 }
 
-#[cfg(feature = "cli")]
-#[test]
-fn urdf_args_parse_as_a_clap_subcommand_with_the_reference_defaults() {
-    use clap::Parser;
-    #[derive(Parser)]
-    struct Cli {
-        #[command(subcommand)]
-        cmd: Cmd,
-    }
-    #[derive(clap::Subcommand)]
-    enum Cmd {
-        Urdf(UrdfArgs),
-    }
-    let Cmd::Urdf(a) = Cli::parse_from(["aerotail", "urdf"]).cmd;
-    assert_eq!(a, UrdfArgs::default());
-    assert_eq!(run(&a).unwrap(), reference_xml(MonopodTail::Rw));
-    let Cmd::Urdf(a) = Cli::parse_from([
-        "aerotail",
-        "urdf",
-        "--tail-kind",
-        "aerotail",
-        "--tail-mass",
-        "0.002",
-        "--inducer-span",
-        "0.01",
-        "--cd-back",
-        "1.2",
-        "-o",
-        "v.urdf",
-    ])
-    .cmd;
-    assert_eq!(a.tail_kind, MonopodTail::Aerotail);
-    assert_eq!(a.spec().tail_mass(), 0.002);
-    assert_eq!(a.spec().inducer_span_m, Some(0.01));
-    assert_eq!(a.spec().cd_back, 1.2);
-    assert_eq!(a.output.as_deref(), Some(std::path::Path::new("v.urdf")));
-    assert!(Cli::try_parse_from(["aerotail", "urdf", "--tail-kind", "wing"]).is_err());
-}
-
 /// The inertia about each local axis of rapier mass properties: `Σ I_i (a · R e_i)²`.
 fn inertia_about(mp: &rapier3d::prelude::MassProperties, axis: rapier3d::math::Vector) -> f64 {
     let r = mp.principal_inertia_local_frame;
@@ -623,18 +502,8 @@ fn two_tail_xml() -> String {
 }
 
 #[test]
-fn the_two_tail_robot_is_checked_in_and_standard_tools_read_it() {
-    let path = repo_file("monopod_aerotail_2tails.urdf");
+fn standard_tools_read_the_two_tail_robot() {
     let want = two_tail_xml();
-    if std::env::var_os("AEROTAIL_BLESS").is_some() {
-        std::fs::write(&path, &want).unwrap();
-    }
-    assert!(
-        std::fs::read_to_string(&path).unwrap() == want,
-        "{} is stale: run `aerotail urdf --tail-kind aerotail --tails 2 -o {}`",
-        path.display(),
-        path.display()
-    );
     let robot = rapier3d_urdf::urdf_rs::read_from_string(&want).unwrap();
     assert_eq!(robot.links.len(), 5);
     let axes: Vec<[f64; 3]> = robot

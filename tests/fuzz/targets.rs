@@ -12,7 +12,7 @@ pub fn scene(data: &[u8]) {
     };
     // Relative URDF paths resolve against the repository's scenes/ folder (run from the root).
     let file = Path::new("scenes/fuzz.toml");
-    if let Ok(scene) = aerotail::scene::parse(file, text) {
+    if let Ok(scene) = aerotail_lab::scene::parse(file, text) {
         let _ = scene.name();
         if let Ok(cases) = scene.cases(None) {
             for c in &cases {
@@ -69,7 +69,7 @@ impl Floats<'_> {
 /// finite force for a finite state, never a panic.
 pub fn drag(data: &[u8]) {
     use aerotail::aero::{DragCoefficients, Inducer};
-    use aerotail::rapier::DragInducerSet;
+    use aerotail::drag::DragInducerSet;
     use rapier3d::prelude::*;
     let mut f = Floats(data);
     let mut bodies = RigidBodySet::new();

@@ -1,7 +1,7 @@
 //! The README's "Using the drag in a rapier project", as a user's program: a plate falls to its
 //! terminal speed √(2mg/(ρ C_D A)), and the program exits with an error if it does not.
 
-use aerotail::{aero::Inducer, rapier::DragInducerSet};
+use aerotail::{aero::Inducer, drag::DragInducerSet};
 use rapier3d::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

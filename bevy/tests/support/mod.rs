@@ -1,0 +1,31 @@
+//! Shared by the headless Bevy tests.
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+use bevy_aerotail::AeroTailPlugins;
+use bevy_rapier3d::prelude::*;
+
+/// A headless app with the physics at a fixed `dt` (s), gravity `gravity` (m/s², world).
+pub fn app(dt: f32, gravity: Vec3) -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, TransformPlugin))
+        .add_plugins(RapierPhysicsPlugin::<NoUserData>::default())
+        .add_plugins(AeroTailPlugins)
+        .insert_resource(TimestepMode::Fixed { dt, substeps: 1 })
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
+            dt,
+        )));
+    app.finish();
+    app.cleanup();
+    // PreStartup spawns the rapier context.
+    app.update();
+    let mut config = app
+        .world_mut()
+        .query::<&mut RapierConfiguration>()
+        .single_mut(app.world_mut())
+        .unwrap();
+    config.gravity = gravity;
+    app
+}

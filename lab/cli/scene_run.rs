@@ -1,0 +1,243 @@
+//! `aerotail run`: one case of a scene on one engine or both, its CSVs and the comparison.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::experiments::sweep::Engines;
+use crate::report;
+use crate::scene::ParamSet;
+
+/// The one case of a scene (or the named tail's); a scene of several cases is refused with
+/// the command that runs them all.
+pub fn pick_case(
+    path: &Path,
+    set: Option<ParamSet>,
+    tail: Option<&str>,
+) -> Result<crate::scene::Case> {
+    let scene = crate::scene::load(path)?;
+    if let Some(grid) = &scene.content.grid {
+        let points: usize = grid.values().map(Vec::len).product();
+        anyhow::bail!(
+            "{}: the scene has a [grid] of {points} points: run them with `aerotail sweep {} --out DIR`",
+            path.display(),
+            path.display()
+        );
+    }
+    let mut cases = scene.cases(set)?;
+    let mut names: Vec<String> = cases.iter().map(|c| c.tail_name.clone()).collect();
+    names.sort();
+    names.dedup();
+    let sweep_hint = |n: usize| {
+        format!(
+            "{}: the scene has {n} cases ({} tails: {}, × {} [sweep] values): run them all with \
+             `aerotail sweep {} --out DIR`",
+            path.display(),
+            names.len(),
+            names.join(", "),
+            cases.len() / names.len().max(1),
+            path.display()
+        )
+    };
+    let i = match tail {
+        Some(t) => {
+            let of_tail = cases.iter().filter(|c| c.tail_name == t).count();
+            if of_tail > 1 {
+                anyhow::bail!(
+                    "{} (tail `{t}` alone has {of_tail})",
+                    sweep_hint(cases.len())
+                );
+            }
+            cases
+                .iter()
+                .position(|c| c.tail_name == t)
+                .with_context(|| {
+                    format!(
+                        "{}: no tail `{t}` (the scene has: {})",
+                        path.display(),
+                        names.join(", ")
+                    )
+                })?
+        }
+        None if cases.len() == 1 => 0,
+        None if cases.len() == names.len() => anyhow::bail!(
+            "{}; or pick one tail with --tail NAME",
+            sweep_hint(cases.len())
+        ),
+        None => anyhow::bail!("{}", sweep_hint(cases.len())),
+    };
+    Ok(cases.swap_remove(i))
+}
+
+/// Runs the one case of the scene at `path` on `engine` into `out`: `planar.csv`, `rapier.csv`
+/// (and `two_axis.csv` for the two-tail robot), and with both engines `compare.json` and
+/// `compare.png`. Files an earlier run left that this one does not write are removed. `say`
+/// gets one line per file written or removed.
+pub fn run_scene(
+    path: &Path,
+    engine: Engines,
+    out: &Path,
+    set: Option<ParamSet>,
+    tail: Option<&str>,
+    say: &mut dyn FnMut(&str),
+) -> Result<()> {
+    let case = pick_case(path, set, tail)?;
+    let name = crate::scene::load(path)?.name();
+    crate::files::create_dir(out).with_context(|| format!("creating {}", out.display()))?;
+    let context = |engine: &str| format!("{}: {engine} run", path.display());
+    // A blow-up keeps the rows before it: they are written, then the run fails.
+    let mut blow_ups = Vec::new();
+    let planar = match engine {
+        Engines::Rapier => None,
+        Engines::Planar | Engines::Both => Some(match crate::experiments::run_planar(&case) {
+            Ok(p) => p,
+            Err(aerotail::planar::RunError::Diverged(d)) => {
+                blow_ups.push(("planar.csv", d.blow_up));
+                d.partial
+            }
+            Err(e) => return Err(e).with_context(|| context("planar")),
+        }),
+    };
+    // The two-tail robot also writes its own columns (both tails, the foot, the yaw budget).
+    let mut two_axis_failed = None;
+    let two_axis_case = match case.rapier.as_ref() {
+        Some(crate::scene::RapierSetup::TwoAxis(t)) => Some(t),
+        _ => None,
+    };
+    let two_axis = match engine {
+        Engines::Planar => None,
+        Engines::Rapier | Engines::Both => crate::experiments::run_two_axis(&case),
+    };
+    let two_axis_run = match two_axis {
+        None => None,
+        Some(r) => {
+            let (run, error) = r.with_context(|| context("3D"))?;
+            two_axis_failed = error;
+            Some(run)
+        }
+    };
+    let rapier = match engine {
+        Engines::Planar => None,
+        Engines::Rapier | Engines::Both if two_axis_run.is_some() => two_axis_run
+            .as_ref()
+            .zip(two_axis_case)
+            .map(|(run, t)| run.as_planar(t.twin_axis, t.options.azimuth_deg)),
+        Engines::Rapier | Engines::Both => Some(
+            match crate::experiments::run_rapier(&case).with_context(|| {
+                format!(
+                    "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
+                    path.display()
+                )
+            })? {
+                Ok(r) => r,
+                Err(aerotail::robots::monopod::MonopodError::BlowUp(d)) => {
+                    blow_ups.push(("rapier.csv", d.blow_up));
+                    d.partial
+                }
+                Err(e) => return Err(e).with_context(|| context("3D")),
+            },
+        ),
+    };
+    // Files an earlier run of the other engines left here would be read as this run's.
+    let written: &[&str] = match engine {
+        Engines::Planar => &["planar.csv"],
+        Engines::Rapier => &["rapier.csv", "two_axis.csv"],
+        Engines::Both => &[
+            "planar.csv",
+            "rapier.csv",
+            "two_axis.csv",
+            "compare.json",
+            "compare.png",
+        ],
+    };
+    let outputs = [
+        "planar.csv",
+        "rapier.csv",
+        "two_axis.csv",
+        "compare.json",
+        "compare.png",
+    ];
+    for stale in outputs {
+        let file = out.join(stale);
+        let two_axis_stale = stale == "two_axis.csv" && two_axis_run.is_none();
+        if (!written.contains(&stale) || two_axis_stale) && std::fs::symlink_metadata(&file).is_ok()
+        {
+            std::fs::remove_file(&file)
+                .with_context(|| format!("removing the stale {}", file.display()))?;
+            say(&format!("removed {} (from an earlier run)", file.display()));
+        }
+    }
+    if let Some(p) = &planar {
+        let file = out.join("planar.csv");
+        report::write_trajectory_csv(&file, p, 1)
+            .with_context(|| format!("writing {}", file.display()))?;
+        say(&format!("wrote {}", file.display()));
+    }
+    if let Some(r) = &rapier {
+        let file = out.join("rapier.csv");
+        report::write_rapier_csv(&file, r)?;
+        say(&format!("wrote {}", file.display()));
+        if let Some(t) = r.fell_at_s {
+            say(&format!("the robot fell at t = {t:.3} s"));
+        }
+    }
+    if let Some((run, t)) = two_axis_run.as_ref().zip(two_axis_case) {
+        let file = out.join("two_axis.csv");
+        report::write_two_axis_csv(&file, run, t.options.azimuth_deg, t.options.tilt_deg)?;
+        say(&format!("wrote {}", file.display()));
+    }
+    if let Some(e) = two_axis_failed {
+        for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
+            if std::fs::symlink_metadata(&stale).is_ok() {
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing the stale {}", stale.display()))?;
+            }
+        }
+        anyhow::bail!(
+            "{}: 3D run: {e} (the rows before it are in {})",
+            path.display(),
+            out.join("two_axis.csv").display()
+        );
+    }
+    if !blow_ups.is_empty() {
+        for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
+            if std::fs::symlink_metadata(&stale).is_ok() {
+                std::fs::remove_file(&stale)
+                    .with_context(|| format!("removing the stale {}", stale.display()))?;
+            }
+        }
+        let lines: Vec<String> = blow_ups
+            .iter()
+            .map(|(file, b)| {
+                format!(
+                    "{b} (the rows before it are in {})",
+                    out.join(file).display()
+                )
+            })
+            .collect();
+        anyhow::bail!("{}: {}", path.display(), lines.join("; "));
+    }
+    if let (Some(p), Some(r)) = (&planar, &rapier) {
+        let ideal = crate::experiments::massless_twin(&case)
+            .map(|c| crate::experiments::run_planar(&c))
+            .transpose()
+            .with_context(|| context("massless twin planar"))?;
+        let cmp = crate::experiments::Comparison::of(p, &r.samples).with_context(|| {
+            format!(
+                "{}: a run recorded no samples: nothing to compare",
+                path.display()
+            )
+        })?;
+        let ideal_cmp = ideal
+            .as_deref()
+            .and_then(|m| crate::experiments::Comparison::of(m, &r.samples));
+        report::write_compare(out, &name, p, r, ideal.as_deref(), &cmp, ideal_cmp)?;
+        say(&format!(
+            "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
+            cmp.rms_theta1_deg,
+            cmp.max_abs_theta1_deg,
+            out.join("compare.json").display()
+        ));
+    }
+    Ok(())
+}

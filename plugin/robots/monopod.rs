@@ -1,0 +1,707 @@
+//! The monopod in rapier: the URDF robot, its drag inducers, the balance law and an ideal
+//! torque actuator, stepped and sampled like the planar model.
+//!
+//! Each step of [`MonopodSim::step`]:
+//!
+//! 1. reads the leg's pitch and pitch rate from rapier, as an IMU on the leg would
+//!    (`θ1 = π + pitch`, pitch about world `y`, `ω1` = the leg's angular velocity about `y`),
+//!    and the tail's speed `φ̇` (its angular velocity about `y`);
+//! 2. asks the [`BalanceController`] of `plugin/control` for the motor torque `τ` (limited by the
+//!    options' and the URDF joint's `effort`/`velocity` limits, the tighter of each) and applies it
+//!    as an ideal actuator: `+τ` on the tail and `−τ` on the body link, about the joint axis;
+//! 3. applies a push (a force `J/dt` on the body link for one step) when one is due;
+//! 4. steps the world through [`DragInducerSet::step_world`] (drag solved implicitly per body,
+//!    the user's — here the actuator's — torques kept);
+//! 5. accumulates the motor energy `τ ω2` (trapezoid over the step) and records a [`Sample`] of
+//!    the state at the step's start (the planar CSV columns) and, in contact mode, the foot's
+//!    normal force, friction use, slip and roll.
+//!
+//! # Time step and solver
+//!
+//! `dt = 1 ms` by default (the drag is implicit, so the 0.1 g AeroTail's 0.8 ms drag time constant
+//! does not limit it; the balancing motion lasts 0.1–1 s). The controller holds its torque over a
+//! step and rapier integrates with symplectic Euler, so θ1 departs from the exact planar model at
+//! first order in `dt`: in the pinned example test (RW) 0.03° RMS at 0.5 ms (the pinned scenes'
+//! step) and 0.06° at 1 ms, both one sub-step.
+//!
+//! rapier 0.36 sub-steps each step `solver_iterations` times, recomputing the multibody's mass
+//! matrix each time, so the cost grows linearly with it. Default: **one sub-step**, pinned and in
+//! contact. rapier leaves a multibody link's rigid-body velocity one sub-step stale after a step
+//! (see [`sync_multibody_link_velocities`](crate::rapier::sync_multibody_link_velocities), which
+//! [`DragInducerSet::step_world`] calls): read stale, with one sub-step the IMU and the drag on the
+//! tail lag a whole step, and the tail's peak speed overshot the planar model's by 5 % (pinned)
+//! to 17 % (contact). With the velocities synced, one sub-step matches the planar model as well as
+//! four did (example test, contact from 30°: peak tail speed −0.22 % with 1 sub-step, −0.21 %
+//! with 4; pinned at 1 ms: θ1 within 0.06° RMS), at a quarter of the cost.
+
+use crate::aero::Air;
+use crate::blowup::{
+    energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
+};
+use crate::check::{require, Invalid};
+use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
+use crate::drag::{DragError, DragInducerSet, InducerHandle};
+use crate::planar::{RobotParams, Sample};
+use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot, UrdfError};
+use rapier3d::prelude::*;
+
+/// Error building or running the 3D monopod.
+#[derive(Debug, thiserror::Error)]
+pub enum MonopodError {
+    /// The URDF could not be loaded, or is not a monopod (boxed: errors carry file positions,
+    /// and `step` returns this type on the hot path).
+    #[error(transparent)]
+    Urdf(Box<UrdfError>),
+    /// The run blew up (non-finite, or out of the energy envelope); the run before it is kept.
+    #[error(transparent)]
+    BlowUp(Box<Diverged<MonopodRun>>),
+    /// More steps than a run may record in memory.
+    #[error(
+        "run.duration_s / rapier.dt_s = {duration_s} / {dt_s} = {steps:.3e} steps: expected at \
+         most {max:.0e} recorded steps",
+        max = MAX_RECORDED_STEPS as f64
+    )]
+    TooManySteps {
+        /// The steps asked for.
+        steps: f64,
+        /// The duration, s.
+        duration_s: f64,
+        /// The step, s.
+        dt_s: f64,
+    },
+    /// An inducer or a step was refused by the drag plugin.
+    #[error("drag: {0}")]
+    Drag(#[from] DragError),
+    /// An option is out of range.
+    #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
+    Option {
+        /// The option's name (the scene key).
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// The stand-alone tail could not be built or run.
+    #[error(transparent)]
+    Standalone(#[from] crate::robots::standalone::StandaloneError),
+    /// The URDF lacks a joint or link the monopod needs.
+    #[error("{file}: {message}")]
+    Structure {
+        /// The URDF file.
+        file: String,
+        /// What is missing.
+        message: String,
+    },
+}
+
+/// Kinetic plus gravitational energy (height 0 at `z = 0`) of every dynamic body of `world`, J.
+pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
+    world
+        .bodies
+        .iter()
+        .filter(|(_, b)| b.is_dynamic())
+        .map(|(_, b)| {
+            b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, world.gravity) as f64
+        })
+        .sum()
+}
+
+/// The most solver iterations (sub-steps per step) a 3D run takes.
+pub const MAX_SOLVER_ITERATIONS: usize = 1000;
+
+/// `rapier.solver_iterations`: 1 to [`MAX_SOLVER_ITERATIONS`] sub-steps.
+pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
+    let ok = (1..=MAX_SOLVER_ITERATIONS).contains(&n);
+    Ok(require(
+        "rapier.solver_iterations",
+        n as f64,
+        ok,
+        "1..=1000 iterations",
+    )?)
+}
+
+impl From<UrdfError> for MonopodError {
+    fn from(e: UrdfError) -> Self {
+        MonopodError::Urdf(Box::new(e))
+    }
+}
+
+/// A push on the body during balancing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Push {
+    /// When, s.
+    pub time_s: f64,
+    /// Impulse along world `x` at the body link, N·s (delivered as a force over one step).
+    pub impulse_n_s: f64,
+}
+
+/// Options of the 3D monopod run, with `..Default::default()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonopodOptions {
+    /// Pinned foot or contact. Default [`BaseMode::Pinned`].
+    pub base: BaseMode,
+    /// Correction angle `π − θ1(0)`, degrees. Default 90.
+    pub correction_deg: f64,
+    /// Time step, s. Default 1e-3.
+    pub dt_s: f64,
+    /// rapier solver iterations (sub-steps). Default 1 (see the module docs).
+    pub solver_iterations: usize,
+    /// Friction coefficient of the foot and the ground. Default 1.0.
+    pub friction: f64,
+    /// Half width of the pillar the foot stands on (contact mode), m. Default 0.02.
+    pub pillar_half_width_m: f64,
+    /// PD gains. Default: the reference set (16.34 1/s², 3.99 1/s).
+    pub gains: PdGains,
+    /// Motor limits. Default none.
+    pub limits: MotorLimits,
+    /// Air. Default sea level.
+    pub air: Air,
+    /// Pushes, in time order. Default none.
+    pub pushes: Vec<Push>,
+    /// Tilt from upright beyond which the robot has fallen, degrees. Default 150 (pinned), 100 (contact), or 10° past the starting tilt if that is more.
+    pub fall_tilt_deg: Option<f64>,
+    /// The air moves with the tail's axle (the tail's centre of mass, sampled at each step's
+    /// start), so the inducers see only the tail's spin `ω × r`: the planar model's assumption.
+    /// Default `false`: the full airspeed, including the body's own motion (the physics).
+    pub spin_only_airspeed: bool,
+    /// Fuse the links joined by fixed joints (foot, leg, body) into one rigid body
+    /// ([`LoadOptions::fuse_fixed_links`]). Default `true`.
+    pub fuse_fixed_links: bool,
+    /// How the contacts are set up ([`LoadOptions::contact`]). Default exact.
+    pub contact: crate::rapier::ContactSettings,
+    /// Keep the massless foot a body of its own ([`LoadOptions::foot_apart`]). Default `true`.
+    pub foot_apart: bool,
+}
+
+impl Default for MonopodOptions {
+    fn default() -> Self {
+        Self {
+            base: BaseMode::Pinned,
+            correction_deg: 90.0,
+            dt_s: 1e-3,
+            solver_iterations: 1,
+            friction: 1.0,
+            pillar_half_width_m: 0.02,
+            gains: crate::reference::REFERENCE_GAINS,
+            limits: MotorLimits::default(),
+            air: Air::default(),
+            pushes: Vec::new(),
+            fall_tilt_deg: None,
+            spin_only_airspeed: false,
+            fuse_fixed_links: true,
+            contact: crate::rapier::ContactSettings::EXACT,
+            foot_apart: true,
+        }
+    }
+}
+
+/// What the foot does in a contact run.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct FootSample {
+    /// Normal force of the ground on the foot, N.
+    pub normal_force_n: f64,
+    /// Friction force magnitude over normal force (0 without contact).
+    pub friction_ratio: f64,
+    /// Horizontal displacement of the foot from its start, m (signed along `x`).
+    pub slip_x_m: f64,
+    /// Horizontal displacement along `y`, m.
+    pub slip_y_m: f64,
+    /// Height of the foot above its start, m.
+    pub lift_m: f64,
+    /// Roll of the leg (tilt about world `x`), degrees.
+    pub roll_deg: f64,
+    /// Yaw of the leg about world `z`, degrees.
+    pub yaw_deg: f64,
+}
+
+/// A finished 3D run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MonopodRun {
+    /// The planar columns, one per step.
+    pub samples: Vec<Sample>,
+    /// The foot, one per step (contact mode; zeros when pinned).
+    pub foot: Vec<FootSample>,
+    /// When the robot fell (tilt beyond the fall limit, or a non-finite state), s.
+    pub fell_at_s: Option<f64>,
+}
+
+/// The 3D monopod, ready to step.
+pub struct MonopodSim {
+    robot: LoadedRobot,
+    drag: DragInducerSet,
+    tail_inducers: Vec<InducerHandle>,
+    controller: BalanceController,
+    planar: RobotParams,
+    leg: RigidBodyHandle,
+    body: RigidBodyHandle,
+    tail: RigidBodyHandle,
+    foot: Option<ColliderHandle>,
+    foot_start: Vector,
+    /// The foot (the root link's origin) in the leg's body frame.
+    foot_in_body: Vector,
+    options: MonopodOptions,
+    steps: u64,
+    theta2: f64,
+    energy_abs: f64,
+    energy_signed: f64,
+    next_push: usize,
+    fall_tilt_rad: f64,
+    /// `∫ |F_push| |v| dt` so far, J (the pushes' largest possible work).
+    push_work: f64,
+    /// Mechanical energy at the start, J, and the envelope's slack (module [`crate::blowup`]).
+    energy_start_j: f64,
+    energy_slack_j: f64,
+}
+
+impl From<Invalid> for MonopodError {
+    fn from(e: Invalid) -> Self {
+        MonopodError::Option {
+            field: e.field,
+            value: e.value,
+            expected: e.expected,
+        }
+    }
+}
+
+impl MonopodSim {
+    /// Loads the URDF text (`file` names it in errors) with the options.
+    pub fn from_urdf_str(
+        xml: &str,
+        file: &str,
+        options: MonopodOptions,
+    ) -> Result<Self, MonopodError> {
+        let o = &options;
+        require(
+            "rapier.dt_s",
+            o.dt_s,
+            o.dt_s > 0.0 && o.dt_s <= 0.1,
+            "a time step in (0, 0.1] s",
+        )?;
+        require(
+            "run.correction_deg",
+            o.correction_deg,
+            (0.0..=180.0).contains(&o.correction_deg),
+            "0..=180 degrees",
+        )?;
+        require(
+            "rapier.friction",
+            o.friction,
+            o.friction >= 0.0,
+            "a friction coefficient >= 0",
+        )?;
+        require(
+            "rapier.pillar_half_width_m",
+            o.pillar_half_width_m,
+            o.pillar_half_width_m > 0.0,
+            "a half width > 0 m",
+        )?;
+        check_solver_iterations(o.solver_iterations)?;
+        for p in &o.pushes {
+            require(
+                "rapier.pushes.time_s",
+                p.time_s,
+                p.time_s >= 0.0,
+                "a time >= 0 s",
+            )?;
+            require(
+                "rapier.pushes.impulse_n_s",
+                p.impulse_n_s,
+                true,
+                "a finite impulse in N s",
+            )?;
+        }
+        if let Some(v) = o.fall_tilt_deg {
+            require(
+                "rapier.fall_tilt_deg",
+                v,
+                v > 0.0,
+                "a finite tilt > 0 degrees",
+            )?;
+        }
+        if o.base == BaseMode::Fixed {
+            return Err(MonopodError::Structure {
+                file: file.to_string(),
+                message: "a balancing monopod needs a pinned or contact base, not a fixed one"
+                    .into(),
+            });
+        }
+        let load = LoadOptions {
+            base: o.base,
+            initial_pitch_rad: -o.correction_deg.to_radians(),
+            initial_roll_rad: 0.0,
+            friction: o.friction,
+            ground_half_extent_m: o.pillar_half_width_m,
+            fuse_fixed_links: o.fuse_fixed_links,
+            inertia_check: urdf::InertiaCheck::Strict,
+            contact: o.contact,
+            foot_apart: o.foot_apart,
+        };
+        let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), &load)?;
+        let derived = robot.planar(o.air)?;
+        let tail_joint =
+            robot
+                .joints
+                .get(&derived.tail_joint)
+                .ok_or_else(|| MonopodError::Structure {
+                    file: file.to_string(),
+                    message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
+                })?;
+        let (body, tail) = (tail_joint.parent, tail_joint.child);
+        // The URDF's effort and velocity limits (rapier3d-urdf drops them) bound the actuator.
+        let urdf_limits = MotorLimits {
+            max_torque_nm: tail_joint.effort_limit,
+            max_speed_rad_s: tail_joint.velocity_limit,
+        };
+        let leg = robot
+            .body(&robot.root_link.clone())
+            .ok_or_else(|| MonopodError::Structure {
+                file: file.to_string(),
+                message: format!("no body for the root link `{}`", robot.root_link),
+            })?;
+        robot.world.integration_parameters.dt = o.dt_s as Real;
+        robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
+        let mut drag = DragInducerSet::with_atmosphere(o.air, Box::new(crate::aero::NoWind))?;
+        let mut tail_inducers = Vec::new();
+        for ind in &robot.inducers {
+            let h = drag.add(ind.body, ind.frame_local, ind.inducer)?;
+            if ind.body == tail {
+                tail_inducers.push(h);
+            }
+        }
+        let foot = robot
+            .links
+            .get(&robot.root_link)
+            .and_then(|l| l.colliders.first().copied());
+        let foot_in_body = robot.links[&robot.root_link]
+            .pose_in_body
+            .translation
+            .vector;
+        let foot_in_body = Vector::new(
+            foot_in_body.x as Real,
+            foot_in_body.y as Real,
+            foot_in_body.z as Real,
+        );
+        let foot_start = robot.world.bodies[leg].position() * foot_in_body;
+        let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
+        let tighter = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        };
+        controller.limits = MotorLimits {
+            max_torque_nm: tighter(o.limits.max_torque_nm, urdf_limits.max_torque_nm),
+            max_speed_rad_s: tighter(o.limits.max_speed_rad_s, urdf_limits.max_speed_rad_s),
+        };
+        // A fall is a tilt beyond both the default limit and 10° past the starting tilt.
+        let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(
+            match o.base {
+                BaseMode::Pinned => 150.0f64,
+                BaseMode::Contact | BaseMode::Fixed => 100.0,
+            }
+            .max(o.correction_deg + 10.0),
+        );
+        Ok(Self {
+            robot,
+            drag,
+            tail_inducers,
+            controller,
+            planar: derived.params,
+            leg,
+            body,
+            tail,
+            foot,
+            foot_start,
+            foot_in_body,
+            fall_tilt_rad: fall_tilt_deg.to_radians(),
+            options,
+            steps: 0,
+            theta2: 0.0,
+            energy_abs: 0.0,
+            energy_signed: 0.0,
+            next_push: 0,
+            push_work: 0.0,
+            energy_start_j: 0.0,
+            energy_slack_j: 0.0,
+        }
+        .with_energy_envelope())
+    }
+
+    /// Records the starting energy and the slack: the robot's weight lifted over twice its size
+    /// (the largest distance from the foot to a body's centre of mass), plus 5 cm.
+    fn with_energy_envelope(mut self) -> Self {
+        let w = &self.robot.world;
+        let foot = w.bodies[self.leg].position() * self.foot_in_body;
+        let (mut mass, mut size) = (0.0f64, 0.0f64);
+        for (_, b) in w.bodies.iter().filter(|(_, b)| b.is_dynamic()) {
+            mass += b.mass() as f64;
+            size = size.max((b.center_of_mass() - foot).length() as f64);
+        }
+        self.energy_start_j = self.mechanical_energy_j();
+        self.energy_slack_j = mass * (w.gravity.length() as f64) * (2.0 * size + 0.05) + 1e-12;
+        self
+    }
+
+    /// Kinetic plus gravitational energy of every dynamic body, J.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        mechanical_energy_j(&self.robot.world)
+    }
+
+    /// The blow-up at the step just taken, if its state left the envelope of [`crate::blowup`].
+    fn blow_up(&self, s: &Sample) -> Option<BlowUp> {
+        let gain = self.mechanical_energy_j() - self.energy_start_j;
+        let supplied = self.energy_abs + self.push_work;
+        let finite = s.is_finite();
+        if finite && !energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
+            return None;
+        }
+        let what = if finite {
+            format!(
+                "the mechanical energy rose {gain:.4e} J above its start, while the motor and the \
+                 pushes supplied {supplied:.4e} J (theta1 rate {} rad/s, tail speed {} rad/s)",
+                crate::files::short((s.omega1 * 10.0).round() / 10.0),
+                crate::files::short((s.tail_speed * 10.0).round() / 10.0)
+            )
+        } else {
+            format!(
+                "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
+                 torque = {})",
+                crate::files::short(s.theta1),
+                crate::files::short(s.omega1),
+                crate::files::short(s.tail_speed),
+                crate::files::short(s.tau_motor)
+            )
+        };
+        Some(BlowUp {
+            engine: "rapier",
+            step: self.steps.saturating_sub(1) as usize,
+            t_s: s.t,
+            what,
+            cause: format!(
+                "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
+                 iterations: use a smaller rapier.dt_s or more rapier.solver_iterations (or \
+                 smaller motor torques, gains or pushes)",
+                self.options.dt_s * 1e3,
+                self.options.solver_iterations
+            ),
+        })
+    }
+
+    /// Reads and loads a URDF file.
+    pub fn from_urdf_file(
+        path: &std::path::Path,
+        options: MonopodOptions,
+    ) -> Result<Self, MonopodError> {
+        let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
+            |source| UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            },
+        )?;
+        Self::from_urdf_str(&xml, &path.display().to_string(), options)
+    }
+
+    /// The planar parameters derived from the URDF (the planar twin of this robot).
+    pub fn planar_params(&self) -> &RobotParams {
+        &self.planar
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &BalanceController {
+        &self.controller
+    }
+
+    /// The loaded robot (world, handles by name).
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
+    }
+
+    /// The drag plugin (telemetry per inducer).
+    pub fn drag(&self) -> &DragInducerSet {
+        &self.drag
+    }
+
+    /// Simulation time, s.
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.options.dt_s
+    }
+
+    fn axis_world(&self) -> Vector {
+        self.robot.world.bodies[self.body].position().rotation * Vector::Y
+    }
+
+    /// `(θ1, ω1, φ̇)` as the IMU and the motor encoder read them.
+    fn reading(&self) -> (f64, f64, f64) {
+        let b = &self.robot.world.bodies;
+        let axis = self.axis_world();
+        let omega1 = b[self.leg].angvel().dot(axis) as f64;
+        let tail_speed = b[self.tail].angvel().dot(axis) as f64;
+        (self.robot.planar_theta1(), omega1, tail_speed)
+    }
+
+    fn foot_sample(&self) -> FootSample {
+        let b = &self.robot.world.bodies;
+        let leg = &b[self.leg];
+        let p = leg.position() * self.foot_in_body - self.foot_start;
+        let z = leg.position().rotation * Vector::Z;
+        let x = leg.position().rotation * Vector::X;
+        let mut out = FootSample {
+            slip_x_m: p.x as f64,
+            slip_y_m: p.y as f64,
+            lift_m: p.z as f64,
+            roll_deg: (-(z.y as f64))
+                .atan2((z.x as f64).hypot(z.z as f64))
+                .to_degrees(),
+            yaw_deg: (x.y as f64).atan2(x.x as f64).to_degrees(),
+            ..Default::default()
+        };
+        let (Some(foot), Some(ground)) = (self.foot, self.robot.ground_collider) else {
+            return out;
+        };
+        let f = crate::rapier::contacts::pair_forces(
+            &self.robot.world,
+            foot,
+            ground,
+            self.options.dt_s,
+        );
+        out.normal_force_n = f.normal_force_n;
+        out.friction_ratio = f.friction_ratio();
+        out
+    }
+
+    /// One step; returns the sample of the state at the step's start, and the foot after the step.
+    pub fn step(&mut self) -> Result<(Sample, FootSample), MonopodError> {
+        let dt = self.options.dt_s;
+        let t = self.time_s();
+        let (theta1, omega1, tail_speed) = self.reading();
+        let omega2 = tail_speed - omega1;
+        let tau = self.controller.motor_torque(&BodyReading {
+            theta1,
+            omega1,
+            motor_speed: omega2,
+        });
+        let axis = self.axis_world();
+        let push = match self.options.pushes.get(self.next_push) {
+            Some(p) if p.time_s <= t + 0.5 * dt => {
+                self.next_push += 1;
+                p.impulse_n_s / dt
+            }
+            _ => 0.0,
+        };
+        {
+            let bodies = &mut self.robot.world.bodies;
+            let tail = &mut bodies[self.tail];
+            tail.reset_torques(true);
+            tail.add_torque(axis * tau as Real, true);
+            let body = &mut bodies[self.body];
+            body.reset_torques(true);
+            body.add_torque(-axis * tau as Real, true);
+            body.reset_forces(true);
+            if push != 0.0 {
+                body.add_force(Vector::X * push as Real, true);
+            }
+        }
+        if self.options.spin_only_airspeed {
+            // The air moves with the tail's axle (its centre of mass) this step.
+            let v = self.robot.world.bodies[self.tail].linvel();
+            let v = nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
+            self.drag.set_wind(Box::new(crate::aero::UniformWind(v)));
+        }
+        let speed_before = self.robot.world.bodies[self.body].linvel().length() as f64;
+        self.drag.step_world(&mut self.robot.world)?;
+        if push != 0.0 {
+            let speed_after = self.robot.world.bodies[self.body].linvel().length() as f64;
+            self.push_work += push.abs() * 0.5 * (speed_before + speed_after) * dt;
+        }
+        let tau_aero: f64 = -self
+            .tail_inducers
+            .iter()
+            .filter_map(|&h| self.drag.telemetry(h))
+            .map(|tm| {
+                tm.torque_com_world.dot(&nalgebra::Vector3::new(
+                    axis.x as f64,
+                    axis.y as f64,
+                    axis.z as f64,
+                ))
+            })
+            .sum::<f64>();
+        let sample = Sample {
+            t,
+            theta1,
+            omega1,
+            theta2: self.theta2,
+            omega2,
+            tail_speed,
+            tau_motor: tau,
+            tau_aero,
+            energy_abs: self.energy_abs,
+            energy_signed: self.energy_signed,
+        };
+        let (_, omega1_end, tail_speed_end) = self.reading();
+        let omega2_end = tail_speed_end - omega1_end;
+        let mean = 0.5 * (omega2 + omega2_end);
+        self.theta2 += mean * dt;
+        self.energy_abs += 0.5 * ((tau * omega2).abs() + (tau * omega2_end).abs()) * dt;
+        self.energy_signed += tau * mean * dt;
+        self.steps += 1;
+        Ok((sample, self.foot_sample()))
+    }
+
+    /// Runs for `duration_s`, stopping early at a fall. A state gone non-finite or out of the
+    /// energy envelope of [`crate::blowup`] is [`MonopodError::BlowUp`], which keeps the run up to
+    /// the step before: a solver blow-up is never reported as a fall. More than
+    /// [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused before anything is allocated.
+    pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
+        require(
+            "run.duration_s",
+            duration_s,
+            duration_s > 0.0,
+            "a duration > 0 s",
+        )?;
+        let steps_f = (duration_s / self.options.dt_s).round();
+        if steps_f > MAX_RECORDED_STEPS as f64 {
+            return Err(MonopodError::TooManySteps {
+                steps: steps_f,
+                duration_s,
+                dt_s: self.options.dt_s,
+            });
+        }
+        let steps = steps_f as usize;
+        if steps == 0 {
+            return Err(MonopodError::Option {
+                field: "run.duration_s",
+                value: duration_s,
+                expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
+            });
+        }
+        let mut samples = Vec::with_capacity(initial_capacity(steps));
+        let mut foot = Vec::with_capacity(initial_capacity(steps));
+        let mut fell_at_s = None;
+        for _ in 0..steps {
+            let (s, f) = self.step()?;
+            if let Some(blow_up) = self.blow_up(&s) {
+                return Err(MonopodError::BlowUp(Box::new(Diverged {
+                    blow_up,
+                    partial: MonopodRun {
+                        samples,
+                        foot,
+                        fell_at_s: None,
+                    },
+                })));
+            }
+            if (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
+                fell_at_s = Some(s.t);
+                samples.push(s);
+                foot.push(f);
+                break;
+            }
+            samples.push(s);
+            foot.push(f);
+        }
+        Ok(MonopodRun {
+            samples,
+            foot,
+            fell_at_s,
+        })
+    }
+}
