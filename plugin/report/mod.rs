@@ -14,7 +14,7 @@ pub use csv::{
     write_labelled_trajectories_csv, write_table_csv, write_trajectory_csv, TRAJECTORY_COLUMNS,
 };
 pub use paper::{paper_table, write_paper, ReportError};
-pub use plot::*;
+pub use plot::PlotError;
 pub use sweep::write_sweep_plots;
 pub use three_d::{three_d_table, write_three_d};
 pub use two_axis::{

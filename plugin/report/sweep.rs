@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::plot::{bold_font, font, render_png_atomic};
-use super::{write_png, Figure, Panel, PlotError, Series, SeriesStyle};
+use super::plot::{
+    bold_font, font, render_png_atomic, write_png, Figure, Panel, PlotError, Series, SeriesStyle,
+};
 use crate::experiments::sweep::{CaseRow, EngineResult, Outcome};
 
 type Quantity = (&'static str, fn(&CaseRow) -> Option<f64>);
