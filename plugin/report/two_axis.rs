@@ -138,7 +138,18 @@ pub fn write_two_axis(
     runs: &TwoAxisRuns,
 ) -> Result<(), ReportError> {
     crate::files::create_dir(dir).map_err(io(dir))?;
-    let file = dir.join("runs.csv");
+    write_runs_csv(&dir.join("runs.csv"), s)?;
+    write_twins_csv(&dir.join("twins.csv"), s)?;
+    super::paper::write_json(&dir.join("summary.json"), s)?;
+    write_tilt_paths(&dir.join("tilt_paths.png"), runs)?;
+    write_torques(&dir.join("torques.png"), runs)?;
+    let md = dir.join("report.md");
+    crate::files::write_atomic(&md, markdown(s).as_bytes()).map_err(io(&md))?;
+    Ok(())
+}
+
+/// `runs.csv`: one row per run.
+fn write_runs_csv(file: &Path, s: &TwoAxisSummary) -> Result<(), ReportError> {
     let mut t = CsvTable::new([
         "variant",
         "scenario",
@@ -189,11 +200,14 @@ pub fn write_two_axis(
             r.error.clone().unwrap_or_default(),
             number(r.end_s),
         ]);
-        t.push(&row).map_err(io(&file))?;
+        t.push(&row).map_err(io(file))?;
     }
-    t.write(&file).map_err(io(&file))?;
+    t.write(file).map_err(io(file))?;
+    Ok(())
+}
 
-    let file = dir.join("twins.csv");
+/// `twins.csv`: one row per axis against its planar twin.
+fn write_twins_csv(file: &Path, s: &TwoAxisSummary) -> Result<(), ReportError> {
     let mut t = CsvTable::new([
         "axis",
         "roll_tail_height_m",
@@ -219,17 +233,14 @@ pub fn write_two_axis(
         row.extend(pair(w.peak_tail_speed_rad_s));
         row.extend(pair(w.energy_abs_j));
         row.extend([number(w.other_axis_max_deg), number(w.max_yaw_deg)]);
-        t.push(&row).map_err(io(&file))?;
+        t.push(&row).map_err(io(file))?;
     }
-    t.write(&file).map_err(io(&file))?;
+    t.write(file).map_err(io(file))?;
+    Ok(())
+}
 
-    super::paper::write_json(&dir.join("summary.json"), s)?;
-
-    let tilt_runs: Vec<_> = runs
-        .runs
-        .iter()
-        .filter(|(r, _)| r.variant == "all" && r.scenario == "tilt")
-        .collect();
+/// `tilt_paths.png`: the top's path from 30° at every azimuth, seen from above, one panel per law.
+fn write_tilt_paths(file: &Path, runs: &TwoAxisRuns) -> Result<(), ReportError> {
     let path_series = |variant: &str| -> Vec<Series> {
         runs.runs
             .iter()
@@ -267,8 +278,18 @@ pub fn write_two_axis(
             width_px: 1400,
             height_px: 1300,
         },
-        &dir.join("tilt_paths.png"),
+        file,
     )?;
+    Ok(())
+}
+
+/// `torques.png`: each tail's motor torque over time, full law, from 30° at four azimuths.
+fn write_torques(file: &Path, runs: &TwoAxisRuns) -> Result<(), ReportError> {
+    let tilt_runs: Vec<_> = runs
+        .runs
+        .iter()
+        .filter(|(r, _)| r.variant == "all" && r.scenario == "tilt")
+        .collect();
     let torque = |tail: usize| Panel {
         title: format!("{} tail", ["pitch", "roll"][tail]),
         x_label: "t (s)".into(),
@@ -296,10 +317,8 @@ pub fn write_two_axis(
             width_px: 1200,
             height_px: 1000,
         },
-        &dir.join("torques.png"),
+        file,
     )?;
-    let md = dir.join("report.md");
-    crate::files::write_atomic(&md, markdown(s).as_bytes()).map_err(io(&md))?;
     Ok(())
 }
 
