@@ -4,8 +4,8 @@
 use super::compare::{write_compare, write_rapier_csv};
 use super::csv::write_trajectory_csv;
 use super::paper::ReportError;
-use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
-use crate::experiments::three_d::{RunComparison, ThreeDRun, ThreeDSummary};
+use super::plot::{write_png, Figure, Panel, PlotError, Series, SeriesStyle};
+use crate::experiments::three_d::{RunComparison, Tests, ThreeDRun, ThreeDSummary};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -46,15 +46,22 @@ pub fn write_three_d(dir: &Path, run: &ThreeDRun) -> Result<(), ReportError> {
     Ok(())
 }
 
-fn write_test_figures(dir: &Path, s: &ThreeDSummary) -> Result<(), ReportError> {
-    let (p, r) = (&s.tests_planar, &s.tests_rapier);
-    let xy = |x: &[f64], y: &[f64], k: f64| {
-        x.iter()
-            .zip(y)
-            .map(|(a, b)| (a * k, *b))
-            .collect::<Vec<_>>()
-    };
-    let four = |name: &str, title: &str, xl: &str, yl: &str, x: &[f64], k: f64, ys: [&[f64]; 4]| {
+/// One of Tests 1–4 as a figure: RW and AeroTail, planar (lines) against 3D (points), over the
+/// test's sweep `x` (shown times `x_scale`).
+struct TestFigure<'a> {
+    file: &'a str,
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    x: &'a [f64],
+    x_scale: f64,
+    /// RW planar, RW 3D, AeroTail planar, AeroTail 3D.
+    ys: [&'a [f64]; 4],
+}
+
+impl TestFigure<'_> {
+    /// Writes the figure into `dir`.
+    fn write(&self, dir: &Path) -> Result<(), PlotError> {
         let names = [
             "RW planar",
             "RW 3D",
@@ -70,82 +77,96 @@ fn write_test_figures(dir: &Path, s: &ThreeDSummary) -> Result<(), ReportError> 
         let series = (0..4)
             .map(|i| Series {
                 name: names[i].into(),
-                points: xy(x, ys[i], k),
+                points: self
+                    .x
+                    .iter()
+                    .zip(self.ys[i])
+                    .map(|(a, b)| (a * self.x_scale, *b))
+                    .collect(),
                 style: styles[i],
             })
             .collect();
         write_png(
             &Figure {
-                title: title.into(),
+                title: self.title.into(),
                 panels: vec![Panel {
                     title: String::new(),
-                    x_label: xl.into(),
-                    y_label: yl.into(),
+                    x_label: self.x_label.into(),
+                    y_label: self.y_label.into(),
                     series,
                 }],
                 columns: 1,
                 width_px: 1200,
                 height_px: 800,
             },
-            &dir.join(name),
+            &dir.join(self.file),
         )
-    };
-    four(
-        "test1.png",
-        "Test 1 in 3D (pinned): peak motor torque",
-        "body mass (g)",
-        "peak torque (N m)",
-        &r.test1.body_mass_kg,
-        1e3,
-        [
-            &p.test1.rw_peak_torque_nm,
-            &r.test1.rw_peak_torque_nm,
-            &p.test1.aerotail_peak_torque_nm,
-            &r.test1.aerotail_peak_torque_nm,
-        ],
-    )?;
-    four(
-        "test2.png",
-        "Test 2 in 3D (pinned): peak motor speed",
-        "correction angle (°)",
-        "peak |ω2| (rad/s)",
-        &r.test2.correction_deg,
-        1.0,
-        [
-            &p.test2.rw_peak_speed_rad_s,
-            &r.test2.rw_peak_speed_rad_s,
-            &p.test2.aerotail_peak_speed_rad_s,
-            &r.test2.aerotail_peak_speed_rad_s,
-        ],
-    )?;
+    }
+}
+
+fn write_test_figures(dir: &Path, s: &ThreeDSummary) -> Result<(), ReportError> {
+    let (p, r) = (&s.tests_planar, &s.tests_rapier);
     let n = r.test3.rw_mass_pct.len();
     let (pa, ra) = (
         vec![p.test3.aerotail_energy_abs_j; n],
         vec![r.test3.aerotail_energy_abs_j; n],
     );
-    four(
-        "test3.png",
-        "Test 3 in 3D (pinned): energy ∫|τω2|dt",
-        "RW tail mass (% of body)",
-        "energy (J)",
-        &r.test3.rw_mass_pct,
-        1.0,
-        [&p.test3.rw_energy_abs_j, &r.test3.rw_energy_abs_j, &pa, &ra],
-    )?;
-    four(
-        "test4.png",
-        "Test 4 in 3D (pinned): energy ∫|τω2|dt",
-        "correction angle (°)",
-        "energy (J)",
-        &r.test4.correction_deg,
-        1.0,
-        [
-            &p.test4.rw_energy_abs_j,
-            &r.test4.rw_energy_abs_j,
-            &p.test4.aerotail_energy_abs_j,
-            &r.test4.aerotail_energy_abs_j,
-        ],
-    )?;
+    let figures = [
+        TestFigure {
+            file: "test1.png",
+            title: "Test 1 in 3D (pinned): peak motor torque",
+            x_label: "body mass (g)",
+            y_label: "peak torque (N m)",
+            x: &r.test1.body_mass_kg,
+            x_scale: 1e3,
+            ys: [
+                &p.test1.rw_peak_torque_nm,
+                &r.test1.rw_peak_torque_nm,
+                &p.test1.aerotail_peak_torque_nm,
+                &r.test1.aerotail_peak_torque_nm,
+            ],
+        },
+        TestFigure {
+            file: "test2.png",
+            title: "Test 2 in 3D (pinned): peak motor speed",
+            x_label: "correction angle (°)",
+            y_label: "peak |ω2| (rad/s)",
+            x: &r.test2.correction_deg,
+            x_scale: 1.0,
+            ys: [
+                &p.test2.rw_peak_speed_rad_s,
+                &r.test2.rw_peak_speed_rad_s,
+                &p.test2.aerotail_peak_speed_rad_s,
+                &r.test2.aerotail_peak_speed_rad_s,
+            ],
+        },
+        TestFigure {
+            file: "test3.png",
+            title: "Test 3 in 3D (pinned): energy ∫|τω2|dt",
+            x_label: "RW tail mass (% of body)",
+            y_label: "energy (J)",
+            x: &r.test3.rw_mass_pct,
+            x_scale: 1.0,
+            ys: [&p.test3.rw_energy_abs_j, &r.test3.rw_energy_abs_j, &pa, &ra],
+        },
+        TestFigure {
+            file: "test4.png",
+            title: "Test 4 in 3D (pinned): energy ∫|τω2|dt",
+            x_label: "correction angle (°)",
+            y_label: "energy (J)",
+            x: &r.test4.correction_deg,
+            x_scale: 1.0,
+            ys: [
+                &p.test4.rw_energy_abs_j,
+                &r.test4.rw_energy_abs_j,
+                &p.test4.aerotail_energy_abs_j,
+                &r.test4.aerotail_energy_abs_j,
+            ],
+        },
+    ];
+    for f in &figures {
+        f.write(dir)?;
+    }
     Ok(())
 }
 
@@ -241,67 +262,7 @@ fn markdown(s: &ThreeDSummary) -> String {
     row(&mut md, &s.saturation);
     let (p, r) = (&s.tests_planar, &s.tests_rapier);
     if !r.test1.body_mass_kg.is_empty() {
-        let _ = writeln!(
-            md,
-            "\n## The paper's Tests 1–4, foot pinned (full airspeed), against the planar model\n"
-        );
-        let _ = writeln!(md, "Robots generated from the scene parameters (1 g leg; the 3D AeroTail has 0.1 g, its planar twin is the massless ideal). Figures `test1.png`–`test4.png`.\n");
-        let _ = writeln!(md, "| quantity | planar | 3D |\n| --- | --- | --- |");
-        let opt = |v: Option<f64>| {
-            v.map(|x| format!("{x:.1} %"))
-                .unwrap_or_else(|| "no crossing".into())
-        };
-        let _ = writeln!(
-            md,
-            "| Test 1: mean peak-torque reduction | {:.1} % | {:.1} % |",
-            p.test1.mean_reduction_pct, r.test1.mean_reduction_pct
-        );
-        let _ = writeln!(
-            md,
-            "| Test 2: peak-speed reduction at 120° | {} | {} |",
-            opt(p.test2.reduction_at_120_pct),
-            opt(r.test2.reduction_at_120_pct)
-        );
-        let range = |v: &[f64]| {
-            format!(
-                "{:.0}–{:.0} rad/s",
-                v.iter().cloned().fold(f64::INFINITY, f64::min),
-                v.iter().cloned().fold(0.0, f64::max)
-            )
-        };
-        let _ = writeln!(
-            md,
-            "| Test 2: AeroTail peak speed range | {} | {} |",
-            range(&p.test2.aerotail_peak_speed_rad_s),
-            range(&r.test2.aerotail_peak_speed_rad_s)
-        );
-        let _ = writeln!(
-            md,
-            "| Test 3: AeroTail energy ∫\\|τω2\\|dt | {:.3} J | {:.3} J |",
-            p.test3.aerotail_energy_abs_j, r.test3.aerotail_energy_abs_j
-        );
-        let _ = writeln!(
-            md,
-            "| Test 3: RW crosses AeroTail (abs / signed) | {} / {} | {} / {} |",
-            opt(p.test3.crossing_pct_abs),
-            opt(p.test3.crossing_pct_signed),
-            opt(r.test3.crossing_pct_abs),
-            opt(r.test3.crossing_pct_signed)
-        );
-        let at120 = |x: &[f64], y: &[f64]| {
-            x.iter()
-                .position(|&v| (v - 120.0).abs() < 1e-9)
-                .map(|i| format!("{:.3} J", y[i]))
-                .unwrap_or_default()
-        };
-        let _ = writeln!(
-            md,
-            "| Test 4: RW / AeroTail energy at 120° | {} / {} | {} / {} |",
-            at120(&p.test4.correction_deg, &p.test4.rw_energy_abs_j),
-            at120(&p.test4.correction_deg, &p.test4.aerotail_energy_abs_j),
-            at120(&r.test4.correction_deg, &r.test4.rw_energy_abs_j),
-            at120(&r.test4.correction_deg, &r.test4.aerotail_energy_abs_j)
-        );
+        tests_markdown(&mut md, p, r);
     }
     let _ = writeln!(md, "\n## Where and why 3D departs from the planar model\n");
     let _ = writeln!(md, "- **Time step.** rapier holds the controller's torque over a step and integrates with symplectic Euler: θ1 departs at first order in `dt` (RW pinned: 0.03° RMS at 0.5 ms, 0.06° at 1 ms). The pinned scenes use 0.5 ms, the contact scenes 1 ms, both one sub-step: rapier's multibody link velocities are read synced to the end of each step (`aerotail::rapier::sync_multibody_link_velocities`), without which one sub-step lagged the IMU and the tail's drag by a step.");
@@ -310,6 +271,71 @@ fn markdown(s: &ThreeDSummary) -> String {
     let _ = writeln!(md, "- **Contact.** The foot is a 1 mm-radius knife edge on a pillar, held only by friction: it rolls on its edge (the pivot moves by the edge radius times the tilt) and slides where the friction the controller's torque demands approaches μ·N; a large tilt demands more than the contact can give. Columns `foot_normal_force_n`, `friction_ratio`, `slip_x_m`, `slip_y_m`, `lift_m`, `roll_deg`, `yaw_deg` in each `rapier.csv`.");
     let _ = writeln!(md, "- **Roll and gyroscopic coupling.** The tail's spin (up to 355 rad/s about `y`) couples any roll into yaw; on the knife edge the roll stays below the values in the `foot` column.");
     md
+}
+
+/// The section on Tests 1–4, foot pinned: planar `p` against 3D `r`.
+fn tests_markdown(md: &mut String, p: &Tests, r: &Tests) {
+    let _ = writeln!(
+        md,
+        "\n## The paper's Tests 1–4, foot pinned (full airspeed), against the planar model\n"
+    );
+    let _ = writeln!(md, "Robots generated from the scene parameters (1 g leg; the 3D AeroTail has 0.1 g, its planar twin is the massless ideal). Figures `test1.png`–`test4.png`.\n");
+    let _ = writeln!(md, "| quantity | planar | 3D |\n| --- | --- | --- |");
+    let opt = |v: Option<f64>| {
+        v.map(|x| format!("{x:.1} %"))
+            .unwrap_or_else(|| "no crossing".into())
+    };
+    let _ = writeln!(
+        md,
+        "| Test 1: mean peak-torque reduction | {:.1} % | {:.1} % |",
+        p.test1.mean_reduction_pct, r.test1.mean_reduction_pct
+    );
+    let _ = writeln!(
+        md,
+        "| Test 2: peak-speed reduction at 120° | {} | {} |",
+        opt(p.test2.reduction_at_120_pct),
+        opt(r.test2.reduction_at_120_pct)
+    );
+    let range = |v: &[f64]| {
+        format!(
+            "{:.0}–{:.0} rad/s",
+            v.iter().cloned().fold(f64::INFINITY, f64::min),
+            v.iter().cloned().fold(0.0, f64::max)
+        )
+    };
+    let _ = writeln!(
+        md,
+        "| Test 2: AeroTail peak speed range | {} | {} |",
+        range(&p.test2.aerotail_peak_speed_rad_s),
+        range(&r.test2.aerotail_peak_speed_rad_s)
+    );
+    let _ = writeln!(
+        md,
+        "| Test 3: AeroTail energy ∫\\|τω2\\|dt | {:.3} J | {:.3} J |",
+        p.test3.aerotail_energy_abs_j, r.test3.aerotail_energy_abs_j
+    );
+    let _ = writeln!(
+        md,
+        "| Test 3: RW crosses AeroTail (abs / signed) | {} / {} | {} / {} |",
+        opt(p.test3.crossing_pct_abs),
+        opt(p.test3.crossing_pct_signed),
+        opt(r.test3.crossing_pct_abs),
+        opt(r.test3.crossing_pct_signed)
+    );
+    let at120 = |x: &[f64], y: &[f64]| {
+        x.iter()
+            .position(|&v| (v - 120.0).abs() < 1e-9)
+            .map(|i| format!("{:.3} J", y[i]))
+            .unwrap_or_default()
+    };
+    let _ = writeln!(
+        md,
+        "| Test 4: RW / AeroTail energy at 120° | {} / {} | {} / {} |",
+        at120(&p.test4.correction_deg, &p.test4.rw_energy_abs_j),
+        at120(&p.test4.correction_deg, &p.test4.aerotail_energy_abs_j),
+        at120(&r.test4.correction_deg, &r.test4.rw_energy_abs_j),
+        at120(&r.test4.correction_deg, &r.test4.aerotail_energy_abs_j)
+    );
 }
 
 /// A short plain-text table of the 3D single runs, for the terminal.
