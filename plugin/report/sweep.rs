@@ -10,6 +10,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::plot::{
@@ -172,84 +174,145 @@ fn write_heat(
     (ky, ys): (&str, &[f64]),
     rows: &[&CaseRow],
 ) -> Result<(), PlotError> {
-    let mut cells: BTreeMap<(u64, u64), &CaseRow> = BTreeMap::new();
-    for r in rows {
-        if let (Some(x), Some(y)) = (r.params.get(kx), r.params.get(ky)) {
-            cells.entry((x.to_bits(), y.to_bits())).or_insert(r);
-        }
-    }
-    let cell = |ix: usize, iy: usize| cells.get(&(xs[ix].to_bits(), ys[iy].to_bits())).copied();
+    let grid = Grid::new((kx, xs), (ky, ys), rows);
     render_png_atomic(path, (1800, 1100), |root| {
         root.fill(&WHITE)?;
         let root = root.titled(
             &format!("sweep of `{tail}`: {kx} × {ky} (grey: not balanced)"),
             bold_font(22.0),
         )?;
-        for (area, (label, q)) in root.split_evenly((2, 3)).iter().zip(QUANTITIES) {
-            let vals: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.outcome == Outcome::Balanced)
-                .filter_map(|r| q(r))
-                .filter(|v| v.is_finite())
-                .collect();
-            let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
-            let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let mut chart = ChartBuilder::on(area)
-                .caption(
-                    format!("{label}: {} … {}", short(lo), short(hi)),
-                    font(15.0),
-                )
-                .margin(8)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(xs.len())
-                .y_labels(ys.len())
-                .x_label_formatter(&|v| {
-                    xs.get(v.floor() as usize)
-                        .map(|x| short(*x))
-                        .unwrap_or_default()
-                })
-                .y_label_formatter(&|v| {
-                    ys.get(v.floor() as usize)
-                        .map(|y| short(*y))
-                        .unwrap_or_default()
-                })
-                .x_desc(kx)
-                .y_desc(ky)
-                .label_style(font(11.0))
-                .draw()?;
-            for ix in 0..xs.len() {
-                for iy in 0..ys.len() {
-                    let r = cell(ix, iy);
-                    let v = r.and_then(&q).filter(|v| v.is_finite());
-                    let balanced = r.is_some_and(|r| r.outcome == Outcome::Balanced);
-                    let color = match v {
-                        Some(v) if balanced => {
-                            viridis(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 })
-                        }
-                        _ => RGBColor(190, 190, 190),
-                    };
-                    let (x0, y0) = (ix as f64, iy as f64);
-                    chart.draw_series(std::iter::once(Rectangle::new(
-                        [(x0, y0), (x0 + 1.0, y0 + 1.0)],
-                        color.filled(),
-                    )))?;
-                    if xs.len() * ys.len() <= 144 {
-                        if let Some(v) = v {
-                            chart.draw_series(std::iter::once(Text::new(
-                                short(v),
-                                (x0 + 0.08, y0 + 0.62),
-                                font(9.0).color(&WHITE),
-                            )))?;
-                        }
+        for (area, quantity) in root.split_evenly((2, 3)).iter().zip(QUANTITIES) {
+            grid.draw_panel(area, quantity)?;
+        }
+        Ok(())
+    })
+}
+
+/// A drawing step of a heat map.
+type Drawn = Result<(), Box<dyn std::error::Error + Send + Sync>>;
+
+/// A heat map's chart: cell `(ix, iy)` spans `ix..ix + 1` and `iy..iy + 1`.
+type HeatChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A heat map's grid: the two parameters and their values, the rows, and each cell's row (the
+/// first row with the cell's values).
+struct Grid<'a> {
+    kx: &'a str,
+    xs: &'a [f64],
+    ky: &'a str,
+    ys: &'a [f64],
+    rows: &'a [&'a CaseRow],
+    cells: BTreeMap<(u64, u64), &'a CaseRow>,
+}
+
+impl<'a> Grid<'a> {
+    fn new(
+        (kx, xs): (&'a str, &'a [f64]),
+        (ky, ys): (&'a str, &'a [f64]),
+        rows: &'a [&'a CaseRow],
+    ) -> Self {
+        let mut cells: BTreeMap<(u64, u64), &CaseRow> = BTreeMap::new();
+        for r in rows {
+            if let (Some(x), Some(y)) = (r.params.get(kx), r.params.get(ky)) {
+                cells.entry((x.to_bits(), y.to_bits())).or_insert(r);
+            }
+        }
+        Grid {
+            kx,
+            xs,
+            ky,
+            ys,
+            rows,
+            cells,
+        }
+    }
+
+    fn cell(&self, ix: usize, iy: usize) -> Option<&'a CaseRow> {
+        self.cells
+            .get(&(self.xs[ix].to_bits(), self.ys[iy].to_bits()))
+            .copied()
+    }
+
+    /// One quantity's panel: the caption with the balanced cases' range, the axes, the cells.
+    fn draw_panel(&self, area: &DrawingArea<BitMapBackend, Shift>, (label, q): Quantity) -> Drawn {
+        let (xs, ys) = (self.xs, self.ys);
+        let vals: Vec<f64> = self
+            .rows
+            .iter()
+            .filter(|r| r.outcome == Outcome::Balanced)
+            .filter_map(|r| q(r))
+            .filter(|v| v.is_finite())
+            .collect();
+        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!("{label}: {} … {}", short(lo), short(hi)),
+                font(15.0),
+            )
+            .margin(8)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(xs.len())
+            .y_labels(ys.len())
+            .x_label_formatter(&|v| {
+                xs.get(v.floor() as usize)
+                    .map(|x| short(*x))
+                    .unwrap_or_default()
+            })
+            .y_label_formatter(&|v| {
+                ys.get(v.floor() as usize)
+                    .map(|y| short(*y))
+                    .unwrap_or_default()
+            })
+            .x_desc(self.kx)
+            .y_desc(self.ky)
+            .label_style(font(11.0))
+            .draw()?;
+        self.draw_cells(&mut chart, q, (lo, hi))
+    }
+
+    /// Every cell coloured by `q` over `lo..=hi` (grey if not balanced), labelled with its value
+    /// when the grid has at most 144 cells.
+    fn draw_cells(
+        &self,
+        chart: &mut HeatChart,
+        q: fn(&CaseRow) -> Option<f64>,
+        (lo, hi): (f64, f64),
+    ) -> Drawn {
+        let (xs, ys) = (self.xs, self.ys);
+        for ix in 0..xs.len() {
+            for iy in 0..ys.len() {
+                let r = self.cell(ix, iy);
+                let v = r.and_then(&q).filter(|v| v.is_finite());
+                let balanced = r.is_some_and(|r| r.outcome == Outcome::Balanced);
+                let color = match v {
+                    Some(v) if balanced => {
+                        viridis(if hi > lo { (v - lo) / (hi - lo) } else { 0.5 })
+                    }
+                    _ => RGBColor(190, 190, 190),
+                };
+                let (x0, y0) = (ix as f64, iy as f64);
+                chart.draw_series(std::iter::once(Rectangle::new(
+                    [(x0, y0), (x0 + 1.0, y0 + 1.0)],
+                    color.filled(),
+                )))?;
+                if xs.len() * ys.len() <= 144 {
+                    if let Some(v) = v {
+                        chart.draw_series(std::iter::once(Text::new(
+                            short(v),
+                            (x0 + 0.08, y0 + 0.62),
+                            font(9.0).color(&WHITE),
+                        )))?;
                     }
                 }
             }
         }
         Ok(())
-    })
+    }
 }
