@@ -74,48 +74,8 @@ pub fn write_compare(
         massless_ideal,
     };
     super::paper::write_json(&file, &body)?;
-    let line = |name: &str, s: &[Sample], f: fn(&Sample) -> f64, style| Series {
-        name: name.into(),
-        points: s.iter().map(|x| (x.t, f(x))).collect(),
-        style,
-    };
-    let mut theta = vec![
-        line(
-            "planar",
-            planar,
-            |s| s.theta1.to_degrees(),
-            SeriesStyle::Line,
-        ),
-        line(
-            "rapier 3D",
-            &rapier.samples,
-            |s| s.theta1.to_degrees(),
-            SeriesStyle::Dashed,
-        ),
-    ];
-    let mut speed = vec![
-        line("planar", planar, |s| s.tail_speed, SeriesStyle::Line),
-        line(
-            "rapier 3D",
-            &rapier.samples,
-            |s| s.tail_speed,
-            SeriesStyle::Dashed,
-        ),
-    ];
-    if let Some(m) = massless {
-        theta.push(line(
-            "planar, massless AeroTail",
-            m,
-            |s| s.theta1.to_degrees(),
-            SeriesStyle::Line,
-        ));
-        speed.push(line(
-            "planar, massless AeroTail",
-            m,
-            |s| s.tail_speed,
-            SeriesStyle::Line,
-        ));
-    }
+    let theta = against(planar, rapier, massless, |s| s.theta1.to_degrees());
+    let speed = against(planar, rapier, massless, |s| s.tail_speed);
     write_png(
         &Figure {
             title: format!("{title}: planar model against rapier 3D"),
@@ -140,4 +100,27 @@ pub fn write_compare(
         &dir.join("compare.png"),
     )?;
     Ok(())
+}
+
+/// `f` against time for the planar run (solid), the 3D run (dashed) and, if given, the planar
+/// run with the massless AeroTail (solid).
+fn against(
+    planar: &[Sample],
+    rapier: &MonopodRun,
+    massless: Option<&[Sample]>,
+    f: fn(&Sample) -> f64,
+) -> Vec<Series> {
+    let line = |name: &str, s: &[Sample], style| Series {
+        name: name.into(),
+        points: s.iter().map(|x| (x.t, f(x))).collect(),
+        style,
+    };
+    let mut lines = vec![
+        line("planar", planar, SeriesStyle::Line),
+        line("rapier 3D", &rapier.samples, SeriesStyle::Dashed),
+    ];
+    if let Some(m) = massless {
+        lines.push(line("planar, massless AeroTail", m, SeriesStyle::Line));
+    }
+    lines
 }
