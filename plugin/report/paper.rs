@@ -116,10 +116,13 @@ fn table(columns: &[Column]) -> Vec<Vec<Option<f64>>> {
         .collect()
 }
 
+/// A column of the summary, read from it.
+type ColumnFn = fn(&Summary) -> Column<'_>;
+
 /// A test's CSV: its file name and, per column, the header and the values.
 struct TestCsv {
     file: &'static str,
-    columns: &'static [(&'static str, fn(&Summary) -> Column<'_>)],
+    columns: &'static [(&'static str, ColumnFn)],
 }
 
 /// The CSVs of Tests 1–4, one row per sweep point.
@@ -277,7 +280,7 @@ struct CaseLine {
 /// A named line over a test's sweep.
 struct SweepLine {
     name: &'static str,
-    y: fn(&Summary) -> Column<'_>,
+    y: ColumnFn,
     style: SeriesStyle,
 }
 
@@ -325,10 +328,7 @@ fn first_torque(c: &CaseResult) -> f64 {
 const UNSCALED: f64 = 1.0;
 
 /// RW tail against AeroTail, both with markers: Tests 1 and 2.
-const fn rw_against_aerotail(
-    rw: fn(&Summary) -> Column<'_>,
-    aerotail: fn(&Summary) -> Column<'_>,
-) -> [SweepLine; 2] {
+const fn rw_against_aerotail(rw: ColumnFn, aerotail: ColumnFn) -> [SweepLine; 2] {
     [
         SweepLine {
             name: "RW tail",
@@ -345,7 +345,7 @@ const fn rw_against_aerotail(
 
 /// Both energies of both tails: Tests 3 and 4 (the AeroTail's absolute energy drawn as `abs`).
 const fn energies(
-    [rw_abs, aerotail_abs, rw_signed, aerotail_signed]: [fn(&Summary) -> Column<'_>; 4],
+    [rw_abs, aerotail_abs, rw_signed, aerotail_signed]: [ColumnFn; 4],
     abs: SeriesStyle,
 ) -> [SweepLine; 4] {
     [
