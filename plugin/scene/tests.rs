@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::experiments::paper::PAPER_SCENES;
+use std::path::Path;
 
 fn err(text: &str) -> String {
     match parse(Path::new("scenes/bad.toml"), text).and_then(|s| s.cases(None)) {

@@ -1,0 +1,121 @@
+//! What a scene resolves into: cases, their drive and their 3D setup.
+
+use crate::control::{BalanceController, BodyReading};
+use crate::planar::{Integrator, PlanarModel, PlanarState, TailKind};
+use crate::rapier::monopod::MonopodOptions;
+use crate::rapier::standalone::StandaloneScene;
+use crate::rapier::two_axis::TwoAxisOptions;
+
+/// How the motor is driven in a case.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// The computed-torque balance law.
+    Balance(BalanceController),
+    /// A constant torque, N·m.
+    Constant(f64),
+}
+
+impl Drive {
+    /// The motor torque in planar state `s` (with `sin θ1`), N·m.
+    #[inline]
+    pub fn torque(&self, s: &PlanarState, sin_theta1: f64) -> f64 {
+        match self {
+            Drive::Balance(c) => c.motor_torque_with_sin(
+                &BodyReading {
+                    theta1: s.theta1,
+                    omega1: s.omega1,
+                    motor_speed: s.motor_speed(),
+                },
+                sin_theta1,
+            ),
+            Drive::Constant(t) => *t,
+        }
+    }
+}
+
+/// One run of a scene: a tail, at one sweep value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// The tail's name in the scene.
+    pub tail_name: String,
+    /// The tail's kind.
+    pub tail_kind: TailKind,
+    /// The sweep value of this case, in the sweep parameter's unit.
+    pub sweep_value: Option<f64>,
+    /// The planar model.
+    pub model: PlanarModel,
+    /// The motor drive.
+    pub drive: Drive,
+    /// Initial state.
+    pub initial: PlanarState,
+    /// Duration, s.
+    pub duration_s: f64,
+    /// Step, s.
+    pub dt_s: f64,
+    /// Scheme.
+    pub integrator: Integrator,
+    /// The 3D robot and the rapier settings, when the scene has a `[rapier]` section or a URDF.
+    pub rapier: Option<RapierSetup>,
+}
+
+/// What the 3D engine runs for a case.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RapierSetup {
+    /// The monopod robot from a URDF.
+    Monopod(RapierCase),
+    /// A tail alone on an axle fixed to the world (the stand-alone tests).
+    Standalone(StandaloneScene),
+    /// The two-tail robot on its ball foot (`[two_axis]`).
+    TwoAxis(TwoAxisCase),
+}
+
+impl RapierSetup {
+    /// The monopod's options, for a monopod case.
+    pub fn monopod(&self) -> Option<&RapierCase> {
+        match self {
+            RapierSetup::Monopod(m) => Some(m),
+            _ => None,
+        }
+    }
+
+    /// The URDF text the case loads, if it loads one.
+    pub fn urdf_xml(&self) -> Option<&str> {
+        self.urdf().map(|(xml, _)| xml)
+    }
+
+    /// The URDF text the case loads and where it came from (a path, or a label for a
+    /// generated robot), if it loads one.
+    pub fn urdf(&self) -> Option<(&str, &str)> {
+        match self {
+            RapierSetup::Monopod(m) => Some((&m.urdf_xml, &m.urdf_file)),
+            RapierSetup::TwoAxis(t) => Some((&t.urdf_xml, &t.urdf_file)),
+            RapierSetup::Standalone(_) => None,
+        }
+    }
+}
+
+/// The 3D side of a two-axis case: the two-tail robot's URDF and the run's options. The case's
+/// planar model is the twin of the axis the start tilts most about
+/// ([`TwoAxisRun::twin_axis`](crate::rapier::two_axis::TwoAxisRun::twin_axis)).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TwoAxisCase {
+    /// URDF text.
+    pub urdf_xml: String,
+    /// Where it came from (a path, or `generated from SCENE`), for errors.
+    pub urdf_file: String,
+    /// The run's options.
+    pub options: TwoAxisOptions,
+    /// The axis of the planar twin (0 pitch, 1 roll).
+    pub twin_axis: usize,
+}
+
+/// The 3D side of a case: the URDF (read or generated) and the monopod options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RapierCase {
+    /// URDF text.
+    pub urdf_xml: String,
+    /// Where it came from (a path, or `generated from SCENE`), for errors.
+    pub urdf_file: String,
+    /// Monopod options (base, step, solver, friction, gains, limits, pushes...).
+    pub options: MonopodOptions,
+}

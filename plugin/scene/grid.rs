@@ -1,0 +1,190 @@
+//! The `[grid]` sweep: a cartesian product over any scene keys that hold numbers.
+
+use super::check::Checker;
+use super::{parse, read_text, Scene, SceneError, SweepParameter};
+use crate::planar::TailKind;
+use std::path::Path;
+
+/// One point of a scene's `[grid]`: the values set there and the scene with them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPoint {
+    /// `(dotted key, value)`, in the grid's key order.
+    pub values: Vec<(String, f64)>,
+    /// The scene with those values written in, or why it is not a valid scene.
+    pub scene: Result<Scene, String>,
+}
+
+/// The most grid points a scene may have.
+pub const MAX_GRID_POINTS: usize = 1_000_000;
+
+/// The most parts a `[grid]` key may have (`tails.NAME.key` has three).
+pub const MAX_GRID_KEY_PARTS: usize = 8;
+
+/// Reads a scene file and expands its `[grid]` (one point without a grid). The base file must be
+/// valid; a grid point whose values make it invalid carries its error (a sweep records it and
+/// goes on).
+pub fn load_grid(path: &Path) -> Result<Vec<GridPoint>, SceneError> {
+    let text = read_text(path)?;
+    parse_grid(path, &text)
+}
+
+/// [`load_grid`] on text; `file` names it in errors and anchors relative paths.
+pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError> {
+    let base = parse(file, text)?;
+    let Some(grid) = base.content.grid.clone() else {
+        return Ok(vec![GridPoint {
+            values: vec![],
+            scene: Ok(base),
+        }]);
+    };
+    let c = Checker { file };
+    let mut points = 1usize;
+    for (key, values) in &grid {
+        let at = format!("grid.\"{key}\"");
+        if values.is_empty() {
+            return Err(c.invalid(&at, "[]", "at least one value"));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(c.invalid(&at, v, "finite values"));
+        }
+        if key.split('.').any(str::is_empty) || key == "grid" || key.starts_with("grid.") {
+            return Err(c.invalid(
+                &at,
+                key,
+                "a dotted key path of the scene (`run.correction_deg`)",
+            ));
+        }
+        if key.split('.').count() > MAX_GRID_KEY_PARTS {
+            return Err(c.invalid(
+                &at,
+                format!("{} parts", key.split('.').count()),
+                &format!("a dotted key path of at most {MAX_GRID_KEY_PARTS} parts"),
+            ));
+        }
+        let swept = base.content.sweep.as_ref().map(|w| w.parameter);
+        if let Some(p) = swept.filter(|p| p.overrides_key() == Some(key.as_str())) {
+            return Err(c.invalid(
+                &at,
+                key,
+                &format!(
+                    "a key the [sweep] does not set (`sweep.parameter = \"{}\"` sets it in every case)",
+                    p.name()
+                ),
+            ));
+        }
+        // `rw_mass_pct` sets every rw tail's mass: a grid on that mass would be overridden.
+        if swept == Some(SweepParameter::RwMassPct) {
+            let parts: Vec<&str> = key.split('.').collect();
+            if let ["tails", tail, "mass_kg" | "mass_ratio_to_body"] = parts.as_slice() {
+                if base
+                    .content
+                    .tails
+                    .get(*tail)
+                    .is_some_and(|t| t.kind == TailKind::Rw)
+                {
+                    return Err(c.invalid(
+                        &at,
+                        key,
+                        "a key the [sweep] does not set (`sweep.parameter = \"rw_mass_pct\"` \
+                         sets every rw tail's mass in every case)",
+                    ));
+                }
+            }
+        }
+        points = points.saturating_mul(values.len());
+    }
+    if points > MAX_GRID_POINTS {
+        return Err(c.invalid("grid", points, &format!("at most {MAX_GRID_POINTS} points")));
+    }
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| SceneError::Parse {
+            file: file.to_path_buf(),
+            key: "(top level)".into(),
+            line: 1,
+            column: 1,
+            message: e.message().to_string(),
+        })?;
+    table.remove("grid");
+    // Each key must name a number of the scene: set alone to its first value, it may make the
+    // scene invalid (a value out of range is a case's error), but not name a key the scene
+    // does not have, or a table.
+    for (key, values) in &grid {
+        let mut t = table.clone();
+        let named = set_dotted(&mut t, key, values[0]).and_then(|()| {
+            let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+            match parse(file, &text) {
+                Err(e) => {
+                    let m = e.to_string();
+                    let not_a_key = ["unknown field", "invalid type", "is not a table"];
+                    if not_a_key.iter().any(|p| m.contains(p)) {
+                        Err(m)
+                    } else {
+                        Ok(())
+                    }
+                }
+                Ok(_) => Ok(()),
+            }
+        });
+        if let Err(m) = named {
+            return Err(c.invalid(
+                &format!("grid.\"{key}\""),
+                key,
+                &format!("a key of the scene that holds a number ({m})"),
+            ));
+        }
+    }
+    let keys: Vec<(&String, &Vec<f64>)> = grid.iter().collect();
+    let mut out = Vec::with_capacity(points);
+    for p in 0..points {
+        // Mixed radix, the first key slowest.
+        let mut rest = p;
+        let mut values = vec![(String::new(), 0.0); keys.len()];
+        for (k, (key, vals)) in keys.iter().enumerate().rev() {
+            values[k] = ((*key).clone(), vals[rest % vals.len()]);
+            rest /= vals.len();
+        }
+        let mut t = table.clone();
+        let scene = values
+            .iter()
+            .try_for_each(|(key, v)| set_dotted(&mut t, key, *v))
+            .and_then(|()| {
+                let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+                parse(file, &text).map_err(|e| e.to_string())
+            });
+        out.push(GridPoint { values, scene });
+    }
+    Ok(out)
+}
+
+/// Sets `key` (dotted) to `value` in a TOML table, creating tables on the way. An integer key
+/// (`tails.t.inducer_count`) gets an integer when the value is whole.
+pub(super) fn set_dotted(table: &mut toml::Table, key: &str, value: f64) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut t = table;
+    for p in &parts[..parts.len() - 1] {
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = entry
+            .as_table_mut()
+            .ok_or_else(|| format!("grid key `{key}`: `{p}` is not a table"))?;
+    }
+    let last = parts[parts.len() - 1].to_string();
+    let v = match t.get(&last) {
+        Some(toml::Value::Integer(_)) if value.fract() == 0.0 && value.abs() < 9e15 => {
+            toml::Value::Integer(value as i64)
+        }
+        _ if last.ends_with("_count") || last == "solver_iterations" => {
+            if value.fract() != 0.0 || value < 0.0 || value > u32::MAX as f64 {
+                return Err(format!(
+                    "grid key `{key}` = {value}: expected a whole number"
+                ));
+            }
+            toml::Value::Integer(value as i64)
+        }
+        _ => toml::Value::Float(value),
+    };
+    t.insert(last, v);
+    Ok(())
+}

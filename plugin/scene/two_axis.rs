@@ -1,0 +1,221 @@
+//! The `[two_axis]` kind: the two-tail robot on its ball foot in 3D contact.
+
+use super::check::Checker;
+use super::{
+    Case, ControllerKind, Drive, ParamSet, RapierSetup, RunMode, Scene, SceneError, SweepParameter,
+    TailSection, TwoAxisCase, TwoAxisSection,
+};
+use crate::control::{BalanceController, ControlModel};
+use crate::planar::{PlanarModel, PlanarState, TailKind};
+use crate::rapier::two_axis::{Gust, Push3, TwoAxisOptions, TwoAxisRun, TwoAxisSim};
+
+impl Scene {
+    /// A case of a `[two_axis]` scene: the two-tail robot (the tail's `urdf`, or generated from
+    /// the tail's and `[robot]`'s keys), its options, and the planar twin of the axis the start
+    /// tilts most about as the case's planar model.
+    pub(super) fn two_axis_case(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+        two: &TwoAxisSection,
+    ) -> Result<Case, SceneError> {
+        let s = &self.content;
+        let run = &s.run;
+        let key = |k: &str| format!("tails.{name}.{k}");
+        if s.rapier.is_some() {
+            return Err(c.invalid(
+                "rapier",
+                "set",
+                "either [rapier] (the one-tail monopod) or [two_axis] (the two-tail robot), not both",
+            ));
+        }
+        if run.mode == Some(RunMode::Standalone) {
+            return Err(c.invalid("run.mode", "standalone", "balance with [two_axis]"));
+        }
+        if let Some(v) = run.correction_deg {
+            return Err(c.invalid(
+                "run.correction_deg",
+                v,
+                "nothing with [two_axis]: two_axis.tilt_deg is the starting tilt",
+            ));
+        }
+        match (s.sweep.as_ref().map(|w| w.parameter), &t.urdf) {
+            (None, _) | (Some(SweepParameter::BodyMassKg), None) => {}
+            (Some(p), _) => {
+                return Err(c.invalid(
+                    "sweep.parameter",
+                    p.name(),
+                    "body_mass_kg (of a generated robot) with [two_axis]; sweep the tilt and \
+                     azimuth with a [grid] on two_axis.tilt_deg and two_axis.azimuth_deg",
+                ))
+            }
+        }
+        if t.kind == TailKind::Rw {
+            return Err(c.invalid(
+                &key("kind"),
+                "rw",
+                "mass-drag or aerotail: the two-tail robot's tails have inducers",
+            ));
+        }
+        if s.controller.kind == Some(ControllerKind::ConstantTorque) {
+            return Err(c.invalid(
+                "controller.kind",
+                "constant-torque",
+                "computed-torque for the two-axis robot",
+            ));
+        }
+        let (xml, file) = match &t.urdf {
+            Some(path) => {
+                if let Some(h) = two.roll_tail_height_m {
+                    return Err(c.invalid(
+                        "two_axis.roll_tail_height_m",
+                        h,
+                        "nothing: the tail comes from the URDF file",
+                    ));
+                }
+                self.urdf_file(c, name, t, path)?
+            }
+            None => {
+                let height = two
+                    .roll_tail_height_m
+                    .map(|h| c.num("two_axis.roll_tail_height_m", Some(h), 0.0, 0.0, true))
+                    .transpose()?;
+                self.generated_urdf(c, set, name, t, value, 2, height)?
+            }
+        };
+        let gains = self.gains(c, set)?;
+        let limits = self.motor_limits(c)?;
+        let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
+        let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
+        c.recorded_steps("run.dt_s", dt_s, duration_s)?;
+        let tilt_deg = c.num("two_axis.tilt_deg", two.tilt_deg, 30.0, 0.0, false)?;
+        if tilt_deg >= 90.0 {
+            return Err(c.invalid("two_axis.tilt_deg", tilt_deg, "a tilt in [0, 90) degrees"));
+        }
+        let azimuth_deg = two.azimuth_deg.unwrap_or(0.0);
+        if !azimuth_deg.is_finite() {
+            return Err(c.invalid(
+                "two_axis.azimuth_deg",
+                azimuth_deg,
+                "a finite angle, degrees",
+            ));
+        }
+        let defaults = TwoAxisOptions::default();
+        let three_d_dt = c.num("two_axis.dt_s", two.dt_s, defaults.dt_s, 0.0, true)?;
+        if three_d_dt > 0.1 {
+            return Err(c.invalid("two_axis.dt_s", three_d_dt, "a time step in (0, 0.1] s"));
+        }
+        let solver_iterations = two.solver_iterations.unwrap_or(defaults.solver_iterations);
+        if !(1..=crate::rapier::monopod::MAX_SOLVER_ITERATIONS).contains(&solver_iterations) {
+            return Err(c.invalid(
+                "two_axis.solver_iterations",
+                solver_iterations,
+                &format!(
+                    "1 to {} sub-steps",
+                    crate::rapier::monopod::MAX_SOLVER_ITERATIONS
+                ),
+            ));
+        }
+        let mut pushes = Vec::with_capacity(two.pushes.len());
+        for (k, p) in two.pushes.iter().enumerate() {
+            let at = format!("two_axis.pushes[{k}]");
+            let time_s = c.num(&format!("{at}.time_s"), Some(p.time_s), 0.0, 0.0, false)?;
+            if let Some(x) = p.impulse_n_s.iter().find(|x| !x.is_finite()) {
+                return Err(c.invalid(&format!("{at}.impulse_n_s"), x, "a finite impulse, N s"));
+            }
+            pushes.push(Push3 {
+                time_s,
+                impulse_n_s: p.impulse_n_s,
+            });
+        }
+        pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        let gust = match two.gust {
+            None => None,
+            Some(g) => {
+                if !g.start_s.is_finite() {
+                    return Err(c.invalid("two_axis.gust.start_s", g.start_s, "a finite time, s"));
+                }
+                let duration_s = c.num(
+                    "two_axis.gust.duration_s",
+                    Some(g.duration_s),
+                    0.0,
+                    0.0,
+                    true,
+                )?;
+                if let Some(x) = g.peak_m_s.iter().find(|x| !x.is_finite()) {
+                    return Err(c.invalid("two_axis.gust.peak_m_s", x, "a finite wind, m/s"));
+                }
+                Some(Gust {
+                    start_s: g.start_s,
+                    duration_s,
+                    peak_m_s: g.peak_m_s,
+                })
+            }
+        };
+        let options = TwoAxisOptions {
+            tilt_deg,
+            azimuth_deg,
+            dt_s: c.recorded_steps("two_axis.dt_s", three_d_dt, duration_s)?,
+            solver_iterations,
+            friction: c.num(
+                "two_axis.friction",
+                two.friction,
+                defaults.friction,
+                0.0,
+                false,
+            )?,
+            gains,
+            limits,
+            compensation: two.compensation.unwrap_or_default().compensation(),
+            air: self.air(c)?,
+            gust,
+            pushes,
+            fall_tilt_deg: two
+                .fall_tilt_deg
+                .map(|v| c.num("two_axis.fall_tilt_deg", Some(v), 0.0, 0.0, true))
+                .transpose()?,
+            ..defaults
+        };
+        let robot_key = if t.urdf.is_some() {
+            key("urdf")
+        } else {
+            format!("tails.{name}")
+        };
+        let robot_error = |e: crate::rapier::monopod::MonopodError| SceneError::Robot {
+            file: self.file.clone(),
+            key: robot_key.clone(),
+            message: e.to_string(),
+        };
+        // The robot is loaded once here: its loader's errors are the scene's, before a run,
+        // and the planar twin needs its true J, G, It and drag.
+        let sim = TwoAxisSim::from_urdf_str(&xml, &file, options.clone()).map_err(robot_error)?;
+        let twin_axis = TwoAxisRun::twin_axis(azimuth_deg);
+        let params = sim.planar_twin(twin_axis, t.kind).map_err(robot_error)?;
+        let model = PlanarModel::new(params).map_err(|e| self.model_error(name, true, e))?;
+        c.resolvable_step("run.dt_s", dt_s, &model, Some(gains))?;
+        let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
+        b.limits = limits;
+        Ok(Case {
+            tail_name: name.to_string(),
+            tail_kind: t.kind,
+            sweep_value: value,
+            model,
+            drive: Drive::Balance(b),
+            initial: PlanarState::at_rest(
+                std::f64::consts::PI + TwoAxisRun::twin_sign(azimuth_deg) * tilt_deg.to_radians(),
+            ),
+            duration_s,
+            dt_s,
+            integrator: run.integrator.unwrap_or_default(),
+            rapier: Some(RapierSetup::TwoAxis(TwoAxisCase {
+                urdf_xml: xml,
+                urdf_file: file,
+                options,
+                twin_axis,
+            })),
+        })
+    }
+}
