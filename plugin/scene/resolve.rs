@@ -7,7 +7,7 @@ use super::{
 };
 use crate::aero::Air;
 use crate::control::{BalanceController, ControlModel, MotorLimits, PdGains};
-use crate::planar::{PlanarModel, PlanarState};
+use crate::planar::{PlanarModel, PlanarState, RobotParams};
 
 impl Scene {
     /// Resolves the scene into cases: for each sweep value (or once), each tail in name order.
@@ -18,9 +18,21 @@ impl Scene {
         if s.tails.is_empty() {
             return Err(c.invalid("tails", "{}", "at least one [tails.NAME] table"));
         }
-        let values: Vec<Option<f64>> = match &s.sweep {
+        let values = self.sweep_values(&c)?;
+        let mut out = Vec::new();
+        for value in values {
+            for (name, tail) in &s.tails {
+                out.push(self.case(&c, set, name, tail, value)?);
+            }
+        }
+        Ok(out)
+    }
+
+    /// The `[sweep]`'s values (finite, at least 0), or one `None` without a sweep.
+    fn sweep_values(&self, c: &Checker) -> Result<Vec<Option<f64>>, SceneError> {
+        match &self.content.sweep {
             Some(sw) if sw.values.is_empty() => {
-                return Err(c.invalid("sweep.values", "[]", "at least one value"))
+                Err(c.invalid("sweep.values", "[]", "at least one value"))
             }
             Some(sw) => {
                 for (i, v) in sw.values.iter().enumerate() {
@@ -32,17 +44,10 @@ impl Scene {
                         ));
                     }
                 }
-                sw.values.iter().map(|&v| Some(v)).collect()
+                Ok(sw.values.iter().map(|&v| Some(v)).collect())
             }
-            None => vec![None],
-        };
-        let mut out = Vec::new();
-        for value in values {
-            for (name, tail) in &s.tails {
-                out.push(self.case(&c, set, name, tail, value)?);
-            }
+            None => Ok(vec![None]),
         }
-        Ok(out)
     }
 
     /// The scene's air.
@@ -84,6 +89,18 @@ impl Scene {
         (swept == Some(parameter)).then_some(value).flatten()
     }
 
+    /// `[run]`'s duration and step, s: positive, with a step count that the run can record.
+    pub(super) fn run_steps(&self, c: &Checker) -> Result<(f64, f64), SceneError> {
+        let run = &self.content.run;
+        let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
+        let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
+        c.recorded_steps("run.dt_s", dt_s, duration_s)?;
+        Ok((duration_s, dt_s))
+    }
+
+    /// One case: a tail at one sweep value. A `[two_axis]` scene runs the two-tail robot;
+    /// otherwise the planar model (balance or stand-alone), with the one-tail monopod or the
+    /// stand-alone tail in 3D when the scene has a URDF or a `[rapier]` section.
     pub(super) fn case(
         &self,
         c: &Checker,
@@ -96,86 +113,25 @@ impl Scene {
         if let Some(two) = &s.two_axis {
             return self.two_axis_case(c, set, name, t, value, two);
         }
-        let run = &s.run;
-        let mode = run.mode.unwrap_or_default();
+        let mode = s.run.mode.unwrap_or_default();
         let standalone_3d = mode == RunMode::Standalone && s.rapier.is_some();
-        let (params, robot3d) = if (t.urdf.is_some() || s.rapier.is_some()) && !standalone_3d {
-            if mode == RunMode::Standalone {
-                return Err(c.invalid(
-                    &format!("tails.{name}.urdf"),
-                    "set",
-                    "no urdf in standalone mode (the tail alone is built from its keys)",
-                ));
-            }
-            let (params, urdf) = self.urdf_params(c, set, name, t, value)?;
-            (params, Some(urdf))
-        } else {
-            (self.scene_params(c, set, name, t, value)?, None)
-        };
+        let (params, robot3d) = self.case_robot(c, set, name, t, value, standalone_3d)?;
         let tail = params.tail;
-        let sweep = |p: SweepParameter| self.swept(p, value);
         let model = match mode {
             RunMode::Balance => PlanarModel::new(params),
             RunMode::Standalone => PlanarModel::standalone(tail),
         }
         .map_err(|e| self.model_error(name, robot3d.is_some() && t.urdf.is_some(), e))?;
-        let ctl = &s.controller;
-        let limits = self.motor_limits(c)?;
-        let drive = match ctl.kind.unwrap_or_default() {
-            ControllerKind::ComputedTorque => {
-                if mode == RunMode::Standalone {
-                    return Err(c.invalid(
-                        "controller.kind",
-                        "computed-torque",
-                        "constant-torque in standalone mode (there is no body to balance)",
-                    ));
-                }
-                let gains = self.gains(c, set)?;
-                let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
-                b.limits = limits;
-                Drive::Balance(b)
-            }
-            ControllerKind::ConstantTorque => {
-                let torque = ctl.torque_nm.ok_or_else(|| {
-                    c.invalid(
-                        "controller.torque_nm",
-                        "missing",
-                        "a torque in N m for constant-torque",
-                    )
-                })?;
-                if !torque.is_finite() {
-                    return Err(c.invalid(
-                        "controller.torque_nm",
-                        torque,
-                        "a finite torque in N m",
-                    ));
-                }
-                Drive::Constant(torque)
-            }
-        };
-        let correction = match sweep(SweepParameter::CorrectionDeg) {
-            Some(v) => v,
-            None => c.num("run.correction_deg", run.correction_deg, 90.0, 0.0, false)?,
-        };
-        if correction > 360.0 {
-            return Err(c.invalid(
-                "run.correction_deg",
-                correction,
-                "a correction angle between 0 and 360 degrees",
-            ));
-        }
-        let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
-        let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
-        c.recorded_steps("run.dt_s", dt_s, duration_s)?;
-        if mode == RunMode::Balance {
-            let gains = match drive {
-                Drive::Balance(b) => Some(b.gains),
-                Drive::Constant(_) => None,
-            };
-            c.resolvable_step("run.dt_s", dt_s, &model, gains)?;
-        }
+        let drive = self.drive(c, set, mode, &model)?;
+        let correction = self.correction_deg(c, value)?;
+        let (duration_s, dt_s) = self.run_steps(c)?;
         let initial = match mode {
             RunMode::Balance => {
+                let gains = match drive {
+                    Drive::Balance(b) => Some(b.gains),
+                    Drive::Constant(_) => None,
+                };
+                c.resolvable_step("run.dt_s", dt_s, &model, gains)?;
                 PlanarState::at_rest(std::f64::consts::PI - correction.to_radians())
             }
             RunMode::Standalone => PlanarState::default(),
@@ -198,8 +154,101 @@ impl Scene {
             initial,
             duration_s,
             dt_s,
-            integrator: run.integrator.unwrap_or_default(),
+            integrator: s.run.integrator.unwrap_or_default(),
             rapier,
         })
+    }
+
+    /// The planar robot of a case and, for a 3D robot, its URDF text and label: from the URDF
+    /// (read or generated) with a URDF or a `[rapier]` section, else from the tail's keys (the
+    /// 3D stand-alone tail too). A URDF in stand-alone mode without `[rapier]` is refused.
+    fn case_robot(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+        standalone_3d: bool,
+    ) -> Result<(RobotParams, Option<(String, String)>), SceneError> {
+        let s = &self.content;
+        if (t.urdf.is_none() && s.rapier.is_none()) || standalone_3d {
+            return Ok((self.scene_params(c, set, name, t, value)?, None));
+        }
+        if s.run.mode.unwrap_or_default() == RunMode::Standalone {
+            return Err(c.invalid(
+                &format!("tails.{name}.urdf"),
+                "set",
+                "no urdf in standalone mode (the tail alone is built from its keys)",
+            ));
+        }
+        let (params, urdf) = self.urdf_params(c, set, name, t, value)?;
+        Ok((params, Some(urdf)))
+    }
+
+    /// The motor's drive: the balance law on `model` (not in stand-alone mode), or a constant
+    /// torque; the motor limits are read first, for both.
+    fn drive(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        mode: RunMode,
+        model: &PlanarModel,
+    ) -> Result<Drive, SceneError> {
+        let limits = self.motor_limits(c)?;
+        match self.content.controller.kind.unwrap_or_default() {
+            ControllerKind::ComputedTorque => {
+                if mode == RunMode::Standalone {
+                    return Err(c.invalid(
+                        "controller.kind",
+                        "computed-torque",
+                        "constant-torque in standalone mode (there is no body to balance)",
+                    ));
+                }
+                let gains = self.gains(c, set)?;
+                let mut b = BalanceController::new(gains, ControlModel::of(model.params()));
+                b.limits = limits;
+                Ok(Drive::Balance(b))
+            }
+            ControllerKind::ConstantTorque => self.constant_torque(c).map(Drive::Constant),
+        }
+    }
+
+    /// `controller.torque_nm` of a constant-torque drive: given, and finite.
+    fn constant_torque(&self, c: &Checker) -> Result<f64, SceneError> {
+        let torque = self.content.controller.torque_nm.ok_or_else(|| {
+            c.invalid(
+                "controller.torque_nm",
+                "missing",
+                "a torque in N m for constant-torque",
+            )
+        })?;
+        if !torque.is_finite() {
+            return Err(c.invalid("controller.torque_nm", torque, "a finite torque in N m"));
+        }
+        Ok(torque)
+    }
+
+    /// The correction angle, degrees: the sweep's value when it sweeps it, else
+    /// `run.correction_deg` (90 by default); between 0 and 360.
+    fn correction_deg(&self, c: &Checker, value: Option<f64>) -> Result<f64, SceneError> {
+        let correction = match self.swept(SweepParameter::CorrectionDeg, value) {
+            Some(v) => v,
+            None => c.num(
+                "run.correction_deg",
+                self.content.run.correction_deg,
+                90.0,
+                0.0,
+                false,
+            )?,
+        };
+        if correction > 360.0 {
+            return Err(c.invalid(
+                "run.correction_deg",
+                correction,
+                "a correction angle between 0 and 360 degrees",
+            ));
+        }
+        Ok(correction)
     }
 }
