@@ -25,40 +25,7 @@ impl Scene {
             ));
         };
         let defaults = MonopodOptions::default();
-        let mut pushes: Vec<Push> = r
-            .pushes
-            .iter()
-            .map(|p| Push {
-                time_s: p.time_s,
-                impulse_n_s: p.impulse_n_s,
-            })
-            .collect();
-        if let Some(every) = r.push_every_s {
-            let every = c.num("rapier.push_every_s", Some(every), 0.0, 0.0, true)?;
-            let impulse = r.push_impulse_n_s.ok_or_else(|| {
-                c.invalid(
-                    "rapier.push_impulse_n_s",
-                    "missing",
-                    "an impulse in N s with push_every_s",
-                )
-            })?;
-            let n = (self.content.run.duration_s / every).floor() as usize;
-            if n > 100_000 {
-                return Err(c.invalid(
-                    "rapier.push_every_s",
-                    every,
-                    "at most 100000 pushes in the run",
-                ));
-            }
-            for i in 1..=n {
-                let sign = if i % 2 == 0 { -1.0 } else { 1.0 };
-                pushes.push(Push {
-                    time_s: i as f64 * every,
-                    impulse_n_s: sign * impulse,
-                });
-            }
-            pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
-        }
+        let pushes = self.pushes(c, r)?;
         Ok(RapierCase {
             urdf_xml: urdf.0,
             urdf_file: urdf.1,
@@ -94,5 +61,46 @@ impl Scene {
                 ..defaults
             },
         })
+    }
+
+    /// `rapier.pushes`, then every `push_every_s` an impulse of `push_impulse_n_s` N s with
+    /// alternating sign over the run, all in time order.
+    fn pushes(&self, c: &Checker, r: &RapierSection) -> Result<Vec<Push>, SceneError> {
+        let mut pushes: Vec<Push> = r
+            .pushes
+            .iter()
+            .map(|p| Push {
+                time_s: p.time_s,
+                impulse_n_s: p.impulse_n_s,
+            })
+            .collect();
+        let Some(every) = r.push_every_s else {
+            return Ok(pushes);
+        };
+        let every = c.num("rapier.push_every_s", Some(every), 0.0, 0.0, true)?;
+        let impulse = r.push_impulse_n_s.ok_or_else(|| {
+            c.invalid(
+                "rapier.push_impulse_n_s",
+                "missing",
+                "an impulse in N s with push_every_s",
+            )
+        })?;
+        let n = (self.content.run.duration_s / every).floor() as usize;
+        if n > 100_000 {
+            return Err(c.invalid(
+                "rapier.push_every_s",
+                every,
+                "at most 100000 pushes in the run",
+            ));
+        }
+        for i in 1..=n {
+            let sign = if i % 2 == 0 { -1.0 } else { 1.0 };
+            pushes.push(Push {
+                time_s: i as f64 * every,
+                impulse_n_s: sign * impulse,
+            });
+        }
+        pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        Ok(pushes)
     }
 }

@@ -16,8 +16,33 @@ impl Scene {
         t: &TailSection,
         path: &str,
     ) -> Result<(String, String), SceneError> {
+        self.urdf_owns_the_robot(c, name, t)?;
+        let key = format!("tails.{name}.urdf");
+        let base = self.file.parent().unwrap_or(Path::new("."));
+        let resolved = [base.join(path), PathBuf::from(path)]
+            .into_iter()
+            .find(|p| p.exists());
+        let Some(resolved) = resolved else {
+            return Err(c.invalid(
+                &key,
+                path,
+                "an existing URDF file (relative to the scene or the working directory)",
+            ));
+        };
+        let xml = crate::files::read_text_bounded(&resolved, crate::files::MAX_URDF_BYTES)
+            .map_err(|e| c.invalid(&key, resolved.display(), &e.to_string()))?;
+        Ok((xml, resolved.display().to_string()))
+    }
+
+    /// With a URDF file, the file is the robot: no tail geometry keys, no `[robot]` keys and no
+    /// sweep of a mass.
+    fn urdf_owns_the_robot(
+        &self,
+        c: &Checker,
+        name: &str,
+        t: &TailSection,
+    ) -> Result<(), SceneError> {
         let s = &self.content;
-        let key = |k: &str| format!("tails.{name}.{k}");
         let given = [
             ("mass_kg", t.mass_kg.is_some()),
             ("mass_ratio_to_body", t.mass_ratio_to_body.is_some()),
@@ -31,7 +56,11 @@ impl Scene {
             ("inducer_span_m", t.inducer_span_m.is_some()),
         ];
         if let Some((k, _)) = given.iter().find(|(_, g)| *g) {
-            return Err(c.invalid(&key(k), "set", "nothing: the tail comes from the URDF file"));
+            return Err(c.invalid(
+                &format!("tails.{name}.{k}"),
+                "set",
+                "nothing: the tail comes from the URDF file",
+            ));
         }
         let r = &s.robot;
         if r.leg_mass_kg.is_some() || r.leg_half_length_m.is_some() || r.body_mass_kg.is_some() {
@@ -51,27 +80,12 @@ impl Scene {
                 "correction_deg with a URDF file (generate the robot to sweep masses)",
             ));
         }
-        let base = self.file.parent().unwrap_or(Path::new("."));
-        let resolved = [base.join(path), PathBuf::from(path)]
-            .into_iter()
-            .find(|p| p.exists());
-        let Some(resolved) = resolved else {
-            return Err(c.invalid(
-                &key("urdf"),
-                path,
-                "an existing URDF file (relative to the scene or the working directory)",
-            ));
-        };
-        let xml = crate::files::read_text_bounded(&resolved, crate::files::MAX_URDF_BYTES)
-            .map_err(|e| c.invalid(&key("urdf"), resolved.display(), &e.to_string()))?;
-        Ok((xml, resolved.display().to_string()))
+        Ok(())
     }
 
     /// The generator's robot (`aerotail urdf`) for a tail given by its keys: the one-tail
     /// monopod (`tails` 1) or the two-tail robot (2, its roll tail `roll_tail_height_m` up),
-    /// its URDF text and a label. A rotor, other than two inducers and a gravity other than
-    /// rapier's are refused; a massless leg gets the generator's 1 g (urdf/README.md: a
-    /// massless leg is not simulable in 3D).
+    /// its URDF text and a label.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn generated_urdf(
         &self,
@@ -83,6 +97,33 @@ impl Scene {
         tails: usize,
         roll_tail_height_m: Option<f64>,
     ) -> Result<(String, String), SceneError> {
+        let p = self.generated_params(c, set, name, t, value)?;
+        let spec = MonopodSpec {
+            tails,
+            roll_tail_height_m,
+            ..monopod_spec(t, &p)
+        };
+        let xml = spec
+            .to_urdf_string()
+            .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
+        Ok((
+            xml,
+            format!("{} (tail `{name}`, generated)", self.file.display()),
+        ))
+    }
+
+    /// The planar robot the generator builds in 3D, from the tail's and `[robot]`'s keys. A
+    /// rotor, other than two inducers and a gravity other than rapier's are refused; a
+    /// massless leg gets the generator's 1 g (urdf/README.md: a massless leg is not simulable
+    /// in 3D).
+    fn generated_params(
+        &self,
+        c: &Checker,
+        set: ParamSet,
+        name: &str,
+        t: &TailSection,
+        value: Option<f64>,
+    ) -> Result<RobotParams, SceneError> {
         let key = |k: &str| format!("tails.{name}.{k}");
         let mut p = self.scene_params(c, set, name, t, value)?;
         if p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0 {
@@ -109,34 +150,7 @@ impl Scene {
         if p.leg_mass_kg == 0.0 {
             p.leg_mass_kg = urdf::REFERENCE_LEG_MASS_KG;
         }
-        let spec = MonopodSpec {
-            tail: if t.kind == TailKind::Rw {
-                MonopodTail::Rw
-            } else {
-                MonopodTail::Aerotail
-            },
-            tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
-            body_mass_kg: p.body_mass_kg,
-            leg_length_m: 2.0 * p.leg_half_length_m,
-            leg_mass_kg: p.leg_mass_kg,
-            tail_half_length_m: p.tail.half_length_m,
-            inducer_area_m2: t
-                .inducer_area_m2
-                .unwrap_or(crate::reference::INDUCER_AREA_M2),
-            cd_front: t.cd_front.unwrap_or(2.0),
-            cd_back: t.cd_back.unwrap_or(2.0),
-            inducer_span_m: t.inducer_span_m,
-            tails,
-            roll_tail_height_m,
-            ..MonopodSpec::default()
-        };
-        let xml = spec
-            .to_urdf_string()
-            .map_err(|e| self.robot_error(&format!("tails.{name}"), e))?;
-        Ok((
-            xml,
-            format!("{} (tail `{name}`, generated)", self.file.display()),
-        ))
+        Ok(p)
     }
 
     /// The planar twin of a 3D robot, and the robot: from the tail's `urdf` file, or generated
@@ -149,19 +163,35 @@ impl Scene {
         t: &TailSection,
         value: Option<f64>,
     ) -> Result<(RobotParams, (String, String)), SceneError> {
-        let s = &self.content;
-        let key = |k: &str| format!("tails.{name}.{k}");
         let air = self.air(c)?;
         let (xml, file) = match &t.urdf {
             Some(path) => self.urdf_file(c, name, t, path)?,
             None => self.generated_urdf(c, set, name, t, value, 1, None)?,
         };
-        let doc =
-            UrdfDocument::parse(&xml, &file).map_err(|e| self.robot_error(&key("urdf"), e))?;
-        let derived =
-            urdf::planar_from_urdf(&doc, air).map_err(|e| self.robot_error(&key("urdf"), e))?;
+        let key = format!("tails.{name}.urdf");
+        let doc = UrdfDocument::parse(&xml, &file).map_err(|e| self.robot_error(&key, e))?;
+        let derived = urdf::planar_from_urdf(&doc, air).map_err(|e| self.robot_error(&key, e))?;
         let mut params = derived.params;
-        if let Some(g) = s.robot.gravity_m_s2 {
+        self.urdf_twin_fits(c, name, t, &params)?;
+        params.tail.kind = t.kind;
+        if t.kind == TailKind::Aerotail {
+            // The planar twin is the massless ideal of the same geometry.
+            params.tail.mass_kg = 0.0;
+            params.tail.rotor_inertia_kg_m2 = 0.0;
+        }
+        Ok((params, (xml, file)))
+    }
+
+    /// A URDF robot's planar twin against the scene: `robot.gravity_m_s2` (if given) is its
+    /// gravity, and the tail's kind says what its tail has (inducers or none).
+    fn urdf_twin_fits(
+        &self,
+        c: &Checker,
+        name: &str,
+        t: &TailSection,
+        params: &RobotParams,
+    ) -> Result<(), SceneError> {
+        if let Some(g) = self.content.robot.gravity_m_s2 {
             if g != params.gravity_m_s2 {
                 return Err(c.invalid(
                     "robot.gravity_m_s2",
@@ -170,29 +200,41 @@ impl Scene {
                 ));
             }
         }
+        let key = format!("tails.{name}.kind");
         match (t.kind, params.tail.drag.is_zero()) {
-            (TailKind::Rw, false) => {
-                return Err(c.invalid(
-                    &key("kind"),
-                    "rw",
-                    "mass-drag or aerotail: the URDF's tail has inducers",
-                ))
-            }
+            (TailKind::Rw, false) => Err(c.invalid(
+                &key,
+                "rw",
+                "mass-drag or aerotail: the URDF's tail has inducers",
+            )),
             (TailKind::MassDrag | TailKind::Aerotail, true) => {
-                return Err(c.invalid(
-                    &key("kind"),
-                    t.kind.name(),
-                    "rw: the URDF's tail has no inducers",
-                ))
+                Err(c.invalid(&key, t.kind.name(), "rw: the URDF's tail has no inducers"))
             }
-            _ => {}
+            _ => Ok(()),
         }
-        params.tail.kind = t.kind;
-        if t.kind == TailKind::Aerotail {
-            // The planar twin is the massless ideal of the same geometry.
-            params.tail.mass_kg = 0.0;
-            params.tail.rotor_inertia_kg_m2 = 0.0;
-        }
-        Ok((params, (xml, file)))
+    }
+}
+
+/// The generator's one-tail monopod of a tail's keys and its planar robot `p` (the
+/// inducers' defaults where not given).
+fn monopod_spec(t: &TailSection, p: &RobotParams) -> MonopodSpec {
+    MonopodSpec {
+        tail: if t.kind == TailKind::Rw {
+            MonopodTail::Rw
+        } else {
+            MonopodTail::Aerotail
+        },
+        tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.mass_kg),
+        body_mass_kg: p.body_mass_kg,
+        leg_length_m: 2.0 * p.leg_half_length_m,
+        leg_mass_kg: p.leg_mass_kg,
+        tail_half_length_m: p.tail.half_length_m,
+        inducer_area_m2: t
+            .inducer_area_m2
+            .unwrap_or(crate::reference::INDUCER_AREA_M2),
+        cd_front: t.cd_front.unwrap_or(2.0),
+        cd_back: t.cd_back.unwrap_or(2.0),
+        inducer_span_m: t.inducer_span_m,
+        ..MonopodSpec::default()
     }
 }
