@@ -3,6 +3,7 @@
 use super::check::Checker;
 use super::{parse, read_text, Scene, SceneError, SweepParameter};
 use crate::planar::TailKind;
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// One point of a scene's `[grid]`: the values set there and the scene with them.
@@ -40,62 +41,87 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
     let c = Checker { file };
     let mut points = 1usize;
     for (key, values) in &grid {
-        let at = format!("grid.\"{key}\"");
-        if values.is_empty() {
-            return Err(c.invalid(&at, "[]", "at least one value"));
-        }
-        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-            return Err(c.invalid(&at, v, "finite values"));
-        }
-        if key.split('.').any(str::is_empty) || key == "grid" || key.starts_with("grid.") {
-            return Err(c.invalid(
-                &at,
-                key,
-                "a dotted key path of the scene (`run.correction_deg`)",
-            ));
-        }
-        if key.split('.').count() > MAX_GRID_KEY_PARTS {
-            return Err(c.invalid(
-                &at,
-                format!("{} parts", key.split('.').count()),
-                &format!("a dotted key path of at most {MAX_GRID_KEY_PARTS} parts"),
-            ));
-        }
-        let swept = base.content.sweep.as_ref().map(|w| w.parameter);
-        if let Some(p) = swept.filter(|p| p.overrides_key() == Some(key.as_str())) {
-            return Err(c.invalid(
-                &at,
-                key,
-                &format!(
-                    "a key the [sweep] does not set (`sweep.parameter = \"{}\"` sets it in every case)",
-                    p.name()
-                ),
-            ));
-        }
-        // `rw_mass_pct` sets every rw tail's mass: a grid on that mass would be overridden.
-        if swept == Some(SweepParameter::RwMassPct) {
-            let parts: Vec<&str> = key.split('.').collect();
-            if let ["tails", tail, "mass_kg" | "mass_ratio_to_body"] = parts.as_slice() {
-                if base
-                    .content
-                    .tails
-                    .get(*tail)
-                    .is_some_and(|t| t.kind == TailKind::Rw)
-                {
-                    return Err(c.invalid(
-                        &at,
-                        key,
-                        "a key the [sweep] does not set (`sweep.parameter = \"rw_mass_pct\"` \
-                         sets every rw tail's mass in every case)",
-                    ));
-                }
-            }
-        }
+        check_key(&c, &base, key, values)?;
         points = points.saturating_mul(values.len());
     }
     if points > MAX_GRID_POINTS {
         return Err(c.invalid("grid", points, &format!("at most {MAX_GRID_POINTS} points")));
     }
+    let table = base_table(file, text)?;
+    for (key, values) in &grid {
+        check_names_a_number(&c, file, &table, key, values[0])?;
+    }
+    Ok(expand(file, &table, &grid, points))
+}
+
+/// A grid key and its values: at least one value, all finite; a dotted key path of the
+/// scene, not of the grid, of at most [`MAX_GRID_KEY_PARTS`] parts, that the sweep does not
+/// set.
+fn check_key(c: &Checker, base: &Scene, key: &str, values: &[f64]) -> Result<(), SceneError> {
+    let at = format!("grid.\"{key}\"");
+    if values.is_empty() {
+        return Err(c.invalid(&at, "[]", "at least one value"));
+    }
+    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+        return Err(c.invalid(&at, v, "finite values"));
+    }
+    if key.split('.').any(str::is_empty) || key == "grid" || key.starts_with("grid.") {
+        return Err(c.invalid(
+            &at,
+            key,
+            "a dotted key path of the scene (`run.correction_deg`)",
+        ));
+    }
+    if key.split('.').count() > MAX_GRID_KEY_PARTS {
+        return Err(c.invalid(
+            &at,
+            format!("{} parts", key.split('.').count()),
+            &format!("a dotted key path of at most {MAX_GRID_KEY_PARTS} parts"),
+        ));
+    }
+    check_not_swept(c, base, &at, key)
+}
+
+/// A grid key (`at` in errors) that the `[sweep]` does not set in every case: its
+/// parameter's key, or, for `rw_mass_pct`, an rw tail's mass (a grid there would be
+/// overridden).
+fn check_not_swept(c: &Checker, base: &Scene, at: &str, key: &str) -> Result<(), SceneError> {
+    let swept = base.content.sweep.as_ref().map(|w| w.parameter);
+    if let Some(p) = swept.filter(|p| p.overrides_key() == Some(key)) {
+        return Err(c.invalid(
+            at,
+            key,
+            &format!(
+                "a key the [sweep] does not set (`sweep.parameter = \"{}\"` sets it in every case)",
+                p.name()
+            ),
+        ));
+    }
+    if swept != Some(SweepParameter::RwMassPct) {
+        return Ok(());
+    }
+    let parts: Vec<&str> = key.split('.').collect();
+    if let ["tails", tail, "mass_kg" | "mass_ratio_to_body"] = parts.as_slice() {
+        if base
+            .content
+            .tails
+            .get(*tail)
+            .is_some_and(|t| t.kind == TailKind::Rw)
+        {
+            return Err(c.invalid(
+                at,
+                key,
+                "a key the [sweep] does not set (`sweep.parameter = \"rw_mass_pct\"` \
+                 sets every rw tail's mass in every case)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The scene's TOML table without its `[grid]`: the table each grid point writes its values
+/// into.
+fn base_table(file: &Path, text: &str) -> Result<toml::Table, SceneError> {
     let mut table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| SceneError::Parse {
@@ -106,44 +132,56 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
             message: e.message().to_string(),
         })?;
     table.remove("grid");
-    // Each key must name a number of the scene: set alone to its first value, it may make the
-    // scene invalid (a value out of range is a case's error), but not name a key the scene
-    // does not have, or a table.
-    for (key, values) in &grid {
-        let mut t = table.clone();
-        let named = set_dotted(&mut t, key, values[0]).and_then(|()| {
-            let text = toml::to_string(&t).map_err(|e| e.to_string())?;
-            match parse(file, &text) {
-                Err(e) => {
-                    let m = e.to_string();
-                    let not_a_key = ["unknown field", "invalid type", "is not a table"];
-                    if not_a_key.iter().any(|p| m.contains(p)) {
-                        Err(m)
-                    } else {
-                        Ok(())
-                    }
+    Ok(table)
+}
+
+/// Each key must name a number of the scene: set alone to its first value, it may make the
+/// scene invalid (a value out of range is a case's error), but not name a key the scene does
+/// not have, or a table.
+fn check_names_a_number(
+    c: &Checker,
+    file: &Path,
+    table: &toml::Table,
+    key: &str,
+    first: f64,
+) -> Result<(), SceneError> {
+    let mut t = table.clone();
+    let named = set_dotted(&mut t, key, first).and_then(|()| {
+        let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+        match parse(file, &text) {
+            Err(e) => {
+                let m = e.to_string();
+                let not_a_key = ["unknown field", "invalid type", "is not a table"];
+                if not_a_key.iter().any(|p| m.contains(p)) {
+                    Err(m)
+                } else {
+                    Ok(())
                 }
-                Ok(_) => Ok(()),
             }
-        });
-        if let Err(m) = named {
-            return Err(c.invalid(
-                &format!("grid.\"{key}\""),
-                key,
-                &format!("a key of the scene that holds a number ({m})"),
-            ));
+            Ok(_) => Ok(()),
         }
-    }
+    });
+    named.map_err(|m| {
+        c.invalid(
+            &format!("grid.\"{key}\""),
+            key,
+            &format!("a key of the scene that holds a number ({m})"),
+        )
+    })
+}
+
+/// The grid's `points` points, the first key slowest: each point's values written into
+/// `table`, and the scene they make (or why it is not one).
+fn expand(
+    file: &Path,
+    table: &toml::Table,
+    grid: &BTreeMap<String, Vec<f64>>,
+    points: usize,
+) -> Vec<GridPoint> {
     let keys: Vec<(&String, &Vec<f64>)> = grid.iter().collect();
     let mut out = Vec::with_capacity(points);
     for p in 0..points {
-        // Mixed radix, the first key slowest.
-        let mut rest = p;
-        let mut values = vec![(String::new(), 0.0); keys.len()];
-        for (k, (key, vals)) in keys.iter().enumerate().rev() {
-            values[k] = ((*key).clone(), vals[rest % vals.len()]);
-            rest /= vals.len();
-        }
+        let values = point_values(&keys, p);
         let mut t = table.clone();
         let scene = values
             .iter()
@@ -154,7 +192,19 @@ pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError>
             });
         out.push(GridPoint { values, scene });
     }
-    Ok(out)
+    out
+}
+
+/// The values of grid point `p`: its index in mixed radix over the keys' value counts, the
+/// first key slowest.
+fn point_values(keys: &[(&String, &Vec<f64>)], p: usize) -> Vec<(String, f64)> {
+    let mut rest = p;
+    let mut values = vec![(String::new(), 0.0); keys.len()];
+    for (k, (key, vals)) in keys.iter().enumerate().rev() {
+        values[k] = ((*key).clone(), vals[rest % vals.len()]);
+        rest /= vals.len();
+    }
+    values
 }
 
 /// Sets `key` (dotted) to `value` in a TOML table, creating tables on the way. An integer key

@@ -48,30 +48,12 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
 
 /// Parses scene text; `file` names it in errors.
 pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
-    let parse_err = |key: String, span: Option<std::ops::Range<usize>>, message: &str| {
-        let offset = span.map(|s| s.start).unwrap_or(0).min(text.len());
-        let before = &text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let column = before
-            .rsplit('\n')
-            .next()
-            .map(|l| l.chars().count())
-            .unwrap_or(0)
-            + 1;
-        SceneError::Parse {
-            file: file.to_path_buf(),
-            key,
-            line,
-            column,
-            message: message.replace('\n', " ").trim().to_string(),
-        }
-    };
     let de = toml::Deserializer::parse(text).map_err(|e| {
         let key = e
             .span()
             .and_then(|span| key_at(text, span.start))
             .unwrap_or_else(|| "(top level)".into());
-        parse_err(key, e.span(), e.message())
+        parse_error(file, text, key, e.span(), e.message())
     })?;
     let content: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
         let key = e.path().to_string();
@@ -81,12 +63,44 @@ pub fn parse(file: &Path, text: &str) -> Result<Scene, SceneError> {
             key
         };
         let inner = e.into_inner();
-        parse_err(key, inner.span(), inner.message())
+        parse_error(file, text, key, inner.span(), inner.message())
     })?;
     Ok(Scene {
         file: file.to_path_buf(),
         content,
     })
+}
+
+/// A parse error at `span` of `text` (its start; the file's start without one), on `key`, in
+/// one line.
+fn parse_error(
+    file: &Path,
+    text: &str,
+    key: String,
+    span: Option<std::ops::Range<usize>>,
+    message: &str,
+) -> SceneError {
+    let (line, column) = line_column(text, span.map(|s| s.start).unwrap_or(0));
+    SceneError::Parse {
+        file: file.to_path_buf(),
+        key,
+        line,
+        column,
+        message: message.replace('\n', " ").trim().to_string(),
+    }
+}
+
+/// The 1-based line and column (in characters) of byte `offset` of `text` (its end, past it).
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before
+        .rsplit('\n')
+        .next()
+        .map(|l| l.chars().count())
+        .unwrap_or(0)
+        + 1;
+    (line, column)
 }
 
 /// The dotted key whose line starts at `offset` (`run.dt_s` for `dt_s = …` under `[run]`), for

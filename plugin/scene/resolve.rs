@@ -125,17 +125,7 @@ impl Scene {
         let drive = self.drive(c, set, mode, &model)?;
         let correction = self.correction_deg(c, value)?;
         let (duration_s, dt_s) = self.run_steps(c)?;
-        let initial = match mode {
-            RunMode::Balance => {
-                let gains = match drive {
-                    Drive::Balance(b) => Some(b.gains),
-                    Drive::Constant(_) => None,
-                };
-                c.resolvable_step("run.dt_s", dt_s, &model, gains)?;
-                PlanarState::at_rest(std::f64::consts::PI - correction.to_radians())
-            }
-            RunMode::Standalone => PlanarState::default(),
-        };
+        let initial = initial_state(c, mode, &model, &drive, correction, dt_s)?;
         let rapier = match robot3d {
             Some(urdf) => Some(RapierSetup::Monopod(
                 self.rapier_options(c, urdf, &drive, correction, duration_s)?,
@@ -250,5 +240,30 @@ impl Scene {
             ));
         }
         Ok(correction)
+    }
+}
+
+/// The planar start: in balance mode at rest `correction_deg` from upright, with a step `dt_s`
+/// the integrator resolves; stand-alone, at rest at zero.
+fn initial_state(
+    c: &Checker,
+    mode: RunMode,
+    model: &PlanarModel,
+    drive: &Drive,
+    correction_deg: f64,
+    dt_s: f64,
+) -> Result<PlanarState, SceneError> {
+    match mode {
+        RunMode::Balance => {
+            let gains = match drive {
+                Drive::Balance(b) => Some(b.gains),
+                Drive::Constant(_) => None,
+            };
+            c.resolvable_step("run.dt_s", dt_s, model, gains)?;
+            Ok(PlanarState::at_rest(
+                std::f64::consts::PI - correction_deg.to_radians(),
+            ))
+        }
+        RunMode::Standalone => Ok(PlanarState::default()),
     }
 }
