@@ -22,16 +22,14 @@
 //! The child `<origin xyz rpy>` (plain URDF, no prefix) is the inducer frame in the link frame:
 //! its `z` axis is the face normal, a span runs along its `x` axis, centred on its origin.
 //! urdf-rs, urdfdom and other URDF tools skip elements they do not know inside `<link>`, so a
-//! file with inducers stays a valid URDF.
+//! file with inducers stays a valid URDF. Its namespace, [`INDUCER_NAMESPACE`](super::xml::INDUCER_NAMESPACE), is in `xml.rs`
+//! (the element names errors quote use it).
 
 use roxmltree::Node;
 
-use super::document::{qualified, urdf_children, Ctx, Origin};
 use super::error::{Location, UrdfError};
+use super::xml::{qualified, urdf_children, Ctx, Origin};
 use crate::aero::{DragCoefficients, Inducer};
-
-/// The XML namespace of the extension (bind it to a prefix, conventionally `aerotail`).
-pub const INDUCER_NAMESPACE: &str = "urn:aerotail:urdf:1";
 
 const ATTRIBUTES: [&str; 6] = [
     "name",

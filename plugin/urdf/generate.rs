@@ -28,7 +28,7 @@ use crate::check::require;
 use std::fmt::Write as _;
 
 use super::error::UrdfError;
-use super::extension::INDUCER_NAMESPACE;
+use super::xml::INDUCER_NAMESPACE;
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
@@ -458,7 +458,7 @@ impl MonopodSpec {
         let _ = writeln!(w, "</robot>");
         // Every derived number must be finite and every tensor possible: the generated file
         // goes through the same checks as any user's URDF.
-        let doc = super::UrdfDocument::parse(&s, "generated.urdf")
+        let doc = super::document::UrdfDocument::parse(&s, "generated.urdf")
             .map_err(|e| UrdfError::Generated { inner: Box::new(e) })?;
         for link in &doc.links {
             if let Some(i) = &link.inertial {

@@ -7,7 +7,8 @@
 
 use serde::Serialize;
 
-use super::LoadedRobot;
+use super::joints::{vector, JointKind};
+use super::loader::LoadedRobot;
 use crate::rapier::inertia::{isometry_of, BodyMassProperties};
 
 /// The JSON of `aerotail inspect --json` (documented in `urdf/README.md`).
@@ -111,10 +112,8 @@ impl LoadedRobot {
             .iter()
             .map(|j| {
                 let axis = match (j.kind, self.link_pose_world(&j.child)) {
-                    (super::JointKind::Fixed | super::JointKind::Floating, _) | (_, None) => {
-                        [0.0; 3]
-                    }
-                    (_, Some(pose)) => arr(pose.rotation * super::document::vector(j.axis)),
+                    (JointKind::Fixed | JointKind::Floating, _) | (_, None) => [0.0; 3],
+                    (_, Some(pose)) => arr(pose.rotation * vector(j.axis)),
                 };
                 InspectedJoint {
                     name: j.name.clone(),

@@ -14,8 +14,10 @@ use rapier3d::prelude::{
     RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SharedShape,
 };
 
-use super::document::{CollisionDesc, Geometry, JointDesc, JointKind, UrdfDocument};
+use super::document::UrdfDocument;
 use super::error::UrdfError;
+use super::joints::{JointDesc, JointKind};
+use super::links::{CollisionDesc, Geometry};
 use super::mesh;
 use crate::aero::Inducer;
 use crate::rapier::{BodyMassProperties, ContactSettings, TrueMassProperties};
@@ -288,9 +290,7 @@ pub fn mesh_files(doc: &UrdfDocument, dir: &Path) -> Vec<std::path::PathBuf> {
         .iter()
         .flat_map(|l| &l.collisions)
         .filter_map(|c| match &c.geometry {
-            Some(super::document::Geometry::Mesh { filename, .. }) => {
-                super::mesh::resolve(filename, dir).ok()
-            }
+            Some(Geometry::Mesh { filename, .. }) => super::mesh::resolve(filename, dir).ok(),
             _ => None,
         })
         .collect()
@@ -823,12 +823,5 @@ impl LoadedRobot {
     /// World pose of an inducer's frame.
     pub fn inducer_pose_world(&self, inducer: &LoadedInducer) -> Pose {
         self.world.bodies[inducer.body].position() * inducer.frame_local
-    }
-}
-
-impl LoadedRobot {
-    /// The planar model of the loaded URDF (see [`super::planar_from_urdf`]).
-    pub fn planar(&self, air: crate::aero::Air) -> Result<super::PlanarFromUrdf, UrdfError> {
-        super::planar_from_urdf(&self.document, air)
     }
 }

@@ -79,30 +79,35 @@ mod error;
 mod extension;
 mod generate;
 mod inspect;
+mod joints;
+mod links;
 pub(crate) mod loader;
 mod mesh;
 pub use mesh::MAX_MESH_BYTES;
 mod planar;
+mod tree;
+mod xml;
 
 #[cfg(feature = "cli")]
 pub use cli::{run, UrdfArgs};
-pub use document::{
-    CollisionDesc, Geometry, Inertial, JointDesc, JointKind, KinematicTree, LinkDesc, Origin,
-    UrdfDocument,
-};
+pub use document::UrdfDocument;
 pub use error::{Location, UrdfError};
-pub use extension::{InducerDesc, INDUCER_NAMESPACE};
+pub use extension::InducerDesc;
 pub use generate::{
     MonopodSpec, MonopodTail, REFERENCE_AEROTAIL_MASS_KG, REFERENCE_BODY_RADIUS_M,
     REFERENCE_LEG_MASS_KG, REFERENCE_RW_MASS_KG,
 };
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
+pub use joints::{JointDesc, JointKind};
+pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};
 pub use loader::{
     load_file, load_str, load_str_in, mass_properties, mesh_dir, mesh_files, to_pose, BaseMode,
     InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot,
     GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
+pub use tree::KinematicTree;
+pub use xml::{Origin, INDUCER_NAMESPACE};
 
 #[cfg(test)]
 mod tests;

@@ -18,8 +18,10 @@
 
 use nalgebra::{Matrix3, Point3, Vector3};
 
-use super::document::{vector, JointKind, UrdfDocument};
+use super::document::UrdfDocument;
 use super::error::UrdfError;
+use super::joints::{vector, JointKind};
+use super::loader::{LoadedRobot, GRAVITY_M_S2};
 use crate::aero::{Air, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
@@ -223,7 +225,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
         leg_half_length_m: l1,
         body_mass_kg: m3,
         body_pitch_inertia_kg_m2: body_pitch,
-        gravity_m_s2: super::loader::GRAVITY_M_S2,
+        gravity_m_s2: GRAVITY_M_S2,
         tail: TailParams {
             kind: if tips.is_empty() {
                 TailKind::Rw
@@ -260,5 +262,12 @@ fn clamp_tiny(x: f64, scale: f64) -> f64 {
         0.0
     } else {
         x
+    }
+}
+
+impl LoadedRobot {
+    /// The planar model of the loaded URDF (see [`planar_from_urdf`]).
+    pub fn planar(&self, air: Air) -> Result<PlanarFromUrdf, UrdfError> {
+        planar_from_urdf(&self.document, air)
     }
 }
