@@ -244,6 +244,35 @@ impl<'a> KinematicTree<'a> {
         out
     }
 
+    /// The index of the root link.
+    pub(super) fn root_index(&self) -> Option<usize> {
+        self.root
+    }
+
+    /// The parent joint of link `i`, and the index of its parent link.
+    pub(super) fn parent_of(&self, i: usize) -> Option<(&'a JointDesc, usize)> {
+        self.parent[i]
+    }
+
+    /// The pose of link `i` in the root.
+    pub(super) fn pose_of(&self, i: usize) -> Isometry3<f64> {
+        self.pose[i]
+    }
+
+    /// The links reached from the root, parents first (breadth first, children in file
+    /// order).
+    pub(super) fn order(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = self.root.into_iter().collect();
+        let mut k = 0;
+        while k < order.len() {
+            for j in &self.children[order[k]] {
+                order.push(self.index[j.child.as_str()]);
+            }
+            k += 1;
+        }
+        order
+    }
+
     /// Checks that the root link, or a link fixed to it, has mass (see
     /// [`UrdfDocument::check_movable_root`](super::UrdfDocument::check_movable_root)); errors
     /// name `file`.
