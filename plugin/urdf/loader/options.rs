@@ -23,7 +23,7 @@ pub enum BaseMode {
     Fixed,
 }
 
-/// Options of [`load_str`] and [`load_file`], with `..Default::default()`.
+/// Options of [`load_str`](crate::urdf::load_str) and [`load_file`](crate::urdf::load_file), with `..Default::default()`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LoadOptions {
     /// Pin or contact. Default [`BaseMode::Pinned`].
@@ -42,7 +42,7 @@ pub struct LoadOptions {
     /// Fuse links joined by `fixed` joints into one rigid body (as MuJoCo's `fusestatic` and
     /// PyBullet's `URDF_MERGE_FIXED_LINKS`): each fixed link costs rapier a multibody link
     /// (about 1.5 µs per step) otherwise. Every link stays addressable by name
-    /// ([`LoadedLink::pose_in_body`]). Default `true`.
+    /// ([`LoadedLink::pose_in_body`](crate::urdf::LoadedLink::pose_in_body)). Default `true`.
     pub fuse_fixed_links: bool,
     /// What an `<inertial>` that no rigid body can have does: a tensor that is not positive
     /// semi-definite, breaks the triangle inequality `I1 + I2 >= I3` or is not symmetric.
@@ -64,7 +64,7 @@ pub enum InertiaCheck {
     /// Refuse it: [`UrdfError::ImplausibleInertia`].
     #[default]
     Strict,
-    /// Load it as given, with a warning in [`LoadedRobot::warnings`] (negative principal moments
+    /// Load it as given, with a warning in [`LoadedRobot::warnings`](crate::urdf::LoadedRobot::warnings) (negative principal moments
     /// are clamped to 0). Some published robot descriptions need this: their tensors were
     /// typed by hand or rounded.
     Warn,

@@ -24,7 +24,7 @@ pub struct LoadedLink {
     pub colliders: Vec<ColliderHandle>,
 }
 
-/// A rigid body of the robot: a link and, with [`LoadOptions::fuse_fixed_links`], every link
+/// A rigid body of the robot: a link and, with [`LoadOptions::fuse_fixed_links`](crate::urdf::LoadOptions::fuse_fixed_links), every link
 /// joined to it by fixed joints. Its frame is at its centre of mass, with its first link's axes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadedBody {
