@@ -28,7 +28,7 @@ use crate::check::require;
 use std::fmt::Write as _;
 
 use super::error::UrdfError;
-use super::extension::INDUCER_NAMESPACE;
+use super::xml::INDUCER_NAMESPACE;
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 
@@ -57,13 +57,13 @@ impl MonopodTail {
 pub struct MonopodSpec {
     /// The tail. Default [`MonopodTail::Rw`].
     pub tail: MonopodTail,
-    /// Tail rod mass `m2`, kg. Default `None`: 10 g for RW, [`REFERENCE_AEROTAIL_MASS_KG`] (0.1 g) for AeroTail.
+    /// Tail rod mass `m2`, kg. Default `None`: 10 g for RW, [`crate::reference::AEROTAIL_MASS_KG`] (0.1 g) for AeroTail.
     pub tail_mass_kg: Option<f64>,
     /// Body point mass `m3`, kg. Default 0.020.
     pub body_mass_kg: f64,
     /// Leg length `2 l1`, m. Default 0.0812.
     pub leg_length_m: f64,
-    /// Leg mass `m1`, kg. Default [`REFERENCE_LEG_MASS_KG`] (0.001).
+    /// Leg mass `m1`, kg. Default [`crate::reference::LEG_MASS_KG`] (0.001).
     pub leg_mass_kg: f64,
     /// Tail half length `l2` (axle to tip), m. Default 0.05.
     pub tail_half_length_m: f64,
@@ -452,7 +452,7 @@ impl MonopodSpec {
         let _ = writeln!(w, "</robot>");
         // Every derived number must be finite and every tensor possible: the generated file
         // goes through the same checks as any user's URDF.
-        let doc = super::UrdfDocument::parse(&s, "generated.urdf")
+        let doc = super::document::UrdfDocument::parse(&s, "generated.urdf")
             .map_err(|e| UrdfError::Generated { inner: Box::new(e) })?;
         for link in &doc.links {
             if let Some(i) = &link.inertial {
