@@ -153,8 +153,8 @@ pub fn file_safe(name: &str, keep: &[char]) -> String {
 /// with Rust's shortest round-trip formatting ([`number`]), `None` as an empty field.
 ///
 /// ```
-/// let mut t = aerotail::files::CsvTable::new(["tail", "energy_j"]);
-/// t.push(["a, \"quoted\" name", &aerotail::files::number(0.5)]).unwrap();
+/// let mut t = aerotail_lab::files::CsvTable::new(["tail", "energy_j"]);
+/// t.push(["a, \"quoted\" name", &aerotail_lab::files::number(0.5)]).unwrap();
 /// assert_eq!(t.into_bytes(), b"tail,energy_j\n\"a, \"\"quoted\"\" name\",0.5\n");
 /// ```
 pub struct CsvTable {
