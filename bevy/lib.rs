@@ -1,8 +1,12 @@
-//! AeroTail in Bevy (feature `bevy`): drag inducers and the tail balancer over bevy_rapier3d.
+//! # bevy_aerotail
 //!
-//! Why a module of its own: a game or a robot scene in Bevy simulates with bevy_rapier, which
-//! owns the rapier bodies. This module adds no physics of its own: it maps [`DragInducer`]
-//! components into the rapier module's [`DragInducerSet`](aerotail::drag::DragInducerSet) and
+//! AeroTail in Bevy: drag inducers and the tail balancers over bevy_rapier3d, on the `aerotail`
+//! plugin crate.
+//!
+//! Why a crate of its own: a game or a robot scene in Bevy simulates with bevy_rapier, which
+//! owns the rapier bodies, and Bevy 0.20 needs Rust 1.97.1 (this crate's `rust-version`) while
+//! the plugin crate builds on 1.90. This crate adds no physics of its own: it maps [`DragInducer`]
+//! components into the plugin's [`DragInducerSet`](aerotail::drag::DragInducerSet) and
 //! runs its implicit per-body drag solve directly on bevy_rapier's `RigidBodySet` (one formula,
 //! [`aero::Inducer::wrench`](aerotail::aero::Inducer::wrench)); [`TailBalancer`] calls the
 //! [`control`](aerotail::control) law. A user's `ExternalForce` on the same body is kept: drag and

@@ -14,6 +14,8 @@ pub const BODY_MASS_KG: f64 = 0.020;
 pub const BODY_RADIUS_M: f64 = 0.015;
 /// Leg length `2 l1`, foot to body, m (the reference set's `l1` = 4.06 cm).
 pub const LEG_LENGTH_M: f64 = 0.0812;
+/// Half leg length `l1` of the as-printed set (the paper's printed equations), m.
+pub const AS_PRINTED_LEG_HALF_LENGTH_M: f64 = 0.0552;
 /// Leg mass `m1`, kg. The paper's leg is massless and its Test 1 needs `m1 ≲ 1 g`; 1 g is also
 /// the lightest leg with which rapier keeps the robot standing in contact mode (1e-4 kg and below
 /// blow up at 1/60, 1/240 and 1/1000 s). The planar parameters derived from the URDF include it,

@@ -47,8 +47,8 @@ impl ParamSet {
     /// Half leg length `l1`, m.
     pub fn leg_half_length_m(self) -> f64 {
         match self {
-            ParamSet::Reference => 0.0406,
-            ParamSet::AsPrinted => 0.0552,
+            ParamSet::Reference => 0.5 * aerotail::reference::LEG_LENGTH_M,
+            ParamSet::AsPrinted => aerotail::reference::AS_PRINTED_LEG_HALF_LENGTH_M,
         }
     }
 

@@ -4,6 +4,7 @@ use super::check::Checker;
 use super::{ParamSet, Scene, SceneError, SweepParameter, TailSection};
 use aerotail::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use aerotail::planar::{RobotParams, TailKind, TailParams};
+use aerotail::reference::INDUCER;
 
 impl Scene {
     /// The planar robot of a scene tail given by its keys (no URDF).
@@ -20,7 +21,7 @@ impl Scene {
             None => c.num(
                 "robot.body_mass_kg",
                 self.content.robot.body_mass_kg,
-                0.020,
+                aerotail::reference::BODY_MASS_KG,
                 0.0,
                 false,
             )?,
@@ -75,7 +76,13 @@ impl Scene {
         air: Air,
     ) -> Result<TailParams, SceneError> {
         let key = |k: &str| format!("tails.{name}.{k}");
-        let half_length = c.num(&key("half_length_m"), t.half_length_m, 0.05, 0.0, true)?;
+        let half_length = c.num(
+            &key("half_length_m"),
+            t.half_length_m,
+            aerotail::reference::TAIL_HALF_LENGTH_M,
+            0.0,
+            true,
+        )?;
         let mass = self.tail_mass(c, name, t, value, body_mass)?;
         let drag = if t.kind == TailKind::Rw {
             rw_drag(c, name, t)?
@@ -173,8 +180,8 @@ fn inducer_drag(
         true,
     )?;
     let cd = DragCoefficients {
-        front: c.num(&key("cd_front"), t.cd_front, 2.0, 0.0, true)?,
-        back: c.num(&key("cd_back"), t.cd_back, 2.0, 0.0, true)?,
+        front: c.num(&key("cd_front"), t.cd_front, INDUCER.cd.front, 0.0, true)?,
+        back: c.num(&key("cd_back"), t.cd_back, INDUCER.cd.back, 0.0, true)?,
     };
     let count = t.inducer_count.unwrap_or(2);
     if count == 0 {

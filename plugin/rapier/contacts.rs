@@ -29,7 +29,7 @@
 //! [`ContactSettings::EXACT`] turns recycling off, makes both contact softness sets 1000 Hz at
 //! damping ratio 10, and runs four Gauss–Seidel sweeps per solver iteration. The URDF loader's
 //! worlds use it ([`crate::urdf::LoadOptions::contact`]), and so do the Bevy worlds a URDF robot
-//! is spawned into (`bevy::UrdfSpawnOptions::exact_contacts`, under the `bevy` feature), so a
+//! is spawned into (`bevy_aerotail::UrdfSpawnOptions::exact_contacts`), so a
 //! crate that depends on this one gets it without asking. These are world settings: every body
 //! of that world gets the stiffer contacts (for a game scene, still stable at 1/60 s: the rigs
 //! below roll within 0.6 % there).

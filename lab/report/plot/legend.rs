@@ -2,22 +2,23 @@
 
 use plotters::prelude::*;
 
+use super::chart::{Chart, DrawResult, Prepared};
 use super::font::font;
-use super::render::{Chart, DrawResult, Pen, Prepared};
 use super::SeriesStyle;
 
-/// Adds `p`'s legend entry (its name and a glyph of its style) to the chart.
+/// Adds `p`'s legend entry (its name and a glyph of its style, lines `line_w` px wide and
+/// markers of radius `marker` px) to the chart.
 ///
 /// The entry hangs off an empty series so it does not depend on the data.
 pub(super) fn add_entry<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     p: &Prepared,
-    pen: &Pen,
+    line_w: u32,
+    marker: i32,
     base: f64,
 ) -> DrawResult<DB> {
-    let line = p.color.stroke_width(pen.line_w);
+    let line = p.color.stroke_width(line_w);
     let fill = p.color.filled();
-    let marker = pen.marker;
     let g = (base * 1.7) as i32; // glyph length, px
     let entry = chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?;
     entry.label(p.name);

@@ -16,6 +16,7 @@
 //! The PNG is written to a temporary file beside `path` and renamed onto it, so a reader never sees
 //! a half-written plot and a failed call leaves any previous file in place.
 
+mod chart;
 mod data;
 mod file;
 mod font;

@@ -5,6 +5,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::chart::{Chart, DrawResult, Prepared};
 use super::data::{axis_range, decimate, extend, finite_runs, thin_to_pixels};
 use super::font::{bold_font, font, text_width};
 use super::legend;
@@ -25,15 +26,6 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
 ];
-
-/// A drawing error of backend `DB`.
-pub(super) type DrawError<DB> = DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>;
-
-/// The outcome of a drawing step on backend `DB`.
-pub(super) type DrawResult<DB> = Result<(), DrawError<DB>>;
-
-/// A panel's chart: `f64` data coordinates on both axes.
-pub(super) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Draws `figure` onto `root`: white background, the title band, then the panels row by row.
 pub(super) fn draw_figure<DB: DrawingBackend>(
@@ -70,14 +62,6 @@ pub(super) fn draw_figure<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A series ready to draw: finite runs (decimated), colour and style.
-pub(super) struct Prepared<'a> {
-    pub(super) name: &'a str,
-    pub(super) style: SeriesStyle,
-    pub(super) color: RGBColor,
-    pub(super) runs: Vec<Vec<(f64, f64)>>,
-}
-
 /// Draws one panel into its grid cell; `base` is the cell's text size in pixels.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -96,7 +80,7 @@ fn draw_panel<DB: DrawingBackend>(
         draw_markers(&mut chart, p, &pen)?;
         if !p.name.is_empty() {
             any_named = true;
-            legend::add_entry(&mut chart, p, &pen, base)?;
+            legend::add_entry(&mut chart, p, pen.line_w, pen.marker, base)?;
         }
     }
     if any_named {
