@@ -244,8 +244,9 @@ struct InFlightTwoAxis {
     dt: f32,
 }
 
+/// A Bevy vector as the two-axis law reads it (the law is f64 linear algebra in nalgebra).
 fn v64(v: Vec3) -> nalgebra::Vector3<f64> {
-    nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+    v.as_dvec3().into()
 }
 
 /// What both balancers' `Actuate` systems read: the step mode and time, each entity's rapier

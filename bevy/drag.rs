@@ -7,6 +7,7 @@ use std::sync::Arc;
 use aerotail::aero::AIR_DENSITY_SEA_LEVEL;
 use bevy::ecs::intern::Interned;
 use bevy::ecs::schedule::ScheduleLabel;
+use bevy::math::DVec3;
 use bevy::prelude::*;
 use bevy_rapier3d::plugin::context::{
     RapierContextColliders, RapierContextJoints, RapierRigidBodySet,
@@ -17,7 +18,6 @@ use bevy_rapier3d::plugin::{
 use bevy_rapier3d::prelude::RapierRigidBodyHandle;
 use bevy_rapier3d::rapier::dynamics::RigidBodyHandle;
 use bevy_rapier3d::rapier::math::Pose;
-use nalgebra::Vector3;
 
 use super::step::frame_dt;
 /// The air the inducers move through, as a resource: its density, kg/m³. Default sea level
@@ -269,20 +269,20 @@ pub struct DragStats {
 
 /// The wind a context's [`DragInducerSet`] samples: [`Wind`]'s uniform wind plus its field.
 struct AirWind {
-    uniform: Vector3<f64>,
+    uniform: DVec3,
     field: Option<Arc<dyn WindField>>,
 }
 
 impl WindField for AirWind {
-    fn wind_at(&self, position_world: Vector3<f64>, t_s: f64) -> Vector3<f64> {
+    fn wind_at(&self, position_world: DVec3, t_s: f64) -> DVec3 {
         let field = self
             .field
             .as_ref()
-            .map_or_else(Vector3::zeros, |f| f.wind_at(position_world, t_s));
+            .map_or(DVec3::ZERO, |f| f.wind_at(position_world, t_s));
         self.uniform + field
     }
 
-    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+    fn uniform(&self, t_s: f64) -> Option<DVec3> {
         match &self.field {
             None => Some(self.uniform),
             Some(f) => f.uniform(t_s).map(|w| self.uniform + w),
@@ -522,9 +522,8 @@ fn configure_air(set: &mut DragInducerSet, air: &Air, wind: &Wind, stats: &mut D
     if let Err(e) = set.set_density(air.density_kg_m3) {
         stats.error = Some(format!("Air: {e}"));
     }
-    let w = wind.uniform_world;
     set.set_wind(Box::new(AirWind {
-        uniform: Vector3::new(w.x as f64, w.y as f64, w.z as f64),
+        uniform: wind.uniform_world.as_dvec3(),
         field: wind.field.0.clone(),
     }));
 }
@@ -609,10 +608,6 @@ fn finish_drag(
     stats.steps += u64::from(stepped);
 }
 
-fn to_vec3(v: &Vector3<f64>) -> Vec3 {
-    Vec3::new(v.x as f32, v.y as f32, v.z as f32)
-}
-
 fn write_telemetry(
     backend: Res<DragBackend>,
     contexts: Query<&RapierRigidBodySet>,
@@ -644,10 +639,10 @@ fn write_telemetry(
             problem: None,
             origin_world: frame.map_or(Vec3::ZERO, |f| f.translation),
             normal_world: frame.map_or(Vec3::Z, |f| f.rotation * Vec3::Z),
-            airspeed_world: to_vec3(&airspeed_world),
+            airspeed_world: airspeed_world.as_vec3(),
             normal_airspeed_m_s,
-            force_world: to_vec3(&force_world),
-            torque_com_world: to_vec3(&torque_com_world),
+            force_world: force_world.as_vec3(),
+            torque_com_world: torque_com_world.as_vec3(),
             power_w,
         };
     }

@@ -50,8 +50,8 @@
 //!
 //! # Dependencies
 //!
-//! rapier3d, nalgebra (inside the per-body solves and the planar model; the public API speaks
-//! rapier's glam types), serde (derives only), thiserror, roxmltree, mesh-loader, rayon and
+//! rapier3d, nalgebra (inside the per-body drag solves, the f64 inertias and URDF kinematics,
+//! the two-axis law and the planar model; the drag and wind API speaks rapier's glam), serde (derives only), thiserror, roxmltree, mesh-loader, rayon and
 //! smallvec: no command line, plots, fonts or Bevy.
 #![warn(missing_docs)]
 

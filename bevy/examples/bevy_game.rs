@@ -8,11 +8,11 @@
 use std::time::Duration;
 
 use aerotail::aero::GustWind;
+use bevy::math::DVec3;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_aerotail::{AeroTailPlugins, DragInducer, DragStats, Wind};
 use bevy_rapier3d::prelude::*;
-use nalgebra::Vector3;
 
 /// Marks the things whose fate the example prints.
 #[derive(Component)]
@@ -122,7 +122,7 @@ fn main() {
         )))
         // The wind: 3 m/s along +x with 30 % turbulence, the same wherever the frame rate.
         .insert_resource(Wind::default().with_field(GustWind::new(
-            Vector3::new(3.0, 0.0, 0.0),
+            DVec3::new(3.0, 0.0, 0.0),
             0.3,
             16,
             0.5,

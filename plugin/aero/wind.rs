@@ -1,16 +1,16 @@
 //! Wind: the air's own velocity, uniform or varying in space and time.
 
-use nalgebra::Vector3;
+use rapier3d::glamx::DVec3;
 
 /// The air's velocity (m/s, world frame) at a world position (m) and time (s).
 pub trait WindField: Send + Sync {
     /// Wind velocity at `position_world` and time `t_s`.
-    fn wind_at(&self, position_world: Vector3<f64>, t_s: f64) -> Vector3<f64>;
+    fn wind_at(&self, position_world: DVec3, t_s: f64) -> DVec3;
 
     /// `Some(w)` when the wind at time `t_s` is `w` at every position, so that a caller placing
     /// many inducers samples it once; `None` (the default) when it varies, or is not known not
     /// to. Must agree with [`wind_at`](Self::wind_at) where it answers.
-    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+    fn uniform(&self, t_s: f64) -> Option<DVec3> {
         let _ = t_s;
         None
     }
@@ -21,12 +21,12 @@ pub trait WindField: Send + Sync {
 pub struct NoWind;
 
 impl WindField for NoWind {
-    fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
-        Vector3::zeros()
+    fn wind_at(&self, _: DVec3, _: f64) -> DVec3 {
+        DVec3::ZERO
     }
 
-    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
-        Some(Vector3::zeros())
+    fn uniform(&self, _: f64) -> Option<DVec3> {
+        Some(DVec3::ZERO)
     }
 }
 
@@ -34,15 +34,15 @@ impl WindField for NoWind {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UniformWind(
     /// Wind velocity, m/s, world frame.
-    pub Vector3<f64>,
+    pub DVec3,
 );
 
 impl WindField for UniformWind {
-    fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
+    fn wind_at(&self, _: DVec3, _: f64) -> DVec3 {
         self.0
     }
 
-    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
+    fn uniform(&self, _: f64) -> Option<DVec3> {
         Some(self.0)
     }
 }
@@ -57,7 +57,7 @@ impl WindField for UniformWind {
 #[derive(Clone, Debug, PartialEq)]
 pub struct GustWind {
     /// Mean wind, m/s, world frame.
-    pub mean: Vector3<f64>,
+    pub mean: DVec3,
     /// Turbulence intensity (gust RMS / mean speed), dimensionless.
     pub intensity: f64,
     modes: Vec<GustMode>,
@@ -65,15 +65,15 @@ pub struct GustWind {
 
 #[derive(Clone, Debug, PartialEq)]
 struct GustMode {
-    wave: Vector3<f64>,
-    direction: Vector3<f64>,
+    wave: DVec3,
+    direction: DVec3,
     phase: f64,
 }
 
 impl GustWind {
     /// A gust field with `modes` Fourier modes between the two wavelengths (m), from `seed`.
     pub fn new(
-        mean: Vector3<f64>,
+        mean: DVec3,
         intensity: f64,
         modes: usize,
         min_wavelength_m: f64,
@@ -94,7 +94,7 @@ impl GustWind {
             let z = 2.0 * u - 1.0;
             let a = std::f64::consts::TAU * v;
             let r = (1.0 - z * z).max(0.0).sqrt();
-            Vector3::new(r * a.cos(), r * a.sin(), z)
+            DVec3::new(r * a.cos(), r * a.sin(), z)
         };
         let modes = (0..modes)
             .map(|i| {
@@ -123,23 +123,23 @@ impl GustWind {
 }
 
 impl WindField for GustWind {
-    fn wind_at(&self, position_world: Vector3<f64>, t_s: f64) -> Vector3<f64> {
-        let speed = self.mean.norm();
+    fn wind_at(&self, position_world: DVec3, t_s: f64) -> DVec3 {
+        let speed = self.mean.length();
         if self.modes.is_empty() || speed == 0.0 {
             return self.mean;
         }
         let amp = self.intensity * speed * (6.0 / self.modes.len() as f64).sqrt();
         let carried = position_world - self.mean * t_s;
-        let gust: Vector3<f64> = self
+        let gust: DVec3 = self
             .modes
             .iter()
-            .map(|m| m.direction * (m.wave.dot(&carried) + m.phase).sin())
+            .map(|m| m.direction * (m.wave.dot(carried) + m.phase).sin())
             .sum();
         self.mean + gust * amp
     }
 
-    fn uniform(&self, _: f64) -> Option<Vector3<f64>> {
-        (self.modes.is_empty() || self.mean.norm() == 0.0).then_some(self.mean)
+    fn uniform(&self, _: f64) -> Option<DVec3> {
+        (self.modes.is_empty() || self.mean.length() == 0.0).then_some(self.mean)
     }
 }
 
@@ -149,18 +149,18 @@ mod tests {
 
     #[test]
     fn gusts_are_deterministic_and_have_the_asked_intensity() {
-        let mean = Vector3::new(5.0, 0.0, 0.0);
+        let mean = DVec3::new(5.0, 0.0, 0.0);
         let a = GustWind::new(mean, 0.2, 64, 0.5, 50.0, 7);
         let b = GustWind::new(mean, 0.2, 64, 0.5, 50.0, 7);
-        let p = Vector3::new(1.0, 2.0, 0.5);
+        let p = DVec3::new(1.0, 2.0, 0.5);
         assert_eq!(a.wind_at(p, 1.3), b.wind_at(p, 1.3));
         // RMS of the gust over many points, per axis, near intensity·|mean| = 1 m/s.
         let n = 4000;
         let mut sq = 0.0;
         for i in 0..n {
-            let q = Vector3::new(i as f64 * 0.37, (i % 17) as f64 * 1.3, (i % 5) as f64);
+            let q = DVec3::new(i as f64 * 0.37, (i % 17) as f64 * 1.3, (i % 5) as f64);
             let g = a.wind_at(q, 0.0) - mean;
-            sq += g.norm_squared() / 3.0;
+            sq += g.length_squared() / 3.0;
         }
         let rms = (sq / n as f64).sqrt();
         assert!((rms - 1.0).abs() < 0.25, "gust rms {rms}");
@@ -168,17 +168,14 @@ mod tests {
 
     #[test]
     fn uniform_answers_only_where_the_wind_is_the_same_everywhere() {
-        let (p, q) = (Vector3::new(1.0, 2.0, 0.5), Vector3::new(-40.0, 3.0, 7.0));
-        let w = Vector3::new(2.0, -1.0, 0.5);
+        let (p, q) = (DVec3::new(1.0, 2.0, 0.5), DVec3::new(-40.0, 3.0, 7.0));
+        let w = DVec3::new(2.0, -1.0, 0.5);
         let fields: [(&dyn WindField, bool); 5] = [
             (&NoWind, true),
             (&UniformWind(w), true),
             (&GustWind::new(w, 0.2, 16, 0.5, 50.0, 3), false),
             (&GustWind::new(w, 0.2, 0, 0.5, 50.0, 3), true),
-            (
-                &GustWind::new(Vector3::zeros(), 0.2, 16, 0.5, 50.0, 3),
-                true,
-            ),
+            (&GustWind::new(DVec3::ZERO, 0.2, 16, 0.5, 50.0, 3), true),
         ];
         for (i, (field, uniform)) in fields.into_iter().enumerate() {
             match field.uniform(1.3) {

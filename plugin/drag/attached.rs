@@ -1,4 +1,4 @@
-//! What the set holds per inducer: the face on its body, and its slot.
+//! What the set holds per inducer: the face on its body, and its slot in the set's arena.
 
 use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::math::Pose;
@@ -22,10 +22,11 @@ pub struct AttachedInducer {
     pub lift: Option<FlatPlateLift>,
 }
 
+/// What the set's arena holds per inducer.
 #[derive(Clone, Debug)]
 pub(crate) struct Slot {
-    pub(crate) generation: u32,
-    pub(crate) entry: Option<(AttachedInducer, InducerTelemetry)>,
+    pub(crate) attached: AttachedInducer,
+    pub(crate) telemetry: InducerTelemetry,
     /// The inducer's frame relative to its body in f64 (derived from `frame_local` once).
     pub(crate) frame: LocalFrame,
 }

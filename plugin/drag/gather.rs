@@ -2,10 +2,12 @@
 //! (read-only on the `RigidBodySet`, so bodies can be solved in parallel).
 
 use nalgebra::{Matrix3, Vector3, Vector6};
+use rapier3d::data::Arena;
 use rapier3d::dynamics::RigidBody;
+use rapier3d::glamx::DVec3;
 
 use super::attached::Slot;
-use super::frame::{quat, rotate, to_na};
+use super::frame::{into_solve, out_of_solve, rotate};
 use super::solve::{solve_body, BodySolve, BodyState, InducerEval, PlacedInducer, SolveOptions};
 use super::telemetry::InducerTelemetry;
 use crate::aero::{Air, WindField};
@@ -15,10 +17,10 @@ pub(crate) struct StepInputs<'a> {
     pub air: Air,
     pub wind: &'a dyn WindField,
     /// The wind when it is the same everywhere this step ([`WindField::uniform`]): sampled once.
-    pub uniform_wind: Option<Vector3<f64>>,
+    pub uniform_wind: Option<DVec3>,
     pub options: &'a SolveOptions,
     /// m/s², world.
-    pub gravity: Vector3<f64>,
+    pub gravity: DVec3,
     /// s.
     pub dt: f64,
     /// s.
@@ -68,13 +70,7 @@ pub(crate) struct History {
 impl History {
     /// From the start-of-step twist `(v, ω)` and the acceleration the applied forces gave it.
     #[inline(always)]
-    pub(crate) fn new(
-        v: &Vector3<f64>,
-        w: &Vector3<f64>,
-        a_lin: &Vector3<f64>,
-        a_ang: &Vector3<f64>,
-        dt: f64,
-    ) -> Self {
+    pub(crate) fn new(v: DVec3, w: DVec3, a_lin: DVec3, a_ang: DVec3, dt: f64) -> Self {
         let pl = v + a_lin * dt;
         let pa = w + a_ang * dt;
         let f = |x: f64| x as f32;
@@ -91,25 +87,25 @@ impl History {
     #[inline(always)]
     pub(crate) fn capped_other_accel(
         &self,
-        v: &Vector3<f64>,
-        w: &Vector3<f64>,
-        known_lin: &Vector3<f64>,
-        known_ang: &Vector3<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>) {
+        v: DVec3,
+        w: DVec3,
+        known_lin: DVec3,
+        known_ang: DVec3,
+    ) -> (DVec3, DVec3) {
         let inv_dt = self.inv_dt as f64;
         let p = &self.predicted;
         let d = |x: f64, i: usize| (x - p[i] as f64) * inv_dt;
-        let ol = Vector3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2));
-        let oa = Vector3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5));
-        let bound2 = known_lin.norm_squared() + known_ang.norm_squared();
-        let norm2 = ol.norm_squared() + oa.norm_squared();
+        let ol = DVec3::new(d(v.x, 0), d(v.y, 1), d(v.z, 2));
+        let oa = DVec3::new(d(w.x, 3), d(w.y, 4), d(w.z, 5));
+        let bound2 = known_lin.length_squared() + known_ang.length_squared();
+        let norm2 = ol.length_squared() + oa.length_squared();
         if norm2 <= bound2 {
             (ol, oa)
         } else if norm2.is_finite() {
             let k = (bound2 / norm2).sqrt();
             (ol * k, oa * k)
         } else {
-            (Vector3::zeros(), Vector3::zeros())
+            (DVec3::ZERO, DVec3::ZERO)
         }
     }
 }
@@ -123,27 +119,28 @@ pub(crate) enum Telemetry {
     Many(Vec<InducerTelemetry>),
 }
 
-/// The linear and angular halves of a twist or wrench.
+/// The linear and angular halves of a twist or wrench of the solve.
 #[inline(always)]
-fn halves(x: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+pub(crate) fn halves(x: &Vector6<f64>) -> (DVec3, DVec3) {
     (
-        x.fixed_rows::<3>(0).into_owned(),
-        x.fixed_rows::<3>(3).into_owned(),
+        out_of_solve(&x.fixed_rows::<3>(0).into_owned()),
+        out_of_solve(&x.fixed_rows::<3>(3).into_owned()),
     )
 }
 
 fn telemetry_of(e: &InducerEval) -> InducerTelemetry {
+    let (force_world, torque_com_world) = halves(&e.wrench);
     InducerTelemetry {
         active: true,
-        airspeed_world: e.airspeed,
+        airspeed_world: out_of_solve(&e.airspeed),
         normal_airspeed_m_s: e.normal_airspeed,
-        force_world: e.wrench.fixed_rows::<3>(0).into_owned(),
-        torque_com_world: e.wrench.fixed_rows::<3>(3).into_owned(),
+        force_world,
+        torque_com_world,
         power_w: e.power,
     }
 }
 
-fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
+fn body_state(rb: &RigidBody, gravity: DVec3) -> BodyState {
     let mprops = rb.mass_properties();
     let ii = mprops.effective_world_inv_inertia;
     let inv_inertia = Matrix3::new(
@@ -157,13 +154,13 @@ fn body_state(rb: &RigidBody, gravity: Vector3<f64>) -> BodyState {
         ii.m23 as f64,
         ii.m33 as f64,
     );
-    let v = to_na(rb.linvel());
-    let w = to_na(rb.angvel());
-    let f = to_na(rb.user_force()) + gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
-    let t = to_na(rb.user_torque());
+    let v = rb.linvel().as_dvec3();
+    let w = rb.angvel().as_dvec3();
+    let f = rb.user_force().as_dvec3() + gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
+    let t = rb.user_torque().as_dvec3();
     BodyState {
         u: Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z),
-        inv_mass: to_na(mprops.effective_inv_mass),
+        inv_mass: into_solve(mprops.effective_inv_mass.as_dvec3()),
         inv_inertia,
         known: Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z),
         other_accel: Vector6::zeros(),
@@ -190,7 +187,7 @@ pub(crate) fn solve_group(
     rb: Option<&RigidBody>,
     history: Option<&History>,
     members: &[u32],
-    slots: &[Slot],
+    slots: &Arena<Slot>,
     inputs: &StepInputs<'_>,
     scratch: &mut Scratch,
 ) -> GroupOutput {
@@ -210,29 +207,27 @@ pub(crate) fn solve_group(
             halves(&body.u),
             halves(&body.force_accel(&Vector6::zeros())),
         );
-        let (ol, oa) = h.capped_other_accel(&v, &w, &k_lin, &k_ang);
+        let (ol, oa) = h.capped_other_accel(v, w, k_lin, k_ang);
         body.other_accel = Vector6::new(ol.x, ol.y, ol.z, oa.x, oa.y, oa.z);
     }
-    let com = to_na(rb.center_of_mass());
+    let com = rb.center_of_mass().as_dvec3();
     let pose = rb.position();
-    let q = quat(pose);
-    let p_body = to_na(pose.translation);
-    let attached = |m: u32| {
-        let slot = &slots[m as usize];
-        slot.entry.as_ref().map(|(a, _)| (a, &slot.frame))
-    };
+    let q = pose.rotation.as_dquat();
+    let p_body = pose.translation.as_dvec3();
+    let attached =
+        |m: u32| (slots.get_unknown_gen(m)).map(|(slot, _)| (&slot.attached, &slot.frame));
 
     scratch.placed.clear();
     for (a, local) in members.iter().filter_map(|&m| attached(m)) {
         // The frame in f64 (as the fast path places it): `X_body · X_local`.
-        let origin = p_body + rotate(&q, &local.origin);
-        let rot = Matrix3::from_columns(&local.axes.map(|axis| rotate(&q, &axis)));
+        let origin = p_body + rotate(q, local.origin);
+        let rot = Matrix3::from_columns(&local.axes.map(|axis| into_solve(rotate(q, axis))));
         scratch.placed.push(PlacedInducer {
             inducer: a.inducer,
             lift: a.lift,
             rot,
-            r: origin - com,
-            wind: inputs.wind.wind_at(origin, inputs.time_s),
+            r: into_solve(origin - com),
+            wind: into_solve(inputs.wind.wind_at(origin, inputs.time_s)),
         });
     }
     if rb.is_sleeping() && scratch.placed.iter().all(|p| p.wind == Vector3::zeros()) {
@@ -273,7 +268,7 @@ pub(crate) fn solve_group(
         history: Some({
             let ((v, w), (a_lin, a_ang)) =
                 (halves(&body.u), halves(&body.force_accel(&solved.wrench)));
-            History::new(&v, &w, &a_lin, &a_ang, inputs.dt)
+            History::new(v, w, a_lin, a_ang, inputs.dt)
         }),
     }
 }

@@ -3,11 +3,11 @@
 //! records). The formulas are the module table's "one lumped face" row; the Newton path of
 //! [`solve`](super::solve) gives the same drag (test `newton_and_closed_form_agree_on_a_lumped_face`).
 
-use nalgebra::Vector3;
 use rapier3d::dynamics::RigidBody;
+use rapier3d::glamx::DVec3;
 
 use super::attached::AttachedInducer;
-use super::frame::{quat, rotate, to_na, LocalFrame};
+use super::frame::{dot, rotate, LocalFrame};
 use super::gather::{History, StepInputs};
 use super::telemetry::InducerTelemetry;
 
@@ -18,9 +18,9 @@ pub(crate) struct LumpedFace {
     /// Slot of the inducer in the set.
     pub slot: u32,
     /// Face origin relative to the body's pose, body frame, m.
-    pub origin_local: Vector3<f64>,
+    pub origin_local: DVec3,
     /// Face normal (`+z` of the inducer frame), body frame.
-    pub normal_local: Vector3<f64>,
+    pub normal_local: DVec3,
     /// `C_D A` of the front side (the side `+z` points to), m².
     pub cda_front: f64,
     /// `C_D A` of the back side, m².
@@ -52,7 +52,7 @@ pub(crate) enum LumpedOutcome {
     /// Its state, the wind or the result was not finite: nothing applied.
     NonFinite,
     /// The drag force (N) and torque about the centre of mass (N·m) to apply, world.
-    Solved(Vector3<f64>, Vector3<f64>),
+    Solved(DVec3, DVec3),
 }
 
 /// The side's `½ ρ C_D A` and the closed-form normal airspeed `s` of `s = s₀ − β c s|s|`
@@ -107,54 +107,61 @@ fn solve_inner(
         return LumpedOutcome::Inactive;
     }
     let pose = rb.position();
-    let q = quat(pose);
-    let origin = to_na(pose.translation) + rotate(&q, &face.origin_local);
-    let n = rotate(&q, &face.normal_local);
+    let q = pose.rotation.as_dquat();
+    let origin = pose.translation.as_dvec3() + rotate(q, face.origin_local);
+    let n = rotate(q, face.normal_local);
     let wind = match inputs.uniform_wind {
         Some(w) => w,
         None => inputs.wind.wind_at(origin, inputs.time_s),
     };
-    if rb.is_sleeping() && wind == Vector3::zeros() {
+    if rb.is_sleeping() && wind == DVec3::ZERO {
         return LumpedOutcome::Inactive;
     }
     let dt = inputs.dt;
-    let v = to_na(rb.linvel());
-    let w = to_na(rb.angvel());
+    let v = rb.linvel().as_dvec3();
+    let w = rb.angvel().as_dvec3();
     let mprops = rb.mass_properties();
-    let inv_m = to_na(mprops.effective_inv_mass);
+    let inv_m = mprops.effective_inv_mass.as_dvec3();
     let ii = mprops.effective_world_inv_inertia;
     let (i11, i12, i13) = (ii.m11 as f64, ii.m12 as f64, ii.m13 as f64);
     let (i22, i23, i33) = (ii.m22 as f64, ii.m23 as f64, ii.m33 as f64);
-    let inv_i = |y: &Vector3<f64>| {
-        Vector3::new(
+    let inv_i = |y: DVec3| {
+        DVec3::new(
             i11 * y.x + i12 * y.y + i13 * y.z,
             i12 * y.x + i22 * y.y + i23 * y.z,
             i13 * y.x + i23 * y.y + i33 * y.z,
         )
     };
-    let fk =
-        to_na(rb.user_force()) + inputs.gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
-    let tk = to_na(rb.user_torque());
-    let r = origin - to_na(rb.center_of_mass());
+    let fk = rb.user_force().as_dvec3()
+        + inputs.gravity * (rb.mass() as f64 * rb.gravity_scale() as f64);
+    let tk = rb.user_torque().as_dvec3();
+    let r = origin - rb.center_of_mass().as_dvec3();
     // A sum is finite only if every term is (an overflow is refused too: safe).
-    if !(v.sum() + w.sum() + fk.sum() + tk.sum() + wind.sum() + r.sum()).is_finite() {
+    if !(v.element_sum()
+        + w.element_sum()
+        + fk.element_sum()
+        + tk.element_sum()
+        + wind.element_sum()
+        + r.element_sum())
+    .is_finite()
+    {
         return LumpedOutcome::NonFinite;
     }
     // The known forces' acceleration `W F_k`, and the others' from the last step.
-    let ka_lin = inv_m.component_mul(&fk);
-    let ka_ang = inv_i(&tk);
+    let ka_lin = inv_m * fk;
+    let ka_ang = inv_i(tk);
     let (o_lin, o_ang) = match (history.as_ref(), inputs.options.estimate_constraint_forces) {
-        (Some(h), true) => h.capped_other_accel(&v, &w, &ka_lin, &ka_ang),
-        _ => (Vector3::zeros(), Vector3::zeros()),
+        (Some(h), true) => h.capped_other_accel(v, w, ka_lin, ka_ang),
+        _ => (DVec3::ZERO, DVec3::ZERO),
     };
     // The face's generalised direction `g = (n, r × n)`: the drag is `f g`.
-    let rxn = r.cross(&n);
+    let rxn = r.cross(n);
     let uf_lin = v + (ka_lin + o_lin) * dt;
     let uf_ang = w + (ka_ang + o_ang) * dt;
-    let s0 = n.dot(&uf_lin) + rxn.dot(&uf_ang) - n.dot(&wind);
-    let wg_lin = inv_m.component_mul(&n);
-    let wg_ang = inv_i(&rxn);
-    let beta = dt * (n.dot(&wg_lin) + rxn.dot(&wg_ang));
+    let s0 = dot(n, uf_lin) + dot(rxn, uf_ang) - dot(n, wind);
+    let wg_lin = inv_m * n;
+    let wg_ang = inv_i(rxn);
+    let beta = dt * (dot(n, wg_lin) + dot(rxn, wg_ang));
     let half_rho = 0.5 * inputs.air.density_kg_m3;
     let (c, s) = closed_form(s0, beta, half_rho, face.cda_front, face.cda_back);
     let f = -c * s * s.abs();
@@ -163,23 +170,17 @@ fn solve_inner(
     let x_ang = uf_ang + da_ang * dt;
     let force = n * f;
     let torque = rxn * f;
-    if !(force.sum() + torque.sum()).is_finite() {
+    if !(force.element_sum() + torque.element_sum()).is_finite() {
         return LumpedOutcome::NonFinite;
     }
     *telemetry = InducerTelemetry {
         active: true,
-        airspeed_world: x_lin + x_ang.cross(&r) - wind,
+        airspeed_world: x_lin + x_ang.cross(r) - wind,
         normal_airspeed_m_s: s,
         force_world: force,
         torque_com_world: torque,
         power_w: f * s,
     };
-    *history = Some(History::new(
-        &v,
-        &w,
-        &(ka_lin + da_lin),
-        &(ka_ang + da_ang),
-        dt,
-    ));
+    *history = Some(History::new(v, w, ka_lin + da_lin, ka_ang + da_ang, dt));
     LumpedOutcome::Solved(force, torque)
 }

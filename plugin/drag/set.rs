@@ -2,15 +2,18 @@
 
 use std::collections::HashMap;
 
-use nalgebra::Vector3;
+use rapier3d::data::{Arena, Index};
 use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
+use rapier3d::glamx::DVec3;
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
 pub use super::attached::AttachedInducer;
 use super::attached::Slot;
-use super::frame::{to_na, LocalFrame};
-use super::gather::{solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry};
+use super::frame::LocalFrame;
+use super::gather::{
+    halves, solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry,
+};
 use super::lumped::{LumpedFace, LumpedOutcome};
 use super::solve::{Integration, SolveOptions};
 use super::telemetry::{ApplyReport, InducerTelemetry};
@@ -46,12 +49,10 @@ pub enum DragError {
     },
 }
 
-/// A handle to an inducer in a [`DragInducerSet`].
+/// A handle to an inducer in a [`DragInducerSet`]: an index into the set's arena (rapier's
+/// generational [`Arena`]), refused once its inducer is removed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct InducerHandle {
-    index: u32,
-    generation: u32,
-}
+pub struct InducerHandle(Index);
 
 /// The air the inducers move through: density and wind.
 pub struct Atmosphere {
@@ -91,7 +92,7 @@ struct Pending {
 #[derive(Clone, Debug)]
 struct BodyGroup {
     body: RigidBodyHandle,
-    /// Slot indices of the body's inducers.
+    /// Arena indices (without generation: kept in step with the arena) of the body's inducers.
     members: SmallVec<[u32; 2]>,
     /// The only inducer, when it is a lumped drag face (the closed-form fast path).
     lumped: Option<LumpedFace>,
@@ -115,8 +116,7 @@ pub struct DragInducerSet {
     pub options: SolveOptions,
     /// Simulation time used by [`step_world`](Self::step_world), s; advanced by each call.
     pub time_s: f64,
-    slots: Vec<Slot>,
-    free: Vec<u32>,
+    slots: Arena<Slot>,
     groups: Vec<BodyGroup>,
     group_of: HashMap<RigidBodyHandle, u32>,
     missing: Vec<RigidBodyHandle>,
@@ -129,11 +129,6 @@ pub struct DragInducerSet {
     new_bodies: Vec<RigidBodyHandle>,
     /// An inducer was removed since the last compaction of `groups`.
     removed_since_compaction: bool,
-}
-
-#[inline]
-fn to_glam(v: &Vector3<f64>) -> Vector {
-    Vector::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
 fn pose_is_valid(p: &Pose) -> bool {
@@ -180,29 +175,17 @@ impl DragInducerSet {
         }
         let mut frame_local = frame_local;
         frame_local.rotation = frame_local.rotation.normalize();
-        let attached = AttachedInducer {
-            body,
-            frame_local,
-            inducer,
-            lift: None,
-        };
-        let frame = LocalFrame::of(&frame_local);
-        let index = match self.free.pop() {
-            Some(i) => {
-                let slot = &mut self.slots[i as usize];
-                slot.entry = Some((attached, InducerTelemetry::default()));
-                slot.frame = frame;
-                i
-            }
-            None => {
-                self.slots.push(Slot {
-                    generation: 0,
-                    entry: Some((attached, InducerTelemetry::default())),
-                    frame,
-                });
-                (self.slots.len() - 1) as u32
-            }
-        };
+        let handle = self.slots.insert(Slot {
+            attached: AttachedInducer {
+                body,
+                frame_local,
+                inducer,
+                lift: None,
+            },
+            telemetry: InducerTelemetry::default(),
+            frame: LocalFrame::of(&frame_local),
+        });
+        let (index, _) = handle.into_raw_parts();
         let group = match self.group_of.get(&body) {
             Some(&g) => g,
             None => {
@@ -221,27 +204,17 @@ impl DragInducerSet {
         };
         self.groups[group as usize].members.push(index);
         self.refresh_group(group);
-        Ok(InducerHandle {
-            index,
-            generation: self.slots[index as usize].generation,
-        })
+        Ok(InducerHandle(handle))
     }
 
     /// Detaches an inducer. Its drag leaves the body at the next [`finish`](Self::finish) (or
     /// the next [`apply`](Self::apply) if the step is not in flight).
     pub fn remove(&mut self, handle: InducerHandle) -> Option<AttachedInducer> {
-        let slot = self.slots.get_mut(handle.index as usize)?;
-        if slot.generation != handle.generation {
-            return None;
-        }
-        let (attached, _) = slot.entry.take()?;
-        slot.generation = slot.generation.wrapping_add(1);
-        self.free.push(handle.index);
+        let attached = self.slots.remove(handle.0)?.attached;
+        let (index, _) = handle.0.into_raw_parts();
         self.removed_since_compaction = true;
         if let Some(&g) = self.group_of.get(&attached.body) {
-            self.groups[g as usize]
-                .members
-                .retain(|m| *m != handle.index);
+            self.groups[g as usize].members.retain(|m| *m != index);
             self.refresh_group(g);
         }
         Some(attached)
@@ -263,14 +236,9 @@ impl DragInducerSet {
                 }));
             }
         }
-        let slot = self
-            .slots
-            .get_mut(handle.index as usize)
-            .filter(|s| s.generation == handle.generation)
-            .and_then(|s| s.entry.as_mut())
-            .ok_or(DragError::UnknownInducer)?;
-        slot.0.lift = lift;
-        let body = slot.0.body;
+        let slot = (self.slots.get_mut(handle.0)).ok_or(DragError::UnknownInducer)?;
+        slot.attached.lift = lift;
+        let body = slot.attached.body;
         if let Some(&g) = self.group_of.get(&body) {
             self.refresh_group(g);
         }
@@ -281,45 +249,32 @@ impl DragInducerSet {
     fn refresh_group(&mut self, g: u32) {
         let group = &mut self.groups[g as usize];
         group.lumped = match group.members[..] {
-            [only] => {
-                let slot = &self.slots[only as usize];
-                (slot.entry.as_ref()).and_then(|(a, _)| LumpedFace::of(only, a, &slot.frame))
-            }
+            [only] => (self.slots.get_unknown_gen(only))
+                .and_then(|(slot, _)| LumpedFace::of(only, &slot.attached, &slot.frame)),
             _ => None,
         };
     }
 
     /// The inducer behind `handle`, if it is still attached.
     pub fn get(&self, handle: InducerHandle) -> Option<&AttachedInducer> {
-        self.entry(handle).map(|(a, _)| a)
+        self.slots.get(handle.0).map(|s| &s.attached)
     }
 
     /// What the inducer did in the last step.
     pub fn telemetry(&self, handle: InducerHandle) -> Option<&InducerTelemetry> {
-        self.entry(handle).map(|(_, t)| t)
+        self.slots.get(handle.0).map(|s| &s.telemetry)
     }
 
     /// Every attached inducer with its last step's telemetry, in a deterministic order.
     pub fn iter(
         &self,
     ) -> impl Iterator<Item = (InducerHandle, &AttachedInducer, &InducerTelemetry)> + '_ {
-        self.slots.iter().enumerate().filter_map(|(i, s)| {
-            s.entry.as_ref().map(|(a, t)| {
-                (
-                    InducerHandle {
-                        index: i as u32,
-                        generation: s.generation,
-                    },
-                    a,
-                    t,
-                )
-            })
-        })
+        (self.slots.iter()).map(|(i, s)| (InducerHandle(i), &s.attached, &s.telemetry))
     }
 
     /// Number of attached inducers.
     pub fn len(&self) -> usize {
-        self.slots.len() - self.free.len()
+        self.slots.len()
     }
 
     /// `true` when no inducer is attached.
@@ -331,13 +286,6 @@ impl DragInducerSet {
     /// once, in the order they were found. Their inducers are skipped.
     pub fn missing_bodies(&self) -> &[RigidBodyHandle] {
         &self.missing
-    }
-
-    fn entry(&self, handle: InducerHandle) -> Option<&(AttachedInducer, InducerTelemetry)> {
-        let slot = self.slots.get(handle.index as usize)?;
-        (slot.generation == handle.generation)
-            .then_some(slot.entry.as_ref())
-            .flatten()
     }
 
     /// Applies the drag of the coming step to every body carrying inducers: call right before
@@ -392,7 +340,7 @@ impl DragInducerSet {
             wind,
             uniform_wind: wind.uniform(time_s),
             options: &self.options,
-            gravity: to_na(gravity),
+            gravity: gravity.as_dvec3(),
             dt: dt_s as f64,
             time_s,
         };
@@ -409,7 +357,7 @@ impl DragInducerSet {
         let parallel = self.options.parallel
             && groups.iter().filter(|g| !fast(g)).count() >= PARALLEL_MIN_BODIES;
         if parallel {
-            let (ro_slots, ro_bodies): (&[Slot], &RigidBodySet) = (slots, bodies);
+            let (ro_slots, ro_bodies): (&Arena<Slot>, &RigidBodySet) = (slots, bodies);
             outputs.par_extend(groups.par_iter().filter(|g| !fast(g)).map_init(
                 Scratch::default,
                 |scratch, g| {
@@ -435,8 +383,8 @@ impl DragInducerSet {
             if let (Some(face), true) = (group.lumped, closed_form) {
                 // The fast path: no intermediate records.
                 let mut spare = InducerTelemetry::default();
-                let telemetry = match slots[face.slot as usize].entry.as_mut() {
-                    Some((_, t)) => t,
+                let telemetry = match slots.get_unknown_gen_mut(face.slot) {
+                    Some((slot, _)) => &mut slot.telemetry,
                     None => &mut spare,
                 };
                 let Some(rb) = bodies.get(group.body) else {
@@ -446,7 +394,7 @@ impl DragInducerSet {
                 };
                 match super::lumped::solve(rb, &mut group.history, &face, &inputs, telemetry) {
                     LumpedOutcome::Solved(force, torque) => {
-                        write_drag(group.body, &force, &torque, 1, bodies, pending, &mut report);
+                        write_drag(group.body, force, torque, 1, bodies, pending, &mut report);
                     }
                     LumpedOutcome::NonFinite => report.non_finite += 1,
                     LumpedOutcome::Inactive => {}
@@ -555,7 +503,7 @@ fn mark_missing(
 fn commit(
     group: &mut BodyGroup,
     out: GroupOutput,
-    slots: &mut [Slot],
+    slots: &mut Arena<Slot>,
     missing: &mut Vec<RigidBodyHandle>,
     bodies: &mut RigidBodySet,
     pending: &mut Vec<(RigidBodyHandle, Pending)>,
@@ -563,8 +511,8 @@ fn commit(
 ) {
     group.history = out.history;
     let mut write = |i: usize, value: InducerTelemetry| {
-        if let Some((_, t)) = slots[group.members[i] as usize].entry.as_mut() {
-            *t = value;
+        if let Some((slot, _)) = slots.get_unknown_gen_mut(group.members[i]) {
+            slot.telemetry = value;
         }
     };
     match out.telemetry {
@@ -590,12 +538,11 @@ fn commit(
     };
     report.max_newton_iterations = report.max_newton_iterations.max(solved.iterations);
     report.unconverged += usize::from(!solved.converged);
-    let force = solved.wrench.fixed_rows::<3>(0).into_owned();
-    let torque = solved.wrench.fixed_rows::<3>(3).into_owned();
+    let (force, torque) = halves(&solved.wrench);
     write_drag(
         group.body,
-        &force,
-        &torque,
+        force,
+        torque,
         group.members.len(),
         bodies,
         pending,
@@ -608,14 +555,14 @@ fn commit(
 #[inline(always)]
 fn write_drag(
     body: RigidBodyHandle,
-    force: &Vector3<f64>,
-    torque: &Vector3<f64>,
+    force: DVec3,
+    torque: DVec3,
     inducers: usize,
     bodies: &mut RigidBodySet,
     pending: &mut Vec<(RigidBodyHandle, Pending)>,
     report: &mut ApplyReport,
 ) {
-    let (force, torque) = (to_glam(force), to_glam(torque));
+    let (force, torque) = (force.as_vec3(), torque.as_vec3());
     if !(force.is_finite() && torque.is_finite()) {
         // Finite in f64 but beyond f32: never hand rapier an infinity.
         report.non_finite += 1;

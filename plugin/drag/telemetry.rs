@@ -1,7 +1,7 @@
 //! What each inducer did in the last step, and what a step reports.
 
-use nalgebra::Vector3;
 use rapier3d::dynamics::RigidBodyHandle;
+use rapier3d::glamx::DVec3;
 
 /// One inducer's state in the last step (at the end-of-step velocity the drag was solved for).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -9,13 +9,13 @@ pub struct InducerTelemetry {
     /// `true` when the inducer was applied in the last step (its body exists and is dynamic).
     pub active: bool,
     /// Velocity of the inducer origin relative to the air (`v + ω × r − wind`), m/s, world frame.
-    pub airspeed_world: Vector3<f64>,
+    pub airspeed_world: DVec3,
     /// Component of the airspeed along the face normal (`+z` of the inducer frame), m/s.
     pub normal_airspeed_m_s: f64,
     /// Aerodynamic force, N, world frame.
-    pub force_world: Vector3<f64>,
+    pub force_world: DVec3,
     /// Aerodynamic torque about the body's centre of mass, N·m, world frame.
-    pub torque_com_world: Vector3<f64>,
+    pub torque_com_world: DVec3,
     /// Power of the force on the motion relative to the air, W; never positive.
     pub power_w: f64,
 }

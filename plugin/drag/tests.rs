@@ -1,7 +1,7 @@
 //! Physics tests of the drag plugin: closed forms, invariants, bookkeeping.
 
-use nalgebra::Vector3;
 use proptest::prelude::*;
+use rapier3d::glamx::DVec3;
 use rapier3d::prelude::*;
 
 use super::*;
@@ -184,7 +184,7 @@ fn gusty_run() -> Vec<(Vector, Vector, Pose)> {
     world.integration_parameters.dt = 1.0 / 60.0;
     let mut drag = DragInducerSet::new();
     drag.set_wind(Box::new(crate::aero::GustWind::new(
-        Vector3::new(4.0, 0.0, 1.0),
+        DVec3::new(4.0, 0.0, 1.0),
         0.3,
         16,
         0.5,
@@ -251,10 +251,8 @@ fn implicit_drag_equals_explicit_force_as_dt_goes_to_zero() {
             let f: Vec<f64> = drag
                 .iter()
                 .flat_map(|(_, _, t)| {
-                    t.force_world
-                        .iter()
-                        .chain(t.torque_com_world.iter())
-                        .copied()
+                    (t.force_world.to_array().into_iter())
+                        .chain(t.torque_com_world.to_array())
                         .collect::<Vec<_>>()
                 })
                 .collect();
@@ -303,11 +301,11 @@ fn newton_and_closed_form_agree_on_a_lumped_face() {
         assert_eq!(report.unconverged, 0);
         let sum = drag
             .iter()
-            .fold(Vector3::zeros(), |acc, (_, _, t)| acc + t.force_world);
+            .fold(DVec3::ZERO, |acc, (_, _, t)| acc + t.force_world);
         wrenches.push(sum);
     }
     assert!(
-        (wrenches[0] - wrenches[1]).norm() < 1e-8 * wrenches[0].norm(),
+        (wrenches[0] - wrenches[1]).length() < 1e-8 * wrenches[0].length(),
         "{wrenches:?}"
     );
 }
@@ -428,8 +426,8 @@ fn bad_input_is_an_error_never_a_panic() {
 
 struct NanWind;
 impl WindField for NanWind {
-    fn wind_at(&self, _: Vector3<f64>, _: f64) -> Vector3<f64> {
-        Vector3::new(f64::NAN, 0.0, 0.0)
+    fn wind_at(&self, _: DVec3, _: f64) -> DVec3 {
+        DVec3::new(f64::NAN, 0.0, 0.0)
     }
 }
 
@@ -459,7 +457,7 @@ proptest! {
         let mut world = PhysicsWorld::new();
         world.integration_parameters.dt = dt;
         let mut drag = DragInducerSet::new();
-        drag.set_wind(Box::new(UniformWind(Vector3::from(wind))));
+        drag.set_wind(Box::new(UniformWind(DVec3::from_array(wind))));
         let b = free_body(&mut world, &mut drag, Vector::from_array(v), Vector::from_array(w));
         world.bodies[b].set_rotation(Rotation::from_scaled_axis(Vector::from_array(rot)), true);
         world.bodies[b].add_force(Vector::from_array(user), true);
@@ -467,8 +465,8 @@ proptest! {
         for _ in 0..5 {
             drag.step_world(&mut world).unwrap();
             for (_, _, t) in drag.iter() {
-                let scale = t.force_world.norm() * t.airspeed_world.norm()
-                    + t.torque_com_world.norm() * 300.0;
+                let scale = t.force_world.length() * t.airspeed_world.length()
+                    + t.torque_com_world.length() * 300.0;
                 prop_assert!(t.power_w <= 1e-9 * scale, "power {} W", t.power_w);
             }
             prop_assert_eq!(world.bodies[b].user_force(), Vector::from_array(user));
@@ -520,7 +518,7 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
             let e1 = world.bodies[b].kinetic_energy();
             assert!(e1 <= e * (1.0 + 1e-6), "E {e} -> {e1}");
             let t = drag.telemetry(h).unwrap();
-            assert!(t.power_w <= 1e-9 * t.force_world.norm() * t.airspeed_world.norm());
+            assert!(t.power_w <= 1e-9 * t.force_world.length() * t.airspeed_world.length());
             e = e1;
         }
         sideways.push(-world.bodies[b].linvel().z);
@@ -529,7 +527,7 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
         sideways[0] > 0.0 && sideways[1] > 1.05 * sideways[0],
         "{sideways:?}"
     );
-    let lift_force = (first_force[1] - first_force[0]).norm();
+    let lift_force = (first_force[1] - first_force[0]).length();
     let expected = 0.5 * 1.225 * 0.01 * 40f64.to_radians().sin() * 100.0;
     assert!(
         (lift_force / expected - 1.0).abs() < 1e-3,
@@ -618,7 +616,7 @@ fn a_resting_body_with_an_inducer_falls_asleep_and_wind_wakes_it() {
     assert!(world.bodies[b].is_sleeping());
     assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
     let z0 = world.bodies[b].translation().z;
-    drag.set_wind(Box::new(UniformWind(Vector3::new(0.0, 0.0, 20.0))));
+    drag.set_wind(Box::new(UniformWind(DVec3::new(0.0, 0.0, 20.0))));
     for _ in 0..30 {
         drag.step_world(&mut world).unwrap();
     }
@@ -732,8 +730,8 @@ fn a_new_body_is_braked_implicitly_from_its_first_step() {
 struct ShearWind;
 
 impl WindField for ShearWind {
-    fn wind_at(&self, p: Vector3<f64>, _: f64) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, p.x)
+    fn wind_at(&self, p: DVec3, _: f64) -> DVec3 {
+        DVec3::new(0.0, 0.0, p.x)
     }
 }
 
@@ -815,8 +813,8 @@ proptest! {
             // f32 state: rounding of the velocities is the only slack.
             prop_assert!(e1 <= e * (1.0 + 1e-5) + 1e-12, "energy {} -> {} J", e, e1);
             for (_, _, t) in drag.iter() {
-                let scale = t.force_world.norm() * t.airspeed_world.norm()
-                    + t.torque_com_world.norm() * 1000.0;
+                let scale = t.force_world.length() * t.airspeed_world.length()
+                    + t.torque_com_world.length() * 1000.0;
                 prop_assert!(t.power_w <= 1e-9 * scale + 1e-12, "power {} W", t.power_w);
             }
             e = e1;
@@ -855,7 +853,7 @@ proptest! {
                 .apply(&mut world.bodies, 10f32.powf(dt_log), world.gravity, 0.0)
                 .unwrap();
             prop_assert_eq!(report.unconverged, 0);
-            let (f, t) = drag.iter().fold((Vector3::zeros(), Vector3::zeros()), |acc, (_, _, t)| {
+            let (f, t) = drag.iter().fold((DVec3::ZERO, DVec3::ZERO), |acc, (_, _, t)| {
                 (acc.0 + t.force_world, acc.1 + t.torque_com_world)
             });
             wrenches.push((f, t));
@@ -866,10 +864,10 @@ proptest! {
         // that, m · 1e-10 / dt, covers nearly-still bodies whose drag is ~1e-12 N.
         let mass = 10f64.powf(density_log as f64) * 0.06 * 0.02 * 0.04;
         let floor = mass * 1e-10 * (1.0 + 100.0) / 10f64.powf(dt_log as f64);
-        let scale = f0.norm();
-        prop_assert!((f0 - f1).norm() <= 1e-7 * scale + floor, "{:?} vs {:?}", f0, f1);
+        let scale = f0.length();
+        prop_assert!((f0 - f1).length() <= 1e-7 * scale + floor, "{:?} vs {:?}", f0, f1);
         prop_assert!(
-            (t0 - t1).norm() <= 1e-7 * (t0.norm() + 0.05 * scale) + 0.05 * floor,
+            (t0 - t1).length() <= 1e-7 * (t0.length() + 0.05 * scale) + 0.05 * floor,
             "{:?} vs {:?}", t0, t1
         );
     }

@@ -604,8 +604,8 @@ impl MonopodSim {
         if self.options.spin_only_airspeed {
             // The air moves with the tail's axle (its centre of mass) this step.
             let v = self.robot.world.bodies[self.tail].linvel();
-            let v = nalgebra::Vector3::new(v.x as f64, v.y as f64, v.z as f64);
-            self.drag.set_wind(Box::new(crate::aero::UniformWind(v)));
+            self.drag
+                .set_wind(Box::new(crate::aero::UniformWind(v.as_dvec3())));
         }
         let speed_before = self.robot.world.bodies[self.body].linvel().length() as f64;
         self.drag.step_world(&mut self.robot.world)?;
@@ -618,7 +618,7 @@ impl MonopodSim {
             .iter()
             .filter_map(|&h| self.drag.telemetry(h))
             .map(|tm| {
-                tm.torque_com_world.dot(&nalgebra::Vector3::new(
+                nalgebra::Vector3::from(tm.torque_com_world).dot(&nalgebra::Vector3::new(
                     axis.x as f64,
                     axis.y as f64,
                     axis.z as f64,

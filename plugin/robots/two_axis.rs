@@ -10,6 +10,7 @@
 //! (`J`, `G`, each tail's `It`) is computed from the loaded bodies' true mass properties.
 
 use nalgebra::{Matrix2, Matrix3, Vector3};
+use rapier3d::glamx::DVec3;
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag, TipInducer, WindField};
@@ -52,18 +53,18 @@ pub struct Gust {
 }
 
 impl WindField for Gust {
-    fn wind_at(&self, _: Vector3<f64>, t_s: f64) -> Vector3<f64> {
-        self.uniform(t_s).unwrap_or_else(Vector3::zeros)
+    fn wind_at(&self, _: DVec3, t_s: f64) -> DVec3 {
+        self.uniform(t_s).unwrap_or(DVec3::ZERO)
     }
 
-    fn uniform(&self, t_s: f64) -> Option<Vector3<f64>> {
+    fn uniform(&self, t_s: f64) -> Option<DVec3> {
         let x = (t_s - self.start_s) / self.duration_s;
         let k = if (0.0..=1.0).contains(&x) {
             0.5 * (1.0 - (2.0 * std::f64::consts::PI * x).cos())
         } else {
             0.0
         };
-        Some(Vector3::from(self.peak_m_s) * k)
+        Some(DVec3::from_array(self.peak_m_s) * k)
     }
 }
 
@@ -724,11 +725,12 @@ impl TwoAxisSim {
                 continue;
             };
             if let Some(i) = self.tails.iter().position(|&t| t == ind.body) {
-                aero[i] += tel.torque_com_world.dot(&r.axes[i]);
+                aero[i] += Vector3::from(tel.torque_com_world).dot(&r.axes[i]);
             }
             if let Some(a) = anchor {
                 if let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) {
-                    torque_z += (tel.torque_com_world + (c - a).cross(&tel.force_world)).z;
+                    let torque = Vector3::from(tel.torque_com_world);
+                    torque_z += (torque + (c - a).cross(&tel.force_world.into())).z;
                 }
             }
         }
@@ -949,7 +951,7 @@ mod tests {
             duration_s: 2.0,
             peak_m_s: [0.0, 4.0, 0.0],
         };
-        let at = |t: f64| g.wind_at(Vector3::zeros(), t).y;
+        let at = |t: f64| g.wind_at(DVec3::ZERO, t).y;
         assert_eq!(at(0.5), 0.0);
         assert_eq!(at(3.5), 0.0);
         assert!((at(2.0) - 4.0).abs() < 1e-12);

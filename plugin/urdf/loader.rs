@@ -33,7 +33,8 @@ mod report;
 mod robot;
 
 pub use colliders::collision_shapes;
-pub use convert::{mass_properties, to_pose};
+#[cfg(test)]
+pub(crate) use convert::mass_properties;
 pub use options::{BaseMode, InertiaCheck, LoadOptions, GRAVITY_M_S2};
 pub use robot::{LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot};
 

@@ -93,10 +93,12 @@ pub use generate::{MonopodSpec, MonopodTail};
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use joints::{JointDesc, JointKind};
 pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};
+#[cfg(test)]
+use loader::mass_properties;
 pub use loader::{
-    collision_shapes, load_file, load_str, load_str_in, mass_properties, mesh_dir, mesh_files,
-    to_pose, BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint,
-    LoadedLink, LoadedRobot, GRAVITY_M_S2,
+    collision_shapes, load_file, load_str, load_str_in, mesh_dir, mesh_files, BaseMode,
+    InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot,
+    GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 pub use tree::KinematicTree;

@@ -3,13 +3,15 @@
 use nalgebra::Isometry3;
 use rapier3d::math::{Pose, Real, Rotation, Vector};
 
+#[cfg(test)]
 use crate::rapier::BodyMassProperties;
 
 /// rapier mass properties from a centre of mass (m, body frame), a mass (kg) and an inertia
 /// tensor about the centre of mass (kg·m², body axes), diagonalised in f64: see
 /// [`BodyMassProperties::to_rapier`] and [`crate::rapier::inertia`] (rapier's own
 /// `MassProperties::with_inertia_matrix` permutes gram-scale principal axes).
-pub fn mass_properties(
+#[cfg(test)]
+pub(crate) fn mass_properties(
     com: &nalgebra::Vector3<f64>,
     mass_kg: f64,
     inertia_kg_m2: &nalgebra::Matrix3<f64>,
@@ -22,8 +24,8 @@ pub fn mass_properties(
     .to_rapier()
 }
 
-/// Converts an f64 isometry to rapier's pose.
-pub fn to_pose(iso: &Isometry3<f64>) -> Pose {
+/// Converts an f64 isometry (the loader's kinematics) to rapier's pose.
+pub(crate) fn to_pose(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector;
     let q = iso.rotation;
     Pose::from_parts(
