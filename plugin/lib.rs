@@ -69,6 +69,11 @@ pub mod reference;
 pub mod robots;
 pub mod urdf;
 
+/// The crate README's example, compiled and run as a doc test.
+#[cfg(doctest)]
+#[doc = include_str!("README.md")]
+pub struct ReadmeDoctest;
+
 /// The types most programs need: `use aerotail::prelude::*;`: the drag plugin and its law.
 /// The robots, the planar model and the URDF loader are used by their module paths.
 pub mod prelude {

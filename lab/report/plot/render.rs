@@ -5,7 +5,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::chart::{Chart, DrawResult, Prepared};
+use super::chart::{Chart, DrawError, DrawResult, Prepared};
 use super::data::{axis_range, decimate, extend, finite_runs, thin_to_pixels};
 use super::font::{bold_font, font, text_width};
 use super::legend;
