@@ -1,67 +1,178 @@
 //! Output files (used by reports, sweeps and the URDF generator).
 //!
 //! Writing an output file so that a reader never sees half of it and a symlink at its path is
-//! never followed: the bytes go to a new temporary file beside it (created exclusively, so an
-//! existing file or symlink of that name is not reused), which is then renamed over the path.
-//! A rename replaces a symlink itself, not what it points to. Errors name the operation and the
-//! path.
+//! never followed: the bytes go to a new temporary file beside it ([`AtomicFile`]: a
+//! `tempfile` of a random name, created exclusively), which is synced to disk and then renamed
+//! over the path. A rename replaces a symlink itself, not what it points to; a write that fails
+//! part way leaves the previous file as it was and removes its temporary file. Errors name the
+//! operation and the path.
+//!
+//! CSV tables whose rows are structs are written by serde ([`CsvTable::of_rows`],
+//! [`CsvFile::of_rows`]): the header is the row's field names, so a column cannot drift from
+//! its value. Numbers in them are [`Num`] (the text of [`number`]), `None` an empty field.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
 
 fn named(op: &str, path: &Path, e: std::io::Error) -> std::io::Error {
     std::io::Error::new(e.kind(), format!("{op} {}: {e}", path.display()))
 }
 
-/// The temporary file beside `path` that [`write_atomic`] and [`CsvFile`] write first.
-fn temp_beside(path: &Path) -> std::path::PathBuf {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    dir.join(format!(".{name}.{}.tmp", std::process::id()))
+/// A file being written atomically (see the module docs): a new temporary file beside its
+/// path, renamed onto it by [`AtomicFile::commit`]. Dropped without `commit` (an error part
+/// way), the temporary file is removed and the path keeps what it held.
+pub struct AtomicFile {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
 }
 
-/// Creates `tmp` exclusively: a file or symlink already there is an error, never followed.
-fn create_new(tmp: &Path) -> std::io::Result<std::fs::File> {
-    std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(tmp)
-        .map_err(|e| named("creating", tmp, e))
+impl AtomicFile {
+    /// Starts writing `path`: a temporary file `.NAME.RANDOM.tmp` in its directory.
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        Self::with_suffix(path, ".tmp")
+    }
+
+    /// [`AtomicFile::create`] with a temporary name ending in `suffix` (an encoder that picks
+    /// its format by extension needs its own, `.tmp.png`).
+    pub fn with_suffix(path: &Path, suffix: &str) -> std::io::Result<Self> {
+        let name = path.file_name().ok_or_else(|| {
+            named(
+                "creating",
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path has no file name"),
+            )
+        })?;
+        let dir = path
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let prefix = format!(".{}.", name.to_string_lossy());
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(suffix);
+        // Read and write for all, less the umask, as `File::create` makes it (not `tempfile`'s
+        // private 0600): the output is a report for others to read.
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let tmp = builder
+            .tempfile_in(dir)
+            .map_err(|e| named("creating a temporary file beside", path, e))?;
+        Ok(Self {
+            tmp,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The temporary file's path (for a writer that opens the file by name).
+    pub fn temp_path(&self) -> &Path {
+        self.tmp.path()
+    }
+
+    /// Syncs the temporary file and renames it onto the path.
+    pub fn commit(self) -> std::io::Result<()> {
+        // On disk before it takes the name: a crash after the rename never leaves a torn file.
+        self.tmp
+            .as_file()
+            .sync_all()
+            .map_err(|e| named("syncing", self.tmp.path(), e))?;
+        let path = self.path;
+        // A failed rename hands the temporary file back; dropping it removes it.
+        self.tmp
+            .persist(&path)
+            .map(drop)
+            .map_err(|e| named("renaming onto", &path, e.error))
+    }
+}
+
+impl Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let tmp = &mut self.tmp;
+        tmp.as_file_mut()
+            .write(buf)
+            .map_err(|e| named("writing", tmp.path(), e))
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let tmp = &mut self.tmp;
+        tmp.as_file_mut()
+            .flush()
+            .map_err(|e| named("writing", tmp.path(), e))
+    }
 }
 
 /// Writes `bytes` to `path` atomically (see the module docs).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temp_beside(path);
-    let result = (|| {
-        let mut f = create_new(&tmp)?;
-        f.write_all(bytes).map_err(|e| named("writing", &tmp, e))?;
-        f.flush().map_err(|e| named("writing", &tmp, e))?;
-        // On disk before it takes the name: a crash after the rename never leaves a torn file.
-        f.sync_all().map_err(|e| named("syncing", &tmp, e))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(|e| named("renaming onto", path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes)?;
+    f.commit()
+}
+
+/// A number in a serde-written CSV row: the text of [`number`] (`5`, not the `5.0` of the
+/// `csv` crate's own float formatting).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Num(pub f64);
+
+impl Serialize for Num {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&self.0)
     }
-    result
+}
+
+/// An optional number in a serde-written CSV row: empty for `None`.
+pub fn num(x: Option<f64>) -> Option<Num> {
+    x.map(Num)
+}
+
+/// The CSV header of rows like `row` (a struct, or a tuple of structs): its field names.
+pub fn header_of<R: Serialize>(row: &R) -> std::io::Result<Vec<String>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(row).map_err(csv_error)?;
+    let bytes = w
+        .into_inner()
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    let header = csv::Reader::from_reader(bytes.as_slice())
+        .headers()
+        .map_err(csv_error)?
+        .iter()
+        .map(String::from)
+        .collect();
+    Ok(header)
+}
+
+/// The CSV header of rows of type `R` (its field names, from `R::default()`).
+pub fn header<R: Serialize + Default>() -> Vec<String> {
+    // A struct of scalars always has a header; anything else is a bug of the row type.
+    header_of(&R::default()).expect("a CSV row type is a struct (or a tuple of structs) of scalars")
+}
+
+/// A `csv` error as an I/O error: its own I/O error as it is, any other as `InvalidInput`.
+fn csv_error(e: csv::Error) -> std::io::Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(e) => e,
+        other => std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("CSV row: {other:?}"),
+        ),
+    }
+}
+
+/// The `csv` writer every table uses: `\n` line ends, and the header written as a record of
+/// its own (never again by `serialize`).
+fn csv_writer<W: Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .has_headers(false)
+        .from_writer(w)
 }
 
 /// A CSV file written row by row, as [`CsvTable`] writes one (the same quoting and numbers),
-/// streamed into its temporary file and renamed onto its path by [`CsvFile::finish`]: a
+/// streamed into an [`AtomicFile`] and renamed onto its path by [`CsvFile::finish`]: a
 /// trajectory of 1e7 steps never sits in memory as text (it peaked at 3 GB). Dropped without
 /// `finish` (an error part way), it leaves no file.
 pub struct CsvFile {
-    writer: Option<csv::Writer<std::io::BufWriter<std::fs::File>>>,
-    fields: Option<usize>,
-    tmp: std::path::PathBuf,
-    path: std::path::PathBuf,
+    writer: csv::Writer<std::io::BufWriter<AtomicFile>>,
+    fields: usize,
 }
 
 impl CsvFile {
@@ -70,19 +181,18 @@ impl CsvFile {
         path: &Path,
         header: impl IntoIterator<Item = S>,
     ) -> std::io::Result<Self> {
-        let tmp = temp_beside(path);
-        let file = create_new(&tmp)?;
-        let writer = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(std::io::BufWriter::with_capacity(1 << 16, file));
-        let mut out = Self {
-            writer: Some(writer),
-            fields: None,
-            tmp,
-            path: path.to_path_buf(),
-        };
-        out.push(header)?;
-        Ok(out)
+        let file = AtomicFile::create(path)?;
+        let mut writer = csv_writer(std::io::BufWriter::with_capacity(1 << 16, file));
+        let header: Vec<S> = header.into_iter().collect();
+        let fields = header.len();
+        writer.write_record(header).map_err(csv_error)?;
+        Ok(Self { writer, fields })
+    }
+
+    /// Starts `path` for rows of type `R`, [`CsvFile::serialize`]d: the header is
+    /// [`header::<R>()`](header).
+    pub fn of_rows<R: Serialize + Default>(path: &Path) -> std::io::Result<Self> {
+        Self::create(path, header::<R>())
     }
 
     /// Appends a row; a row whose field count differs from the header's is refused.
@@ -91,45 +201,23 @@ impl CsvFile {
         row: impl IntoIterator<Item = S>,
     ) -> std::io::Result<()> {
         let row = fields(row, self.fields)?;
-        self.fields = Some(row.len());
-        let tmp = &self.tmp;
-        let w = self
-            .writer
-            .as_mut()
-            .ok_or_else(|| std::io::Error::other("CSV file already finished"))?;
-        w.write_record(row).map_err(|e| match e.into_kind() {
-            csv::ErrorKind::Io(e) => named("writing", tmp, e),
-            other => std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                format!("CSV row: {other:?}"),
-            ),
-        })
+        self.writer.write_record(row).map_err(csv_error)
+    }
+
+    /// Appends a row of the type the file was started for ([`CsvFile::of_rows`]).
+    pub fn serialize<R: Serialize>(&mut self, row: &R) -> std::io::Result<()> {
+        self.writer.serialize(row).map_err(csv_error)
     }
 
     /// Flushes, syncs and renames the file onto its path.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        let w = self
+    pub fn finish(self) -> std::io::Result<()> {
+        let file = self
             .writer
-            .take()
-            .ok_or_else(|| std::io::Error::other("CSV file already finished"))?;
-        let file = w
             .into_inner()
-            .map_err(|e| named("writing", &self.tmp, std::io::Error::other(e.to_string())))?
+            .map_err(|e| e.into_error())?
             .into_inner()
-            .map_err(|e| named("writing", &self.tmp, e.into_error()))?;
-        file.sync_all()
-            .map_err(|e| named("syncing", &self.tmp, e))?;
-        drop(file);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| named("renaming onto", &self.path, e))
-    }
-}
-
-impl Drop for CsvFile {
-    fn drop(&mut self) {
-        // Unfinished (or its rename failed): the temporary file goes.
-        if self.writer.take().is_some() || self.tmp.exists() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+            .map_err(|e| e.into_error())?;
+        file.commit()
     }
 }
 
@@ -148,8 +236,10 @@ pub fn file_safe(name: &str, keep: &[char]) -> String {
 }
 
 /// A CSV table written through the `csv` crate (RFC 4180 quoting: a field holding a comma, a
-/// quote or a line break is quoted), then to its file with [`write_atomic`]. Every table the
-/// crate writes (trajectories, sweeps, the paper's tests) goes through it. Numbers are written
+/// quote or a line break is quoted), then to its file with [`write_atomic`] ([`CsvFile`] streams
+/// the same text into its file). Rows are a struct [`CsvTable::serialize`]d, the header its field
+/// names ([`CsvTable::of_rows`]), or, for a table built column by column, fields under a header
+/// given by hand ([`CsvTable::new`]). Numbers (in a struct, as [`Num`]) are written
 /// with Rust's shortest round-trip formatting ([`number`]), `None` as an empty field.
 ///
 /// ```
@@ -166,29 +256,46 @@ pub struct CsvTable {
 /// `csv` writer finds out only after writing the fields it was given).
 fn fields<S: AsRef<[u8]>>(
     row: impl IntoIterator<Item = S>,
-    expected: Option<usize>,
+    expected: usize,
 ) -> std::io::Result<Vec<S>> {
     let row: Vec<S> = row.into_iter().collect();
-    match expected {
-        Some(n) if row.len() != n => Err(std::io::Error::new(
+    if row.len() != expected {
+        return Err(std::io::Error::new(
             std::io::ErrorKind::InvalidInput,
-            format!("CSV row of {} fields, the header has {n}", row.len()),
-        )),
-        _ => Ok(row),
+            format!("CSV row of {} fields, the header has {expected}", row.len()),
+        ));
     }
+    Ok(row)
 }
 
 impl CsvTable {
     /// A table with this header row. Every row must have as many fields.
     pub fn new<S: AsRef<[u8]>>(header: impl IntoIterator<Item = S>) -> Self {
-        let mut writer = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(Vec::new());
+        let mut writer = csv_writer(Vec::new());
         // Writing into memory cannot fail; a header is a row like any other.
         let header: Vec<S> = header.into_iter().collect();
         let fields = header.len();
         let _ = writer.write_record(header);
         Self { writer, fields }
+    }
+
+    /// A table of rows of type `R`, [`CsvTable::serialize`]d: the header is
+    /// [`header::<R>()`](header).
+    ///
+    /// ```
+    /// use aerotail_lab::files::{CsvTable, Num};
+    /// #[derive(Default, serde::Serialize)]
+    /// struct Row<'a> {
+    ///     tail: &'a str,
+    ///     energy_j: Num,
+    ///     settle_s: Option<Num>,
+    /// }
+    /// let mut t = CsvTable::of_rows::<Row>();
+    /// t.serialize(&Row { tail: "a", energy_j: Num(5.0), settle_s: None }).unwrap();
+    /// assert_eq!(t.into_bytes(), b"tail,energy_j,settle_s\na,5,\n");
+    /// ```
+    pub fn of_rows<R: Serialize + Default>() -> Self {
+        Self::new(header::<R>())
     }
 
     /// Appends a row. A row whose field count differs from the header's is refused
@@ -197,16 +304,13 @@ impl CsvTable {
         &mut self,
         row: impl IntoIterator<Item = S>,
     ) -> std::io::Result<()> {
-        let row = fields(row, Some(self.fields))?;
-        self.writer
-            .write_record(row)
-            .map_err(|e| match e.into_kind() {
-                csv::ErrorKind::Io(e) => e,
-                other => std::io::Error::new(
-                    std::io::ErrorKind::InvalidInput,
-                    format!("CSV row: {other:?}"),
-                ),
-            })
+        let row = fields(row, self.fields)?;
+        self.writer.write_record(row).map_err(csv_error)
+    }
+
+    /// Appends a row of the type the table was made for ([`CsvTable::of_rows`]).
+    pub fn serialize<R: Serialize>(&mut self, row: &R) -> std::io::Result<()> {
+        self.writer.serialize(row).map_err(csv_error)
     }
 
     /// The table's bytes.
@@ -271,34 +375,121 @@ mod tests {
             .unwrap()
     }
 
-    /// A streamed CSV file holds the bytes the in-memory table would, appears only when
-    /// finished, and leaves nothing when dropped part way; a file planted at its temporary
-    /// name is an error, not followed.
+    fn names(d: &Path) -> Vec<String> {
+        let mut n: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        n.sort();
+        n
+    }
+
+    #[derive(Default, Serialize)]
+    struct Row<'a> {
+        name: &'a str,
+        x: Num,
+        y: Option<Num>,
+    }
+
+    /// A streamed CSV file holds the bytes the in-memory table would (by hand or by serde),
+    /// appears only when finished, and leaves nothing when dropped part way.
     #[test]
     fn a_streamed_csv_is_the_table_and_appears_only_when_finished() {
         let scratch = dir("csv");
         let d = scratch.path();
         let path = d.join("t.csv");
-        let rows = [["a, \"b\"", "0.5"], ["c", "1e-300"]];
-        let mut table = CsvTable::new(["name", "x"]);
-        let mut file = CsvFile::create(&path, ["name", "x"]).unwrap();
+        let rows = [["a, \"b\"", "0.5", ""], ["c", "1e-300", "5"]];
+        let mut table = CsvTable::new(["name", "x", "y"]);
+        let mut file = CsvFile::of_rows::<Row>(&path).unwrap();
         for r in rows {
             table.push(r).unwrap();
-            file.push(r).unwrap();
+            let x = Num(r[1].parse().unwrap());
+            let y = r[2].parse().ok().map(Num);
+            file.serialize(&Row { name: r[0], x, y }).unwrap();
         }
         assert!(!path.exists());
         assert!(file.push(["ragged"]).is_err());
         file.finish().unwrap();
-        assert_eq!(std::fs::read(&path).unwrap(), table.into_bytes());
-        let unfinished = CsvFile::create(&d.join("u.csv"), ["x"]).unwrap();
+        let bytes = table.into_bytes();
+        assert_eq!(std::fs::read(&path).unwrap(), bytes);
+        let text = String::from_utf8(bytes).unwrap();
+        assert!(text.contains(",5\n") && text.contains(&number(1e-300)), "{text}");
+        let mut unfinished = CsvFile::create(&d.join("u.csv"), ["x"]).unwrap();
+        unfinished.push(["1"]).unwrap();
         drop(unfinished);
+        assert_eq!(names(d), ["t.csv"], "only t.csv is left");
+    }
+
+    /// A table of no rows still has its header, from the row type.
+    #[test]
+    fn a_table_of_no_rows_has_the_header() {
+        assert_eq!(header::<Row>(), ["name", "x", "y"]);
         assert_eq!(
-            std::fs::read_dir(d).unwrap().count(),
-            1,
-            "only t.csv is left"
+            header::<(Row, Row)>(),
+            ["name", "x", "y", "name", "x", "y"]
         );
-        std::fs::write(temp_beside(&d.join("p.csv")), "planted").unwrap();
-        assert!(CsvFile::create(&d.join("p.csv"), ["x"]).is_err());
+        assert_eq!(CsvTable::of_rows::<Row>().into_bytes(), b"name,x,y\n");
+    }
+
+    /// A symlink at the target path is replaced by the file; what it pointed to keeps its bytes.
+    #[test]
+    fn a_symlink_at_the_target_is_replaced_not_followed() {
+        let scratch = dir("symlink");
+        let d = scratch.path();
+        let outside = d.join("outside.txt");
+        std::fs::write(&outside, "keep").unwrap();
+        let path = d.join("out.csv");
+        std::os::unix::fs::symlink(&outside, &path).unwrap();
+        write_atomic(&path, b"new").unwrap();
+        assert!(!std::fs::symlink_metadata(&path).unwrap().is_symlink());
+        assert_eq!(std::fs::read(&path).unwrap(), b"new");
+        assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep");
+        assert_eq!(names(d), ["out.csv", "outside.txt"]);
+    }
+
+    /// A write that fails part way (here the rename: a directory is at the path; and a file
+    /// dropped before it is committed) leaves the previous content and no temporary file; a
+    /// committed one replaces it whole.
+    #[test]
+    fn a_failed_write_leaves_the_old_file_and_no_temporary() {
+        let scratch = dir("failed");
+        let d = scratch.path();
+        let path = d.join("t.txt");
+        std::fs::write(&path, "old").unwrap();
+        let mut f = AtomicFile::create(&path).unwrap();
+        f.write_all(b"half").unwrap();
+        assert!(f.temp_path().starts_with(d));
+        drop(f);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(names(d), ["t.txt"]);
+
+        let busy = d.join("busy");
+        std::fs::create_dir(&busy).unwrap();
+        std::fs::write(busy.join("inside"), "x").unwrap();
+        let e = write_atomic(&busy, b"new").unwrap_err().to_string();
+        assert!(e.starts_with("renaming onto ") && e.contains("busy"), "{e}");
+        assert_eq!(names(d), ["busy", "t.txt"]);
+
+        let missing = d.join("no/such/dir.txt");
+        let e = write_atomic(&missing, b"new").unwrap_err().to_string();
+        assert!(e.starts_with("creating a temporary file beside ") && e.contains("dir.txt"), "{e}");
+
+        write_atomic(&path, b"new").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+        assert_eq!(names(d), ["busy", "t.txt"]);
+    }
+
+    /// The file gets the permissions `File::create` would give it, not a private temporary's.
+    #[test]
+    fn a_written_file_is_readable_by_others_as_the_umask_allows() {
+        use std::os::unix::fs::PermissionsExt;
+        let scratch = dir("mode");
+        let path = scratch.path().join("m.txt");
+        write_atomic(&path, b"x").unwrap();
+        let plain = scratch.path().join("plain.txt");
+        std::fs::write(&plain, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&path), mode(&plain));
     }
 
     /// `create_dir` refuses a file where the directory should be.

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{run_planar, run_rapier, Comparison, Metrics, SETTLE_BAND_DEG};
-use crate::files::{number, optional, write_atomic, CsvTable};
+use crate::files::{header, num, write_atomic, CsvTable, Num};
 use crate::scene::{Case, ParamSet, SceneError};
 
 /// Which engines a sweep (or `aerotail run`) runs.
@@ -793,60 +793,82 @@ fn summarise(rows: &[CaseRow]) -> Summary {
     }
 }
 
+/// The leading columns of a `cases.csv` row, before the parameters.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct CaseCsvHead<'a> {
+    index: usize,
+    tail: &'a str,
+}
+
+/// The columns of a `cases.csv` row after the parameters: each engine's results (empty when it
+/// did not run), their differences and the error.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct CaseCsvTail<'a> {
+    outcome: &'a str,
+    planar_peak_torque_nm: Option<Num>,
+    planar_peak_speed_rad_s: Option<Num>,
+    planar_peak_tail_speed_rad_s: Option<Num>,
+    planar_energy_abs_j: Option<Num>,
+    planar_settle_time_s: Option<Num>,
+    planar_final_error_deg: Option<Num>,
+    planar_fell_at_s: Option<Num>,
+    rapier_peak_torque_nm: Option<Num>,
+    rapier_peak_speed_rad_s: Option<Num>,
+    rapier_peak_tail_speed_rad_s: Option<Num>,
+    rapier_energy_abs_j: Option<Num>,
+    rapier_settle_time_s: Option<Num>,
+    rapier_final_error_deg: Option<Num>,
+    rapier_fell_at_s: Option<Num>,
+    rms_theta1_deg: Option<Num>,
+    diff_energy_abs_j: Option<Num>,
+    diff_peak_torque_nm: Option<Num>,
+    error: &'a str,
+}
+
+impl<'a> From<&'a CaseRow> for CaseCsvTail<'a> {
+    fn from(r: &'a CaseRow) -> Self {
+        let (p, q) = (r.planar.as_ref(), r.rapier.as_ref());
+        Self {
+            outcome: r.outcome.name(),
+            planar_peak_torque_nm: p.map(|e| Num(e.peak_torque_nm)),
+            planar_peak_speed_rad_s: p.map(|e| Num(e.peak_speed_rad_s)),
+            planar_peak_tail_speed_rad_s: p.map(|e| Num(e.peak_tail_speed_rad_s)),
+            planar_energy_abs_j: p.map(|e| Num(e.energy_abs_j)),
+            planar_settle_time_s: p.and_then(|e| num(e.settle_time_s)),
+            planar_final_error_deg: p.map(|e| Num(e.final_error_deg)),
+            planar_fell_at_s: p.and_then(|e| num(e.fell_at_s)),
+            rapier_peak_torque_nm: q.map(|e| Num(e.peak_torque_nm)),
+            rapier_peak_speed_rad_s: q.map(|e| Num(e.peak_speed_rad_s)),
+            rapier_peak_tail_speed_rad_s: q.map(|e| Num(e.peak_tail_speed_rad_s)),
+            rapier_energy_abs_j: q.map(|e| Num(e.energy_abs_j)),
+            rapier_settle_time_s: q.and_then(|e| num(e.settle_time_s)),
+            rapier_final_error_deg: q.map(|e| Num(e.final_error_deg)),
+            rapier_fell_at_s: q.and_then(|e| num(e.fell_at_s)),
+            rms_theta1_deg: num(r.rms_theta1_deg),
+            diff_energy_abs_j: num(r.diff_energy_abs_j),
+            diff_peak_torque_nm: num(r.diff_peak_torque_nm),
+            error: r.error.as_deref().unwrap_or_default(),
+        }
+    }
+}
+
 /// `cases.csv`: one row per case; the parameter columns are the union of every row's keys.
+/// The columns before and after them are rows' fields ([`CaseCsvHead`], [`CaseCsvTail`]); the
+/// parameters, named by the scene, are the one part of the header built at run time.
 fn cases_csv(rows: &[CaseRow]) -> std::io::Result<Vec<u8>> {
     let keys: std::collections::BTreeSet<&String> =
         rows.iter().flat_map(|r| r.params.keys()).collect();
-    let engine_cols = [
-        "peak_torque_nm",
-        "peak_speed_rad_s",
-        "peak_tail_speed_rad_s",
-        "energy_abs_j",
-        "settle_time_s",
-        "final_error_deg",
-        "fell_at_s",
-    ];
-    let mut head: Vec<String> = vec!["index".into(), "tail".into()];
+    let mut head = header::<CaseCsvHead>();
     head.extend(keys.iter().map(|k| k.to_string()));
-    head.push("outcome".into());
-    for e in ["planar", "rapier"] {
-        head.extend(engine_cols.iter().map(|c| format!("{e}_{c}")));
-    }
-    head.extend(
-        [
-            "rms_theta1_deg",
-            "diff_energy_abs_j",
-            "diff_peak_torque_nm",
-            "error",
-        ]
-        .map(String::from),
-    );
+    head.extend(header::<CaseCsvTail>());
     let mut table = CsvTable::new(&head);
     for r in rows {
-        let mut cells = vec![r.index.to_string(), r.tail.clone()];
-        cells.extend(keys.iter().map(|k| optional(r.params.get(*k).copied())));
-        cells.push(r.outcome.name().into());
-        for e in [&r.planar, &r.rapier] {
-            match e {
-                Some(e) => cells.extend([
-                    number(e.peak_torque_nm),
-                    number(e.peak_speed_rad_s),
-                    number(e.peak_tail_speed_rad_s),
-                    number(e.energy_abs_j),
-                    optional(e.settle_time_s),
-                    number(e.final_error_deg),
-                    optional(e.fell_at_s),
-                ]),
-                None => cells.extend(std::iter::repeat_n(String::new(), engine_cols.len())),
-            }
-        }
-        cells.extend([
-            optional(r.rms_theta1_deg),
-            optional(r.diff_energy_abs_j),
-            optional(r.diff_peak_torque_nm),
-            r.error.clone().unwrap_or_default(),
-        ]);
-        table.push(&cells)?;
+        let params: Vec<Option<Num>> = keys.iter().map(|k| num(r.params.get(*k).copied())).collect();
+        let head = CaseCsvHead {
+            index: r.index,
+            tail: &r.tail,
+        };
+        table.serialize(&(head, params, CaseCsvTail::from(r)))?;
     }
     Ok(table.into_bytes())
 }

@@ -3,13 +3,15 @@
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::Comparison;
-use crate::files::number;
+use super::csv::TrajectoryRow;
+use crate::files::Num;
 use aerotail::planar::Sample;
 use aerotail::robots::monopod::MonopodRun;
 use serde::Serialize;
 use std::path::Path;
 
-/// The extra columns of a 3D run, after the planar ones.
+/// The extra columns of a 3D run, after the planar ones: the fields of its foot row, which the
+/// file's header comes from (a test holds the two equal).
 pub const FOOT_COLUMNS: &str =
     "foot_normal_force_n,friction_ratio,slip_x_m,slip_y_m,lift_m,roll_deg,yaw_deg";
 
@@ -20,25 +22,34 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     }
 }
 
+/// The foot's columns of a 3D run's row ([`FOOT_COLUMNS`]).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct FootRow {
+    foot_normal_force_n: Num,
+    friction_ratio: Num,
+    slip_x_m: Num,
+    slip_y_m: Num,
+    lift_m: Num,
+    roll_deg: Num,
+    yaw_deg: Num,
+}
+
 /// Writes a 3D run: the trajectory columns, then the foot's.
 pub fn write_rapier_csv(path: &Path, run: &MonopodRun) -> Result<(), ReportError> {
-    let mut table = crate::files::CsvFile::create(
-        path,
-        super::csv::trajectory_header().chain(FOOT_COLUMNS.split(',')),
-    )
-    .map_err(io(path))?;
+    let mut table =
+        crate::files::CsvFile::of_rows::<(TrajectoryRow, FootRow)>(path).map_err(io(path))?;
     for (s, ft) in run.samples.iter().zip(&run.foot) {
-        let foot = [
-            ft.normal_force_n,
-            ft.friction_ratio,
-            ft.slip_x_m,
-            ft.slip_y_m,
-            ft.lift_m,
-            ft.roll_deg,
-            ft.yaw_deg,
-        ];
+        let foot = FootRow {
+            foot_normal_force_n: Num(ft.normal_force_n),
+            friction_ratio: Num(ft.friction_ratio),
+            slip_x_m: Num(ft.slip_x_m),
+            slip_y_m: Num(ft.slip_y_m),
+            lift_m: Num(ft.lift_m),
+            roll_deg: Num(ft.roll_deg),
+            yaw_deg: Num(ft.yaw_deg),
+        };
         table
-            .push(super::csv::row(s).into_iter().chain(foot.map(number)))
+            .serialize(&(TrajectoryRow::from(s), foot))
             .map_err(io(path))?;
     }
     table.finish().map_err(io(path))
@@ -123,4 +134,23 @@ fn against(
         lines.push(line("planar, massless AeroTail", m, SeriesStyle::Line));
     }
     lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The documented columns are the rows' fields, in order.
+    #[test]
+    fn the_foot_columns_are_the_row_fields() {
+        let columns: Vec<String> = super::super::csv::TRAJECTORY_COLUMNS
+            .split(',')
+            .chain(FOOT_COLUMNS.split(','))
+            .map(String::from)
+            .collect();
+        assert_eq!(
+            crate::files::header::<(TrajectoryRow, FootRow)>(),
+            columns
+        );
+    }
 }

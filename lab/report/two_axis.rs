@@ -6,8 +6,9 @@ use std::path::Path;
 
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
-use crate::experiments::two_axis::{RunRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
-use crate::files::{file_safe, number, optional, CsvTable};
+use crate::experiments::two_axis::{RunRow, TwinRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
+use crate::files::{file_safe, num, number, CsvTable, Num};
+use serde::Serialize;
 use aerotail::robots::two_axis::TwoAxisRun;
 
 fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
@@ -17,11 +18,8 @@ fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     }
 }
 
-fn pair(x: [f64; 2]) -> [String; 2] {
-    x.map(number)
-}
-
-/// The columns of a trajectory CSV ([`write_two_axis_trajectories`]), one row per step.
+/// The columns of a trajectory CSV ([`write_two_axis_trajectories`]), one row per step: the
+/// fields of its row, which the files' header comes from (a test holds the two equal).
 pub const TWO_AXIS_TRAJECTORY_COLUMNS: [&str; 33] = [
     "t",
     "tilt_deg",
@@ -103,32 +101,85 @@ pub fn write_two_axis_csv(
     azimuth_deg: f64,
     tilt_deg: f64,
 ) -> Result<(), ReportError> {
-    let mut t =
-        crate::files::CsvFile::create(file, TWO_AXIS_TRAJECTORY_COLUMNS).map_err(io(file))?;
+    let mut t = crate::files::CsvFile::of_rows::<TrajectoryRow>(file).map_err(io(file))?;
     for x in &run.samples {
-        let mut f: Vec<String> = vec![number(x.t), number(x.tilt_deg)];
-        f.extend(pair(x.error_deg));
-        f.extend(pair(x.lean_deg));
-        f.push(number(x.yaw_deg));
-        f.extend(pair(x.torque_nm));
-        f.extend(pair(x.tail_speed_rad_s));
-        f.extend(pair(x.energy_abs_j));
-        f.extend(pair(x.energy_signed_j));
-        f.extend(pair(x.motor_angle_rad));
-        f.extend(pair(x.aero_torque_nm));
-        f.extend(pair(x.slip_m));
-        f.extend(x.foot_m.map(number));
-        f.push(number(x.normal_force_n));
-        f.push(number(x.friction_ratio));
-        f.push(x.contact_points.to_string());
-        f.extend(pair(x.contact_slip_m));
-        f.push(number(x.yaw_momentum_gain));
-        f.push(number(x.yaw_torque_impulse));
-        f.push(number(azimuth_deg));
-        f.push(number(tilt_deg));
-        t.push(&f).map_err(io(file))?;
+        let row = TrajectoryRow {
+            t: Num(x.t),
+            tilt_deg: Num(x.tilt_deg),
+            error_pitch_deg: Num(x.error_deg[0]),
+            error_roll_deg: Num(x.error_deg[1]),
+            lean_x_deg: Num(x.lean_deg[0]),
+            lean_y_deg: Num(x.lean_deg[1]),
+            yaw_deg: Num(x.yaw_deg),
+            torque_pitch_nm: Num(x.torque_nm[0]),
+            torque_roll_nm: Num(x.torque_nm[1]),
+            tail_speed_pitch_rad_s: Num(x.tail_speed_rad_s[0]),
+            tail_speed_roll_rad_s: Num(x.tail_speed_rad_s[1]),
+            energy_pitch_j: Num(x.energy_abs_j[0]),
+            energy_roll_j: Num(x.energy_abs_j[1]),
+            energy_signed_pitch_j: Num(x.energy_signed_j[0]),
+            energy_signed_roll_j: Num(x.energy_signed_j[1]),
+            motor_angle_pitch_rad: Num(x.motor_angle_rad[0]),
+            motor_angle_roll_rad: Num(x.motor_angle_rad[1]),
+            aero_torque_pitch_nm: Num(x.aero_torque_nm[0]),
+            aero_torque_roll_nm: Num(x.aero_torque_nm[1]),
+            slip_x_m: Num(x.slip_m[0]),
+            slip_y_m: Num(x.slip_m[1]),
+            foot_x_m: Num(x.foot_m[0]),
+            foot_y_m: Num(x.foot_m[1]),
+            foot_z_m: Num(x.foot_m[2]),
+            normal_force_n: Num(x.normal_force_n),
+            friction_ratio: Num(x.friction_ratio),
+            contact_points: x.contact_points,
+            contact_slip_x_m: Num(x.contact_slip_m[0]),
+            contact_slip_y_m: Num(x.contact_slip_m[1]),
+            yaw_momentum_gain_kg_m2_s: Num(x.yaw_momentum_gain),
+            yaw_torque_impulse_n_m_s: Num(x.yaw_torque_impulse),
+            azimuth_deg: Num(azimuth_deg),
+            initial_tilt_deg: Num(tilt_deg),
+        };
+        t.serialize(&row).map_err(io(file))?;
     }
     t.finish().map_err(io(file))
+}
+
+/// One row of a trajectory CSV ([`TWO_AXIS_TRAJECTORY_COLUMNS`]): a step's sample, each pair
+/// split into its pitch and roll (or `x`, `y`) columns.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct TrajectoryRow {
+    t: Num,
+    tilt_deg: Num,
+    error_pitch_deg: Num,
+    error_roll_deg: Num,
+    lean_x_deg: Num,
+    lean_y_deg: Num,
+    yaw_deg: Num,
+    torque_pitch_nm: Num,
+    torque_roll_nm: Num,
+    tail_speed_pitch_rad_s: Num,
+    tail_speed_roll_rad_s: Num,
+    energy_pitch_j: Num,
+    energy_roll_j: Num,
+    energy_signed_pitch_j: Num,
+    energy_signed_roll_j: Num,
+    motor_angle_pitch_rad: Num,
+    motor_angle_roll_rad: Num,
+    aero_torque_pitch_nm: Num,
+    aero_torque_roll_nm: Num,
+    slip_x_m: Num,
+    slip_y_m: Num,
+    foot_x_m: Num,
+    foot_y_m: Num,
+    foot_z_m: Num,
+    normal_force_n: Num,
+    friction_ratio: Num,
+    contact_points: usize,
+    contact_slip_x_m: Num,
+    contact_slip_y_m: Num,
+    yaw_momentum_gain_kg_m2_s: Num,
+    yaw_torque_impulse_n_m_s: Num,
+    azimuth_deg: Num,
+    initial_tilt_deg: Num,
 }
 
 /// Writes the two-axis study into `dir`.
@@ -148,92 +199,115 @@ pub fn write_two_axis(
     Ok(())
 }
 
+/// A row of `runs.csv`: a [`RunRow`], each pair split into its pitch and roll columns.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct RunsCsvRow<'a> {
+    variant: &'a str,
+    scenario: &'a str,
+    tilt_deg: Num,
+    azimuth_deg: Num,
+    balanced: bool,
+    fell_at_s: Option<Num>,
+    settle_time_s: Option<Num>,
+    final_tilt_deg: Num,
+    max_tilt_deg: Num,
+    peak_torque_pitch_nm: Num,
+    peak_torque_roll_nm: Num,
+    peak_tail_speed_pitch_rad_s: Num,
+    peak_tail_speed_roll_rad_s: Num,
+    energy_pitch_j: Num,
+    energy_roll_j: Num,
+    max_slip_mm: Num,
+    max_contact_slip_mm: Num,
+    yaw_momentum_gain_kg_m2_s: Num,
+    yaw_torque_impulse_n_m_s: Num,
+    final_yaw_deg: Num,
+    max_yaw_deg: Num,
+    error: &'a str,
+    end_s: Num,
+}
+
+impl<'a> From<&'a RunRow> for RunsCsvRow<'a> {
+    fn from(r: &'a RunRow) -> Self {
+        Self {
+            variant: &r.variant,
+            scenario: &r.scenario,
+            tilt_deg: Num(r.tilt_deg),
+            azimuth_deg: Num(r.azimuth_deg),
+            balanced: r.balanced,
+            fell_at_s: num(r.fell_at_s),
+            settle_time_s: num(r.settle_time_s),
+            final_tilt_deg: Num(r.final_tilt_deg),
+            max_tilt_deg: Num(r.max_tilt_deg),
+            peak_torque_pitch_nm: Num(r.peak_torque_nm[0]),
+            peak_torque_roll_nm: Num(r.peak_torque_nm[1]),
+            peak_tail_speed_pitch_rad_s: Num(r.peak_tail_speed_rad_s[0]),
+            peak_tail_speed_roll_rad_s: Num(r.peak_tail_speed_rad_s[1]),
+            energy_pitch_j: Num(r.energy_abs_j[0]),
+            energy_roll_j: Num(r.energy_abs_j[1]),
+            max_slip_mm: Num(r.max_slip_mm),
+            max_contact_slip_mm: Num(r.max_contact_slip_mm),
+            yaw_momentum_gain_kg_m2_s: Num(r.yaw_momentum_gain),
+            yaw_torque_impulse_n_m_s: Num(r.yaw_torque_impulse),
+            final_yaw_deg: Num(r.final_yaw_deg),
+            max_yaw_deg: Num(r.max_yaw_deg),
+            error: r.error.as_deref().unwrap_or_default(),
+            end_s: Num(r.end_s),
+        }
+    }
+}
+
 /// `runs.csv`: one row per run.
 fn write_runs_csv(file: &Path, s: &TwoAxisSummary) -> Result<(), ReportError> {
-    let mut t = CsvTable::new([
-        "variant",
-        "scenario",
-        "tilt_deg",
-        "azimuth_deg",
-        "balanced",
-        "fell_at_s",
-        "settle_time_s",
-        "final_tilt_deg",
-        "max_tilt_deg",
-        "peak_torque_pitch_nm",
-        "peak_torque_roll_nm",
-        "peak_tail_speed_pitch_rad_s",
-        "peak_tail_speed_roll_rad_s",
-        "energy_pitch_j",
-        "energy_roll_j",
-        "max_slip_mm",
-        "max_contact_slip_mm",
-        "yaw_momentum_gain_kg_m2_s",
-        "yaw_torque_impulse_n_m_s",
-        "final_yaw_deg",
-        "max_yaw_deg",
-        "error",
-        "end_s",
-    ]);
+    let mut t = CsvTable::of_rows::<RunsCsvRow>();
     for r in &s.runs {
-        let mut row = vec![
-            r.variant.clone(),
-            r.scenario.clone(),
-            number(r.tilt_deg),
-            number(r.azimuth_deg),
-            r.balanced.to_string(),
-            optional(r.fell_at_s),
-            optional(r.settle_time_s),
-            number(r.final_tilt_deg),
-            number(r.max_tilt_deg),
-        ];
-        row.extend(pair(r.peak_torque_nm));
-        row.extend(pair(r.peak_tail_speed_rad_s));
-        row.extend(pair(r.energy_abs_j));
-        row.extend([
-            number(r.max_slip_mm),
-            number(r.max_contact_slip_mm),
-            number(r.yaw_momentum_gain),
-            number(r.yaw_torque_impulse),
-            number(r.final_yaw_deg),
-            number(r.max_yaw_deg),
-            r.error.clone().unwrap_or_default(),
-            number(r.end_s),
-        ]);
-        t.push(&row).map_err(io(file))?;
+        t.serialize(&RunsCsvRow::from(r)).map_err(io(file))?;
     }
     t.write(file).map_err(io(file))?;
     Ok(())
 }
 
+/// A row of `twins.csv`: a [`TwinRow`], each pair split into its 3D and planar columns.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+struct TwinsCsvRow<'a> {
+    axis: &'a str,
+    roll_tail_height_m: Num,
+    tilt_deg: Num,
+    rms_diff_deg: Num,
+    peak_torque_3d_nm: Num,
+    peak_torque_planar_nm: Num,
+    peak_tail_speed_3d_rad_s: Num,
+    peak_tail_speed_planar_rad_s: Num,
+    energy_3d_j: Num,
+    energy_planar_j: Num,
+    other_axis_max_deg: Num,
+    max_yaw_deg: Num,
+}
+
+impl<'a> From<&'a TwinRow> for TwinsCsvRow<'a> {
+    fn from(w: &'a TwinRow) -> Self {
+        Self {
+            axis: &w.axis,
+            roll_tail_height_m: Num(w.roll_tail_height_m),
+            tilt_deg: Num(w.tilt_deg),
+            rms_diff_deg: Num(w.rms_diff_deg),
+            peak_torque_3d_nm: Num(w.peak_torque_nm[0]),
+            peak_torque_planar_nm: Num(w.peak_torque_nm[1]),
+            peak_tail_speed_3d_rad_s: Num(w.peak_tail_speed_rad_s[0]),
+            peak_tail_speed_planar_rad_s: Num(w.peak_tail_speed_rad_s[1]),
+            energy_3d_j: Num(w.energy_abs_j[0]),
+            energy_planar_j: Num(w.energy_abs_j[1]),
+            other_axis_max_deg: Num(w.other_axis_max_deg),
+            max_yaw_deg: Num(w.max_yaw_deg),
+        }
+    }
+}
+
 /// `twins.csv`: one row per axis against its planar twin.
 fn write_twins_csv(file: &Path, s: &TwoAxisSummary) -> Result<(), ReportError> {
-    let mut t = CsvTable::new([
-        "axis",
-        "roll_tail_height_m",
-        "tilt_deg",
-        "rms_diff_deg",
-        "peak_torque_3d_nm",
-        "peak_torque_planar_nm",
-        "peak_tail_speed_3d_rad_s",
-        "peak_tail_speed_planar_rad_s",
-        "energy_3d_j",
-        "energy_planar_j",
-        "other_axis_max_deg",
-        "max_yaw_deg",
-    ]);
+    let mut t = CsvTable::of_rows::<TwinsCsvRow>();
     for w in &s.twins {
-        let mut row = vec![
-            w.axis.clone(),
-            number(w.roll_tail_height_m),
-            number(w.tilt_deg),
-            number(w.rms_diff_deg),
-        ];
-        row.extend(pair(w.peak_torque_nm));
-        row.extend(pair(w.peak_tail_speed_rad_s));
-        row.extend(pair(w.energy_abs_j));
-        row.extend([number(w.other_axis_max_deg), number(w.max_yaw_deg)]);
-        t.push(&row).map_err(io(file))?;
+        t.serialize(&TwinsCsvRow::from(w)).map_err(io(file))?;
     }
     t.write(file).map_err(io(file))?;
     Ok(())
@@ -478,4 +552,16 @@ fn markdown(s: &TwoAxisSummary) -> String {
     }
     let _ = writeln!(md, "- **Pushes** accumulate yaw: each recovery adds yaw momentum and nothing removes it but the body's small drag (the push rows' `max yaw`).");
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::files::header;
+
+    /// The documented trajectory columns are the row's fields, in order.
+    #[test]
+    fn the_trajectory_columns_are_the_row_fields() {
+        assert_eq!(header::<TrajectoryRow>(), TWO_AXIS_TRAJECTORY_COLUMNS);
+    }
 }

@@ -1,14 +1,15 @@
-//! Writing a PNG atomically: drawn into a temporary file beside the target, synced, renamed.
+//! Writing a PNG atomically: drawn into a temporary file beside the target
+//! ([`crate::files::AtomicFile`]), synced, renamed.
 
 use std::error::Error as StdError;
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::font::fonts_registered;
 use super::PlotError;
+use crate::files::AtomicFile;
 
 /// Draws with `draw` onto a `size` bitmap and writes it as a PNG at `path` atomically (a
 /// temporary file beside it, renamed over it; removed on failure), with the bundled font
@@ -23,71 +24,24 @@ pub(crate) fn render_png_atomic(
             path: path.to_path_buf(),
         });
     }
-    let tmp = temp_path(path).ok_or_else(|| PlotError::Write {
+    let write = |source: Box<dyn StdError + Send + Sync>| PlotError::Write {
         path: path.to_path_buf(),
-        source: "the path has no file name".into(),
-    })?;
-    render_png_via(path, &tmp, size, draw)
-}
-
-/// [`render_png_atomic`] through the temporary file `tmp`.
-fn render_png_via(
-    path: &Path,
-    tmp: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<(), Box<dyn StdError + Send + Sync>>,
-) -> Result<(), PlotError> {
-    // The temporary file is created here, exclusively (`create_new`): a file or symlink already
-    // at that name is an error, never written through. plotters then writes into it.
-    if let Err(e) = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(tmp)
+        source,
+    };
+    // The encoder picks the format by the extension: the temporary name ends in `.png`
+    // whatever the target's is.
+    let file = AtomicFile::with_suffix(path, ".tmp.png").map_err(|e| write(Box::new(e)))?;
     {
-        return Err(PlotError::Write {
+        // plotters opens the temporary file by name and writes the PNG into it on `present`.
+        let root = BitMapBackend::new(file.temp_path(), size).into_drawing_area();
+        draw(&root).map_err(|source| PlotError::Draw {
             path: path.to_path_buf(),
-            source: Box::new(e),
-        });
+            source,
+        })?;
+        root.present().map_err(|e| write(Box::new(e)))?;
     }
-    let result = (|| {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        draw(&root).map_err(Fail::Draw)?;
-        root.present().map_err(|e| Fail::Write(Box::new(e)))
-    })();
-    // On disk before it takes the name: a crash after the rename never leaves a torn figure.
-    let result = result.and_then(|()| {
-        std::fs::File::open(tmp)
-            .and_then(|f| f.sync_all())
-            .and_then(|()| std::fs::rename(tmp, path))
-            .map_err(|e| Fail::Write(Box::new(e)))
-    });
-    match result {
-        Ok(()) => Ok(()),
-        Err(fail) => {
-            // The temporary file may or may not exist (drawing error, failed rename).
-            let _ = std::fs::remove_file(tmp);
-            let path = path.to_path_buf();
-            Err(match fail {
-                Fail::Draw(source) => PlotError::Draw { path, source },
-                Fail::Write(source) => PlotError::Write { path, source },
-            })
-        }
-    }
-}
-
-/// Internal failure, before the output path is attached.
-enum Fail {
-    Draw(Box<dyn StdError + Send + Sync>),
-    Write(Box<dyn StdError + Send + Sync>),
-}
-
-/// A unique sibling of `path` ending in `.png` (the encoder picks the format by extension).
-fn temp_path(path: &Path) -> Option<PathBuf> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name()?.to_string_lossy();
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp_name = format!(".{name}.{}-{n}.tmp.png", std::process::id());
-    Some(path.with_file_name(tmp_name))
+    // Dropped on an error above, `file` removes the temporary file.
+    file.commit().map_err(|e| write(Box::new(e)))
 }
 
 #[cfg(test)]
@@ -95,24 +49,51 @@ mod tests {
     use super::*;
     use crate::report::plot::tests::temp_dir;
 
-    /// A file or symlink already at the temporary name is an error, never written through: the
-    /// symlink's target keeps its bytes and the figure is not written.
+    fn names(d: &Path) -> Vec<String> {
+        let mut n: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        n.sort();
+        n
+    }
+
+    /// A symlink at the figure's path is replaced by the figure, never written through: what it
+    /// pointed to keeps its bytes.
     #[test]
-    fn a_planted_temporary_file_is_not_followed() {
-        let scratch = temp_dir("planted");
+    fn a_symlink_at_the_figure_is_replaced_not_followed() {
+        let scratch = temp_dir("symlink");
         let dir = scratch.path();
         let outside = dir.join("outside.txt");
         std::fs::write(&outside, "keep").unwrap();
-        let tmp = dir.join(".fig.png.tmp.png");
-        std::os::unix::fs::symlink(&outside, &tmp).unwrap();
         let path = dir.join("fig.png");
-        let e = render_png_via(&path, &tmp, (10, 10), |root| {
+        std::os::unix::fs::symlink(&outside, &path).unwrap();
+        render_png_atomic(&path, (10, 10), |root| {
             root.fill(&WHITE)?;
             Ok(())
         })
-        .unwrap_err();
-        assert!(matches!(e, PlotError::Write { .. }), "{e}");
+        .unwrap();
+        assert!(!std::fs::symlink_metadata(&path).unwrap().is_symlink());
+        assert!(std::fs::read(&path).unwrap().starts_with(b"\x89PNG"));
         assert_eq!(std::fs::read_to_string(&outside).unwrap(), "keep");
-        assert!(!path.exists());
+        assert_eq!(names(dir), ["fig.png", "outside.txt"]);
+    }
+
+    /// A drawing that fails part way leaves the previous figure and no temporary file.
+    #[test]
+    fn a_failed_drawing_leaves_the_old_figure_and_no_temporary() {
+        let scratch = temp_dir("failed");
+        let dir = scratch.path();
+        let path = dir.join("fig.png");
+        std::fs::write(&path, "old").unwrap();
+        let e = render_png_atomic(&path, (10, 10), |root| {
+            root.fill(&WHITE)?;
+            Err("broken part way".into())
+        })
+        .unwrap_err();
+        assert!(matches!(e, PlotError::Draw { .. }), "{e}");
+        assert!(e.to_string().contains("fig.png"), "{e}");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(names(dir), ["fig.png"]);
     }
 }
