@@ -10,6 +10,7 @@
 //! [`crate::reference`] the reference robot's numbers.
 
 pub mod monopod;
+mod setup;
 pub mod standalone;
 #[cfg(test)]
 mod tests_tail;

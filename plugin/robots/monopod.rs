@@ -42,6 +42,7 @@ use crate::check::{require, Invalid};
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use crate::drag::{DragError, DragInducerSet, InducerHandle};
 use crate::planar::{RobotParams, Sample};
+use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot, UrdfError};
 use rapier3d::prelude::*;
 
@@ -264,6 +265,127 @@ impl From<Invalid> for MonopodError {
     }
 }
 
+/// Checks the options of a monopod run (`file` names the URDF in the error for a fixed base).
+fn check_options(o: &MonopodOptions, file: &str) -> Result<(), MonopodError> {
+    require(
+        "rapier.dt_s",
+        o.dt_s,
+        o.dt_s > 0.0 && o.dt_s <= 0.1,
+        "a time step in (0, 0.1] s",
+    )?;
+    require(
+        "run.correction_deg",
+        o.correction_deg,
+        (0.0..=180.0).contains(&o.correction_deg),
+        "0..=180 degrees",
+    )?;
+    require(
+        "rapier.friction",
+        o.friction,
+        o.friction >= 0.0,
+        "a friction coefficient >= 0",
+    )?;
+    require(
+        "rapier.pillar_half_width_m",
+        o.pillar_half_width_m,
+        o.pillar_half_width_m > 0.0,
+        "a half width > 0 m",
+    )?;
+    check_solver_iterations(o.solver_iterations)?;
+    for p in &o.pushes {
+        require(
+            "rapier.pushes.time_s",
+            p.time_s,
+            p.time_s >= 0.0,
+            "a time >= 0 s",
+        )?;
+        require(
+            "rapier.pushes.impulse_n_s",
+            p.impulse_n_s,
+            true,
+            "a finite impulse in N s",
+        )?;
+    }
+    if let Some(v) = o.fall_tilt_deg {
+        require(
+            "rapier.fall_tilt_deg",
+            v,
+            v > 0.0,
+            "a finite tilt > 0 degrees",
+        )?;
+    }
+    if o.base == BaseMode::Fixed {
+        return Err(setup::structure(
+            file,
+            "a balancing monopod needs a pinned or contact base, not a fixed one".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// How the URDF is loaded: on the options' base, tilted back by the correction angle.
+fn load_options(o: &MonopodOptions) -> LoadOptions {
+    LoadOptions {
+        base: o.base,
+        initial_pitch_rad: -o.correction_deg.to_radians(),
+        initial_roll_rad: 0.0,
+        friction: o.friction,
+        ground_half_extent_m: o.pillar_half_width_m,
+        fuse_fixed_links: o.fuse_fixed_links,
+        inertia_check: urdf::InertiaCheck::Strict,
+        contact: o.contact,
+        foot_apart: o.foot_apart,
+    }
+}
+
+/// The tail hinge `name`: its parent (the body) and child (the tail) bodies, and its URDF
+/// effort and velocity limits (rapier3d-urdf drops them), which bound the actuator.
+fn tail_hinge(
+    robot: &LoadedRobot,
+    name: &str,
+    file: &str,
+) -> Result<(RigidBodyHandle, RigidBodyHandle, MotorLimits), MonopodError> {
+    let tail_joint = robot.joints.get(name).ok_or_else(|| {
+        setup::structure(file, format!("no joint `{name}` among the loaded joints"))
+    })?;
+    let urdf_limits = MotorLimits {
+        max_torque_nm: tail_joint.effort_limit,
+        max_speed_rad_s: tail_joint.velocity_limit,
+    };
+    Ok((tail_joint.parent, tail_joint.child, urdf_limits))
+}
+
+/// The balance law on the planar model of the URDF, its motor limited by the tighter of the
+/// options' and the URDF's limits.
+fn controller_of(
+    o: &MonopodOptions,
+    params: &RobotParams,
+    urdf_limits: MotorLimits,
+) -> BalanceController {
+    let mut controller = BalanceController::new(o.gains, ControlModel::of(params));
+    let tighter = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, y) => x.or(y),
+    };
+    controller.limits = MotorLimits {
+        max_torque_nm: tighter(o.limits.max_torque_nm, urdf_limits.max_torque_nm),
+        max_speed_rad_s: tighter(o.limits.max_speed_rad_s, urdf_limits.max_speed_rad_s),
+    };
+    controller
+}
+
+/// The tilt from upright beyond which the robot has fallen, degrees: beyond both the default
+/// limit and 10° past the starting tilt.
+fn fall_tilt_deg(o: &MonopodOptions) -> f64 {
+    o.fall_tilt_deg.unwrap_or(
+        match o.base {
+            BaseMode::Pinned => 150.0f64,
+            BaseMode::Contact | BaseMode::Fixed => 100.0,
+        }
+        .max(o.correction_deg + 10.0),
+    )
+}
+
 impl MonopodSim {
     /// Loads the URDF text (`file` names it in errors) with the options.
     pub fn from_urdf_str(
@@ -271,135 +393,23 @@ impl MonopodSim {
         file: &str,
         options: MonopodOptions,
     ) -> Result<Self, MonopodError> {
+        check_options(&options, file)?;
         let o = &options;
-        require(
-            "rapier.dt_s",
-            o.dt_s,
-            o.dt_s > 0.0 && o.dt_s <= 0.1,
-            "a time step in (0, 0.1] s",
-        )?;
-        require(
-            "run.correction_deg",
-            o.correction_deg,
-            (0.0..=180.0).contains(&o.correction_deg),
-            "0..=180 degrees",
-        )?;
-        require(
-            "rapier.friction",
-            o.friction,
-            o.friction >= 0.0,
-            "a friction coefficient >= 0",
-        )?;
-        require(
-            "rapier.pillar_half_width_m",
-            o.pillar_half_width_m,
-            o.pillar_half_width_m > 0.0,
-            "a half width > 0 m",
-        )?;
-        check_solver_iterations(o.solver_iterations)?;
-        for p in &o.pushes {
-            require(
-                "rapier.pushes.time_s",
-                p.time_s,
-                p.time_s >= 0.0,
-                "a time >= 0 s",
-            )?;
-            require(
-                "rapier.pushes.impulse_n_s",
-                p.impulse_n_s,
-                true,
-                "a finite impulse in N s",
-            )?;
-        }
-        if let Some(v) = o.fall_tilt_deg {
-            require(
-                "rapier.fall_tilt_deg",
-                v,
-                v > 0.0,
-                "a finite tilt > 0 degrees",
-            )?;
-        }
-        if o.base == BaseMode::Fixed {
-            return Err(MonopodError::Structure {
-                file: file.to_string(),
-                message: "a balancing monopod needs a pinned or contact base, not a fixed one"
-                    .into(),
-            });
-        }
-        let load = LoadOptions {
-            base: o.base,
-            initial_pitch_rad: -o.correction_deg.to_radians(),
-            initial_roll_rad: 0.0,
-            friction: o.friction,
-            ground_half_extent_m: o.pillar_half_width_m,
-            fuse_fixed_links: o.fuse_fixed_links,
-            inertia_check: urdf::InertiaCheck::Strict,
-            contact: o.contact,
-            foot_apart: o.foot_apart,
-        };
-        let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), &load)?;
+        let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
         let derived = robot.planar(o.air)?;
-        let tail_joint =
-            robot
-                .joints
-                .get(&derived.tail_joint)
-                .ok_or_else(|| MonopodError::Structure {
-                    file: file.to_string(),
-                    message: format!("no joint `{}` among the loaded joints", derived.tail_joint),
-                })?;
-        let (body, tail) = (tail_joint.parent, tail_joint.child);
-        // The URDF's effort and velocity limits (rapier3d-urdf drops them) bound the actuator.
-        let urdf_limits = MotorLimits {
-            max_torque_nm: tail_joint.effort_limit,
-            max_speed_rad_s: tail_joint.velocity_limit,
-        };
-        let leg = robot
-            .body(&robot.root_link.clone())
-            .ok_or_else(|| MonopodError::Structure {
-                file: file.to_string(),
-                message: format!("no body for the root link `{}`", robot.root_link),
-            })?;
-        robot.world.integration_parameters.dt = o.dt_s as Real;
-        robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
-        let mut drag = DragInducerSet::with_atmosphere(o.air, Box::new(crate::aero::NoWind))?;
-        let mut tail_inducers = Vec::new();
-        for ind in &robot.inducers {
-            let h = drag.add(ind.body, ind.frame_local, ind.inducer)?;
-            if ind.body == tail {
-                tail_inducers.push(h);
-            }
-        }
-        let foot = robot
-            .links
-            .get(&robot.root_link)
-            .and_then(|l| l.colliders.first().copied());
-        let foot_in_body = robot.links[&robot.root_link]
-            .pose_in_body
-            .translation
-            .vector;
-        let foot_in_body = Vector::new(
-            foot_in_body.x as Real,
-            foot_in_body.y as Real,
-            foot_in_body.z as Real,
-        );
+        let (body, tail, urdf_limits) = tail_hinge(&robot, &derived.tail_joint, file)?;
+        let leg = setup::root_body(&robot, file)?;
+        let (drag, handles) = setup::drag_on(&robot, o.air, Box::new(crate::aero::NoWind))?;
+        let tail_inducers = handles
+            .into_iter()
+            .zip(&robot.inducers)
+            .filter(|(_, ind)| ind.body == tail)
+            .map(|(h, _)| h)
+            .collect();
+        let foot = setup::foot_collider(&robot);
+        let foot_in_body = setup::foot_in_body(&robot);
         let foot_start = robot.world.bodies[leg].position() * foot_in_body;
-        let mut controller = BalanceController::new(o.gains, ControlModel::of(&derived.params));
-        let tighter = |a: Option<f64>, b: Option<f64>| match (a, b) {
-            (Some(x), Some(y)) => Some(x.min(y)),
-            (x, y) => x.or(y),
-        };
-        controller.limits = MotorLimits {
-            max_torque_nm: tighter(o.limits.max_torque_nm, urdf_limits.max_torque_nm),
-            max_speed_rad_s: tighter(o.limits.max_speed_rad_s, urdf_limits.max_speed_rad_s),
-        };
-        // A fall is a tilt beyond both the default limit and 10° past the starting tilt.
-        let fall_tilt_deg = o.fall_tilt_deg.unwrap_or(
-            match o.base {
-                BaseMode::Pinned => 150.0f64,
-                BaseMode::Contact | BaseMode::Fixed => 100.0,
-            }
-            .max(o.correction_deg + 10.0),
-        );
+        let controller = controller_of(o, &derived.params, urdf_limits);
         Ok(Self {
             robot,
             drag,
@@ -412,7 +422,7 @@ impl MonopodSim {
             foot,
             foot_start,
             foot_in_body,
-            fall_tilt_rad: fall_tilt_deg.to_radians(),
+            fall_tilt_rad: fall_tilt_deg(o).to_radians(),
             options,
             steps: 0,
             theta2: 0.0,

@@ -26,6 +26,7 @@ use crate::rapier::inertia::isometry_of;
 use crate::robots::monopod::{
     check_solver_iterations, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
 };
+use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
 
 /// The joints the two-axis robot must have: (pitch tail, roll tail).
@@ -329,118 +330,26 @@ impl TwoAxisSim {
         file: &str,
         options: TwoAxisOptions,
     ) -> Result<Self, MonopodError> {
+        check_options(&options)?;
         let o = &options;
-        let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
-        require("rapier.dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
-        let tilt_ok = (0.0..90.0).contains(&o.tilt_deg);
-        require("tilt_deg", o.tilt_deg, tilt_ok, "a tilt in [0, 90) degrees")?;
-        require(
-            "azimuth_deg",
-            o.azimuth_deg,
-            true,
-            "a finite angle, degrees",
-        )?;
-        let f = o.friction;
-        require(
-            "rapier.friction",
-            f,
-            f >= 0.0,
-            "a friction coefficient >= 0",
-        )?;
-        check_solver_iterations(o.solver_iterations)?;
-        for p in &o.pushes {
-            require("pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
-            for c in p.impulse_n_s {
-                require("pushes.impulse_n_s", c, true, "a finite impulse, N s")?;
-            }
-        }
-        if let Some(g) = &o.gust {
-            require("gust.start_s", g.start_s, true, "a finite time, s")?;
-            let d = g.duration_s;
-            require("gust.duration_s", d, d > 0.0, "a duration > 0 s")?;
-            for c in g.peak_m_s {
-                require("gust.peak_m_s", c, true, "a finite wind, m/s")?;
-            }
-        }
-        if let Some(v) = o.fall_tilt_deg {
-            require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
-        }
-        // Tilt the leg's axis towards the azimuth: u = (sin α cos ψ, sin α sin ψ, cos α), as
-        // R = Ry(pitch) Rx(roll) with roll = asin(−u_y), pitch = atan2(u_x, u_z).
-        // Exact on the axes: at azimuth 90° the pitch must be 0, not cos(π/2) = 6e-17 (a seed
-        // that breaks the mirror symmetry, which the free yaw then amplifies).
-        let (sa, ca) = sin_cos_deg(o.tilt_deg);
-        let (sp, cp) = sin_cos_deg(o.azimuth_deg);
-        let u = Vector3::new(sa * cp, sa * sp, ca);
-        let load = LoadOptions {
-            base: BaseMode::Contact,
-            initial_pitch_rad: u.x.atan2(u.z),
-            initial_roll_rad: (-u.y).asin(),
-            friction: o.friction,
-            ground_half_extent_m: 1.0,
-            contact: o.contact,
-            foot_apart: o.foot_apart,
-            ..Default::default()
-        };
-        let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), &load)?;
-        let structure = |message: String| MonopodError::Structure {
-            file: file.to_string(),
-            message,
-        };
-        let mut tails = [RigidBodyHandle::invalid(); 2];
-        let mut body = RigidBodyHandle::invalid();
-        for (i, name) in TAIL_JOINTS.iter().enumerate() {
-            let j = robot.joints.get(*name).ok_or_else(|| {
-                structure(format!(
-                    "no joint `{name}`: a two-axis robot has `tail_joint` (pitch) and \
-                     `roll_tail_joint` (roll); generate one with `aerotail urdf --tails 2`"
-                ))
-            })?;
-            tails[i] = j.child;
-            body = j.parent;
-        }
-        let leg = robot
-            .body(&robot.root_link.clone())
-            .ok_or_else(|| structure(format!("no body for the root link `{}`", robot.root_link)))?;
-        robot.world.integration_parameters.dt = o.dt_s as Real;
-        robot.world.integration_parameters.num_solver_iterations = o.solver_iterations;
+        let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
+        let (body, tails) = tail_joints(&robot, file)?;
+        let leg = setup::root_body(&robot, file)?;
         let wind: Box<dyn WindField> = match o.gust {
             Some(g) => Box::new(g),
             None => Box::new(crate::aero::NoWind),
         };
-        let mut drag = DragInducerSet::with_atmosphere(o.air, wind)?;
-        let mut inducers = Vec::new();
-        for ind in &robot.inducers {
-            inducers.push(drag.add(ind.body, ind.frame_local, ind.inducer)?);
-        }
-        let foot_in_body = v64_to(
-            robot.links[&robot.root_link]
-                .pose_in_body
-                .translation
-                .vector,
-        );
+        let (drag, inducers) = setup::drag_on(&robot, o.air, wind)?;
+        let foot_in_body = setup::foot_in_body(&robot);
         let leg_pose = *robot.world.bodies[leg].position();
         let foot_start = leg_pose * foot_in_body;
-        let foot = robot.links[&robot.root_link].colliders.first().copied();
+        let foot = setup::foot_collider(&robot);
         let foot_point = foot.map(|f| v64(lowest_point(&robot.world, f)));
-        // The axes in the leg's frame: the joints' world axes at load, turned back.
-        let mut axes_local = [Vector::ZERO; 2];
-        for (i, &t) in tails.iter().enumerate() {
-            let joint_axis = robot
-                .document
-                .joints
-                .iter()
-                .find(|j| j.name == TAIL_JOINTS[i]);
-            let axis_in_tail =
-                joint_axis.map_or(Vector3::y(), |j| Vector3::from(j.axis).normalize());
-            let tail_rot = robot.world.bodies[t].position().rotation;
-            let world = tail_rot * v64_to(axis_in_tail);
-            axes_local[i] = leg_pose.rotation.inverse() * world;
-        }
+        let axes_local = axes_in_leg(&robot, &tails, &leg_pose);
         let model = model_of(&robot, &tails, foot_start, &leg_pose, &axes_local);
         let fall = o.fall_tilt_deg.unwrap_or(80.0f64.max(o.tilt_deg + 10.0));
         let x = leg_pose.rotation * Vector::X;
-        let mut sim = Self {
+        let sim = Self {
             controller: TwoAxisController {
                 gains: o.gains,
                 model,
@@ -475,17 +384,22 @@ impl TwoAxisSim {
             yaw_torque_impulse: 0.0,
             options,
         };
-        sim.energy_start_j = sim.mechanical_energy_j();
-        let mass: f64 = sim
+        Ok(sim.with_energy_envelope())
+    }
+
+    /// Records the starting energy and the slack: the robot's weight lifted over half a metre
+    /// (twice its size).
+    fn with_energy_envelope(mut self) -> Self {
+        self.energy_start_j = self.mechanical_energy_j();
+        let mass: f64 = self
             .robot
             .bodies
             .iter()
-            .map(|b| sim.robot.world.bodies[b.body].mass() as f64)
+            .map(|b| self.robot.world.bodies[b.body].mass() as f64)
             .sum();
-        // The robot's weight lifted over half a metre (twice its size).
-        let g = sim.robot.world.gravity.length() as f64;
-        sim.energy_slack_j = mass * g * 0.5 + 1e-12;
-        Ok(sim)
+        let g = self.robot.world.gravity.length() as f64;
+        self.energy_slack_j = mass * g * 0.5 + 1e-12;
+        self
     }
 
     /// Reads the file and loads it (see [`Self::from_urdf_str`]).
@@ -678,62 +592,15 @@ impl TwoAxisSim {
         let tau = self.controller.torques(&r);
         let (e, _) = self.controller.errors(&r);
         let w2 = r.motor_speed();
-        let push = match self.options.pushes.get(self.next_push) {
-            Some(p) if p.time_s <= t + 0.5 * dt => {
-                self.next_push += 1;
-                Vector3::from(p.impulse_n_s) / dt
-            }
-            _ => Vector3::zeros(),
-        };
-        {
-            let bodies = &mut self.robot.world.bodies;
-            let mut on_body = Vector::ZERO;
-            for i in 0..2 {
-                let a = r.axes[i];
-                let torque = Vector::new(a.x as Real, a.y as Real, a.z as Real) * tau[i] as Real;
-                let tail = &mut bodies[self.tails[i]];
-                tail.reset_torques(true);
-                tail.add_torque(torque, true);
-                on_body -= torque;
-            }
-            let body = &mut bodies[self.body];
-            body.reset_torques(true);
-            body.add_torque(on_body, true);
-            body.reset_forces(true);
-            body.add_force(
-                Vector::new(push.x as Real, push.y as Real, push.z as Real),
-                true,
-            );
-        }
+        let push = self.due_push(t, dt);
+        self.actuate(&r.axes, tau, push);
         let v_before = v64(self.robot.world.bodies[self.body].linvel());
         // The budget's reference: the vertical through the contact point at the step's start
         // (the foot's lowest point after the last step: nothing has moved since).
         let anchor = self.foot_point;
-        self.coms.clear();
-        for b in &self.robot.bodies {
-            let c = v64(self.robot.world.bodies[b.body].center_of_mass());
-            self.coms.push((b.body, c));
-        }
-        let momentum_before = anchor.map(|a| self.yaw_momentum_about(a));
+        let momentum_before = self.start_yaw_budget(anchor);
         self.drag.step_world(&mut self.robot.world)?;
-        // One pass over the faces' telemetry: each tail's drag torque about its axle, and the
-        // drag's torque about the vertical through the contact (the budget's external torque).
-        let mut aero = [0.0; 2];
-        let mut torque_z = 0.0;
-        for &h in &self.inducers {
-            let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
-                continue;
-            };
-            if let Some(i) = self.tails.iter().position(|&t| t == ind.body) {
-                aero[i] += Vector3::from(tel.torque_com_world).dot(&r.axes[i]);
-            }
-            if let Some(a) = anchor {
-                if let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) {
-                    let torque = Vector3::from(tel.torque_com_world);
-                    torque_z += (torque + (c - a).cross(&tel.force_world.into())).z;
-                }
-            }
-        }
+        let (aero, torque_z) = self.drag_torques(&r.axes, anchor);
         if let (Some(a), Some(before)) = (anchor, momentum_before) {
             self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
             self.yaw_torque_impulse += torque_z * dt;
@@ -742,33 +609,11 @@ impl TwoAxisSim {
             let v_after = v64(self.robot.world.bodies[self.body].linvel());
             self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
         }
-        let leg = &self.robot.world.bodies[self.leg];
-        let foot = leg.position() * self.foot_in_body - self.foot_start;
-        let heading = r_heading(leg.position().rotation);
-        let turn = (heading - self.heading_last + std::f64::consts::PI)
-            .rem_euclid(std::f64::consts::TAU)
-            - std::f64::consts::PI;
-        self.heading_last = heading;
-        self.yaw_rad += turn;
-        let yaw = self.yaw_rad;
+        let foot = self.foot_slip();
+        let yaw = self.advance_yaw();
         let tilt_deg = r.tilt_rad().to_degrees();
-        let h = r.up.x.hypot(r.up.y);
-        let lean_deg = if h > 0.0 {
-            [tilt_deg * r.up.x / h, tilt_deg * r.up.y / h]
-        } else {
-            [0.0; 2]
-        };
-        self.foot_point = self.foot.map(|f| v64(lowest_point(&self.robot.world, f)));
-        let (foot_m, forces) = match (self.foot, self.foot_point, self.robot.ground_collider) {
-            (Some(f), Some(p), Some(g)) => {
-                let leg = &self.robot.world.bodies[self.leg];
-                let c = v64(leg.center_of_mass());
-                let v = v64(leg.linvel()) + v64(leg.angvel()).cross(&(p - c));
-                self.contact_slip += Vector3::new(v.x, v.y, 0.0) * dt;
-                (p, pair_forces(&self.robot.world, f, g, dt))
-            }
-            _ => (Vector3::zeros(), PairForces::default()),
-        };
+        let lean_deg = lean_deg(&r, tilt_deg);
+        let (foot_m, forces) = self.foot_contact(dt);
         let sample = TwoAxisSample {
             t,
             tilt_deg,
@@ -790,14 +635,127 @@ impl TwoAxisSim {
             yaw_momentum_gain: self.yaw_momentum_gain,
             yaw_torque_impulse: self.yaw_torque_impulse,
         };
+        self.integrate_motors(tau, w2, dt);
+        self.steps += 1;
+        Ok(sample)
+    }
+
+    /// The push due at `t` (the next one within half a step), as a force over the step, N;
+    /// zero when none is due.
+    fn due_push(&mut self, t: f64, dt: f64) -> Vector3<f64> {
+        match self.options.pushes.get(self.next_push) {
+            Some(p) if p.time_s <= t + 0.5 * dt => {
+                self.next_push += 1;
+                Vector3::from(p.impulse_n_s) / dt
+            }
+            _ => Vector3::zeros(),
+        }
+    }
+
+    /// The ideal actuators: `+τ a` on each tail and `−τ a` on the body, about the world axes
+    /// `axes`, and the push on the body.
+    fn actuate(&mut self, axes: &[Vector3<f64>; 2], tau: [f64; 2], push: Vector3<f64>) {
+        let bodies = &mut self.robot.world.bodies;
+        let mut on_body = Vector::ZERO;
+        for i in 0..2 {
+            let a = axes[i];
+            let torque = Vector::new(a.x as Real, a.y as Real, a.z as Real) * tau[i] as Real;
+            let tail = &mut bodies[self.tails[i]];
+            tail.reset_torques(true);
+            tail.add_torque(torque, true);
+            on_body -= torque;
+        }
+        let body = &mut bodies[self.body];
+        body.reset_torques(true);
+        body.add_torque(on_body, true);
+        body.reset_forces(true);
+        body.add_force(
+            Vector::new(push.x as Real, push.y as Real, push.z as Real),
+            true,
+        );
+    }
+
+    /// Records each body's centre of mass at the step's start, and returns the angular momentum
+    /// about the vertical through `anchor` (none without an anchor).
+    fn start_yaw_budget(&mut self, anchor: Option<Vector3<f64>>) -> Option<f64> {
+        self.coms.clear();
+        for b in &self.robot.bodies {
+            let c = v64(self.robot.world.bodies[b.body].center_of_mass());
+            self.coms.push((b.body, c));
+        }
+        anchor.map(|a| self.yaw_momentum_about(a))
+    }
+
+    /// One pass over the faces' telemetry: each tail's drag torque about its axle (world
+    /// `axes`), and the drag's torque about the vertical through `anchor` (the budget's
+    /// external torque; 0 without an anchor).
+    fn drag_torques(
+        &self,
+        axes: &[Vector3<f64>; 2],
+        anchor: Option<Vector3<f64>>,
+    ) -> ([f64; 2], f64) {
+        let mut aero = [0.0; 2];
+        let mut torque_z = 0.0;
+        for &h in &self.inducers {
+            let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
+                continue;
+            };
+            if let Some(i) = self.tails.iter().position(|&t| t == ind.body) {
+                aero[i] += Vector3::from(tel.torque_com_world).dot(&axes[i]);
+            }
+            if let Some(a) = anchor {
+                if let Some(&(_, c)) = self.coms.iter().find(|(b, _)| *b == ind.body) {
+                    let torque = Vector3::from(tel.torque_com_world);
+                    torque_z += (torque + (c - a).cross(&tel.force_world.into())).z;
+                }
+            }
+        }
+        (aero, torque_z)
+    }
+
+    /// The foot's displacement from its start (the foot link's origin), world.
+    fn foot_slip(&self) -> Vector {
+        let leg = &self.robot.world.bodies[self.leg];
+        leg.position() * self.foot_in_body - self.foot_start
+    }
+
+    /// Follows the leg's heading since the last step and returns the unwrapped yaw, rad.
+    fn advance_yaw(&mut self) -> f64 {
+        let leg = &self.robot.world.bodies[self.leg];
+        let heading = r_heading(leg.position().rotation);
+        let turn = (heading - self.heading_last + std::f64::consts::PI)
+            .rem_euclid(std::f64::consts::TAU)
+            - std::f64::consts::PI;
+        self.heading_last = heading;
+        self.yaw_rad += turn;
+        self.yaw_rad
+    }
+
+    /// The foot's lowest point now (kept as the next step's anchor), the sliding of its material
+    /// point over the step, and the ground's forces on it; zeros without a foot or a ground.
+    fn foot_contact(&mut self, dt: f64) -> (Vector3<f64>, PairForces) {
+        self.foot_point = self.foot.map(|f| v64(lowest_point(&self.robot.world, f)));
+        match (self.foot, self.foot_point, self.robot.ground_collider) {
+            (Some(f), Some(p), Some(g)) => {
+                let leg = &self.robot.world.bodies[self.leg];
+                let c = v64(leg.center_of_mass());
+                let v = v64(leg.linvel()) + v64(leg.angvel()).cross(&(p - c));
+                self.contact_slip += Vector3::new(v.x, v.y, 0.0) * dt;
+                (p, pair_forces(&self.robot.world, f, g, dt))
+            }
+            _ => (Vector3::zeros(), PairForces::default()),
+        }
+    }
+
+    /// Each motor's energy, work and angle over the step (trapezoids between the motor speeds
+    /// `w2` at its start and now, under the torques `tau`).
+    fn integrate_motors(&mut self, tau: [f64; 2], w2: [f64; 2], dt: f64) {
         let w2_end = self.reading().motor_speed();
         for i in 0..2 {
             self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
             self.energy_signed[i] += 0.5 * tau[i] * (w2[i] + w2_end[i]) * dt;
             self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
         }
-        self.steps += 1;
-        Ok(sample)
     }
 
     /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
@@ -871,6 +829,118 @@ impl TwoAxisSim {
             }
         }
         Ok(())
+    }
+}
+
+/// Checks the options of a two-axis run.
+fn check_options(o: &TwoAxisOptions) -> Result<(), MonopodError> {
+    let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
+    require("rapier.dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
+    let tilt_ok = (0.0..90.0).contains(&o.tilt_deg);
+    require("tilt_deg", o.tilt_deg, tilt_ok, "a tilt in [0, 90) degrees")?;
+    require(
+        "azimuth_deg",
+        o.azimuth_deg,
+        true,
+        "a finite angle, degrees",
+    )?;
+    let f = o.friction;
+    require(
+        "rapier.friction",
+        f,
+        f >= 0.0,
+        "a friction coefficient >= 0",
+    )?;
+    check_solver_iterations(o.solver_iterations)?;
+    for p in &o.pushes {
+        require("pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
+        for c in p.impulse_n_s {
+            require("pushes.impulse_n_s", c, true, "a finite impulse, N s")?;
+        }
+    }
+    if let Some(g) = &o.gust {
+        require("gust.start_s", g.start_s, true, "a finite time, s")?;
+        let d = g.duration_s;
+        require("gust.duration_s", d, d > 0.0, "a duration > 0 s")?;
+        for c in g.peak_m_s {
+            require("gust.peak_m_s", c, true, "a finite wind, m/s")?;
+        }
+    }
+    if let Some(v) = o.fall_tilt_deg {
+        require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+    }
+    Ok(())
+}
+
+/// How the URDF is loaded: standing on its foot in contact, tilted as the options say.
+fn load_options(o: &TwoAxisOptions) -> LoadOptions {
+    // Tilt the leg's axis towards the azimuth: u = (sin α cos ψ, sin α sin ψ, cos α), as
+    // R = Ry(pitch) Rx(roll) with roll = asin(−u_y), pitch = atan2(u_x, u_z).
+    // Exact on the axes: at azimuth 90° the pitch must be 0, not cos(π/2) = 6e-17 (a seed
+    // that breaks the mirror symmetry, which the free yaw then amplifies).
+    let (sa, ca) = sin_cos_deg(o.tilt_deg);
+    let (sp, cp) = sin_cos_deg(o.azimuth_deg);
+    let u = Vector3::new(sa * cp, sa * sp, ca);
+    LoadOptions {
+        base: BaseMode::Contact,
+        initial_pitch_rad: u.x.atan2(u.z),
+        initial_roll_rad: (-u.y).asin(),
+        friction: o.friction,
+        ground_half_extent_m: 1.0,
+        contact: o.contact,
+        foot_apart: o.foot_apart,
+        ..Default::default()
+    }
+}
+
+/// The body (the tails' parent) and the two tails (pitch, roll) of [`TAIL_JOINTS`].
+fn tail_joints(
+    robot: &LoadedRobot,
+    file: &str,
+) -> Result<(RigidBodyHandle, [RigidBodyHandle; 2]), MonopodError> {
+    let mut tails = [RigidBodyHandle::invalid(); 2];
+    let mut body = RigidBodyHandle::invalid();
+    for (i, name) in TAIL_JOINTS.iter().enumerate() {
+        let j = robot.joints.get(*name).ok_or_else(|| {
+            setup::structure(
+                file,
+                format!(
+                    "no joint `{name}`: a two-axis robot has `tail_joint` (pitch) and \
+                     `roll_tail_joint` (roll); generate one with `aerotail urdf --tails 2`"
+                ),
+            )
+        })?;
+        tails[i] = j.child;
+        body = j.parent;
+    }
+    Ok((body, tails))
+}
+
+/// The tails' axes in the leg's frame: the joints' world axes at load, turned back.
+fn axes_in_leg(robot: &LoadedRobot, tails: &[RigidBodyHandle; 2], leg_pose: &Pose) -> [Vector; 2] {
+    let mut axes_local = [Vector::ZERO; 2];
+    for (i, &t) in tails.iter().enumerate() {
+        let joint_axis = robot
+            .document
+            .joints
+            .iter()
+            .find(|j| j.name == TAIL_JOINTS[i]);
+        let axis_in_tail = joint_axis.map_or(Vector3::y(), |j| Vector3::from(j.axis).normalize());
+        let tail_rot = robot.world.bodies[t].position().rotation;
+        let world = tail_rot * v64_to(axis_in_tail);
+        axes_local[i] = leg_pose.rotation.inverse() * world;
+    }
+    axes_local
+}
+
+/// Where the top leans, seen from above: the tilt `tilt_deg` along the horizontal direction
+/// of the leg's axis (zero when upright), degrees.
+fn lean_deg(r: &TwoAxisReading, tilt_deg: f64) -> [f64; 2] {
+    let h = r.up.x.hypot(r.up.y);
+    if h > 0.0 {
+        [tilt_deg * r.up.x / h, tilt_deg * r.up.y / h]
+    } else {
+        [0.0; 2]
     }
 }
 
