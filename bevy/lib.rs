@@ -21,7 +21,8 @@
 //! | `DragGizmosPlugin` (feature `gizmos`) | `DragGizmoSystems` | `Update` |
 //!
 //! Robots: [`spawn_urdf`] spawns a URDF (with the aerotail inducer extension) as entities, names
-//! → entities; [`PinnedMonopod`] spawns the reference monopod without a file.
+//! → entities; [`PinnedMonopod`] spawns a monopod (default the project's reference robot) from its
+//! generated URDF through [`spawn_urdf`], pinned at the foot, with its [`TailBalancer`].
 //!
 //! | component / resource | what | units |
 //! | --- | --- | --- |
@@ -89,7 +90,7 @@ pub use drag::{
 };
 #[cfg(feature = "gizmos")]
 pub use gizmos::{DragGizmoSystems, DragGizmos, DragGizmosPlugin};
-pub use monopod::{MonopodEntities, MonopodTail, PinnedMonopod};
+pub use monopod::{MonopodEntities, MonopodSpec, MonopodTail, PinnedMonopod};
 pub use urdf::{spawn_urdf, SpawnedUrdf, UrdfBase, UrdfSpawnOptions};
 
 use bevy::app::PluginGroupBuilder;

@@ -18,6 +18,7 @@ use std::time::Duration;
 use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::urdf::{Geometry, MonopodSpec, UrdfDocument};
 use bevy::app::ScheduleRunnerPlugin;
+use clap::{Parser, ValueEnum};
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
@@ -33,16 +34,42 @@ use bevy_aerotail::{
 use bevy_rapier3d::prelude::*;
 
 /// Command-line options.
-#[derive(Resource, Clone, Debug)]
+#[derive(Parser, Resource, Clone, Debug)]
+#[command(
+    name = "viewer",
+    about = "The AeroTail monopods balancing in 3D, with drag arrows and a HUD"
+)]
 struct Options {
+    /// Render without a window and save frame `--frames` as a PNG to FILE.
+    #[arg(long, value_name = "FILE")]
     screenshot: Option<PathBuf>,
+    /// The frame a screenshot is taken of.
+    #[arg(long, value_name = "N", default_value_t = 40)]
     frames: u32,
+    /// The first robot.
+    #[arg(long, value_enum, default_value_t = RobotKind::Aerotail, overrides_with = "rw")]
     robot: RobotKind,
+    /// Start with the reaction-wheel robot (`--robot rw`; the later of the two wins).
+    #[arg(long, overrides_with = "robot")]
+    rw: bool,
+    /// The robots' initial tilt in [0, 90) degrees (default: 90° for the pinned monopods, 30°
+    /// towards azimuth 45° for the two tails).
+    #[arg(long = "tilt", value_name = "DEG", value_parser = parse_tilt)]
     tilt_deg: Option<f64>,
 }
 
+/// `--tilt`: a tilt in [0, 90) degrees.
+fn parse_tilt(v: &str) -> Result<f64, String> {
+    let t: f64 = v.parse().map_err(|e| format!("{e}"))?;
+    if (0.0..90.0).contains(&t) {
+        Ok(t)
+    } else {
+        Err("expected a tilt in [0, 90) degrees".into())
+    }
+}
+
 /// The robots, in the order `T` goes through them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum RobotKind {
     /// The pinned monopod with an AeroTail.
     Aerotail,
@@ -75,50 +102,6 @@ impl RobotKind {
             _ => 90.0,
         }
     }
-}
-
-fn parse_args() -> Result<Options, String> {
-    let mut o = Options {
-        screenshot: None,
-        frames: 40,
-        robot: RobotKind::Aerotail,
-        tilt_deg: None,
-    };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        let mut value = |name: &str| args.next().ok_or(format!("{name} needs a value"));
-        match a.as_str() {
-            "--screenshot" => o.screenshot = Some(PathBuf::from(value("--screenshot")?)),
-            "--frames" => {
-                o.frames = value("--frames")?
-                    .parse()
-                    .map_err(|e| format!("--frames: {e}"))?
-            }
-            "--tilt" => {
-                let v = value("--tilt")?;
-                let t: f64 = v.parse().map_err(|e| format!("--tilt `{v}`: {e}"))?;
-                if !(0.0..90.0).contains(&t) {
-                    return Err(format!("--tilt `{v}`: expected a tilt in [0, 90) degrees"));
-                }
-                o.tilt_deg = Some(t);
-            }
-            "--rw" => o.robot = RobotKind::Rw,
-            "--robot" => {
-                o.robot = match value("--robot")?.as_str() {
-                    "aerotail" => RobotKind::Aerotail,
-                    "rw" => RobotKind::Rw,
-                    "two-tails" => RobotKind::TwoTails,
-                    other => {
-                        return Err(format!(
-                            "--robot `{other}`: expected aerotail, rw or two-tails"
-                        ))
-                    }
-                }
-            }
-            other => return Err(format!("unknown argument {other}")),
-        }
-    }
-    Ok(o)
 }
 
 /// The robot in the scene.
@@ -159,13 +142,10 @@ struct Target(Handle<Image>);
 struct Saved(bool);
 
 fn main() -> AppExit {
-    let options = match parse_args() {
-        Ok(o) => o,
-        Err(e) => {
-            eprintln!("viewer: {e}");
-            return AppExit::error();
-        }
-    };
+    let mut options = Options::parse();
+    if options.rw {
+        options.robot = RobotKind::Rw;
+    }
     let mut app = App::new();
     if options.screenshot.is_some() {
         app.add_plugins(
@@ -466,16 +446,19 @@ fn spawn_pinned(
     tilt_deg: f64,
 ) -> MonopodEntities {
     let robot = PinnedMonopod {
-        tail,
         correction_deg: tilt_deg,
-        ..default()
+        ..PinnedMonopod::reference(tail)
     };
-    let e = robot.spawn(commands);
-    for &entity in [e.foot, e.leg, e.tail].iter().chain(&e.inducers) {
+    let e = robot
+        .spawn(commands)
+        .expect("the reference monopod's URDF spawns");
+    for &entity in e.by_name.values() {
         commands.entity(entity).insert(Visibility::default());
     }
-    let l1 = robot.leg_half_length_m as f32;
-    let l2 = robot.tail_half_length_m as f32;
+    // The visuals' lengths and plates from the robot's spec; their thicknesses are drawn.
+    let spec = &robot.spec;
+    let l1 = spec.leg_half_length() as f32;
+    let l2 = spec.tail_half_length_m as f32;
     let steel = materials.add(Color::srgb(0.25, 0.27, 0.32));
     let body = materials.add(Color::srgb(0.2, 0.45, 0.8));
     let tail_color = materials.add(match tail {
@@ -493,13 +476,12 @@ fn spawn_pinned(
         MeshMaterial3d(steel.clone()),
         Transform::from_xyz(0.0, 0.0, l1)
             .with_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2)),
-        ChildOf(e.leg),
+        ChildOf(e.by_name["foot"]),
     ));
     commands.spawn((
         Mesh3d(meshes.add(Sphere::new(0.008))),
         MeshMaterial3d(body),
-        Transform::from_xyz(0.0, 0.0, 2.0 * l1),
-        ChildOf(e.leg),
+        ChildOf(e.by_name["body"]),
     ));
     let thickness = if tail == MonopodTail::Rw {
         0.006
@@ -512,7 +494,7 @@ fn spawn_pinned(
         Transform::from_xyz(0.0, -0.006, 0.0),
         ChildOf(e.tail),
     ));
-    let side = (robot.inducer_area_m2 as f32).sqrt();
+    let side = (spec.inducer_area_m2 as f32).sqrt();
     for &inducer in &e.inducers {
         commands.spawn((
             Mesh3d(meshes.add(Cuboid::new(side, side, 0.0008))),

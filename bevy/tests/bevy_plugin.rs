@@ -3,11 +3,17 @@
 
 use std::f64::consts::PI;
 
-use aerotail::aero::{DragCoefficients, Inducer};
-use aerotail::drag::DragInducerSet;
+use aerotail::aero::{Air, Inducer, AIR_DENSITY_SEA_LEVEL};
+use aerotail::reference::{
+    ROTOR_INERTIA_KG_M2, RW_MASS_KG, STANDALONE_TORQUE_NM, TAIL_HALF_LENGTH_M,
+};
+use aerotail::planar::Sample;
+use aerotail::robots::monopod::{MonopodOptions, MonopodRun, MonopodSim};
+use aerotail::urdf::BaseMode;
 use bevy::prelude::*;
 use bevy_aerotail::{
-    DragInducer, DragStats, DragTelemetry, MonopodTail, PinnedMonopod, TailBalancerTelemetry,
+    DragInducer, DragStats, DragTelemetry, MonopodEntities, MonopodTail, PinnedMonopod,
+    TailBalancer, TailBalancerTelemetry,
 };
 use bevy_rapier3d::plugin::context::{RapierContextJoints, RapierRigidBodySet};
 use bevy_rapier3d::prelude::*;
@@ -26,10 +32,11 @@ fn rapier_body<T>(app: &mut App, entity: Entity, f: impl FnOnce(&rp::RigidBody) 
     f(&set.bodies[handle])
 }
 
-/// Table I: the 10 g tail (`l2` = 5 cm, `IR` = 2.5e-7 kg·m²) on an axle about `y`, 0.01 N·m as
-/// the user's own `ExternalForce` torque, a 5 cm² `C_D` = 2 face at each tip as child entities.
+/// Table I ([`aerotail::reference`]): the 10 g tail (`l2` = 5 cm, `IR` = 2.5e-7 kg·m²) on an
+/// axle about `y`, 0.01 N·m as the user's own `ExternalForce` torque, a 5 cm² `C_D` = 2 face
+/// ([`Inducer::TABLE_I`], the default) at each tip as child entities.
 fn spawn_standalone_tail(app: &mut App) -> Entity {
-    let (m, l, ir) = (0.010f32, 0.05f32, 2.5e-7f32);
+    let (m, l, ir) = (RW_MASS_KG as f32, TAIL_HALF_LENGTH_M as f32, ROTOR_INERTIA_KG_M2 as f32);
     let rod = m * l * l / 3.0;
     let anchor = app.world_mut().spawn(RigidBody::Fixed).id();
     let tail = app
@@ -47,7 +54,7 @@ fn spawn_standalone_tail(app: &mut App) -> Entity {
             ImpulseJoint::new(anchor, RevoluteJointBuilder::new(Vec3::Y)),
             ExternalForce {
                 force: Vec3::ZERO,
-                torque: Vec3::Y * 0.01,
+                torque: Vec3::Y * STANDALONE_TORQUE_NM as f32,
             },
         ))
         .id();
@@ -67,8 +74,9 @@ fn spawn_standalone_tail(app: &mut App) -> Entity {
 
 /// `ω∞ = √(τ/k)`, `k = ρ C_D A l2³` = 1.53125e-7 N·m·s²: 255.55 rad/s.
 fn terminal_speed() -> f64 {
-    let k = 1.225 * 2.0 * 5e-4 * 0.05f64.powi(3);
-    (0.01 / k).sqrt()
+    let face = Inducer::TABLE_I;
+    let k = AIR_DENSITY_SEA_LEVEL * face.cd.front * face.area_m2 * TAIL_HALF_LENGTH_M.powi(3);
+    (STANDALONE_TORQUE_NM / k).sqrt()
 }
 
 #[test]
@@ -94,7 +102,10 @@ fn standalone_tail_reaches_terminal_speed_at_game_step() {
         .iter(app.world())
         .map(|t| t.torque_com_world.y)
         .sum();
-    assert!((aero as f64 + 0.01).abs() < 1e-4, "drag torque {aero}");
+    assert!(
+        (aero as f64 + STANDALONE_TORQUE_NM).abs() < 1e-4,
+        "drag torque {aero}"
+    );
 }
 
 #[test]
@@ -103,9 +114,9 @@ fn standalone_tail_follows_tanh_spin_up_at_1ms() {
     let mut app = app(dt, Vec3::new(0.0, 0.0, -9.81));
     let tail = spawn_standalone_tail(&mut app);
     let target = terminal_speed();
-    let inertia = 0.010 * 0.05f64.powi(2) / 3.0 + 2.5e-7;
-    let k = 0.01 / (target * target);
-    let tc = inertia / (0.01 * k).sqrt();
+    let inertia = RW_MASS_KG * TAIL_HALF_LENGTH_M.powi(2) / 3.0 + ROTOR_INERTIA_KG_M2;
+    let k = STANDALONE_TORQUE_NM / (target * target);
+    let tc = inertia / (STANDALONE_TORQUE_NM * k).sqrt();
     let mut worst = 0.0f64;
     for i in 1..=1500 {
         app.update();
@@ -178,81 +189,6 @@ fn user_external_force_survives_and_drag_tracks_removal() {
     assert!((v3 - v2).abs() < 1e-6);
 }
 
-/// Tilt `ψ` from upright about `y` of a body whose up axis is its `+z`, rad.
-fn tilt(rotation: Quat) -> f64 {
-    let u = rotation * Vec3::Z;
-    (u.x as f64).atan2(u.z as f64)
-}
-
-/// The same pinned monopod in plain rapier, stepped with `DragInducerSet` and the same law:
-/// the tilt after each step.
-fn plain_rapier_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> Vec<f64> {
-    let mut world = rp::PhysicsWorld::new();
-    world.gravity = Vec3::new(0.0, 0.0, -robot.gravity_m_s2 as f32);
-    world.integration_parameters.dt = dt;
-    let mass = |b: bevy_aerotail::monopod::BodyMass| {
-        rp::MassProperties::with_principal_inertia_frame(
-            b.com_local,
-            b.mass_kg,
-            b.inertia,
-            Quat::IDENTITY,
-        )
-    };
-    let rot = robot.initial_rotation();
-    let foot = world.insert_body(rp::RigidBodyBuilder::fixed());
-    let leg = world.insert_body(
-        rp::RigidBodyBuilder::dynamic()
-            .pose(rp::Pose::from_parts(Vec3::ZERO, rot))
-            .additional_mass_properties(mass(robot.leg_mass()))
-            .can_sleep(false),
-    );
-    let tail = world.insert_body(
-        rp::RigidBodyBuilder::dynamic()
-            .pose(rp::Pose::from_parts(rot * robot.hip_local(), rot))
-            .additional_mass_properties(mass(robot.tail_mass()))
-            .can_sleep(false)
-            .allow_fast_rotation(true),
-    );
-    world.insert_impulse_joint(foot, leg, rp::RevoluteJointBuilder::new(Vec3::Y));
-    world.insert_impulse_joint(
-        leg,
-        tail,
-        rp::RevoluteJointBuilder::new(Vec3::Y).local_anchor1(robot.hip_local()),
-    );
-    let mut drag = DragInducerSet::new();
-    let face = Inducer {
-        area_m2: robot.inducer_area_m2,
-        cd: DragCoefficients::symmetric(robot.inducer_cd),
-        ..Inducer::default()
-    };
-    if robot.tail == MonopodTail::Aerotail {
-        for frame in robot.inducer_frames() {
-            drag.add(tail, frame, face).unwrap();
-        }
-    }
-    let law = aerotail::control::BalanceController::new(robot.gains, robot.control_model());
-    let mut out = Vec::with_capacity(steps);
-    for _ in 0..steps {
-        let (psi, w1) = {
-            let rb = &world.bodies[leg];
-            (tilt(*rb.rotation()), rb.angvel().y as f64)
-        };
-        let reading = aerotail::control::BodyReading {
-            theta1: PI + psi,
-            omega1: w1,
-            motor_speed: 0.0,
-        };
-        let tau = law.motor_torque(&reading) as f32;
-        world.bodies[tail].add_torque(Vec3::Y * tau, true);
-        world.bodies[leg].add_torque(-Vec3::Y * tau, true);
-        drag.step_world(&mut world).unwrap();
-        world.bodies[tail].reset_torques(false);
-        world.bodies[leg].reset_torques(false);
-        out.push(tilt(*world.bodies[leg].rotation()));
-    }
-    out
-}
-
 /// The computed-torque law makes the tilt a damped oscillator `ë + Kd ė + Kp e = 0`.
 fn closed_form_tilt(robot: &PinnedMonopod, t: f64) -> f64 {
     let (kp, kd) = (robot.gains.kp, robot.gains.kd);
@@ -277,35 +213,49 @@ fn rms_deg(a: &[f64], b: impl Fn(usize) -> f64) -> f64 {
 struct BevyRun {
     /// Tilt after each step, rad.
     tilt: Vec<f64>,
+    /// Tail speed `φ̇` after each step, rad/s.
+    tail_speed: Vec<f64>,
     /// The balancer's telemetry after the last step.
     last: TailBalancerTelemetry,
-    /// Peak `|φ̇|`, rad/s.
-    peak_tail_rad_s: f64,
     /// Peak torque about the foot of the inducers' net force at the hip, N·m: what the planar
     /// model leaves out (the hip's own motion through the air).
     peak_hip_drag_torque_nm: f64,
 }
 
+impl BevyRun {
+    /// Peak `|φ̇|`, rad/s.
+    fn peak_tail_rad_s(&self) -> f64 {
+        self.tail_speed.iter().fold(0.0f64, |m, w| m.max(w.abs()))
+    }
+}
+
+/// Spawns `robot` into `app` now (the commands applied).
+fn spawn_monopod(app: &mut App, robot: &PinnedMonopod) -> MonopodEntities {
+    let world = app.world_mut();
+    let mut queue = bevy::ecs::world::CommandQueue::default();
+    let mut commands = Commands::new(&mut queue, world);
+    let spawned = robot.spawn(&mut commands).unwrap();
+    queue.apply(world);
+    spawned
+}
+
 /// Runs the monopod in Bevy.
 fn bevy_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> BevyRun {
-    let mut app = app(dt, Vec3::new(0.0, 0.0, -robot.gravity_m_s2 as f32));
-    let spawned = {
-        let world = app.world_mut();
-        let mut queue = bevy::ecs::world::CommandQueue::default();
-        let mut commands = Commands::new(&mut queue, world);
-        let spawned = robot.spawn(&mut commands);
-        queue.apply(world);
-        spawned
-    };
+    let g = robot.planar(Air::default()).unwrap().params.gravity_m_s2;
+    let mut app = app(dt, Vec3::new(0.0, 0.0, -g as f32));
+    let spawned = spawn_monopod(&mut app, robot);
     assert_eq!(spawned.by_name["tail"], spawned.tail);
-    let expected_inducers = if robot.tail == MonopodTail::Aerotail {
+    assert_eq!(spawned.by_name["foot"], spawned.leg);
+    assert_eq!(spawned.by_name["world_pin"], spawned.foot);
+    let expected_inducers = if robot.spec.tail == MonopodTail::Aerotail {
         2
     } else {
         0
     };
     assert_eq!(spawned.inducers.len(), expected_inducers);
     let mut tilt = Vec::with_capacity(steps);
-    let (mut peak_tail, mut peak_hip) = (0.0f64, 0.0f64);
+    let mut tail_speed = Vec::with_capacity(steps);
+    let mut peak_hip = 0.0f64;
     let mut last = TailBalancerTelemetry::default();
     for _ in 0..steps {
         app.update();
@@ -316,7 +266,7 @@ fn bevy_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> BevyRun {
             .clone();
         assert!(last.problem.is_none(), "{:?}", last.problem);
         tilt.push(last.tilt_rad);
-        peak_tail = peak_tail.max(last.tail_speed_rad_s.abs());
+        tail_speed.push(last.tail_speed_rad_s);
         let (mut force, mut hip) = (Vec3::ZERO, Vec3::ZERO);
         for &e in &spawned.inducers {
             let t = app.world().get::<DragTelemetry>(e).unwrap();
@@ -327,23 +277,62 @@ fn bevy_monopod(robot: &PinnedMonopod, dt: f32, steps: usize) -> BevyRun {
     }
     BevyRun {
         tilt,
+        tail_speed,
         last,
-        peak_tail_rad_s: peak_tail,
         peak_hip_drag_torque_nm: peak_hip,
     }
 }
 
+/// The rapier runner (multibody joints, pinned) on the same URDF, with the same gains and tilt.
+fn runner(robot: &PinnedMonopod, dt: f32, steps: usize) -> MonopodRun {
+    let sim = MonopodSim::from_urdf_str(
+        &robot.urdf_string().unwrap(),
+        "monopod.urdf",
+        MonopodOptions {
+            base: BaseMode::Pinned,
+            dt_s: dt as f64,
+            gains: robot.gains,
+            correction_deg: robot.correction_deg,
+            ..MonopodOptions::default()
+        },
+    )
+    .unwrap();
+    sim.run(steps as f64 * dt as f64).unwrap()
+}
+
+/// RMS of the Bevy tilt after step `i` against the runner's sample `i + 1` (the state at the
+/// start of its step `i + 1`), degrees, and the steps compared.
+fn rms_vs_runner(bevy: &[f64], run: &MonopodRun, of: impl Fn(&Sample) -> f64) -> (f64, usize) {
+    let n = (run.samples.len() - 1).min(bevy.len());
+    let rms = ((0..n)
+        .map(|i| (bevy[i] - of(&run.samples[i + 1])).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    (rms, n)
+}
+
 #[test]
-fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
+fn pinned_aerotail_monopod_balances_and_matches_the_rapier_runner() {
     let (dt, steps) = (1e-3f32, 3000);
     let robot = PinnedMonopod::default();
+    assert_eq!(
+        robot.spec,
+        aerotail::urdf::MonopodSpec::reference(MonopodTail::Aerotail)
+    );
     let run = bevy_monopod(&robot, dt, steps);
-    let (tilt, telemetry, peak_tail) = (run.tilt, run.last, run.peak_tail_rad_s);
-    let plain = plain_rapier_monopod(&robot, dt, steps);
-    let rms_plain = rms_deg(&tilt, |i| plain[i]);
+    let (tilt, telemetry, peak_tail) = (&run.tilt, &run.last, run.peak_tail_rad_s());
+    let lead = runner(&robot, dt, steps);
+    let (rms_runner, n) = rms_vs_runner(tilt, &lead, |s| s.theta1 - PI);
+    let rms_runner = rms_runner.to_degrees();
+    let (rms_tail, _) = rms_vs_runner(&run.tail_speed, &lead, |s| s.tail_speed);
+    let lead_peak = lead
+        .samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.tail_speed.abs()));
     // Not asserted: the inducers also feel the hip's own motion (docs/model.md §6), a net
     // force on the tail that the planar law does not model, so 3D lags the ideal response.
-    let rms_closed = rms_deg(&tilt, |i| {
+    let rms_closed = rms_deg(tilt, |i| {
         closed_form_tilt(&robot, (i + 1) as f64 * dt as f64)
     });
     let final_deg = tilt[steps - 1].to_degrees();
@@ -352,16 +341,24 @@ fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
         .fold(0.0f64, |m, x| m.max(x.abs()))
         .to_degrees();
     println!(
-        "aerotail monopod: RMS vs plain rapier {rms_plain:.5} deg, vs closed form {rms_closed:.3} deg, \
-         final tilt {final_deg:.4} deg, max |tilt| after 2 s {max_late:.3} deg, \
-         peak tail speed {peak_tail:.1} rad/s, energy |.| {:.3} J, signed {:.3} J, \
-         peak hip-drag torque {:.2} mN m (gravity coefficient G = {:.2} mN m)",
+        "aerotail monopod: tilt RMS vs rapier runner {rms_runner:.5} deg over {n} steps, tail \
+         speed RMS {rms_tail:.3} rad/s, vs closed form {rms_closed:.3} deg, final tilt \
+         {final_deg:.4} deg, max |tilt| after 2 s {max_late:.3} deg, peak tail speed \
+         {peak_tail:.2} rad/s (runner {lead_peak:.2}), energy |.| {:.4} J (runner {:.4}), \
+         signed {:.4} J, peak hip-drag torque {:.2} mN m (gravity coefficient G = {:.2} mN m)",
         telemetry.energy_abs_j,
+        lead.samples.last().unwrap().energy_abs,
         telemetry.energy_signed_j,
         1e3 * run.peak_hip_drag_torque_nm,
-        1e3 * robot.control_model().gravity_coefficient_nm
+        1e3 * robot.control_model().unwrap().gravity_coefficient_nm
     );
-    assert!(rms_plain < 0.5, "RMS vs plain rapier {rms_plain} deg");
+    // One robot, one law, one drag set: impulse joints (Bevy) and multibody joints (runner)
+    // integrate the same motion.
+    assert!(rms_runner < RMS_VS_RUNNER_DEG, "RMS vs the runner {rms_runner} deg");
+    assert!(
+        (peak_tail - lead_peak).abs() < 0.01 * lead_peak,
+        "peak tail {peak_tail} vs {lead_peak}"
+    );
     assert!(max_late < 2.0, "max |tilt| after 2 s {max_late} deg");
     assert!(final_deg.abs() < 1.0, "final tilt {final_deg} deg");
     // The tail spins up to a few hundred rad/s (the paper's massless tail peaks at 355 rad/s).
@@ -371,29 +368,100 @@ fn pinned_aerotail_monopod_balances_and_matches_plain_rapier() {
     );
 }
 
+/// The tightest tilt RMS the pinned Bevy monopod keeps against the rapier runner at 1 ms, deg.
+const RMS_VS_RUNNER_DEG: f64 = 0.05;
+
 #[test]
 fn pinned_rw_monopod_follows_the_computed_torque_closed_form() {
     // No drag: the body only feels the motor's reaction, so the law makes the tilt exactly
     // the damped oscillator (docs/model.md §2), whatever the tail.
     let (dt, steps) = (1e-3f32, 3000);
-    let robot = PinnedMonopod {
-        tail: MonopodTail::Rw,
-        ..PinnedMonopod::default()
-    };
+    let robot = PinnedMonopod::reference(MonopodTail::Rw);
     let run = bevy_monopod(&robot, dt, steps);
-    let (tilt, telemetry) = (run.tilt, run.last);
-    let rms_closed = rms_deg(&tilt, |i| {
+    let (tilt, telemetry) = (&run.tilt, &run.last);
+    let rms_closed = rms_deg(tilt, |i| {
         closed_form_tilt(&robot, (i + 1) as f64 * dt as f64)
     });
-    let plain = plain_rapier_monopod(&robot, dt, steps);
-    let rms_plain = rms_deg(&tilt, |i| plain[i]);
+    let lead = runner(&robot, dt, steps);
+    let (rms_runner, _) = rms_vs_runner(tilt, &lead, |s| s.theta1 - PI);
+    let rms_runner = rms_runner.to_degrees();
     println!(
-        "rw monopod: RMS vs closed form {rms_closed:.4} deg, vs plain rapier {rms_plain:.5} deg, \
+        "rw monopod: RMS vs closed form {rms_closed:.4} deg, vs rapier runner {rms_runner:.5} deg, \
          final tail speed {:.1} rad/s, energy |.| {:.3} J",
         telemetry.tail_speed_rad_s, telemetry.energy_abs_j
     );
     assert!(rms_closed < 0.3, "RMS vs closed form {rms_closed} deg");
-    assert!(rms_plain < 0.5, "RMS vs plain rapier {rms_plain} deg");
+    assert!(rms_runner < RMS_VS_RUNNER_DEG, "RMS vs the rapier runner {rms_runner} deg");
+}
+
+/// The balancer's `Jb` and `G` are the spawned robot's: computed here from the rapier bodies'
+/// mass properties about the pin after a step (body group's pitch inertia about the foot plus the
+/// tail's mass at the hip; gravity times the first moment about the foot), and equal to the rapier
+/// runner's law on the same file.
+#[test]
+fn pinned_monopod_law_model_is_the_spawned_bodies_mass_about_the_pin() {
+    for tail in [MonopodTail::Aerotail, MonopodTail::Rw] {
+        let robot = PinnedMonopod {
+            correction_deg: 30.0,
+            origin: Vec3::new(0.1, -0.2, 0.3),
+            ..PinnedMonopod::reference(tail)
+        };
+        let g = 9.81f64;
+        let mut app = app(1e-3, Vec3::new(0.0, 0.0, -g as f32));
+        let spawned = spawn_monopod(&mut app, &robot);
+        app.update();
+        let balancer = *app.world().get::<TailBalancer>(spawned.leg).unwrap();
+        let pin = robot.origin.as_dvec3();
+        let (jb, gc, hip) = rapier_body(&mut app, spawned.leg, |rb| {
+            let props = aerotail::rapier::BodyMassProperties::of_body(rb);
+            let m = props.mass_kg;
+            let c = rb.center_of_mass().as_dvec3();
+            // Pitch inertia about the centre of mass along world y (the pin's axis).
+            let y = (rb.rotation().inverse() * Vec3::Y).as_dvec3();
+            let y = nalgebra::Vector3::new(y.x, y.y, y.z);
+            let i_y = y.dot(&(props.inertia_com_local_kg_m2 * y));
+            let d = c - pin;
+            // The hip (the tail's axle) is 2 l1 up the leg's +z from the foot.
+            let up = (*rb.rotation() * Vec3::Z).as_dvec3();
+            let hip_height = 2.0 * robot.spec.leg_half_length();
+            (
+                i_y + m * (d.x * d.x + d.z * d.z),
+                g * m * d.length(),
+                pin + up * hip_height,
+            )
+        });
+        let (m2, hip_err) = rapier_body(&mut app, spawned.tail, |rb| {
+            (
+                rb.mass() as f64,
+                (rb.center_of_mass().as_dvec3() - hip).length(),
+            )
+        });
+        let jb = jb + m2 * (hip - pin).length_squared();
+        let gc = gc + g * m2 * (hip - pin).length();
+        let sim = MonopodSim::from_urdf_str(
+            &robot.urdf_string().unwrap(),
+            "monopod.urdf",
+            MonopodOptions::default(),
+        )
+        .unwrap();
+        let lead = sim.controller().model;
+        println!(
+            "{tail:?}: Jb {:.6e} (rapier bodies {jb:.6e}, runner {:.6e}) kg m², G {:.6e} \
+             (bodies {gc:.6e}, runner {:.6e}) N m, tail COM off the hip {hip_err:.1e} m",
+            balancer.body_inertia_kg_m2,
+            lead.body_inertia_kg_m2,
+            balancer.gravity_coefficient_nm,
+            lead.gravity_coefficient_nm
+        );
+        assert!(hip_err < 1e-6, "tail COM {hip_err} m off the hip");
+        // f32 bodies against the f64 sums of the file.
+        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+        assert!(rel(balancer.body_inertia_kg_m2, jb) < 1e-4);
+        assert!(rel(balancer.gravity_coefficient_nm, gc) < 1e-4);
+        assert!(rel(balancer.body_inertia_kg_m2, lead.body_inertia_kg_m2) < 1e-12);
+        assert!(rel(balancer.gravity_coefficient_nm, lead.gravity_coefficient_nm) < 1e-12);
+        assert_eq!((balancer.kp, balancer.kd), (robot.gains.kp, robot.gains.kd));
+    }
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! the lead's rapier monopod runner on the same file.
 
 use aerotail::aero::Air;
-use aerotail::control::{ControlModel, PdGains};
+use aerotail::control::ControlModel;
 use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::{planar_from_urdf, MonopodSpec, MonopodTail, UrdfDocument};
 use bevy::prelude::*;
@@ -48,10 +48,7 @@ fn reference_aerotail_urdf_balances_in_bevy_like_the_rapier_runner() {
         .get::<DragInducer>(spawned.inducers["tail_tip_pos_x"])
         .is_some());
     let (root, tail) = (spawned.root.unwrap(), spawned.links["tail"]);
-    let gains = PdGains {
-        kp: 16.34,
-        kd: 3.99,
-    };
+    let gains = aerotail::reference::REFERENCE_GAINS;
     app.world_mut().entity_mut(root).insert(TailBalancer::new(
         root,
         tail,

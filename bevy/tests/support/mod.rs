@@ -9,14 +9,22 @@ use bevy_rapier3d::prelude::*;
 
 /// A headless app with the physics at a fixed `dt` (s), gravity `gravity` (m/s², world).
 pub fn app(dt: f32, gravity: Vec3) -> App {
+    app_in(
+        TimestepMode::Fixed { dt, substeps: 1 },
+        Duration::from_secs_f32(dt),
+        gravity,
+    )
+}
+
+/// A headless app stepping bevy_rapier in `mode`, each frame `frame` long (a manual
+/// `TimeUpdateStrategy`, which a test may change between frames), gravity `gravity` (m/s², world).
+pub fn app_in(mode: TimestepMode, frame: Duration, gravity: Vec3) -> App {
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin))
         .add_plugins(RapierPhysicsPlugin::<NoUserData>::default())
         .add_plugins(AeroTailPlugins)
-        .insert_resource(TimestepMode::Fixed { dt, substeps: 1 })
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f32(
-            dt,
-        )));
+        .insert_resource(mode)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(frame));
     app.finish();
     app.cleanup();
     // PreStartup spawns the rapier context.
