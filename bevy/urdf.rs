@@ -40,7 +40,7 @@ use nalgebra::Isometry3;
 use super::DragInducer;
 use aerotail::rapier::BodyMassProperties;
 use aerotail::urdf::collision_shapes;
-use aerotail::urdf::{JointKind, UrdfDocument, UrdfError};
+use aerotail::urdf::{JointKind, KinematicTree, UrdfDocument, UrdfError};
 
 /// How the root link is held.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -129,6 +129,10 @@ fn vec3(v: [f64; 3]) -> Vec3 {
 }
 
 /// Spawns `doc` (a checked [`UrdfDocument`]) as bevy_rapier entities; see the [module docs](crate).
+///
+/// In stages over one kinematic tree, computed once: the checks, the welds (which rigid body
+/// each link belongs to), the bodies' summed mass properties, then the entities: bodies and
+/// welded links, joints, colliders, the base, the inducers.
 // The error carries file, line and element by design (as in `aerotail::urdf`); not a hot path.
 #[allow(clippy::result_large_err)]
 pub fn spawn_urdf(
@@ -136,20 +140,7 @@ pub fn spawn_urdf(
     doc: &UrdfDocument,
     options: &UrdfSpawnOptions,
 ) -> Result<SpawnedUrdf, UrdfError> {
-    let tree = |message: String| UrdfError::Tree {
-        file: doc.file.clone(),
-        message,
-    };
-    let root = doc.root_link().ok_or_else(|| tree("no root link".into()))?;
-    if options.base != UrdfBase::Fixed {
-        doc.check_movable_root()?;
-    }
-    if let Some(j) = doc.joints.iter().find(|j| j.kind == JointKind::Planar) {
-        return Err(tree(format!(
-            "joint `{}`: planar joints are not supported in Bevy",
-            j.name
-        )));
-    }
+    let root = check_spawnable(doc, options)?;
     if options.exact_contacts {
         commands.queue(|world: &mut World| {
             let mut contexts = world.query::<&mut RapierContextSimulation>();
@@ -158,53 +149,138 @@ pub fn spawn_urdf(
             }
         });
     }
+    let welds = Welds::of(doc);
+    let masses = welds.masses(doc)?;
     let mut out = SpawnedUrdf::default();
-    // Each link's rigid body: the nearest ancestor-or-self not welded to its parent. One tree,
-    // computed once: the lookups below are constant time.
-    let kinematic = doc.tree();
-    // Each walk up the welds stops at a link already placed: linear in the links in all.
-    let mut welded_to: HashMap<&str, &str> = HashMap::with_capacity(doc.links.len());
-    for link in &doc.links {
-        let mut path = vec![];
-        let mut cur = link.name.as_str();
-        let body = loop {
-            if let Some(&b) = welded_to.get(cur) {
-                break b;
-            }
-            match kinematic.parent_joint(cur) {
-                Some(j) if j.kind == JointKind::Fixed && path.len() <= doc.links.len() => {
-                    path.push(cur);
-                    cur = &j.parent;
+    spawn_links(commands, doc, &welds, &masses, options, &mut out);
+    spawn_joints(commands, doc, &welds, &mut out)?;
+    if options.colliders {
+        spawn_colliders(commands, doc, options, &mut out)?;
+    }
+    let root_entity = out.links[&root];
+    out.root = Some(root_entity);
+    out.anchor = hold_base(commands, root_entity, options);
+    spawn_inducers(commands, doc, &mut out)?;
+    Ok(out)
+}
+
+/// The error for a file the spawner cannot build.
+fn tree_error(doc: &UrdfDocument, message: String) -> UrdfError {
+    UrdfError::Tree {
+        file: doc.file.clone(),
+        message,
+    }
+}
+
+/// The root link's name, once the file is one the spawner can build: a movable root unless it
+/// is fixed, and no planar joint.
+#[allow(clippy::result_large_err)]
+fn check_spawnable(doc: &UrdfDocument, options: &UrdfSpawnOptions) -> Result<String, UrdfError> {
+    let root = doc
+        .root_link()
+        .ok_or_else(|| tree_error(doc, "no root link".into()))?;
+    if options.base != UrdfBase::Fixed {
+        doc.check_movable_root()?;
+    }
+    if let Some(j) = doc.joints.iter().find(|j| j.kind == JointKind::Planar) {
+        return Err(tree_error(
+            doc,
+            format!(
+                "joint `{}`: planar joints are not supported in Bevy",
+                j.name
+            ),
+        ));
+    }
+    Ok(root.name.clone())
+}
+
+/// Which rigid body each link belongs to (the nearest ancestor-or-self not welded to its parent
+/// by a fixed joint), over the document's kinematic tree.
+struct Welds<'a> {
+    tree: KinematicTree<'a>,
+    welded_to: HashMap<&'a str, &'a str>,
+}
+
+impl<'a> Welds<'a> {
+    fn of(doc: &'a UrdfDocument) -> Self {
+        let tree = doc.tree();
+        // Each walk up the welds stops at a link already placed: linear in the links in all.
+        let mut welded_to: HashMap<&'a str, &'a str> = HashMap::with_capacity(doc.links.len());
+        for link in &doc.links {
+            let mut path = vec![];
+            let mut cur = link.name.as_str();
+            let body = loop {
+                if let Some(&b) = welded_to.get(cur) {
+                    break b;
                 }
-                _ => break cur,
+                match tree.parent_joint(cur) {
+                    Some(j) if j.kind == JointKind::Fixed && path.len() <= doc.links.len() => {
+                        path.push(cur);
+                        cur = &j.parent;
+                    }
+                    _ => break cur,
+                }
+            };
+            welded_to.insert(cur, body);
+            for l in path {
+                welded_to.insert(l, body);
             }
-        };
-        welded_to.insert(cur, body);
-        for l in path {
-            welded_to.insert(l, body);
         }
+        Self { tree, welded_to }
     }
-    let body_of =
-        |name: &str| -> String { welded_to.get(name).copied().unwrap_or(name).to_owned() };
-    let in_body = |name: &str| -> Isometry3<f64> {
-        kinematic.pose_in_root(&body_of(name)).inverse() * kinematic.pose_in_root(name)
-    };
-    // Summed in f64 and diagonalised in f64 (rapier's own `with_inertia_matrix` permutes
-    // gram-scale principal axes: see `aerotail::rapier::inertia`). The spawner makes no colliders,
-    // so rapier adds nothing to these and keeps them as given.
-    let mut masses: HashMap<String, BodyMassProperties> = HashMap::new();
-    for link in &doc.links {
-        let body = body_of(&link.name);
-        if let Some(i) = &link.inertial {
-            // As the rapier loader's default (`InertiaCheck::Strict`): no impossible tensors.
-            i.check_plausible(&link.at.file, &link.name)?;
-            let placed = i.mass_properties().transformed(&in_body(&link.name));
-            let sum = masses.entry(body).or_default();
-            *sum = sum.add(&placed);
+
+    /// The link whose rigid body `name` is on.
+    fn body_of<'n>(&self, name: &'n str) -> &'n str
+    where
+        'a: 'n,
+    {
+        self.welded_to.get(name).copied().unwrap_or(name)
+    }
+
+    /// Whether `name` has a rigid body of its own.
+    fn is_body(&self, name: &str) -> bool {
+        self.body_of(name) == name
+    }
+
+    /// The pose of link `name` in its rigid body's frame.
+    fn in_body(&self, name: &str) -> Isometry3<f64> {
+        self.tree.pose_in_root(self.body_of(name)).inverse() * self.tree.pose_in_root(name)
+    }
+
+    /// Each rigid body's mass properties, by its link: its links' `<inertial>`s summed and
+    /// diagonalised in f64 (rapier's own `with_inertia_matrix` permutes gram-scale principal
+    /// axes: see `aerotail::rapier::inertia`). The spawner makes no massive colliders, so rapier
+    /// adds nothing to these and keeps them as given.
+    #[allow(clippy::result_large_err)]
+    fn masses(&self, doc: &UrdfDocument) -> Result<HashMap<String, BodyMassProperties>, UrdfError> {
+        let mut masses: HashMap<String, BodyMassProperties> = HashMap::new();
+        for link in &doc.links {
+            if let Some(i) = &link.inertial {
+                // As the rapier loader's default (`InertiaCheck::Strict`): no impossible tensors.
+                i.check_plausible(&link.at.file, &link.name)?;
+                let placed = i.mass_properties().transformed(&self.in_body(&link.name));
+                let sum = masses
+                    .entry(self.body_of(&link.name).to_owned())
+                    .or_default();
+                *sum = sum.add(&placed);
+            }
         }
+        Ok(masses)
     }
-    for link in doc.links.iter().filter(|l| body_of(&l.name) == l.name) {
-        let pose = options.root * transform_of(&kinematic.pose_in_root(&link.name));
+}
+
+/// A rigid body for each link with one of its own, posed with every joint at zero; a child
+/// entity of its body for each welded link.
+fn spawn_links(
+    commands: &mut Commands,
+    doc: &UrdfDocument,
+    welds: &Welds,
+    masses: &HashMap<String, BodyMassProperties>,
+    options: &UrdfSpawnOptions,
+    out: &mut SpawnedUrdf,
+) {
+    for link in doc.links.iter().filter(|l| welds.is_body(&l.name)) {
+        let pose = options.root * transform_of(&welds.tree.pose_in_root(&link.name));
         let mut e = commands.spawn((
             Name::new(link.name.clone()),
             RigidBody::Dynamic,
@@ -221,39 +297,50 @@ pub fn spawn_urdf(
         }
         out.links.insert(link.name.clone(), e.id());
     }
-    for link in doc.links.iter().filter(|l| body_of(&l.name) != l.name) {
-        let body = out.links[&body_of(&link.name)];
+    for link in doc.links.iter().filter(|l| !welds.is_body(&l.name)) {
+        let body = out.links[welds.body_of(&link.name)];
         let e = commands
             .spawn((
                 Name::new(link.name.clone()),
-                transform_of(&in_body(&link.name)),
+                transform_of(&welds.in_body(&link.name)),
                 ChildOf(body),
             ))
             .id();
         out.links.insert(link.name.clone(), e);
     }
+}
+
+/// An `ImpulseJoint` on the child link's entity for each moving joint (frame 1 the joint's
+/// origin in the parent's rigid body); fixed joints are named by their child link.
+#[allow(clippy::result_large_err)]
+fn spawn_joints(
+    commands: &mut Commands,
+    doc: &UrdfDocument,
+    welds: &Welds,
+    out: &mut SpawnedUrdf,
+) -> Result<(), UrdfError> {
     for j in &doc.joints {
-        if j.kind == JointKind::Fixed {
-            continue;
-        }
-        let (Some(&parent), Some(&child)) =
-            (out.links.get(&body_of(&j.parent)), out.links.get(&j.child))
-        else {
-            return Err(tree(format!("joint `{}` names an unknown link", j.name)));
-        };
         let axis = vec3(j.axis);
         let mut joint: GenericJoint = match j.kind {
-            JointKind::Fixed => continue,
+            JointKind::Fixed | JointKind::Floating => continue,
             JointKind::Revolute | JointKind::Continuous => {
                 RevoluteJointBuilder::new(axis).build().into()
             }
             JointKind::Prismatic => PrismaticJointBuilder::new(axis).build().into(),
             JointKind::Spherical => SphericalJointBuilder::new().build().into(),
-            JointKind::Floating => continue,
-            JointKind::Planar => unreachable!("refused above"),
+            JointKind::Planar => unreachable!("refused by check_spawnable"),
+        };
+        let (Some(&parent), Some(&child)) = (
+            out.links.get(welds.body_of(&j.parent)),
+            out.links.get(&j.child),
+        ) else {
+            return Err(tree_error(
+                doc,
+                format!("joint `{}` names an unknown link", j.name),
+            ));
         };
         // The joint origin in the parent link's rigid body.
-        let origin = transform_of(&(in_body(&j.parent) * j.origin.isometry()));
+        let origin = transform_of(&(welds.in_body(&j.parent) * j.origin.isometry()));
         let frame1 = Pose::from_parts(origin.translation, origin.rotation) * joint.local_frame1();
         joint.set_local_frame1(frame1);
         joint.set_contacts_enabled(false);
@@ -262,48 +349,58 @@ pub fn spawn_urdf(
             .insert(ImpulseJoint::new(parent, joint));
         out.joints.insert(j.name.clone(), child);
     }
-    if options.colliders {
-        let dir = std::path::Path::new(&doc.file)
-            .parent()
-            .unwrap_or(std::path::Path::new("."));
-        for link in &doc.links {
-            let entity = out.links[&link.name];
-            for c in &link.collisions {
-                let shapes = collision_shapes(c, &link.name, dir, &mut out.warnings)?;
-                for (shape, local) in shapes {
-                    let origin = transform_of(&c.origin.isometry());
-                    let local = Transform::from_translation(local.translation)
-                        .with_rotation(local.rotation);
-                    let e = commands
-                        .spawn((
-                            Name::new(format!(
-                                "{}/{}",
-                                link.name,
-                                c.name.as_deref().unwrap_or("collision")
-                            )),
-                            Collider::from(shape),
-                            ColliderMassProperties::Density(0.0),
-                            Friction::coefficient(options.friction),
-                            origin * local,
-                            ChildOf(entity),
-                        ))
-                        .id();
-                    out.colliders.entry(link.name.clone()).or_default().push(e);
-                }
-            }
-        }
-    }
     for j in doc.joints.iter().filter(|j| j.kind == JointKind::Fixed) {
         if let Some(&child) = out.links.get(&j.child) {
             out.joints.insert(j.name.clone(), child);
         }
     }
-    let root_entity = out.links[&root.name];
-    out.root = Some(root_entity);
+    Ok(())
+}
+
+/// A massless collider entity, child of its link, for each shape of each `<collision>`.
+#[allow(clippy::result_large_err)]
+fn spawn_colliders(
+    commands: &mut Commands,
+    doc: &UrdfDocument,
+    options: &UrdfSpawnOptions,
+    out: &mut SpawnedUrdf,
+) -> Result<(), UrdfError> {
+    let dir = std::path::Path::new(&doc.file)
+        .parent()
+        .unwrap_or(std::path::Path::new("."));
+    for link in &doc.links {
+        let entity = out.links[&link.name];
+        for c in &link.collisions {
+            let shapes = collision_shapes(c, &link.name, dir, &mut out.warnings)?;
+            let origin = transform_of(&c.origin.isometry());
+            let name = format!("{}/{}", link.name, c.name.as_deref().unwrap_or("collision"));
+            for (shape, local) in shapes {
+                let local =
+                    Transform::from_translation(local.translation).with_rotation(local.rotation);
+                let e = commands
+                    .spawn((
+                        Name::new(name.clone()),
+                        Collider::from(shape),
+                        ColliderMassProperties::Density(0.0),
+                        Friction::coefficient(options.friction),
+                        origin * local,
+                        ChildOf(entity),
+                    ))
+                    .id();
+                out.colliders.entry(link.name.clone()).or_default().push(e);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Holds the root as [`UrdfSpawnOptions::base`] says; returns the pin's fixed anchor.
+fn hold_base(commands: &mut Commands, root: Entity, options: &UrdfSpawnOptions) -> Option<Entity> {
     match options.base {
-        UrdfBase::Free => {}
+        UrdfBase::Free => None,
         UrdfBase::Fixed => {
-            commands.entity(root_entity).insert(RigidBody::Fixed);
+            commands.entity(root).insert(RigidBody::Fixed);
+            None
         }
         UrdfBase::Pinned => {
             let anchor = commands
@@ -319,17 +416,29 @@ pub fn spawn_urdf(
             let frame1 = Pose::from_rotation(options.root.rotation) * joint.local_frame1();
             joint.set_local_frame1(frame1);
             commands
-                .entity(root_entity)
+                .entity(root)
                 .insert(ImpulseJoint::new(anchor, joint));
-            out.anchor = Some(anchor);
+            Some(anchor)
         }
     }
+}
+
+/// A [`DragInducer`] entity, child of its link, for each `<aerotail:inducer>`.
+#[allow(clippy::result_large_err)]
+fn spawn_inducers(
+    commands: &mut Commands,
+    doc: &UrdfDocument,
+    out: &mut SpawnedUrdf,
+) -> Result<(), UrdfError> {
     for inducer in &doc.inducers {
         let Some(&link) = out.links.get(&inducer.link) else {
-            return Err(tree(format!(
-                "inducer `{}` names an unknown link `{}`",
-                inducer.name, inducer.link
-            )));
+            return Err(tree_error(
+                doc,
+                format!(
+                    "inducer `{}` names an unknown link `{}`",
+                    inducer.name, inducer.link
+                ),
+            ));
         };
         let e = commands
             .spawn((
@@ -341,5 +450,5 @@ pub fn spawn_urdf(
             .id();
         out.inducers.insert(inducer.name.clone(), e);
     }
-    Ok(out)
+    Ok(())
 }

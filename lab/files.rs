@@ -41,7 +41,10 @@ impl AtomicFile {
             named(
                 "creating",
                 path,
-                std::io::Error::new(std::io::ErrorKind::InvalidInput, "the path has no file name"),
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidInput,
+                    "the path has no file name",
+                ),
             )
         })?;
         let dir = path
@@ -402,9 +405,11 @@ mod tests {
         let mut table = CsvTable::new(["name", "x", "y"]);
         let mut file = CsvFile::of_rows::<Row>(&path).unwrap();
         for r in rows {
-            table.push(r).unwrap();
             let x = Num(r[1].parse().unwrap());
             let y = r[2].parse().ok().map(Num);
+            // The table gets each number as `number` writes it; the file, serde's `Num`.
+            let y_text = y.map(|y| number(y.0)).unwrap_or_default();
+            table.push([r[0], &number(x.0), &y_text]).unwrap();
             file.serialize(&Row { name: r[0], x, y }).unwrap();
         }
         assert!(!path.exists());
@@ -413,7 +418,10 @@ mod tests {
         let bytes = table.into_bytes();
         assert_eq!(std::fs::read(&path).unwrap(), bytes);
         let text = String::from_utf8(bytes).unwrap();
-        assert!(text.contains(",5\n") && text.contains(&number(1e-300)), "{text}");
+        assert!(
+            text.contains(",5\n") && text.contains(&number(1e-300)),
+            "{text}"
+        );
         let mut unfinished = CsvFile::create(&d.join("u.csv"), ["x"]).unwrap();
         unfinished.push(["1"]).unwrap();
         drop(unfinished);
@@ -424,10 +432,7 @@ mod tests {
     #[test]
     fn a_table_of_no_rows_has_the_header() {
         assert_eq!(header::<Row>(), ["name", "x", "y"]);
-        assert_eq!(
-            header::<(Row, Row)>(),
-            ["name", "x", "y", "name", "x", "y"]
-        );
+        assert_eq!(header::<(Row, Row)>(), ["name", "x", "y", "name", "x", "y"]);
         assert_eq!(CsvTable::of_rows::<Row>().into_bytes(), b"name,x,y\n");
     }
 
@@ -472,7 +477,10 @@ mod tests {
 
         let missing = d.join("no/such/dir.txt");
         let e = write_atomic(&missing, b"new").unwrap_err().to_string();
-        assert!(e.starts_with("creating a temporary file beside ") && e.contains("dir.txt"), "{e}");
+        assert!(
+            e.starts_with("creating a temporary file beside ") && e.contains("dir.txt"),
+            "{e}"
+        );
 
         write_atomic(&path, b"new").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");

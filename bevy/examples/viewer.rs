@@ -18,7 +18,6 @@ use std::time::Duration;
 use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use aerotail::urdf::{Geometry, MonopodSpec, UrdfDocument};
 use bevy::app::ScheduleRunnerPlugin;
-use clap::{Parser, ValueEnum};
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
@@ -32,6 +31,7 @@ use bevy_aerotail::{
     TwoAxisBalancerTelemetry, UrdfBase, UrdfSpawnOptions,
 };
 use bevy_rapier3d::prelude::*;
+use clap::{Parser, ValueEnum};
 
 /// Command-line options.
 #[derive(Parser, Resource, Clone, Debug)]

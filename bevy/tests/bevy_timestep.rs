@@ -93,7 +93,7 @@ fn run(mode: TimestepMode, frames_s: &[f64], duration_s: f64) -> ModeRun {
             ColliderMassProperties::Mass(MASS_KG),
             Sleeping::disabled(),
             Transform::from_xyz(0.0, 1000.0, 0.0),
-            DragInducer::new(AREA_M2 as f32).facing(Vec3::Y),
+            DragInducer::new(AREA_M2).facing(Vec3::Y),
         ))
         .id();
     let clock = app
@@ -166,9 +166,15 @@ fn check(name: &str, run: &ModeRun) {
         run.worst_steps
     );
     assert!((want - 8.9497).abs() < 1e-3, "terminal speed {want}");
-    assert!(err.abs() < 1e-4, "{name}: terminal speed {} vs {want}", run.speed);
-    // The clock's f32 velocity resolves about 1e-7 m/s at 10 m/s.
-    assert!(run.worst_clock < 2e-6, "{name}: {} s", run.worst_clock);
+    assert!(
+        err.abs() < 1e-4,
+        "{name}: terminal speed {} vs {want}",
+        run.speed
+    );
+    // The clock's f32 speed (up to 6 m/s, one ulp 4.8e-7 m/s) is rounded at every substep and
+    // in rapier's solver: a few ulp a frame (3.6e-6 s measured with four substeps). 1e-5 s is
+    // still 170 times finer than the nearest mistaken step (the frames differ by ≥ 1.7 ms).
+    assert!(run.worst_clock < 1e-5, "{name}: {} s", run.worst_clock);
     assert!(run.worst_steps < 1e-7, "{name}: {} s", run.worst_steps);
 }
 
@@ -196,8 +202,16 @@ fn variable_steps_advance_the_scaled_capped_frame_and_the_plate_reaches_terminal
     let run = run(mode, &[1.0 / 120.0, 1.0 / 60.0, 1.0 / 20.0], 6.0);
     check("Variable", &run);
     assert_eq!(run.stepped, run.frames);
-    assert!((run.dt_range.0 - 0.75 / 120.0).abs() < 1e-6, "{:?}", run.dt_range);
-    assert!((run.dt_range.1 - 1.0 / 30.0).abs() < 1e-6, "{:?}", run.dt_range);
+    assert!(
+        (run.dt_range.0 - 0.75 / 120.0).abs() < 1e-6,
+        "{:?}",
+        run.dt_range
+    );
+    assert!(
+        (run.dt_range.1 - 1.0 / 30.0).abs() < 1e-6,
+        "{:?}",
+        run.dt_range
+    );
 }
 
 /// Frames of 1/40, 1/500 and 1/70 s against a 1/100 s step at a time scale of 0.8:
@@ -217,9 +231,15 @@ fn interpolated_steps_advance_whole_steps_and_the_plate_reaches_terminal_speed()
     let mut per_frame = [0usize; 5];
     for &d in &run.dts {
         let k = (d / step).round();
-        assert!((d - k * step).abs() < 1e-6, "a frame's drag dt {d} s is not whole steps");
+        assert!(
+            (d - k * step).abs() < 1e-6,
+            "a frame's drag dt {d} s is not whole steps"
+        );
         per_frame[(k as usize).min(4)] += 1;
     }
     println!("Interpolated: frames with 0, 1, 2, 3, 4+ steps: {per_frame:?}");
-    assert!(per_frame[0] > 0 && per_frame[2] > 0 && per_frame[4] == 0, "{per_frame:?}");
+    assert!(
+        per_frame[0] > 0 && per_frame[2] > 0 && per_frame[4] == 0,
+        "{per_frame:?}"
+    );
 }

@@ -84,129 +84,145 @@ pub fn run_scene(
     let case = pick_case(path, set, tail)?;
     let name = crate::scene::load(path)?.name();
     crate::files::create_dir(out).with_context(|| format!("creating {}", out.display()))?;
-    let context = |engine: &str| format!("{}: {engine} run", path.display());
-    // A blow-up keeps the rows before it: they are written, then the run fails.
-    let mut blow_ups = Vec::new();
-    let planar = match engine {
-        Engines::Rapier => None,
-        Engines::Planar | Engines::Both => Some(match crate::experiments::run_planar(&case) {
-            Ok(p) => p,
-            Err(aerotail::planar::RunError::Diverged(d)) => {
-                blow_ups.push(("planar.csv", d.blow_up));
-                d.partial
-            }
-            Err(e) => return Err(e).with_context(|| context("planar")),
-        }),
-    };
-    // The two-tail robot also writes its own columns (both tails, the foot, the yaw budget).
-    let mut two_axis_failed = None;
-    let two_axis_case = match case.rapier.as_ref() {
-        Some(crate::scene::RapierSetup::TwoAxis(t)) => Some(t),
-        _ => None,
-    };
-    let two_axis = match engine {
-        Engines::Planar => None,
-        Engines::Rapier | Engines::Both => crate::experiments::run_two_axis(&case),
-    };
-    let two_axis_run = match two_axis {
-        None => None,
-        Some(r) => {
-            let (run, error) = r.with_context(|| context("3D"))?;
-            two_axis_failed = error;
-            Some(run)
-        }
-    };
-    let rapier = match engine {
-        Engines::Planar => None,
-        Engines::Rapier | Engines::Both if two_axis_run.is_some() => two_axis_run
-            .as_ref()
-            .zip(two_axis_case)
-            .map(|(run, t)| run.as_planar(t.twin_axis, t.options.azimuth_deg)),
-        Engines::Rapier | Engines::Both => Some(
-            match crate::experiments::run_rapier(&case).with_context(|| {
-                format!(
-                    "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
-                    path.display()
-                )
-            })? {
-                Ok(r) => r,
-                Err(aerotail::robots::monopod::MonopodError::BlowUp(d)) => {
-                    blow_ups.push(("rapier.csv", d.blow_up));
+    let runs = Runs::of(path, &case, engine)?;
+    remove_stale(out, engine, runs.two_axis.is_some(), say)?;
+    runs.write(out, say)?;
+    runs.refuse_failures(path, out)?;
+    if let (Some(p), Some(r)) = (&runs.planar, &runs.rapier) {
+        compare(path, out, &name, &case, p, r, say)?;
+    }
+    Ok(())
+}
+
+/// The files `run` may write; any of them it does not write this time is removed.
+const OUTPUTS: [&str; 5] = [
+    "planar.csv",
+    "rapier.csv",
+    "two_axis.csv",
+    "compare.json",
+    "compare.png",
+];
+
+/// What the engines of one case ran.
+struct Runs<'a> {
+    /// The planar model's samples (up to a blow-up).
+    planar: Option<Vec<aerotail::planar::Sample>>,
+    /// The 3D run as the planar model's columns (the two-tail robot's twin axis).
+    rapier: Option<aerotail::robots::monopod::MonopodRun>,
+    /// The two-tail robot's own run and its scene setup.
+    two_axis: Option<(
+        aerotail::robots::two_axis::TwoAxisRun,
+        &'a crate::scene::TwoAxisCase,
+    )>,
+    /// The two-tail robot's failure, its rows kept.
+    two_axis_failed: Option<aerotail::robots::monopod::MonopodError>,
+    /// Blow-ups, by the file that keeps the rows before them.
+    blow_ups: Vec<(&'static str, aerotail::blowup::BlowUp)>,
+}
+
+impl<'a> Runs<'a> {
+    /// Runs `case` on `engine`; a blow-up keeps the rows before it (written, then the run
+    /// fails).
+    fn of(path: &Path, case: &'a crate::scene::Case, engine: Engines) -> Result<Self> {
+        let context = |engine: &str| format!("{}: {engine} run", path.display());
+        let mut blow_ups = Vec::new();
+        let planar = match engine {
+            Engines::Rapier => None,
+            Engines::Planar | Engines::Both => Some(match crate::experiments::run_planar(case) {
+                Ok(p) => p,
+                Err(aerotail::planar::RunError::Diverged(d)) => {
+                    blow_ups.push(("planar.csv", d.blow_up));
                     d.partial
                 }
-                Err(e) => return Err(e).with_context(|| context("3D")),
-            },
-        ),
-    };
-    // Files an earlier run of the other engines left here would be read as this run's.
-    let written: &[&str] = match engine {
-        Engines::Planar => &["planar.csv"],
-        Engines::Rapier => &["rapier.csv", "two_axis.csv"],
-        Engines::Both => &[
-            "planar.csv",
-            "rapier.csv",
-            "two_axis.csv",
-            "compare.json",
-            "compare.png",
-        ],
-    };
-    let outputs = [
-        "planar.csv",
-        "rapier.csv",
-        "two_axis.csv",
-        "compare.json",
-        "compare.png",
-    ];
-    for stale in outputs {
-        let file = out.join(stale);
-        let two_axis_stale = stale == "two_axis.csv" && two_axis_run.is_none();
-        if (!written.contains(&stale) || two_axis_stale) && std::fs::symlink_metadata(&file).is_ok()
-        {
-            std::fs::remove_file(&file)
-                .with_context(|| format!("removing the stale {}", file.display()))?;
-            say(&format!("removed {} (from an earlier run)", file.display()));
+                Err(e) => return Err(e).with_context(|| context("planar")),
+            }),
+        };
+        // The two-tail robot also writes its own columns (both tails, the foot, the yaw budget).
+        let two_axis_case = match case.rapier.as_ref() {
+            Some(crate::scene::RapierSetup::TwoAxis(t)) => Some(t),
+            _ => None,
+        };
+        let (mut two_axis, mut two_axis_failed) = (None, None);
+        if engine != Engines::Planar {
+            if let Some(r) = crate::experiments::run_two_axis(case) {
+                let (run, error) = r.with_context(|| context("3D"))?;
+                two_axis_failed = error;
+                two_axis = two_axis_case.map(|t| (run, t));
+            }
         }
+        let rapier = match (engine, &two_axis) {
+            (Engines::Planar, _) => None,
+            (_, Some((run, t))) => Some(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
+            _ => Some(
+                match crate::experiments::run_rapier(case).with_context(|| {
+                    format!(
+                        "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
+                        path.display()
+                    )
+                })? {
+                    Ok(r) => r,
+                    Err(aerotail::robots::monopod::MonopodError::BlowUp(d)) => {
+                        blow_ups.push(("rapier.csv", d.blow_up));
+                        d.partial
+                    }
+                    Err(e) => return Err(e).with_context(|| context("3D")),
+                },
+            ),
+        };
+        Ok(Self {
+            planar,
+            rapier,
+            two_axis,
+            two_axis_failed,
+            blow_ups,
+        })
     }
-    if let Some(p) = &planar {
-        let file = out.join("planar.csv");
-        report::write_trajectory_csv(&file, p, 1)
-            .with_context(|| format!("writing {}", file.display()))?;
-        say(&format!("wrote {}", file.display()));
-    }
-    if let Some(r) = &rapier {
-        let file = out.join("rapier.csv");
-        report::write_rapier_csv(&file, r)?;
-        say(&format!("wrote {}", file.display()));
-        if let Some(t) = r.fell_at_s {
-            say(&format!("the robot fell at t = {t:.3} s"));
+
+    /// Writes each run's CSV.
+    fn write(&self, out: &Path, say: &mut dyn FnMut(&str)) -> Result<()> {
+        if let Some(p) = &self.planar {
+            let file = out.join("planar.csv");
+            report::write_trajectory_csv(&file, p, 1)
+                .with_context(|| format!("writing {}", file.display()))?;
+            say(&format!("wrote {}", file.display()));
         }
+        if let Some(r) = &self.rapier {
+            let file = out.join("rapier.csv");
+            report::write_rapier_csv(&file, r)?;
+            say(&format!("wrote {}", file.display()));
+            if let Some(t) = r.fell_at_s {
+                say(&format!("the robot fell at t = {t:.3} s"));
+            }
+        }
+        if let Some((run, t)) = &self.two_axis {
+            let file = out.join("two_axis.csv");
+            report::write_two_axis_csv(&file, run, t.options.azimuth_deg, t.options.tilt_deg)?;
+            say(&format!("wrote {}", file.display()));
+        }
+        Ok(())
     }
-    if let Some((run, t)) = two_axis_run.as_ref().zip(two_axis_case) {
-        let file = out.join("two_axis.csv");
-        report::write_two_axis_csv(&file, run, t.options.azimuth_deg, t.options.tilt_deg)?;
-        say(&format!("wrote {}", file.display()));
-    }
-    if let Some(e) = two_axis_failed {
+
+    /// Fails the run if the two-tail robot failed or a run blew up, after removing the
+    /// comparison an earlier run left (its rows are written).
+    fn refuse_failures(&self, path: &Path, out: &Path) -> Result<()> {
+        if self.two_axis_failed.is_none() && self.blow_ups.is_empty() {
+            return Ok(());
+        }
         for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
             if std::fs::symlink_metadata(&stale).is_ok() {
                 std::fs::remove_file(&stale)
                     .with_context(|| format!("removing the stale {}", stale.display()))?;
             }
         }
-        anyhow::bail!(
-            "{}: 3D run: {e} (the rows before it are in {})",
-            path.display(),
-            out.join("two_axis.csv").display()
-        );
-    }
-    if !blow_ups.is_empty() {
-        for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
-            if std::fs::symlink_metadata(&stale).is_ok() {
-                std::fs::remove_file(&stale)
-                    .with_context(|| format!("removing the stale {}", stale.display()))?;
-            }
+        if let Some(e) = &self.two_axis_failed {
+            anyhow::bail!(
+                "{}: 3D run: {e} (the rows before it are in {})",
+                path.display(),
+                out.join("two_axis.csv").display()
+            );
         }
-        let lines: Vec<String> = blow_ups
+        let lines: Vec<String> = self
+            .blow_ups
             .iter()
             .map(|(file, b)| {
                 format!(
@@ -217,27 +233,64 @@ pub fn run_scene(
             .collect();
         anyhow::bail!("{}: {}", path.display(), lines.join("; "));
     }
-    if let (Some(p), Some(r)) = (&planar, &rapier) {
-        let ideal = crate::experiments::massless_twin(&case)
-            .map(|c| crate::experiments::run_planar(&c))
-            .transpose()
-            .with_context(|| context("massless twin planar"))?;
-        let cmp = crate::experiments::Comparison::of(p, &r.samples).with_context(|| {
-            format!(
-                "{}: a run recorded no samples: nothing to compare",
-                path.display()
-            )
-        })?;
-        let ideal_cmp = ideal
-            .as_deref()
-            .and_then(|m| crate::experiments::Comparison::of(m, &r.samples));
-        report::write_compare(out, &name, p, r, ideal.as_deref(), &cmp, ideal_cmp)?;
-        say(&format!(
-            "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
-            cmp.rms_theta1_deg,
-            cmp.max_abs_theta1_deg,
-            out.join("compare.json").display()
-        ));
+}
+
+/// Removes the files of [`OUTPUTS`] that this run on `engine` does not write: an earlier run's
+/// would be read as this one's.
+fn remove_stale(
+    out: &Path,
+    engine: Engines,
+    two_axis: bool,
+    say: &mut dyn FnMut(&str),
+) -> Result<()> {
+    let written: &[&str] = match engine {
+        Engines::Planar => &["planar.csv"],
+        Engines::Rapier => &["rapier.csv", "two_axis.csv"],
+        Engines::Both => &OUTPUTS,
+    };
+    for stale in OUTPUTS {
+        let file = out.join(stale);
+        let two_axis_stale = stale == "two_axis.csv" && !two_axis;
+        if (!written.contains(&stale) || two_axis_stale) && std::fs::symlink_metadata(&file).is_ok()
+        {
+            std::fs::remove_file(&file)
+                .with_context(|| format!("removing the stale {}", file.display()))?;
+            say(&format!("removed {} (from an earlier run)", file.display()));
+        }
     }
+    Ok(())
+}
+
+/// Compares the 3D run with the planar model (and the massless twin, for a tail with mass):
+/// `compare.json`, `compare.png`.
+fn compare(
+    path: &Path,
+    out: &Path,
+    name: &str,
+    case: &crate::scene::Case,
+    planar: &[aerotail::planar::Sample],
+    rapier: &aerotail::robots::monopod::MonopodRun,
+    say: &mut dyn FnMut(&str),
+) -> Result<()> {
+    let ideal = crate::experiments::massless_twin(case)
+        .map(|c| crate::experiments::run_planar(&c))
+        .transpose()
+        .with_context(|| format!("{}: massless twin planar run", path.display()))?;
+    let cmp = crate::experiments::Comparison::of(planar, &rapier.samples).with_context(|| {
+        format!(
+            "{}: a run recorded no samples: nothing to compare",
+            path.display()
+        )
+    })?;
+    let ideal_cmp = ideal
+        .as_deref()
+        .and_then(|m| crate::experiments::Comparison::of(m, &rapier.samples));
+    report::write_compare(out, name, planar, rapier, ideal.as_deref(), &cmp, ideal_cmp)?;
+    say(&format!(
+        "theta1: rms {:.4} deg, max {:.4} deg (rapier against planar); wrote {}",
+        cmp.rms_theta1_deg,
+        cmp.max_abs_theta1_deg,
+        out.join("compare.json").display()
+    ));
     Ok(())
 }

@@ -863,7 +863,10 @@ fn cases_csv(rows: &[CaseRow]) -> std::io::Result<Vec<u8>> {
     head.extend(header::<CaseCsvTail>());
     let mut table = CsvTable::new(&head);
     for r in rows {
-        let params: Vec<Option<Num>> = keys.iter().map(|k| num(r.params.get(*k).copied())).collect();
+        let params: Vec<Option<Num>> = keys
+            .iter()
+            .map(|k| num(r.params.get(*k).copied()))
+            .collect();
         let head = CaseCsvHead {
             index: r.index,
             tail: &r.tail,

@@ -1,9 +1,9 @@
 //! Outputs of a two-engine run: rapier.csv (with the foot's columns), compare.json, compare.png.
 
+use super::csv::TrajectoryRow;
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::Comparison;
-use super::csv::TrajectoryRow;
 use crate::files::Num;
 use aerotail::planar::Sample;
 use aerotail::robots::monopod::MonopodRun;
@@ -148,9 +148,6 @@ mod tests {
             .chain(FOOT_COLUMNS.split(','))
             .map(String::from)
             .collect();
-        assert_eq!(
-            crate::files::header::<(TrajectoryRow, FootRow)>(),
-            columns
-        );
+        assert_eq!(crate::files::header::<(TrajectoryRow, FootRow)>(), columns);
     }
 }

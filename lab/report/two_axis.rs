@@ -8,8 +8,8 @@ use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
 use crate::experiments::two_axis::{RunRow, TwinRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
 use crate::files::{file_safe, num, number, CsvTable, Num};
-use serde::Serialize;
 use aerotail::robots::two_axis::TwoAxisRun;
+use serde::Serialize;
 
 fn io(file: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     move |source| ReportError::Io {

@@ -122,6 +122,15 @@ pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
     )?)
 }
 
+impl From<setup::Missing> for MonopodError {
+    fn from(e: setup::Missing) -> Self {
+        MonopodError::Structure {
+            file: e.file,
+            message: e.message,
+        }
+    }
+}
+
 impl From<UrdfError> for MonopodError {
     fn from(e: UrdfError) -> Self {
         MonopodError::Urdf(Box::new(e))
@@ -318,7 +327,8 @@ fn check_options(o: &MonopodOptions, file: &str) -> Result<(), MonopodError> {
         return Err(setup::structure(
             file,
             "a balancing monopod needs a pinned or contact base, not a fixed one".into(),
-        ));
+        )
+        .into());
     }
     Ok(())
 }

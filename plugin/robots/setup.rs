@@ -1,17 +1,27 @@
 //! The steps that the monopod and the two-axis robot share when they are built from a URDF:
 //! load it into rapier with the run's step, find the leg (the root link's body) and its foot,
-//! and attach every drag inducer of the file.
+//! and attach every drag inducer of the file. Its errors are the lower layers' ([`UrdfError`],
+//! [`DragError`]) and [`Missing`], which the robots turn into their own.
 
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, WindField};
-use crate::drag::{DragInducerSet, InducerHandle};
-use crate::robots::monopod::MonopodError;
-use crate::urdf::{self, LoadOptions, LoadedRobot};
+use crate::drag::{DragError, DragInducerSet, InducerHandle};
+use crate::urdf::{self, LoadOptions, LoadedRobot, UrdfError};
+
+/// A joint or link the robot needs that the URDF lacks (it becomes
+/// [`MonopodError::Structure`](crate::robots::monopod::MonopodError::Structure)).
+#[derive(Debug)]
+pub(crate) struct Missing {
+    /// The URDF file.
+    pub file: String,
+    /// What is missing.
+    pub message: String,
+}
 
 /// The error for a URDF that lacks a joint or link the robot needs.
-pub(crate) fn structure(file: &str, message: String) -> MonopodError {
-    MonopodError::Structure {
+pub(crate) fn structure(file: &str, message: String) -> Missing {
+    Missing {
         file: file.to_string(),
         message,
     }
@@ -25,7 +35,7 @@ pub(crate) fn load_robot(
     load: &LoadOptions,
     dt_s: f64,
     solver_iterations: usize,
-) -> Result<LoadedRobot, MonopodError> {
+) -> Result<LoadedRobot, UrdfError> {
     let mut robot = urdf::load_str_in(xml, file, &urdf::mesh_dir(file), load)?;
     robot.world.integration_parameters.dt = dt_s as Real;
     robot.world.integration_parameters.num_solver_iterations = solver_iterations;
@@ -33,7 +43,7 @@ pub(crate) fn load_robot(
 }
 
 /// The leg: the body of the root link.
-pub(crate) fn root_body(robot: &LoadedRobot, file: &str) -> Result<RigidBodyHandle, MonopodError> {
+pub(crate) fn root_body(robot: &LoadedRobot, file: &str) -> Result<RigidBodyHandle, Missing> {
     robot.body(&robot.root_link).ok_or_else(|| {
         structure(
             file,
@@ -65,7 +75,7 @@ pub(crate) fn drag_on(
     robot: &LoadedRobot,
     air: Air,
     wind: Box<dyn WindField>,
-) -> Result<(DragInducerSet, Vec<InducerHandle>), MonopodError> {
+) -> Result<(DragInducerSet, Vec<InducerHandle>), DragError> {
     let mut drag = DragInducerSet::with_atmosphere(air, wind)?;
     let mut handles = Vec::with_capacity(robot.inducers.len());
     for ind in &robot.inducers {

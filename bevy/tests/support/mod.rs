@@ -8,6 +8,8 @@ use bevy_aerotail::AeroTailPlugins;
 use bevy_rapier3d::prelude::*;
 
 /// A headless app with the physics at a fixed `dt` (s), gravity `gravity` (m/s², world).
+// Each test file compiles this module on its own; the time-step test uses only `app_in`.
+#[allow(dead_code)]
 pub fn app(dt: f32, gravity: Vec3) -> App {
     app_in(
         TimestepMode::Fixed { dt, substeps: 1 },

@@ -1,7 +1,6 @@
 //! Drawing a figure: the grid of panels, and in each panel the axes, the mesh, the lines and
 //! the markers (the legend is in `legend`).
 
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
