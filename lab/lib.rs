@@ -13,6 +13,9 @@
 //!
 //! The lab depends on the plugin; the plugin never on the lab.
 #![warn(missing_docs)]
+// The lab passes the plugin's errors on as they are: `UrdfError` carries file, line and element
+// by design (128 bytes), and nothing here returns it on a hot path.
+#![allow(clippy::result_large_err)]
 
 // The README's Rust snippets, compiled and run as doc tests so that they cannot rot.
 #[cfg(doctest)]

@@ -81,7 +81,7 @@ fn write_strided<'a, R: Serialize + Default>(
     for (label, samples) in runs {
         for (i, s) in samples.iter().enumerate() {
             if i % stride == 0 || i + 1 == samples.len() {
-                table.serialize(&row(*label, s))?;
+                table.serialize(&row(label, s))?;
             }
         }
     }

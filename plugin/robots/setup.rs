@@ -29,6 +29,8 @@ pub(crate) fn structure(file: &str, message: String) -> Missing {
 
 /// Loads the URDF text (`file` names it in errors, and its folder holds the meshes) and sets
 /// the world's time step and solver iterations (sub-steps).
+// The error carries file, line and element by design (as everywhere in `urdf`); not a hot path.
+#[allow(clippy::result_large_err)]
 pub(crate) fn load_robot(
     xml: &str,
     file: &str,
