@@ -3,8 +3,11 @@
 //! link count (the bar: 20,000 fixed links under 1 s). And the planar model derived from the
 //! AeroTail monopod with a chain of fixed links on its body (`planar_from_urdf`, which `run`
 //! does for every URDF scene): linear through one kinematic tree (1,000 links took 2.85 s
-//! when each link searched the joints).
+//! when each link searched the joints). And the start of a 3D run on that file
+//! (`start_run`: load into rapier, derive the planar model and the law, take the first step),
+//! the bar of 20,000 fixed links under 1 s.
 
+use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::{
     load_str, planar_from_urdf, BaseMode, LoadOptions, MonopodSpec, MonopodTail, UrdfDocument,
 };
@@ -54,20 +57,8 @@ fn urdf_load(c: &mut Criterion) {
 fn planar_derivation(c: &mut Criterion) {
     let mut g = c.benchmark_group("planar_from_urdf");
     g.sample_size(10);
-    let monopod = MonopodSpec::reference(MonopodTail::Aerotail)
-        .to_urdf_string()
-        .unwrap();
     for n in [1_000, 20_000] {
-        let mut extra = String::new();
-        let mut parent = "body".to_string();
-        for i in 0..n {
-            let _ = write!(
-                extra,
-                r#"<link name="x{i}"><inertial><mass value="1e-9"/><inertia ixx="1e-15" ixy="0" ixz="0" iyy="1e-15" iyz="0" izz="1e-15"/></inertial></link><joint name="xj{i}" type="fixed"><parent link="{parent}"/><child link="x{i}"/></joint>"#
-            );
-            parent = format!("x{i}");
-        }
-        let xml = monopod.replace("</robot>", &format!("{extra}</robot>"));
+        let xml = monopod_with_fixed_links(n);
         g.bench_with_input(BenchmarkId::new("fixed_links", n), &xml, |b, xml| {
             b.iter(|| {
                 let doc = UrdfDocument::parse(xml, "chain.urdf").unwrap();
@@ -78,5 +69,39 @@ fn planar_derivation(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, urdf_load, planar_derivation);
+/// The monopod with `n` fixed links on its body.
+fn monopod_with_fixed_links(n: usize) -> String {
+    let monopod = MonopodSpec::reference(MonopodTail::Aerotail)
+        .to_urdf_string()
+        .unwrap();
+    let mut extra = String::new();
+    let mut parent = "body".to_string();
+    for i in 0..n {
+        let _ = write!(
+            extra,
+            r#"<link name="x{i}"><inertial><mass value="1e-9"/><inertia ixx="1e-15" ixy="0" ixz="0" iyy="1e-15" iyz="0" izz="1e-15"/></inertial></link><joint name="xj{i}" type="fixed"><parent link="{parent}"/><child link="x{i}"/></joint>"#
+        );
+        parent = format!("x{i}");
+    }
+    monopod.replace("</robot>", &format!("{extra}</robot>"))
+}
+
+fn start_run(c: &mut Criterion) {
+    let mut g = c.benchmark_group("start_run");
+    g.sample_size(10);
+    for n in [1_000, 20_000] {
+        let xml = monopod_with_fixed_links(n);
+        g.bench_with_input(BenchmarkId::new("fixed_links", n), &xml, |b, xml| {
+            b.iter(|| {
+                let mut sim =
+                    MonopodSim::from_urdf_str(xml, "chain.urdf", MonopodOptions::default())
+                        .unwrap();
+                black_box(sim.step().unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, urdf_load, planar_derivation, start_run);
 criterion_main!(benches);

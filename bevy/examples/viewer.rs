@@ -114,7 +114,7 @@ struct Robot {
 /// A spawned robot's entities.
 enum Spawned {
     /// A pinned monopod.
-    Pinned(MonopodEntities),
+    Pinned(Box<MonopodEntities>),
     /// The two-tail robot: its root (leg and body) and its rigid bodies.
     TwoTails { root: Entity, bodies: Vec<Entity> },
 }
@@ -284,20 +284,20 @@ fn spawn_robot(
 ) -> Spawned {
     let tilt_deg = options.tilt_deg.unwrap_or(kind.default_tilt_deg());
     match kind {
-        RobotKind::Aerotail => Spawned::Pinned(spawn_pinned(
+        RobotKind::Aerotail => Spawned::Pinned(Box::new(spawn_pinned(
             commands,
             meshes,
             materials,
             MonopodTail::Aerotail,
             tilt_deg,
-        )),
-        RobotKind::Rw => Spawned::Pinned(spawn_pinned(
+        ))),
+        RobotKind::Rw => Spawned::Pinned(Box::new(spawn_pinned(
             commands,
             meshes,
             materials,
             MonopodTail::Rw,
             tilt_deg,
-        )),
+        ))),
         RobotKind::TwoTails => spawn_two_tails(commands, meshes, materials, tilt_deg),
     }
 }
