@@ -244,11 +244,6 @@ struct InFlightTwoAxis {
     dt: f32,
 }
 
-/// A Bevy vector as the two-axis law reads it (the law is f64 linear algebra in nalgebra).
-fn v64(v: Vec3) -> nalgebra::Vector3<f64> {
-    v.as_dvec3().into()
-}
-
 /// What both balancers' `Actuate` systems read: the step mode and time, each entity's rapier
 /// body and context, and each context's bodies and configuration.
 #[derive(SystemParam)]
@@ -338,11 +333,11 @@ fn two_axis_reading(
     let leg_to_world = to_z * rot;
     let m = Mat3::from_quat(leg_to_world);
     TwoAxisReading {
-        up: v64(to_z * (rot * up_local).normalize_or(Vec3::Z)),
-        axes: axes.map(|a| v64(to_z * a)),
-        omega: v64(to_z * body.angvel()),
+        up: (to_z * (rot * up_local).normalize_or(Vec3::Z)).as_dvec3(),
+        axes: axes.map(|a| (to_z * a).as_dvec3()),
+        omega: (to_z * body.angvel()).as_dvec3(),
         tail_spin: [0, 1].map(|i| tails[i].angvel().dot(axes[i]) as f64),
-        leg_to_world: nalgebra::Matrix3::from_fn(|r, c| m.col(c)[r] as f64),
+        leg_to_world: m.as_dmat3(),
     }
 }
 

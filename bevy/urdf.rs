@@ -34,8 +34,8 @@ use bevy_rapier3d::prelude::{
     GenericJoint, ImpulseJoint, MassProperties, PrismaticJointBuilder, RevoluteJointBuilder,
     RigidBody, Sleeping, SphericalJointBuilder,
 };
+use bevy_rapier3d::rapier::glamx::DPose3;
 use bevy_rapier3d::rapier::math::Pose;
-use nalgebra::Isometry3;
 
 use super::DragInducer;
 use aerotail::rapier::BodyMassProperties;
@@ -117,11 +117,9 @@ pub struct SpawnedUrdf {
     pub warnings: Vec<String>,
 }
 
-fn transform_of(iso: &Isometry3<f64>) -> Transform {
-    let t = iso.translation.vector;
-    let q = iso.rotation.quaternion();
-    Transform::from_xyz(t.x as f32, t.y as f32, t.z as f32)
-        .with_rotation(Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize())
+fn transform_of(pose: &DPose3) -> Transform {
+    Transform::from_translation(pose.translation.as_vec3())
+        .with_rotation(pose.rotation.as_quat().normalize())
 }
 
 fn vec3(v: [f64; 3]) -> Vec3 {
@@ -243,7 +241,7 @@ impl<'a> Welds<'a> {
     }
 
     /// The pose of link `name` in its rigid body's frame.
-    fn in_body(&self, name: &str) -> Isometry3<f64> {
+    fn in_body(&self, name: &str) -> DPose3 {
         self.tree.pose_in_root(self.body_of(name)).inverse() * self.tree.pose_in_root(name)
     }
 
@@ -340,7 +338,7 @@ fn spawn_joints(
             ));
         };
         // The joint origin in the parent link's rigid body.
-        let origin = transform_of(&(welds.in_body(&j.parent) * j.origin.isometry()));
+        let origin = transform_of(&(welds.in_body(&j.parent) * j.origin.pose()));
         let frame1 = Pose::from_parts(origin.translation, origin.rotation) * joint.local_frame1();
         joint.set_local_frame1(frame1);
         joint.set_contacts_enabled(false);
@@ -372,7 +370,7 @@ fn spawn_colliders(
         let entity = out.links[&link.name];
         for c in &link.collisions {
             let shapes = collision_shapes(c, &link.name, dir, &mut out.warnings)?;
-            let origin = transform_of(&c.origin.isometry());
+            let origin = transform_of(&c.origin.pose());
             let name = format!("{}/{}", link.name, c.name.as_deref().unwrap_or("collision"));
             for (shape, local) in shapes {
                 let local =
@@ -444,7 +442,7 @@ fn spawn_inducers(
             .spawn((
                 Name::new(inducer.name.clone()),
                 DragInducer::from_inducer(inducer.inducer),
-                transform_of(&inducer.origin.isometry()),
+                transform_of(&inducer.origin.pose()),
                 ChildOf(link),
             ))
             .id();

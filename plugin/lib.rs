@@ -50,9 +50,12 @@
 //!
 //! # Dependencies
 //!
-//! rapier3d, nalgebra (inside the per-body drag solves, the f64 inertias and URDF kinematics,
-//! the two-axis law and the planar model; the drag and wind API speaks rapier's glam), serde (derives only), thiserror, roxmltree, mesh-loader, rayon and
-//! smallvec: no command line, plots, fonts or Bevy.
+//! rapier3d and glamx (rapier's glam: the public API's vectors, matrices and poses, `f32` for
+//! rapier's state and `f64` — `DVec3`, `DMat3`, `DPose3` — for mass properties, URDF poses and
+//! the laws), nalgebra (inside only: the per-body drag solves, the inertia sums and
+//! eigen-decompositions, the URDF kinematics, the two-axis law and the planar model), serde
+//! (derives only), thiserror, roxmltree, mesh-loader, rayon and smallvec: no command line,
+//! plots, fonts or Bevy.
 #![warn(missing_docs)]
 
 pub mod aero;

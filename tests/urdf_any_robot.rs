@@ -2,7 +2,7 @@
 //! stay addressable and simulate the same robot, rotated inertials, meshes by `package://`
 //! path, joint limits, a fixed base.
 
-use aerotail::rapier::inertia::isometry_of;
+use aerotail::rapier::inertia::pose_f64;
 use aerotail::rapier::BodyMassProperties;
 use aerotail::urdf::{load_file, load_str, BaseMode, LoadOptions, LoadedRobot, UrdfError};
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -19,7 +19,9 @@ fn fixed(fuse: bool) -> LoadOptions {
     }
 }
 
-fn rel(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+/// `|a − b| / |b|` of two tensors, nalgebra's or glam's.
+fn rel<A: Copy + Into<Matrix3<f64>>, B: Copy + Into<Matrix3<f64>>>(a: &A, b: &B) -> f64 {
+    let (a, b): (Matrix3<f64>, Matrix3<f64>) = ((*a).into(), (*b).into());
     (a - b).norm() / b.norm()
 }
 
@@ -96,18 +98,15 @@ fn fixed_links_fuse_into_one_body_and_stay_addressable() {
             f.link_pose_world(link).unwrap(),
             a.link_pose_world(link).unwrap(),
         );
-        assert!(
-            (p.translation.vector - q.translation.vector).norm() < 1e-6,
-            "{link}"
-        );
-        assert!(p.rotation.angle_to(&q.rotation) < 1e-6, "{link}");
+        assert!((p.translation - q.translation).length() < 1e-6, "{link}");
+        assert!(p.rotation.angle_between(q.rotation) < 1e-6, "{link}");
     }
     let (pf, pa) = (
-        isometry_of(&f.inducer_pose_world(&f.inducers[0])),
-        isometry_of(&a.inducer_pose_world(&a.inducers[0])),
+        pose_f64(&f.inducer_pose_world(&f.inducers[0])),
+        pose_f64(&a.inducer_pose_world(&a.inducers[0])),
     );
-    assert!((pf.translation.vector - pa.translation.vector).norm() < 1e-6);
-    assert!(pf.rotation.angle_to(&pa.rotation) < 1e-6);
+    assert!((pf.translation - pa.translation).length() < 1e-6);
+    assert!(pf.rotation.angle_between(pa.rotation) < 1e-6);
     // The composite by hand: each inertial placed in the world by the document's kinematics.
     let doc = &f.document;
     let mut expected = BodyMassProperties::ZERO;
@@ -119,8 +118,8 @@ fn fixed_links_fuse_into_one_body_and_stay_addressable() {
         );
     }
     let rb = &f.world.bodies[f.links["tool"].body];
-    let (c, i) = BodyMassProperties::of_body(rb).world(&isometry_of(rb.position()));
-    assert!((c - expected.com_local_m).norm() < 1e-7);
+    let (c, i) = BodyMassProperties::of_body(rb).world(&pose_f64(rb.position()));
+    assert!((c - expected.com_local_m).length() < 1e-7);
     assert!(rel(&i, &expected.inertia_com_local_kg_m2) < 1e-6);
     // Colliders: same world geometry (distances from fixed points), fused or apart.
     let probe = |r: &LoadedRobot, link: &str| -> Vec<f32> {
@@ -168,15 +167,14 @@ fn fused_and_unfused_robots_move_the_same() {
             f.link_pose_world("tool").unwrap(),
             a.link_pose_world("tool").unwrap(),
         );
-        worst = worst.max((p.translation.vector - q.translation.vector).norm());
+        worst = worst.max((p.translation - q.translation).length());
     }
-    let swing = (f.link_pose_world("tool").unwrap().translation.vector
+    let swing = (f.link_pose_world("tool").unwrap().translation
         - load(&xml, fixed(true))
             .link_pose_world("tool")
             .unwrap()
-            .translation
-            .vector)
-        .norm();
+            .translation)
+        .length();
     println!("tool swung {swing:.4} m; fused vs apart differ by at most {worst:.2e} m");
     assert!(swing > 0.05, "the arm should swing: {swing}");
     assert!(worst < 1e-3 * swing.max(1e-3), "{worst}");
@@ -195,7 +193,7 @@ fn revolute_limits_stop_the_fall() {
         r.world.step();
     }
     let tool = r.link_pose_world("upper").unwrap();
-    let x = tool.rotation * Vector3::x();
+    let x = tool.rotation * rapier3d::glamx::DVec3::X;
     // Gravity turns +x down, i.e. positive about y: it stops at the upper limit, 0.4 rad.
     let angle = (-x.z).atan2((x.x * x.x + x.y * x.y).sqrt());
     assert!((angle - 0.4).abs() < 0.02, "rests at {angle} rad");
@@ -205,7 +203,7 @@ fn revolute_limits_stop_the_fall() {
 fn a_rotated_inertial_origin_is_kept() {
     let r = load(ARM, fixed(false));
     let rb = &r.world.bodies[r.links["upper"].body];
-    let (_, i) = BodyMassProperties::of_body(rb).world(&isometry_of(rb.position()));
+    let (_, i) = BodyMassProperties::of_body(rb).world(&pose_f64(rb.position()));
     // rpy (0, π/2, 0) turns the rod's small izz onto the link's x, then the hinge's yaw 0.3.
     let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3);
     let d = Matrix3::from_diagonal(&Vector3::new(1.25e-7, 8.4e-6, 8.4e-6));

@@ -433,8 +433,7 @@ fn pinned_monopod_law_model_is_the_spawned_bodies_mass_about_the_pin() {
             let c = rb.center_of_mass().as_dvec3();
             // Pitch inertia about the centre of mass along world y (the pin's axis).
             let y = (rb.rotation().inverse() * Vec3::Y).as_dvec3();
-            let y = nalgebra::Vector3::new(y.x, y.y, y.z);
-            let i_y = y.dot(&(props.inertia_com_local_kg_m2 * y));
+            let i_y = y.dot(props.inertia_com_local_kg_m2 * y);
             let d = c - pin;
             // The hip (the tail's axle) is 2 l1 up the leg's +z from the foot.
             let up = (*rb.rotation() * Vec3::Z).as_dvec3();

@@ -158,9 +158,12 @@ fn spawned_bodies_keep_true_gram_scale_inertias() {
         .unwrap();
     let got = BodyMassProperties::of_body(&set.bodies[handle]);
     assert!((got.mass_kg / expected.mass_kg - 1.0).abs() < 1e-6);
-    assert!((got.com_local_m - expected.com_local_m).norm() < 1e-8);
-    let err = (got.inertia_com_local_kg_m2 - expected.inertia_com_local_kg_m2).norm()
-        / expected.inertia_com_local_kg_m2.norm();
+    assert!((got.com_local_m - expected.com_local_m).length() < 1e-8);
+    let frobenius = |m: bevy_rapier3d::rapier::glamx::DMat3| {
+        m.to_cols_array().iter().map(|x| x * x).sum::<f64>().sqrt()
+    };
+    let err = frobenius(got.inertia_com_local_kg_m2 - expected.inertia_com_local_kg_m2)
+        / frobenius(expected.inertia_com_local_kg_m2);
     assert!(
         err < 1e-6,
         "{err}: {} vs {}",

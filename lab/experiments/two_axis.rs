@@ -473,7 +473,7 @@ pub fn run(study: &StudyOptions) -> Result<(TwoAxisSummary, TwoAxisRuns), Monopo
     let j = m.inertia_kg_m2;
     Ok((
         TwoAxisSummary {
-            inertia_kg_m2: [[j[(0, 0)], j[(0, 1)]], [j[(1, 0)], j[(1, 1)]]],
+            inertia_kg_m2: [[j.x_axis.x, j.y_axis.x], [j.x_axis.y, j.y_axis.y]],
             gravity_coefficient_nm: m.gravity_coefficient_nm,
             spin_inertia_kg_m2: m.spin_inertia_kg_m2,
             runs: runs.iter().map(|(r, _)| r.clone()).collect(),

@@ -30,6 +30,7 @@
 //!   tails' axes only until the body yaws.
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+use rapier3d::glamx::{DMat2, DMat3, DVec2, DVec3};
 
 use super::{MotorLimits, PdGains};
 
@@ -70,38 +71,59 @@ impl Compensation {
 }
 
 /// The body the law assumes: its inertia about the foot on the two tail axes and its gravity
-/// coefficient.
+/// coefficient. Its values are glam's f64 types (as rapier's and Bevy's); the law computes in
+/// nalgebra inside, from exact copies of them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoAxisModel {
     /// `J` about the foot on (pitch axis, roll axis), kg·m²: the body and both tails' masses,
     /// not the tails' own spin inertias.
-    pub inertia_kg_m2: Matrix2<f64>,
+    pub inertia_kg_m2: DMat2,
     /// The same body's full inertia about the foot in the leg's frame, kg·m² (Euler's term).
-    pub inertia_foot_leg_frame_kg_m2: Matrix3<f64>,
+    pub inertia_foot_leg_frame_kg_m2: DMat3,
     /// `G = g Σ m h`, N·m: gravity's moment about the foot is `G sin α`.
     pub gravity_coefficient_nm: f64,
     /// Each tail's inertia about its own axis `It`, kg·m² (pitch, roll): for the gyroscopic term.
     pub spin_inertia_kg_m2: [f64; 2],
 }
 
-/// What the law reads each step (world frame).
+/// What the law reads each step (world frame), in glam's f64 types.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoAxisReading {
     /// The leg's up axis (foot to body), unit.
-    pub up: Vector3<f64>,
+    pub up: DVec3,
     /// The tails' joint axes (pitch, roll), unit.
-    pub axes: [Vector3<f64>; 2],
+    pub axes: [DVec3; 2],
     /// The leg's angular velocity, rad/s.
-    pub omega: Vector3<f64>,
+    pub omega: DVec3,
     /// Each tail's absolute spin about its axis, rad/s.
     pub tail_spin: [f64; 2],
     /// The leg's orientation: leg frame to world.
-    pub leg_to_world: Matrix3<f64>,
+    pub leg_to_world: DMat3,
 }
 
-impl TwoAxisReading {
-    /// The tilt rotation vector `r = α n` (see the module docs).
-    pub fn tilt_vector(&self) -> Vector3<f64> {
+/// A reading as the law's nalgebra computes with it (exact copies).
+struct Read {
+    up: Vector3<f64>,
+    axes: [Vector3<f64>; 2],
+    omega: Vector3<f64>,
+    tail_spin: [f64; 2],
+    leg_to_world: Matrix3<f64>,
+}
+
+impl From<&TwoAxisReading> for Read {
+    fn from(r: &TwoAxisReading) -> Self {
+        Self {
+            up: r.up.into(),
+            axes: r.axes.map(Into::into),
+            omega: r.omega.into(),
+            tail_spin: r.tail_spin,
+            leg_to_world: r.leg_to_world.into(),
+        }
+    }
+}
+
+impl Read {
+    fn tilt_vector(&self) -> Vector3<f64> {
         let z = Vector3::z();
         let c = z.cross(&self.up);
         let s = c.norm();
@@ -112,6 +134,17 @@ impl TwoAxisReading {
         c * (alpha / s)
     }
 
+    fn motor_speed(&self) -> [f64; 2] {
+        [0, 1].map(|i| self.tail_spin[i] - self.omega.dot(&self.axes[i]))
+    }
+}
+
+impl TwoAxisReading {
+    /// The tilt rotation vector `r = α n` (see the module docs).
+    pub fn tilt_vector(&self) -> DVec3 {
+        Read::from(self).tilt_vector().into()
+    }
+
     /// The tilt `α`, the angle from `ẑ` to the leg's up axis, rad: `atan2(|ẑ × u|, u_z)`, exact
     /// near upright (where `acos u_z` of an f32 orientation resolves no finer than 0.02°).
     pub fn tilt_rad(&self) -> f64 {
@@ -120,7 +153,7 @@ impl TwoAxisReading {
 
     /// Each motor's shaft speed (tail spin relative to the body), rad/s.
     pub fn motor_speed(&self) -> [f64; 2] {
-        [0, 1].map(|i| self.tail_spin[i] - self.omega.dot(&self.axes[i]))
+        Read::from(self).motor_speed()
     }
 }
 
@@ -139,7 +172,7 @@ pub struct TwoAxisController {
 
 impl TwoAxisController {
     /// The axes the errors are taken on: the tails' own (yaw compensated) or world `y`, `x`.
-    fn error_axes(&self, r: &TwoAxisReading) -> [Vector3<f64>; 2] {
+    fn error_axes(&self, r: &Read) -> [Vector3<f64>; 2] {
         if self.compensation.yaw {
             r.axes
         } else {
@@ -151,7 +184,12 @@ impl TwoAxisController {
     /// compensation the rate is the tilting part of `ω` (its spin about the leg's own axis
     /// `u` removed: `(ω − (ω·u) u)·a`), since a tail's axis tilts with the body and would
     /// otherwise read the yaw rate as a tilt rate; without it, `ω·ŷ` and `ω·x̂`.
-    pub fn errors(&self, r: &TwoAxisReading) -> (Vector2<f64>, Vector2<f64>) {
+    pub fn errors(&self, r: &TwoAxisReading) -> (DVec2, DVec2) {
+        let (e, de) = self.errors_of(&Read::from(r));
+        (e.into(), de.into())
+    }
+
+    fn errors_of(&self, r: &Read) -> (Vector2<f64>, Vector2<f64>) {
         let axes = self.error_axes(r);
         let tilt = r.tilt_vector();
         let omega = if self.compensation.yaw {
@@ -166,7 +204,11 @@ impl TwoAxisController {
     }
 
     /// The spinning tails' gyroscopic torque on the body, `−ω × Σ It s a`, N·m (world).
-    pub fn gyroscopic_torque(&self, r: &TwoAxisReading) -> Vector3<f64> {
+    pub fn gyroscopic_torque(&self, r: &TwoAxisReading) -> DVec3 {
+        self.gyroscopic_of(&Read::from(r)).into()
+    }
+
+    fn gyroscopic_of(&self, r: &Read) -> Vector3<f64> {
         let h: Vector3<f64> = (0..2)
             .map(|i| r.axes[i] * (self.model.spin_inertia_kg_m2[i] * r.tail_spin[i]))
             .sum();
@@ -174,21 +216,28 @@ impl TwoAxisController {
     }
 
     /// The body's own Euler term as a torque on it, `−ω × J ω` about the foot, N·m (world).
-    pub fn euler_torque(&self, r: &TwoAxisReading) -> Vector3<f64> {
+    pub fn euler_torque(&self, r: &TwoAxisReading) -> DVec3 {
+        self.euler_of(&Read::from(r)).into()
+    }
+
+    fn euler_of(&self, r: &Read) -> Vector3<f64> {
         let rot = &r.leg_to_world;
-        let j_world = rot * self.model.inertia_foot_leg_frame_kg_m2 * rot.transpose();
+        let j: Matrix3<f64> = self.model.inertia_foot_leg_frame_kg_m2.into();
+        let j_world = rot * j * rot.transpose();
         -r.omega.cross(&(j_world * r.omega))
     }
 
     /// The motor torques (pitch tail, roll tail), N·m, limited.
     pub fn torques(&self, r: &TwoAxisReading) -> [f64; 2] {
-        let (e, de) = self.errors(r);
+        let r = &Read::from(r);
+        let (e, de) = self.errors_of(r);
         let g = &self.gains;
         let alpha_in = -e * g.kp - de * g.kd;
+        let j: Matrix2<f64> = self.model.inertia_kg_m2.into();
         let j = if self.compensation.cross_inertia {
-            self.model.inertia_kg_m2
+            j
         } else {
-            Matrix2::from_diagonal(&self.model.inertia_kg_m2.diagonal())
+            Matrix2::from_diagonal(&j.diagonal())
         };
         // Gravity's moment about the foot, G sin α along n (= ẑ × u / |ẑ × u|).
         let gravity = Vector3::z().cross(&r.up) * self.model.gravity_coefficient_nm;
@@ -197,10 +246,10 @@ impl TwoAxisController {
         let mut tau = tau_g - j * alpha_in;
         let mut d = Vector3::zeros();
         if self.compensation.gyroscopic {
-            d += self.gyroscopic_torque(r);
+            d += self.gyroscopic_of(r);
         }
         if self.compensation.euler {
-            d += self.euler_torque(r);
+            d += self.euler_of(r);
         }
         tau += Vector2::new(d.dot(&r.axes[0]), d.dot(&r.axes[1]));
         let w = r.motor_speed();
@@ -224,8 +273,8 @@ mod tests {
                 kd: 3.99,
             },
             model: TwoAxisModel {
-                inertia_kg_m2: Matrix2::new(1.4e-4, 0.0, 0.0, 1.5e-4),
-                inertia_foot_leg_frame_kg_m2: Matrix3::from_diagonal(&Vector3::new(
+                inertia_kg_m2: DMat2::from_diagonal(DVec2::new(1.4e-4, 1.5e-4)),
+                inertia_foot_leg_frame_kg_m2: DMat3::from_diagonal(DVec3::new(
                     1.5e-4, 1.4e-4, 2e-6,
                 )),
                 gravity_coefficient_nm: 0.0327,
@@ -250,12 +299,11 @@ mod tests {
         );
         for (tilt, rate) in [(0.3f64, -0.5), (-1.2, 2.0), (0.01, 0.0)] {
             let r = TwoAxisReading {
-                up: Vector3::new(tilt.sin(), 0.0, tilt.cos()),
-                axes: [Vector3::y(), Vector3::x()],
-                omega: Vector3::new(0.0, rate, 0.0),
+                up: DVec3::new(tilt.sin(), 0.0, tilt.cos()),
+                axes: [DVec3::Y, DVec3::X],
+                omega: DVec3::new(0.0, rate, 0.0),
                 tail_spin: [0.0, 0.0],
-                leg_to_world: *nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), tilt)
-                    .matrix(),
+                leg_to_world: DMat3::from_rotation_y(tilt),
             };
             let tau = c.torques(&r);
             let want = planar.motor_torque(&BodyReading {
@@ -276,20 +324,20 @@ mod tests {
     fn tilt_vector_has_the_tilt_angle_and_a_horizontal_axis() {
         for az in (0..12).map(|k| (k as f64 * 30.0).to_radians()) {
             let alpha = 0.5f64;
-            let d = Vector3::new(az.cos(), az.sin(), 0.0);
-            let up = d * alpha.sin() + Vector3::z() * alpha.cos();
+            let d = DVec3::new(az.cos(), az.sin(), 0.0);
+            let up = d * alpha.sin() + DVec3::Z * alpha.cos();
             let r = TwoAxisReading {
                 up,
-                axes: [Vector3::y(), Vector3::x()],
-                omega: Vector3::zeros(),
+                axes: [DVec3::Y, DVec3::X],
+                omega: DVec3::ZERO,
                 tail_spin: [0.0; 2],
-                leg_to_world: Matrix3::identity(),
+                leg_to_world: DMat3::IDENTITY,
             };
             let v = r.tilt_vector();
-            assert!((v.norm() - alpha).abs() < 1e-12);
+            assert!((v.length() - alpha).abs() < 1e-12);
             assert!(v.z.abs() < 1e-15);
-            let rotated = nalgebra::Rotation3::from_scaled_axis(v) * Vector3::z();
-            assert!((rotated - up).norm() < 1e-12);
+            let rotated = rapier3d::glamx::DQuat::from_scaled_axis(v) * DVec3::Z;
+            assert!((rotated - up).length() < 1e-12);
         }
     }
 
@@ -297,11 +345,11 @@ mod tests {
     #[test]
     fn gyroscopic_term_acts_only_when_switched_on() {
         let r = TwoAxisReading {
-            up: Vector3::z(),
-            axes: [Vector3::y(), Vector3::x()],
-            omega: Vector3::new(0.0, 0.0, 3.0), // yawing
+            up: DVec3::Z,
+            axes: [DVec3::Y, DVec3::X],
+            omega: DVec3::new(0.0, 0.0, 3.0), // yawing
             tail_spin: [300.0, 0.0],
-            leg_to_world: Matrix3::identity(),
+            leg_to_world: DMat3::IDENTITY,
         };
         let with = controller(Compensation::ALL).torques(&r);
         let without = controller(Compensation {

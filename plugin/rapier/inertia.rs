@@ -45,7 +45,7 @@
 //! # Example
 //! ```
 //! use aerotail::rapier::{set_body_mass_properties, BodyMassProperties};
-//! use nalgebra::{Matrix3, Vector3};
+//! use rapier3d::glamx::{DMat3, DVec3};
 //! use rapier3d::prelude::*;
 //!
 //! let mut bodies = RigidBodySet::new();
@@ -59,12 +59,12 @@
 //! );
 //! let thin_rod = BodyMassProperties::new(
 //!     0.001,
-//!     Vector3::new(0.0, 0.0, 0.04),
-//!     Matrix3::from_diagonal(&Vector3::new(5.5e-7, 5.5e-7, 2e-9)),
+//!     DVec3::new(0.0, 0.0, 0.04),
+//!     DMat3::from_diagonal(DVec3::new(5.5e-7, 5.5e-7, 2e-9)),
 //! )?;
 //! set_body_mass_properties(&mut bodies, &mut colliders, leg, &thin_rod)?;
 //! let back = BodyMassProperties::of_body(&bodies[leg]);
-//! assert!((back.inertia_com_local_kg_m2[(2, 2)] - 2e-9).abs() < 1e-15); // yaw stays yaw
+//! assert!((back.inertia_com_local_kg_m2.z_axis.z - 2e-9).abs() < 1e-15); // yaw stays yaw
 //! # Ok::<(), aerotail::rapier::InertiaError>(())
 //! ```
 
@@ -72,6 +72,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, UnitQuaternion, Vector3};
 use rapier3d::dynamics::RigidBodyAdditionalMassProps;
+use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
 use rapier3d::math::{Pose, Real, Rotation, Vector};
 use rapier3d::parry::shape::{ShapeType, TriMesh};
 use rapier3d::prelude::{
@@ -140,15 +141,17 @@ pub enum InertiaError {
     },
 }
 
-/// Mass properties in f64: a mass, a centre of mass and the inertia tensor about it.
+/// Mass properties in f64: a mass, a centre of mass and the inertia tensor about it, in glam's
+/// f64 types (rapier's and Bevy's). The maths (sums, rotations, the eigen-decomposition) is
+/// nalgebra's inside, on exact copies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyMassProperties {
     /// Mass, kg.
     pub mass_kg: f64,
     /// Centre of mass in the body frame, m.
-    pub com_local_m: Vector3<f64>,
+    pub com_local_m: DVec3,
     /// Inertia tensor about the centre of mass, in body axes, kg·m².
-    pub inertia_com_local_kg_m2: Matrix3<f64>,
+    pub inertia_com_local_kg_m2: DMat3,
 }
 
 impl Default for BodyMassProperties {
@@ -161,15 +164,15 @@ impl BodyMassProperties {
     /// No mass.
     pub const ZERO: Self = Self {
         mass_kg: 0.0,
-        com_local_m: Vector3::new(0.0, 0.0, 0.0),
-        inertia_com_local_kg_m2: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        com_local_m: DVec3::ZERO,
+        inertia_com_local_kg_m2: DMat3::ZERO,
     };
 
     /// Checked mass properties (see [`Self::validate`]).
     pub fn new(
         mass_kg: f64,
-        com_local_m: Vector3<f64>,
-        inertia_com_local_kg_m2: Matrix3<f64>,
+        com_local_m: DVec3,
+        inertia_com_local_kg_m2: DMat3,
     ) -> Result<Self, InertiaError> {
         let p = Self {
             mass_kg,
@@ -190,10 +193,10 @@ impl BodyMassProperties {
             }
         };
         finite("mass_kg", self.mass_kg)?;
-        for &v in self.com_local_m.iter() {
+        for v in self.com_local_m.to_array() {
             finite("com_local_m", v)?;
         }
-        for &v in self.inertia_com_local_kg_m2.iter() {
+        for v in self.inertia_com_local_kg_m2.to_cols_array() {
             finite("inertia_kg_m2", v)?;
         }
         if self.mass_kg < 0.0 {
@@ -208,7 +211,7 @@ impl BodyMassProperties {
     /// inequality (each to a relative 1e-9 of the trace).
     pub fn validate(&self) -> Result<(), InertiaError> {
         self.check_finite()?;
-        let i = &self.inertia_com_local_kg_m2;
+        let i = &self.inertia();
         let scale = i.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
         for r in 0..3 {
             for c in r + 1..3 {
@@ -229,54 +232,73 @@ impl BodyMassProperties {
     }
 
     /// A point mass at `com_local_m`.
-    pub fn point(mass_kg: f64, com_local_m: Vector3<f64>) -> Self {
+    pub fn point(mass_kg: f64, com_local_m: DVec3) -> Self {
         Self {
             mass_kg,
             com_local_m,
-            inertia_com_local_kg_m2: Matrix3::zeros(),
+            inertia_com_local_kg_m2: DMat3::ZERO,
+        }
+    }
+
+    /// The centre of mass as nalgebra computes with it (an exact copy).
+    fn com(&self) -> Vector3<f64> {
+        self.com_local_m.into()
+    }
+
+    /// The inertia tensor as nalgebra computes with it (an exact copy).
+    fn inertia(&self) -> Matrix3<f64> {
+        self.inertia_com_local_kg_m2.into()
+    }
+
+    /// Mass properties of nalgebra values.
+    pub(crate) fn of_na(mass_kg: f64, com: Vector3<f64>, inertia: Matrix3<f64>) -> Self {
+        Self {
+            mass_kg,
+            com_local_m: com.into(),
+            inertia_com_local_kg_m2: inertia.into(),
         }
     }
 
     /// The same mass distribution seen from a frame in which the current frame has the pose
     /// `pose` (centre of mass moved, tensor rotated: `R I Rᵀ`).
-    pub fn transformed(&self, pose: &Isometry3<f64>) -> Self {
+    pub fn transformed(&self, pose: &DPose3) -> Self {
+        self.transformed_na(&na_isometry(pose))
+    }
+
+    /// [`Self::transformed`] by an nalgebra isometry.
+    pub(crate) fn transformed_na(&self, pose: &Isometry3<f64>) -> Self {
         let r = pose.rotation.to_rotation_matrix();
-        Self {
-            mass_kg: self.mass_kg,
-            com_local_m: pose.transform_point(&self.com_local_m.into()).coords,
-            inertia_com_local_kg_m2: r.matrix()
-                * self.inertia_com_local_kg_m2
-                * r.matrix().transpose(),
-        }
+        Self::of_na(
+            self.mass_kg,
+            pose.transform_point(&self.com().into()).coords,
+            r.matrix() * self.inertia() * r.matrix().transpose(),
+        )
     }
 
     /// The sum of two mass distributions in the same frame (parallel-axis theorem).
     pub fn add(&self, other: &Self) -> Self {
         let m = self.mass_kg + other.mass_kg;
         if m <= 0.0 {
-            return Self {
-                inertia_com_local_kg_m2: self.inertia_com_local_kg_m2
-                    + other.inertia_com_local_kg_m2,
-                ..*self
-            };
+            return Self::of_na(self.mass_kg, self.com(), self.inertia() + other.inertia());
         }
-        let c = (self.com_local_m * self.mass_kg + other.com_local_m * other.mass_kg) / m;
+        let c = (self.com() * self.mass_kg + other.com() * other.mass_kg) / m;
         let shift = |p: &Self| {
-            let d = p.com_local_m - c;
-            p.inertia_com_local_kg_m2
-                + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * p.mass_kg
+            let d = p.com() - c;
+            p.inertia() + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * p.mass_kg
         };
-        Self {
-            mass_kg: m,
-            com_local_m: c,
-            inertia_com_local_kg_m2: shift(self) + shift(other),
-        }
+        Self::of_na(m, c, shift(self) + shift(other))
     }
 
     /// Principal moments (ascending, kg·m²) and the rotation `Q` whose columns are the principal
     /// axes in the body frame (`det Q = +1`), in f64.
-    pub fn principal(&self) -> ([f64; 3], UnitQuaternion<f64>) {
-        let i = &self.inertia_com_local_kg_m2;
+    pub fn principal(&self) -> ([f64; 3], DQuat) {
+        let (moments, q) = self.principal_na();
+        (moments, q.into())
+    }
+
+    /// [`Self::principal`] as nalgebra's rotation.
+    pub(crate) fn principal_na(&self) -> ([f64; 3], UnitQuaternion<f64>) {
+        let i = &self.inertia();
         let sym = (i + i.transpose()) * 0.5;
         let eigen = SymmetricEigen::new(sym);
         let mut order = [0usize, 1, 2];
@@ -301,8 +323,14 @@ impl BodyMassProperties {
     /// permuted axes is a quaternion of `√½` components, which f32 cannot hold: rapier's world
     /// inertia then carries cross terms of 2e-7 of the moments and a rotor spun about one of
     /// its principal axes wobbles about an axis 2e-7 rad off it.
-    pub fn principal_near_identity(&self) -> ([f64; 3], UnitQuaternion<f64>) {
-        let i = &self.inertia_com_local_kg_m2;
+    pub fn principal_near_identity(&self) -> ([f64; 3], DQuat) {
+        let (moments, q) = self.principal_near_identity_na();
+        (moments, q.into())
+    }
+
+    /// [`Self::principal_near_identity`] as nalgebra's rotation.
+    pub(crate) fn principal_near_identity_na(&self) -> ([f64; 3], UnitQuaternion<f64>) {
+        let i = &self.inertia();
         let sym = (i + i.transpose()) * 0.5;
         let off_diagonal_zero = sym[(0, 1)] == 0.0 && sym[(0, 2)] == 0.0 && sym[(1, 2)] == 0.0;
         if off_diagonal_zero {
@@ -352,7 +380,7 @@ impl BodyMassProperties {
     /// rapier's mass properties, built from the f64 principal frame (no f32 diagonalisation),
     /// the frame nearest the body's axes ([`Self::principal_near_identity`]).
     pub fn to_rapier(&self) -> MassProperties {
-        let (moments, q) = self.principal_near_identity();
+        let (moments, q) = self.principal_near_identity_na();
         let q = q.quaternion();
         let c = self.com_local_m;
         MassProperties::with_principal_inertia_frame(
@@ -377,11 +405,11 @@ impl BodyMassProperties {
         let d = Matrix3::from_diagonal(&Vector3::new(p.x as f64, p.y as f64, p.z as f64));
         let r = q.to_rotation_matrix();
         let c = mp.local_com;
-        Self {
-            mass_kg: mp.mass() as f64,
-            com_local_m: Vector3::new(c.x as f64, c.y as f64, c.z as f64),
-            inertia_com_local_kg_m2: r.matrix() * d * r.matrix().transpose(),
-        }
+        Self::of_na(
+            mp.mass() as f64,
+            Vector3::new(c.x as f64, c.y as f64, c.z as f64),
+            r.matrix() * d * r.matrix().transpose(),
+        )
     }
 
     /// What rapier holds for a body now (its local mass properties), in f64.
@@ -390,14 +418,39 @@ impl BodyMassProperties {
     }
 
     /// Centre of mass (m) and inertia about it (kg·m²) in world axes, for a body at `pose`.
-    pub fn world(&self, pose: &Isometry3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+    pub fn world(&self, pose: &DPose3) -> (DVec3, DMat3) {
         let w = self.transformed(pose);
         (w.com_local_m, w.inertia_com_local_kg_m2)
     }
+
+    /// [`Self::world`] in nalgebra's types, for a body at an nalgebra `pose`.
+    pub(crate) fn world_na(&self, pose: &Isometry3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+        let w = self.transformed_na(pose);
+        (w.com(), w.inertia())
+    }
+}
+
+/// An f64 pose of glam as an nalgebra isometry (an exact copy): where the crate's public f64
+/// poses cross into its nalgebra maths.
+pub(crate) fn na_isometry(p: &DPose3) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        nalgebra::Translation3::from(Vector3::from(p.translation)),
+        UnitQuaternion::from(p.rotation),
+    )
+}
+
+/// An nalgebra isometry as glam's f64 pose (an exact copy).
+pub(crate) fn dpose_of(i: &Isometry3<f64>) -> DPose3 {
+    DPose3::from_parts(i.translation.vector.into(), i.rotation.into())
+}
+
+/// rapier's pose in f64 (exact: every f32 is an f64).
+pub fn pose_f64(pose: &Pose) -> DPose3 {
+    dpose_of(&isometry_of(pose))
 }
 
 /// An f64 isometry from rapier's pose.
-pub fn isometry_of(pose: &Pose) -> Isometry3<f64> {
+pub(crate) fn isometry_of(pose: &Pose) -> Isometry3<f64> {
     let t = pose.translation;
     let r = pose.rotation;
     Isometry3::from_parts(
@@ -537,8 +590,8 @@ fn apply(
             continue;
         };
         let pose = co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
-        let mp =
-            BodyMassProperties::from_rapier(&co.mass_properties()).transformed(&isometry_of(&pose));
+        let mp = BodyMassProperties::from_rapier(&co.mass_properties())
+            .transformed_na(&isometry_of(&pose));
         folded.push((
             c,
             if mp.mass_kg > 0.0 {

@@ -56,10 +56,7 @@ pub(crate) fn root_body(robot: &LoadedRobot, file: &str) -> Result<RigidBodyHand
 
 /// The foot (the root link's origin) in the leg's body frame.
 pub(crate) fn foot_in_body(robot: &LoadedRobot) -> Vector {
-    let v = robot.links[&robot.root_link]
-        .pose_in_body
-        .translation
-        .vector;
+    let v = robot.links[&robot.root_link].pose_in_body.translation;
     Vector::new(v.x as Real, v.y as Real, v.z as Real)
 }
 

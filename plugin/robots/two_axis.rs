@@ -462,8 +462,9 @@ impl TwoAxisSim {
             .links
             .get(&joint.child)
             .ok_or_else(|| structure(format!("no body for the link `{}`", joint.child)))?;
-        let axle = link.pose_in_body.translation.vector;
-        let axis = (link.pose_in_body.rotation * Vector3::from(joint.axis)).normalize();
+        let in_body = crate::rapier::inertia::na_isometry(&link.pose_in_body);
+        let axle = in_body.translation.vector;
+        let axis = (in_body.rotation * Vector3::from(joint.axis)).normalize();
         let mut tips = Vec::new();
         for ind in self
             .robot
@@ -500,7 +501,7 @@ impl TwoAxisSim {
     pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
         let i = i.min(1);
         let m = self.controller.model;
-        let (j, g) = (m.inertia_kg_m2[(i, i)], m.gravity_coefficient_nm);
+        let (j, g) = (m.inertia_kg_m2.col(i)[i], m.gravity_coefficient_nm);
         let it = m.spin_inertia_kg_m2[i];
         let m2 = self.tail_mass_kg(i);
         let twin_error = |message: String| MonopodError::Structure {
@@ -560,7 +561,7 @@ impl TwoAxisSim {
             let Some(mp) = self.robot.masses.get(b.body) else {
                 continue;
             };
-            let (com, inertia) = mp.world(&isometry_of(rb.position()));
+            let (com, inertia) = mp.world_na(&isometry_of(rb.position()));
             let lin = (com - a).cross(&(v64(rb.linvel()) * mp.mass_kg));
             l += lin.z + (inertia * v64(rb.angvel())).z;
         }
@@ -573,14 +574,15 @@ impl TwoAxisSim {
         let rot = leg.position().rotation;
         let axes = self.axes_local.map(|a| v64(rot * a));
         TwoAxisReading {
-            up: v64(rot * Vector::Z),
-            axes,
-            omega: v64(leg.angvel()),
+            up: v64(rot * Vector::Z).into(),
+            axes: axes.map(Into::into),
+            omega: v64(leg.angvel()).into(),
             tail_spin: [0, 1].map(|i| v64(b[self.tails[i]].angvel()).dot(&axes[i])),
-            leg_to_world: *isometry_of(leg.position())
+            leg_to_world: (*isometry_of(leg.position())
                 .rotation
                 .to_rotation_matrix()
-                .matrix(),
+                .matrix())
+            .into(),
         }
     }
 
@@ -593,14 +595,15 @@ impl TwoAxisSim {
         let (e, _) = self.controller.errors(&r);
         let w2 = r.motor_speed();
         let push = self.due_push(t, dt);
-        self.actuate(&r.axes, tau, push);
+        let axes: [Vector3<f64>; 2] = r.axes.map(Into::into);
+        self.actuate(&axes, tau, push);
         let v_before = v64(self.robot.world.bodies[self.body].linvel());
         // The budget's reference: the vertical through the contact point at the step's start
         // (the foot's lowest point after the last step: nothing has moved since).
         let anchor = self.foot_point;
         let momentum_before = self.start_yaw_budget(anchor);
         self.drag.step_world(&mut self.robot.world)?;
-        let (aero, torque_z) = self.drag_torques(&r.axes, anchor);
+        let (aero, torque_z) = self.drag_torques(&axes, anchor);
         if let (Some(a), Some(before)) = (anchor, momentum_before) {
             self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
             self.yaw_torque_impulse += torque_z * dt;
@@ -988,7 +991,7 @@ fn model_of(
         let Some(mp) = robot.masses.get(b.body) else {
             continue;
         };
-        let (com, inertia) = mp.world(&isometry_of(rb.position()));
+        let (com, inertia) = mp.world_na(&isometry_of(rb.position()));
         let d = com - foot;
         let m = mp.mass_kg;
         j += Matrix3::identity() * (m * d.norm_squared()) - d * d.transpose() * m;
@@ -1002,8 +1005,8 @@ fn model_of(
     let block = Matrix2::from_fn(|r, c| axes[r].dot(&(j * axes[c])));
     let rot = *isometry_of(leg_pose).rotation.to_rotation_matrix().matrix();
     TwoAxisModel {
-        inertia_kg_m2: block,
-        inertia_foot_leg_frame_kg_m2: rot.transpose() * j * rot,
+        inertia_kg_m2: block.into(),
+        inertia_foot_leg_frame_kg_m2: (rot.transpose() * j * rot).into(),
         gravity_coefficient_nm: g,
         spin_inertia_kg_m2: spin,
     }

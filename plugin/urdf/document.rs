@@ -15,7 +15,6 @@
 
 use std::collections::HashMap;
 
-use nalgebra::Isometry3;
 use roxmltree::Node;
 
 use super::error::{Location, UrdfError};
@@ -121,20 +120,10 @@ impl UrdfDocument {
         KinematicTree::new(&self.links, &self.joints)
     }
 
-    /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement.
-    pub fn link_pose_in_root(&self, link: &str) -> Isometry3<f64> {
-        let mut pose = Isometry3::identity();
-        let mut cur = link;
-        let mut steps = 0;
-        while let Some(j) = self.parent_joint(cur) {
-            pose = j.origin.isometry() * pose;
-            cur = &j.parent;
-            steps += 1;
-            if steps > self.links.len() {
-                break;
-            }
-        }
-        pose
+    /// The pose of `link`'s frame in the root link's frame, all joints at zero displacement
+    /// (one link; for many, [`Self::tree`] once and [`KinematicTree::pose_in_root`]).
+    pub fn link_pose_in_root(&self, link: &str) -> rapier3d::glamx::DPose3 {
+        self.tree().pose_in_root(link)
     }
 }
 

@@ -96,7 +96,7 @@ impl LoadedRobot {
             body_name.insert(b.body, b.name.clone());
             let rb = &self.world.bodies[b.body];
             let mp = BodyMassProperties::of_body(rb);
-            let (c, i) = mp.world(&isometry_of(rb.position()));
+            let (c, i) = mp.world_na(&isometry_of(rb.position()));
             total += mp.mass_kg;
             bodies.push(InspectedBody {
                 name: b.name.clone(),
@@ -111,7 +111,7 @@ impl LoadedRobot {
             .joints
             .iter()
             .map(|j| {
-                let axis = match (j.kind, self.link_pose_world(&j.child)) {
+                let axis = match (j.kind, self.link_isometry_world(&j.child)) {
                     (JointKind::Fixed | JointKind::Floating, _) | (_, None) => [0.0; 3],
                     (_, Some(pose)) => arr(pose.rotation * vector(j.axis)),
                 };

@@ -41,13 +41,18 @@ impl Inertial {
     pub fn mass_properties(&self) -> crate::rapier::BodyMassProperties {
         crate::rapier::BodyMassProperties {
             mass_kg: self.mass_kg,
-            com_local_m: self.origin.isometry().translation.vector,
-            inertia_com_local_kg_m2: self.inertia_link_frame(),
+            com_local_m: self.origin.isometry().translation.vector.into(),
+            inertia_com_local_kg_m2: self.inertia_link_frame_na().into(),
         }
     }
 
     /// The inertia tensor about the centre of mass, in the link frame, kg·m².
-    pub fn inertia_link_frame(&self) -> Matrix3<f64> {
+    pub fn inertia_link_frame(&self) -> rapier3d::glamx::DMat3 {
+        self.inertia_link_frame_na().into()
+    }
+
+    /// [`Self::inertia_link_frame`] as nalgebra's matrix.
+    pub(crate) fn inertia_link_frame_na(&self) -> Matrix3<f64> {
         let [xx, xy, xz, yy, yz, zz] = self.inertia_kg_m2;
         let i = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let r = self.origin.isometry().rotation.to_rotation_matrix();

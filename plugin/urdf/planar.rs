@@ -154,7 +154,7 @@ fn tail_axle(
     tree: &KinematicTree<'_>,
     tail: &JointDesc,
 ) -> Result<Vector3<f64>, UrdfError> {
-    let joint_frame = tree.pose_in_root(&tail.parent) * tail.origin.isometry();
+    let joint_frame = tree.isometry_in_root(&tail.parent) * tail.origin.isometry();
     let axis = joint_frame.rotation * vector(tail.axis);
     if (axis.y.abs() - 1.0).abs() > TOL {
         return Err(not_planar(
@@ -184,12 +184,12 @@ fn link_masses(
     let mut tail_masses = vec![];
     for l in &doc.links {
         let Some(inertial) = l.inertial else { continue };
-        let pose = tree.pose_in_root(&l.name);
+        let pose = tree.isometry_in_root(&l.name);
         let r = pose.rotation.to_rotation_matrix();
         let mass = Mass {
             m: inertial.mass_kg,
             c: (pose * Point3::from(vector(inertial.origin.xyz))).coords,
-            i: r.matrix() * inertial.inertia_link_frame() * r.matrix().transpose(),
+            i: r.matrix() * inertial.inertia_link_frame_na() * r.matrix().transpose(),
         };
         if beyond.contains(l.name.as_str()) {
             tail_masses.push(mass);
@@ -319,7 +319,7 @@ fn tail_tips(
         if !beyond.contains(d.link.as_str()) {
             return Err(not_planar(doc, format!("inducer `{}` is on link `{}`, not on the tail: the planar model has no drag on the body", d.name, d.link)));
         }
-        let frame = tree.pose_in_root(&d.link) * d.origin.isometry();
+        let frame = tree.isometry_in_root(&d.link) * d.origin.isometry();
         let r = frame.translation.vector - axle;
         let r = Vector3::new(r.x, 0.0, r.z);
         let lever = r.norm();

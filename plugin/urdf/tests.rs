@@ -209,7 +209,7 @@ fn positive_pitch_tips_the_top_towards_plus_x_and_is_theta1_minus_pi() {
                 ..Default::default()
             },
         );
-        let top = robot.link_pose_world("body").unwrap().translation.vector;
+        let top = robot.link_pose_world("body").unwrap().translation;
         assert!((top.x - 0.0812 * pitch.sin()).abs() < 1e-6, "{top:?}");
         assert!((top.z - 0.0812 * pitch.cos()).abs() < 1e-6, "{top:?}");
         assert!((robot.root_pitch_rad() - pitch).abs() < 1e-6);
@@ -332,8 +332,8 @@ fn contact_mode_stands_on_its_foot() {
     for _ in 0..240 {
         robot.world.step();
     }
-    let foot = robot.link_pose_world("foot").unwrap().translation.vector;
-    assert!(foot.norm() < 1e-3, "foot drifted to {foot:?}");
+    let foot = robot.link_pose_world("foot").unwrap().translation;
+    assert!(foot.length() < 1e-3, "foot drifted to {foot:?}");
     assert!(robot.root_pitch_rad().abs() < 1e-3);
 }
 
@@ -358,7 +358,7 @@ fn contact_fall_tracks_the_pinned_fall_while_the_foot_holds() {
         for _ in 0..(0.2 / dt).round() as usize {
             c.world.step();
             p.world.step();
-            let f = c.link_pose_world("foot").unwrap().translation.vector;
+            let f = c.link_pose_world("foot").unwrap().translation;
             slip = slip.max(f.x.abs());
             lift = lift.max(f.z.abs());
             dtheta = dtheta.max((c.root_pitch_rad() - p.root_pitch_rad()).abs().to_degrees());
@@ -548,14 +548,25 @@ fn the_tree_agrees_with_the_per_link_walk() {
     .unwrap();
     let doc = UrdfDocument::parse(&xml, "two.urdf").unwrap();
     let tree = doc.tree();
+    // The pose by a walk up the parent joints, each found by a search of the joints.
+    let walk = |link: &str| {
+        let mut pose = rapier3d::glamx::DPose3::IDENTITY;
+        let mut cur = link;
+        while let Some(j) = doc.parent_joint(cur) {
+            pose = j.origin.pose() * pose;
+            cur = &j.parent;
+        }
+        pose
+    };
     for l in &doc.links {
-        let (a, b) = (tree.pose_in_root(&l.name), doc.link_pose_in_root(&l.name));
+        let (a, b) = (tree.pose_in_root(&l.name), walk(&l.name));
         assert!(
-            (a.translation.vector - b.translation.vector).norm() < 1e-12,
+            (a.translation - b.translation).length() < 1e-12,
             "{}",
             l.name
         );
-        assert!(a.rotation.angle_to(&b.rotation) < 1e-12, "{}", l.name);
+        assert!(a.rotation.angle_between(b.rotation) < 1e-12, "{}", l.name);
+        assert_eq!(doc.link_pose_in_root(&l.name), a);
         assert_eq!(
             tree.parent_joint(&l.name).map(|j| &j.name),
             doc.parent_joint(&l.name).map(|j| &j.name)

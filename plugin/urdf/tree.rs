@@ -226,7 +226,12 @@ impl<'a> KinematicTree<'a> {
     }
 
     /// `link`'s frame in the root's, all joints at zero (identity for a link not in the tree).
-    pub fn pose_in_root(&self, link: &str) -> Isometry3<f64> {
+    pub fn pose_in_root(&self, link: &str) -> rapier3d::glamx::DPose3 {
+        crate::rapier::inertia::dpose_of(&self.isometry_in_root(link))
+    }
+
+    /// [`Self::pose_in_root`] as the loader's nalgebra isometry.
+    pub(crate) fn isometry_in_root(&self, link: &str) -> Isometry3<f64> {
         self.index
             .get(link)
             .map_or_else(Isometry3::identity, |&i| self.pose[i])

@@ -24,8 +24,13 @@ pub struct Origin {
 }
 
 impl Origin {
-    /// The pose as an f64 isometry (child frame in parent frame).
-    pub fn isometry(&self) -> Isometry3<f64> {
+    /// The pose (child frame in parent frame), f64.
+    pub fn pose(&self) -> rapier3d::glamx::DPose3 {
+        crate::rapier::inertia::dpose_of(&self.isometry())
+    }
+
+    /// The pose as the loader's nalgebra isometry.
+    pub(crate) fn isometry(&self) -> Isometry3<f64> {
         let [x, y, z] = self.xyz;
         let [r, p, w] = self.rpy;
         Isometry3::from_parts(

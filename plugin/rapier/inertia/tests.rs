@@ -2,8 +2,19 @@ use super::*;
 use nalgebra::{Rotation3, Vector3};
 use rapier3d::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder};
 
-fn rel_err(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+/// `|a − b| / |b|` of two tensors, nalgebra's or glam's.
+fn rel_err<A: Copy + Into<Matrix3<f64>>, B: Copy + Into<Matrix3<f64>>>(a: &A, b: &B) -> f64 {
+    let (a, b): (Matrix3<f64>, Matrix3<f64>) = ((*a).into(), (*b).into());
     (a - b).norm() / b.norm().max(1e-300)
+}
+
+/// Checked mass properties from nalgebra values.
+fn props(
+    mass_kg: f64,
+    com: Vector3<f64>,
+    inertia: Matrix3<f64>,
+) -> Result<BodyMassProperties, InertiaError> {
+    BodyMassProperties::new(mass_kg, com.into(), inertia.into())
 }
 
 /// Distances from a fixed set of world points to a collider's shape: the same geometry gives the
@@ -52,7 +63,7 @@ fn upstream_rapier_permutes_small_inertias() {
     // What this module hands rapier instead is right at both scales.
     for scale in [1e-6, 1.0] {
         let m = Matrix3::from_diagonal(&Vector3::new(3.0, 2.0, 1.0)) * scale;
-        let p = BodyMassProperties::new(0.001, Vector3::zeros(), m).unwrap();
+        let p = props(0.001, Vector3::zeros(), m).unwrap();
         assert!(
             rel_err(
                 &BodyMassProperties::from_rapier(&p.to_rapier()).inertia_com_local_kg_m2,
@@ -118,12 +129,7 @@ fn rapier_keeps_true_inertias_at_every_scale_with_colliders_anywhere() {
                     before = Some(distances(&world.colliders[c]));
                 }
                 let i = rotated(d, axis, angle) * scale;
-                let own = BodyMassProperties::new(
-                    1e-3 * scale.sqrt(),
-                    Vector3::new(0.001, -0.002, 0.04),
-                    i,
-                )
-                .unwrap();
+                let own = props(1e-3 * scale.sqrt(), Vector3::new(0.001, -0.002, 0.04), i).unwrap();
                 set_body_mass_properties(&mut world.bodies, &mut world.colliders, rb, &own)
                     .unwrap();
                 for _ in 0..3 {
@@ -137,10 +143,13 @@ fn rapier_keeps_true_inertias_at_every_scale_with_colliders_anywhere() {
                     "{what}: {} vs {i}",
                     got.inertia_com_local_kg_m2
                 );
-                assert!((got.com_local_m - own.com_local_m).norm() < 1e-7, "{what}");
+                assert!(
+                    (got.com_local_m - own.com_local_m).length() < 1e-7,
+                    "{what}"
+                );
                 assert!((got.mass_kg / own.mass_kg - 1.0).abs() < 1e-6, "{what}");
                 // The world tensor rapier integrates with: R I Rᵀ of the body's pose.
-                let (_, iw) = own.world(&isometry_of(body.position()));
+                let (_, iw) = own.world_na(&isometry_of(body.position()));
                 let inv = body.mass_properties().effective_world_inv_inertia;
                 let inv = Matrix3::new(
                     inv.m11 as f64,
@@ -184,7 +193,7 @@ fn a_gram_scale_rod_spins_up_with_its_own_axial_inertia() {
         rb,
         &mut world.bodies,
     );
-    let own = BodyMassProperties::new(
+    let own = props(
         0.001,
         Vector3::new(0.0, 0.0, 0.04),
         Matrix3::from_diagonal(&Vector3::new(5.5e-7, 5.5e-7, 2e-9)),
@@ -211,7 +220,7 @@ fn a_gram_scale_rod_spins_up_with_its_own_axial_inertia() {
 fn colliders_attached_later_are_folded_in_by_sync() {
     let mut world = PhysicsWorld::new();
     let rb = world.insert_body(RigidBodyBuilder::dynamic());
-    let own = BodyMassProperties::new(
+    let own = props(
         0.02,
         Vector3::zeros(),
         Matrix3::from_diagonal(&Vector3::new(3e-7, 2e-7, 1.5e-7)),
@@ -245,16 +254,13 @@ fn colliders_attached_later_are_folded_in_by_sync() {
         0
     );
     let m_ball = 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * rho;
-    let ball_mp = BodyMassProperties {
-        mass_kg: m_ball,
-        com_local_m: at,
-        inertia_com_local_kg_m2: Matrix3::identity() * (0.4 * m_ball * r * r),
-    };
+    let ball_mp =
+        BodyMassProperties::of_na(m_ball, at, Matrix3::identity() * (0.4 * m_ball * r * r));
     let expected = own.add(&ball_mp);
     world.step();
     let got = BodyMassProperties::of_body(&world.bodies[rb]);
     assert!((got.mass_kg / expected.mass_kg - 1.0).abs() < 1e-6);
-    assert!((got.com_local_m - expected.com_local_m).norm() < 1e-8);
+    assert!((got.com_local_m - expected.com_local_m).length() < 1e-8);
     assert!(
         rel_err(
             &got.inertia_com_local_kg_m2,
@@ -279,30 +285,30 @@ fn implausible_mass_properties_are_refused() {
     let d = |a, b, c| Matrix3::from_diagonal(&Vector3::new(a, b, c));
     let z = Vector3::zeros();
     assert!(matches!(
-        BodyMassProperties::new(-1.0, z, d(1.0, 1.0, 1.0)),
+        props(-1.0, z, d(1.0, 1.0, 1.0)),
         Err(InertiaError::NegativeMass { .. })
     ));
     assert!(matches!(
-        BodyMassProperties::new(f64::NAN, z, d(1.0, 1.0, 1.0)),
+        props(f64::NAN, z, d(1.0, 1.0, 1.0)),
         Err(InertiaError::NotFinite {
             what: "mass_kg",
             ..
         })
     ));
     assert!(matches!(
-        BodyMassProperties::new(1.0, z, d(1.0, -1.0, 1.0)),
+        props(1.0, z, d(1.0, -1.0, 1.0)),
         Err(InertiaError::NotPositiveDefinite { .. })
     ));
     assert!(matches!(
-        BodyMassProperties::new(1.0, z, d(1.0, 1.0, 3.0)),
+        props(1.0, z, d(1.0, 1.0, 3.0)),
         Err(InertiaError::TriangleInequality { .. })
     ));
     let mut skew = d(1.0, 1.0, 1.0);
     skew[(0, 1)] = 0.1;
     assert!(matches!(
-        BodyMassProperties::new(1.0, z, skew),
+        props(1.0, z, skew),
         Err(InertiaError::NotSymmetric { row: 0, col: 1 })
     ));
     // A thin rod is fine: 2e-9 + 5.5e-7 >= 5.5e-7.
-    assert!(BodyMassProperties::new(1e-3, z, d(5.5e-7, 5.5e-7, 2e-9)).is_ok());
+    assert!(props(1e-3, z, d(5.5e-7, 5.5e-7, 2e-9)).is_ok());
 }

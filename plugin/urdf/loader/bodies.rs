@@ -129,10 +129,10 @@ fn group_mass(
                     link.at, link.name
                 ));
             }
-            own = own.add(&mp.transformed(&in_group[l]));
+            own = own.add(&mp.transformed_na(&in_group[l]));
         }
     }
-    if own.mass_kg > 0.0 && own.inertia_com_local_kg_m2.norm() == 0.0 && !fixed {
+    if own.mass_kg > 0.0 && own.inertia_com_local_kg_m2 == rapier3d::glamx::DMat3::ZERO && !fixed {
         warnings.push(format!(
             "link group `{}`: mass {} kg with a zero inertia tensor: rapier will not rotate it",
             document.links[group.root].name, own.mass_kg
@@ -160,5 +160,5 @@ fn centred(
     for &l in &group.links {
         in_group[l] = unshift * in_group[l];
     }
-    (own.transformed(&unshift), shift)
+    (own.transformed_na(&unshift), shift)
 }

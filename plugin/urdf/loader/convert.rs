@@ -16,12 +16,7 @@ pub(crate) fn mass_properties(
     mass_kg: f64,
     inertia_kg_m2: &nalgebra::Matrix3<f64>,
 ) -> rapier3d::prelude::MassProperties {
-    BodyMassProperties {
-        mass_kg,
-        com_local_m: *com,
-        inertia_com_local_kg_m2: *inertia_kg_m2,
-    }
-    .to_rapier()
+    BodyMassProperties::of_na(mass_kg, *com, *inertia_kg_m2).to_rapier()
 }
 
 /// Converts an f64 isometry (the loader's kinematics) to rapier's pose.

@@ -19,7 +19,9 @@ pub(super) fn resolve(
                 name: d.name.clone(),
                 link: d.link.clone(),
                 body: l.body,
-                frame_local: to_pose(&(l.pose_in_body * d.origin.isometry())),
+                frame_local: to_pose(
+                    &(crate::rapier::inertia::na_isometry(&l.pose_in_body) * d.origin.isometry()),
+                ),
                 inducer: d.inducer,
             }
         })

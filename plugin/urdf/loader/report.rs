@@ -24,7 +24,7 @@ pub(super) fn links(
                 document.links[l].name.clone(),
                 LoadedLink {
                     body: sets.body_of_group[plan.group_of[l]],
-                    pose_in_body: plan.in_group[l],
+                    pose_in_body: crate::rapier::inertia::dpose_of(&plan.in_group[l]),
                     colliders: sets.link_colliders[l].clone(),
                 },
             )

@@ -19,7 +19,7 @@ pub struct LoadedLink {
     pub body: RigidBodyHandle,
     /// The link frame in the body frame. A body's frame is at its centre of mass, with the axes
     /// of its first link (so this is a translation for that link).
-    pub pose_in_body: Isometry3<f64>,
+    pub pose_in_body: rapier3d::glamx::DPose3,
     /// Colliders built from its `<collision>` elements (on `body`, placed in the body frame).
     pub colliders: Vec<ColliderHandle>,
 }
@@ -132,10 +132,17 @@ impl LoadedRobot {
     }
 
     /// World pose of a link's frame (f64 from rapier's f32 body pose).
-    pub fn link_pose_world(&self, link: &str) -> Option<Isometry3<f64>> {
+    pub fn link_pose_world(&self, link: &str) -> Option<rapier3d::glamx::DPose3> {
+        self.link_isometry_world(link)
+            .map(|i| crate::rapier::inertia::dpose_of(&i))
+    }
+
+    /// [`Self::link_pose_world`] as the loader's nalgebra isometry.
+    pub(crate) fn link_isometry_world(&self, link: &str) -> Option<Isometry3<f64>> {
         let l = self.links.get(link)?;
         let rb = self.world.bodies.get(l.body)?;
-        Some(crate::rapier::inertia::isometry_of(rb.position()) * l.pose_in_body)
+        let in_body = crate::rapier::inertia::na_isometry(&l.pose_in_body);
+        Some(crate::rapier::inertia::isometry_of(rb.position()) * in_body)
     }
 
     /// World pose of an inducer's frame.
