@@ -13,7 +13,7 @@
 //! | --- | --- | --- |
 //! | formulas | [`aero`] (the drag law, air, wind), [`planar`] (the double-rod model), [`control`] (the laws) | no engine |
 //! | engine | [`rapier`] (true inertias, exact contacts, multibody velocities), [`drag`] (the drag plugin: [`drag::DragInducerSet`]) | rapier |
-//! | robots | [`urdf`] (loading with the inducer extension, generating variants, planar parameters), [`reference`] (the paper's robot, once), [`robots`] (the monopod, two tails, the stand-alone tails in 3D) | rapier, URDF |
+//! | robots | [`urdf`] (loading with the inducer extension, generating variants, planar parameters), [`reference`](mod@reference) (the paper's robot, once), [`robots`] (the monopod, two tails, the stand-alone tails in 3D) | rapier, URDF |
 //!
 //! [`files`], [`check`] and [`blowup`] are the small shared helpers (bounded reads, input checks,
 //! the energy envelope of a run). The Bevy plugin is the crate `bevy_aerotail`; the paper's

@@ -16,7 +16,7 @@ use rapier3d::math::Vector;
 
 /// Sets every multibody link's rigid-body velocity (centre-of-mass linear velocity and angular
 /// velocity, world frame) to `J_link q̇`, the end-of-step velocity. Call after
-/// `PhysicsPipeline::step`; [`DragInducerSet::step_world`](super::DragInducerSet::step_world)
+/// `PhysicsPipeline::step`; [`DragInducerSet::step_world`](crate::drag::DragInducerSet::step_world)
 /// does. Non-dynamic links are left alone. Does not wake sleeping bodies.
 pub fn sync_multibody_link_velocities(
     bodies: &mut RigidBodySet,
