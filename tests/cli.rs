@@ -707,3 +707,101 @@ fn run_and_bench_take_a_two_axis_scene() {
         "{stdout}"
     );
 }
+
+/// `aerotail graft` puts two tails on the RW monopod's body: the file reads back with the
+/// original's bodies and two tail bodies of the given mass, `inspect` totals the added mass,
+/// and bad flags are refused naming the flag.
+#[test]
+fn graft_adds_tails_that_inspect_reads_back() {
+    let dir = temp("graft");
+    let out = dir.join("grafted.urdf");
+    let out_s = out.to_str().unwrap();
+    let o = succeeds(
+        aerotail().args([
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--tails",
+            "both",
+            "--tail-mass",
+            "0.002",
+            "-o",
+            out_s,
+        ]),
+        "graft",
+    );
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("pitch tail `aerotail_pitch`") && said.contains("roll tail"));
+    let before = succeeds(
+        aerotail().args(["inspect", "urdf/monopod_rw.urdf", "--json"]),
+        "inspect before",
+    );
+    let after = succeeds(
+        aerotail().args(["inspect", out_s, "--json"]),
+        "inspect after",
+    );
+    let (b, a): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&before.stdout).unwrap(),
+        serde_json::from_slice(&after.stdout).unwrap(),
+    );
+    let mass = |v: &serde_json::Value| v["total_mass_kg"].as_f64().unwrap();
+    assert!((mass(&a) - mass(&b) - 0.004).abs() < 1e-9);
+    assert_eq!(
+        a["bodies"].as_array().unwrap().len(),
+        b["bodies"].as_array().unwrap().len() + 2
+    );
+    assert_eq!(a["inducers"].as_array().unwrap().len(), 4);
+    // Standard output without -o; the file is the same.
+    let o = succeeds(
+        aerotail().args([
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--tails",
+            "both",
+            "--tail-mass",
+            "0.002",
+        ]),
+        "graft to stdout",
+    );
+    assert_eq!(o.stdout, std::fs::read(&out).unwrap());
+    fails_with(
+        &["graft", "urdf/monopod_rw.urdf", "--link", "head"],
+        &["--link", "no link `head`"],
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--axis",
+            "0,0,0",
+        ],
+        &["--axis", "nonzero length"],
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--axis",
+            "1,2",
+        ],
+        &["--axis", "expected X,Y,Z"],
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--tail-mass",
+            "-1",
+        ],
+        &["--tail-mass", "expected a finite value > 0"],
+    );
+}

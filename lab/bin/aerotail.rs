@@ -121,6 +121,8 @@ enum Command {
     },
     /// Write a URDF variant of the monopod from parameters (stdout without -o).
     Urdf(aerotail_lab::cli::UrdfArgs),
+    /// Graft one or two AeroTails onto a link of any URDF (the rest of the file is kept).
+    Graft(aerotail_lab::cli::GraftArgs),
     /// Load a URDF into rapier (fixed base, zero configuration) and print what rapier holds:
     /// bodies (fused links), masses, centres of mass, inertias, joints, inducers.
     Inspect {
@@ -295,6 +297,13 @@ fn real_main() -> Result<()> {
                 r.solver_iterations
             );
             println!("us_per_step={:.3}", r.us_per_step);
+            Ok(())
+        }
+        Some(Command::Graft(args)) => {
+            let text = cli::graft::run(&args, &mut |line| eprintln!("{line}"))?;
+            if args.output.is_none() {
+                emit(&text)?;
+            }
             Ok(())
         }
         Some(Command::Urdf(args)) => {

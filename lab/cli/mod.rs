@@ -4,11 +4,13 @@
 //! report with `anyhow`, as the binary does; the lab's modules below them have typed errors.
 
 mod bench;
+pub mod graft;
 mod jobs;
 mod scene_run;
 pub mod urdf;
 
 pub use bench::{bench, median_us_per_step, BenchResult};
+pub use graft::GraftArgs;
 pub use jobs::{inspect, main_job, merge, paper, run_sets, sweep, two_axis, InspectOptions};
 pub use scene_run::{pick_case, run_scene};
 pub use urdf::UrdfArgs;

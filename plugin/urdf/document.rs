@@ -42,6 +42,8 @@ pub struct UrdfDocument {
     /// What was read other than as written, with file and line (e.g. Bullet's `upper < lower`
     /// for "no limit").
     pub warnings: Vec<String>,
+    /// The text it was read from (a late XML declaration blanked), which a graft keeps.
+    source: String,
 }
 
 impl UrdfDocument {
@@ -66,6 +68,7 @@ impl UrdfDocument {
             joints: vec![],
             inducers: vec![],
             warnings: vec![],
+            source: xml.to_string(),
         };
         check_extension_elements(&cx, root)?;
         for link in urdf_children(root, "link") {
@@ -95,6 +98,11 @@ impl UrdfDocument {
     /// (pinned or free-floating), not when it is bolted to the world.
     pub fn check_movable_root(&self) -> Result<(), UrdfError> {
         self.tree().check_movable_root(&self.file)
+    }
+
+    /// The text the document was read from (a late XML declaration blanked out).
+    pub fn source(&self) -> &str {
+        &self.source
     }
 
     /// The link of this name.

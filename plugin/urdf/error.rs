@@ -128,6 +128,16 @@ pub enum UrdfError {
         #[source]
         reason: InducerError,
     },
+    /// A graft the file cannot take (`aerotail graft`): the flag and what is wrong.
+    #[error("{file}: {flag}: {message}")]
+    Graft {
+        /// The file.
+        file: String,
+        /// The command-line flag (or field) at fault.
+        flag: &'static str,
+        /// What is wrong, and what was expected.
+        message: String,
+    },
     /// The links and joints do not form one tree (two parents, a cycle, several roots).
     #[error("{file}: kinematic tree: {message}")]
     Tree {

@@ -1,0 +1,118 @@
+//! `aerotail graft`: one or two AeroTails on a link of any URDF (`aerotail::urdf::graft`).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+
+use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+
+/// Which tails, on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TailsArg {
+    /// One tail about the link's `y` (or `--axis`).
+    Pitch,
+    /// One tail about the link's `x` (or `--axis`).
+    Roll,
+    /// A pitch tail and a roll tail above it.
+    Both,
+}
+
+impl From<TailsArg> for GraftTails {
+    fn from(t: TailsArg) -> Self {
+        match t {
+            TailsArg::Pitch => GraftTails::Pitch,
+            TailsArg::Roll => GraftTails::Roll,
+            TailsArg::Both => GraftTails::Both,
+        }
+    }
+}
+
+/// The arguments of `aerotail graft` (defaults: the reference robot's tail).
+#[derive(Args, Clone, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct GraftArgs {
+    /// The robot's URDF.
+    pub robot: PathBuf,
+    /// The link the tails turn on.
+    #[arg(long)]
+    pub link: String,
+    /// Which tails: pitch, roll or both.
+    #[arg(long, value_enum, default_value = "pitch")]
+    pub tails: TailsArg,
+    /// A tail's axis in the link's frame, X,Y,Z (once per tail, pitch first; default the
+    /// link's y for pitch, x for roll).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_axis)]
+    pub axis: Vec<[f64; 3]>,
+    /// Each rod's mass, kg.
+    #[arg(long, allow_hyphen_values = true, default_value_t = aerotail::reference::AEROTAIL_MASS_KG)]
+    pub tail_mass: f64,
+    /// Each rod's half length, m.
+    #[arg(long, allow_hyphen_values = true, default_value_t = aerotail::reference::TAIL_HALF_LENGTH_M)]
+    pub half_length: f64,
+    /// Each inducer's area, m^2.
+    #[arg(long, allow_hyphen_values = true, default_value_t = aerotail::reference::INDUCER.area_m2)]
+    pub inducer_area: f64,
+    /// The first tail's axle along the link's z from its origin, m (the second's is 2 l + 1 cm
+    /// above it).
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    pub mast: f64,
+    /// Where to write the grafted URDF (default: standard output).
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+}
+
+/// `X,Y,Z` as three finite numbers.
+fn parse_axis(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("`{s}`: expected X,Y,Z (three numbers, e.g. 0,1,0)");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut v = [0.0; 3];
+    for (x, p) in v.iter_mut().zip(parts) {
+        *x = p.parse::<f64>().map_err(|_| bad())?;
+        if !x.is_finite() {
+            return Err(bad());
+        }
+    }
+    Ok(v)
+}
+
+impl GraftArgs {
+    /// The graft these arguments ask for.
+    pub fn spec(&self) -> GraftSpec {
+        GraftSpec {
+            link: self.link.clone(),
+            tails: self.tails.into(),
+            axes: self.axis.iter().map(|&a| Some(a)).collect(),
+            tail_mass_kg: self.tail_mass,
+            half_length_m: self.half_length,
+            inducer_area_m2: self.inducer_area,
+            mast_m: self.mast,
+            clearance_m: None,
+        }
+    }
+}
+
+/// Reads the robot, grafts, and writes the result to `--output` (atomically) or returns it.
+/// `say` gets one line per tail added.
+pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
+    let path: &Path = &args.robot;
+    let text = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES)
+        .with_context(|| format!("reading {}", path.display()))?;
+    let doc = UrdfDocument::parse(&text, &path.display().to_string())?;
+    let g = graft(&doc, &args.spec())?;
+    for t in &g.tails {
+        say(&format!(
+            "{} tail `{}` on `{}` (joint `{}`), axis {:?}, axle at {:?} m",
+            t.role, t.link, args.link, t.joint, t.axis, t.origin_m
+        ));
+    }
+    if let Some(out) = &args.output {
+        crate::files::write_atomic(out, g.urdf.as_bytes())
+            .with_context(|| format!("writing {}", out.display()))?;
+        say(&format!("wrote {}", out.display()));
+    }
+    Ok(g.urdf)
+}

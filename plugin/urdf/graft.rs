@@ -1,0 +1,459 @@
+//! Grafting AeroTails onto any URDF: `aerotail graft ROBOT.urdf --link LINK --tails pitch|roll|both`.
+//!
+//! [`graft`] adds one or two tails to a link of a checked document and returns the new file's
+//! text. The original text is kept as it was, byte for byte; the graft is new elements before
+//! `</robot>` (and, if the file lacks it, the inducer namespace on `<robot>`), so every element
+//! of the original is present and means the same.
+//!
+//! Each tail is, in its own frame (the joint frame):
+//! - a `continuous` joint about the frame's `y` (`<axis xyz="0 1 0"/>`), its origin on the
+//!   link at [`GraftSpec::mast_m`] along the link's `z` for the first tail and `mast_m` plus the
+//!   clearance for the second, its rotation carrying `y` onto the tail's axis
+//!   ([`GraftSpec::axes`], in the link's frame; the pitch tail's default is the link's `y`, the
+//!   roll tail's its `x`);
+//! - a rod of mass [`GraftSpec::tail_mass_kg`] and half length [`GraftSpec::half_length_m`] along
+//!   the frame's `x`, about its middle on the axle (`I = m l²/3` across it, `m r²/2` about it,
+//!   `r` the reference tail's radius); no `<collision>`, so it never touches the robot;
+//! - one `<aerotail:inducer>` at each end, area [`GraftSpec::inducer_area_m2`] and the
+//!   reference `C_D`, its normal along the end's travel for a positive spin (as the generator's
+//!   tails).
+//!
+//! With two tails the second sits [`GraftSpec::clearance_m`] further along the link's `z` on a
+//! massless mast (its joint origin), so that the two spinning rods never cross: `2 l + 1 cm` by
+//! default, as the two-tail generator's.
+//!
+//! Names never clash with the file's: a tail is `aerotail_pitch` / `aerotail_roll` (link),
+//! `…_joint`, `…_tip_pos`, `…_tip_neg`, with `_2`, `_3`, … appended until no link, joint or
+//! inducer of the file has the name.
+
+use std::collections::HashSet;
+use std::fmt::Write as _;
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+
+use super::document::UrdfDocument;
+use super::error::UrdfError;
+use super::xml::INDUCER_NAMESPACE;
+use crate::aero::Inducer;
+
+/// Which tails to graft.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GraftTails {
+    /// One tail about the link's `y` (or the given axis).
+    #[default]
+    Pitch,
+    /// One tail about the link's `x` (or the given axis).
+    Roll,
+    /// A pitch tail and a roll tail above it.
+    Both,
+}
+
+impl GraftTails {
+    /// The tails' names (`pitch`, `roll`) in order.
+    pub fn names(self) -> &'static [&'static str] {
+        match self {
+            GraftTails::Pitch => &["pitch"],
+            GraftTails::Roll => &["roll"],
+            GraftTails::Both => &["pitch", "roll"],
+        }
+    }
+}
+
+/// What to graft, where (SI units). `Default` is one pitch tail of the reference robot's size.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraftSpec {
+    /// The link the tails turn on (`--link`).
+    pub link: String,
+    /// Which tails (`--tails`).
+    pub tails: GraftTails,
+    /// Each tail's axis in the link's frame, in the order of [`GraftTails::names`] (`--axis`);
+    /// `None` for a tail: the pitch tail's `y`, the roll tail's `x`.
+    pub axes: Vec<Option<[f64; 3]>>,
+    /// Each rod's mass, kg (`--tail-mass`). Default the reference AeroTail's.
+    pub tail_mass_kg: f64,
+    /// Each rod's half length, m (`--half-length`). Default the reference tail's.
+    pub half_length_m: f64,
+    /// Each inducer's area, m² (`--inducer-area`). Default the paper's.
+    pub inducer_area_m2: f64,
+    /// The first tail's axle along the link's `z` from its origin, m (`--mast`). Default 0.
+    pub mast_m: f64,
+    /// The second tail's axle above the first, m. Default `None`: `2 l + 1 cm`.
+    pub clearance_m: Option<f64>,
+}
+
+impl Default for GraftSpec {
+    fn default() -> Self {
+        Self {
+            link: String::new(),
+            tails: GraftTails::Pitch,
+            axes: vec![],
+            tail_mass_kg: crate::reference::AEROTAIL_MASS_KG,
+            half_length_m: crate::reference::TAIL_HALF_LENGTH_M,
+            inducer_area_m2: crate::reference::INDUCER.area_m2,
+            mast_m: 0.0,
+            clearance_m: None,
+        }
+    }
+}
+
+impl GraftSpec {
+    /// The second tail's axle above the first, m.
+    pub fn clearance(&self) -> f64 {
+        self.clearance_m.unwrap_or(2.0 * self.half_length_m + 0.01)
+    }
+
+    /// Each inducer's face: the spec's area with the reference coefficients.
+    pub fn inducer(&self) -> Inducer {
+        Inducer {
+            area_m2: self.inducer_area_m2,
+            ..crate::reference::INDUCER
+        }
+    }
+
+    /// Each rod's principal moments in its frame (along `x`, across it), kg·m².
+    pub fn rod_moments_kg_m2(&self) -> [f64; 3] {
+        let (m, l, r) = (
+            self.tail_mass_kg,
+            self.half_length_m,
+            crate::reference::TAIL_RADIUS_M,
+        );
+        [m * r * r / 2.0, m * l * l / 3.0, m * l * l / 3.0]
+    }
+}
+
+/// What was grafted: for each tail, its link and joint names and its joint frame in the
+/// link's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraftedTail {
+    /// `pitch` or `roll`.
+    pub role: &'static str,
+    /// The tail's link.
+    pub link: String,
+    /// Its joint.
+    pub joint: String,
+    /// Its two inducers (positive, negative end).
+    pub inducers: [String; 2],
+    /// The joint origin in the parent link's frame, m.
+    pub origin_m: [f64; 3],
+    /// The tail's axis in the parent link's frame (unit).
+    pub axis: [f64; 3],
+}
+
+/// A graft's output: the new file's text and what it added.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Graft {
+    /// The new URDF.
+    pub urdf: String,
+    /// The tails, in the order of [`GraftTails::names`].
+    pub tails: Vec<GraftedTail>,
+}
+
+fn bad(doc: &UrdfDocument, flag: &'static str, message: String) -> UrdfError {
+    UrdfError::Graft {
+        file: doc.file.clone(),
+        flag,
+        message,
+    }
+}
+
+fn positive(
+    doc: &UrdfDocument,
+    flag: &'static str,
+    value: f64,
+    unit: &str,
+) -> Result<(), UrdfError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(bad(
+            doc,
+            flag,
+            format!("{value}: expected a finite value > 0 {unit}"),
+        ))
+    }
+}
+
+/// Checks the spec against the document; returns each tail's unit axis.
+fn check(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Vec<Vector3<f64>>, UrdfError> {
+    if doc.link(&spec.link).is_none() {
+        let mut names: Vec<&str> = doc.links.iter().map(|l| l.name.as_str()).collect();
+        names.truncate(12);
+        return Err(bad(
+            doc,
+            "--link",
+            format!(
+                "no link `{}` in the file (its links: {}{})",
+                spec.link,
+                names.join(", "),
+                if doc.links.len() > 12 { ", …" } else { "" }
+            ),
+        ));
+    }
+    positive(doc, "--tail-mass", spec.tail_mass_kg, "kg")?;
+    positive(doc, "--half-length", spec.half_length_m, "m")?;
+    positive(doc, "--inducer-area", spec.inducer_area_m2, "m^2")?;
+    if !spec.mast_m.is_finite() {
+        return Err(bad(
+            doc,
+            "--mast",
+            format!("{}: expected a finite length in m", spec.mast_m),
+        ));
+    }
+    if spec.tails == GraftTails::Both {
+        positive(doc, "--mast (clearance)", spec.clearance(), "m")?;
+    }
+    let names = spec.tails.names();
+    if spec.axes.len() > names.len() {
+        return Err(bad(
+            doc,
+            "--axis",
+            format!(
+                "{} axes for {} tail(s): expected one --axis X,Y,Z per tail, in the order {}",
+                spec.axes.len(),
+                names.len(),
+                names.join(", ")
+            ),
+        ));
+    }
+    let mut axes = Vec::with_capacity(names.len());
+    for (i, name) in names.iter().enumerate() {
+        let given = spec.axes.get(i).copied().flatten();
+        let a = match given {
+            Some(a) => Vector3::from(a),
+            None if *name == "pitch" => Vector3::y(),
+            None => Vector3::x(),
+        };
+        let n = a.norm();
+        if !(n.is_finite() && n > 1e-9) {
+            return Err(bad(
+                doc,
+                "--axis",
+                format!(
+                    "the {name} tail's axis {:?} has no direction: expected a finite X,Y,Z of nonzero length",
+                    given.unwrap_or_default()
+                ),
+            ));
+        }
+        axes.push(a / n);
+    }
+    if axes.len() == 2 && axes[0].cross(&axes[1]).norm() < 1e-6 {
+        return Err(bad(
+            doc,
+            "--axis",
+            "the pitch and roll axes are parallel: expected two independent axes".into(),
+        ));
+    }
+    Ok(axes)
+}
+
+/// A name like `base` that no link, joint or inducer of the file (or of the graft) has.
+fn fresh(taken: &mut HashSet<String>, base: &str) -> String {
+    let mut name = base.to_string();
+    let mut k = 2;
+    while taken.contains(&name) {
+        name = format!("{base}_{k}");
+        k += 1;
+    }
+    taken.insert(name.clone());
+    name
+}
+
+/// The joint frame of a tail with axis `a` (unit, link frame): columns `x` (the rod), `y = a`,
+/// `z = x × y`, with `x` the axis crossed with the link's `z` (or its `x`, for an axis along
+/// `z`), so the default pitch tail's frame is the link's own.
+fn tail_frame(a: Vector3<f64>) -> Rotation3<f64> {
+    let helper = if a.cross(&Vector3::z()).norm() > 1e-6 {
+        Vector3::z()
+    } else {
+        Vector3::x()
+    };
+    let x = a.cross(&helper).normalize();
+    let z = x.cross(&a);
+    Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, a, z]))
+}
+
+/// The shortest text that reads back to `x` (as the generator writes numbers).
+fn num(x: f64) -> String {
+    if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:?}")
+    }
+}
+
+fn triple(v: [f64; 3]) -> String {
+    format!("{} {} {}", num(v[0]), num(v[1]), num(v[2]))
+}
+
+/// Grafts the tails of `spec` onto `doc` (see the module docs); `doc` must be parsed from its
+/// own text, which the output keeps.
+pub fn graft(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Graft, UrdfError> {
+    let axes = check(doc, spec)?;
+    let source = doc.source();
+    let xml = roxmltree::Document::parse(source).map_err(|e| {
+        bad(
+            doc,
+            "ROBOT.urdf",
+            format!("the document's text no longer parses: {e}"),
+        )
+    })?;
+    let root = xml.root_element();
+    // The prefix the file binds to the inducer namespace, or a free one to declare.
+    let (prefix, declare) = match root.lookup_prefix(INDUCER_NAMESPACE) {
+        Some(p) if !p.is_empty() => (p.to_string(), false),
+        _ => {
+            let mut p = "aerotail".to_string();
+            let mut k = 2;
+            while root.lookup_namespace_uri(Some(&p)).is_some() {
+                p = format!("aerotail{k}");
+                k += 1;
+            }
+            (p, true)
+        }
+    };
+    let mut taken: HashSet<String> = doc
+        .links
+        .iter()
+        .map(|l| l.name.clone())
+        .chain(doc.joints.iter().map(|j| j.name.clone()))
+        .chain(doc.inducers.iter().map(|i| i.name.clone()))
+        .collect();
+    let mut added = String::new();
+    let mut tails = Vec::new();
+    for (i, (&role, axis)) in spec.tails.names().iter().zip(&axes).enumerate() {
+        let link = fresh(&mut taken, &format!("aerotail_{role}"));
+        let joint = fresh(&mut taken, &format!("aerotail_{role}_joint"));
+        let inducers = [
+            fresh(&mut taken, &format!("aerotail_{role}_tip_pos")),
+            fresh(&mut taken, &format!("aerotail_{role}_tip_neg")),
+        ];
+        let height = spec.mast_m + if i == 1 { spec.clearance() } else { 0.0 };
+        let origin = [0.0, 0.0, height];
+        let frame = tail_frame(*axis);
+        let (r, p, y) = frame.euler_angles();
+        write_tail(
+            &mut added,
+            spec,
+            &prefix,
+            &doc_link_name(doc, spec),
+            &link,
+            &joint,
+            &inducers,
+            origin,
+            [r, p, y],
+        );
+        tails.push(GraftedTail {
+            role,
+            link,
+            joint,
+            inducers,
+            origin_m: origin,
+            axis: [axis.x, axis.y, axis.z],
+        });
+    }
+    let range = root.range();
+    let close = source[..range.end].rfind("</").ok_or_else(|| {
+        bad(
+            doc,
+            "ROBOT.urdf",
+            "<robot/> has no closing tag to graft before: expected <robot>…</robot>".into(),
+        )
+    })?;
+    let open_end = range.start + "<robot".len();
+    let mut out = String::with_capacity(source.len() + added.len() + 64);
+    out.push_str(&source[..open_end]);
+    if declare {
+        let _ = write!(out, r#" xmlns:{prefix}="{INDUCER_NAMESPACE}""#);
+    }
+    out.push_str(&source[open_end..close]);
+    out.push_str("\n  <!-- AeroTails grafted by `aerotail graft` -->\n");
+    out.push_str(&added);
+    out.push_str(&source[close..]);
+    // The graft must read back as a URDF with the new tails.
+    let back = UrdfDocument::parse(&out, &doc.file)?;
+    debug_assert_eq!(back.links.len(), doc.links.len() + tails.len());
+    Ok(Graft { urdf: out, tails })
+}
+
+fn doc_link_name(doc: &UrdfDocument, spec: &GraftSpec) -> String {
+    doc.link(&spec.link)
+        .map(|l| l.name.clone())
+        .unwrap_or_default()
+}
+
+/// One tail's joint, link and inducers.
+#[allow(clippy::too_many_arguments)]
+fn write_tail(
+    w: &mut String,
+    spec: &GraftSpec,
+    prefix: &str,
+    parent: &str,
+    link: &str,
+    joint: &str,
+    inducers: &[String; 2],
+    origin: [f64; 3],
+    rpy: [f64; 3],
+) {
+    let [ia, it, _] = spec.rod_moments_kg_m2();
+    let l = spec.half_length_m;
+    let ind = spec.inducer();
+    let pi = num(std::f64::consts::PI);
+    let half_pi = num(std::f64::consts::FRAC_PI_2);
+    let side = num(ind.area_m2.sqrt());
+    let _ = writeln!(
+        w,
+        r#"  <joint name="{joint}" type="continuous">
+    <origin xyz="{xyz}" rpy="{rpy}"/>
+    <parent link="{parent}"/>
+    <child link="{link}"/>
+    <axis xyz="0 1 0"/>
+    <dynamics damping="0" friction="0"/>
+  </joint>
+  <link name="{link}">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m}"/>
+      <inertia ixx="{ia}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{it}"/>
+    </inertial>
+    <visual>
+      <origin xyz="0 0 0" rpy="0 {half_pi} 0"/>
+      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
+    </visual>"#,
+        xyz = triple(origin),
+        rpy = triple(rpy),
+        m = num(spec.tail_mass_kg),
+        ia = num(ia),
+        it = num(it),
+        rt = num(crate::reference::TAIL_RADIUS_M),
+        len = num(2.0 * l),
+    );
+    // +x end: a positive spin about y moves it along −z, so its frame is Rx(π) (x radial out,
+    // z the travel); −x end: it moves along +z, so its frame is Rz(π). As the generator's.
+    let ends = [
+        (&inducers[0], format!("{} 0 0", num(l)), format!("{pi} 0 0")),
+        (
+            &inducers[1],
+            format!("{} 0 0", num(-l)),
+            format!("0 0 {pi}"),
+        ),
+    ];
+    for (name, xyz, rpy) in ends {
+        let _ = writeln!(
+            w,
+            r#"    <visual>
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+      <geometry><box size="{side} {side} 0.001"/></geometry>
+    </visual>
+    <{prefix}:inducer name="{name}" area="{a}" cd_front="{f}" cd_back="{b}">
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+    </{prefix}:inducer>"#,
+            a = num(ind.area_m2),
+            f = num(ind.cd.front),
+            b = num(ind.cd.back),
+        );
+    }
+    let _ = writeln!(w, "  </link>");
+}
+
+#[cfg(test)]
+mod tests;
