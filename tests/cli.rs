@@ -804,4 +804,68 @@ fn graft_adds_tails_that_inspect_reads_back() {
         ],
         &["--tail-mass", "expected a finite value > 0"],
     );
+    // --size auto: sized from the robot (G of the RW monopod and its new tail), its numbers said.
+    let o = succeeds(
+        aerotail().args([
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--size",
+            "auto",
+            "--tilt-deg",
+            "10",
+            "--max-torque",
+            "0.01",
+            "--max-speed",
+            "400",
+        ]),
+        "graft --size auto",
+    );
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        said.contains("sized: G = ") && said.contains("inducers of"),
+        "{said}"
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--size",
+            "auto",
+            "--tilt-deg",
+            "10",
+        ],
+        &["--size auto needs --max-torque"],
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--max-speed",
+            "10",
+        ],
+        &["--max-speed applies only with --size auto"],
+    );
+    fails_with(
+        &[
+            "graft",
+            "urdf/monopod_rw.urdf",
+            "--link",
+            "body",
+            "--size",
+            "auto",
+            "--tilt-deg",
+            "30",
+            "--max-torque",
+            "1e-4",
+            "--max-speed",
+            "400",
+        ],
+        &["--max-torque", "cannot hold"],
+    );
 }

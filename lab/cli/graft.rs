@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 
-use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+use aerotail::urdf::{graft, size_auto, AutoSize, GraftSpec, GraftTails, UrdfDocument};
 
 /// Which tails, on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -26,6 +26,14 @@ impl From<TailsArg> for GraftTails {
             TailsArg::Both => GraftTails::Both,
         }
     }
+}
+
+/// How the tail is sized.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SizeArg {
+    /// The inducer area that holds `--tilt-deg` with `--max-torque` at `--max-speed`
+    /// (urdf/README.md has the rule).
+    Auto,
 }
 
 /// The arguments of `aerotail graft` (defaults: the reference robot's tail).
@@ -57,6 +65,18 @@ pub struct GraftArgs {
     /// above it).
     #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
     pub mast: f64,
+    /// Size the inducers from the robot: `auto` (needs --tilt-deg, --max-torque, --max-speed).
+    #[arg(long, value_enum)]
+    pub size: Option<SizeArg>,
+    /// `--size auto`: the tilt to hold, degrees.
+    #[arg(long, allow_hyphen_values = true)]
+    pub tilt_deg: Option<f64>,
+    /// `--size auto`: the motor's largest torque, N m.
+    #[arg(long, allow_hyphen_values = true)]
+    pub max_torque: Option<f64>,
+    /// `--size auto`: the motor's top speed, rad/s.
+    #[arg(long, allow_hyphen_values = true)]
+    pub max_speed: Option<f64>,
     /// Where to write the grafted URDF (default: standard output).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -81,6 +101,35 @@ fn parse_axis(s: &str) -> Result<[f64; 3], String> {
 
 impl GraftArgs {
     /// The graft these arguments ask for.
+    /// `--size auto`'s numbers, or `None` without it; a flag missing or given without it is
+    /// an error naming it.
+    pub fn auto_size(&self) -> Result<Option<AutoSize>> {
+        let given = [
+            ("--tilt-deg", self.tilt_deg),
+            ("--max-torque", self.max_torque),
+            ("--max-speed", self.max_speed),
+        ];
+        match self.size {
+            None => {
+                if let Some((flag, _)) = given.iter().find(|(_, v)| v.is_some()) {
+                    anyhow::bail!("{flag} applies only with --size auto");
+                }
+                Ok(None)
+            }
+            Some(SizeArg::Auto) => {
+                if let Some((flag, _)) = given.iter().find(|(_, v)| v.is_none()) {
+                    anyhow::bail!("--size auto needs {flag}");
+                }
+                Ok(Some(AutoSize {
+                    tilt_deg: self.tilt_deg.unwrap_or_default(),
+                    max_torque_nm: self.max_torque.unwrap_or_default(),
+                    max_speed_rad_s: self.max_speed.unwrap_or_default(),
+                }))
+            }
+        }
+    }
+
+    /// The graft these arguments ask for (before `--size auto`).
     pub fn spec(&self) -> GraftSpec {
         GraftSpec {
             link: self.link.clone(),
@@ -102,7 +151,21 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
     let text = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES)
         .with_context(|| format!("reading {}", path.display()))?;
     let doc = UrdfDocument::parse(&text, &path.display().to_string())?;
-    let g = graft(&doc, &args.spec())?;
+    let mut spec = args.spec();
+    if let Some(auto) = args.auto_size()? {
+        let (sized, n) = size_auto(&doc, &spec, auto)?;
+        say(&format!(
+            "sized: G = {:.5} N m, holding {:.5} N m at {}° needs K = {:.4e} N m s^2 at {} rad/s: inducers of {:.4e} m^2",
+            n.gravity_coefficient_nm,
+            n.holding_torque_nm,
+            auto.tilt_deg,
+            n.k_nm_s2,
+            auto.max_speed_rad_s,
+            n.inducer_area_m2
+        ));
+        spec = sized;
+    }
+    let g = graft(&doc, &spec)?;
     for t in &g.tails {
         say(&format!(
             "{} tail `{}` on `{}` (joint `{}`), axis {:?}, axle at {:?} m",

@@ -22,6 +22,27 @@
 //! massless mast (its joint origin), so that the two spinning rods never cross: `2 l + 1 cm` by
 //! default, as the two-tail generator's.
 //!
+//! # Sizing from the robot (`--size auto`, [`size_auto`])
+//!
+//! The tail is sized to hold the robot still at a stated tilt `θ` with a motor of stated torque
+//! `τ_max` and top speed `ω_max`. The robot stands on its root link's origin (the support: a
+//! point foot, or a line of feet through it along the tail's axis). About it, gravity's moment
+//! at tilt `θ` is `G sin θ` with `G = g Σ m h`, `h` each mass's height above the support in the
+//! root's frame (the planar model's `G`; the tails' own rods included, on their axles).
+//!
+//! 1. Held still, the body is in equilibrium when the motor's reaction on it equals gravity's
+//!    moment: `τ = G sin θ`. So the motor must give it: `τ_max ≥ G sin θ`, else no tail of any
+//!    size holds the robot there (refused, naming `--max-torque`, with both numbers).
+//! 2. A tail spinning steadily at `ω` turns all of the motor's torque into drag: `τ = K ω²`,
+//!    with `K = 2 · ½ ρ C_D A l³ = ρ C_D A l³` (two lumped faces at lever `l`). The motor
+//!    cannot spin it faster than `ω_max`, so the tail needs `K ≥ G sin θ / ω_max²`: the
+//!    smallest that holds has `A = G sin θ / (ρ C_D l³ ω_max²)` and spins at `ω_max`.
+//! 3. A face wider than its half of the rod (`√A > l`) is refused, naming `--half-length`: the
+//!    robot needs a longer tail (`A` falls as `l⁻³`), or a faster motor (`ω_max⁻²`).
+//!
+//! This is the static rule; recovering from the tilt also needs the motor to spin the tail up
+//! (`t_c = I_t / √(τ K)`), which the sweep and the design study measure.
+//!
 //! Names never clash with the file's: a tail is `aerotail_pitch` / `aerotail_roll` (link),
 //! `…_joint`, `…_tip_pos`, `…_tip_neg`, with `_2`, `_3`, … appended until no link, joint or
 //! inducer of the file has the name.
@@ -119,6 +140,127 @@ impl GraftSpec {
         );
         [m * r * r / 2.0, m * l * l / 3.0, m * l * l / 3.0]
     }
+}
+
+/// `--size auto` (see the module docs): the tilt to hold, the motor's torque and top speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AutoSize {
+    /// The tilt to hold, degrees from upright (`--tilt-deg`).
+    pub tilt_deg: f64,
+    /// The motor's largest torque, N·m (`--max-torque`).
+    pub max_torque_nm: f64,
+    /// The motor's top speed, rad/s (`--max-speed`).
+    pub max_speed_rad_s: f64,
+}
+
+/// What [`size_auto`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sizing {
+    /// `G = g Σ m h` about the support, N·m (tails included).
+    pub gravity_coefficient_nm: f64,
+    /// The torque that holds the tilt, `G sin θ`, N·m.
+    pub holding_torque_nm: f64,
+    /// Each inducer's area, m².
+    pub inducer_area_m2: f64,
+    /// The tail's drag coefficient `K = ρ C_D A l³`, N·m·s².
+    pub k_nm_s2: f64,
+}
+
+/// `spec` with the inducer area that holds the robot at `auto`'s tilt (see the module docs),
+/// and the numbers of the rule. Air at sea level, `g` = 9.81 m/s².
+pub fn size_auto(
+    doc: &UrdfDocument,
+    spec: &GraftSpec,
+    auto: AutoSize,
+) -> Result<(GraftSpec, Sizing), UrdfError> {
+    check(doc, spec)?;
+    let flag = |flag, v: f64, ok: bool, what: &str| {
+        if v.is_finite() && ok {
+            Ok(())
+        } else {
+            Err(bad(doc, flag, format!("{v}: expected {what}")))
+        }
+    };
+    flag(
+        "--tilt-deg",
+        auto.tilt_deg,
+        auto.tilt_deg > 0.0 && auto.tilt_deg < 90.0,
+        "a tilt between 0 and 90 degrees",
+    )?;
+    flag(
+        "--max-torque",
+        auto.max_torque_nm,
+        auto.max_torque_nm > 0.0,
+        "a finite torque > 0 N m",
+    )?;
+    flag(
+        "--max-speed",
+        auto.max_speed_rad_s,
+        auto.max_speed_rad_s > 0.0,
+        "a finite speed > 0 rad/s",
+    )?;
+    // G of the robot with its tails (their mass does not depend on the area).
+    let with_tails = graft(doc, spec)?;
+    let grafted = UrdfDocument::parse(&with_tails.urdf, &doc.file)?;
+    let tree = grafted.tree();
+    let (mut mh, mut m) = (0.0, 0.0);
+    for l in &grafted.links {
+        if let Some(i) = &l.inertial {
+            let c = tree.pose_in_root(&l.name) * rapier3d::glamx::DVec3::from(i.origin.xyz);
+            mh += i.mass_kg * c.z;
+            m += i.mass_kg;
+        }
+    }
+    let g = super::loader::GRAVITY_M_S2 * mh;
+    if !(g > 0.0 && m > 0.0) {
+        return Err(bad(
+            doc,
+            "--size auto",
+            format!(
+                "the robot's centre of mass is at {:.4} m above its root's origin: expected the root to be the support, below the centre of mass",
+                if m > 0.0 { mh / m } else { 0.0 }
+            ),
+        ));
+    }
+    let hold = g * auto.tilt_deg.to_radians().sin();
+    if auto.max_torque_nm < hold {
+        return Err(bad(
+            doc,
+            "--max-torque",
+            format!(
+                "{} N m cannot hold the robot at {}°: it needs G sin θ = {hold:.4} N m (G = {g:.4} N m)",
+                auto.max_torque_nm, auto.tilt_deg
+            ),
+        ));
+    }
+    let air = crate::aero::Air::default();
+    let (cd, l) = (spec.inducer().cd.front, spec.half_length_m);
+    let area = hold / (air.density_kg_m3 * cd * l.powi(3) * auto.max_speed_rad_s.powi(2));
+    if area.sqrt() > l {
+        return Err(bad(
+            doc,
+            "--half-length",
+            format!(
+                "{l} m: holding {hold:.4} N m at {} rad/s needs faces of {area:.3e} m^2, wider ({:.3} m) than half the rod: expected a longer tail (the area falls as l^-3) or a faster motor",
+                auto.max_speed_rad_s,
+                area.sqrt()
+            ),
+        ));
+    }
+    let sized = GraftSpec {
+        inducer_area_m2: area,
+        ..spec.clone()
+    };
+    let k = 2.0 * sized.inducer().rotary_coefficient(l, cd, air);
+    Ok((
+        sized,
+        Sizing {
+            gravity_coefficient_nm: g,
+            holding_torque_nm: hold,
+            inducer_area_m2: area,
+            k_nm_s2: k,
+        },
+    ))
 }
 
 /// What was grafted: for each tail, its link and joint names and its joint frame in the

@@ -91,7 +91,7 @@ pub use document::UrdfDocument;
 pub use error::{Location, UrdfError};
 pub use extension::InducerDesc;
 pub use generate::{MonopodSpec, MonopodTail};
-pub use graft::{graft, Graft, GraftSpec, GraftTails, GraftedTail};
+pub use graft::{graft, size_auto, AutoSize, Graft, GraftSpec, GraftTails, GraftedTail, Sizing};
 pub use inspect::{InspectedBody, InspectedInducer, InspectedJoint, Inspection};
 pub use joints::{JointDesc, JointKind};
 pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};

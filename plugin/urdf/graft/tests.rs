@@ -306,3 +306,113 @@ fn a_grafted_tail_is_the_generators_tail() {
     };
     assert_eq!(tips(&d, "tail"), tips(&grafted, &g.tails[0].link));
 }
+
+/// A stick robot standing on its root's origin: one link, mass `M` at height `h`.
+fn stick(mass: f64, h: f64) -> UrdfDocument {
+    doc(&format!(
+        r#"<robot name="stick">
+  <link name="stick">
+    <inertial>
+      <origin xyz="0 0 {h}"/>
+      <mass value="{mass}"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-5"/>
+    </inertial>
+  </link>
+</robot>
+"#
+    ))
+}
+
+/// `--size auto` holds the tilt at the motor's top speed: `K ω_max² = G sin θ` with
+/// `G = g (M h + m_tail z_tail)` and `K = ρ C_D A l³`, the area in closed form.
+#[test]
+fn auto_size_holds_the_tilt_at_top_speed() {
+    let (m, h) = (0.5, 0.2);
+    let d = stick(m, h);
+    let s = GraftSpec {
+        link: "stick".into(),
+        mast_m: h,
+        tail_mass_kg: 0.01,
+        half_length_m: 0.15,
+        ..GraftSpec::default()
+    };
+    let auto = AutoSize {
+        tilt_deg: 10.0,
+        max_torque_nm: 1.0,
+        max_speed_rad_s: 300.0,
+    };
+    let (sized, n) = size_auto(&d, &s, auto).unwrap();
+    let g = 9.81 * (m * h + 0.01 * h);
+    assert!((n.gravity_coefficient_nm - g).abs() < 1e-12 * g);
+    let hold = g * 10f64.to_radians().sin();
+    assert!((n.holding_torque_nm - hold).abs() < 1e-12 * hold);
+    let area = hold / (1.225 * 2.0 * 0.15f64.powi(3) * 300.0 * 300.0);
+    assert!((sized.inducer_area_m2 - area).abs() < 1e-12 * area);
+    assert!((n.k_nm_s2 * 300.0 * 300.0 - hold).abs() < 1e-12 * hold);
+    // The sized graft carries that area.
+    let g2 = graft(&d, &sized).unwrap();
+    let back = doc(&g2.urdf);
+    assert!(back.inducers.iter().all(|i| i.inducer.area_m2 == area));
+    // Twice the top speed: a quarter of the area.
+    let (fast, _) = size_auto(
+        &d,
+        &s,
+        AutoSize {
+            max_speed_rad_s: 600.0,
+            ..auto
+        },
+    )
+    .unwrap();
+    assert!((fast.inducer_area_m2 * 4.0 - area).abs() < 1e-12 * area);
+}
+
+/// What no tail can do is refused with the numbers: a motor weaker than `G sin θ`, faces wider
+/// than the rod, a robot hanging below its root, a tilt out of range.
+#[test]
+fn auto_size_refuses_what_no_tail_can_hold() {
+    let d = stick(0.5, 0.2);
+    let s = GraftSpec {
+        link: "stick".into(),
+        ..GraftSpec::default()
+    };
+    let auto = AutoSize {
+        tilt_deg: 10.0,
+        max_torque_nm: 1.0,
+        max_speed_rad_s: 300.0,
+    };
+    let err = |d: &UrdfDocument, a: AutoSize| size_auto(d, &s, a).unwrap_err().to_string();
+    let e = err(
+        &d,
+        AutoSize {
+            max_torque_nm: 0.1,
+            ..auto
+        },
+    );
+    assert!(
+        e.contains("--max-torque") && e.contains("cannot hold") && e.contains("0.17"),
+        "{e}"
+    );
+    let e = err(
+        &d,
+        AutoSize {
+            max_speed_rad_s: 5.0,
+            ..auto
+        },
+    );
+    assert!(
+        e.contains("--half-length") && e.contains("longer tail"),
+        "{e}"
+    );
+    let e = err(&stick(0.5, -0.2), auto);
+    assert!(e.contains("--size auto") && e.contains("support"), "{e}");
+    for tilt in [0.0, 90.0, f64::NAN] {
+        let e = err(
+            &d,
+            AutoSize {
+                tilt_deg: tilt,
+                ..auto
+            },
+        );
+        assert!(e.contains("--tilt-deg"), "{e}");
+    }
+}
