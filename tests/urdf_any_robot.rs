@@ -306,6 +306,41 @@ fn meshes_load_by_package_and_relative_paths() {
         "{tet:?}"
     );
 
+    // A graft written beside the robot keeps both meshes: the same colliders, the same world
+    // boxes, and the tail as a body of its own.
+    let doc =
+        aerotail::urdf::UrdfDocument::parse(&std::fs::read_to_string(&path).unwrap(), "m.urdf")
+            .unwrap();
+    let g = aerotail::urdf::graft(
+        &doc,
+        &aerotail::urdf::GraftSpec {
+            link: "a".into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let tailed = pkg.join("urdf/m_tailed.urdf");
+    std::fs::write(&tailed, &g.urdf).unwrap();
+    let t = load_file(&tailed, &fixed(true)).unwrap_or_else(|e| panic!("{e}"));
+    let tl = &t.links["a"];
+    assert_eq!(tl.colliders.len(), 2);
+    let tbody = *t.world.bodies[tl.body].position();
+    for (k, &h) in tl.colliders.iter().enumerate() {
+        let co = &t.world.colliders[h];
+        let pose = tbody * co.position_wrt_parent().copied().unwrap_or_default();
+        let b = match co.shape().as_compound() {
+            Some(c) => c.shapes()[0].1.compute_aabb(&(pose * c.shapes()[0].0)),
+            None => co.shape().compute_aabb(&pose),
+        };
+        let want = [cube, tet][k];
+        assert!(
+            (b.mins - want.mins).length() < 1e-6 && (b.maxs - want.maxs).length() < 1e-6,
+            "{b:?} vs {want:?}"
+        );
+    }
+    assert_eq!(t.bodies.len(), r.bodies.len() + 1);
+    assert_eq!(t.inducers.len(), 2);
+
     std::fs::write(&path, urdf("package://my_robot/meshes/missing.stl")).unwrap();
     match load_file(&path, &fixed(true)) {
         Err(e @ UrdfError::Mesh { .. }) => {
