@@ -869,3 +869,60 @@ fn graft_adds_tails_that_inspect_reads_back() {
         &["--max-torque", "cannot hold"],
     );
 }
+
+/// A graft keeps the robot's mesh paths, so it is written beside the robot: `-o` into a folder
+/// from which the meshes would not resolve is refused naming `-o`, and nothing is written.
+#[test]
+fn graft_refuses_an_output_folder_its_meshes_do_not_resolve_from() {
+    let dir = temp("graft-meshes");
+    let pkg = dir.join("my_robot");
+    std::fs::create_dir_all(pkg.join("urdf")).unwrap();
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    std::fs::write(
+        pkg.join("meshes/tet.obj"),
+        "v 0 0 0\nv 0.03 0 0\nv 0 0.03 0\nv 0 0 0.03\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+    )
+    .unwrap();
+    let robot = pkg.join("urdf/r.urdf");
+    std::fs::write(
+        &robot,
+        r#"<robot name="r">
+  <link name="a">
+    <inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+    <collision><geometry><mesh filename="../meshes/tet.obj"/></geometry></collision>
+  </link>
+</robot>
+"#,
+    )
+    .unwrap();
+    let robot_s = robot.to_str().unwrap();
+    let beside = pkg.join("urdf/r_tailed.urdf");
+    succeeds(
+        aerotail().args([
+            "graft",
+            robot_s,
+            "--link",
+            "a",
+            "-o",
+            beside.to_str().unwrap(),
+        ]),
+        "graft beside",
+    );
+    succeeds(
+        aerotail().args(["inspect", beside.to_str().unwrap()]),
+        "inspect the graft",
+    );
+    let elsewhere = dir.join("elsewhere.urdf");
+    fails_with(
+        &[
+            "graft",
+            robot_s,
+            "--link",
+            "a",
+            "-o",
+            elsewhere.to_str().unwrap(),
+        ],
+        &["-o ", "mesh file(s)", "none would be", "beside the robot"],
+    );
+    assert!(!elsewhere.exists());
+}

@@ -173,9 +173,47 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
         ));
     }
     if let Some(out) = &args.output {
+        check_meshes_resolve(&doc, path, &g.urdf, out)?;
         crate::files::write_atomic(out, g.urdf.as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
         say(&format!("wrote {}", out.display()));
     }
     Ok(g.urdf)
+}
+
+/// The graft keeps the robot's text, so its relative and `package://` mesh paths resolve from
+/// the output's folder: refused, naming `-o`, when they would not find the same files as from
+/// the robot's own folder.
+fn check_meshes_resolve(doc: &UrdfDocument, robot: &Path, urdf: &str, out: &Path) -> Result<()> {
+    use aerotail::urdf::{mesh_dir, mesh_files};
+    let canonical = |v: Vec<PathBuf>| -> Vec<PathBuf> {
+        v.into_iter()
+            .map(|p| std::fs::canonicalize(&p).unwrap_or(p))
+            .collect()
+    };
+    let here = canonical(mesh_files(doc, &mesh_dir(&robot.display().to_string())));
+    if here.is_empty() {
+        return Ok(());
+    }
+    let out_dir = match out.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let grafted = UrdfDocument::parse(urdf, &out.display().to_string())?;
+    let there = canonical(mesh_files(&grafted, &out_dir));
+    if here != there {
+        anyhow::bail!(
+            "-o {}: the robot's {} mesh file(s) (e.g. {}) are found from its own folder, and from {} {}: expected the graft written beside the robot",
+            out.display(),
+            here.len(),
+            here[0].display(),
+            out_dir.display(),
+            if there.is_empty() {
+                "none would be".to_string()
+            } else {
+                format!("{} others would be", there.len())
+            }
+        );
+    }
+    Ok(())
 }
