@@ -716,21 +716,17 @@ fn graft_adds_tails_that_inspect_reads_back() {
     let dir = temp("graft");
     let out = dir.join("grafted.urdf");
     let out_s = out.to_str().unwrap();
-    let o = succeeds(
-        aerotail().args([
-            "graft",
-            "urdf/monopod_rw.urdf",
-            "--link",
-            "body",
-            "--tails",
-            "both",
-            "--tail-mass",
-            "0.002",
-            "-o",
-            out_s,
-        ]),
+    let both = [
         "graft",
-    );
+        "urdf/monopod_rw.urdf",
+        "--link",
+        "body",
+        "--tails",
+        "both",
+        "--tail-mass",
+        "0.002",
+    ];
+    let o = succeeds(aerotail().args(both).args(["-o", out_s]), "graft");
     let said = String::from_utf8_lossy(&o.stderr);
     assert!(said.contains("pitch tail `aerotail_pitch`") && said.contains("roll tail"));
     let before = succeeds(
@@ -753,19 +749,7 @@ fn graft_adds_tails_that_inspect_reads_back() {
     );
     assert_eq!(a["inducers"].as_array().unwrap().len(), 4);
     // Standard output without -o; the file is the same.
-    let o = succeeds(
-        aerotail().args([
-            "graft",
-            "urdf/monopod_rw.urdf",
-            "--link",
-            "body",
-            "--tails",
-            "both",
-            "--tail-mass",
-            "0.002",
-        ]),
-        "graft to stdout",
-    );
+    let o = succeeds(aerotail().args(both), "graft to stdout");
     assert_eq!(o.stdout, std::fs::read(&out).unwrap());
     fails_with(
         &["graft", "urdf/monopod_rw.urdf", "--link", "head"],

@@ -17,20 +17,9 @@ use bevy_aerotail::{
 };
 use bevy_rapier3d::plugin::context::{RapierContextJoints, RapierRigidBodySet};
 use bevy_rapier3d::prelude::*;
-use bevy_rapier3d::rapier::prelude as rp;
 
 mod support;
-use support::app;
-
-fn rapier_body<T>(app: &mut App, entity: Entity, f: impl FnOnce(&rp::RigidBody) -> T) -> T {
-    let handle = app.world().get::<RapierRigidBodyHandle>(entity).unwrap().0;
-    let set = app
-        .world_mut()
-        .query::<&RapierRigidBodySet>()
-        .single(app.world())
-        .unwrap();
-    f(&set.bodies[handle])
-}
+use support::{app, rapier_body};
 
 /// Table I ([`aerotail::reference`]): the 10 g tail (`l2` = 5 cm, `IR` = 2.5e-7 kg·m²) on an
 /// axle about `y`, 0.01 N·m as the user's own `ExternalForce` torque, a 5 cm² `C_D` = 2 face

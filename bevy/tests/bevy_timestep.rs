@@ -11,7 +11,7 @@ use std::time::Duration;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_aerotail::{DragInducer, DragStats};
-use bevy_rapier3d::plugin::context::{RapierContextSimulation, RapierRigidBodySet};
+use bevy_rapier3d::plugin::context::RapierContextSimulation;
 use bevy_rapier3d::prelude::*;
 
 mod support;
@@ -43,18 +43,6 @@ struct ModeRun {
     /// Every frame's drag time step, s (0: no step).
     dts: Vec<f64>,
 }
-
-fn rigid_body<T>(app: &mut App, entity: Entity, f: impl FnOnce(&rapier::RigidBody) -> T) -> T {
-    let handle = app.world().get::<RapierRigidBodyHandle>(entity).unwrap().0;
-    let set = app
-        .world_mut()
-        .query::<&RapierRigidBodySet>()
-        .single(app.world())
-        .unwrap();
-    f(&set.bodies[handle])
-}
-
-use bevy_rapier3d::rapier::prelude as rapier;
 
 /// The simulated time rapier ran in the last frame, s: the steps it counted, each its
 /// integration parameters' step split in `substeps` (and scaled, for `Interpolated`, as
@@ -128,13 +116,13 @@ fn run(mode: TimestepMode, frames_s: &[f64], duration_s: f64) -> ModeRun {
         app.insert_resource(TimeUpdateStrategy::ManualDuration(frame(i)));
         i += 1;
         let t0 = app.world().resource::<DragStats>().time_s;
-        let v0 = rigid_body(&mut app, clock, |rb| rb.linvel().x as f64);
+        let v0 = support::rapier_body(&mut app, clock, |rb| rb.linvel().x as f64);
         app.update();
         out.frames += 1;
         let stats = app.world().resource::<DragStats>();
         assert!(stats.error.is_none(), "{:?}", stats.error);
         let drag_dt = stats.time_s - t0;
-        let clock_dt = rigid_body(&mut app, clock, |rb| rb.linvel().x as f64) - v0;
+        let clock_dt = support::rapier_body(&mut app, clock, |rb| rb.linvel().x as f64) - v0;
         let rapier_dt = rapier_stepped(&mut app, &mode);
         out.worst_clock = out.worst_clock.max((drag_dt - clock_dt).abs());
         out.worst_steps = out.worst_steps.max((drag_dt - rapier_dt).abs());
@@ -144,7 +132,7 @@ fn run(mode: TimestepMode, frames_s: &[f64], duration_s: f64) -> ModeRun {
             out.dt_range = (out.dt_range.0.min(drag_dt), out.dt_range.1.max(drag_dt));
         }
     }
-    out.speed = -rigid_body(&mut app, plate, |rb| rb.linvel().y as f64);
+    out.speed = -support::rapier_body(&mut app, plate, |rb| rb.linvel().y as f64);
     out
 }
 

@@ -173,7 +173,7 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
         ));
     }
     if let Some(out) = &args.output {
-        check_meshes_resolve(&doc, path, &g.urdf, out)?;
+        check_meshes_resolve(&doc, path, &g.document, out)?;
         crate::files::write_atomic(out, g.urdf.as_bytes())
             .with_context(|| format!("writing {}", out.display()))?;
         say(&format!("wrote {}", out.display()));
@@ -184,7 +184,12 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
 /// The graft keeps the robot's text, so its relative and `package://` mesh paths resolve from
 /// the output's folder: refused, naming `-o`, when they would not find the same files as from
 /// the robot's own folder.
-fn check_meshes_resolve(doc: &UrdfDocument, robot: &Path, urdf: &str, out: &Path) -> Result<()> {
+fn check_meshes_resolve(
+    doc: &UrdfDocument,
+    robot: &Path,
+    grafted: &UrdfDocument,
+    out: &Path,
+) -> Result<()> {
     use aerotail::urdf::{mesh_dir, mesh_files};
     let canonical = |v: Vec<PathBuf>| -> Vec<PathBuf> {
         v.into_iter()
@@ -199,8 +204,7 @@ fn check_meshes_resolve(doc: &UrdfDocument, robot: &Path, urdf: &str, out: &Path
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let grafted = UrdfDocument::parse(urdf, &out.display().to_string())?;
-    let there = canonical(mesh_files(&grafted, &out_dir));
+    let there = canonical(mesh_files(grafted, &out_dir));
     if here != there {
         anyhow::bail!(
             "-o {}: the robot's {} mesh file(s) (e.g. {}) are found from its own folder, and from {} {}: expected the graft written beside the robot",

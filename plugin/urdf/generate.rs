@@ -110,7 +110,7 @@ fn positive(option: &'static str, value: f64) -> Result<(), UrdfError> {
 }
 
 /// A number written so that it parses back to the same f64 (shortest round-trip form).
-fn num(x: f64) -> String {
+pub(super) fn num(x: f64) -> String {
     if x == 0.0 {
         "0".into()
     } else if x.abs() < 1e-3 {
@@ -474,24 +474,122 @@ impl MonopodSpec {
 
     /// The pitch tail's two inducers, at the ends of its rod along `x`.
     fn write_pitch_tail_inducers(&self, w: &mut String) {
-        let pi = num(std::f64::consts::PI);
-        let lever = num(self.inducer_lever_m());
-        // +x end: travel for φ̇ > 0 is −z, so the frame is Rx(π) (x radial out, z = −z_tail).
-        // −x end: travel is +z, so the frame is Rz(π) (x radial out, z = +z_tail).
-        self.write_tip_inducers(
+        let [pos, neg] = pitch_tips(self.inducer_lever_m());
+        let tips = [
+            ("tail_tip_pos_x", pos.0, pos.1),
+            ("tail_tip_neg_x", neg.0, neg.1),
+        ];
+        write_tip_inducers(w, &self.inducer(), "aerotail", Some("inducer"), tips);
+    }
+}
+
+/// A tail's rod: a uniform cylinder about its middle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Rod {
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Half length, m.
+    pub half_length_m: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+}
+
+impl Rod {
+    /// Its moments about its own axis and across it, kg·m²: `m r²/2`, `m l²/3`.
+    pub fn moments_kg_m2(&self) -> (f64, f64) {
+        let (m, l, r) = (self.mass_kg, self.half_length_m, self.radius_m);
+        (m * r * r / 2.0, m * l * l / 3.0)
+    }
+}
+
+/// A tail's link `name`: its rod along `x` or `y` about the link's origin, the inertial and the
+/// rod's visual (with `material`, a material of the file's header, if any), after `extra`
+/// visuals; the link is left open for the inducers.
+pub(super) fn write_rod_link(
+    w: &mut String,
+    name: &str,
+    rod: Rod,
+    along_x: bool,
+    extra: &str,
+    material: Option<&str>,
+) {
+    let (ia, it) = rod.moments_kg_m2();
+    let (ia, it) = (num(ia), num(it));
+    let half_pi = num(std::f64::consts::FRAC_PI_2);
+    let (ixx, iyy, rpy) = if along_x {
+        (&ia, &it, format!("0 {half_pi} 0"))
+    } else {
+        (&it, &ia, format!("{half_pi} 0 0"))
+    };
+    let material = material
+        .map(|m| format!("\n      <material name=\"{m}\"/>"))
+        .unwrap_or_default();
+    let _ = writeln!(
+        w,
+        r#"  <link name="{name}">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="{m2}"/>
+      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{it}"/>
+    </inertial>{extra}
+    <visual>
+      <origin xyz="0 0 0" rpy="{rpy}"/>
+      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>{material}
+    </visual>"#,
+        m2 = num(rod.mass_kg),
+        rt = num(rod.radius_m),
+        len = num(2.0 * rod.half_length_m),
+    );
+}
+
+/// The two ends of a rod along `x` turning about `y`, `(xyz, rpy)` of each end's inducer frame
+/// (`x` radial out, `z` the face normal along the travel of a positive spin): the `+x` end moves
+/// along `−z`, so its frame is `Rx(π)`; the `−x` end along `+z`, so `Rz(π)`.
+pub(super) fn pitch_tips(lever_m: f64) -> [(String, String); 2] {
+    let pi = num(std::f64::consts::PI);
+    let lever = num(lever_m);
+    [
+        (format!("{lever} 0 0"), format!("{pi} 0 0")),
+        (format!("-{lever} 0 0"), format!("0 0 {pi}")),
+    ]
+}
+
+/// A tail's two inducers, each `(name, xyz, rpy)` in the tail's frame: a visual plate (with
+/// `material`, if any) and the `<PREFIX:inducer>` of the face `ind`, `prefix` bound to the
+/// inducer namespace.
+pub(super) fn write_tip_inducers(
+    w: &mut String,
+    ind: &Inducer,
+    prefix: &str,
+    material: Option<&str>,
+    tips: [(&str, String, String); 2],
+) {
+    let (sx, sy) = match ind.span_m {
+        Some(sp) => (sp, ind.area_m2 / sp),
+        None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
+    };
+    let span = match ind.span_m {
+        Some(sp) => format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples),
+        None => String::new(),
+    };
+    let material = material
+        .map(|m| format!("\n      <material name=\"{m}\"/>"))
+        .unwrap_or_default();
+    for (tip, xyz, rpy) in tips {
+        let _ = writeln!(
             w,
-            [
-                (
-                    "tail_tip_pos_x",
-                    format!("{lever} 0 0"),
-                    format!("{pi} 0 0"),
-                ),
-                (
-                    "tail_tip_neg_x",
-                    format!("-{lever} 0 0"),
-                    format!("0 0 {pi}"),
-                ),
-            ],
+            r#"    <visual>
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+      <geometry><box size="{sx} {sy} 0.001"/></geometry>{material}
+    </visual>
+    <{prefix}:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
+      <origin xyz="{xyz}" rpy="{rpy}"/>
+    </{prefix}:inducer>"#,
+            sx = num(sx),
+            sy = num(sy),
+            a = num(ind.area_m2),
+            f = num(ind.cd.front),
+            b = num(ind.cd.back),
         );
     }
 }
@@ -532,67 +630,12 @@ impl MonopodSpec {
     /// the inertial and the rod's visual, after `extra` visuals; the link is left open for the
     /// inducers.
     fn write_tail_rod(&self, w: &mut String, name: &str, along_x: bool, extra: &str) {
-        let (m2, l2, rt) = (
-            self.tail_mass(),
-            self.tail_half_length_m,
-            self.tail_radius_m,
-        );
-        let (ia, it) = (num(m2 * rt * rt / 2.0), num(m2 * l2 * l2 / 3.0));
-        let half_pi = num(std::f64::consts::FRAC_PI_2);
-        let (ixx, iyy, rpy) = if along_x {
-            (&ia, &it, format!("0 {half_pi} 0"))
-        } else {
-            (&it, &ia, format!("{half_pi} 0 0"))
+        let rod = Rod {
+            mass_kg: self.tail_mass(),
+            half_length_m: self.tail_half_length_m,
+            radius_m: self.tail_radius_m,
         };
-        let _ = writeln!(
-            w,
-            r#"  <link name="{name}">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="{m2}"/>
-      <inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{it}"/>
-    </inertial>{extra}
-    <visual>
-      <origin xyz="0 0 0" rpy="{rpy}"/>
-      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
-      <material name="tail"/>
-    </visual>"#,
-            m2 = num(m2),
-            rt = num(rt),
-            len = num(2.0 * l2),
-        );
-    }
-
-    /// A tail's two inducers, each `(name, xyz, rpy)` in the tail's frame: a visual plate and
-    /// the `<aerotail:inducer>` (frame `x` radial out, `z` the face normal).
-    fn write_tip_inducers(&self, w: &mut String, tips: [(&str, String, String); 2]) {
-        let ind = self.inducer();
-        let (sx, sy) = match ind.span_m {
-            Some(sp) => (sp, ind.area_m2 / sp),
-            None => (ind.area_m2.sqrt(), ind.area_m2.sqrt()),
-        };
-        let span = match ind.span_m {
-            Some(sp) => format!(r#" span="{}" span_samples="{}""#, num(sp), ind.span_samples),
-            None => String::new(),
-        };
-        for (tip, xyz, rpy) in tips {
-            let _ = writeln!(
-                w,
-                r#"    <visual>
-      <origin xyz="{xyz}" rpy="{rpy}"/>
-      <geometry><box size="{sx} {sy} 0.001"/></geometry>
-      <material name="inducer"/>
-    </visual>
-    <aerotail:inducer name="{tip}" area="{a}" cd_front="{f}" cd_back="{b}"{span}>
-      <origin xyz="{xyz}" rpy="{rpy}"/>
-    </aerotail:inducer>"#,
-                sx = num(sx),
-                sy = num(sy),
-                a = num(ind.area_m2),
-                f = num(ind.cd.front),
-                b = num(ind.cd.back),
-            );
-        }
+        write_rod_link(w, name, rod, along_x, extra, Some("tail"));
     }
 
     /// The second tail of a two-tail robot: `roll_tail_joint` about `x` on a massless mast
@@ -627,8 +670,11 @@ impl MonopodSpec {
             let lever = num(self.inducer_lever_m());
             // +y end: a positive spin about x moves it along +z: the frame is Rz(π/2).
             // −y end: it moves along −z: the frame is Rz(−π/2) Rx(π) (x → −y, z → −z).
-            self.write_tip_inducers(
+            write_tip_inducers(
                 w,
+                &self.inducer(),
+                "aerotail",
+                Some("inducer"),
                 [
                     (
                         "roll_tail_tip_pos_y",

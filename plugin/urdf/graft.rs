@@ -54,6 +54,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 
 use super::document::UrdfDocument;
 use super::error::UrdfError;
+use super::generate::{num, pitch_tips, write_rod_link, write_tip_inducers, Rod};
 use super::xml::INDUCER_NAMESPACE;
 use crate::aero::Inducer;
 
@@ -133,12 +134,17 @@ impl GraftSpec {
 
     /// Each rod's principal moments in its frame (along `x`, across it), kg·m².
     pub fn rod_moments_kg_m2(&self) -> [f64; 3] {
-        let (m, l, r) = (
-            self.tail_mass_kg,
-            self.half_length_m,
-            crate::reference::TAIL_RADIUS_M,
-        );
-        [m * r * r / 2.0, m * l * l / 3.0, m * l * l / 3.0]
+        let (axial, across) = self.rod().moments_kg_m2();
+        [axial, across, across]
+    }
+
+    /// Each tail's rod: the reference tail's radius.
+    fn rod(&self) -> Rod {
+        Rod {
+            mass_kg: self.tail_mass_kg,
+            half_length_m: self.half_length_m,
+            radius_m: crate::reference::TAIL_RADIUS_M,
+        }
     }
 }
 
@@ -200,8 +206,7 @@ pub fn size_auto(
         "a finite speed > 0 rad/s",
     )?;
     // G of the robot with its tails (their mass does not depend on the area).
-    let with_tails = graft(doc, spec)?;
-    let grafted = UrdfDocument::parse(&with_tails.urdf, &doc.file)?;
+    let grafted = graft(doc, spec)?.document;
     let tree = grafted.tree();
     let (mut mh, mut m) = (0.0, 0.0);
     for l in &grafted.links {
@@ -281,11 +286,13 @@ pub struct GraftedTail {
     pub axis: [f64; 3],
 }
 
-/// A graft's output: the new file's text and what it added.
+/// A graft's output: the new file's text, its document and what it added.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Graft {
     /// The new URDF.
     pub urdf: String,
+    /// The new URDF read back (labelled as the original).
+    pub document: UrdfDocument,
     /// The tails, in the order of [`GraftTails::names`].
     pub tails: Vec<GraftedTail>,
 }
@@ -414,15 +421,6 @@ fn tail_frame(a: Vector3<f64>) -> Rotation3<f64> {
     Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, a, z]))
 }
 
-/// The shortest text that reads back to `x` (as the generator writes numbers).
-fn num(x: f64) -> String {
-    if x == 0.0 {
-        "0".into()
-    } else {
-        format!("{x:?}")
-    }
-}
-
 fn triple(v: [f64; 3]) -> String {
     format!("{} {} {}", num(v[0]), num(v[1]), num(v[2]))
 }
@@ -477,7 +475,7 @@ pub fn graft(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Graft, UrdfError> {
             &mut added,
             spec,
             &prefix,
-            &doc_link_name(doc, spec),
+            &spec.link,
             &link,
             &joint,
             &inducers,
@@ -512,18 +510,16 @@ pub fn graft(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Graft, UrdfError> {
     out.push_str(&added);
     out.push_str(&source[close..]);
     // The graft must read back as a URDF with the new tails.
-    let back = UrdfDocument::parse(&out, &doc.file)?;
-    debug_assert_eq!(back.links.len(), doc.links.len() + tails.len());
-    Ok(Graft { urdf: out, tails })
+    let document = UrdfDocument::parse(&out, &doc.file)?;
+    Ok(Graft {
+        urdf: out,
+        document,
+        tails,
+    })
 }
 
-fn doc_link_name(doc: &UrdfDocument, spec: &GraftSpec) -> String {
-    doc.link(&spec.link)
-        .map(|l| l.name.clone())
-        .unwrap_or_default()
-}
-
-/// One tail's joint, link and inducers.
+/// One tail's joint, link and inducers: the generator's rod and tip inducers (without its
+/// materials, which this file does not define).
 #[allow(clippy::too_many_arguments)]
 fn write_tail(
     w: &mut String,
@@ -536,12 +532,6 @@ fn write_tail(
     origin: [f64; 3],
     rpy: [f64; 3],
 ) {
-    let [ia, it, _] = spec.rod_moments_kg_m2();
-    let l = spec.half_length_m;
-    let ind = spec.inducer();
-    let pi = num(std::f64::consts::PI);
-    let half_pi = num(std::f64::consts::FRAC_PI_2);
-    let side = num(ind.area_m2.sqrt());
     let _ = writeln!(
         w,
         r#"  <joint name="{joint}" type="continuous">
@@ -550,50 +540,17 @@ fn write_tail(
     <child link="{link}"/>
     <axis xyz="0 1 0"/>
     <dynamics damping="0" friction="0"/>
-  </joint>
-  <link name="{link}">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="{m}"/>
-      <inertia ixx="{ia}" ixy="0" ixz="0" iyy="{it}" iyz="0" izz="{it}"/>
-    </inertial>
-    <visual>
-      <origin xyz="0 0 0" rpy="0 {half_pi} 0"/>
-      <geometry><cylinder radius="{rt}" length="{len}"/></geometry>
-    </visual>"#,
+  </joint>"#,
         xyz = triple(origin),
         rpy = triple(rpy),
-        m = num(spec.tail_mass_kg),
-        ia = num(ia),
-        it = num(it),
-        rt = num(crate::reference::TAIL_RADIUS_M),
-        len = num(2.0 * l),
     );
-    // +x end: a positive spin about y moves it along −z, so its frame is Rx(π) (x radial out,
-    // z the travel); −x end: it moves along +z, so its frame is Rz(π). As the generator's.
-    let ends = [
-        (&inducers[0], format!("{} 0 0", num(l)), format!("{pi} 0 0")),
-        (
-            &inducers[1],
-            format!("{} 0 0", num(-l)),
-            format!("0 0 {pi}"),
-        ),
+    write_rod_link(w, link, spec.rod(), true, "", None);
+    let [pos, neg] = pitch_tips(spec.half_length_m);
+    let tips = [
+        (inducers[0].as_str(), pos.0, pos.1),
+        (inducers[1].as_str(), neg.0, neg.1),
     ];
-    for (name, xyz, rpy) in ends {
-        let _ = writeln!(
-            w,
-            r#"    <visual>
-      <origin xyz="{xyz}" rpy="{rpy}"/>
-      <geometry><box size="{side} {side} 0.001"/></geometry>
-    </visual>
-    <{prefix}:inducer name="{name}" area="{a}" cd_front="{f}" cd_back="{b}">
-      <origin xyz="{xyz}" rpy="{rpy}"/>
-    </{prefix}:inducer>"#,
-            a = num(ind.area_m2),
-            f = num(ind.cd.front),
-            b = num(ind.cd.back),
-        );
-    }
+    write_tip_inducers(w, &spec.inducer(), prefix, None, tips);
     let _ = writeln!(w, "  </link>");
 }
 

@@ -39,3 +39,21 @@ pub fn app_in(mode: TimestepMode, frame: Duration, gravity: Vec3) -> App {
     config.gravity = gravity;
     app
 }
+
+/// `f` of the rapier body of `entity` (after an update has created it).
+// Each test file compiles this module on its own; not every file reads bodies.
+#[allow(dead_code)]
+pub fn rapier_body<T>(
+    app: &mut App,
+    entity: Entity,
+    f: impl FnOnce(&bevy_rapier3d::rapier::prelude::RigidBody) -> T,
+) -> T {
+    use bevy_rapier3d::plugin::context::RapierRigidBodySet;
+    let handle = app.world().get::<RapierRigidBodyHandle>(entity).unwrap().0;
+    let set = app
+        .world_mut()
+        .query::<&RapierRigidBodySet>()
+        .single(app.world())
+        .unwrap();
+    f(&set.bodies[handle])
+}
