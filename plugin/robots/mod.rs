@@ -9,6 +9,7 @@
 //! [`crate::drag`] applies the drag, [`crate::control`] gives the torques and
 //! [`crate::reference`] the reference robot's numbers.
 
+pub mod balance;
 pub mod monopod;
 mod setup;
 pub mod standalone;

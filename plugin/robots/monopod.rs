@@ -339,6 +339,7 @@ fn load_options(o: &MonopodOptions) -> LoadOptions {
         base: o.base,
         initial_pitch_rad: -o.correction_deg.to_radians(),
         initial_roll_rad: 0.0,
+        initial_yaw_rad: 0.0,
         friction: o.friction,
         ground_half_extent_m: o.pillar_half_width_m,
         fuse_fixed_links: o.fuse_fixed_links,

@@ -445,49 +445,8 @@ impl TwoAxisSim {
     /// An inducer whose normal is not along its travel is an error naming it: its drag is not a
     /// rotary `k ω|ω|`.
     pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, MonopodError> {
-        let name = TAIL_JOINTS[i.min(1)];
-        let structure = |message: String| MonopodError::Structure {
-            file: self.robot.document.file.clone(),
-            message,
-        };
-        let joint = self
-            .robot
-            .document
-            .joints
-            .iter()
-            .find(|j| j.name == name)
-            .ok_or_else(|| structure(format!("no joint `{name}`")))?;
-        let link = self
-            .robot
-            .links
-            .get(&joint.child)
-            .ok_or_else(|| structure(format!("no body for the link `{}`", joint.child)))?;
-        let in_body = crate::rapier::inertia::na_isometry(&link.pose_in_body);
-        let axle = in_body.translation.vector;
-        let axis = (in_body.rotation * Vector3::from(joint.axis)).normalize();
-        let mut tips = Vec::new();
-        for ind in self
-            .robot
-            .inducers
-            .iter()
-            .filter(|d| d.body == self.tails[i])
-        {
-            let r = v64(ind.frame_local.translation) - axle;
-            let r = r - axis * axis.dot(&r);
-            let lever = r.norm();
-            let travel = axis.cross(&r) / lever.max(f64::MIN_POSITIVE);
-            let cos = v64(ind.frame_local.rotation * Vector::Z).dot(&travel);
-            if lever <= 0.0 || (cos.abs() - 1.0).abs() > 1e-4 {
-                return Err(structure(format!(
-                    "inducer `{}` on the `{name}` tail: its normal is not along its travel \
-                     (|cos| = {:.6}), so its drag is not a rotary k w|w|",
-                    ind.name,
-                    cos.abs()
-                )));
-            }
-            tips.push(TipInducer::facing(ind.inducer, lever, cos));
-        }
-        Ok(RotaryDrag::from_inducers(&tips, self.options.air))
+        let i = i.min(1);
+        rotary_drag(&self.robot, TAIL_JOINTS[i], self.tails[i], self.options.air)
     }
 
     /// The planar twin of axis `i` (0 pitch, 1 roll): the one-tail reference robot's leg, with
@@ -501,42 +460,14 @@ impl TwoAxisSim {
     pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
         let i = i.min(1);
         let m = self.controller.model;
-        let (j, g) = (m.inertia_kg_m2.col(i)[i], m.gravity_coefficient_nm);
-        let it = m.spin_inertia_kg_m2[i];
-        let m2 = self.tail_mass_kg(i);
-        let twin_error = |message: String| MonopodError::Structure {
-            file: self.robot.document.file.clone(),
-            message,
+        let twin = TwinAxis {
+            joint: TAIL_JOINTS[i],
+            inertia_kg_m2: m.inertia_kg_m2.col(i)[i],
+            gravity_coefficient_nm: m.gravity_coefficient_nm,
+            spin_inertia_kg_m2: m.spin_inertia_kg_m2[i],
+            tail_mass_kg: self.tail_mass_kg(i),
         };
-        if m2 <= 0.0 || it <= 0.0 {
-            return Err(twin_error(format!(
-                "the `{}` tail has mass {m2} kg and It = {it} kg m^2: a planar twin needs both > 0",
-                TAIL_JOINTS[i]
-            )));
-        }
-        let tail = TailParams {
-            kind,
-            mass_kg: if kind == TailKind::Aerotail { 0.0 } else { m2 },
-            half_length_m: (3.0 * it / m2).sqrt(),
-            rotor_mass_kg: 0.0,
-            rotor_inertia_kg_m2: 0.0,
-            drag: self.tail_drag(i)?,
-        };
-        let mut p = urdf::MonopodSpec::reference(urdf::MonopodTail::Aerotail).robot_params();
-        let (m1, l1) = (p.leg_mass_kg, p.leg_half_length_m);
-        let m3 = (g / (p.gravity_m_s2 * l1) - m1) / 2.0 - tail.carried_mass_kg();
-        let ib = j - 4.0 / 3.0 * m1 * l1 * l1 - 4.0 * (tail.carried_mass_kg() + m3) * l1 * l1;
-        if !(m3 > 0.0 && ib >= 0.0) {
-            return Err(twin_error(format!(
-                "no planar twin has J = {j} kg m^2 and G = {g} N m on the `{}` axis with the \
-                 reference leg (body mass {m3} kg, inertia {ib} kg m^2)",
-                TAIL_JOINTS[i]
-            )));
-        }
-        p.body_mass_kg = m3;
-        p.body_pitch_inertia_kg_m2 = ib;
-        p.tail = tail;
-        Ok(p)
+        twin.params(&self.robot.document.file, kind, self.tail_drag(i)?)
     }
 
     /// Tail `i`'s mass, kg.
@@ -1009,6 +940,139 @@ fn model_of(
         inertia_foot_leg_frame_kg_m2: (rot.transpose() * j * rot).into(),
         gravity_coefficient_nm: g,
         spin_inertia_kg_m2: spin,
+    }
+}
+
+/// The drag of a tail's inducers (the child body `tail` of the joint `joint`) about its axle,
+/// as the planar model's `τ = −k ω|ω|`: each face's lever is its distance from the axle, and
+/// the side it leads with when the tail turns positively picks `C_D` front or back. An inducer
+/// whose normal is not along its travel is an error naming it.
+pub(crate) fn rotary_drag(
+    robot: &LoadedRobot,
+    joint: &str,
+    tail: RigidBodyHandle,
+    air: Air,
+) -> Result<RotaryDrag, MonopodError> {
+    let name = joint;
+    let structure = |message: String| MonopodError::Structure {
+        file: robot.document.file.clone(),
+        message,
+    };
+    let joint = robot
+        .document
+        .joints
+        .iter()
+        .find(|j| j.name == name)
+        .ok_or_else(|| structure(format!("no joint `{name}`")))?;
+    let link = robot
+        .links
+        .get(&joint.child)
+        .ok_or_else(|| structure(format!("no body for the link `{}`", joint.child)))?;
+    let in_body = crate::rapier::inertia::na_isometry(&link.pose_in_body);
+    let axle = in_body.translation.vector;
+    let axis = (in_body.rotation * Vector3::from(joint.axis)).normalize();
+    let mut tips = Vec::new();
+    for ind in robot.inducers.iter().filter(|d| d.body == tail) {
+        let r = v64(ind.frame_local.translation) - axle;
+        let r = r - axis * axis.dot(&r);
+        let lever = r.norm();
+        let travel = axis.cross(&r) / lever.max(f64::MIN_POSITIVE);
+        let cos = v64(ind.frame_local.rotation * Vector::Z).dot(&travel);
+        if lever <= 0.0 || (cos.abs() - 1.0).abs() > 1e-4 {
+            return Err(structure(format!(
+                "inducer `{}` on the `{name}` tail: its normal is not along its travel \
+                 (|cos| = {:.6}), so its drag is not a rotary k w|w|",
+                ind.name,
+                cos.abs()
+            )));
+        }
+        tips.push(TipInducer::facing(ind.inducer, lever, cos));
+    }
+    Ok(RotaryDrag::from_inducers(&tips, air))
+}
+
+/// One axis of a 3D robot, as its planar twin needs it: `J` about the support on the axis,
+/// `G`, the tail's `It` and mass.
+pub(crate) struct TwinAxis<'a> {
+    /// The tail's joint (named in errors).
+    pub joint: &'a str,
+    /// `J`, kg·m².
+    pub inertia_kg_m2: f64,
+    /// `G`, N·m.
+    pub gravity_coefficient_nm: f64,
+    /// `It`, kg·m².
+    pub spin_inertia_kg_m2: f64,
+    /// The tail's mass, kg.
+    pub tail_mass_kg: f64,
+}
+
+impl TwinAxis<'_> {
+    /// The one-tail reference robot's leg, with the body's mass and pitch inertia set so that
+    /// the twin's `J` about the foot and `G` are these, and this tail (its mass, `It` and
+    /// `drag`). `kind` `aerotail` gives the massless ideal of the same faces (the tail's mass
+    /// goes to the body, so `J` and `G` stay). The planar model needs only `J`, `G`, `It` and
+    /// the drag, so the leg's split is free.
+    pub fn params(
+        &self,
+        file: &str,
+        kind: TailKind,
+        drag: RotaryDrag,
+    ) -> Result<RobotParams, MonopodError> {
+        let (j, g, it, m2) = (
+            self.inertia_kg_m2,
+            self.gravity_coefficient_nm,
+            self.spin_inertia_kg_m2,
+            self.tail_mass_kg,
+        );
+        let twin_error = |message: String| MonopodError::Structure {
+            file: file.to_string(),
+            message,
+        };
+        if m2 <= 0.0 || it <= 0.0 {
+            return Err(twin_error(format!(
+                "the `{}` tail has mass {m2} kg and It = {it} kg m^2: a planar twin needs both > 0",
+                self.joint
+            )));
+        }
+        let tail = TailParams {
+            kind,
+            mass_kg: if kind == TailKind::Aerotail { 0.0 } else { m2 },
+            half_length_m: (3.0 * it / m2).sqrt(),
+            rotor_mass_kg: 0.0,
+            rotor_inertia_kg_m2: 0.0,
+            drag,
+        };
+        let mut p = urdf::MonopodSpec::reference(urdf::MonopodTail::Aerotail).robot_params();
+        let (m1, gravity) = (p.leg_mass_kg, p.gravity_m_s2);
+        let mc = tail.carried_mass_kg();
+        // The twin has `G = g l1 (m1 + 2 (m3 + mc))` and
+        // `J = 4/3 m1 l1² + 4 (mc + m3) l1² + Ib`: the reference leg's `l1` when that leaves a
+        // body of positive mass and inertia, else a shorter leg that does (a robot much larger
+        // than the reference: `Ib ≥ 0` needs `l1 ≤ J g / 2G` about, `m3 > 0` needs
+        // `l1 < G / g (m1 + 2 mc)`).
+        let split = |l1: f64| {
+            let m3 = (g / (gravity * l1) - m1) / 2.0 - mc;
+            let ib = j - 4.0 / 3.0 * m1 * l1 * l1 - 4.0 * (mc + m3) * l1 * l1;
+            (m3, ib)
+        };
+        let ok = |(m3, ib): (f64, f64)| m3 > 0.0 && ib >= 0.0;
+        let mut l1 = p.leg_half_length_m;
+        if !ok(split(l1)) {
+            l1 = (0.5 * j * gravity / g).min(0.5 * g / (gravity * (m1 + 2.0 * mc)));
+        }
+        let (m3, ib) = split(l1);
+        if !ok((m3, ib)) {
+            return Err(twin_error(format!(
+                "no planar twin has J = {j} kg m^2 and G = {g} N m on the `{}` axis (body mass \
+                 {m3} kg, inertia {ib} kg m^2 with a leg of half length {l1} m)",
+                self.joint
+            )));
+        }
+        p.leg_half_length_m = l1;
+        p.body_mass_kg = m3;
+        p.body_pitch_inertia_kg_m2 = ib;
+        p.tail = tail;
+        Ok(p)
     }
 }
 

@@ -97,6 +97,17 @@ pub fn load_str_in(
     build(document, dir, options)
 }
 
+/// Loads a checked document (parsed by [`UrdfDocument::parse`], perhaps edited: a joint made
+/// `fixed`, an inertial changed) with mesh paths resolved from `dir`.
+pub fn load_document_in(
+    document: UrdfDocument,
+    dir: &Path,
+    options: &LoadOptions,
+) -> Result<LoadedRobot, UrdfError> {
+    options::check(options)?;
+    build(document, dir, options)
+}
+
 /// The stages of a load, in order, over the document's one tree.
 fn build(
     document: UrdfDocument,

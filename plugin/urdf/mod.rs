@@ -98,9 +98,9 @@ pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};
 #[cfg(test)]
 use loader::mass_properties;
 pub use loader::{
-    collision_shapes, load_file, load_str, load_str_in, mesh_dir, mesh_files, BaseMode,
-    InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot,
-    GRAVITY_M_S2,
+    collision_shapes, load_document_in, load_file, load_str, load_str_in, mesh_dir, mesh_files,
+    BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink,
+    LoadedRobot, GRAVITY_M_S2,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 pub use tree::KinematicTree;

@@ -89,7 +89,7 @@ pub(super) fn insert(
     Ok(out)
 }
 
-/// The root's initial pose in the world: the roll and pitch in contact mode, identity otherwise
+/// The root's initial pose in the world: the roll, pitch and yaw in contact mode, identity otherwise
 /// (the pin's angle is set on the multibody).
 fn base_pose(options: &LoadOptions) -> Isometry3<f64> {
     match options.base {
@@ -98,7 +98,7 @@ fn base_pose(options: &LoadOptions) -> Isometry3<f64> {
             nalgebra::UnitQuaternion::from_euler_angles(
                 options.initial_roll_rad,
                 options.initial_pitch_rad,
-                0.0,
+                options.initial_yaw_rad,
             ),
         ),
         _ => Isometry3::identity(),

@@ -35,6 +35,10 @@ pub struct LoadOptions {
     /// the pitch (`R = Ry(pitch) Rx(roll)`); positive tips the top towards `−y`. Contact mode
     /// only (the pin turns about `y`): anything but 0 with another base is an error. Default 0.
     pub initial_roll_rad: f64,
+    /// Initial yaw of the root about the world `z` axis, rad, applied after the roll and the
+    /// pitch (`R = Rz(yaw) Ry(pitch) Rx(roll)`, so any orientation can be given). Contact mode
+    /// only: anything but 0 with another base is an error. Default 0.
+    pub initial_yaw_rad: f64,
     /// Friction coefficient of the robot's colliders and of the ground. Default 1.0.
     pub friction: f64,
     /// Half size of the ground box (contact mode), m. Default 1.0.
@@ -76,6 +80,7 @@ impl Default for LoadOptions {
             base: BaseMode::Pinned,
             initial_pitch_rad: 0.0,
             initial_roll_rad: 0.0,
+            initial_yaw_rad: 0.0,
             friction: 1.0,
             ground_half_extent_m: 1.0,
             fuse_fixed_links: true,
@@ -97,6 +102,13 @@ pub(super) fn check(o: &LoadOptions) -> Result<(), UrdfError> {
         "initial_roll_rad",
         r,
         roll_ok,
+        "a finite angle, rad (0 unless the base is contact)",
+    )?;
+    let y = o.initial_yaw_rad;
+    require(
+        "initial_yaw_rad",
+        y,
+        contact || y == 0.0,
         "a finite angle, rad (0 unless the base is contact)",
     )?;
     let f = o.friction;

@@ -1,0 +1,1375 @@
+//! AeroTail on any robot: a URDF with one or two tails (from `aerotail graft`, or written by
+//! hand) standing on its support in contact, balanced by the computed-torque law with a model
+//! derived from the loaded bodies' true mass properties about that support.
+//!
+//! # The support
+//!
+//! [`Support::Point`] is one link whose collision touches the ground at one point (a ball
+//! foot): the robot balances in two axes, with two tails (the law of
+//! [`crate::control::two_axis`]). [`Support::Line`] is two links that touch at two points (two
+//! feet, e.g. a quadruped's diagonal pair): the robot turns about the line through them, and one
+//! tail balances it about that line (the planar law of [`crate::control::BalanceController`],
+//! exact there). A tail's axis must lie within 25° of the line; the component of its torque
+//! across the line is carried by the feet.
+//!
+//! **Upright** is where the centre of mass is straight above the support (above the contact
+//! point, or above the line, the line level). The runner turns the whole robot (its zero joint
+//! pose) about its root to make it so, then tilts it by [`BalanceOptions::tilt_deg`]: for a point,
+//! towards [`BalanceOptions::azimuth_deg`]; for a line, about it (positive by the right-hand
+//! rule about the direction from the first foot to the second). The contact points are the
+//! support shapes' lowest points at that pose (found by a fixed-point iteration: for a ball,
+//! its centre is under the centre of mass).
+//!
+//! Only the support touches the ground: the other links' colliders are filtered from it (the
+//! other feet are taken as lifted clear). Links that start below the ground are listed in
+//! [`BalanceSim::warnings`], with how deep.
+//!
+//! # The model
+//!
+//! About a support point `p` (for a line, its first contact point; the line's direction `d`):
+//! - `J = Σ (I_c + m (|r|² 1 − r rᵀ))` over the non-tail bodies, the tails as point masses at
+//!   their centres (their own spin inertia `It` is the tail's);
+//! - `G = g Σ m r·u`, with `u` the unit vector from the support to the centre of mass at upright
+//!   (for a line, square to it): gravity's moment at tilt `α` is `G sin α`;
+//! - point: the 2 × 2 block of `J` on the tails' axes, and `J` in the root's frame (Euler's
+//!   term); line: `J_d = d·J d`.
+//!
+//! # The robot's other joints
+//!
+//! They are held ([`HeldJoints`]): by rapier's joint motors, a stiff critically damped spring to
+//! their zero position (the default, a 20 Hz loop that rapier solves implicitly), or fused as
+//! fixed at load. The model takes them rigid at zero either way.
+
+use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+use crate::aero::{Air, RotaryDrag};
+use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
+use crate::check::require;
+use crate::control::{
+    BalanceController, BodyReading, Compensation, ControlModel, MotorLimits, PdGains,
+    TwoAxisController, TwoAxisModel, TwoAxisReading,
+};
+use crate::drag::{DragInducerSet, InducerHandle};
+use crate::planar::{EquationSet, RobotParams, TailKind};
+use crate::rapier::inertia::isometry_of;
+use crate::robots::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
+use crate::robots::setup;
+use crate::robots::two_axis::{rotary_drag, sin_cos_deg, Push3, TwinAxis};
+use crate::urdf::{
+    self, BaseMode, InertiaCheck, JointKind, LoadOptions, LoadedRobot, UrdfDocument,
+};
+
+/// Where the robot stands.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Support {
+    /// One link touching at one point (a ball foot): two tails balance it.
+    Point(String),
+    /// Two links touching at two points: one tail balances it about the line through them.
+    Line(String, String),
+}
+
+impl Support {
+    /// `LINK` or `LINK,LINK` (the command line's `--support`).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+        match parts.as_slice() {
+            [a] if !a.is_empty() => Ok(Self::Point((*a).into())),
+            [a, b] if !a.is_empty() && !b.is_empty() && a != b => {
+                Ok(Self::Line((*a).into(), (*b).into()))
+            }
+            _ => Err(format!(
+                "`{text}`: expected one link (a point foot) or two different links separated by \
+                 a comma (a line of two feet)"
+            )),
+        }
+    }
+
+    /// The support's links.
+    pub fn links(&self) -> Vec<&str> {
+        match self {
+            Self::Point(a) => vec![a],
+            Self::Line(a, b) => vec![a, b],
+        }
+    }
+
+    /// How many tails it needs: two for a point, one for a line.
+    pub fn tails_needed(&self) -> usize {
+        match self {
+            Self::Point(_) => 2,
+            Self::Line(..) => 1,
+        }
+    }
+}
+
+impl std::fmt::Display for Support {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.links().join(","))
+    }
+}
+
+/// How the robot's joints other than the tails are held.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum HeldJoints {
+    /// rapier's joint motor on each, to its zero position: a spring of natural frequency
+    /// `frequency_hz` and damping ratio `damping_ratio` per unit of the joint's effective
+    /// inertia (rapier's acceleration-based motor model), solved implicitly.
+    Pd {
+        /// Natural frequency, Hz.
+        frequency_hz: f64,
+        /// Damping ratio (1: critical).
+        damping_ratio: f64,
+    },
+    /// Every such joint loaded as `fixed` (fused with its parent).
+    Fused,
+}
+
+impl Default for HeldJoints {
+    fn default() -> Self {
+        Self::Pd {
+            frequency_hz: 20.0,
+            damping_ratio: 1.0,
+        }
+    }
+}
+
+/// Options of a balance run, with `..Default::default()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BalanceOptions {
+    /// Initial tilt from upright, degrees. Default 10. A point's is in `[0, 90)`; a line's is
+    /// signed, in `(−90, 90)`.
+    pub tilt_deg: f64,
+    /// Direction a point-supported robot's top starts tipped towards, degrees from `+x` towards
+    /// `+y`. Default 0. A line support takes no azimuth (it must be 0).
+    pub azimuth_deg: f64,
+    /// Time step, s. Default 1e-3.
+    pub dt_s: f64,
+    /// rapier solver iterations. Default 4 (see the two-axis robot's).
+    pub solver_iterations: usize,
+    /// Friction of the support and the ground. Default 1.0.
+    pub friction: f64,
+    /// PD gains. Default the reference set.
+    pub gains: PdGains,
+    /// Motor limits, every tail. Default none.
+    pub limits: MotorLimits,
+    /// What the two-axis law compensates (point support). Default all.
+    pub compensation: Compensation,
+    /// Air. Default sea level.
+    pub air: Air,
+    /// Pushes on the root body, in time order. Default none.
+    pub pushes: Vec<Push3>,
+    /// Tilt beyond which the robot has fallen, degrees. Default 80, or 10° past the start.
+    pub fall_tilt_deg: Option<f64>,
+    /// How the other joints are held. Default [`HeldJoints::Pd`] at 20 Hz, critical.
+    pub held: HeldJoints,
+    /// The tails' joints, in order (point: the first balances the axis nearer the robot's `y`).
+    /// Default: every revolute or continuous joint whose child link carries inducers, in file
+    /// order.
+    pub tail_joints: Option<Vec<String>>,
+    /// What an implausible `<inertial>` does. Default strict.
+    pub inertia_check: InertiaCheck,
+    /// The pose the robot stands and is held in: a position (rad, or m for a slider) per named
+    /// joint, every other joint at 0. Default none (the zero pose). Each joint is re-zeroed
+    /// there before the load (its origin turned by the position, its limits shifted), so the
+    /// held joints' target is their start.
+    pub joint_positions: Vec<(String, f64)>,
+}
+
+impl Default for BalanceOptions {
+    fn default() -> Self {
+        Self {
+            tilt_deg: 10.0,
+            azimuth_deg: 0.0,
+            dt_s: 1e-3,
+            solver_iterations: 4,
+            friction: 1.0,
+            gains: crate::reference::REFERENCE_GAINS,
+            limits: MotorLimits::default(),
+            compensation: Compensation::ALL,
+            air: Air::default(),
+            pushes: Vec::new(),
+            fall_tilt_deg: None,
+            held: HeldJoints::default(),
+            tail_joints: None,
+            inertia_check: InertiaCheck::Strict,
+            joint_positions: Vec::new(),
+        }
+    }
+}
+
+/// The law's model of a robot on its support, from its bodies' true mass properties.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct BalanceModel {
+    /// The support's links.
+    pub support: Vec<String>,
+    /// The tails' joints.
+    pub tail_joints: Vec<String>,
+    /// `J` on the tails' axes about the support, kg·m²: 2 × 2 (point) or 1 × 1 (line).
+    pub inertia_kg_m2: Vec<Vec<f64>>,
+    /// `G = g Σ m h`, N·m.
+    pub gravity_coefficient_nm: f64,
+    /// Each tail's `It` about its axle, kg·m².
+    pub spin_inertia_kg_m2: Vec<f64>,
+    /// Each tail's mass, kg.
+    pub tail_mass_kg: Vec<f64>,
+    /// The robot's mass, kg (tails included).
+    pub mass_kg: f64,
+    /// The centre of mass's distance from the support (point) or from the line, m.
+    pub com_height_m: f64,
+    /// Each tail's axis against the line (`|a·d|`, line support) or the angle between the two
+    /// tails' axes' (point), degrees.
+    pub axis_angle_deg: f64,
+}
+
+/// One step's state (at its start) and what the step did. Per-tail arrays hold zeros for a
+/// tail the robot does not have.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct BalanceSample {
+    /// Time, s.
+    pub t: f64,
+    /// Tilt from upright, degrees: the angle of the centre of mass's direction from the
+    /// vertical (point), or the signed turn about the line (line).
+    pub tilt_deg: f64,
+    /// The error on each tail's axis, degrees (line: the tilt).
+    pub error_deg: [f64; 2],
+    /// Motor torques, N·m.
+    pub torque_nm: [f64; 2],
+    /// Tails' absolute spins about their axes, rad/s.
+    pub tail_speed_rad_s: [f64; 2],
+    /// Motor energy so far `∫|τ ω2| dt`, J.
+    pub energy_abs_j: [f64; 2],
+    /// Each motor's angle so far, rad.
+    pub motor_angle_rad: [f64; 2],
+    /// The drag torque on each tail about its axle, N·m.
+    pub aero_torque_nm: [f64; 2],
+    /// The largest sliding so far of a support's material point at its contact,
+    /// `|∫ (v + ω × (q − c)) dt|` (horizontal), m: zero for rolling without slipping.
+    pub contact_slip_m: f64,
+    /// The ground's normal force on the support in the step, N.
+    pub normal_force_n: f64,
+    /// The ground's friction force over its normal force in the step.
+    pub friction_ratio: f64,
+}
+
+/// A finished balance run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BalanceRun {
+    /// One sample per step.
+    pub samples: Vec<BalanceSample>,
+    /// When the robot fell, s.
+    pub fell_at_s: Option<f64>,
+}
+
+/// The law: two axes on a point, one on a line.
+#[derive(Clone, Copy, Debug)]
+enum Law {
+    Point(TwoAxisController),
+    Line {
+        controller: BalanceController,
+        /// `a·d`: the tail's torque's share on the line.
+        share: f64,
+        limits: MotorLimits,
+    },
+}
+
+/// A tail: its body, the body it is mounted on, its axis in the root's frame.
+#[derive(Clone, Copy, Debug)]
+struct Tail {
+    body: RigidBodyHandle,
+    parent: RigidBodyHandle,
+    axis_local: Vector3<f64>,
+}
+
+/// A support contact: the collider whose lowest point touches the ground.
+#[derive(Clone, Copy, Debug)]
+struct Foot {
+    collider: ColliderHandle,
+    body: RigidBodyHandle,
+    slip: Vector3<f64>,
+}
+
+/// Any robot with tails on its support, ready to step.
+pub struct BalanceSim {
+    robot: LoadedRobot,
+    drag: DragInducerSet,
+    law: Law,
+    model: BalanceModel,
+    support: Support,
+    root: RigidBodyHandle,
+    tails: Vec<Tail>,
+    feet: Vec<Foot>,
+    /// The unit vector from the support to the centre of mass at upright, root frame.
+    up_local: Vector3<f64>,
+    /// The line's direction, root frame (line support).
+    line_local: Vector3<f64>,
+    options: BalanceOptions,
+    steps: u64,
+    energy_abs: [f64; 2],
+    motor_angle: [f64; 2],
+    next_push: usize,
+    push_work: f64,
+    energy_start_j: f64,
+    energy_slack_j: f64,
+    fall_tilt_rad: f64,
+    inducers: Vec<InducerHandle>,
+    max_slip_m: f64,
+    warnings: Vec<String>,
+}
+
+fn v64(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+fn v32(v: Vector3<f64>) -> Vector {
+    Vector::new(v.x as Real, v.y as Real, v.z as Real)
+}
+
+fn structure(file: &str, message: String) -> MonopodError {
+    MonopodError::Structure {
+        file: file.to_string(),
+        message,
+    }
+}
+
+impl BalanceSim {
+    /// Loads the URDF text (`file` names it in errors; its folder holds the meshes) standing on
+    /// `support`, upright and then tilted as the options say.
+    pub fn from_urdf_str(
+        xml: &str,
+        file: &str,
+        support: Support,
+        options: BalanceOptions,
+    ) -> Result<Self, MonopodError> {
+        check_options(&options, &support)?;
+        let mut document = UrdfDocument::parse(xml, file)?;
+        let tail_joints = find_tails(&document, &support, &options)?;
+        for link in support.links() {
+            let l = document.links.iter().find(|l| l.name == link);
+            match l {
+                None => {
+                    return Err(structure(
+                        file,
+                        format!("--support: no link `{link}` in the file"),
+                    ))
+                }
+                Some(l) if l.collisions.is_empty() => {
+                    return Err(structure(
+                        file,
+                        format!(
+                            "--support: the link `{link}` has no <collision>: the support must \
+                             touch the ground"
+                        ),
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        pose_joints(&mut document, &tail_joints, &options.joint_positions)?;
+        if options.held == HeldJoints::Fused {
+            for j in document.joints.iter_mut() {
+                if j.kind != JointKind::Fixed && !tail_joints.contains(&j.name) {
+                    j.kind = JointKind::Fixed;
+                }
+            }
+        }
+        let dir = urdf::mesh_dir(file);
+        let load = |o: &LoadOptions| -> Result<LoadedRobot, MonopodError> {
+            let mut r = urdf::load_document_in(document.clone(), &dir, o)?;
+            r.world.integration_parameters.dt = options.dt_s as Real;
+            r.world.integration_parameters.num_solver_iterations = options.solver_iterations;
+            Ok(r)
+        };
+        let mut lo = LoadOptions {
+            base: BaseMode::Contact,
+            friction: options.friction,
+            ground_half_extent_m: 5.0,
+            inertia_check: options.inertia_check,
+            foot_apart: false,
+            ..Default::default()
+        };
+        // At the zero pose, the root's frame is the world's: find upright there.
+        let zero = load(&lo)?;
+        let (up_local, line_local, pivot_local) = upright_in_root(&zero, &support)?;
+        let rotation = placement(&options, up_local, line_local, &support);
+        let (roll, pitch, yaw) = rotation.euler_angles();
+        lo.initial_roll_rad = roll;
+        lo.initial_pitch_rad = pitch;
+        lo.initial_yaw_rad = yaw;
+        let robot = load(&lo)?;
+        let frame = Upright {
+            up: up_local,
+            line: line_local,
+            pivot: pivot_local,
+        };
+        Self::assemble(robot, support, options, tail_joints, frame)
+    }
+
+    /// Reads the file and loads it (see [`Self::from_urdf_str`]).
+    pub fn from_urdf_file(
+        path: &std::path::Path,
+        support: Support,
+        options: BalanceOptions,
+    ) -> Result<Self, MonopodError> {
+        let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
+            |source| urdf::UrdfError::Io {
+                path: path.display().to_string(),
+                operation: "read",
+                source,
+            },
+        )?;
+        Self::from_urdf_str(&xml, &path.display().to_string(), support, options)
+    }
+
+    fn assemble(
+        mut robot: LoadedRobot,
+        support: Support,
+        options: BalanceOptions,
+        tail_joints: Vec<String>,
+        frame: Upright,
+    ) -> Result<Self, MonopodError> {
+        let (up_local, line_local) = (frame.up, frame.line);
+        let file = robot.document.file.clone();
+        let root = setup::root_body(&robot, &file)?;
+        let feet = support_feet(&robot, &support)?;
+        let mut warnings = robot.warnings.clone();
+        warnings.extend(ground_the_support(&mut robot, &feet, &support)?);
+        if let HeldJoints::Pd {
+            frequency_hz,
+            damping_ratio,
+        } = options.held
+        {
+            hold_joints(&mut robot, &tail_joints, frequency_hz, damping_ratio);
+        }
+        let root_rot = robot.world.bodies[root].position().rotation;
+        let tails = tail_joints
+            .iter()
+            .map(|name| tail_of(&robot, name, root_rot))
+            .collect::<Result<Vec<_>, _>>()?;
+        let (drag, inducers) = setup::drag_on(&robot, options.air, Box::new(crate::aero::NoWind))?;
+        let root_pose = isometry_of(robot.world.bodies[root].position());
+        let rot = root_pose.rotation;
+        // The pin of the planar model: the body-fixed point that touches at upright.
+        let pivot = root_pose * nalgebra::Point3::from(frame.pivot);
+        let pivot = pivot.coords;
+        let up = rot * up_local;
+        let (j3, g, spin, mass, com) = mass_sums(&robot, &tails, pivot, up);
+        let tail_mass: Vec<f64> = tails
+            .iter()
+            .map(|t| robot.masses.get(t.body).map_or(0.0, |m| m.mass_kg))
+            .collect();
+        let axes: Vec<Vector3<f64>> = tails.iter().map(|t| rot * t.axis_local).collect();
+        let (law, inertia, axis_angle_deg) = match &support {
+            Support::Point(_) => {
+                let block = nalgebra::Matrix2::from_fn(|r, c| axes[r].dot(&(j3 * axes[c])));
+                let r = *rot.to_rotation_matrix().matrix();
+                let model = TwoAxisModel {
+                    inertia_kg_m2: block.into(),
+                    inertia_foot_leg_frame_kg_m2: (r.transpose() * j3 * r).into(),
+                    gravity_coefficient_nm: g,
+                    spin_inertia_kg_m2: [spin[0], spin[1]],
+                };
+                let law = Law::Point(TwoAxisController {
+                    gains: options.gains,
+                    model,
+                    limits: options.limits,
+                    compensation: options.compensation,
+                });
+                let angle = axes[0].angle(&axes[1]).to_degrees();
+                if !(45.0..=135.0).contains(&angle) {
+                    return Err(structure(
+                        &file,
+                        format!(
+                            "the tails `{}` and `{}` are {angle:.1} degrees apart: two tails on a \
+                             point foot need axes at least 45 degrees apart",
+                            tail_joints[0], tail_joints[1]
+                        ),
+                    ));
+                }
+                let inertia = vec![
+                    vec![block[(0, 0)], block[(0, 1)]],
+                    vec![block[(1, 0)], block[(1, 1)]],
+                ];
+                (law, inertia, angle)
+            }
+            Support::Line(..) => {
+                let d = rot * line_local;
+                let jd = d.dot(&(j3 * d));
+                let share = axes[0].dot(&d);
+                let angle = share.abs().min(1.0).acos().to_degrees();
+                if angle > 25.0 {
+                    return Err(structure(
+                        &file,
+                        format!(
+                            "the tail `{}` turns about an axis {angle:.1} degrees from the line \
+                             {support}: a tail balancing a line of feet needs its axis within 25 \
+                             degrees of the line (graft it with --axis along the feet)",
+                            tail_joints[0]
+                        ),
+                    ));
+                }
+                let controller = BalanceController::new(
+                    options.gains,
+                    ControlModel {
+                        body_inertia_kg_m2: jd,
+                        gravity_coefficient_nm: g,
+                        equations: EquationSet::Corrected,
+                    },
+                );
+                let law = Law::Line {
+                    controller,
+                    share,
+                    limits: options.limits,
+                };
+                (law, vec![vec![jd]], angle)
+            }
+        };
+        let model = BalanceModel {
+            support: support.links().iter().map(|s| s.to_string()).collect(),
+            tail_joints: tail_joints.clone(),
+            inertia_kg_m2: inertia,
+            gravity_coefficient_nm: g,
+            spin_inertia_kg_m2: spin[..tails.len()].to_vec(),
+            tail_mass_kg: tail_mass,
+            mass_kg: mass,
+            com_height_m: com,
+            axis_angle_deg,
+        };
+        let fall = options
+            .fall_tilt_deg
+            .unwrap_or(80.0f64.max(options.tilt_deg.abs() + 10.0));
+        let mut sim = Self {
+            drag,
+            law,
+            model,
+            support,
+            root,
+            tails,
+            feet,
+            up_local,
+            line_local,
+            steps: 0,
+            energy_abs: [0.0; 2],
+            motor_angle: [0.0; 2],
+            next_push: 0,
+            push_work: 0.0,
+            energy_start_j: 0.0,
+            energy_slack_j: 0.0,
+            fall_tilt_rad: fall.to_radians(),
+            inducers,
+            max_slip_m: 0.0,
+            warnings,
+            options,
+            robot,
+        };
+        sim.energy_start_j = sim.mechanical_energy_j();
+        let g = sim.robot.world.gravity.length() as f64;
+        sim.energy_slack_j = sim.model.mass_kg * g * sim.model.com_height_m.max(0.1) + 1e-12;
+        Ok(sim)
+    }
+
+    /// The law's model.
+    pub fn model(&self) -> &BalanceModel {
+        &self.model
+    }
+
+    /// The support.
+    pub fn support(&self) -> &Support {
+        &self.support
+    }
+
+    /// The loaded robot.
+    pub fn robot(&self) -> &LoadedRobot {
+        &self.robot
+    }
+
+    /// The drag on the robot's faces.
+    pub fn drag(&self) -> &DragInducerSet {
+        &self.drag
+    }
+
+    /// What the loader and the placement noticed (links below the ground, lenient inertias).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// How many tails balance the robot (2 on a point, 1 on a line).
+    pub fn tail_count(&self) -> usize {
+        self.tails.len()
+    }
+
+    /// The options.
+    pub fn options(&self) -> &BalanceOptions {
+        &self.options
+    }
+
+    /// Kinetic plus gravitational energy of every dynamic body, J.
+    pub fn mechanical_energy_j(&self) -> f64 {
+        mechanical_energy_j(&self.robot.world)
+    }
+
+    /// Tail `i`'s drag about its axle, as the planar model's `k ω|ω|`.
+    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, MonopodError> {
+        let i = i.min(self.tails.len() - 1);
+        rotary_drag(
+            &self.robot,
+            &self.model.tail_joints[i],
+            self.tails[i].body,
+            self.options.air,
+        )
+    }
+
+    /// The planar twin of tail `i`'s axis: `J` on that axis about the support, `G`, the tail's
+    /// `It`, mass and drag (see [`crate::robots::two_axis::TwoAxisSim::planar_twin`]). On a
+    /// line it is exact while the joints hold; on a point, on an axis with the other tail idle.
+    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
+        let i = i.min(self.tails.len() - 1);
+        let twin = TwinAxis {
+            joint: &self.model.tail_joints[i],
+            inertia_kg_m2: self.model.inertia_kg_m2[i][i],
+            gravity_coefficient_nm: self.model.gravity_coefficient_nm,
+            spin_inertia_kg_m2: self.model.spin_inertia_kg_m2[i],
+            tail_mass_kg: self.model.tail_mass_kg[i],
+        };
+        twin.params(&self.robot.document.file, kind, self.tail_drag(i)?)
+    }
+
+    /// The gains the law uses.
+    pub fn gains(&self) -> PdGains {
+        self.options.gains
+    }
+
+    fn rotation(&self) -> UnitQuaternion<f64> {
+        isometry_of(self.robot.world.bodies[self.root].position()).rotation
+    }
+
+    /// The tilt now (see [`BalanceSample::tilt_deg`]), rad.
+    fn tilt_rad(&self) -> f64 {
+        let rot = self.rotation();
+        let up = rot * self.up_local;
+        match self.support {
+            Support::Point(_) => up.x.hypot(up.y).atan2(up.z),
+            Support::Line(..) => {
+                let d = rot * self.line_local;
+                d.dot(&Vector3::z().cross(&up)).atan2(up.z)
+            }
+        }
+    }
+
+    /// The law's torques now, and each tail's error (rad) and absolute spin and motor speed.
+    fn control(&self) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
+        let b = &self.robot.world.bodies;
+        let rot = self.rotation();
+        let omega = v64(b[self.root].angvel());
+        let axes: Vec<Vector3<f64>> = self.tails.iter().map(|t| rot * t.axis_local).collect();
+        let mut spin = [0.0; 2];
+        let mut motor = [0.0; 2];
+        for (i, t) in self.tails.iter().enumerate() {
+            spin[i] = v64(b[t.body].angvel()).dot(&axes[i]);
+            motor[i] = spin[i] - omega.dot(&axes[i]);
+        }
+        match self.law {
+            Law::Point(c) => {
+                let r = TwoAxisReading {
+                    up: (rot * self.up_local).into(),
+                    axes: [axes[0].into(), axes[1].into()],
+                    omega: omega.into(),
+                    tail_spin: spin,
+                    leg_to_world: (*rot.to_rotation_matrix().matrix()).into(),
+                };
+                let (e, _) = c.errors(&r);
+                (c.torques(&r), [e.x, e.y], spin, motor)
+            }
+            Law::Line {
+                controller,
+                share,
+                limits,
+            } => {
+                let phi = self.tilt_rad();
+                let d = rot * self.line_local;
+                let reading = BodyReading {
+                    theta1: std::f64::consts::PI + phi,
+                    omega1: omega.dot(&d),
+                    motor_speed: motor[0],
+                };
+                let on_line = controller.motor_torque(&reading);
+                let tau = limits.apply(on_line / share, motor[0]);
+                ([tau, 0.0], [phi, 0.0], spin, motor)
+            }
+        }
+    }
+
+    /// One step; returns the sample of the state at its start.
+    pub fn step(&mut self) -> Result<BalanceSample, MonopodError> {
+        let dt = self.options.dt_s;
+        let t = self.steps as f64 * dt;
+        let tilt = self.tilt_rad();
+        let (tau, error, spin, w2) = self.control();
+        let push = self.due_push(t, dt);
+        self.actuate(tau, push);
+        let v_before = v64(self.robot.world.bodies[self.root].linvel());
+        self.drag.step_world(&mut self.robot.world)?;
+        if push != Vector3::zeros() {
+            let v_after = v64(self.robot.world.bodies[self.root].linvel());
+            self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
+        }
+        let (normal, friction) = self.contact(dt);
+        let aero = self.aero_torques();
+        let sample = BalanceSample {
+            t,
+            tilt_deg: tilt.to_degrees(),
+            error_deg: error.map(f64::to_degrees),
+            torque_nm: tau,
+            tail_speed_rad_s: spin,
+            energy_abs_j: self.energy_abs,
+            motor_angle_rad: self.motor_angle,
+            aero_torque_nm: aero,
+            contact_slip_m: self.max_slip_m,
+            normal_force_n: normal,
+            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
+        };
+        let (_, _, _, w2_end) = self.control();
+        for i in 0..self.tails.len() {
+            self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
+            self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
+        }
+        self.steps += 1;
+        Ok(sample)
+    }
+
+    fn due_push(&mut self, t: f64, dt: f64) -> Vector3<f64> {
+        match self.options.pushes.get(self.next_push) {
+            Some(p) if p.time_s <= t + 0.5 * dt => {
+                self.next_push += 1;
+                Vector3::from(p.impulse_n_s) / dt
+            }
+            _ => Vector3::zeros(),
+        }
+    }
+
+    /// `+τ a` on each tail, `−τ a` on the body it is mounted on, the push on the root.
+    fn actuate(&mut self, tau: [f64; 2], push: Vector3<f64>) {
+        let rot = self.rotation();
+        let bodies = &mut self.robot.world.bodies;
+        for t in &self.tails {
+            bodies[t.body].reset_torques(true);
+            bodies[t.parent].reset_torques(true);
+        }
+        bodies[self.root].reset_forces(true);
+        for (i, t) in self.tails.iter().enumerate() {
+            let torque = v32(rot * t.axis_local * tau[i]);
+            bodies[t.body].add_torque(torque, true);
+            bodies[t.parent].add_torque(-torque, true);
+        }
+        bodies[self.root].add_force(v32(push), true);
+    }
+
+    /// The ground's forces on the support in the step, and each foot's sliding.
+    fn contact(&mut self, dt: f64) -> (f64, f64) {
+        let (mut normal, mut friction) = (0.0, 0.0);
+        let ground = self.robot.ground_collider;
+        for f in &mut self.feet {
+            let q = v64(crate::rapier::contacts::lowest_point(
+                &self.robot.world,
+                f.collider,
+            ));
+            let rb = &self.robot.world.bodies[f.body];
+            let v = v64(rb.linvel()) + v64(rb.angvel()).cross(&(q - v64(rb.center_of_mass())));
+            f.slip += Vector3::new(v.x, v.y, 0.0) * dt;
+            self.max_slip_m = self.max_slip_m.max(f.slip.norm());
+            if let Some(g) = ground {
+                let p = crate::rapier::contacts::pair_forces(&self.robot.world, f.collider, g, dt);
+                normal += p.normal_force_n;
+                friction += p.friction_force_n;
+            }
+        }
+        (normal, friction)
+    }
+
+    fn aero_torques(&self) -> [f64; 2] {
+        let rot = self.rotation();
+        let mut aero = [0.0; 2];
+        for &h in &self.inducers {
+            let (Some(ind), Some(tel)) = (self.drag.get(h), self.drag.telemetry(h)) else {
+                continue;
+            };
+            if let Some(i) = self.tails.iter().position(|t| t.body == ind.body) {
+                let axis = rot * self.tails[i].axis_local;
+                aero[i] += Vector3::from(tel.torque_com_world).dot(&axis);
+            }
+        }
+        aero
+    }
+
+    /// Runs for `duration_s`, stopping at a fall. A non-finite state, or an energy gain beyond
+    /// what the motors and pushes supplied, is an error naming the step.
+    pub fn run(self, duration_s: f64) -> Result<BalanceRun, MonopodError> {
+        let (run, error) = self.run_to_failure(duration_s);
+        match error {
+            Some(e) => Err(e),
+            None => Ok(run),
+        }
+    }
+
+    /// As [`Self::run`], but a run that blows up keeps its samples up to the step before.
+    pub fn run_to_failure(mut self, duration_s: f64) -> (BalanceRun, Option<MonopodError>) {
+        let mut run = BalanceRun {
+            samples: Vec::new(),
+            fell_at_s: None,
+        };
+        let error = self.run_into(duration_s, &mut run).err();
+        (run, error)
+    }
+
+    fn run_into(&mut self, duration_s: f64, run: &mut BalanceRun) -> Result<(), MonopodError> {
+        let d = duration_s;
+        require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
+        let steps = (d / self.options.dt_s).round();
+        if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
+            return Err(MonopodError::TooManySteps {
+                steps,
+                duration_s: d,
+                dt_s: self.options.dt_s,
+            });
+        }
+        run.samples.reserve(initial_capacity(steps as usize));
+        for _ in 0..steps as usize {
+            let s = self.step()?;
+            let finite = s.tilt_deg.is_finite()
+                && s.torque_nm
+                    .iter()
+                    .chain(&s.tail_speed_rad_s)
+                    .all(|x| x.is_finite());
+            let gain = self.mechanical_energy_j() - self.energy_start_j;
+            let supplied = self.energy_abs.iter().sum::<f64>() + self.push_work;
+            if !finite || energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
+                return Err(structure(
+                    &self.robot.document.file,
+                    format!(
+                        "the balance run blew up at step {} (t = {:.4} s): {}; use a smaller \
+                         dt_s",
+                        self.steps,
+                        s.t,
+                        if finite {
+                            format!(
+                                "energy rose {gain:.3e} J, the motors and pushes supplied \
+                                 {supplied:.3e} J"
+                            )
+                        } else {
+                            "the state went non-finite".into()
+                        }
+                    ),
+                ));
+            }
+            let fell = s.tilt_deg.abs().to_radians() > self.fall_tilt_rad;
+            run.samples.push(s);
+            if fell {
+                run.fell_at_s = Some(s.t);
+                break;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn check_options(o: &BalanceOptions, support: &Support) -> Result<(), MonopodError> {
+    let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
+    require("dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
+    match support {
+        Support::Point(_) => {
+            let ok = (0.0..90.0).contains(&o.tilt_deg);
+            require("tilt_deg", o.tilt_deg, ok, "a tilt in [0, 90) degrees")?;
+            require(
+                "azimuth_deg",
+                o.azimuth_deg,
+                true,
+                "a finite angle, degrees",
+            )?;
+        }
+        Support::Line(..) => {
+            let ok = o.tilt_deg.abs() < 90.0;
+            require("tilt_deg", o.tilt_deg, ok, "a tilt in (-90, 90) degrees")?;
+            require(
+                "azimuth_deg",
+                o.azimuth_deg,
+                o.azimuth_deg == 0.0,
+                "0 (a line of feet tilts about the line: give a signed tilt_deg)",
+            )?;
+        }
+    }
+    let f = o.friction;
+    require("friction", f, f >= 0.0, "a friction coefficient >= 0")?;
+    check_solver_iterations(o.solver_iterations)?;
+    for p in &o.pushes {
+        require("pushes.time_s", p.time_s, p.time_s >= 0.0, "a time >= 0 s")?;
+        for c in p.impulse_n_s {
+            require("pushes.impulse_n_s", c, true, "a finite impulse, N s")?;
+        }
+    }
+    if let Some(v) = o.fall_tilt_deg {
+        require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+    }
+    if let HeldJoints::Pd {
+        frequency_hz,
+        damping_ratio,
+    } = o.held
+    {
+        let f = frequency_hz;
+        require("held.frequency_hz", f, f > 0.0, "a frequency > 0 Hz")?;
+        let z = damping_ratio;
+        require("held.damping_ratio", z, z >= 0.0, "a damping ratio >= 0")?;
+    }
+    Ok(())
+}
+
+/// The tails' joints: the options' (checked), or every revolute or continuous joint whose child
+/// link carries inducers; as many as the support needs.
+fn find_tails(
+    doc: &UrdfDocument,
+    support: &Support,
+    o: &BalanceOptions,
+) -> Result<Vec<String>, MonopodError> {
+    let turns = |k: JointKind| matches!(k, JointKind::Revolute | JointKind::Continuous);
+    let names: Vec<String> = match &o.tail_joints {
+        Some(names) => {
+            for n in names {
+                match doc.joints.iter().find(|j| &j.name == n) {
+                    None => return Err(structure(&doc.file, format!("--tail: no joint `{n}`"))),
+                    Some(j) if !turns(j.kind) => {
+                        return Err(structure(
+                            &doc.file,
+                            format!("--tail: the joint `{n}` is not revolute or continuous"),
+                        ))
+                    }
+                    Some(_) => {}
+                }
+            }
+            names.clone()
+        }
+        None => doc
+            .joints
+            .iter()
+            .filter(|j| turns(j.kind) && doc.inducers.iter().any(|i| i.link == j.child))
+            .map(|j| j.name.clone())
+            .collect(),
+    };
+    let need = support.tails_needed();
+    if names.len() != need {
+        let kind = match support {
+            Support::Point(_) => "a point support needs two tails (graft them with `aerotail graft --tails both`)",
+            Support::Line(..) => "a line support needs one tail, along the line (graft it with `aerotail graft --tails pitch --axis ...`)",
+        };
+        return Err(structure(
+            &doc.file,
+            format!(
+                "{kind}; found {} tail joint(s){}: [{}]",
+                names.len(),
+                if o.tail_joints.is_some() {
+                    " in --tail"
+                } else {
+                    " (revolute or continuous joints whose child carries <aerotail:inducer>)"
+                },
+                names.join(", ")
+            ),
+        ));
+    }
+    Ok(names)
+}
+
+/// The colliders of the support's links, each foot's lowest.
+fn support_feet(robot: &LoadedRobot, support: &Support) -> Result<Vec<Foot>, MonopodError> {
+    let mut feet = Vec::new();
+    for link in support.links() {
+        let l = robot.links.get(link).ok_or_else(|| {
+            structure(&robot.document.file, format!("--support: no link `{link}`"))
+        })?;
+        let lowest = l
+            .colliders
+            .iter()
+            .copied()
+            .min_by(|&a, &b| {
+                let (za, zb) = (
+                    collider_support(robot, a, Vector3::z()).z,
+                    collider_support(robot, b, Vector3::z()).z,
+                );
+                za.total_cmp(&zb)
+            })
+            .ok_or_else(|| {
+                structure(
+                    &robot.document.file,
+                    format!("--support: the link `{link}` has no collider"),
+                )
+            })?;
+        feet.push(Foot {
+            collider: lowest,
+            body: l.body,
+            slip: Vector3::zeros(),
+        });
+    }
+    Ok(feet)
+}
+
+/// A collider's support point against `up` (its lowest point when `up` is the vertical), world,
+/// from its body's pose now (the collider's own pose is updated at the next step).
+fn collider_support(robot: &LoadedRobot, c: ColliderHandle, up: Vector3<f64>) -> Vector3<f64> {
+    let co = &robot.world.colliders[c];
+    let body = co.parent().map(|b| *robot.world.bodies[b].position());
+    let pose = body.unwrap_or(Pose::IDENTITY)
+        * co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+    let down = v32(-up);
+    let shape = co.shape();
+    let deepest = |a: Vector, b: Vector| if b.dot(down) > a.dot(down) { b } else { a };
+    let p = match (shape.as_compound(), shape.as_support_map()) {
+        (Some(compound), _) => compound
+            .shapes()
+            .iter()
+            .filter_map(|(p, s)| {
+                s.as_support_map()
+                    .map(|m| m.support_point(&(pose * *p), down))
+            })
+            .reduce(deepest)
+            .unwrap_or(pose.translation),
+        (None, Some(m)) => m.support_point(&pose, down),
+        (None, None) => {
+            let aabb = shape.compute_aabb(&pose);
+            aabb.center()
+        }
+    };
+    v64(p)
+}
+
+fn contact_points(robot: &LoadedRobot, feet: &[Foot]) -> Vec<Vector3<f64>> {
+    feet.iter()
+        .map(|f| collider_support(robot, f.collider, Vector3::z()))
+        .collect()
+}
+
+/// The robot's centre of mass, world.
+fn centre_of_mass(robot: &LoadedRobot) -> (f64, Vector3<f64>) {
+    let (mut m, mut c) = (0.0, Vector3::zeros());
+    for b in &robot.bodies {
+        let Some(mp) = robot.masses.get(b.body) else {
+            continue;
+        };
+        let (com, _) = mp.world_na(&isometry_of(robot.world.bodies[b.body].position()));
+        m += mp.mass_kg;
+        c += com * mp.mass_kg;
+    }
+    (m, if m > 0.0 { c / m } else { c })
+}
+
+/// Upright in the root's frame, from the robot at its zero pose (root frame = world): the unit
+/// vector from the support to the centre of mass when the support's contacts are the shapes'
+/// support points along it (a fixed point, found by iteration), and for a line the direction
+/// from the first contact to the second.
+fn upright_in_root(
+    robot: &LoadedRobot,
+    support: &Support,
+) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), MonopodError> {
+    let file = &robot.document.file;
+    let feet = support_feet(robot, support)?;
+    let root = robot.bodies[0].body;
+    let root_pose = isometry_of(robot.world.bodies[root].position());
+    let (mass, com) = centre_of_mass(robot);
+    if mass <= 0.0 {
+        return Err(structure(file, "the robot has no mass".into()));
+    }
+    let mut up = Vector3::z();
+    let mut line = Vector3::x();
+    let mut pivot = Vector3::zeros();
+    for _ in 0..200 {
+        let p: Vec<Vector3<f64>> = feet
+            .iter()
+            .map(|f| collider_support(robot, f.collider, up))
+            .collect();
+        pivot = p[0];
+        let r = com - p[0];
+        let new_up = match support {
+            Support::Point(_) => r,
+            Support::Line(..) => {
+                let d = p[1] - p[0];
+                if d.norm() < 1e-6 {
+                    return Err(structure(
+                        file,
+                        format!("--support {support}: the two feet touch at the same point"),
+                    ));
+                }
+                line = d.normalize();
+                r - line * line.dot(&r)
+            }
+        };
+        if new_up.norm() < 1e-6 {
+            return Err(structure(
+                file,
+                format!(
+                    "--support {support}: the centre of mass is on the support ({:.3e} m away): \
+                     nothing to balance",
+                    new_up.norm()
+                ),
+            ));
+        }
+        let new_up = new_up.normalize();
+        let done = (new_up - up).norm() < 1e-13;
+        up = new_up;
+        if done {
+            break;
+        }
+    }
+    // In the root's frame (the zero load puts it at the world's origin, unturned).
+    let inv = root_pose.inverse();
+    let pivot_local = (inv * nalgebra::Point3::from(pivot)).coords;
+    Ok((inv.rotation * up, inv.rotation * line, pivot_local))
+}
+
+/// Upright in the root's frame: the direction to the centre of mass, the line's direction and
+/// the point that touches.
+struct Upright {
+    up: Vector3<f64>,
+    line: Vector3<f64>,
+    pivot: Vector3<f64>,
+}
+
+/// Re-zeroes each named joint at its position: its origin turned (or slid) along its axis by
+/// it and its limits shifted, so that the file's zero pose is the pose asked for.
+fn pose_joints(
+    doc: &mut UrdfDocument,
+    tails: &[String],
+    positions: &[(String, f64)],
+) -> Result<(), MonopodError> {
+    let file = doc.file.clone();
+    for (name, q) in positions {
+        let q = *q;
+        require("joint_positions", q, true, "a finite position, rad or m")?;
+        let j = doc
+            .joints
+            .iter_mut()
+            .find(|j| &j.name == name)
+            .ok_or_else(|| structure(&file, format!("--joint: no joint `{name}`")))?;
+        if tails.contains(name) {
+            return Err(structure(
+                &file,
+                format!("--joint: `{name}` is a tail: its start is its zero"),
+            ));
+        }
+        let axis = Vector3::from(j.axis).normalize();
+        let motion = match j.kind {
+            JointKind::Revolute | JointKind::Continuous => nalgebra::Isometry3::from_parts(
+                nalgebra::Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), q),
+            ),
+            JointKind::Prismatic => nalgebra::Isometry3::translation(
+                axis.x * q,
+                axis.y * q,
+                axis.z * q,
+            ),
+            k => {
+                return Err(structure(
+                    &file,
+                    format!("--joint: `{name}` is {k:?}: only revolute, continuous and prismatic joints take a position"),
+                ))
+            }
+        };
+        if let Some([lo, hi]) = j.position_limits {
+            if !(lo <= q && q <= hi) {
+                return Err(structure(
+                    &file,
+                    format!("--joint: `{name}` = {q} is outside its limits [{lo}, {hi}]"),
+                ));
+            }
+            j.position_limits = Some([lo - q, hi - q]);
+        }
+        let pose = j.origin.pose();
+        let iso = crate::rapier::inertia::na_isometry(&pose) * motion;
+        let (r, p, y) = iso.rotation.euler_angles();
+        j.origin = urdf::Origin {
+            xyz: iso.translation.vector.into(),
+            rpy: [r, p, y],
+        };
+    }
+    Ok(())
+}
+
+/// The root's orientation in the world that puts `up` (root frame) at the tilt the options ask
+/// (and a line level).
+fn placement(
+    o: &BalanceOptions,
+    up: Vector3<f64>,
+    line: Vector3<f64>,
+    support: &Support,
+) -> UnitQuaternion<f64> {
+    let z = Vector3::z();
+    match support {
+        Support::Point(_) => {
+            let upright = UnitQuaternion::rotation_between(&up, &z).unwrap_or_else(|| {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+            });
+            let (sp, cp) = sin_cos_deg(o.azimuth_deg);
+            // Tip the top towards the azimuth: about the horizontal axis (−sin ψ, cos ψ, 0).
+            let axis = Unit::new_normalize(Vector3::new(-sp, cp, 0.0));
+            UnitQuaternion::from_axis_angle(&axis, o.tilt_deg.to_radians()) * upright
+        }
+        Support::Line(..) => {
+            // The frame (line, up, line × up) onto (level line, z, level line × z).
+            let level = {
+                let h = Vector3::new(line.x, line.y, 0.0);
+                if h.norm() > 1e-9 {
+                    h.normalize()
+                } else {
+                    Vector3::x()
+                }
+            };
+            let from = Matrix3::from_columns(&[line, up, line.cross(&up)]);
+            let to = Matrix3::from_columns(&[level, z, level.cross(&z)]);
+            let upright = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+                to * from.transpose(),
+            ));
+            let axis = Unit::new_normalize(level);
+            UnitQuaternion::from_axis_angle(&axis, o.tilt_deg.to_radians()) * upright
+        }
+    }
+}
+
+/// Puts the ground's top at the support's lowest contact, filters every other collider from
+/// it, and returns what it noticed: links below the ground, feet of a line not level.
+fn ground_the_support(
+    robot: &mut LoadedRobot,
+    feet: &[Foot],
+    support: &Support,
+) -> Result<Vec<String>, MonopodError> {
+    let file = robot.document.file.clone();
+    let ground = robot
+        .ground_collider
+        .ok_or_else(|| structure(&file, "contact mode gave no ground".into()))?;
+    let points = contact_points(robot, feet);
+    let top = points.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    let mut warnings = Vec::new();
+    if let [a, b] = points.as_slice() {
+        if (a.z - b.z).abs() > 1e-3 {
+            warnings.push(format!(
+                "--support {support}: the feet touch {:.1} mm apart in height: the higher one \
+                 falls onto the ground",
+                1e3 * (a.z - b.z).abs()
+            ));
+        }
+    }
+    let ground_groups =
+        InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And);
+    let foot_groups = InteractionGroups::new(Group::GROUP_2, Group::ALL, InteractionTestMode::And);
+    let other_groups = InteractionGroups::new(
+        Group::GROUP_3,
+        Group::ALL.difference(Group::GROUP_1),
+        InteractionTestMode::And,
+    );
+    let mut below: Vec<(String, f64)> = Vec::new();
+    for (name, link) in &robot.links {
+        for &c in &link.colliders {
+            if feet.iter().any(|f| f.collider == c) {
+                robot.world.colliders[c].set_collision_groups(foot_groups);
+                continue;
+            }
+            let z = collider_support(robot, c, Vector3::z()).z;
+            if z < top - 1e-6 {
+                below.push((name.clone(), z - top));
+            }
+            robot.world.colliders[c].set_collision_groups(other_groups);
+        }
+    }
+    // A support link's other colliders stay off the ground too.
+    let co = &mut robot.world.colliders[ground];
+    co.set_collision_groups(ground_groups);
+    let mut pose = co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+    pose.translation.z = (top - 0.05) as Real;
+    co.set_position_wrt_parent(pose);
+    below.sort_by(|a, b| a.1.total_cmp(&b.1));
+    below.dedup_by(|a, b| a.0 == b.0);
+    if !below.is_empty() {
+        let list: Vec<String> = below
+            .iter()
+            .take(8)
+            .map(|(n, d)| format!("{n} ({:.1} mm)", 1e3 * d))
+            .collect();
+        warnings.push(format!(
+            "{} link(s) start below the ground and pass through it (only the support touches \
+             it): {}{}",
+            below.len(),
+            list.join(", "),
+            if below.len() > 8 { ", ..." } else { "" }
+        ));
+    }
+    Ok(warnings)
+}
+
+/// rapier's joint motor on every moving joint but the tails: to its zero position, as a spring of
+/// `frequency_hz` and `damping_ratio` (acceleration-based: per unit of effective inertia).
+fn hold_joints(robot: &mut LoadedRobot, tails: &[String], frequency_hz: f64, damping_ratio: f64) {
+    let w = std::f64::consts::TAU * frequency_hz;
+    let (k, c) = ((w * w) as Real, (2.0 * damping_ratio * w) as Real);
+    for (name, j) in &robot.joints {
+        if tails.contains(name) {
+            continue;
+        }
+        let axis = match j.kind {
+            JointKind::Revolute | JointKind::Continuous => JointAxis::AngX,
+            JointKind::Prismatic => JointAxis::LinX,
+            _ => continue,
+        };
+        let Some(h) = j.handle else { continue };
+        if let Some((mb, id)) = robot.world.multibody_joints.get_mut(h) {
+            if let Some(link) = mb.link_mut(id) {
+                link.joint.data.set_motor_position(axis, 0.0, k, c);
+            }
+        }
+    }
+}
+
+/// A tail: its joint's child body, the parent body, and its axis in the root's frame.
+fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, MonopodError> {
+    let file = &robot.document.file;
+    let j = robot
+        .joints
+        .get(name)
+        .ok_or_else(|| structure(file, format!("no joint `{name}`")))?;
+    let desc = robot.document.joints.iter().find(|d| d.name == name);
+    let axis_in_child = desc.map_or(Vector3::x(), |d| Vector3::from(d.axis).normalize());
+    let child_rot = robot.world.bodies[j.child].position().rotation;
+    let world = v64(child_rot * v32(axis_in_child));
+    Ok(Tail {
+        body: j.child,
+        parent: j.parent,
+        axis_local: v64(root_rot.inverse() * v32(world)),
+    })
+}
+
+/// `J` about `pivot` (the tails as point masses), `G = g Σ m (c − pivot)·up`, each tail's `It`,
+/// the mass and the centre of mass's distance along `up`.
+fn mass_sums(
+    robot: &LoadedRobot,
+    tails: &[Tail],
+    pivot: Vector3<f64>,
+    up: Vector3<f64>,
+) -> (Matrix3<f64>, f64, [f64; 2], f64, f64) {
+    let mut j = Matrix3::zeros();
+    let (mut g, mut mass, mut h) = (0.0, 0.0, 0.0);
+    let mut spin = [0.0; 2];
+    let gravity = robot.world.gravity.length() as f64;
+    let rot = |b: RigidBodyHandle| isometry_of(robot.world.bodies[b].position());
+    for b in &robot.bodies {
+        let Some(mp) = robot.masses.get(b.body) else {
+            continue;
+        };
+        let (com, inertia) = mp.world_na(&rot(b.body));
+        let d = com - pivot;
+        let m = mp.mass_kg;
+        j += Matrix3::identity() * (m * d.norm_squared()) - d * d.transpose() * m;
+        if let Some(i) = tails.iter().position(|t| t.body == b.body) {
+            let root = rot(robot.bodies[0].body).rotation;
+            let a = root * tails[i].axis_local;
+            spin[i] = a.dot(&(inertia * a));
+        } else {
+            j += inertia;
+        }
+        g += gravity * m * d.dot(&up);
+        mass += m;
+        h += m * d.dot(&up);
+    }
+    (j, g, spin, mass, if mass > 0.0 { h / mass } else { 0.0 })
+}
