@@ -41,6 +41,7 @@
 //! fixed at load. The model takes them rigid at zero either way.
 
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
+use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag};
@@ -260,16 +261,135 @@ pub struct BalanceRun {
     pub fell_at_s: Option<f64>,
 }
 
-/// The law: two axes on a point, one on a line.
-#[derive(Clone, Copy, Debug)]
-enum Law {
+/// The law for a robot on its support, engine-free: what it reads (the root body's orientation
+/// and angular velocity, the tails' angular velocities) and the torques it gives. The rapier
+/// runner ([`BalanceSim`]) and Bevy's balancer both step it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BalanceLaw {
+    /// The unit vector from the support to the centre of mass at upright, in the root body's
+    /// frame.
+    pub up_local: DVec3,
+    /// The line's direction in the root body's frame (line support; unused on a point).
+    pub line_local: DVec3,
+    /// Each tail's axis in the root body's frame (the second unused on a line).
+    pub axes_local: [DVec3; 2],
+    /// Two axes (point) or one (line).
+    pub kind: LawKind,
+}
+
+/// The two laws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LawKind {
+    /// Two tails on a point foot: [`TwoAxisController`].
     Point(TwoAxisController),
+    /// One tail on a line of feet: the planar law about the line, its torque divided by the
+    /// tail's share `a·d` on the line, then limited.
     Line {
+        /// The planar law (`J_d`, `G`; no limits: they act on the motor's torque).
         controller: BalanceController,
-        /// `a·d`: the tail's torque's share on the line.
+        /// `a·d`.
         share: f64,
+        /// The motor's limits.
         limits: MotorLimits,
     },
+}
+
+/// What the law reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BalanceReading {
+    /// The root body's orientation, world.
+    pub root_rotation: DQuat,
+    /// The root body's angular velocity, world, rad/s.
+    pub root_angvel: DVec3,
+    /// Each tail's angular velocity, world, rad/s (the second unused on a line).
+    pub tail_angvel: [DVec3; 2],
+}
+
+/// What the law gives, and what it saw.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct BalanceCommand {
+    /// Motor torques, N·m: `+τ a` on each tail, `−τ a` on its mount.
+    pub torque_nm: [f64; 2],
+    /// The tails' axes, world.
+    pub axes: [DVec3; 2],
+    /// The tilt (see [`BalanceSample::tilt_deg`]), rad.
+    pub tilt_rad: f64,
+    /// The error on each tail's axis, rad.
+    pub error_rad: [f64; 2],
+    /// Each tail's spin about its axis, rad/s.
+    pub tail_spin_rad_s: [f64; 2],
+    /// Each motor's speed (tail relative to the root), rad/s.
+    pub motor_speed_rad_s: [f64; 2],
+}
+
+impl BalanceLaw {
+    /// How many tails it drives.
+    pub fn tails(&self) -> usize {
+        match self.kind {
+            LawKind::Point(_) => 2,
+            LawKind::Line { .. } => 1,
+        }
+    }
+
+    /// The tilt at a root orientation, rad: the angle of the centre of mass's direction from the
+    /// vertical (point), or the signed turn about the line (line).
+    pub fn tilt_rad(&self, root_rotation: DQuat) -> f64 {
+        let up = root_rotation * self.up_local;
+        match self.kind {
+            LawKind::Point(_) => up.x.hypot(up.y).atan2(up.z),
+            LawKind::Line { .. } => {
+                let d = root_rotation * self.line_local;
+                d.dot(DVec3::Z.cross(up)).atan2(up.z)
+            }
+        }
+    }
+
+    /// The torques for a reading.
+    pub fn command(&self, r: &BalanceReading) -> BalanceCommand {
+        let rot = r.root_rotation;
+        let omega = r.root_angvel;
+        let axes = self.axes_local.map(|a| rot * a);
+        let n = self.tails();
+        let mut out = BalanceCommand {
+            axes,
+            tilt_rad: self.tilt_rad(rot),
+            ..Default::default()
+        };
+        for i in 0..n {
+            out.tail_spin_rad_s[i] = r.tail_angvel[i].dot(axes[i]);
+            out.motor_speed_rad_s[i] = out.tail_spin_rad_s[i] - omega.dot(axes[i]);
+        }
+        match self.kind {
+            LawKind::Point(c) => {
+                let reading = TwoAxisReading {
+                    up: rot * self.up_local,
+                    axes,
+                    omega,
+                    tail_spin: out.tail_spin_rad_s,
+                    leg_to_world: DMat3::from_quat(rot),
+                };
+                let (e, _) = c.errors(&reading);
+                out.error_rad = [e.x, e.y];
+                out.torque_nm = c.torques(&reading);
+            }
+            LawKind::Line {
+                controller,
+                share,
+                limits,
+            } => {
+                let d = rot * self.line_local;
+                let reading = BodyReading {
+                    theta1: std::f64::consts::PI + out.tilt_rad,
+                    omega1: omega.dot(d),
+                    motor_speed: out.motor_speed_rad_s[0],
+                };
+                let on_line = controller.motor_torque(&reading);
+                out.error_rad = [out.tilt_rad, 0.0];
+                out.torque_nm = [limits.apply(on_line / share, out.motor_speed_rad_s[0]), 0.0];
+            }
+        }
+        out
+    }
 }
 
 /// A tail: its body, the body it is mounted on, its axis in the root's frame.
@@ -292,16 +412,14 @@ struct Foot {
 pub struct BalanceSim {
     robot: LoadedRobot,
     drag: DragInducerSet,
-    law: Law,
+    law: BalanceLaw,
+    start_root_link_pose: DPose3,
+    ground_height_m: f64,
     model: BalanceModel,
     support: Support,
     root: RigidBodyHandle,
     tails: Vec<Tail>,
     feet: Vec<Foot>,
-    /// The unit vector from the support to the centre of mass at upright, root frame.
-    up_local: Vector3<f64>,
-    /// The line's direction, root frame (line support).
-    line_local: Vector3<f64>,
     options: BalanceOptions,
     steps: u64,
     energy_abs: [f64; 2],
@@ -468,7 +586,7 @@ impl BalanceSim {
                     gravity_coefficient_nm: g,
                     spin_inertia_kg_m2: [spin[0], spin[1]],
                 };
-                let law = Law::Point(TwoAxisController {
+                let law = LawKind::Point(TwoAxisController {
                     gains: options.gains,
                     model,
                     limits: options.limits,
@@ -515,7 +633,7 @@ impl BalanceSim {
                         equations: EquationSet::Corrected,
                     },
                 );
-                let law = Law::Line {
+                let law = LawKind::Line {
                     controller,
                     share,
                     limits: options.limits,
@@ -523,6 +641,23 @@ impl BalanceSim {
                 (law, vec![vec![jd]], angle)
             }
         };
+        let d3 = |v: Vector3<f64>| DVec3::new(v.x, v.y, v.z);
+        let law = BalanceLaw {
+            up_local: d3(up_local),
+            line_local: d3(line_local),
+            axes_local: [
+                d3(tails[0].axis_local),
+                tails.get(1).map_or(DVec3::ZERO, |t| d3(t.axis_local)),
+            ],
+            kind: law,
+        };
+        let link = robot.links[&robot.root_link].pose_in_body;
+        let start_root_link_pose =
+            crate::rapier::inertia::pose_f64(robot.world.bodies[root].position()) * link;
+        let ground_height_m = contact_points(&robot, &feet)
+            .iter()
+            .map(|p| p.z)
+            .fold(f64::INFINITY, f64::min);
         let model = BalanceModel {
             support: support.links().iter().map(|s| s.to_string()).collect(),
             tail_joints: tail_joints.clone(),
@@ -540,13 +675,13 @@ impl BalanceSim {
         let mut sim = Self {
             drag,
             law,
+            start_root_link_pose,
+            ground_height_m,
             model,
             support,
             root,
             tails,
             feet,
-            up_local,
-            line_local,
             steps: 0,
             energy_abs: [0.0; 2],
             motor_angle: [0.0; 2],
@@ -642,59 +777,34 @@ impl BalanceSim {
         isometry_of(self.robot.world.bodies[self.root].position()).rotation
     }
 
-    /// The tilt now (see [`BalanceSample::tilt_deg`]), rad.
-    fn tilt_rad(&self) -> f64 {
-        let rot = self.rotation();
-        let up = rot * self.up_local;
-        match self.support {
-            Support::Point(_) => up.x.hypot(up.y).atan2(up.z),
-            Support::Line(..) => {
-                let d = rot * self.line_local;
-                d.dot(&Vector3::z().cross(&up)).atan2(up.z)
-            }
-        }
+    /// The law.
+    pub fn law(&self) -> &BalanceLaw {
+        &self.law
     }
 
-    /// The law's torques now, and each tail's error (rad) and absolute spin and motor speed.
-    fn control(&self) -> ([f64; 2], [f64; 2], [f64; 2], [f64; 2]) {
+    /// The root link's pose at the start (upright turned by the tilt), world: where to spawn
+    /// the robot in another engine (then put the ground's top at [`Self::ground_height_m`]).
+    pub fn start_root_link_pose(&self) -> DPose3 {
+        self.start_root_link_pose
+    }
+
+    /// The ground's top, world `z`, m: the support's lowest contact at the start.
+    pub fn ground_height_m(&self) -> f64 {
+        self.ground_height_m
+    }
+
+    /// What the law reads now.
+    pub fn reading(&self) -> BalanceReading {
         let b = &self.robot.world.bodies;
-        let rot = self.rotation();
-        let omega = v64(b[self.root].angvel());
-        let axes: Vec<Vector3<f64>> = self.tails.iter().map(|t| rot * t.axis_local).collect();
-        let mut spin = [0.0; 2];
-        let mut motor = [0.0; 2];
+        let w = |h: RigidBodyHandle| DVec3::from(v64(b[h].angvel()));
+        let mut tail_angvel = [DVec3::ZERO; 2];
         for (i, t) in self.tails.iter().enumerate() {
-            spin[i] = v64(b[t.body].angvel()).dot(&axes[i]);
-            motor[i] = spin[i] - omega.dot(&axes[i]);
+            tail_angvel[i] = w(t.body);
         }
-        match self.law {
-            Law::Point(c) => {
-                let r = TwoAxisReading {
-                    up: (rot * self.up_local).into(),
-                    axes: [axes[0].into(), axes[1].into()],
-                    omega: omega.into(),
-                    tail_spin: spin,
-                    leg_to_world: (*rot.to_rotation_matrix().matrix()).into(),
-                };
-                let (e, _) = c.errors(&r);
-                (c.torques(&r), [e.x, e.y], spin, motor)
-            }
-            Law::Line {
-                controller,
-                share,
-                limits,
-            } => {
-                let phi = self.tilt_rad();
-                let d = rot * self.line_local;
-                let reading = BodyReading {
-                    theta1: std::f64::consts::PI + phi,
-                    omega1: omega.dot(&d),
-                    motor_speed: motor[0],
-                };
-                let on_line = controller.motor_torque(&reading);
-                let tau = limits.apply(on_line / share, motor[0]);
-                ([tau, 0.0], [phi, 0.0], spin, motor)
-            }
+        BalanceReading {
+            root_rotation: self.rotation().into(),
+            root_angvel: w(self.root),
+            tail_angvel,
         }
     }
 
@@ -702,8 +812,8 @@ impl BalanceSim {
     pub fn step(&mut self) -> Result<BalanceSample, MonopodError> {
         let dt = self.options.dt_s;
         let t = self.steps as f64 * dt;
-        let tilt = self.tilt_rad();
-        let (tau, error, spin, w2) = self.control();
+        let c = self.law.command(&self.reading());
+        let (tau, w2) = (c.torque_nm, c.motor_speed_rad_s);
         let push = self.due_push(t, dt);
         self.actuate(tau, push);
         let v_before = v64(self.robot.world.bodies[self.root].linvel());
@@ -716,10 +826,10 @@ impl BalanceSim {
         let aero = self.aero_torques();
         let sample = BalanceSample {
             t,
-            tilt_deg: tilt.to_degrees(),
-            error_deg: error.map(f64::to_degrees),
+            tilt_deg: c.tilt_rad.to_degrees(),
+            error_deg: c.error_rad.map(f64::to_degrees),
             torque_nm: tau,
-            tail_speed_rad_s: spin,
+            tail_speed_rad_s: c.tail_spin_rad_s,
             energy_abs_j: self.energy_abs,
             motor_angle_rad: self.motor_angle,
             aero_torque_nm: aero,
@@ -727,7 +837,7 @@ impl BalanceSim {
             normal_force_n: normal,
             friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
         };
-        let (_, _, _, w2_end) = self.control();
+        let w2_end = self.law.command(&self.reading()).motor_speed_rad_s;
         for i in 0..self.tails.len() {
             self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
             self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
