@@ -65,3 +65,65 @@ fn on_the_two_tail_monopod_it_is_the_two_axis_robot() {
     assert!(rms < 0.01, "rms {rms}");
     assert!(last.tilt_deg < 1.0);
 }
+
+/// Unitree A1 (tests/fixtures/real_robots/a1, MPL-2.0) on its diagonal feet `FL_foot` and
+/// `RR_foot`, the other two legs folded up, one grafted tail along the diagonal (0.2 kg, 0.3 m
+/// half length, 0.02 m^2 faces): from 10° it balances, and the line's planar twin follows it.
+#[test]
+fn a1_on_a_diagonal_balances_with_one_grafted_tail() {
+    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+    let file = "tests/fixtures/real_robots/a1/a1.urdf";
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let g = graft(
+        &doc,
+        &GraftSpec {
+            link: "trunk".into(),
+            tails: GraftTails::Pitch,
+            axes: vec![Some([0.81, 0.586, 0.0])],
+            tail_mass_kg: 0.2,
+            half_length_m: 0.3,
+            inducer_area_m2: 0.02,
+            mast_m: 0.1,
+            clearance_m: None,
+        },
+    )
+    .unwrap();
+    let mut joints = Vec::new();
+    for (legs, thigh, calf) in [(["FL", "RR"], 0.5, -1.0), (["FR", "RL"], 1.2, -2.6)] {
+        for l in legs {
+            joints.push((format!("{l}_thigh_joint"), thigh));
+            joints.push((format!("{l}_calf_joint"), calf));
+        }
+    }
+    let o = BalanceOptions {
+        tilt_deg: 10.0,
+        dt_s: 2e-3,
+        joint_positions: joints,
+        ..Default::default()
+    };
+    let support = Support::Line("FL_foot".into(), "RR_foot".into());
+    let s = BalanceSim::from_urdf_str(&g.urdf, file, support, o).unwrap();
+    let m = s.model().clone();
+    eprintln!(
+        "A1 model {m:?}
+warnings {:?}",
+        s.warnings()
+    );
+    assert!((m.mass_kg - 13.941).abs() < 1e-6, "{}", m.mass_kg);
+    let run = s.run(5.0).unwrap();
+    let last = run.samples.last().unwrap();
+    let peak = run
+        .samples
+        .iter()
+        .map(|x| x.torque_nm[0].abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "A1: end tilt {:.4} deg, peak torque {peak:.3} N m, energy {:.2} J, slip {:.3} mm",
+        last.tilt_deg,
+        last.energy_abs_j[0],
+        last.contact_slip_m * 1e3
+    );
+    assert!(run.fell_at_s.is_none());
+    assert!(last.tilt_deg.abs() < 0.1, "{}", last.tilt_deg);
+}

@@ -123,6 +123,9 @@ enum Command {
     Urdf(aerotail_lab::cli::UrdfArgs),
     /// Graft one or two AeroTails onto a link of any URDF (the rest of the file is kept).
     Graft(aerotail_lab::cli::GraftArgs),
+    /// Balance a robot with tails on its support (a point foot and two tails, or a line of two
+    /// feet and one): summary.json, trajectory.csv and balance.png in --out.
+    Balance(aerotail_lab::cli::BalanceArgs),
     /// Load a URDF into rapier (fixed base, zero configuration) and print what rapier holds:
     /// bodies (fused links), masses, centres of mass, inertias, joints, inducers.
     Inspect {
@@ -297,6 +300,13 @@ fn real_main() -> Result<()> {
                 r.solver_iterations
             );
             println!("us_per_step={:.3}", r.us_per_step);
+            Ok(())
+        }
+        Some(Command::Balance(args)) => {
+            let s = cli::balance::run(&args, &mut |line| println!("{line}"))?;
+            if !s.balanced {
+                std::process::exit(3);
+            }
             Ok(())
         }
         Some(Command::Graft(args)) => {

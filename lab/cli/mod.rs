@@ -3,12 +3,14 @@
 //! prints, as they come (a failure part way leaves the lines before it said). The commands
 //! report with `anyhow`, as the binary does; the lab's modules below them have typed errors.
 
+pub mod balance;
 mod bench;
 pub mod graft;
 mod jobs;
 mod scene_run;
 pub mod urdf;
 
+pub use balance::BalanceArgs;
 pub use bench::{bench, median_us_per_step, BenchResult};
 pub use graft::GraftArgs;
 pub use jobs::{inspect, main_job, merge, paper, run_sets, sweep, two_axis, InspectOptions};

@@ -6,6 +6,7 @@
 //! the reproduction needs no files at run time); [`paper::run`] runs them all for one parameter
 //! set, every case in parallel, and gathers the `summary.json` numbers.
 
+pub mod balance;
 mod compare;
 mod metrics;
 pub mod paper;

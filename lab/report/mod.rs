@@ -1,5 +1,6 @@
 //! Reports: CSV trajectories and tables, PNG figures, summary.json and report.md.
 
+mod balance;
 mod compare;
 mod csv;
 mod paper;
@@ -9,6 +10,7 @@ mod three_d;
 mod two_axis;
 
 pub use crate::files::write_atomic;
+pub use balance::write_balance;
 pub use compare::{write_compare, write_rapier_csv, FOOT_COLUMNS};
 pub use csv::{
     write_labelled_trajectories_csv, write_table_csv, write_trajectory_csv, TRAJECTORY_COLUMNS,

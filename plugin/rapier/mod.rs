@@ -7,12 +7,15 @@
 //!   ([`set_body_mass_properties`]), not rapier's sum of collider densities;
 //! - [`contacts`]: contact settings under which a 1 mm foot rolls instead of pivoting
 //!   ([`ContactSettings::EXACT`], [`exact_contacts`]);
-//! - [`sync_multibody_link_velocities`]: multibody links read their end-of-step velocities.
+//! - [`sync_multibody_link_velocities`]: multibody links read their end-of-step velocities;
+//! - [`energy`]: a body's kinetic energy from its principal inertia (rapier's inverts the
+//!   world inverse inertia in f32, and gets a thin rod's wrong, even negative).
 //!
 //! Nothing here knows the drag law, URDF or the robots; the drag plugin ([`crate::drag`]) and the
 //! URDF loader ([`crate::urdf`]) build on it.
 
 pub mod contacts;
+pub mod energy;
 pub mod inertia;
 mod multibody;
 

@@ -36,9 +36,19 @@
 //!
 //! # The robot's other joints
 //!
-//! They are held ([`HeldJoints`]): by rapier's joint motors, a stiff critically damped spring to
-//! their zero position (the default, a 20 Hz loop that rapier solves implicitly), or fused as
-//! fixed at load. The model takes them rigid at zero either way.
+//! They are held ([`HeldJoints`]): fused as fixed at load (the default: the robot the model
+//! describes), or by rapier's joint motors, a stiff critically damped spring to their start
+//! position solved implicitly. The model takes them rigid either way; the motors let a heavy
+//! robot's support legs sag (Unitree A1 at 20 Hz settles 4.6° off upright, its tail spinning
+//! at 70 rad/s to hold it there).
+//!
+//! # Known limit: thin rods in rapier's multibody
+//!
+//! A tail rod whose axial inertia is tiny against its spin inertia (a 0.2 kg, 0.6 m rod of the
+//! reference radius: 2.25e-7 against 6e-3 kg·m²) on a heavy robot makes rapier 0.36's multibody
+//! step blow up at 1 ms (on A1, after 0.1 to 3.7 s, sooner with more solver iterations); it
+//! balances at 2 ms, or at 1 ms with an axial inertia of 1e-3 kg·m². The runner's energy check
+//! catches it and names the step.
 
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
@@ -126,12 +136,19 @@ pub enum HeldJoints {
 }
 
 impl Default for HeldJoints {
+    /// Fused: the robot the model describes. rapier's motors at 20 Hz let a 14 kg quadruped's
+    /// support legs sag until the balance point moves by 4.6° (measured on Unitree A1).
     fn default() -> Self {
-        Self::Pd {
-            frequency_hz: 20.0,
-            damping_ratio: 1.0,
-        }
+        Self::Fused
     }
+}
+
+impl HeldJoints {
+    /// The motors of [`HeldJoints::Pd`] at 20 Hz, critically damped.
+    pub const STIFF_PD: Self = Self::Pd {
+        frequency_hz: 20.0,
+        damping_ratio: 1.0,
+    };
 }
 
 /// Options of a balance run, with `..Default::default()`.
@@ -161,7 +178,7 @@ pub struct BalanceOptions {
     pub pushes: Vec<Push3>,
     /// Tilt beyond which the robot has fallen, degrees. Default 80, or 10° past the start.
     pub fall_tilt_deg: Option<f64>,
-    /// How the other joints are held. Default [`HeldJoints::Pd`] at 20 Hz, critical.
+    /// How the other joints are held. Default [`HeldJoints::Fused`].
     pub held: HeldJoints,
     /// The tails' joints, in order (point: the first balances the axis nearer the robot's `y`).
     /// Default: every revolute or continuous joint whose child link carries inducers, in file
@@ -174,6 +191,8 @@ pub struct BalanceOptions {
     /// there before the load (its origin turned by the position, its limits shifted), so the
     /// held joints' target is their start.
     pub joint_positions: Vec<(String, f64)>,
+    /// How the contacts are set up ([`LoadOptions::contact`]). Default exact.
+    pub contact: crate::rapier::ContactSettings,
 }
 
 impl Default for BalanceOptions {
@@ -194,6 +213,7 @@ impl Default for BalanceOptions {
             tail_joints: None,
             inertia_check: InertiaCheck::Strict,
             joint_positions: Vec::new(),
+            contact: crate::rapier::ContactSettings::EXACT,
         }
     }
 }
@@ -355,9 +375,9 @@ impl BalanceLaw {
             tilt_rad: self.tilt_rad(rot),
             ..Default::default()
         };
-        for i in 0..n {
-            out.tail_spin_rad_s[i] = r.tail_angvel[i].dot(axes[i]);
-            out.motor_speed_rad_s[i] = out.tail_spin_rad_s[i] - omega.dot(axes[i]);
+        for (i, a) in axes.iter().enumerate().take(n) {
+            out.tail_spin_rad_s[i] = r.tail_angvel[i].dot(*a);
+            out.motor_speed_rad_s[i] = out.tail_spin_rad_s[i] - omega.dot(*a);
         }
         match self.kind {
             LawKind::Point(c) => {
@@ -502,23 +522,19 @@ impl BalanceSim {
             friction: options.friction,
             ground_half_extent_m: 5.0,
             inertia_check: options.inertia_check,
+            contact: options.contact,
             foot_apart: false,
             ..Default::default()
         };
         // At the zero pose, the root's frame is the world's: find upright there.
         let zero = load(&lo)?;
-        let (up_local, line_local, pivot_local) = upright_in_root(&zero, &support)?;
-        let rotation = placement(&options, up_local, line_local, &support);
+        let frame = upright_in_root(&zero, &support)?;
+        let rotation = placement(&options, frame.up, frame.line, &support);
         let (roll, pitch, yaw) = rotation.euler_angles();
         lo.initial_roll_rad = roll;
         lo.initial_pitch_rad = pitch;
         lo.initial_yaw_rad = yaw;
         let robot = load(&lo)?;
-        let frame = Upright {
-            up: up_local,
-            line: line_local,
-            pivot: pivot_local,
-        };
         Self::assemble(robot, support, options, tail_joints, frame)
     }
 
@@ -557,6 +573,13 @@ impl BalanceSim {
         } = options.held
         {
             hold_joints(&mut robot, &tail_joints, frequency_hz, damping_ratio);
+        }
+        // rapier puts a still island to sleep, and a multibody woken again (by the next torque)
+        // has been seen to jump: the balanced robot is never still for long, so it never sleeps.
+        for b in &robot.bodies {
+            if let Some(rb) = robot.world.bodies.get_mut(b.body) {
+                *rb.activation_mut() = RigidBodyActivation::cannot_sleep();
+            }
         }
         let root_rot = robot.world.bodies[root].position().rotation;
         let tails = tail_joints
@@ -1171,10 +1194,7 @@ fn centre_of_mass(robot: &LoadedRobot) -> (f64, Vector3<f64>) {
 /// vector from the support to the centre of mass when the support's contacts are the shapes'
 /// support points along it (a fixed point, found by iteration), and for a line the direction
 /// from the first contact to the second.
-fn upright_in_root(
-    robot: &LoadedRobot,
-    support: &Support,
-) -> Result<(Vector3<f64>, Vector3<f64>, Vector3<f64>), MonopodError> {
+fn upright_in_root(robot: &LoadedRobot, support: &Support) -> Result<Upright, MonopodError> {
     let file = &robot.document.file;
     let feet = support_feet(robot, support)?;
     let root = robot.bodies[0].body;
@@ -1227,7 +1247,11 @@ fn upright_in_root(
     // In the root's frame (the zero load puts it at the world's origin, unturned).
     let inv = root_pose.inverse();
     let pivot_local = (inv * nalgebra::Point3::from(pivot)).coords;
-    Ok((inv.rotation * up, inv.rotation * line, pivot_local))
+    Ok(Upright {
+        up: inv.rotation * up,
+        line: inv.rotation * line,
+        pivot: pivot_local,
+    })
 }
 
 /// Upright in the root's frame: the direction to the centre of mass, the line's direction and

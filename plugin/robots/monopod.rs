@@ -98,14 +98,7 @@ pub enum MonopodError {
 
 /// Kinetic plus gravitational energy (height 0 at `z = 0`) of every dynamic body of `world`, J.
 pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
-    world
-        .bodies
-        .iter()
-        .filter(|(_, b)| b.is_dynamic())
-        .map(|(_, b)| {
-            b.kinetic_energy() as f64 + b.gravitational_potential_energy(0.0, world.gravity) as f64
-        })
-        .sum()
+    crate::rapier::energy::mechanical_energy_j(world)
 }
 
 /// The most solver iterations (sub-steps per step) a 3D run takes.

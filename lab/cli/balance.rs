@@ -1,0 +1,185 @@
+//! `aerotail balance`: any robot with tails on its support, balanced by the law derived from
+//! its file ([`crate::experiments::balance`]).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+
+use aerotail::control::MotorLimits;
+use aerotail::robots::balance::{BalanceOptions, HeldJoints, Support};
+use aerotail::urdf::InertiaCheck;
+
+use crate::experiments::balance::{self, BalanceRequest};
+
+/// How the robot's other joints are held, on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum HeldArg {
+    /// Loaded as fixed joints (the robot the model describes).
+    Fused,
+    /// rapier's joint motors to the start pose (20 Hz, critically damped).
+    Pd,
+}
+
+/// The arguments of `aerotail balance`.
+#[derive(Args, Clone, Debug)]
+#[command(allow_negative_numbers = true)]
+pub struct BalanceArgs {
+    /// The robot's URDF, with its tails (`aerotail graft`).
+    pub robot: PathBuf,
+    /// The support: one link (a point foot; two tails) or two, comma-separated (a line of feet;
+    /// one tail along it).
+    #[arg(long, value_parser = Support::parse)]
+    pub support: Support,
+    /// Output directory: summary.json, trajectory.csv, balance.png.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Initial tilt from upright, degrees (a line's is signed).
+    #[arg(long, default_value_t = 10.0)]
+    pub tilt_deg: f64,
+    /// Direction the top starts tipped towards, degrees from +x towards +y (point support).
+    #[arg(long, default_value_t = 0.0)]
+    pub azimuth_deg: f64,
+    /// The run's length, s.
+    #[arg(long, default_value_t = 5.0)]
+    pub duration_s: f64,
+    /// Random pushes every 2 s from 1 s to this time less 1 s (the run lasts at least this).
+    #[arg(long)]
+    pub pushes_s: Option<f64>,
+    /// Each push's impulse, N s (default: the robot's mass times 0.05 m/s).
+    #[arg(long)]
+    pub push_n_s: Option<f64>,
+    /// A joint's start (and held) position, NAME=VALUE in rad (m for a slider); repeat it.
+    #[arg(long = "joint", value_parser = parse_joint)]
+    pub joints: Vec<(String, f64)>,
+    /// How the other joints are held.
+    #[arg(long, value_enum, default_value = "fused")]
+    pub held: HeldArg,
+    /// The tails' joints (default: every revolute or continuous joint whose child carries
+    /// inducers); repeat it.
+    #[arg(long = "tail")]
+    pub tails: Vec<String>,
+    /// The motors' largest torque, N m.
+    #[arg(long)]
+    pub max_torque: Option<f64>,
+    /// The motors' top speed, rad/s.
+    #[arg(long)]
+    pub max_speed: Option<f64>,
+    /// The time step, s.
+    #[arg(long, default_value_t = 1e-3)]
+    pub dt_s: f64,
+    /// Load implausible <inertial> tensors as given (with a warning).
+    #[arg(long)]
+    pub lenient_inertia: bool,
+}
+
+/// `NAME=VALUE`.
+fn parse_joint(s: &str) -> Result<(String, f64), String> {
+    let bad = || {
+        format!("`{s}`: expected NAME=VALUE (a joint and its position, e.g. FL_calf_joint=-1.8)")
+    };
+    let (name, value) = s.split_once('=').ok_or_else(bad)?;
+    let v: f64 = value.trim().parse().map_err(|_| bad())?;
+    if name.trim().is_empty() || !v.is_finite() {
+        return Err(bad());
+    }
+    Ok((name.trim().to_string(), v))
+}
+
+impl BalanceArgs {
+    /// The request these arguments make.
+    pub fn request(&self) -> BalanceRequest {
+        BalanceRequest {
+            urdf: self.robot.clone(),
+            support: self.support.clone(),
+            options: BalanceOptions {
+                tilt_deg: self.tilt_deg,
+                azimuth_deg: self.azimuth_deg,
+                dt_s: self.dt_s,
+                limits: MotorLimits {
+                    max_torque_nm: self.max_torque,
+                    max_speed_rad_s: self.max_speed,
+                },
+                held: match self.held {
+                    HeldArg::Pd => HeldJoints::STIFF_PD,
+                    HeldArg::Fused => HeldJoints::Fused,
+                },
+                tail_joints: (!self.tails.is_empty()).then(|| self.tails.clone()),
+                inertia_check: if self.lenient_inertia {
+                    InertiaCheck::Warn
+                } else {
+                    InertiaCheck::Strict
+                },
+                joint_positions: self.joints.clone(),
+                ..Default::default()
+            },
+            duration_s: self.duration_s,
+            pushes_s: self.pushes_s,
+            push_n_s: self.push_n_s,
+        }
+    }
+}
+
+/// Runs, writes the outputs, and says what happened (one line each).
+pub fn run(args: &BalanceArgs, say: &mut dyn FnMut(&str)) -> Result<balance::BalanceSummary> {
+    for (flag, v, ok) in [
+        ("--duration-s", args.duration_s, args.duration_s > 0.0),
+        (
+            "--pushes-s",
+            args.pushes_s.unwrap_or(1.0),
+            args.pushes_s.is_none_or(|p| p > 0.0),
+        ),
+        (
+            "--push-n-s",
+            args.push_n_s.unwrap_or(0.0),
+            args.push_n_s.is_none_or(|p| p >= 0.0),
+        ),
+        (
+            "--max-torque",
+            args.max_torque.unwrap_or(1.0),
+            args.max_torque.is_none_or(|p| p > 0.0),
+        ),
+        (
+            "--max-speed",
+            args.max_speed.unwrap_or(1.0),
+            args.max_speed.is_none_or(|p| p > 0.0),
+        ),
+    ] {
+        if !(ok && v.is_finite()) {
+            anyhow::bail!("{flag} = {v}: expected a finite number > 0 (>= 0 for --push-n-s)");
+        }
+    }
+    let out = balance::run(&args.request())?;
+    let s = &out.summary;
+    for w in &s.warnings {
+        say(&format!("warning: {w}"));
+    }
+    let m = &s.model;
+    say(&format!(
+        "model: mass {:.4} kg, centre of mass {:.4} m from the support, G = {:.5} N m, J = {:?} kg m^2, It = {:?} kg m^2",
+        m.mass_kg, m.com_height_m, m.gravity_coefficient_nm, m.inertia_kg_m2, m.spin_inertia_kg_m2
+    ));
+    say(&format!(
+        "{}: final tilt {:.3} deg, max {:.3} deg, settle {}, peak torque {:?} N m, energy {:?} J, slip {:.3} mm",
+        if s.balanced { "balanced" } else { "NOT balanced" },
+        s.final_tilt_deg,
+        s.max_tilt_deg,
+        s.settle_time_s.map_or("never".into(), |t| format!("{t:.3} s")),
+        s.peak_torque_nm,
+        s.energy_j,
+        s.max_slip_mm
+    ));
+    for t in &s.twin {
+        say(&format!(
+            "planar twin of `{}` from {:.2} deg: RMS {:.4} deg over {} s",
+            t.tail_joint, t.tilt_deg, t.rms_deg, t.duration_s
+        ));
+    }
+    if let Some(e) = &s.error {
+        say(&format!("error: {e}"));
+    }
+    for p in crate::report::write_balance(&out, &args.out)? {
+        say(&format!("wrote {}", p.display()));
+    }
+    Ok(out.summary)
+}

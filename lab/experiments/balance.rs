@@ -1,0 +1,314 @@
+//! `aerotail balance`: any robot with tails on its support ([`aerotail::robots::balance`]), from
+//! a tilt and under pushes, against each axis's planar twin (`crate::report` writes
+//! `summary.json`, `trajectory.csv` and `balance.png`).
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use aerotail::control::{BalanceController, BodyReading, ControlModel};
+use aerotail::planar::{Integrator, PlanarModel, PlanarState, Sample, TailKind};
+use aerotail::robots::balance::{
+    BalanceModel, BalanceOptions, BalanceRun, BalanceSample, BalanceSim, HeldJoints, Support,
+};
+use aerotail::robots::monopod::MonopodError;
+
+use super::interpolate;
+use super::two_axis::random_pushes;
+
+/// Settled: the tilt stays within this, degrees (as the two-axis study's).
+pub const SETTLE_DEG: f64 = 1.0;
+
+/// The longest twin comparison, s (the twins are runs from the tilt without pushes).
+pub const TWIN_DURATION_S: f64 = 5.0;
+
+/// What to run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BalanceRequest {
+    /// The URDF (its folder holds its meshes).
+    pub urdf: PathBuf,
+    /// The support.
+    pub support: Support,
+    /// The run's options (its pushes are added from [`Self::pushes_s`]).
+    pub options: BalanceOptions,
+    /// The run's length, s.
+    pub duration_s: f64,
+    /// Random pushes every 2 s from 1 s to this time less 1 s (the run lasts at least this
+    /// long); `None`: none.
+    pub pushes_s: Option<f64>,
+    /// Each push's impulse, N·s; `None`: the robot's mass times 0.05 m/s.
+    pub push_n_s: Option<f64>,
+}
+
+/// One axis against its planar twin.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TwinRow {
+    /// The tail's joint.
+    pub tail_joint: String,
+    /// The 3D run's start: tilt on this axis alone, degrees.
+    pub tilt_deg: f64,
+    /// RMS of the 3D error on the axis less the twin's `θ1 − π`, degrees.
+    pub rms_deg: f64,
+    /// Peak |torque| (3D, twin), N·m.
+    pub peak_torque_nm: [f64; 2],
+    /// Motor energy (3D, twin), J.
+    pub energy_j: [f64; 2],
+    /// The comparison's length, s.
+    pub duration_s: f64,
+    /// Why the comparison could not be made (its 3D run blew up, or no twin has this axis's
+    /// `J` and `G`), or `None`.
+    pub error: Option<String>,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BalanceSummary {
+    /// The URDF.
+    pub urdf: String,
+    /// `point` or `line`.
+    pub support_kind: &'static str,
+    /// The support's links.
+    pub support: Vec<String>,
+    /// Did not fall, no error, and ended within ±[`SETTLE_DEG`].
+    pub balanced: bool,
+    /// When it fell, s.
+    pub fell_at_s: Option<f64>,
+    /// The first time after which the tilt stayed within ±[`SETTLE_DEG`], s (`None`: never).
+    pub settle_time_s: Option<f64>,
+    /// Tilt at the end, degrees.
+    pub final_tilt_deg: f64,
+    /// Largest |tilt|, degrees.
+    pub max_tilt_deg: f64,
+    /// Peak |torque| per tail, N·m.
+    pub peak_torque_nm: Vec<f64>,
+    /// Peak |spin| per tail, rad/s.
+    pub peak_tail_speed_rad_s: Vec<f64>,
+    /// Motor energy `∫|τ ω2| dt` per tail, J.
+    pub energy_j: Vec<f64>,
+    /// Largest sliding of a support's material point at its contact, mm (0: rolling).
+    pub max_slip_mm: f64,
+    /// The law's model.
+    pub model: BalanceModel,
+    /// How the other joints were held.
+    pub held: String,
+    /// Initial tilt, degrees.
+    pub tilt_deg: f64,
+    /// Its azimuth, degrees (point).
+    pub azimuth_deg: f64,
+    /// The run's length asked for, s.
+    pub duration_s: f64,
+    /// The last sample's time, s.
+    pub end_s: f64,
+    /// How many pushes, and each one's impulse, N·s.
+    pub pushes: usize,
+    /// Each push's impulse, N·s.
+    pub push_n_s: f64,
+    /// Each axis against its planar twin.
+    pub twin: Vec<TwinRow>,
+    /// What the load and the placement noticed.
+    pub warnings: Vec<String>,
+    /// Why the run stopped early (a blow-up), or `None`.
+    pub error: Option<String>,
+}
+
+/// A balance run's outcome: the summary and the run.
+pub struct BalanceOutcome {
+    /// `summary.json`.
+    pub summary: BalanceSummary,
+    /// The run.
+    pub run: BalanceRun,
+}
+
+fn sim(r: &BalanceRequest, o: BalanceOptions) -> Result<BalanceSim, MonopodError> {
+    BalanceSim::from_urdf_file(&r.urdf, r.support.clone(), o)
+}
+
+/// Runs the request: the main run (tilt and pushes), then each axis's twin.
+pub fn run(r: &BalanceRequest) -> Result<BalanceOutcome, MonopodError> {
+    let first = sim(r, r.options.clone())?;
+    let mass = first.model().mass_kg;
+    let push = r.push_n_s.unwrap_or(0.05 * mass);
+    let duration = r.pushes_s.map_or(r.duration_s, |p| r.duration_s.max(p));
+    let mut o = r.options.clone();
+    if let Some(p) = r.pushes_s {
+        o.pushes.extend(random_pushes(p, push, 7));
+        o.pushes.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+    }
+    let pushes = o.pushes.len();
+    let main = if pushes > 0 {
+        sim(r, o.clone())?
+    } else {
+        first
+    };
+    let model = main.model().clone();
+    let warnings = main.warnings().to_vec();
+    let tails = main.tail_count();
+    let (run, error) = main.run_to_failure(duration);
+    let mut twin = Vec::new();
+    for i in 0..tails {
+        twin.push(twin_of(r, i).unwrap_or_else(|e| TwinRow {
+            tail_joint: model.tail_joints[i].clone(),
+            tilt_deg: f64::NAN,
+            rms_deg: f64::NAN,
+            peak_torque_nm: [f64::NAN; 2],
+            energy_j: [f64::NAN; 2],
+            duration_s: 0.0,
+            error: Some(e.to_string()),
+        }));
+    }
+    let summary = summarise(r, &o, &run, error, model, warnings, twin, duration, push);
+    Ok(BalanceOutcome { summary, run })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    r: &BalanceRequest,
+    o: &BalanceOptions,
+    run: &BalanceRun,
+    error: Option<MonopodError>,
+    model: BalanceModel,
+    warnings: Vec<String>,
+    twin: Vec<TwinRow>,
+    duration_s: f64,
+    push_n_s: f64,
+) -> BalanceSummary {
+    let s = &run.samples;
+    let n = model.tail_joints.len();
+    let last = s.last().copied().unwrap_or_default();
+    let peak = |f: &dyn Fn(&BalanceSample) -> f64| s.iter().map(f).fold(0.0, f64::max);
+    let outside = s.iter().rposition(|x| x.tilt_deg.abs() > SETTLE_DEG);
+    let settle = match outside {
+        None if s.is_empty() => None,
+        None => Some(0.0),
+        Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
+        Some(_) => None,
+    };
+    let balanced = error.is_none() && run.fell_at_s.is_none() && last.tilt_deg.abs() <= SETTLE_DEG;
+    BalanceSummary {
+        urdf: r.urdf.display().to_string(),
+        support_kind: match r.support {
+            Support::Point(_) => "point",
+            Support::Line(..) => "line",
+        },
+        support: model.support.clone(),
+        balanced,
+        fell_at_s: run.fell_at_s,
+        settle_time_s: if balanced { settle } else { None },
+        final_tilt_deg: last.tilt_deg,
+        max_tilt_deg: peak(&|x| x.tilt_deg.abs()),
+        peak_torque_nm: (0..n).map(|i| peak(&|x| x.torque_nm[i].abs())).collect(),
+        peak_tail_speed_rad_s: (0..n)
+            .map(|i| peak(&|x| x.tail_speed_rad_s[i].abs()))
+            .collect(),
+        energy_j: last.energy_abs_j[..n].to_vec(),
+        max_slip_mm: 1e3 * last.contact_slip_m,
+        model,
+        held: match o.held {
+            HeldJoints::Pd {
+                frequency_hz,
+                damping_ratio,
+            } => format!(
+                "motors to the start pose, {frequency_hz} Hz, damping ratio {damping_ratio}"
+            ),
+            HeldJoints::Fused => "fused (fixed)".into(),
+        },
+        tilt_deg: o.tilt_deg,
+        azimuth_deg: o.azimuth_deg,
+        duration_s,
+        end_s: last.t,
+        pushes: o.pushes.len(),
+        push_n_s,
+        twin,
+        warnings,
+        error: error.map(|e| e.to_string()),
+    }
+}
+
+/// Tail `i`'s axis alone against its planar twin: a 3D run tilted on that axis only (a point's
+/// azimuth turned to it; a line's run as asked), without pushes, for at most
+/// [`TWIN_DURATION_S`].
+pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, MonopodError> {
+    let mut o = r.options.clone();
+    o.pushes.clear();
+    if let Support::Point(_) = r.support {
+        // The axes at upright: the start pose at no tilt.
+        let upright = sim(
+            r,
+            BalanceOptions {
+                tilt_deg: 0.0,
+                ..o.clone()
+            },
+        )?;
+        let rot = upright.start_root_link_pose().rotation
+            * upright.robot().links[&upright.robot().root_link]
+                .pose_in_body
+                .rotation
+                .inverse();
+        let a = rot * upright.law().axes_local[i];
+        // A turn about `a` by the tilt tips the top towards `a × z`.
+        o.azimuth_deg = (-a.x).atan2(a.y).to_degrees();
+    }
+    let s = sim(r, o.clone())?;
+    let gains = s.gains();
+    let params = s.planar_twin(i, TailKind::MassDrag)?;
+    let joint = s.model().tail_joints[i].clone();
+    let duration = r.duration_s.min(TWIN_DURATION_S);
+    let run = s.run(duration)?;
+    let model = PlanarModel::new(params).map_err(|e| planar_error(e.to_string()))?;
+    let ctl = BalanceController::new(gains, ControlModel::of(model.params()));
+    let e0 = run.samples[0].error_deg[i].to_radians();
+    let planar: Vec<Sample> = model
+        .simulate(
+            PlanarState::at_rest(std::f64::consts::PI + e0),
+            duration,
+            1e-4,
+            Integrator::Rk4,
+            |st, sin| {
+                ctl.motor_torque_with_sin(
+                    &BodyReading {
+                        theta1: st.theta1,
+                        omega1: st.omega1,
+                        motor_speed: st.motor_speed(),
+                    },
+                    sin,
+                )
+            },
+        )
+        .map_err(|e| planar_error(e.to_string()))?;
+    let n = run.samples.len().max(1) as f64;
+    let rms = (run
+        .samples
+        .iter()
+        .map(|x| {
+            let p = interpolate(&planar, x.t, |s| s.theta1 - std::f64::consts::PI).to_degrees();
+            (x.error_deg[i] - p).powi(2)
+        })
+        .sum::<f64>()
+        / n)
+        .sqrt();
+    let peak3 = run
+        .samples
+        .iter()
+        .map(|x| x.torque_nm[i].abs())
+        .fold(0.0, f64::max);
+    let peakp = planar.iter().map(|s| s.tau_motor.abs()).fold(0.0, f64::max);
+    Ok(TwinRow {
+        tail_joint: joint,
+        tilt_deg: e0.to_degrees(),
+        rms_deg: rms,
+        peak_torque_nm: [peak3, peakp],
+        energy_j: [
+            run.samples.last().map_or(0.0, |x| x.energy_abs_j[i]),
+            planar.last().map_or(0.0, |s| s.energy_abs),
+        ],
+        duration_s: duration,
+        error: None,
+    })
+}
+
+fn planar_error(message: String) -> MonopodError {
+    MonopodError::Structure {
+        file: "planar twin".into(),
+        message,
+    }
+}
