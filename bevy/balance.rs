@@ -1,5 +1,6 @@
 //! [`TailBalancerPlugin`]: the [`control`](aerotail::control) balance law driving a tail's motor
-//! ([`TailBalancer`]), or two tails balancing pitch and roll ([`TwoAxisBalancer`]).
+//! ([`TailBalancer`]), two tails balancing pitch and roll ([`TwoAxisBalancer`]), or the general
+//! law of [`aerotail::robots::balance`] on any robot with one or two tails ([`Balancer`]).
 
 use std::collections::HashMap;
 
@@ -22,6 +23,7 @@ use aerotail::control::{
     TwoAxisReading,
 };
 use aerotail::planar::EquationSet;
+use aerotail::robots::balance::{BalanceLaw, BalanceReading};
 
 /// The balancer's systems: `Actuate` after [`PhysicsSet::SyncBackend`] and before
 /// [`DragSystems::Apply`] (so the drag solve knows the motor torque of the step), `Release`
@@ -173,6 +175,7 @@ struct InFlight {
 struct BalancerBackend {
     in_flight: HashMap<Entity, InFlight>,
     in_flight_two_axis: HashMap<Entity, InFlightTwoAxis>,
+    in_flight_any: HashMap<Entity, InFlightAny>,
 }
 
 /// Balances a body on two tails, pitch and roll, with the two-axis law of
@@ -484,8 +487,8 @@ impl Plugin for TailBalancerPlugin {
             .add_systems(
                 self.schedule,
                 (
-                    (actuate, actuate_two_axis).in_set(TailBalancerSystems::Actuate),
-                    (release, release_two_axis).in_set(TailBalancerSystems::Release),
+                    (actuate, actuate_two_axis, actuate_any).in_set(TailBalancerSystems::Actuate),
+                    (release, release_two_axis, release_any).in_set(TailBalancerSystems::Release),
                 ),
             );
     }
@@ -613,5 +616,246 @@ fn release(
         t.motor_torque_nm = f.torque_nm;
         t.energy_abs_j += (f.torque_nm * motor_speed).abs() * dt;
         t.energy_signed_j += f.torque_nm * motor_speed * dt;
+    }
+}
+
+/// Balances any robot on its support with the engine-free law of
+/// [`aerotail::robots::balance`] ([`BalanceLaw`]): two tails on a point foot, or one tail on a
+/// line of two feet. [`spawn_balancing_robot`](crate::spawn_balancing_robot) spawns a
+/// [`BalanceSim`](aerotail::robots::balance::BalanceSim)'s robot with one; or build the law with
+/// that runner from the same URDF and put it on your own entities.
+///
+/// Each physics step it reads the root body's orientation and angular velocity (an IMU) and each
+/// tail's angular velocity (encoders), asks [`BalanceLaw::command`] for the motor torques, and
+/// applies each as `+τ a` on its tail and `−τ a` on the body the tail is mounted on, for that
+/// step only (as [`TwoAxisBalancer`] does). The world's up is `−gravity`: the reading is turned
+/// so that it is the law's `+z`.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+#[require(BalancerTelemetry)]
+pub struct Balancer {
+    /// The robot's root rigid body (the one whose frame the law's vectors are in).
+    pub root: Entity,
+    /// The tails' rigid bodies, in the law's order: both on a point support, the first on a
+    /// line (the second `None`).
+    pub tails: [Option<Entity>; 2],
+    /// The rigid body each tail is mounted on (its joint's parent), which takes the motor's
+    /// reaction `−τ a`. `None`: the root.
+    pub mounts: [Option<Entity>; 2],
+    /// The law's root frame in the root body's frame (identity when the root body's frame is the
+    /// root link's, as [`spawn_urdf`](crate::spawn_urdf) makes it).
+    pub root_frame: Quat,
+    /// The law, with the robot's model, the gains and the limits.
+    pub law: BalanceLaw,
+    /// Drive the motors. Default `true`.
+    pub enabled: bool,
+}
+
+impl Balancer {
+    /// A balancer of `root` on `tails` (mounted on the root) with `law`.
+    pub fn new(root: Entity, tails: [Option<Entity>; 2], law: BalanceLaw) -> Self {
+        Self {
+            root,
+            tails,
+            mounts: [None; 2],
+            root_frame: Quat::IDENTITY,
+            law,
+            enabled: true,
+        }
+    }
+
+    /// With the bodies the tails are mounted on.
+    #[must_use]
+    pub fn with_mounts(mut self, mounts: [Option<Entity>; 2]) -> Self {
+        self.mounts = mounts;
+        self
+    }
+
+    /// The entities a step reads: root, the two tails, the two mounts (an absent tail or mount
+    /// is the root); `None` when a tail the law drives has no entity.
+    fn entities(&self) -> Option<[Entity; 5]> {
+        let n = self.law.tails();
+        if self.tails[..n].iter().any(Option::is_none) {
+            return None;
+        }
+        let or_root = |e: Option<Entity>| e.unwrap_or(self.root);
+        Some([
+            self.root,
+            or_root(self.tails[0]),
+            or_root(self.tails[1]),
+            or_root(self.mounts[0]),
+            or_root(self.mounts[1]),
+        ])
+    }
+}
+
+/// What a [`Balancer`] measured and did in the last physics step. Per-tail arrays hold zeros for
+/// a tail the law does not drive.
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct BalancerTelemetry {
+    /// Simulated time of the balancer, s (sum of the steps it drove).
+    pub time_s: f64,
+    /// Tilt from upright after the step, rad ([`BalanceLaw::tilt_rad`]: from the vertical on a
+    /// point, signed about the line on a line).
+    pub tilt_rad: f64,
+    /// The error on each tail's axis after the step, rad.
+    pub error_rad: [f64; 2],
+    /// Motor torques in the step, N·m.
+    pub motor_torque_nm: [f64; 2],
+    /// Tails' spins about their axes after the step, rad/s.
+    pub tail_speed_rad_s: [f64; 2],
+    /// Motor speeds (tail relative to the root) after the step, rad/s.
+    pub motor_speed_rad_s: [f64; 2],
+    /// Motor energy `∫|τ ω2| dt` per tail (trapezoid over each step, as the rapier runner), J.
+    pub energy_abs_j: [f64; 2],
+    /// Why the balancer did not act, if it did not.
+    pub problem: Option<String>,
+}
+
+#[derive(Clone, Debug)]
+struct InFlightAny {
+    context: Entity,
+    written: Vec<Written>,
+    /// Root and the two tails (an absent tail is the root).
+    handles: [RigidBodyHandle; 3],
+    law: BalanceLaw,
+    root_frame: Quat,
+    torque_nm: [f64; 2],
+    motor_speed_start: [f64; 2],
+    up_world: Vec3,
+    dt: f32,
+}
+
+/// What [`BalanceLaw`] reads of the root and the tails in a world whose up is `up_world`, turned
+/// so that `up_world` is `+z`; and the turn back to the world.
+fn balance_reading(
+    bodies: &RigidBodySet,
+    [root, tail0, tail1]: [RigidBodyHandle; 3],
+    root_frame: Quat,
+    up_world: Vec3,
+) -> (BalanceReading, Quat) {
+    let to_z = Quat::from_rotation_arc(up_world, Vec3::Z);
+    let rb = &bodies[root];
+    let reading = BalanceReading {
+        root_rotation: (to_z * rb.position().rotation * root_frame)
+            .normalize()
+            .as_dquat(),
+        root_angvel: (to_z * rb.angvel()).as_dvec3(),
+        tail_angvel: [tail0, tail1].map(|h| (to_z * bodies[h].angvel()).as_dvec3()),
+    };
+    (reading, to_z.inverse())
+}
+
+/// Writes each `(body, torque)` for the step, once per body (a body named twice gets the sum).
+fn write_all(bodies: &mut RigidBodySet, torques: &[(RigidBodyHandle, Vector)]) -> Vec<Written> {
+    let mut merged: Vec<(RigidBodyHandle, Vector)> = Vec::with_capacity(torques.len());
+    for &(h, t) in torques {
+        match merged.iter_mut().find(|m| m.0 == h) {
+            Some(m) => m.1 += t,
+            None => merged.push((h, t)),
+        }
+    }
+    merged
+        .into_iter()
+        .map(|(h, t)| write(&mut bodies[h], h, t))
+        .collect()
+}
+
+fn actuate_any(
+    mut backend: ResMut<BalancerBackend>,
+    mut physics: Physics,
+    mut balancers: Query<(Entity, &Balancer, &mut BalancerTelemetry)>,
+) {
+    backend.in_flight_any.clear();
+    for (entity, b, mut telemetry) in &mut balancers {
+        if !b.enabled {
+            continue;
+        }
+        let n = b.law.tails();
+        let Some(entities) = b.entities() else {
+            telemetry.problem = Some(format!(
+                "the law drives {n} tail(s): `tails` must name each one's entity"
+            ));
+            continue;
+        };
+        let step = match physics.step_of(entities) {
+            Ok(Some(step)) => step,
+            Ok(None) => continue,
+            Err(problem) => {
+                telemetry.problem = Some(problem.into());
+                continue;
+            }
+        };
+        let [root_h, t0, t1, m0, m1] = step.handles;
+        let handles = [root_h, t0, t1];
+        let bodies = step.bodies;
+        let (reading, to_world) = balance_reading(bodies, handles, b.root_frame, step.up_world);
+        let c = b.law.command(&reading);
+        if !c.torque_nm.iter().all(|t| t.is_finite()) {
+            telemetry.problem = Some(format!("motor torque is not finite ({:?})", c.torque_nm));
+            continue;
+        }
+        let (tails, mounts) = ([t0, t1], [m0, m1]);
+        let mut torques = Vec::with_capacity(2 * n);
+        for i in 0..n {
+            let t = (to_world * c.axes[i].as_vec3()).normalize_or(Vec3::X) * c.torque_nm[i] as f32;
+            torques.push((tails[i], t));
+            torques.push((mounts[i], -t));
+        }
+        let written = write_all(bodies, &torques);
+        telemetry.problem = None;
+        backend.in_flight_any.insert(
+            entity,
+            InFlightAny {
+                context: step.context,
+                written,
+                handles,
+                law: b.law,
+                root_frame: b.root_frame,
+                torque_nm: c.torque_nm,
+                motor_speed_start: c.motor_speed_rad_s,
+                up_world: step.up_world,
+                dt: step.dt,
+            },
+        );
+    }
+}
+
+fn release_any(
+    mut backend: ResMut<BalancerBackend>,
+    mut contexts: Query<&mut RapierRigidBodySet>,
+    mut balancers: Query<&mut BalancerTelemetry>,
+) {
+    for (entity, f) in backend.in_flight_any.drain() {
+        let Ok(mut set) = contexts.get_mut(f.context) else {
+            continue;
+        };
+        let bodies = &mut set.bodies;
+        for w in &f.written {
+            if let Some(rb) = bodies.get_mut(w.handle) {
+                take_back(rb, w);
+            }
+        }
+        if f.handles.iter().any(|&h| bodies.get(h).is_none()) {
+            continue;
+        }
+        let Ok(mut t) = balancers.get_mut(entity) else {
+            continue;
+        };
+        let (reading, _) = balance_reading(bodies, f.handles, f.root_frame, f.up_world);
+        let c = f.law.command(&reading);
+        let dt = f.dt as f64;
+        t.time_s += dt;
+        t.tilt_rad = c.tilt_rad;
+        t.error_rad = c.error_rad;
+        t.motor_torque_nm = f.torque_nm;
+        t.tail_speed_rad_s = c.tail_spin_rad_s;
+        t.motor_speed_rad_s = c.motor_speed_rad_s;
+        // The trapezoid over the step, as the rapier runner's.
+        for i in 0..f.law.tails() {
+            let tau = f.torque_nm[i];
+            t.energy_abs_j[i] += 0.5
+                * ((tau * f.motor_speed_start[i]).abs() + (tau * c.motor_speed_rad_s[i]).abs())
+                * dt;
+        }
     }
 }

@@ -22,7 +22,10 @@
 //!
 //! Robots: [`spawn_urdf`] spawns a URDF (with the aerotail inducer extension) as entities, names
 //! → entities; [`PinnedMonopod`] spawns a monopod (default the project's reference robot) from its
-//! generated URDF through [`spawn_urdf`], pinned at the foot, with its [`TailBalancer`].
+//! generated URDF through [`spawn_urdf`], pinned at the foot, with its [`TailBalancer`];
+//! [`spawn_balancing_robot`] puts any robot of [`aerotail::robots::balance`] (a
+//! [`BalanceSim`](aerotail::robots::balance::BalanceSim): one or two tails, on a point foot or a
+//! line of two feet) on its ground with its [`Balancer`].
 //!
 //! | component / resource | what | units |
 //! | --- | --- | --- |
@@ -33,6 +36,9 @@
 //! | [`DragStats`] | bodies, inducers, Newton iterations, errors of the last step | |
 //! | [`TailBalancer`] | body and tail entities, gains, the law's model | 1/s², 1/s, kg·m², N·m |
 //! | [`TailBalancerTelemetry`] (required by it) | tilt, tail speed, motor torque, energy | rad, rad/s, N·m, J |
+//! | [`TwoAxisBalancer`] | body, two tails, the two-axis law | |
+//! | [`Balancer`] | root, tails and their mounts, [`BalanceLaw`](aerotail::robots::balance::BalanceLaw) | |
+//! | [`BalancerTelemetry`] (required by it) | tilt, errors, torques, tail and motor speeds, energy per tail | rad, N·m, rad/s, J |
 //!
 //! # Time steps
 //!
@@ -73,6 +79,7 @@
 //! assert!((v + 8.95).abs() < 0.01, "{v}");
 //! ```
 
+pub mod any_robot;
 mod balance;
 mod drag;
 #[cfg(feature = "gizmos")]
@@ -81,9 +88,13 @@ pub mod monopod;
 mod step;
 mod urdf;
 
+pub use any_robot::{
+    spawn_balancing_robot, BalancingRobot, BalancingSpawnOptions, FOOT_GROUPS, GROUND_GROUPS,
+    OTHER_GROUPS,
+};
 pub use balance::{
-    TailBalancer, TailBalancerPlugin, TailBalancerSystems, TailBalancerTelemetry, TwoAxisBalancer,
-    TwoAxisBalancerTelemetry,
+    Balancer, BalancerTelemetry, TailBalancer, TailBalancerPlugin, TailBalancerSystems,
+    TailBalancerTelemetry, TwoAxisBalancer, TwoAxisBalancerTelemetry,
 };
 pub use drag::{
     Air, DragInducer, DragPlugin, DragStats, DragSystems, DragTelemetry, SharedWind, Wind,

@@ -105,6 +105,9 @@ pub struct SpawnedUrdf {
     pub root: Option<Entity>,
     /// Link entities by link name.
     pub links: HashMap<String, Entity>,
+    /// For each link name, the entity of the rigid body the link is on: its own entity, or that
+    /// of the link it is welded to by fixed joints.
+    pub bodies: HashMap<String, Entity>,
     /// For each joint name, the child link's entity (which carries the `ImpulseJoint`, unless
     /// the joint is fixed).
     pub joints: HashMap<String, Entity>,
@@ -117,7 +120,7 @@ pub struct SpawnedUrdf {
     pub warnings: Vec<String>,
 }
 
-fn transform_of(pose: &DPose3) -> Transform {
+pub(crate) fn transform_of(pose: &DPose3) -> Transform {
     Transform::from_translation(pose.translation.as_vec3())
         .with_rotation(pose.rotation.as_quat().normalize())
 }
@@ -294,6 +297,7 @@ fn spawn_links(
             e.insert(AdditionalMassProperties::MassProperties(props));
         }
         out.links.insert(link.name.clone(), e.id());
+        out.bodies.insert(link.name.clone(), e.id());
     }
     for link in doc.links.iter().filter(|l| !welds.is_body(&l.name)) {
         let body = out.links[welds.body_of(&link.name)];
@@ -305,6 +309,7 @@ fn spawn_links(
             ))
             .id();
         out.links.insert(link.name.clone(), e);
+        out.bodies.insert(link.name.clone(), body);
     }
 }
 
