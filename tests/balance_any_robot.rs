@@ -127,3 +127,69 @@ warnings {:?}",
     assert!(run.fell_at_s.is_none());
     assert!(last.tilt_deg.abs() < 0.1, "{}", last.tilt_deg);
 }
+
+/// A1's tails' axes in its trunk's frame for a stance on `FL_foot`: level at upright.
+const A1_PITCH_AXIS: [f64; 3] = [-0.14714, 0.95140, 0.27055];
+/// See [`A1_PITCH_AXIS`].
+const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
+
+/// Unitree A1 on its front-left foot alone, the other legs folded up, two grafted tails whose
+/// axes are level at upright (to 1e-4: they were found by turning the world's level axes back
+/// into the trunk): from 10° towards 0° and 45° it balances, and each axis follows its planar
+/// twin.
+#[test]
+fn a1_on_one_foot_balances_with_two_grafted_tails() {
+    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+    let file = "tests/fixtures/real_robots/a1/a1.urdf";
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let g = graft(
+        &doc,
+        &GraftSpec {
+            link: "trunk".into(),
+            tails: GraftTails::Both,
+            axes: vec![Some(A1_PITCH_AXIS), Some(A1_ROLL_AXIS)],
+            tail_mass_kg: 0.2,
+            half_length_m: 0.3,
+            inducer_area_m2: 0.02,
+            mast_m: 0.1,
+            clearance_m: None,
+        },
+    )
+    .unwrap();
+    let mut joints = vec![
+        ("FL_thigh_joint".to_string(), 0.5),
+        ("FL_calf_joint".to_string(), -1.0),
+    ];
+    for l in ["FR", "RL", "RR"] {
+        joints.push((format!("{l}_thigh_joint"), 1.2));
+        joints.push((format!("{l}_calf_joint"), -2.6));
+    }
+    let support = Support::Point("FL_foot".into());
+    let options = |tilt_deg: f64, azimuth_deg: f64| BalanceOptions {
+        tilt_deg,
+        azimuth_deg,
+        dt_s: 2e-3,
+        joint_positions: joints.clone(),
+        ..Default::default()
+    };
+    let upright =
+        BalanceSim::from_urdf_str(&g.urdf, file, support.clone(), options(0.0, 0.0)).unwrap();
+    let rot = upright.start_root_link_pose().rotation;
+    for a in [A1_PITCH_AXIS, A1_ROLL_AXIS] {
+        let w = rot * rapier3d::glamx::DVec3::from_array(a);
+        assert!(w.z.abs() < 1e-4, "axis {a:?} is {w:?} at upright");
+    }
+    for az in [0.0, 45.0] {
+        let s =
+            BalanceSim::from_urdf_str(&g.urdf, file, support.clone(), options(10.0, az)).unwrap();
+        let run = s.run(4.0).unwrap();
+        let last = run.samples.last().unwrap();
+        eprintln!(
+            "A1 on one foot from 10 deg at {az}: end {:.4} deg, energy {:?} J",
+            last.tilt_deg, last.energy_abs_j
+        );
+        assert!(run.fell_at_s.is_none());
+        assert!(last.tilt_deg < 0.1, "{}", last.tilt_deg);
+    }
+}

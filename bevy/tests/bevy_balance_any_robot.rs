@@ -187,3 +187,68 @@ fn box_on_a_line_of_two_feet_balances_in_bevy_like_the_rapier_runner() {
     let (e, w) = (last.energy_abs_j[0], want.energy_abs_j[0]);
     assert!((e / w - 1.0).abs() < ENERGY_REL, "energy {e} J vs {w} J");
 }
+
+/// Unitree A1 (tests/fixtures/real_robots/a1, MPL-2.0, 13.7 kg) on its front-left foot alone,
+/// the other legs folded, two grafted tails (0.2 kg, 0.3 m half length, 0.02 m² faces) on axes
+/// level at upright: Bevy balances it from 10° as the rapier runner does.
+#[test]
+fn a1_on_one_foot_balances_in_bevy_like_the_rapier_runner() {
+    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+    let file = "../tests/fixtures/real_robots/a1/a1.urdf";
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let grafted = graft(
+        &doc,
+        &GraftSpec {
+            link: "trunk".into(),
+            tails: GraftTails::Both,
+            axes: vec![Some(A1_PITCH_AXIS), Some(A1_ROLL_AXIS)],
+            tail_mass_kg: 0.2,
+            half_length_m: 0.3,
+            inducer_area_m2: 0.02,
+            mast_m: 0.1,
+            clearance_m: None,
+        },
+    )
+    .unwrap();
+    let mut joints = vec![
+        ("FL_thigh_joint".to_string(), 0.5),
+        ("FL_calf_joint".to_string(), -1.0),
+    ];
+    for l in ["FR", "RL", "RR"] {
+        joints.push((format!("{l}_thigh_joint"), 1.2));
+        joints.push((format!("{l}_calf_joint"), -2.6));
+    }
+    let options = BalanceOptions {
+        tilt_deg: 10.0,
+        dt_s: 2e-3,
+        joint_positions: joints,
+        ..Default::default()
+    };
+    let support = Support::Point("FL_foot".into());
+    let sim = BalanceSim::from_urdf_str(&grafted.urdf, file, support, options).unwrap();
+    let steps = (3.0 / sim.options().dt_s).round() as usize;
+    let (_, tilt, last) = bevy_run(&sim, steps);
+    let run = sim.run(3.0).unwrap();
+    let rms = rms_vs_runner(&tilt, &run);
+    let end = tilt[tilt.len() - 1];
+    let want = run.samples.last().unwrap();
+    println!(
+        "A1 on one foot: tilt RMS Bevy vs rapier {rms:.4} deg; ends at {end:.4} deg (rapier {:.4}); \
+         energy Bevy {:?} J, rapier {:?} J",
+        want.tilt_deg, last.energy_abs_j, want.energy_abs_j
+    );
+    assert!(run.fell_at_s.is_none());
+    assert!(end.abs() < 1.0, "ends at {end} deg");
+    assert!(rms < A1_RMS_DEG, "tilt RMS {rms} deg");
+}
+
+/// A1's tails' axes in its trunk's frame, level at upright on `FL_foot` (found by placing the
+/// grafted robot upright and turning the world's level axes back into the trunk).
+const A1_PITCH_AXIS: [f64; 3] = [-0.14714, 0.95140, 0.27055];
+/// See [`A1_PITCH_AXIS`].
+const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
+
+/// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0010° (both
+/// end at 0.0155°, the motors' work within 0.07 %), bound a little above.
+const A1_RMS_DEG: f64 = 0.005;

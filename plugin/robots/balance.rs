@@ -55,7 +55,7 @@ use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag};
-use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
+use crate::blowup::{energy_out_of_envelope, initial_capacity};
 use crate::check::require;
 use crate::control::{
     BalanceController, BodyReading, Compensation, ControlModel, MotorLimits, PdGains,
@@ -64,7 +64,9 @@ use crate::control::{
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{EquationSet, RobotParams, TailKind};
 use crate::rapier::inertia::isometry_of;
-use crate::robots::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
+use crate::robots::monopod::{
+    check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, MonopodError,
+};
 use crate::robots::setup;
 use crate::robots::two_axis::{rotary_drag, sin_cos_deg, Push3, TwinAxis};
 use crate::urdf::{
@@ -954,18 +956,9 @@ impl BalanceSim {
     }
 
     fn run_into(&mut self, duration_s: f64, run: &mut BalanceRun) -> Result<(), MonopodError> {
-        let d = duration_s;
-        require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
-        let steps = (d / self.options.dt_s).round();
-        if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
-            return Err(MonopodError::TooManySteps {
-                steps,
-                duration_s: d,
-                dt_s: self.options.dt_s,
-            });
-        }
-        run.samples.reserve(initial_capacity(steps as usize));
-        for _ in 0..steps as usize {
+        let steps = recorded_steps(duration_s, self.options.dt_s)?;
+        run.samples.reserve(initial_capacity(steps));
+        for _ in 0..steps {
             let s = self.step()?;
             let finite = s.tilt_deg.is_finite()
                 && s.torque_nm
@@ -982,14 +975,7 @@ impl BalanceSim {
                          dt_s",
                         self.steps,
                         s.t,
-                        if finite {
-                            format!(
-                                "energy rose {gain:.3e} J, the motors and pushes supplied \
-                                 {supplied:.3e} J"
-                            )
-                        } else {
-                            "the state went non-finite".into()
-                        }
+                        divergence(finite, gain, supplied, "the motors and pushes")
                     ),
                 ));
             }

@@ -101,6 +101,32 @@ pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
     crate::rapier::energy::mechanical_energy_j(world)
 }
 
+/// The steps a 3D run of `duration_s` at `dt_s` records: a duration > 0 s, and at most
+/// [`MAX_RECORDED_STEPS`] steps.
+pub(crate) fn recorded_steps(duration_s: f64, dt_s: f64) -> Result<usize, MonopodError> {
+    let d = duration_s;
+    require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
+    let steps = (d / dt_s).round();
+    if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
+        return Err(MonopodError::TooManySteps {
+            steps,
+            duration_s: d,
+            dt_s,
+        });
+    }
+    Ok(steps as usize)
+}
+
+/// What left physics at a step, for a blow-up's message: the state, or the energy against what
+/// `inputs` (e.g. "the motors") supplied.
+pub(crate) fn divergence(finite: bool, gain_j: f64, supplied_j: f64, inputs: &str) -> String {
+    if finite {
+        format!("energy rose {gain_j:.3e} J, {inputs} supplied {supplied_j:.3e} J")
+    } else {
+        "the state went non-finite".into()
+    }
+}
+
 /// The most solver iterations (sub-steps per step) a 3D run takes.
 pub const MAX_SOLVER_ITERATIONS: usize = 1000;
 

@@ -14,7 +14,7 @@ use rapier3d::glamx::DVec3;
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag, TipInducer, WindField};
-use crate::blowup::{energy_out_of_envelope, initial_capacity, MAX_RECORDED_STEPS};
+use crate::blowup::{energy_out_of_envelope, initial_capacity};
 use crate::check::require;
 use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
@@ -24,7 +24,8 @@ use crate::planar::{RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::monopod::{
-    check_solver_iterations, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
+    check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, FootSample,
+    MonopodError, MonopodRun,
 };
 use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
@@ -714,17 +715,7 @@ impl TwoAxisSim {
     }
 
     fn run_into(&mut self, duration_s: f64, run: &mut TwoAxisRun) -> Result<(), MonopodError> {
-        let d = duration_s;
-        require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
-        let steps = (d / self.options.dt_s).round();
-        if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
-            return Err(MonopodError::TooManySteps {
-                steps,
-                duration_s: d,
-                dt_s: self.options.dt_s,
-            });
-        }
-        let steps = steps as usize;
+        let steps = recorded_steps(duration_s, self.options.dt_s)?;
         run.samples.reserve(initial_capacity(steps));
         for _ in 0..steps {
             let s = self.step()?;
@@ -745,13 +736,7 @@ impl TwoAxisSim {
                         "blew up at step {} (t = {:.4} s): {}; use a smaller rapier.dt_s",
                         self.steps,
                         s.t,
-                        if finite {
-                            format!(
-                                "energy rose {gain:.3e} J, the motors supplied {supplied:.3e} J"
-                            )
-                        } else {
-                            "the state went non-finite".into()
-                        }
+                        divergence(finite, gain, supplied, "the motors")
                     ),
                 });
             }
