@@ -98,7 +98,6 @@ fn a1_on_a_diagonal_balances_with_one_grafted_tail() {
     }
     let o = BalanceOptions {
         tilt_deg: 10.0,
-        dt_s: 2e-3,
         joint_positions: joints,
         ..Default::default()
     };
@@ -169,7 +168,6 @@ fn a1_on_one_foot_balances_with_two_grafted_tails() {
     let options = |tilt_deg: f64, azimuth_deg: f64| BalanceOptions {
         tilt_deg,
         azimuth_deg,
-        dt_s: 2e-3,
         joint_positions: joints.clone(),
         ..Default::default()
     };
@@ -192,4 +190,81 @@ fn a1_on_one_foot_balances_with_two_grafted_tails() {
         assert!(run.fell_at_s.is_none());
         assert!(last.tilt_deg < 0.1, "{}", last.tilt_deg);
     }
+}
+
+/// ANYmal C (tests/fixtures/real_robots/anymal_c, BSD-3-Clause, 52 kg, implausible camera
+/// inertias loaded as given) on its LF-RH diagonal, the other legs in the SRDF standing pose,
+/// one grafted 1 kg tail (0.5 m half length, 0.06 m² faces) along the diagonal: `aerotail
+/// balance`'s run from 10° and under pushes for 30 s (one every 2 s of 0.05 m/s times its
+/// mass) stays balanced, and the line's planar twin follows the 3D run.
+#[test]
+fn anymal_on_a_diagonal_balances_under_pushes_for_30_s() {
+    use aerotail::urdf::{graft, GraftSpec, GraftTails, InertiaCheck, UrdfDocument};
+    use aerotail_lab::experiments::balance::{run, BalanceRequest};
+    let file = "tests/fixtures/real_robots/anymal_c/anymal.urdf";
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let g = graft(
+        &doc,
+        &GraftSpec {
+            link: "base".into(),
+            tails: GraftTails::Pitch,
+            axes: vec![Some([0.8297, 0.5582, 0.0])],
+            tail_mass_kg: 1.0,
+            half_length_m: 0.5,
+            inducer_area_m2: 0.06,
+            mast_m: 0.15,
+            clearance_m: None,
+        },
+    )
+    .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("anymal_tail.urdf");
+    std::fs::write(&path, &g.urdf).unwrap();
+    let joints = [
+        ("RF_HAA", 0.1),
+        ("RF_HFE", 0.7),
+        ("RF_KFE", -1.0),
+        ("LH_HAA", -0.1),
+        ("LH_HFE", -0.7),
+        ("LH_KFE", 1.0),
+    ];
+    let request = BalanceRequest {
+        urdf: path,
+        support: Support::Line("LF_FOOT".into(), "RH_FOOT".into()),
+        options: BalanceOptions {
+            tilt_deg: 10.0,
+            inertia_check: InertiaCheck::Warn,
+            joint_positions: joints.iter().map(|(n, q)| (n.to_string(), *q)).collect(),
+            ..Default::default()
+        },
+        duration_s: 5.0,
+        pushes_s: Some(30.0),
+        push_n_s: None,
+    };
+    let s = run(&request).unwrap().summary;
+    eprintln!(
+        "ANYmal: mass {:.3} kg, G {:.3} N m, J {:?}, balanced {}, settle {:?} s, max {:.3} deg, \
+         peak torque {:?} N m, peak speed {:?} rad/s, energy {:?} J, slip {:.3} mm, twin {:?}",
+        s.model.mass_kg,
+        s.model.gravity_coefficient_nm,
+        s.model.inertia_kg_m2,
+        s.balanced,
+        s.settle_time_s,
+        s.max_tilt_deg,
+        s.peak_torque_nm,
+        s.peak_tail_speed_rad_s,
+        s.energy_j,
+        s.max_slip_mm,
+        s.twin
+    );
+    assert!(s.error.is_none(), "{:?}", s.error);
+    assert!(s.balanced);
+    assert_eq!(s.pushes, 14);
+    assert!(
+        (s.model.mass_kg - 53.13485).abs() < 1e-4,
+        "{}",
+        s.model.mass_kg
+    );
+    assert!(s.twin[0].rms_deg < 0.2, "{:?}", s.twin);
 }

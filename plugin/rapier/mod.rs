@@ -8,6 +8,7 @@
 //! - [`contacts`]: contact settings under which a 1 mm foot rolls instead of pivoting
 //!   ([`ContactSettings::EXACT`], [`exact_contacts`]);
 //! - [`sync_multibody_link_velocities`]: multibody links read their end-of-step velocities;
+//! - [`multibody_rod`]: a floor on thin multibody links' inertia (rapier blows up without it);
 //! - [`energy`]: a body's kinetic energy from its principal inertia (rapier's inverts the
 //!   world inverse inertia in f32, and gets a thin rod's wrong, even negative).
 //!
@@ -18,6 +19,7 @@ pub mod contacts;
 pub mod energy;
 pub mod inertia;
 mod multibody;
+pub mod multibody_rod;
 
 pub use contacts::{exact_contacts, ContactSettings};
 pub use inertia::{set_body_mass_properties, BodyMassProperties, InertiaError, TrueMassProperties};

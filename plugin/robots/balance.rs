@@ -42,13 +42,14 @@
 //! robot's support legs sag (Unitree A1 at 20 Hz settles 4.6° off upright, its tail spinning
 //! at 70 rad/s to hold it there).
 //!
-//! # Known limit: thin rods in rapier's multibody
+//! # Thin rods in rapier's multibody
 //!
-//! A tail rod whose axial inertia is tiny against its spin inertia (a 0.2 kg, 0.6 m rod of the
-//! reference radius: 2.25e-7 against 6e-3 kg·m²) on a heavy robot makes rapier 0.36's multibody
-//! step blow up at 1 ms (on A1, after 0.1 to 3.7 s, sooner with more solver iterations); it
-//! balances at 2 ms, or at 1 ms with an axial inertia of 1e-3 kg·m². The runner's energy check
-//! catches it and names the step.
+//! A tail rod's axial inertia is tiny against its spin inertia (a 0.2 kg, 0.6 m rod of the
+//! reference radius: 2.25e-7 against 6e-3 kg·m²), and rapier 0.36's multibody computes such a
+//! link's world inertia wrongly (even indefinite): on Unitree A1 the run at 1 ms blew up after
+//! 0.1 to 3.7 s. The runner hands rapier a floor of 1 % of the largest principal moment
+//! ([`BalanceOptions::inertia_floor`], [`crate::rapier::multibody_rod`]); the model and the
+//! energy keep the file's inertias.
 
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
@@ -195,6 +196,11 @@ pub struct BalanceOptions {
     pub joint_positions: Vec<(String, f64)>,
     /// How the contacts are set up ([`LoadOptions::contact`]). Default exact.
     pub contact: crate::rapier::ContactSettings,
+    /// The floor on each multibody link's smallest principal moment handed to rapier, as a
+    /// fraction of its largest ([`crate::rapier::multibody_rod`]): a thin tail rod otherwise
+    /// makes rapier 0.36's multibody blow up. The law's model keeps the true inertias. Default
+    /// `Some(1e-2)`; `None` hands rapier the file's.
+    pub inertia_floor: Option<f64>,
 }
 
 impl Default for BalanceOptions {
@@ -216,6 +222,7 @@ impl Default for BalanceOptions {
             inertia_check: InertiaCheck::Strict,
             joint_positions: Vec::new(),
             contact: crate::rapier::ContactSettings::EXACT,
+            inertia_floor: Some(crate::rapier::multibody_rod::DEFAULT_MIN_INERTIA_RATIO),
         }
     }
 }
@@ -581,6 +588,31 @@ impl BalanceSim {
         for b in &robot.bodies {
             if let Some(rb) = robot.world.bodies.get_mut(b.body) {
                 *rb.activation_mut() = RigidBodyActivation::cannot_sleep();
+            }
+        }
+        if let Some(ratio) = options.inertia_floor {
+            let floors =
+                crate::rapier::multibody_rod::floor_multibody_inertias(&mut robot.world, ratio)
+                    .map_err(|e| structure(&file, format!("inertia_floor: {e}")))?;
+            if !floors.is_empty() {
+                let names: Vec<String> = floors
+                    .iter()
+                    .map(|f| {
+                        let name = robot
+                            .bodies
+                            .iter()
+                            .find(|b| b.body == f.body)
+                            .map_or("?", |b| b.name.as_str());
+                        format!("{name} (+{:.2e} kg m^2)", f.added_kg_m2())
+                    })
+                    .collect();
+                warnings.push(format!(
+                    "rapier is given a floor of {ratio} of the largest principal moment on {} \
+                     thin link(s), as its multibody blows up on thin rods (the model keeps the \
+                     file's): {}",
+                    floors.len(),
+                    names.join(", ")
+                ));
             }
         }
         let root_rot = robot.world.bodies[root].position().rotation;
@@ -1026,6 +1058,10 @@ fn check_options(o: &BalanceOptions, support: &Support) -> Result<(), MonopodErr
     }
     if let Some(v) = o.fall_tilt_deg {
         require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+    }
+    if let Some(r) = o.inertia_floor {
+        let ok = (0.0..=1.0).contains(&r);
+        require("inertia_floor", r, ok, "a fraction in [0, 1]")?;
     }
     if let HeldJoints::Pd {
         frequency_hz,
