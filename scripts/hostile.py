@@ -266,6 +266,18 @@ def cli_cases():
                  ["two-axis", "--duration-s", "0"], ["two-axis", "--pushes-s", "-1"],
                  ["two-axis", "--out", "/dev/null/x"]]:
         cases.append(("cli commands", " ".join(args), args, None))
+    two = str(ROOT / "urdf" / "monopod_aerotail_2tails.urdf")
+    for extra in [["--support", "nope"], ["--support", ","], ["--support", "foot,foot"],
+                  ["--support", "foot", "--tilt-deg", "nan"], ["--support", "foot", "--tilt-deg", "95"],
+                  ["--support", "foot", "--azimuth-deg", "inf"], ["--support", "foot", "--dt-s", "0"],
+                  ["--support", "foot", "--dt-s", "nan"], ["--support", "foot", "--duration-s", "-1"],
+                  ["--support", "foot", "--pushes-s", "nan"], ["--support", "foot", "--push-n-s", "-1"],
+                  ["--support", "foot", "--joint", "tail_joint=1"], ["--support", "foot", "--joint", "a=nan"],
+                  ["--support", "foot", "--tail", "nope"], ["--support", "foot", "--max-torque", "0"],
+                  ["--support", "foot,body"], ["--support", "leg"]]:
+        args = ["balance", two, "--out", "/tmp/hostile-balance"] + extra
+        cases.append(("cli commands", " ".join(a.replace(str(ROOT) + "/", "") for a in args),
+                      args, None))
     scene = str(ROOT / "scenes" / "rapier" / "example_pinned_aerotail.toml")
     for args in [["bench", scene, "--runs", "0"], ["bench", scene, "--steps", "0"],
                  ["bench", scene, "--runs", "-1"], ["bench", scene, "--steps", "1e9"],

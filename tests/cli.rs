@@ -910,3 +910,88 @@ fn graft_refuses_an_output_folder_its_meshes_do_not_resolve_from() {
     );
     assert!(!elsewhere.exists());
 }
+
+/// `aerotail balance` on the two-tail monopod's ball foot: the summary's fields, the trajectory
+/// and the figure; it exits 3 when the robot falls; bad flags are refused, naming them.
+#[test]
+fn balance_writes_its_summary_trajectory_and_figure() {
+    let dir = temp("balance");
+    let out = dir.join("ok");
+    let o = succeeds(
+        aerotail()
+            .args([
+                "balance",
+                "urdf/monopod_aerotail_2tails.urdf",
+                "--support",
+                "foot",
+                "--duration-s",
+                "2",
+                "--out",
+            ])
+            .arg(&out),
+        "balance",
+    );
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("balanced:"), "{said}");
+    let s = read_json(&out.join("summary.json"));
+    for key in [
+        "balanced",
+        "settle_time_s",
+        "final_tilt_deg",
+        "max_tilt_deg",
+        "peak_torque_nm",
+        "energy_j",
+        "max_slip_mm",
+        "support",
+        "model",
+        "twin",
+        "error",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(s["balanced"], true);
+    assert_eq!(s["support"][0], "foot");
+    assert_eq!(s["peak_torque_nm"].as_array().unwrap().len(), 2);
+    assert!(s["model"]["gravity_coefficient_nm"].as_f64().unwrap() > 0.0);
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert!(csv.starts_with("t_s,tilt_deg,"));
+    assert_eq!(csv.lines().count(), 2001);
+    assert!(std::fs::metadata(out.join("balance.png")).unwrap().len() > 1000);
+    // A motor too weak to hold 30°: the robot falls, the files are written, and it exits 3.
+    let weak = aerotail()
+        .args([
+            "balance",
+            "urdf/monopod_aerotail_2tails.urdf",
+            "--support",
+            "foot",
+            "--tilt-deg",
+            "30",
+            "--max-torque",
+            "1e-4",
+            "--out",
+        ])
+        .arg(dir.join("weak"))
+        .output()
+        .unwrap();
+    assert_eq!(weak.status.code(), Some(3));
+    assert_eq!(read_json(&dir.join("weak").join("summary.json"))["balanced"], false);
+    let base = ["balance", "urdf/monopod_aerotail_2tails.urdf", "--out", "/tmp/x"];
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        base.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    fails_with(&with(&["--support", "knee"]), &["--support", "knee"]);
+    fails_with(&with(&["--support", "a,b,c"]), &["--support"]);
+    fails_with(&with(&["--support", "foot,foot"]), &["--support"]);
+    fails_with(&with(&["--support", "body"]), &["--support", "body"]);
+    fails_with(
+        &with(&["--support", "foot", "--joint", "elbow=1"]),
+        &["--joint", "elbow"],
+    );
+    fails_with(&with(&["--support", "foot", "--joint", "x"]), &["--joint"]);
+    fails_with(
+        &with(&["--support", "foot", "--tail", "tail_joint"]),
+        &["needs two tails", "--tail"],
+    );
+    fails_with(&with(&["--support", "foot", "--tilt-deg", "nan"]), &["tilt_deg"]);
+    fails_with(&with(&["--support", "foot", "--duration-s", "0"]), &["--duration-s"]);
+}

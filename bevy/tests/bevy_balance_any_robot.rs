@@ -249,6 +249,6 @@ const A1_PITCH_AXIS: [f64; 3] = [-0.14714, 0.95140, 0.27055];
 /// See [`A1_PITCH_AXIS`].
 const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
 
-/// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0010° (both
+/// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0015° (both
 /// end at 0.0155°, the motors' work within 0.07 %), bound a little above.
 const A1_RMS_DEG: f64 = 0.005;
