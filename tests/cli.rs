@@ -974,8 +974,16 @@ fn balance_writes_its_summary_trajectory_and_figure() {
         .output()
         .unwrap();
     assert_eq!(weak.status.code(), Some(3));
-    assert_eq!(read_json(&dir.join("weak").join("summary.json"))["balanced"], false);
-    let base = ["balance", "urdf/monopod_aerotail_2tails.urdf", "--out", "/tmp/x"];
+    assert_eq!(
+        read_json(&dir.join("weak").join("summary.json"))["balanced"],
+        false
+    );
+    let base = [
+        "balance",
+        "urdf/monopod_aerotail_2tails.urdf",
+        "--out",
+        "/tmp/x",
+    ];
     let with = |extra: &[&'static str]| -> Vec<&'static str> {
         base.iter().copied().chain(extra.iter().copied()).collect()
     };
@@ -992,6 +1000,12 @@ fn balance_writes_its_summary_trajectory_and_figure() {
         &with(&["--support", "foot", "--tail", "tail_joint"]),
         &["needs two tails", "--tail"],
     );
-    fails_with(&with(&["--support", "foot", "--tilt-deg", "nan"]), &["tilt_deg"]);
-    fails_with(&with(&["--support", "foot", "--duration-s", "0"]), &["--duration-s"]);
+    fails_with(
+        &with(&["--support", "foot", "--tilt-deg", "nan"]),
+        &["tilt_deg"],
+    );
+    fails_with(
+        &with(&["--support", "foot", "--duration-s", "0"]),
+        &["--duration-s"],
+    );
 }
