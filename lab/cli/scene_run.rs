@@ -70,9 +70,12 @@ pub fn pick_case(
 }
 
 /// Runs the one case of the scene at `path` on `engine` into `out`: `planar.csv`, `rapier.csv`
-/// (and `two_axis.csv` for the two-tail robot), and with both engines `compare.json` and
-/// `compare.png`. Files an earlier run left that this one does not write are removed. `say`
-/// gets one line per file written or removed.
+/// (and `two_axis.csv` for the two-tail robot; `summary.json`, `trajectory.csv` and
+/// `balance.png` for a `[balance]` robot, as `aerotail balance` writes them), and with both
+/// engines `compare.json` and `compare.png`. Files an earlier run left that this one does not
+/// write are removed (a `[balance]` scene's files only by a `[balance]` scene's run: another
+/// directory's `summary.json` is not this command's). `say` gets one line per file written or
+/// removed.
 pub fn run_scene(
     path: &Path,
     engine: Engines,
@@ -85,7 +88,7 @@ pub fn run_scene(
     let name = crate::scene::load(path)?.name();
     crate::files::create_dir(out).with_context(|| format!("creating {}", out.display()))?;
     let runs = Runs::of(path, &case, engine)?;
-    remove_stale(out, engine, runs.two_axis.is_some(), say)?;
+    remove_stale(out, engine, runs.two_axis.is_some(), &case, say)?;
     runs.write(out, say)?;
     runs.refuse_failures(path, out)?;
     if let (Some(p), Some(r)) = (&runs.planar, &runs.rapier) {
@@ -116,6 +119,10 @@ struct Runs<'a> {
     )>,
     /// The two-tail robot's failure, its rows kept.
     two_axis_failed: Option<aerotail::robots::monopod::MonopodError>,
+    /// A `[balance]` robot's run as `aerotail balance` reports it.
+    balance: Option<crate::experiments::balance::BalanceOutcome>,
+    /// Its failure, its rows kept.
+    balance_failed: Option<aerotail::robots::monopod::MonopodError>,
     /// Blow-ups, by the file that keeps the rows before them.
     blow_ups: Vec<(&'static str, aerotail::blowup::BlowUp)>,
 }
@@ -150,9 +157,28 @@ impl<'a> Runs<'a> {
                 two_axis = two_axis_case.map(|t| (run, t));
             }
         }
-        let rapier = match (engine, &two_axis) {
-            (Engines::Planar, _) => None,
-            (_, Some((run, t))) => Some(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
+        // A `[balance]` robot also writes `aerotail balance`'s files.
+        let (mut balance, mut balance_view, mut balance_failed) = (None, None, None);
+        if let (true, Some(crate::scene::RapierSetup::Balance(b))) =
+            (engine != Engines::Planar, case.rapier.as_ref())
+        {
+            if let Some(r) = crate::experiments::balance::run_case(case) {
+                let r = r.with_context(|| context("3D"))?;
+                balance_view = Some(crate::experiments::balance::as_planar(
+                    &r.run,
+                    &b.support,
+                    b.twin_axis,
+                ));
+                let (outcome, error) =
+                    crate::experiments::balance::case_outcome(b, case.duration_s, r);
+                balance = Some(outcome);
+                balance_failed = error;
+            }
+        }
+        let rapier = match (engine, &two_axis, balance_view) {
+            (Engines::Planar, _, _) => None,
+            (_, _, Some(view)) => Some(view),
+            (_, Some((run, t)), _) => Some(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
             _ => Some(
                 match crate::experiments::run_rapier(case).with_context(|| {
                     format!(
@@ -174,6 +200,8 @@ impl<'a> Runs<'a> {
             rapier,
             two_axis,
             two_axis_failed,
+            balance,
+            balance_failed,
             blow_ups,
         })
     }
@@ -199,13 +227,22 @@ impl<'a> Runs<'a> {
             report::write_two_axis_csv(&file, run, t.options.azimuth_deg, t.options.tilt_deg)?;
             say(&format!("wrote {}", file.display()));
         }
+        if let Some(b) = &self.balance {
+            for w in &b.summary.warnings {
+                say(&format!("warning: {w}"));
+            }
+            for file in report::write_balance(b, out)? {
+                say(&format!("wrote {}", file.display()));
+            }
+        }
         Ok(())
     }
 
-    /// Fails the run if the two-tail robot failed or a run blew up, after removing the
-    /// comparison an earlier run left (its rows are written).
+    /// Fails the run if the two-tail or `[balance]` robot failed or a run blew up, after
+    /// removing the comparison an earlier run left (its rows are written).
     fn refuse_failures(&self, path: &Path, out: &Path) -> Result<()> {
-        if self.two_axis_failed.is_none() && self.blow_ups.is_empty() {
+        let failed = self.two_axis_failed.is_some() || self.balance_failed.is_some();
+        if !failed && self.blow_ups.is_empty() {
             return Ok(());
         }
         for stale in ["compare.json", "compare.png"].map(|f| out.join(f)) {
@@ -219,6 +256,14 @@ impl<'a> Runs<'a> {
                 "{}: 3D run: {e} (the rows before it are in {})",
                 path.display(),
                 out.join("two_axis.csv").display()
+            );
+        }
+        if let Some(e) = &self.balance_failed {
+            anyhow::bail!(
+                "{}: 3D run: {e} (the rows before it are in {} and {})",
+                path.display(),
+                out.join("rapier.csv").display(),
+                out.join("trajectory.csv").display()
             );
         }
         let lines: Vec<String> = self
@@ -235,14 +280,30 @@ impl<'a> Runs<'a> {
     }
 }
 
+/// The files a `[balance]` case's 3D run writes besides [`OUTPUTS`] (`aerotail balance`'s).
+const BALANCE_OUTPUTS: [&str; 3] = ["summary.json", "trajectory.csv", "balance.png"];
+
 /// Removes the files of [`OUTPUTS`] that this run on `engine` does not write: an earlier run's
-/// would be read as this one's.
+/// would be read as this one's. A `[balance]` case's run also removes the files of
+/// [`BALANCE_OUTPUTS`] when it does not write them (the planar engine alone).
 fn remove_stale(
     out: &Path,
     engine: Engines,
     two_axis: bool,
+    case: &crate::scene::Case,
     say: &mut dyn FnMut(&str),
 ) -> Result<()> {
+    let balance = matches!(case.rapier, Some(crate::scene::RapierSetup::Balance(_)));
+    if balance && engine == Engines::Planar {
+        for stale in BALANCE_OUTPUTS {
+            let file = out.join(stale);
+            if std::fs::symlink_metadata(&file).is_ok() {
+                std::fs::remove_file(&file)
+                    .with_context(|| format!("removing the stale {}", file.display()))?;
+                say(&format!("removed {} (from an earlier run)", file.display()));
+            }
+        }
+    }
     let written: &[&str] = match engine {
         Engines::Planar => &["planar.csv"],
         Engines::Rapier => &["rapier.csv", "two_axis.csv"],

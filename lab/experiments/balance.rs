@@ -312,3 +312,200 @@ fn planar_error(message: String) -> MonopodError {
         message,
     }
 }
+
+/// The error on each tail's axis at the sim's start, rad (what its first step's law reads;
+/// a line's second is 0).
+pub fn start_errors_rad(sim: &BalanceSim) -> [f64; 2] {
+    sim.law().command(&sim.reading()).error_rad
+}
+
+/// The tail whose axis a run seen in the planar columns follows ([`as_planar`]): a line's one
+/// tail; on a point, the tail whose axis the start tilts about most (the first on a tie).
+pub fn twin_axis(sim: &BalanceSim) -> usize {
+    match sim.support() {
+        Support::Line(..) => 0,
+        Support::Point(_) => {
+            let e = start_errors_rad(sim);
+            usize::from(e[1].abs() > e[0].abs())
+        }
+    }
+}
+
+/// A balance run in the planar model's columns, seen from the tail on `axis` (as
+/// [`aerotail::robots::two_axis::TwoAxisRun::as_planar`] sees the two-tail robot), for comparing
+/// with that axis's planar twin ([`BalanceSim::planar_twin`]) and for the metrics every engine
+/// shares:
+/// - `θ1 − π` is the tilt: a line's signed turn about it (its one error); on a point the whole
+///   tilt, signed as the error on `axis` at the start while the errors stay on the start's side
+///   (their projection on the start's errors), and the other sign past it (with no start
+///   error, the sign of the error on `axis`): on an axis it is the error on that axis;
+/// - `ω1` its rate and `ω2` the motor's (the rate of its angle), central differences,
+///   one-sided at the ends;
+/// - `θ2` (the motor's angle), the tail speed, `τ_motor` and `τ_aero` are `axis`'s tail's;
+/// - the energies are every motor's (the robot's): `∫|τ ω2| dt` as the run sums it, and the
+///   signed work `Σ τ Δθ2` over the steps.
+///
+/// The foot columns hold the support's normal force and friction ratio, and (point) the error
+/// on the other axis as the roll; slips, lift and yaw are zero (the support's sliding is in
+/// the run's samples, `trajectory.csv`).
+pub fn as_planar(
+    run: &BalanceRun,
+    support: &Support,
+    axis: usize,
+) -> aerotail::robots::monopod::MonopodRun {
+    use aerotail::robots::monopod::{FootSample, MonopodRun};
+    let i = axis.min(1);
+    let s = &run.samples;
+    let n = s.len();
+    let start = s.first().map_or([0.0; 2], |x| x.error_deg);
+    let sign = |x: f64| if x < 0.0 { -1.0 } else { 1.0 };
+    let theta1: Vec<f64> = s
+        .iter()
+        .map(|x| {
+            let lean = match support {
+                Support::Line(..) => x.tilt_deg,
+                Support::Point(_) => {
+                    let along = x.error_deg[0] * start[0] + x.error_deg[1] * start[1];
+                    let side = if start == [0.0; 2] {
+                        sign(x.error_deg[i])
+                    } else {
+                        sign(start[i]) * sign(along)
+                    };
+                    side * x.tilt_deg.abs()
+                }
+            };
+            std::f64::consts::PI + lean.to_radians()
+        })
+        .collect();
+    let rate = |v: &dyn Fn(usize) -> f64, k: usize| -> f64 {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(n.saturating_sub(1)));
+        if b > a {
+            (v(b) - v(a)) / (s[b].t - s[a].t)
+        } else {
+            0.0
+        }
+    };
+    let tails = if matches!(support, Support::Line(..)) {
+        1
+    } else {
+        2
+    };
+    let mut signed = 0.0;
+    let mut samples = Vec::with_capacity(n);
+    let mut foot = Vec::with_capacity(n);
+    for (k, x) in s.iter().enumerate() {
+        samples.push(aerotail::planar::Sample {
+            t: x.t,
+            theta1: theta1[k],
+            omega1: rate(&|j| theta1[j], k),
+            theta2: x.motor_angle_rad[i],
+            omega2: rate(&|j| s[j].motor_angle_rad[i], k),
+            tail_speed: x.tail_speed_rad_s[i],
+            tau_motor: x.torque_nm[i],
+            tau_aero: x.aero_torque_nm[i],
+            energy_abs: x.energy_abs_j[..tails].iter().sum(),
+            energy_signed: signed,
+        });
+        if let Some(next) = s.get(k + 1) {
+            signed += (0..tails)
+                .map(|j| x.torque_nm[j] * (next.motor_angle_rad[j] - x.motor_angle_rad[j]))
+                .sum::<f64>();
+        }
+        foot.push(FootSample {
+            normal_force_n: x.normal_force_n,
+            friction_ratio: x.friction_ratio,
+            slip_x_m: 0.0,
+            slip_y_m: 0.0,
+            lift_m: 0.0,
+            roll_deg: if tails == 2 { x.error_deg[1 - i] } else { 0.0 },
+            yaw_deg: 0.0,
+        });
+    }
+    MonopodRun {
+        samples,
+        foot,
+        fell_at_s: run.fell_at_s,
+    }
+}
+
+/// A `[balance]` case's 3D run: what the law's model was, what the load noticed, the samples
+/// (up to the step before a blow-up) and the blow-up.
+pub struct CaseRun {
+    /// The law's model.
+    pub model: BalanceModel,
+    /// What the load and the placement noticed.
+    pub warnings: Vec<String>,
+    /// The run.
+    pub run: BalanceRun,
+    /// Why it stopped early, or `None`.
+    pub error: Option<MonopodError>,
+}
+
+/// Runs a `[balance]` case's robot for the case's duration; `None` for any other case. A run
+/// that blows up keeps its samples up to the step before, and the error comes back beside them.
+pub fn run_case(case: &crate::scene::Case) -> Option<Result<CaseRun, MonopodError>> {
+    let crate::scene::RapierSetup::Balance(b) = case.rapier.as_ref()? else {
+        return None;
+    };
+    Some(
+        BalanceSim::from_urdf_str(
+            &b.urdf_xml,
+            &b.urdf_file,
+            b.support.clone(),
+            b.options.clone(),
+        )
+        .map(|sim| {
+            let model = sim.model().clone();
+            let warnings = sim.warnings().to_vec();
+            let (run, error) = sim.run_to_failure(case.duration_s);
+            CaseRun {
+                model,
+                warnings,
+                run,
+                error,
+            }
+        }),
+    )
+}
+
+/// A `[balance]` case's run as `aerotail balance` reports it (`summary.json`,
+/// `trajectory.csv`, `balance.png` through [`crate::report::write_balance`]), without its twin
+/// rows: the scene's comparison with the twin of the case's axis is `compare.json`. The run's
+/// error is the summary's `error`, and comes back beside it.
+pub fn case_outcome(
+    b: &crate::scene::BalanceCase,
+    duration_s: f64,
+    r: CaseRun,
+) -> (BalanceOutcome, Option<MonopodError>) {
+    let request = BalanceRequest {
+        urdf: PathBuf::from(&b.urdf_file),
+        support: b.support.clone(),
+        options: b.options.clone(),
+        duration_s,
+        pushes_s: b.pushes_s,
+        push_n_s: Some(b.push_n_s),
+    };
+    let mut summary = summarise(
+        &request,
+        &b.options,
+        &r.run,
+        None,
+        r.model,
+        r.warnings,
+        Vec::new(),
+        duration_s,
+        b.push_n_s,
+    );
+    if let Some(e) = &r.error {
+        summary.balanced = false;
+        summary.settle_time_s = None;
+        summary.error = Some(e.to_string());
+    }
+    (
+        BalanceOutcome {
+            summary,
+            run: r.run,
+        },
+        r.error,
+    )
+}

@@ -23,9 +23,18 @@ pub fn run_two_axis(
 }
 
 /// Runs it in 3D (rapier); `None` when the case has no 3D robot. A two-axis case comes back
-/// in the planar model's columns, seen from its twin axis's tail ([`TwoAxisRun::as_planar`]).
+/// in the planar model's columns, seen from its twin axis's tail ([`TwoAxisRun::as_planar`]),
+/// and a `[balance]` case seen from its twin axis's tail
+/// ([`super::balance::as_planar`]); a run of either that blows up is its error.
 pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
     match case.rapier.as_ref()? {
+        RapierSetup::Balance(b) => Some(match super::balance::run_case(case)? {
+            Ok(r) => match r.error {
+                None => Ok(super::balance::as_planar(&r.run, &b.support, b.twin_axis)),
+                Some(e) => Err(e),
+            },
+            Err(e) => Err(e),
+        }),
         RapierSetup::TwoAxis(t) => Some(match run_two_axis(case)? {
             Ok((run, None)) => Ok(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
             Ok((_, Some(e))) | Err(e) => Err(e),

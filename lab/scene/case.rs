@@ -2,6 +2,7 @@
 
 use aerotail::control::{BalanceController, BodyReading};
 use aerotail::planar::{Integrator, PlanarModel, PlanarState, TailKind};
+use aerotail::robots::balance::{BalanceOptions, Support};
 use aerotail::robots::monopod::MonopodOptions;
 use aerotail::robots::standalone::StandaloneScene;
 use aerotail::robots::two_axis::TwoAxisOptions;
@@ -67,6 +68,8 @@ pub enum RapierSetup {
     Standalone(StandaloneScene),
     /// The two-tail robot on its ball foot (`[two_axis]`).
     TwoAxis(TwoAxisCase),
+    /// Any robot with tails on its support (`[balance]`).
+    Balance(BalanceCase),
 }
 
 impl RapierSetup {
@@ -89,6 +92,7 @@ impl RapierSetup {
         match self {
             RapierSetup::Monopod(m) => Some((&m.urdf_xml, &m.urdf_file)),
             RapierSetup::TwoAxis(t) => Some((&t.urdf_xml, &t.urdf_file)),
+            RapierSetup::Balance(b) => Some((&b.urdf_xml, &b.urdf_file)),
             RapierSetup::Standalone(_) => None,
         }
     }
@@ -107,6 +111,29 @@ pub struct TwoAxisCase {
     pub options: TwoAxisOptions,
     /// The axis of the planar twin (0 pitch, 1 roll).
     pub twin_axis: usize,
+}
+
+/// The 3D side of a `[balance]` case: the robot's URDF, its support and the run's options
+/// (the pushes in them, random ones included). The case's planar model is the planar twin of
+/// `twin_axis`'s tail ([`BalanceSim::planar_twin`](aerotail::robots::balance::BalanceSim)):
+/// a line's one tail, or on a point the tail whose axis the start tilts about most.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BalanceCase {
+    /// URDF text.
+    pub urdf_xml: String,
+    /// Where it came from (its folder holds the meshes).
+    pub urdf_file: String,
+    /// The support.
+    pub support: Support,
+    /// The run's options, every push in them.
+    pub options: BalanceOptions,
+    /// The tail (0 or 1) whose axis the case's planar twin is.
+    pub twin_axis: usize,
+    /// `balance.pushes_s`: random pushes up to this time less 1 s.
+    pub pushes_s: Option<f64>,
+    /// Each random push's impulse, N·s (`balance.push_n_s`, or the robot's mass times
+    /// 0.05 m/s).
+    pub push_n_s: f64,
 }
 
 /// The 3D side of a case: the URDF (read or generated) and the monopod options.

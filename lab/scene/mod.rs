@@ -5,6 +5,7 @@
 //! (finite, in range) with the key they came from. A scene resolves into [`Case`]s, one per
 //! (sweep value, tail), each a ready-to-run planar model with its drive.
 
+mod balance;
 mod case;
 mod check;
 mod error;
@@ -19,7 +20,7 @@ mod standalone;
 mod tails;
 mod two_axis;
 
-pub use case::{Case, Drive, RapierCase, RapierSetup, TwoAxisCase};
+pub use case::{BalanceCase, Case, Drive, RapierCase, RapierSetup, TwoAxisCase};
 pub use error::SceneError;
 pub use grid::{load_grid, parse_grid, GridPoint, MAX_GRID_KEY_PARTS, MAX_GRID_POINTS};
 pub use read::{load, parse, read_text, Scene};

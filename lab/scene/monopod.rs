@@ -85,7 +85,7 @@ impl Scene {
                 "an impulse in N s with push_every_s",
             )
         })?;
-        let n = (self.content.run.duration_s / every).floor() as usize;
+        let n = (self.run_section().duration_s / every).floor() as usize;
         if n > 100_000 {
             return Err(c.invalid(
                 "rapier.push_every_s",

@@ -2,8 +2,8 @@
 
 use super::check::Checker;
 use super::{
-    Case, ControllerKind, Drive, ParamSet, RapierSetup, RunMode, Scene, SceneError, SweepParameter,
-    TailSection,
+    Case, ControllerKind, Drive, ParamSet, RapierSetup, RunMode, RunSection, Scene, SceneError,
+    SweepParameter, TailSection,
 };
 use aerotail::aero::Air;
 use aerotail::control::{BalanceController, ControlModel, MotorLimits, PdGains};
@@ -15,6 +15,16 @@ impl Scene {
         let c = Checker { file: &self.file };
         let s = &self.content;
         let set = self.param_set(set_override);
+        if let Some(b) = &s.balance {
+            return Ok(vec![self.balance_case(&c, set, b)?]);
+        }
+        if s.run.is_none() {
+            return Err(c.invalid(
+                "run",
+                "missing",
+                "a [run] table with duration_s and dt_s (a [balance] scene has its own)",
+            ));
+        }
         if s.tails.is_empty() {
             return Err(c.invalid("tails", "{}", "at least one [tails.NAME] table"));
         }
@@ -26,6 +36,12 @@ impl Scene {
             }
         }
         Ok(out)
+    }
+
+    /// `[run]`: checked present by [`Self::cases`] before any case reads it (a scene without
+    /// one reads as a run of no length).
+    pub(super) fn run_section(&self) -> &RunSection {
+        self.content.run.as_ref().unwrap_or(&NO_RUN)
     }
 
     /// The `[sweep]`'s values (finite, at least 0), or one `None` without a sweep.
@@ -91,7 +107,7 @@ impl Scene {
 
     /// `[run]`'s duration and step, s: positive, with a step count that the run can record.
     pub(super) fn run_steps(&self, c: &Checker) -> Result<(f64, f64), SceneError> {
-        let run = &self.content.run;
+        let run = self.run_section();
         let duration_s = c.num("run.duration_s", Some(run.duration_s), 0.0, 0.0, true)?;
         let dt_s = c.num("run.dt_s", Some(run.dt_s), 0.0, 0.0, true)?;
         c.recorded_steps("run.dt_s", dt_s, duration_s)?;
@@ -113,7 +129,7 @@ impl Scene {
         if let Some(two) = &s.two_axis {
             return self.two_axis_case(c, set, name, t, value, two);
         }
-        let mode = s.run.mode.unwrap_or_default();
+        let mode = self.run_section().mode.unwrap_or_default();
         let standalone_3d = mode == RunMode::Standalone && s.rapier.is_some();
         let (params, robot3d) = self.case_robot(c, set, name, t, value, standalone_3d)?;
         let tail = params.tail;
@@ -144,7 +160,7 @@ impl Scene {
             initial,
             duration_s,
             dt_s,
-            integrator: s.run.integrator.unwrap_or_default(),
+            integrator: self.run_section().integrator.unwrap_or_default(),
             rapier,
         })
     }
@@ -165,7 +181,7 @@ impl Scene {
         if (t.urdf.is_none() && s.rapier.is_none()) || standalone_3d {
             return Ok((self.scene_params(c, set, name, t, value)?, None));
         }
-        if s.run.mode.unwrap_or_default() == RunMode::Standalone {
+        if self.run_section().mode.unwrap_or_default() == RunMode::Standalone {
             return Err(c.invalid(
                 &format!("tails.{name}.urdf"),
                 "set",
@@ -226,7 +242,7 @@ impl Scene {
             Some(v) => v,
             None => c.num(
                 "run.correction_deg",
-                self.content.run.correction_deg,
+                self.run_section().correction_deg,
                 90.0,
                 0.0,
                 false,
@@ -242,6 +258,15 @@ impl Scene {
         Ok(correction)
     }
 }
+
+/// What a scene without `[run]` reads: no length, no step (refused by every check).
+static NO_RUN: RunSection = RunSection {
+    mode: None,
+    correction_deg: None,
+    duration_s: f64::NAN,
+    dt_s: f64::NAN,
+    integrator: None,
+};
 
 /// The planar start: in balance mode at rest `correction_deg` from upright, with a step `dt_s`
 /// the integrator resolves; stand-alone, at rest at zero.

@@ -18,7 +18,9 @@ pub struct SceneFile {
     /// The robot (ignored in `standalone` mode).
     #[serde(default)]
     pub robot: RobotSection,
-    /// The tails to run, by name (each runs the same experiment).
+    /// The tails to run, by name (each runs the same experiment). Required (at least one) but
+    /// in a `[balance]` scene, which names its tails' joints in `balance.tails`.
+    #[serde(default)]
     pub tails: BTreeMap<String, TailSection>,
     /// The air.
     #[serde(default)]
@@ -26,8 +28,8 @@ pub struct SceneFile {
     /// The motor's controller.
     #[serde(default)]
     pub controller: ControllerSection,
-    /// What to run.
-    pub run: RunSection,
+    /// What to run. Required but in a `[balance]` scene (which has its own duration and step).
+    pub run: Option<RunSection>,
     /// An optional sweep over one parameter.
     pub sweep: Option<SweepSection>,
     /// The 3D engine's settings (`aerotail run --engine rapier|both`).
@@ -35,6 +37,10 @@ pub struct SceneFile {
     /// The two-tail robot on its ball foot in 3D contact instead of the one-tail monopod
     /// (`aerotail run`, `aerotail sweep`); not with `[rapier]`.
     pub two_axis: Option<TwoAxisSection>,
+    /// Any robot with tails on its support (`aerotail balance`'s runner) instead of the tails
+    /// of `[tails.NAME]`; not with `[tails]`, `[run]`, `[robot]`, `[rapier]`, `[two_axis]` or
+    /// `[sweep]`.
+    pub balance: Option<BalanceSection>,
     /// A cartesian grid over any scene keys, for `aerotail sweep`: `"tails.NAME.half_length_m" =
     /// [0.03, 0.05]` (dotted key paths, in name order; the first key varies slowest).
     pub grid: Option<BTreeMap<String, Vec<f64>>>,
@@ -349,4 +355,67 @@ pub struct TwoAxisSection {
     pub pushes: Vec<Push3Section>,
     /// A gust. Default none.
     pub gust: Option<GustSection>,
+}
+
+/// How a `[balance]` robot's other joints are held.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeldSection {
+    /// Loaded as fixed joints: the robot the law's model describes (default).
+    #[default]
+    Fused,
+    /// rapier's joint motors to the start pose, 20 Hz, critically damped.
+    Pd,
+}
+
+/// `[balance]`: any URDF with tails (`aerotail graft`) on its support in contact, balanced by
+/// the law derived from its bodies (`aerotail balance`, `aerotail::robots::balance`).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BalanceSection {
+    /// The robot's URDF, relative to the scene file's directory (or to the working directory).
+    pub urdf: String,
+    /// `"LINK"` (a point foot, two tails) or `"LINK,LINK"` (a line of two feet, one tail).
+    pub support: String,
+    /// Initial tilt from upright, degrees: a point's in `[0, 90)`, a line's signed in
+    /// `(-90, 90)`. Default 10.
+    pub tilt_deg: Option<f64>,
+    /// Direction a point-supported robot's top starts tipped towards, degrees from `+x` towards
+    /// `+y`. Default 0 (a line takes none).
+    pub azimuth_deg: Option<f64>,
+    /// The run's length, s. Default 5.
+    pub duration_s: Option<f64>,
+    /// rapier's time step, s, in (0, 0.1]. Default 1e-3.
+    pub dt_s: Option<f64>,
+    /// rapier's solver iterations. Default 4.
+    pub solver_iterations: Option<usize>,
+    /// Friction of the support and the ground. Default 1.0.
+    pub friction: Option<f64>,
+    /// How the other joints are held: `fused` (default) or `pd`.
+    pub held: Option<HeldSection>,
+    /// The pose the robot stands and is held in: a position (rad, or m for a slider) per named
+    /// joint, every other joint at 0.
+    #[serde(default)]
+    pub joints: BTreeMap<String, f64>,
+    /// The tails' joints, in order. Default: every revolute or continuous joint whose child
+    /// carries inducers.
+    pub tails: Option<Vec<String>>,
+    /// Load implausible `<inertial>` tensors as given (with a warning). Default false.
+    pub lenient_inertia: Option<bool>,
+    /// Random pushes every 2 s from 1 s to this time less 1 s (the run lasts at least this
+    /// long). Default none.
+    pub pushes_s: Option<f64>,
+    /// Each random push's impulse, N·s. Default the robot's mass times 0.05 m/s.
+    pub push_n_s: Option<f64>,
+    /// Pushes at given times, beside the random ones.
+    #[serde(default)]
+    pub pushes: Vec<Push3Section>,
+    /// The motors' largest torque, N·m. Default none.
+    pub max_torque_nm: Option<f64>,
+    /// The motors' top speed, rad/s. Default none.
+    pub max_speed_rad_s: Option<f64>,
+    /// Tilt that counts as a fall, degrees. Default 80, or 10° past the start.
+    pub fall_tilt_deg: Option<f64>,
+    /// The two-axis law's variant (point support only), as `two_axis.compensation`.
+    pub compensation: Option<CompensationSection>,
 }

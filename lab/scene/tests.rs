@@ -216,3 +216,12 @@ fn an_endless_scene_is_refused_after_a_bounded_read() {
     let e = load_grid(Path::new("/dev/zero")).unwrap_err().to_string();
     assert!(e.contains("larger than"), "{e}");
 }
+
+#[test]
+fn a_scene_without_run_names_the_run_table() {
+    let e = err(&GOOD.replace("[run]\nduration_s = 1.0\ndt_s = 1e-3\n", ""));
+    assert!(
+        e.contains("scenes/bad.toml") && e.contains("key `run`") && e.contains("[balance]"),
+        "{e}"
+    );
+}

@@ -50,7 +50,7 @@ impl Scene {
             ),
             duration_s,
             dt_s,
-            integrator: self.content.run.integrator.unwrap_or_default(),
+            integrator: self.run_section().integrator.unwrap_or_default(),
             rapier: Some(RapierSetup::TwoAxis(robot)),
         })
     }
@@ -66,10 +66,10 @@ impl Scene {
                 "either [rapier] (the one-tail monopod) or [two_axis] (the two-tail robot), not both",
             ));
         }
-        if s.run.mode == Some(RunMode::Standalone) {
+        if self.run_section().mode == Some(RunMode::Standalone) {
             return Err(c.invalid("run.mode", "standalone", "balance with [two_axis]"));
         }
-        if let Some(v) = s.run.correction_deg {
+        if let Some(v) = self.run_section().correction_deg {
             return Err(c.invalid(
                 "run.correction_deg",
                 v,
