@@ -132,6 +132,7 @@ pub fn spawn_balancing_robot(
         exact_contacts: options.exact_contacts,
         colliders: true,
         friction: sim.options().friction as f32,
+        inertia_check: sim.options().inertia_check,
     };
     let feet_at = lowest_colliders(doc, &start, &sim.support().links())?;
     let urdf = spawn_urdf(commands, doc, &spawn)?;

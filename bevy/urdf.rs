@@ -81,6 +81,10 @@ pub struct UrdfSpawnOptions {
     pub colliders: bool,
     /// Friction coefficient of the colliders. Default 1.0 (the rapier loader's).
     pub friction: f32,
+    /// What an `<inertial>` no rigid body can have does (as the rapier loader's
+    /// [`LoadOptions::inertia_check`](aerotail::urdf::LoadOptions::inertia_check)). Default
+    /// strict: an error naming the link.
+    pub inertia_check: aerotail::urdf::InertiaCheck,
 }
 
 impl Default for UrdfSpawnOptions {
@@ -92,6 +96,7 @@ impl Default for UrdfSpawnOptions {
             exact_contacts: true,
             colliders: true,
             friction: 1.0,
+            inertia_check: aerotail::urdf::InertiaCheck::Strict,
         }
     }
 }
@@ -151,7 +156,7 @@ pub fn spawn_urdf(
         });
     }
     let welds = Welds::of(doc);
-    let masses = welds.masses(doc)?;
+    let masses = welds.masses(doc, options.inertia_check)?;
     let mut out = SpawnedUrdf::default();
     spawn_links(commands, doc, &welds, &masses, options, &mut out);
     spawn_joints(commands, doc, &welds, &mut out)?;
@@ -253,12 +258,18 @@ impl<'a> Welds<'a> {
     /// axes: see `aerotail::rapier::inertia`). The spawner makes no massive colliders, so rapier
     /// adds nothing to these and keeps them as given.
     #[allow(clippy::result_large_err)]
-    fn masses(&self, doc: &UrdfDocument) -> Result<HashMap<String, BodyMassProperties>, UrdfError> {
+    fn masses(
+        &self,
+        doc: &UrdfDocument,
+        check: aerotail::urdf::InertiaCheck,
+    ) -> Result<HashMap<String, BodyMassProperties>, UrdfError> {
         let mut masses: HashMap<String, BodyMassProperties> = HashMap::new();
         for link in &doc.links {
             if let Some(i) = &link.inertial {
-                // As the rapier loader's default (`InertiaCheck::Strict`): no impossible tensors.
-                i.check_plausible(&link.at.file, &link.name)?;
+                // As the rapier loader: no impossible tensors unless told (`Warn`: as given).
+                if check == aerotail::urdf::InertiaCheck::Strict {
+                    i.check_plausible(&link.at.file, &link.name)?;
+                }
                 let placed = i.mass_properties().transformed(&self.in_body(&link.name));
                 let sum = masses
                     .entry(self.body_of(&link.name).to_owned())

@@ -118,6 +118,9 @@ struct Options {
     /// The `--urdf` robot's physics time step, s (default 0.001).
     #[arg(long = "dt-s", value_name = "S")]
     dt_s: Option<f64>,
+    /// Load the `--urdf` robot's implausible `<inertial>` tensors as given (with a warning).
+    #[arg(long)]
+    lenient_inertia: bool,
 }
 
 /// `--tilt`: a tilt in (-90, 90) degrees (negative only for a line: checked in `main`).
@@ -237,6 +240,11 @@ impl AnyRobot {
             azimuth_deg: options.azimuth_deg.unwrap_or(defaults.azimuth_deg),
             dt_s: options.dt_s.unwrap_or(defaults.dt_s),
             joint_positions: options.joints.clone(),
+            inertia_check: if options.lenient_inertia {
+                aerotail::urdf::InertiaCheck::Warn
+            } else {
+                aerotail::urdf::InertiaCheck::Strict
+            },
             ..defaults
         };
         let sim = BalanceSim::from_urdf_file(file, support.clone(), sim_options)
