@@ -249,6 +249,61 @@ const A1_PITCH_AXIS: [f64; 3] = [-0.14714, 0.95140, 0.27055];
 /// See [`A1_PITCH_AXIS`].
 const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
 
-/// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0015° (both
+/// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0015° on one
+/// foot and 0.0009° on the diagonal (both
 /// end at 0.0155°, the motors' work within 0.07 %), bound a little above.
 const A1_RMS_DEG: f64 = 0.005;
+
+/// Unitree A1 on its FL-RR diagonal, the other legs folded, one grafted tail along the
+/// diagonal: Bevy balances it from 10° as the rapier runner does.
+#[test]
+fn a1_on_a_diagonal_balances_in_bevy_like_the_rapier_runner() {
+    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
+    let file = "../tests/fixtures/real_robots/a1/a1.urdf";
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let grafted = graft(
+        &doc,
+        &GraftSpec {
+            link: "trunk".into(),
+            tails: GraftTails::Pitch,
+            axes: vec![Some([0.81, 0.586, 0.0])],
+            tail_mass_kg: 0.2,
+            half_length_m: 0.3,
+            inducer_area_m2: 0.02,
+            mast_m: 0.1,
+            clearance_m: None,
+        },
+    )
+    .unwrap();
+    let mut joints = Vec::new();
+    for (legs, thigh, calf) in [(["FL", "RR"], 0.5, -1.0), (["FR", "RL"], 1.2, -2.6)] {
+        for l in legs {
+            joints.push((format!("{l}_thigh_joint"), thigh));
+            joints.push((format!("{l}_calf_joint"), calf));
+        }
+    }
+    let options = BalanceOptions {
+        tilt_deg: 10.0,
+        dt_s: 2e-3,
+        joint_positions: joints,
+        ..Default::default()
+    };
+    let support = Support::Line("FL_foot".into(), "RR_foot".into());
+    let sim = BalanceSim::from_urdf_str(&grafted.urdf, file, support, options).unwrap();
+    let steps = (3.0 / sim.options().dt_s).round() as usize;
+    let (robot, tilt, last) = bevy_run(&sim, steps);
+    assert_eq!(robot.feet.len(), 2);
+    let run = sim.run(3.0).unwrap();
+    let rms = rms_vs_runner(&tilt, &run);
+    let end = tilt[tilt.len() - 1];
+    let want = run.samples.last().unwrap();
+    println!(
+        "A1 on a diagonal: tilt RMS Bevy vs rapier {rms:.4} deg; ends at {end:.4} deg (rapier \
+         {:.4}); energy Bevy {:?} J, rapier {:?} J",
+        want.tilt_deg, last.energy_abs_j, want.energy_abs_j
+    );
+    assert!(run.fell_at_s.is_none());
+    assert!(end.abs() < 1.0, "ends at {end} deg");
+    assert!(rms < A1_RMS_DEG, "tilt RMS {rms} deg");
+}
