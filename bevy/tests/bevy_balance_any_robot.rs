@@ -250,8 +250,8 @@ const A1_PITCH_AXIS: [f64; 3] = [-0.14714, 0.95140, 0.27055];
 const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
 
 /// A1's tilt RMS between Bevy and the runner over 3 s at 2 ms, degrees: measured 0.0015° on one
-/// foot and 0.0009° on the diagonal (both
-/// end at 0.0155°, the motors' work within 0.07 %), bound a little above.
+/// foot (both end at 0.0155°, the motors' work within 0.07 %) and 0.0009° on the diagonal
+/// (within 0.01 %), bound a little above.
 const A1_RMS_DEG: f64 = 0.005;
 
 /// Unitree A1 on its FL-RR diagonal, the other legs folded, one grafted tail along the
