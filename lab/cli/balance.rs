@@ -68,7 +68,7 @@ pub struct BalanceArgs {
     /// The time step, s.
     #[arg(long, default_value_t = 1e-3)]
     pub dt_s: f64,
-    /// Load implausible <inertial> tensors as given (with a warning).
+    /// Load implausible `<inertial>` tensors as given (with a warning).
     #[arg(long)]
     pub lenient_inertia: bool,
 }
