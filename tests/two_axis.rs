@@ -114,6 +114,38 @@ fn the_yaw_budget_closes_as_the_substeps_refine() {
     assert!(fine.balanced, "{fine:?}");
 }
 
+/// The same budget with rapier handed a floor of 1 % on the tails' smallest principal moment
+/// (`aerotail::rapier::multibody_rod`: rapier 0.36 computes a thin rod's world inertia wrongly
+/// once it is oblique, as the tails are when the robot yaws). It is not what leaves the
+/// residual: with the floor it is the same to 0.3 % (2.26e-5 at 1 sub-step, 2.95e-6 at 4), the
+/// final yaw within 0.5°.
+#[test]
+fn the_yaw_budget_with_the_inertia_floor() {
+    let o = |iterations, floor| TwoAxisOptions {
+        azimuth_deg: 30.0,
+        solver_iterations: iterations,
+        inertia_floor: floor,
+        ..Default::default()
+    };
+    let residual = |r: &RunRow| (r.yaw_momentum_gain - r.yaw_torque_impulse).abs();
+    for n in [1, 4] {
+        let (plain, _) = run(o(n, None), 4.0);
+        let (floored, _) = run(o(n, Some(1e-2)), 4.0);
+        eprintln!(
+            "{n} sub-step(s): yaw budget residual {:e} (file's inertia), {:e} (floor 1e-2); final \
+             yaw {:.3} and {:.3} deg",
+            residual(&plain),
+            residual(&floored),
+            plain.final_yaw_deg,
+            floored.final_yaw_deg
+        );
+        assert!(plain.balanced && floored.balanced);
+        let (a, b) = (residual(&plain), residual(&floored));
+        assert!((a - b).abs() < 0.01 * a, "{a:e} {b:e}");
+        assert!((plain.final_yaw_deg - floored.final_yaw_deg).abs() < 1.0);
+    }
+}
+
 /// In still air with the motors off, nothing adds energy: the robot falls, and its kinetic
 /// plus potential energy never rises above the start.
 #[test]

@@ -105,6 +105,10 @@ pub struct TwoAxisOptions {
     pub contact: crate::rapier::ContactSettings,
     /// Keep the massless foot a body of its own ([`LoadOptions::foot_apart`]). Default `true`.
     pub foot_apart: bool,
+    /// A floor on each multibody link's smallest principal moment handed to rapier, as a
+    /// fraction of its largest ([`crate::rapier::multibody_rod`]: rapier 0.36 gets a thin rod's
+    /// world inertia wrong). Default `None` (the file's inertias, as the published runs).
+    pub inertia_floor: Option<f64>,
 }
 
 impl Default for TwoAxisOptions {
@@ -124,6 +128,7 @@ impl Default for TwoAxisOptions {
             fall_tilt_deg: None,
             contact: crate::rapier::ContactSettings::EXACT,
             foot_apart: true,
+            inertia_floor: None,
         }
     }
 }
@@ -333,7 +338,12 @@ impl TwoAxisSim {
     ) -> Result<Self, MonopodError> {
         check_options(&options)?;
         let o = &options;
-        let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
+        let mut robot =
+            setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
+        if let Some(ratio) = o.inertia_floor {
+            crate::rapier::multibody_rod::floor_multibody_inertias(&mut robot.world, ratio)
+                .map_err(|e| setup::structure(file, format!("inertia_floor: {e}")))?;
+        }
         let (body, tails) = tail_joints(&robot, file)?;
         let leg = setup::root_body(&robot, file)?;
         let wind: Box<dyn WindField> = match o.gust {
@@ -787,6 +797,10 @@ fn check_options(o: &TwoAxisOptions) -> Result<(), MonopodError> {
     }
     if let Some(v) = o.fall_tilt_deg {
         require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+    }
+    if let Some(r) = o.inertia_floor {
+        let ok = (0.0..=1.0).contains(&r);
+        require("inertia_floor", r, ok, "a fraction in [0, 1]")?;
     }
     Ok(())
 }
