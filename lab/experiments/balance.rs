@@ -6,15 +6,14 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use aerotail::control::{BalanceController, BodyReading, ControlModel};
-use aerotail::planar::{Integrator, PlanarModel, PlanarState, Sample, TailKind};
+use aerotail::planar::TailKind;
 use aerotail::robots::balance::{
     BalanceModel, BalanceOptions, BalanceRun, BalanceSample, BalanceSim, HeldJoints, Support,
 };
 use aerotail::robots::monopod::MonopodError;
 
 use super::interpolate;
-use super::two_axis::random_pushes;
+use super::two_axis::{planar_twin_run, random_pushes};
 
 /// Settled: the tilt stays within this, degrees (as the two-axis study's).
 pub const SETTLE_DEG: f64 = 1.0;
@@ -254,27 +253,8 @@ pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, MonopodError> {
     let joint = s.model().tail_joints[i].clone();
     let duration = r.duration_s.min(TWIN_DURATION_S);
     let run = s.run(duration)?;
-    let model = PlanarModel::new(params).map_err(|e| planar_error(e.to_string()))?;
-    let ctl = BalanceController::new(gains, ControlModel::of(model.params()));
     let e0 = run.samples[0].error_deg[i].to_radians();
-    let planar: Vec<Sample> = model
-        .simulate(
-            PlanarState::at_rest(std::f64::consts::PI + e0),
-            duration,
-            1e-4,
-            Integrator::Rk4,
-            |st, sin| {
-                ctl.motor_torque_with_sin(
-                    &BodyReading {
-                        theta1: st.theta1,
-                        omega1: st.omega1,
-                        motor_speed: st.motor_speed(),
-                    },
-                    sin,
-                )
-            },
-        )
-        .map_err(|e| planar_error(e.to_string()))?;
+    let planar = planar_twin_run(params, gains, e0, duration)?;
     let n = run.samples.len().max(1) as f64;
     let rms = (run
         .samples
@@ -304,13 +284,6 @@ pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, MonopodError> {
         duration_s: duration,
         error: None,
     })
-}
-
-fn planar_error(message: String) -> MonopodError {
-    MonopodError::Structure {
-        file: "planar twin".into(),
-        message,
-    }
 }
 
 /// The error on each tail's axis at the sim's start, rad (what its first step's law reads;

@@ -241,6 +241,40 @@ pub fn random_pushes(duration_s: f64, impulse_n_s: f64, seed: u64) -> Vec<Push3>
     pushes
 }
 
+/// A planar twin's run from rest at `θ1 = π + e0_rad` for `duration_s`, under the paper's law
+/// with `gains` (RK4 at 1e-4 s), as every 3D robot's twin is run.
+pub fn planar_twin_run(
+    params: aerotail::planar::RobotParams,
+    gains: aerotail::control::PdGains,
+    e0_rad: f64,
+    duration_s: f64,
+) -> Result<Vec<Sample>, MonopodError> {
+    let twin_error = |e: String| MonopodError::Structure {
+        file: "planar twin".into(),
+        message: e,
+    };
+    let model = PlanarModel::new(params).map_err(|e| twin_error(e.to_string()))?;
+    let ctl = BalanceController::new(gains, ControlModel::of(model.params()));
+    model
+        .simulate(
+            PlanarState::at_rest(std::f64::consts::PI + e0_rad),
+            duration_s,
+            1e-4,
+            Integrator::Rk4,
+            |st, sin| {
+                ctl.motor_torque_with_sin(
+                    &BodyReading {
+                        theta1: st.theta1,
+                        omega1: st.omega1,
+                        motor_speed: st.motor_speed(),
+                    },
+                    sin,
+                )
+            },
+        )
+        .map_err(|e| twin_error(e.to_string()))
+}
+
 fn twin_in(
     xml: &str,
     axis: usize,
@@ -257,33 +291,8 @@ fn twin_in(
     let gains = s.controller().gains;
     let params = s.planar_twin(axis, TailKind::MassDrag)?;
     let run = s.run(duration_s)?;
-    let model = PlanarModel::new(params).map_err(|e| MonopodError::Structure {
-        file: "planar twin".into(),
-        message: e.to_string(),
-    })?;
-    let ctl = BalanceController::new(gains, ControlModel::of(model.params()));
     let e0 = run.samples[0].error_deg[axis].to_radians();
-    let planar: Vec<Sample> = model
-        .simulate(
-            PlanarState::at_rest(std::f64::consts::PI + e0),
-            duration_s,
-            1e-4,
-            Integrator::Rk4,
-            |st, sin| {
-                ctl.motor_torque_with_sin(
-                    &BodyReading {
-                        theta1: st.theta1,
-                        omega1: st.omega1,
-                        motor_speed: st.motor_speed(),
-                    },
-                    sin,
-                )
-            },
-        )
-        .map_err(|e| MonopodError::Structure {
-            file: "planar twin".into(),
-            message: e.to_string(),
-        })?;
+    let planar = planar_twin_run(params, gains, e0, duration_s)?;
     let n = run.samples.len() as f64;
     let rms = (run
         .samples
