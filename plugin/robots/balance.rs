@@ -2,6 +2,22 @@
 //! hand) standing on its support in contact, balanced by the computed-torque law with a model
 //! derived from the loaded bodies' true mass properties about that support.
 //!
+//! ```
+//! use aerotail::robots::balance::{BalanceOptions, BalanceSim, Support};
+//! use aerotail::urdf::MonopodSpec;
+//!
+//! // Any URDF with tails will do (`aerotail graft` adds them); here the two-tail monopod.
+//! let xml = MonopodSpec::reference_two_tails(None).to_urdf_string()?;
+//! let options = BalanceOptions { tilt_deg: 10.0, azimuth_deg: 30.0, ..Default::default() };
+//! let sim = BalanceSim::from_urdf_str(&xml, "two_tails.urdf", Support::Point("foot".into()), options)?;
+//! let model = sim.model().clone(); // J, G and each It about the foot, from the loaded bodies
+//! assert!(model.gravity_coefficient_nm > 0.0);
+//! let run = sim.run(2.0)?;
+//! assert!(run.fell_at_s.is_none());
+//! assert!(run.samples.last().unwrap().tilt_deg < 1.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # The support
 //!
 //! [`Support::Point`] is one link whose collision touches the ground at one point (a ball
