@@ -47,7 +47,8 @@
 //! radian per step under-rolls; keep `ω dt` small.
 
 use rapier3d::dynamics::{IntegrationParameters, SpringCoefficients};
-use rapier3d::prelude::{ColliderHandle, PhysicsWorld, Vector};
+use rapier3d::parry::shape::Shape;
+use rapier3d::prelude::{ColliderHandle, PhysicsWorld, Pose, Vector};
 
 pub mod rigs;
 
@@ -170,20 +171,24 @@ pub fn pair_forces(
 /// lowest of its parts'), world; the collider's origin for a shape without a support map.
 pub fn lowest_point(world: &PhysicsWorld, collider: ColliderHandle) -> Vector {
     let c = &world.colliders[collider];
-    let pose = c.position();
-    let down = -Vector::Z;
-    let lowest = |a: Vector, b: Vector| if b.z < a.z { b } else { a };
-    match (c.shape().as_compound(), c.shape().as_support_map()) {
+    support_point(c.shape(), c.position(), -Vector::Z)
+}
+
+/// The point of `shape` at `pose` furthest along `dir` (its support point; for a compound, the
+/// furthest of its parts'), world; `pose`'s origin for a shape without a support map.
+pub fn support_point(shape: &dyn Shape, pose: &Pose, dir: Vector) -> Vector {
+    let further = |a: Vector, b: Vector| if b.dot(dir) > a.dot(dir) { b } else { a };
+    match (shape.as_compound(), shape.as_support_map()) {
         (Some(compound), _) => compound
             .shapes()
             .iter()
             .filter_map(|(p, s)| {
                 s.as_support_map()
-                    .map(|m| m.support_point(&(*pose * *p), down))
+                    .map(|m| m.support_point(&(*pose * *p), dir))
             })
-            .reduce(lowest)
+            .reduce(further)
             .unwrap_or(pose.translation),
-        (None, Some(m)) => m.support_point(pose, down),
+        (None, Some(m)) => m.support_point(pose, dir),
         (None, None) => pose.translation,
     }
 }

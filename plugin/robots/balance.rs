@@ -85,7 +85,9 @@ use crate::robots::monopod::{
     check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, MonopodError,
 };
 use crate::robots::setup;
-use crate::robots::two_axis::{rotary_drag, sin_cos_deg, Push3, TwinAxis};
+use crate::robots::two_axis::{
+    mass_sums, rotary_drag, sin_cos_deg, v64, v64_to as v32, Push3, TwinAxis,
+};
 use crate::urdf::{
     self, BaseMode, InertiaCheck, JointKind, LoadOptions, LoadedRobot, UrdfDocument,
 };
@@ -262,8 +264,8 @@ pub struct BalanceModel {
     pub mass_kg: f64,
     /// The centre of mass's distance from the support (point) or from the line, m.
     pub com_height_m: f64,
-    /// Each tail's axis against the line (`|a·d|`, line support) or the angle between the two
-    /// tails' axes' (point), degrees.
+    /// The angle between the tail's axis and the line (line support), or between the two
+    /// tails' axes (point), degrees.
     pub axis_angle_deg: f64,
 }
 
@@ -389,21 +391,36 @@ impl BalanceLaw {
         }
     }
 
+    /// Each motor's speed (tail relative to the root) for a reading, rad/s: what
+    /// [`Self::command`] reads, without the law.
+    pub fn motor_speeds(&self, r: &BalanceReading) -> [f64; 2] {
+        self.spins(r, &self.axes_local.map(|a| r.root_rotation * a))
+            .1
+    }
+
+    /// Each tail's spin about its world axis and its motor's speed.
+    fn spins(&self, r: &BalanceReading, axes: &[DVec3; 2]) -> ([f64; 2], [f64; 2]) {
+        let (mut spin, mut motor) = ([0.0; 2], [0.0; 2]);
+        for (i, a) in axes.iter().enumerate().take(self.tails()) {
+            spin[i] = r.tail_angvel[i].dot(*a);
+            motor[i] = spin[i] - r.root_angvel.dot(*a);
+        }
+        (spin, motor)
+    }
+
     /// The torques for a reading.
     pub fn command(&self, r: &BalanceReading) -> BalanceCommand {
         let rot = r.root_rotation;
         let omega = r.root_angvel;
         let axes = self.axes_local.map(|a| rot * a);
-        let n = self.tails();
+        let (tail_spin_rad_s, motor_speed_rad_s) = self.spins(r, &axes);
         let mut out = BalanceCommand {
             axes,
             tilt_rad: self.tilt_rad(rot),
+            tail_spin_rad_s,
+            motor_speed_rad_s,
             ..Default::default()
         };
-        for (i, a) in axes.iter().enumerate().take(n) {
-            out.tail_spin_rad_s[i] = r.tail_angvel[i].dot(*a);
-            out.motor_speed_rad_s[i] = out.tail_spin_rad_s[i] - omega.dot(*a);
-        }
         match self.kind {
             LawKind::Point(c) => {
                 let reading = TwoAxisReading {
@@ -477,14 +494,6 @@ pub struct BalanceSim {
     inducers: Vec<InducerHandle>,
     max_slip_m: f64,
     warnings: Vec<String>,
-}
-
-fn v64(v: Vector) -> Vector3<f64> {
-    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
-}
-
-fn v32(v: Vector3<f64>) -> Vector {
-    Vector::new(v.x as Real, v.y as Real, v.z as Real)
 }
 
 fn structure(file: &str, message: String) -> MonopodError {
@@ -643,12 +652,19 @@ impl BalanceSim {
         let pivot = root_pose * nalgebra::Point3::from(frame.pivot);
         let pivot = pivot.coords;
         let up = rot * up_local;
-        let (j3, g, spin, mass, com) = mass_sums(&robot, &tails, pivot, up);
+        let axes: Vec<Vector3<f64>> = tails.iter().map(|t| rot * t.axis_local).collect();
+        let with_axes: Vec<_> = tails.iter().zip(&axes).map(|(t, a)| (t.body, *a)).collect();
+        let sums = mass_sums(&robot, &with_axes, pivot, up);
+        let (j3, g, spin) = (
+            sums.inertia_kg_m2,
+            sums.gravity_coefficient_nm,
+            sums.spin_inertia_kg_m2,
+        );
+        let (mass, com) = (sums.mass_kg, sums.com_height_m);
         let tail_mass: Vec<f64> = tails
             .iter()
             .map(|t| robot.masses.get(t.body).map_or(0.0, |m| m.mass_kg))
             .collect();
-        let axes: Vec<Vector3<f64>> = tails.iter().map(|t| rot * t.axis_local).collect();
         let (law, inertia, axis_angle_deg) = match &support {
             Support::Point(_) => {
                 let block = nalgebra::Matrix2::from_fn(|r, c| axes[r].dot(&(j3 * axes[c])));
@@ -910,7 +926,7 @@ impl BalanceSim {
             normal_force_n: normal,
             friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
         };
-        let w2_end = self.law.command(&self.reading()).motor_speed_rad_s;
+        let w2_end = self.law.motor_speeds(&self.reading());
         for i in 0..self.tails.len() {
             self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
             self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
@@ -1186,26 +1202,11 @@ fn collider_support(robot: &LoadedRobot, c: ColliderHandle, up: Vector3<f64>) ->
     let body = co.parent().map(|b| *robot.world.bodies[b].position());
     let pose = body.unwrap_or(Pose::IDENTITY)
         * co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
-    let down = v32(-up);
-    let shape = co.shape();
-    let deepest = |a: Vector, b: Vector| if b.dot(down) > a.dot(down) { b } else { a };
-    let p = match (shape.as_compound(), shape.as_support_map()) {
-        (Some(compound), _) => compound
-            .shapes()
-            .iter()
-            .filter_map(|(p, s)| {
-                s.as_support_map()
-                    .map(|m| m.support_point(&(pose * *p), down))
-            })
-            .reduce(deepest)
-            .unwrap_or(pose.translation),
-        (None, Some(m)) => m.support_point(&pose, down),
-        (None, None) => {
-            let aabb = shape.compute_aabb(&pose);
-            aabb.center()
-        }
-    };
-    v64(p)
+    v64(crate::rapier::contacts::support_point(
+        co.shape(),
+        &pose,
+        v32(-up),
+    ))
 }
 
 fn contact_points(robot: &LoadedRobot, feet: &[Foot]) -> Vec<Vector3<f64>> {
@@ -1432,6 +1433,7 @@ fn ground_the_support(
         InteractionTestMode::And,
     );
     let mut below: Vec<(String, f64)> = Vec::new();
+    // Every collider but each foot's lowest (a support link's others too) stays off the ground.
     for (name, link) in &robot.links {
         for &c in &link.colliders {
             if feet.iter().any(|f| f.collider == c) {
@@ -1445,7 +1447,6 @@ fn ground_the_support(
             robot.world.colliders[c].set_collision_groups(other_groups);
         }
     }
-    // A support link's other colliders stay off the ground too.
     let co = &mut robot.world.colliders[ground];
     co.set_collision_groups(ground_groups);
     let mut pose = co.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
@@ -1509,39 +1510,4 @@ fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, 
         parent: j.parent,
         axis_local: v64(root_rot.inverse() * v32(world)),
     })
-}
-
-/// `J` about `pivot` (the tails as point masses), `G = g Σ m (c − pivot)·up`, each tail's `It`,
-/// the mass and the centre of mass's distance along `up`.
-fn mass_sums(
-    robot: &LoadedRobot,
-    tails: &[Tail],
-    pivot: Vector3<f64>,
-    up: Vector3<f64>,
-) -> (Matrix3<f64>, f64, [f64; 2], f64, f64) {
-    let mut j = Matrix3::zeros();
-    let (mut g, mut mass, mut h) = (0.0, 0.0, 0.0);
-    let mut spin = [0.0; 2];
-    let gravity = robot.world.gravity.length() as f64;
-    let rot = |b: RigidBodyHandle| isometry_of(robot.world.bodies[b].position());
-    for b in &robot.bodies {
-        let Some(mp) = robot.masses.get(b.body) else {
-            continue;
-        };
-        let (com, inertia) = mp.world_na(&rot(b.body));
-        let d = com - pivot;
-        let m = mp.mass_kg;
-        j += Matrix3::identity() * (m * d.norm_squared()) - d * d.transpose() * m;
-        if let Some(i) = tails.iter().position(|t| t.body == b.body) {
-            let root = rot(robot.bodies[0].body).rotation;
-            let a = root * tails[i].axis_local;
-            spin[i] = a.dot(&(inertia * a));
-        } else {
-            j += inertia;
-        }
-        g += gravity * m * d.dot(&up);
-        mass += m;
-        h += m * d.dot(&up);
-    }
-    (j, g, spin, mass, if mass > 0.0 { h / mass } else { 0.0 })
 }

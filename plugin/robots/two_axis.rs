@@ -324,7 +324,7 @@ pub struct TwoAxisSim {
     yaw_torque_impulse: f64,
 }
 
-fn v64(v: Vector) -> Vector3<f64> {
+pub(crate) fn v64(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x as f64, v.y as f64, v.z as f64)
 }
 
@@ -889,7 +889,7 @@ pub(crate) fn sin_cos_deg(deg: f64) -> (f64, f64) {
     }
 }
 
-fn v64_to(v: Vector3<f64>) -> Vector {
+pub(crate) fn v64_to(v: Vector3<f64>) -> Vector {
     Vector::new(v.x as Real, v.y as Real, v.z as Real)
 }
 
@@ -909,11 +909,49 @@ fn model_of(
     leg_pose: &Pose,
     axes_local: &[Vector; 2],
 ) -> TwoAxisModel {
-    let foot = v64(foot);
     let up = v64(leg_pose.rotation * Vector::Z);
     let axes = axes_local.map(|a| v64(leg_pose.rotation * a));
+    let s = mass_sums(
+        robot,
+        &[(tails[0], axes[0]), (tails[1], axes[1])],
+        v64(foot),
+        up,
+    );
+    let j = s.inertia_kg_m2;
+    let block = Matrix2::from_fn(|r, c| axes[r].dot(&(j * axes[c])));
+    let rot = *isometry_of(leg_pose).rotation.to_rotation_matrix().matrix();
+    TwoAxisModel {
+        inertia_kg_m2: block.into(),
+        inertia_foot_leg_frame_kg_m2: (rot.transpose() * j * rot).into(),
+        gravity_coefficient_nm: s.gravity_coefficient_nm,
+        spin_inertia_kg_m2: s.spin_inertia_kg_m2,
+    }
+}
+
+/// A robot's mass sums about a pivot, from its bodies' true mass properties.
+pub(crate) struct MassSums {
+    /// `J` about the pivot, world axes: the non-tail bodies whole, the tails as point masses at
+    /// their centres.
+    pub inertia_kg_m2: Matrix3<f64>,
+    /// `G = g Σ m (c − pivot)·up`, N·m.
+    pub gravity_coefficient_nm: f64,
+    /// Each tail's `It` about its axis (0 for a tail not given).
+    pub spin_inertia_kg_m2: [f64; 2],
+    /// The mass, kg.
+    pub mass_kg: f64,
+    /// The centre of mass's height along `up` above the pivot, m.
+    pub com_height_m: f64,
+}
+
+/// [`MassSums`] about `pivot` with `up`, each tail given as its body and its world axis.
+pub(crate) fn mass_sums(
+    robot: &LoadedRobot,
+    tails: &[(RigidBodyHandle, Vector3<f64>)],
+    pivot: Vector3<f64>,
+    up: Vector3<f64>,
+) -> MassSums {
     let mut j = Matrix3::zeros();
-    let mut g = 0.0;
+    let (mut g, mut mass, mut h) = (0.0, 0.0, 0.0);
     let mut spin = [0.0; 2];
     let gravity = robot.world.gravity.length() as f64;
     for b in &robot.bodies {
@@ -922,23 +960,25 @@ fn model_of(
             continue;
         };
         let (com, inertia) = mp.world_na(&isometry_of(rb.position()));
-        let d = com - foot;
+        let d = com - pivot;
         let m = mp.mass_kg;
         j += Matrix3::identity() * (m * d.norm_squared()) - d * d.transpose() * m;
-        if let Some(i) = tails.iter().position(|&t| t == b.body) {
-            spin[i] = axes[i].dot(&(inertia * axes[i]));
+        if let Some(i) = tails.iter().position(|&(t, _)| t == b.body) {
+            let a = tails[i].1;
+            spin[i] = a.dot(&(inertia * a));
         } else {
             j += inertia;
         }
         g += gravity * m * d.dot(&up);
+        mass += m;
+        h += m * d.dot(&up);
     }
-    let block = Matrix2::from_fn(|r, c| axes[r].dot(&(j * axes[c])));
-    let rot = *isometry_of(leg_pose).rotation.to_rotation_matrix().matrix();
-    TwoAxisModel {
-        inertia_kg_m2: block.into(),
-        inertia_foot_leg_frame_kg_m2: (rot.transpose() * j * rot).into(),
+    MassSums {
+        inertia_kg_m2: j,
         gravity_coefficient_nm: g,
         spin_inertia_kg_m2: spin,
+        mass_kg: mass,
+        com_height_m: if mass > 0.0 { h / mass } else { 0.0 },
     }
 }
 
