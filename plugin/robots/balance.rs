@@ -558,6 +558,7 @@ impl BalanceSim {
             inertia_check: options.inertia_check,
             contact: options.contact,
             foot_apart: false,
+            inertia_floor: options.inertia_floor,
             ..Default::default()
         };
         // At the zero pose, the root's frame is the world's: find upright there.
@@ -613,31 +614,6 @@ impl BalanceSim {
         for b in &robot.bodies {
             if let Some(rb) = robot.world.bodies.get_mut(b.body) {
                 *rb.activation_mut() = RigidBodyActivation::cannot_sleep();
-            }
-        }
-        if let Some(ratio) = options.inertia_floor {
-            let floors =
-                crate::rapier::multibody_rod::floor_multibody_inertias(&mut robot.world, ratio)
-                    .map_err(|e| structure(&file, format!("inertia_floor: {e}")))?;
-            if !floors.is_empty() {
-                let names: Vec<String> = floors
-                    .iter()
-                    .map(|f| {
-                        let name = robot
-                            .bodies
-                            .iter()
-                            .find(|b| b.body == f.body)
-                            .map_or("?", |b| b.name.as_str());
-                        format!("{name} (+{:.2e} kg m^2)", f.added_kg_m2())
-                    })
-                    .collect();
-                warnings.push(format!(
-                    "rapier is given a floor of {ratio} of the largest principal moment on {} \
-                     thin link(s), as its multibody blows up on thin rods (the model keeps the \
-                     file's): {}",
-                    floors.len(),
-                    names.join(", ")
-                ));
             }
         }
         let root_rot = robot.world.bodies[root].position().rotation;

@@ -365,6 +365,7 @@ fn load_options(o: &MonopodOptions) -> LoadOptions {
         inertia_check: urdf::InertiaCheck::Strict,
         contact: o.contact,
         foot_apart: o.foot_apart,
+        inertia_floor: None,
     }
 }
 

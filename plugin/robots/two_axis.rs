@@ -338,12 +338,7 @@ impl TwoAxisSim {
     ) -> Result<Self, MonopodError> {
         check_options(&options)?;
         let o = &options;
-        let mut robot =
-            setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
-        if let Some(ratio) = o.inertia_floor {
-            crate::rapier::multibody_rod::floor_multibody_inertias(&mut robot.world, ratio)
-                .map_err(|e| setup::structure(file, format!("inertia_floor: {e}")))?;
-        }
+        let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
         let (body, tails) = tail_joints(&robot, file)?;
         let leg = setup::root_body(&robot, file)?;
         let wind: Box<dyn WindField> = match o.gust {
@@ -822,6 +817,7 @@ fn load_options(o: &TwoAxisOptions) -> LoadOptions {
         ground_half_extent_m: 1.0,
         contact: o.contact,
         foot_apart: o.foot_apart,
+        inertia_floor: o.inertia_floor,
         ..Default::default()
     }
 }

@@ -134,7 +134,7 @@ fn build(
         masses,
         ..
     } = sets;
-    Ok(LoadedRobot {
+    let mut robot = LoadedRobot {
         world: report::world(body_set, colliders, multibody_joints, options),
         links,
         bodies,
@@ -148,5 +148,41 @@ fn build(
         masses,
         warnings,
         document,
-    })
+    };
+    if let Some(ratio) = options.inertia_floor {
+        floor_inertias(&mut robot, ratio)?;
+    }
+    Ok(robot)
+}
+
+/// Hands rapier a floor of `ratio` of each multibody link's largest principal moment
+/// ([`LoadOptions::inertia_floor`]) and names the bodies it raised in the warnings.
+fn floor_inertias(robot: &mut LoadedRobot, ratio: f64) -> Result<(), UrdfError> {
+    let floors = crate::rapier::multibody_rod::floor_multibody_inertias(&mut robot.world, ratio)
+        .map_err(|source| UrdfError::Inertia {
+            file: robot.document.file.clone(),
+            group: "(inertia floor)".into(),
+            source,
+        })?;
+    if floors.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<String> = floors
+        .iter()
+        .map(|f| {
+            let name = robot
+                .bodies
+                .iter()
+                .find(|b| b.body == f.body)
+                .map_or("?", |b| b.name.as_str());
+            format!("{name} (+{:.2e} kg m^2)", f.added_kg_m2())
+        })
+        .collect();
+    robot.warnings.push(format!(
+        "rapier is given a floor of {ratio} of the largest principal moment on {} thin \
+         link(s), as its multibody blows up on thin rods (the masses keep the file's): {}",
+        floors.len(),
+        names.join(", ")
+    ));
+    Ok(())
 }

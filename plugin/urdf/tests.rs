@@ -583,3 +583,41 @@ fn the_tree_agrees_with_the_per_link_walk() {
     let root = doc.root_link().unwrap();
     assert_eq!(tree.subtree(root.name.as_str()).len(), doc.links.len());
 }
+
+/// `LoadOptions::inertia_floor`: rapier is handed each thin tail's smallest moment raised to 1 %
+/// of its largest (the warnings name both tails), the true masses keep the file's, and a
+/// fraction outside `[0, 1]` is refused naming the option.
+#[test]
+fn inertia_floor_raises_the_thin_tails_for_rapier_only() {
+    let xml = MonopodSpec::reference_two_tails(None)
+        .to_urdf_string()
+        .unwrap();
+    let load = |floor| {
+        load_str(
+            &xml,
+            "two_tails.urdf",
+            &LoadOptions {
+                base: BaseMode::Contact,
+                inertia_floor: floor,
+                ..Default::default()
+            },
+        )
+    };
+    let plain = load(None).unwrap();
+    let floored = load(Some(1e-2)).unwrap();
+    let w = floored.warnings.join("\n");
+    assert!(w.contains("tail (+") && w.contains("roll_tail (+"), "{w}");
+    for name in ["tail", "roll_tail"] {
+        let b = floored.body(name).unwrap();
+        let i = floored.world.bodies[b]
+            .mass_properties()
+            .local_mprops
+            .principal_inertia();
+        let (lo, hi) = (i.x.min(i.y).min(i.z), i.x.max(i.y).max(i.z));
+        assert!(lo >= 0.99e-2 * hi, "{name}: {i:?}");
+        let truth = |r: &LoadedRobot| *r.masses.get(r.body(name).unwrap()).unwrap();
+        assert_eq!(truth(&floored), truth(&plain));
+    }
+    let e = load(Some(1.5)).err().unwrap().to_string();
+    assert!(e.contains("inertia_floor"), "{e}");
+}

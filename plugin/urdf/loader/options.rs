@@ -60,6 +60,12 @@ pub struct LoadOptions {
     /// massless root the contact sits at the multibody's root frame (see
     /// [`crate::rapier::contacts`]).
     pub foot_apart: bool,
+    /// A floor on each multibody link's smallest principal moment handed to rapier, as a
+    /// fraction of its largest ([`crate::rapier::multibody_rod`]: rapier 0.36's multibody gets a
+    /// thin rod's world inertia wrong, up to indefinite, and a free robot with a spinning tail
+    /// blows up). [`LoadedRobot::masses`](crate::urdf::LoadedRobot::masses) keeps the file's;
+    /// each floored body is named in the warnings. Default `None` (rapier gets the file's).
+    pub inertia_floor: Option<f64>,
 }
 
 /// How the loader treats a physically impossible `<inertial>` (see [`LoadOptions::inertia_check`]).
@@ -87,6 +93,7 @@ impl Default for LoadOptions {
             inertia_check: InertiaCheck::Strict,
             contact: ContactSettings::EXACT,
             foot_apart: true,
+            inertia_floor: None,
         }
     }
 }
@@ -113,6 +120,15 @@ pub(super) fn check(o: &LoadOptions) -> Result<(), UrdfError> {
     )?;
     let f = o.friction;
     require("friction", f, f >= 0.0, "a finite coefficient >= 0")?;
+    if let Some(r) = o.inertia_floor {
+        let ok = (0.0..=1.0).contains(&r);
+        require(
+            "inertia_floor",
+            r,
+            ok,
+            "a fraction of the largest moment in [0, 1]",
+        )?;
+    }
     let g = o.ground_half_extent_m;
     require("ground_half_extent_m", g, g > 0.0, "a finite size > 0 m")?;
     Ok(())
