@@ -66,39 +66,78 @@ fn on_the_two_tail_monopod_it_is_the_two_axis_robot() {
     assert!(last.tilt_deg < 1.0);
 }
 
+/// Unitree A1's URDF (tests/fixtures/real_robots/a1, MPL-2.0).
+const A1: &str = "tests/fixtures/real_robots/a1/a1.urdf";
+
+/// A grafted tail's size.
+#[derive(Clone, Copy)]
+struct Tail {
+    mass_kg: f64,
+    half_length_m: f64,
+    inducer_area_m2: f64,
+    mast_m: f64,
+}
+
+/// A1's tails: 0.2 kg, 0.3 m half length, 0.02 m² faces, 0.1 m above the trunk.
+const A1_TAIL: Tail = Tail {
+    mass_kg: 0.2,
+    half_length_m: 0.3,
+    inducer_area_m2: 0.02,
+    mast_m: 0.1,
+};
+
+use aerotail::urdf::GraftTails::{Both, Pitch};
+
+/// The robot in `file` with `tails` of size `tail` grafted on `link` about `axes`.
+fn grafted(
+    file: &str,
+    link: &str,
+    tails: aerotail::urdf::GraftTails,
+    axes: &[[f64; 3]],
+    tail: Tail,
+) -> aerotail::urdf::Graft {
+    use aerotail::urdf::{graft, GraftSpec, UrdfDocument};
+    let xml = std::fs::read_to_string(file).unwrap();
+    let doc = UrdfDocument::parse(&xml, file).unwrap();
+    let spec = GraftSpec {
+        link: link.into(),
+        tails,
+        axes: axes.iter().map(|&a| Some(a)).collect(),
+        tail_mass_kg: tail.mass_kg,
+        half_length_m: tail.half_length_m,
+        inducer_area_m2: tail.inducer_area_m2,
+        mast_m: tail.mast_m,
+        clearance_m: None,
+    };
+    graft(&doc, &spec).unwrap()
+}
+
+/// A1's pose: the `support` legs under the hips (thigh 0.5, calf −1.0 rad), the others folded
+/// up (1.2, −2.6), hips at 0.
+fn a1_pose(support: &[&str]) -> Vec<(String, f64)> {
+    let mut joints = Vec::new();
+    for l in ["FL", "FR", "RL", "RR"] {
+        let (thigh, calf) = if support.contains(&l) {
+            (0.5, -1.0)
+        } else {
+            (1.2, -2.6)
+        };
+        joints.push((format!("{l}_thigh_joint"), thigh));
+        joints.push((format!("{l}_calf_joint"), calf));
+    }
+    joints
+}
+
 /// Unitree A1 (tests/fixtures/real_robots/a1, MPL-2.0) on its diagonal feet `FL_foot` and
 /// `RR_foot`, the other two legs folded up, one grafted tail along the diagonal (0.2 kg, 0.3 m
 /// half length, 0.02 m^2 faces): from 10° it balances, and the line's planar twin follows it.
 #[test]
 fn a1_on_a_diagonal_balances_with_one_grafted_tail() {
-    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
-    let file = "tests/fixtures/real_robots/a1/a1.urdf";
-    let xml = std::fs::read_to_string(file).unwrap();
-    let doc = UrdfDocument::parse(&xml, file).unwrap();
-    let g = graft(
-        &doc,
-        &GraftSpec {
-            link: "trunk".into(),
-            tails: GraftTails::Pitch,
-            axes: vec![Some([0.81, 0.586, 0.0])],
-            tail_mass_kg: 0.2,
-            half_length_m: 0.3,
-            inducer_area_m2: 0.02,
-            mast_m: 0.1,
-            clearance_m: None,
-        },
-    )
-    .unwrap();
-    let mut joints = Vec::new();
-    for (legs, thigh, calf) in [(["FL", "RR"], 0.5, -1.0), (["FR", "RL"], 1.2, -2.6)] {
-        for l in legs {
-            joints.push((format!("{l}_thigh_joint"), thigh));
-            joints.push((format!("{l}_calf_joint"), calf));
-        }
-    }
+    let file = A1;
+    let g = grafted(file, "trunk", Pitch, &[[0.81, 0.586, 0.0]], A1_TAIL);
     let o = BalanceOptions {
         tilt_deg: 10.0,
-        joint_positions: joints,
+        joint_positions: a1_pose(&["FL", "RR"]),
         ..Default::default()
     };
     let support = Support::Line("FL_foot".into(), "RR_foot".into());
@@ -138,32 +177,9 @@ const A1_ROLL_AXIS: [f64; 3] = [-0.87849, 0.0, -0.47777];
 /// twin.
 #[test]
 fn a1_on_one_foot_balances_with_two_grafted_tails() {
-    use aerotail::urdf::{graft, GraftSpec, GraftTails, UrdfDocument};
-    let file = "tests/fixtures/real_robots/a1/a1.urdf";
-    let xml = std::fs::read_to_string(file).unwrap();
-    let doc = UrdfDocument::parse(&xml, file).unwrap();
-    let g = graft(
-        &doc,
-        &GraftSpec {
-            link: "trunk".into(),
-            tails: GraftTails::Both,
-            axes: vec![Some(A1_PITCH_AXIS), Some(A1_ROLL_AXIS)],
-            tail_mass_kg: 0.2,
-            half_length_m: 0.3,
-            inducer_area_m2: 0.02,
-            mast_m: 0.1,
-            clearance_m: None,
-        },
-    )
-    .unwrap();
-    let mut joints = vec![
-        ("FL_thigh_joint".to_string(), 0.5),
-        ("FL_calf_joint".to_string(), -1.0),
-    ];
-    for l in ["FR", "RL", "RR"] {
-        joints.push((format!("{l}_thigh_joint"), 1.2));
-        joints.push((format!("{l}_calf_joint"), -2.6));
-    }
+    let file = A1;
+    let g = grafted(file, "trunk", Both, &[A1_PITCH_AXIS, A1_ROLL_AXIS], A1_TAIL);
+    let joints = a1_pose(&["FL"]);
     let support = Support::Point("FL_foot".into());
     let options = |tilt_deg: f64, azimuth_deg: f64| BalanceOptions {
         tilt_deg,
@@ -199,25 +215,16 @@ fn a1_on_one_foot_balances_with_two_grafted_tails() {
 /// mass) stays balanced, and the line's planar twin follows the 3D run.
 #[test]
 fn anymal_on_a_diagonal_balances_under_pushes_for_30_s() {
-    use aerotail::urdf::{graft, GraftSpec, GraftTails, InertiaCheck, UrdfDocument};
+    use aerotail::urdf::InertiaCheck;
     use aerotail_lab::experiments::balance::{run, BalanceRequest};
     let file = "tests/fixtures/real_robots/anymal_c/anymal.urdf";
-    let xml = std::fs::read_to_string(file).unwrap();
-    let doc = UrdfDocument::parse(&xml, file).unwrap();
-    let g = graft(
-        &doc,
-        &GraftSpec {
-            link: "base".into(),
-            tails: GraftTails::Pitch,
-            axes: vec![Some([0.8297, 0.5582, 0.0])],
-            tail_mass_kg: 1.0,
-            half_length_m: 0.5,
-            inducer_area_m2: 0.06,
-            mast_m: 0.15,
-            clearance_m: None,
-        },
-    )
-    .unwrap();
+    let tail = Tail {
+        mass_kg: 1.0,
+        half_length_m: 0.5,
+        inducer_area_m2: 0.06,
+        mast_m: 0.15,
+    };
+    let g = grafted(file, "base", Pitch, &[[0.8297, 0.5582, 0.0]], tail);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("anymal_tail.urdf");
     std::fs::write(&path, &g.urdf).unwrap();
