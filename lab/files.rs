@@ -354,6 +354,250 @@ pub fn create_dir(dir: &Path) -> std::io::Result<()> {
 
 pub use aerotail::files::{read_bounded, read_text_bounded, short, MAX_URDF_BYTES};
 
+/// The file in an output directory that records which command wrote it, and from which inputs
+/// ([`claim_dir`]).
+pub const OWNER_FILE: &str = ".aerotail-output.json";
+
+/// The files of a directory that say how a run ended (balanced, feasible, the cases' outcomes):
+/// removed when a command claims the directory, so that a run that then fails leaves none of an
+/// earlier run's verdicts behind ([`claim_dir`]).
+pub const VERDICT_FILES: [&str; 7] = [
+    "summary.json",
+    "report.md",
+    "compare.json",
+    "cases.json",
+    "cases.csv",
+    "scaling.json",
+    "designs.csv",
+];
+
+/// What [`OWNER_FILE`] holds.
+#[derive(Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+struct Owner {
+    /// The command, as typed after `aerotail` (`balance`, `sweep`; the main job is `main job`).
+    command: String,
+    /// The command's inputs: its arguments but the output directory (and, for a sweep, its
+    /// thread count), as the command line parsed them.
+    inputs: String,
+    /// Whether the command ran to its end (balanced or not); `false` while it runs, and after
+    /// it failed or was killed.
+    #[serde(default)]
+    complete: bool,
+}
+
+/// Claims the output directory `dir` for `command` run from `inputs` (creating it): each
+/// directory belongs to one command and one set of inputs. A directory that another command
+/// wrote, or this command from other inputs, is refused, naming both; one written by the same
+/// command from the same inputs is taken again (a sweep resumes there), and so is one whose
+/// run by the same command did not complete (a mistyped flag does not lock the directory). A
+/// directory without a record (empty, or written before records were kept) is taken. The record is written before
+/// the command runs, and the [`VERDICT_FILES`] an earlier run left are removed, so a run that
+/// fails part way leaves no `summary.json` or report claiming success.
+pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()> {
+    use std::io::{Error, ErrorKind};
+    create_dir(dir).map_err(|e| named("creating", dir, e))?;
+    let record = dir.join(OWNER_FILE);
+    let now = Owner {
+        command: command.to_owned(),
+        inputs: inputs.to_owned(),
+        complete: false,
+    };
+    match std::fs::symlink_metadata(&record) {
+        Ok(m) if !m.file_type().is_file() => {
+            return Err(Error::new(
+                ErrorKind::InvalidData,
+                format!(
+                    "{}: {}, expected a regular file (the record of the command that wrote {})",
+                    record.display(),
+                    file_kind(&m.file_type()),
+                    dir.display()
+                ),
+            ))
+        }
+        Ok(_) => {
+            let text = read_text_bounded(&record, 1 << 20).map_err(|e| named("reading", &record, e))?;
+            let then: Owner = serde_json::from_str(&text).map_err(|e| {
+                Error::new(
+                    ErrorKind::InvalidData,
+                    format!(
+                        "{}: {e}: expected the record of the command that wrote {} (remove the directory to reuse it)",
+                        record.display(),
+                        dir.display()
+                    ),
+                )
+            })?;
+            if then.command != now.command {
+                return Err(Error::new(
+                    ErrorKind::AlreadyExists,
+                    format!(
+                        "{} holds the output of `aerotail {}`: refusing to write `aerotail {}` there (another directory, or remove it first)",
+                        dir.display(),
+                        then.command,
+                        now.command
+                    ),
+                ));
+            }
+            if then.inputs != now.inputs && then.complete {
+                return Err(Error::new(
+                    ErrorKind::AlreadyExists,
+                    format!(
+                        "{} holds the output of `aerotail {}` from other inputs ({}): refusing to mix two runs' files (another directory, or remove it first)",
+                        dir.display(),
+                        now.command,
+                        inputs_difference(&then.inputs, &now.inputs)
+                    ),
+                ));
+            }
+        }
+        Err(e) if e.kind() == ErrorKind::NotFound => {}
+        Err(e) => return Err(named("reading", &record, e)),
+    }
+    let json = serde_json::to_string_pretty(&now).map_err(Error::other)? + "\n";
+    write_atomic(&record, json.as_bytes())?;
+    for name in VERDICT_FILES {
+        let stale = dir.join(name);
+        if std::fs::symlink_metadata(&stale).is_ok() {
+            std::fs::remove_file(&stale).map_err(|e| named("removing the earlier", &stale, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Records that the command that claimed `dir` ([`claim_dir`]) ran to its end, balanced or
+/// not: only then does the directory refuse the same command from other inputs.
+pub fn finish_dir(dir: &Path) -> std::io::Result<()> {
+    let record = dir.join(OWNER_FILE);
+    let text = read_text_bounded(&record, 1 << 20).map_err(|e| named("reading", &record, e))?;
+    let mut owner: Owner = serde_json::from_str(&text)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    owner.complete = true;
+    let json = serde_json::to_string_pretty(&owner).map_err(std::io::Error::other)? + "\n";
+    write_atomic(&record, json.as_bytes())
+}
+
+/// The parts of two `Debug` renderings of a command's arguments that differ: `then` → `now`,
+/// at most three, each shortened.
+fn inputs_difference(then: &str, now: &str) -> String {
+    let parts = |s: &str| -> Vec<String> {
+        s.split([',', '{', '}', '(', ')'])
+            .map(|p| p.trim().to_owned())
+            .filter(|p| !p.is_empty())
+            .collect()
+    };
+    let (a, b) = (parts(then), parts(now));
+    let cut = |s: &str| -> String {
+        if s.chars().count() > 60 {
+            s.chars().take(57).collect::<String>() + "..."
+        } else {
+            s.to_owned()
+        }
+    };
+    let mut shown: Vec<String> = a
+        .iter()
+        .zip(&b)
+        .filter(|(x, y)| x != y)
+        .take(3)
+        .map(|(x, y)| format!("then `{}`, now `{}`", cut(x), cut(y)))
+        .collect();
+    if shown.is_empty() {
+        shown.push(format!("then `{}`, now `{}`", cut(then), cut(now)));
+    }
+    shown.join("; ")
+}
+
+/// What a file that is not a regular file is, for a message.
+pub fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_symlink() {
+        "a symlink"
+    } else if t.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Where an output path named by a flag (`-o FILE`) sends its bytes ([`output_sink`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Sink {
+    /// `-`: standard output.
+    Stdout,
+    /// A FIFO, a terminal or another device (also through a symlink, as `/dev/stdout` is):
+    /// opened and written as a stream, never replaced.
+    Stream(PathBuf),
+    /// A regular file, a path that does not exist yet, or a symlink to either: written
+    /// atomically (a symlink is replaced, never followed; the module docs).
+    File(PathBuf),
+}
+
+/// Where `path`'s bytes go. A directory is an error naming the path.
+pub fn output_sink(path: &Path) -> std::io::Result<Sink> {
+    if path.as_os_str() == "-" {
+        return Ok(Sink::Stdout);
+    }
+    let Ok(link) = std::fs::symlink_metadata(path) else {
+        return Ok(Sink::File(path.to_path_buf()));
+    };
+    // What the path leads to: a symlink's target, if there is one.
+    let target = if link.file_type().is_symlink() {
+        std::fs::metadata(path).ok()
+    } else {
+        Some(link)
+    };
+    match target {
+        Some(m) if m.is_dir() => Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            format!("{}: is a directory, expected a file", path.display()),
+        )),
+        Some(m) if !m.is_file() => Ok(Sink::Stream(path.to_path_buf())),
+        _ => Ok(Sink::File(path.to_path_buf())),
+    }
+}
+
+/// Writes `bytes` to the output path `path` as [`output_sink`] says: standard output (a
+/// closed pipe ends it quietly), a stream (a device that cannot take the bytes, `/dev/full`,
+/// is an error naming it), or atomically. Returns where they went.
+pub fn write_output(path: &Path, bytes: &[u8]) -> std::io::Result<Sink> {
+    let sink = output_sink(path)?;
+    match &sink {
+        Sink::Stdout => {
+            let mut out = std::io::stdout().lock();
+            match out.write_all(bytes).and_then(|()| out.flush()) {
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {}
+                r => r.map_err(|e| named("writing", Path::new("standard output"), e))?,
+            }
+        }
+        Sink::Stream(p) => {
+            let mut f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(p)
+                .map_err(|e| named("opening", p, e))?;
+            f.write_all(bytes)
+                .and_then(|()| f.flush())
+                .map_err(|e| named("writing", p, e))?;
+        }
+        Sink::File(p) => write_atomic(p, bytes)?,
+    }
+    Ok(sink)
+}
+
 /// A value for a message: numbers as [`short`], any other text as it is.
 pub fn shown(value: String) -> String {
     match value.parse::<f64>().map(short) {

@@ -374,6 +374,13 @@ fn runs_write_only_their_own_files_atomically() {
     for f in ["planar.csv", "rapier.csv", "compare.json", "compare.png"] {
         assert!(dir.join(f).exists(), "{f}");
     }
+    // Other inputs into the same directory are refused (issue 32); a directory of an earlier
+    // version, without its record, is taken, and the run removes what it does not write.
+    fails_with(
+        &["run", scene, "--engine", "planar", "--out", d],
+        &["other inputs", "engine: Both"],
+    );
+    std::fs::remove_file(dir.join(".aerotail-output.json")).unwrap();
     let victim = dir.join("victim.txt");
     std::fs::write(&victim, "keep me").unwrap();
     std::fs::remove_file(dir.join("planar.csv")).unwrap();
@@ -690,6 +697,8 @@ fn run_and_bench_take_a_two_axis_scene() {
     let cmp = read_json(&dir.join("compare.json"));
     // Off the axes the twin is a reference: 0.67° RMS at azimuth 45 (pitch twin).
     assert!(cmp["rms_theta1_deg"].as_f64().unwrap() < 1.0, "{cmp}");
+    // A directory without its record (an earlier version's) is taken by other inputs.
+    std::fs::remove_file(dir.join(".aerotail-output.json")).unwrap();
     succeeds(
         aerotail()
             .args(["run", scene, "--engine", "planar", "--out"])
@@ -1008,4 +1017,285 @@ fn balance_writes_its_summary_trajectory_and_figure() {
         &with(&["--support", "foot", "--duration-s", "0"]),
         &["--duration-s"],
     );
+}
+
+// Issue 32: every command tells the truth about its output.
+
+/// A quick `run` (the planar example, one tail) into `out`.
+fn quick_run(out: &Path, engine: &str) -> std::process::Output {
+    aerotail()
+        .args([
+            "run",
+            "scenes/paper/fig6_example.toml",
+            "--tail",
+            "aerotail",
+            "--engine",
+            engine,
+            "--out",
+        ])
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+/// `-o /dev/full` is a write error with exit 1 that names the device, and the device is still
+/// a device (it was replaced by a regular file, with exit 0).
+#[cfg(unix)]
+#[test]
+fn an_output_device_is_written_never_replaced() {
+    use std::os::unix::fs::FileTypeExt as _;
+    if !std::fs::metadata("/dev/full").is_ok_and(|m| m.file_type().is_char_device()) {
+        eprintln!("no /dev/full here: nothing to check");
+        return;
+    }
+    for args in [
+        &["urdf", "-o", "/dev/full"][..],
+        &[
+            "graft",
+            "tests/fixtures/real_robots/a1/a1.urdf",
+            "--link",
+            "trunk",
+            "-o",
+            "/dev/full",
+        ][..],
+    ] {
+        let out = aerotail().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains("/dev/full") && err.contains("No space left"), "{err}");
+        let m = std::fs::symlink_metadata("/dev/full").unwrap();
+        assert!(m.file_type().is_char_device(), "{args:?} replaced /dev/full");
+    }
+}
+
+/// `-o FIFO` streams into the FIFO (its reader gets the URDF) and leaves a FIFO; `-o -` is
+/// standard output.
+#[cfg(unix)]
+#[test]
+fn an_output_fifo_is_streamed_and_dash_is_stdout() {
+    use std::os::unix::fs::FileTypeExt as _;
+    let dir = temp("fifo");
+    let fifo = dir.join("pipe");
+    let made = Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("no mkfifo here: nothing to check");
+        return;
+    }
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    succeeds(aerotail().args(["urdf", "-o"]).arg(&fifo), "urdf -o FIFO");
+    let got = reader.join().unwrap();
+    assert!(got.contains("<robot") && got.trim_end().ends_with("</robot>"), "{got}");
+    let m = std::fs::symlink_metadata(&fifo).unwrap();
+    assert!(m.file_type().is_fifo(), "the FIFO was replaced");
+    let out = succeeds(aerotail().args(["urdf", "-o", "-"]), "urdf -o -");
+    assert_eq!(String::from_utf8_lossy(&out.stdout), got);
+    assert!(!Path::new("-").exists(), "`-o -` wrote a file named `-`");
+}
+
+/// A directory written by one command refuses another command, and the same command from
+/// other inputs, naming both; the same command from the same inputs writes over it.
+#[test]
+fn an_output_directory_belongs_to_one_command_and_one_set_of_inputs() {
+    let dir = temp("owned");
+    let out = dir.join("out");
+    assert!(quick_run(&out, "planar").status.success());
+    let record = read_json(&out.join(".aerotail-output.json"));
+    assert_eq!(record["command"], "run");
+    assert_eq!(record["complete"], true);
+    // Another command: refused before it writes anything.
+    let o = aerotail()
+        .args([
+            "design",
+            "--body-mass",
+            "0.02",
+            "--height",
+            "0.0812",
+            "--tilt-deg",
+            "30",
+            "--max-torque",
+            "0.02",
+            "--no-3d",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("`aerotail run`") && err.contains("`aerotail design`"), "{err}");
+    assert!(!out.join("summary.json").exists() && !out.join("report.md").exists());
+    // The same command from other inputs: refused, naming what differs.
+    let o = quick_run(&out, "both");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("other inputs") && err.contains("Both"), "{err}");
+    assert!(!out.join("compare.json").exists());
+    // The same inputs again: its own output, written over.
+    assert!(quick_run(&out, "planar").status.success());
+}
+
+/// A command whose run fails leaves no verdict of an earlier run: `summary.json` of a
+/// balanced run is gone after the same command from the same inputs fails.
+#[test]
+fn a_failed_run_leaves_no_earlier_verdict() {
+    let dir = temp("stale-verdict");
+    let robot = dir.join("robot.urdf");
+    std::fs::copy("urdf/monopod_aerotail_2tails.urdf", &robot).unwrap();
+    let out = dir.join("out");
+    let balance = || {
+        aerotail()
+            .arg("balance")
+            .arg(&robot)
+            .args(["--support", "foot", "--duration-s", "0.3", "--tilt-deg", "0.5"])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let o = balance();
+    assert!(o.status.code() == Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("summary.json").exists());
+    // The robot's file breaks: the same inputs now fail.
+    std::fs::write(&robot, "<robot name=\"broken\">").unwrap();
+    let o = balance();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !out.join("summary.json").exists(),
+        "a failed run left the earlier summary"
+    );
+    // And a failed run does not lock the directory: the same command from other inputs takes
+    // it (a complete run's directory refuses them: the test above).
+    std::fs::copy("urdf/monopod_aerotail_2tails.urdf", &robot).unwrap();
+    let o = aerotail()
+        .arg("balance")
+        .arg(&robot)
+        .args(["--support", "foot", "--duration-s", "0.2", "--tilt-deg", "0.5"])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(read_json(&out.join(".aerotail-output.json"))["complete"], true);
+}
+
+/// Every command that prints ends quietly when its reader closes the pipe (no panic, exit 0),
+/// and a standard output that cannot be written (`/dev/full`) is exit 1, named.
+#[test]
+fn a_closed_or_full_stdout_is_no_panic() {
+    use std::process::Stdio;
+    let dir = temp("pipes");
+    let commands: Vec<Vec<String>> = [
+        &["inspect", "urdf/monopod_aerotail.urdf"][..],
+        &["urdf"][..],
+        &["graft", "tests/fixtures/real_robots/a1/a1.urdf", "--link", "trunk"][..],
+        &["run", "scenes/paper/fig6_example.toml", "--tail", "aerotail", "--out", "OUT"][..],
+        &[
+            "balance",
+            "urdf/monopod_aerotail_2tails.urdf",
+            "--support",
+            "foot",
+            "--duration-s",
+            "0.2",
+            "--tilt-deg",
+            "0.5",
+            "--out",
+            "OUT",
+        ][..],
+        &[
+            "design",
+            "--body-mass",
+            "0.02",
+            "--height",
+            "0.0812",
+            "--tilt-deg",
+            "30",
+            "--max-torque",
+            "0.02",
+            "--no-3d",
+            "--out",
+            "OUT",
+        ][..],
+        &["bench", "scenes/rapier/example_pinned_aerotail.toml", "--runs", "1", "--steps", "10"][..],
+    ]
+    .iter()
+    .map(|a| a.iter().map(|s| s.to_string()).collect())
+    .collect();
+    for (i, args) in commands.iter().enumerate() {
+        let args: Vec<String> = args
+            .iter()
+            .map(|a| {
+                if a == "OUT" {
+                    dir.join(format!("out-{i}")).display().to_string()
+                } else {
+                    a.clone()
+                }
+            })
+            .collect();
+        // A reader that has gone before the first line.
+        let mut child = aerotail()
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?} | head: {err}");
+        assert_eq!(o.status.code(), Some(0), "{args:?} | head: {err}");
+        // A full device: exit 1, named.
+        if std::path::Path::new("/dev/full").exists() {
+            let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+            let o = aerotail()
+                .args(&args)
+                .stdout(full)
+                .stderr(Stdio::piped())
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!err.contains("panicked"), "{args:?} > /dev/full: {err}");
+            assert_eq!(o.status.code(), Some(1), "{args:?} > /dev/full: {err}");
+            assert!(err.contains("standard output"), "{err}");
+        }
+    }
+}
+
+/// Exit codes (README): `run` of a `[balance]` scene whose robot falls exits 3, as `balance`
+/// does; `bench` takes a `[balance]` scene.
+#[test]
+fn run_of_a_falling_balance_scene_exits_3_and_bench_takes_it() {
+    let dir = temp("balance-fall");
+    let robot = std::fs::canonicalize("urdf/monopod_aerotail_2tails.urdf").unwrap();
+    let scene = dir.join("fall.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "name = \"fall\"\n\n[balance]\nurdf = {:?}\nsupport = \"foot\"\ntilt_deg = 30\nduration_s = 1.0\nmax_torque_nm = 1e-5\n",
+            robot.display().to_string()
+        ),
+    )
+    .unwrap();
+    let o = aerotail()
+        .arg("run")
+        .arg(&scene)
+        .args(["--engine", "rapier", "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    let summary = read_json(&dir.join("out/summary.json"));
+    assert_eq!(summary["balanced"], false);
+    let o = aerotail()
+        .arg("bench")
+        .arg(&scene)
+        .args(["--runs", "1", "--steps", "20"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(said.lines().last().unwrap().starts_with("us_per_step="), "{said}");
 }

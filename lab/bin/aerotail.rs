@@ -13,14 +13,14 @@ use std::path::{Path, PathBuf};
 ///
 /// With no command, runs the main job: the paper's experiments for both parameter sets,
 /// written under out/, with a short table on stdout.
-#[derive(Parser, Debug)]
+#[derive(Parser, Debug, Clone)]
 #[command(version, about)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
 }
 
-#[derive(Subcommand, Debug)]
+#[derive(Subcommand, Debug, Clone)]
 enum Command {
     /// Reproduce the paper's experiments: report.md, summary.json, CSVs and PNG figures.
     Paper {
@@ -149,22 +149,139 @@ enum Command {
 }
 
 fn main() {
-    if let Err(e) = real_main() {
-        // The chain of causes, each once: an error that already shows its cause in its own
-        // message is not followed by the cause again.
-        let mut msg = String::new();
-        for cause in e.chain() {
-            let s = cause.to_string();
-            if !msg.contains(&s) {
-                if !msg.is_empty() {
-                    msg.push_str(": ");
+    let code = match real_main() {
+        Ok(code) => code,
+        Err(e) => {
+            // The chain of causes, each once: an error that already shows its cause in its own
+            // message is not followed by the cause again.
+            let mut msg = String::new();
+            for cause in e.chain() {
+                let s = cause.to_string();
+                if !msg.contains(&s) {
+                    if !msg.is_empty() {
+                        msg.push_str(": ");
+                    }
+                    msg.push_str(&s);
                 }
-                msg.push_str(&s);
+            }
+            eprintln!("error: {msg}");
+            EXIT_ERROR
+        }
+    };
+    // Standard output that could not take the lines (`> /dev/full`) is a write error; a reader
+    // that closed it early (`| head -1`) is not.
+    let code = match stdout_failure() {
+        Some(e) => {
+            eprintln!("error: writing standard output: {e}");
+            EXIT_ERROR
+        }
+        None => code,
+    };
+    std::process::exit(code);
+}
+
+/// Done, and balanced where the command balances (README: exit codes).
+const EXIT_OK: i32 = 0;
+/// An error: bad input, a blow-up, a write error.
+const EXIT_ERROR: i32 = 1;
+/// Ran, and not balanced, or no feasible design.
+const EXIT_NOT_BALANCED: i32 = 3;
+
+/// Standard output's first write error other than a closed pipe.
+static STDOUT_ERROR: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+/// Set once standard output failed (closed or full): later lines are dropped, the work goes on
+/// (its files are its output too), and the exit code says what happened.
+static STDOUT_DONE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Prints `text` to standard output. A closed pipe (`aerotail design ... | head -1`) ends the
+/// printing quietly, as for any Unix filter; any other failure (`> /dev/full`) is kept for the
+/// exit code ([`stdout_failure`]). Never a panic.
+fn print_out(text: &str) {
+    use std::io::Write as _;
+    use std::sync::atomic::Ordering;
+    if STDOUT_DONE.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        STDOUT_DONE.store(true, Ordering::Relaxed);
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            let mut first = STDOUT_ERROR.lock().unwrap_or_else(|p| p.into_inner());
+            first.get_or_insert(e.to_string());
+        }
+    }
+}
+
+/// One line to standard output ([`print_out`]).
+fn say(line: &str) {
+    print_out(&format!("{line}\n"));
+}
+
+/// Why standard output failed, if it did for a reason other than a closed pipe.
+fn stdout_failure() -> Option<String> {
+    use std::io::Write as _;
+    // Whatever is still buffered is written now, so its failure is seen.
+    if !STDOUT_DONE.load(std::sync::atomic::Ordering::Relaxed) {
+        if let Err(e) = std::io::stdout().lock().flush() {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                return Some(e.to_string());
             }
         }
-        eprintln!("error: {msg}");
-        std::process::exit(1);
     }
+    STDOUT_ERROR
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .clone()
+}
+
+impl Command {
+    /// The directory this command writes, the command's name and its inputs (its arguments but
+    /// that directory, and a sweep's thread count, which changes no result): the record
+    /// [`aerotail_lab::files::claim_dir`] keeps, so that one directory holds one command's
+    /// output from one set of inputs.
+    fn output_dir(&self) -> Option<(PathBuf, &'static str, String)> {
+        let mut blank = self.clone();
+        let (dir, name) = match &mut blank {
+            Command::Paper { out, .. } => (std::mem::take(out), "paper"),
+            Command::TwoAxis { out, .. } => (std::mem::take(out), "two-axis"),
+            Command::Run { out, .. } => (std::mem::take(out), "run"),
+            Command::Sweep { out, jobs, .. } => {
+                *jobs = 0;
+                (std::mem::take(out), "sweep")
+            }
+            Command::Merge { out, .. } => (std::mem::take(out), "merge"),
+            Command::Balance(a) => (std::mem::take(&mut a.out), "balance"),
+            Command::Design(a) => (std::mem::take(&mut a.out), "design"),
+            Command::Bench { .. }
+            | Command::Urdf(_)
+            | Command::Graft(_)
+            | Command::Inspect { .. } => return None,
+        };
+        Some((dir, name, format!("{blank:?}")))
+    }
+}
+
+/// Claims each directory the main job writes, as the command that writes the same files
+/// would (`out/paper` is `aerotail paper`'s, `out/two_axis` is `aerotail two-axis`'s).
+fn claim_main_job() -> Result<Vec<PathBuf>> {
+    use anyhow::Context as _;
+    let mut dirs = Vec::new();
+    for args in [
+        &["paper"][..],
+        &["paper", "--out", "out/paper-as-printed", "--set", "as-printed"][..],
+        &["two-axis"][..],
+    ] {
+        let cli = Cli::try_parse_from(std::iter::once("aerotail").chain(args.iter().copied()))
+            .context("the main job's own command line")?;
+        if let Some((dir, name, inputs)) = cli.command.as_ref().and_then(Command::output_dir) {
+            aerotail_lab::files::claim_dir(&dir, name, &inputs)?;
+            dirs.push(dir);
+        }
+    }
+    let rapier = PathBuf::from("out/rapier");
+    aerotail_lab::files::claim_dir(&rapier, "main job", "")?;
+    dirs.push(rapier);
+    Ok(dirs)
 }
 
 /// `I/N` with `0 <= I < N`.
@@ -222,15 +339,34 @@ fn sweep(scene: &Path, out: &Path, opts: &SweepOptions) -> Result<()> {
         b.finish_and_clear();
     }
     for l in lines {
-        println!("{l}");
+        say(&l);
     }
     result.map(|_| ())
 }
 
-fn real_main() -> Result<()> {
-    let say = &mut |line: &str| println!("{line}");
-    match Cli::parse().command {
-        None => cli::main_job(say),
+fn real_main() -> Result<i32> {
+    let command = Cli::parse().command;
+    let claimed: Vec<PathBuf> = match command.as_ref().and_then(Command::output_dir) {
+        Some((dir, name, inputs)) => {
+            aerotail_lab::files::claim_dir(&dir, name, &inputs)?;
+            vec![dir]
+        }
+        None if command.is_none() => claim_main_job()?,
+        None => Vec::new(),
+    };
+    let code = run_command(command)?;
+    for dir in claimed {
+        aerotail_lab::files::finish_dir(&dir)?;
+    }
+    Ok(code)
+}
+
+/// Runs the parsed command: its exit code (0 or 3), or its error.
+fn run_command(command: Option<Command>) -> Result<i32> {
+    let say = &mut |line: &str| say(line);
+    let done = |r: Result<()>| r.map(|()| EXIT_OK);
+    match command {
+        None => done(cli::main_job(say)),
         Some(Command::Sweep {
             scene,
             out,
@@ -238,7 +374,7 @@ fn real_main() -> Result<()> {
             shard,
             engine,
             set,
-        }) => sweep(
+        }) => done(sweep(
             &scene,
             &out,
             &SweepOptions {
@@ -247,8 +383,8 @@ fn real_main() -> Result<()> {
                 jobs,
                 shard,
             },
-        ),
-        Some(Command::Merge { dirs, out }) => cli::merge(&dirs, &out, say),
+        )),
+        Some(Command::Merge { dirs, out }) => done(cli::merge(&dirs, &out, say)),
         Some(Command::TwoAxis {
             out,
             tilt_deg,
@@ -273,16 +409,21 @@ fn real_main() -> Result<()> {
                 duration_s,
                 pushes_s,
             };
-            cli::two_axis(&out, &study, trajectories, say)
+            done(cli::two_axis(&out, &study, trajectories, say))
         }
-        Some(Command::Paper { out, set }) => cli::paper(&out, set, say),
+        Some(Command::Paper { out, set }) => done(cli::paper(&out, set, say)),
         Some(Command::Run {
             scene,
             engine,
             out,
             set,
             tail,
-        }) => cli::run_scene(&scene, engine, &out, set, tail.as_deref(), say),
+        }) => Ok(
+            match cli::run_scene(&scene, engine, &out, set, tail.as_deref(), say)? {
+                true => EXIT_OK,
+                false => EXIT_NOT_BALANCED,
+            },
+        ),
         Some(Command::Bench {
             scene,
             tail,
@@ -295,72 +436,72 @@ fn real_main() -> Result<()> {
                 runs as usize,
                 steps.map(|s| s as usize),
             )?;
-            println!(
+            say(&format!(
                 "scene={} steps={} runs={} dt_s={} solver_iterations={}",
                 scene.display(),
                 r.steps,
                 r.runs,
                 r.dt_s,
                 r.solver_iterations
-            );
-            println!("us_per_step={:.3}", r.us_per_step);
-            Ok(())
+            ));
+            say(&format!("us_per_step={:.3}", r.us_per_step));
+            Ok(EXIT_OK)
         }
         Some(Command::Balance(args)) => {
-            let s = cli::balance::run(&args, &mut |line| println!("{line}"))?;
-            if !s.balanced {
-                std::process::exit(3);
+            let s = cli::balance::run(&args, say)?;
+            // A blow-up is an error (its rows are written, the summary names it), not a fall.
+            if let Some(e) = &s.error {
+                anyhow::bail!(
+                    "3D run: {e} (the rows before it are in {})",
+                    args.out.join("trajectory.csv").display()
+                );
             }
-            Ok(())
+            Ok(if s.balanced {
+                EXIT_OK
+            } else {
+                EXIT_NOT_BALANCED
+            })
         }
         Some(Command::Design(args)) => {
-            let s = cli::design::run(&args, &mut |line| println!("{line}"))?;
+            let s = cli::design::run(&args, say)?;
             if s.kinds.iter().all(|k| k.best.is_none()) {
                 eprintln!("aerotail design: {}", s.verdict);
                 for k in &s.kinds {
                     eprintln!("  {}: {}", k.kind.name(), k.answer);
                 }
-                std::process::exit(3);
+                return Ok(EXIT_NOT_BALANCED);
             }
-            Ok(())
+            Ok(EXIT_OK)
         }
         Some(Command::Graft(args)) => {
             let text = cli::graft::run(&args, &mut |line| eprintln!("{line}"))?;
             if args.output.is_none() {
-                emit(&text)?;
+                print_out(&text);
             }
-            Ok(())
+            Ok(EXIT_OK)
         }
         Some(Command::Urdf(args)) => {
             let text = cli::urdf::run(&args)?;
             if args.output.is_none() {
-                emit(&text)?;
+                print_out(&text);
             }
-            Ok(())
+            Ok(EXIT_OK)
         }
         Some(Command::Inspect {
             urdf,
             json,
             no_fuse,
             lenient_inertia,
-        }) => emit(&cli::inspect(
-            &urdf,
-            cli::InspectOptions {
-                json,
-                no_fuse,
-                lenient_inertia,
-            },
-        )?),
-    }
-}
-
-/// Writes a command's output to stdout. A reader that stops early (`aerotail inspect X | head`)
-/// closes the pipe: that ends the output quietly, as for any Unix filter, instead of a panic.
-fn emit(text: &str) -> Result<()> {
-    use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        r => Ok(r?),
+        }) => {
+            print_out(&cli::inspect(
+                &urdf,
+                cli::InspectOptions {
+                    json,
+                    no_fuse,
+                    lenient_inertia,
+                },
+            )?);
+            Ok(EXIT_OK)
+        }
     }
 }

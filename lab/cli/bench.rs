@@ -46,7 +46,8 @@ pub fn median_us_per_step(
         .context("no timed run (--runs 0)")
 }
 
-/// Times the 3D robot of the one case of the scene at `path` (the named tail's): `runs` runs of
+/// Times the 3D robot of the one case of the scene at `path` (the named tail's; a monopod, the
+/// two-tail robot or a `[balance]` robot): `runs` runs of
 /// `steps` steps (default: the scene's duration), each on a fresh world.
 pub fn bench(
     path: &Path,
@@ -55,6 +56,7 @@ pub fn bench(
     steps: Option<usize>,
 ) -> Result<BenchResult> {
     use crate::scene::RapierSetup;
+    use aerotail::robots::balance::BalanceSim;
     use aerotail::robots::monopod::MonopodSim;
     use aerotail::robots::two_axis::TwoAxisSim;
     let case = pick_case(path, None, tail)?;
@@ -88,8 +90,25 @@ pub fn bench(
             })?;
             (steps, o.dt_s, o.solver_iterations, median)
         }
+        Some(RapierSetup::Balance(b)) => {
+            let o = &b.options;
+            let steps = steps_of(o.dt_s);
+            let median = median_us_per_step(runs, steps, || {
+                let mut sim = BalanceSim::from_urdf_str(
+                    &b.urdf_xml,
+                    &b.urdf_file,
+                    b.support.clone(),
+                    o.clone(),
+                )?;
+                Ok(Box::new(move || {
+                    std::hint::black_box(sim.step()?);
+                    Ok(())
+                }))
+            })?;
+            (steps, o.dt_s, o.solver_iterations, median)
+        }
         _ => anyhow::bail!(
-            "{}: no 3D robot: add a [rapier] or [two_axis] section",
+            "{}: no 3D robot: add a [rapier], [two_axis] or [balance] section",
             path.display()
         ),
     };

@@ -173,9 +173,13 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
         ));
     }
     if let Some(out) = &args.output {
-        check_meshes_resolve(&doc, path, &g.document, out)?;
-        crate::files::write_atomic(out, g.urdf.as_bytes())
-            .with_context(|| format!("writing {}", out.display()))?;
+        use crate::files::Sink;
+        // Mesh paths resolve from a file's folder; a stream (`-`, a FIFO, `/dev/stdout`) is
+        // read as standard output is, from wherever its reader stands.
+        if let Sink::File(_) = crate::files::output_sink(out).context("-o")? {
+            check_meshes_resolve(&doc, path, &g.document, out)?;
+        }
+        crate::files::write_output(out, g.urdf.as_bytes()).context("-o")?;
         say(&format!("wrote {}", out.display()));
     }
     Ok(g.urdf)

@@ -75,7 +75,8 @@ pub fn pick_case(
 /// engines `compare.json` and `compare.png`. Files an earlier run left that this one does not
 /// write are removed (a `[balance]` scene's files only by a `[balance]` scene's run: another
 /// directory's `summary.json` is not this command's). `say` gets one line per file written or
-/// removed.
+/// removed. Returns whether the robot kept its balance: `false` when the 3D robot fell, or a
+/// `[balance]` robot ended not balanced (the command then exits 3, as `aerotail balance` does).
 pub fn run_scene(
     path: &Path,
     engine: Engines,
@@ -83,7 +84,7 @@ pub fn run_scene(
     set: Option<ParamSet>,
     tail: Option<&str>,
     say: &mut dyn FnMut(&str),
-) -> Result<()> {
+) -> Result<bool> {
     let case = pick_case(path, set, tail)?;
     let name = crate::scene::load(path)?.name();
     crate::files::create_dir(out).with_context(|| format!("creating {}", out.display()))?;
@@ -94,7 +95,9 @@ pub fn run_scene(
     if let (Some(p), Some(r)) = (&runs.planar, &runs.rapier) {
         compare(path, out, &name, &case, p, r, say)?;
     }
-    Ok(())
+    let fell = runs.rapier.as_ref().is_some_and(|r| r.fell_at_s.is_some());
+    let unbalanced = runs.balance.as_ref().is_some_and(|b| !b.summary.balanced);
+    Ok(!(fell || unbalanced))
 }
 
 /// Where each engine's motor fell short of the one-tail law's torque, for a case whose law is

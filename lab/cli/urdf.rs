@@ -180,7 +180,7 @@ pub fn run(args: &UrdfArgs) -> Result<String, UrdfError> {
     args.check_flags()?;
     let text = args.spec().to_urdf_string()?;
     if let Some(path) = &args.output {
-        crate::files::write_atomic(path, text.as_bytes()).map_err(|source| UrdfError::Io {
+        crate::files::write_output(path, text.as_bytes()).map_err(|source| UrdfError::Io {
             path: path.display().to_string(),
             operation: "write",
             source,
