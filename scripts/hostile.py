@@ -9,6 +9,16 @@ exited 0.
 It writes its inputs and outputs under out/hostile/ and prints a table by class: how many
 inputs, how many succeeded, how many were refused with an error, and the failures (panic,
 signal, hang, NaN with exit 0, an error that names nothing). Exit status 1 if any failed.
+
+The truth classes (issue 32) also hold each input to its expected exit code (README: 0 done and
+balanced, 1 an error, 2 usage, 3 ran and not balanced) and, where given, to a phrase its stderr
+must hold: output ownership, special files, closed and full standard output, repeated flags,
+numbers beyond single precision, step counts and the messages of graft, balance, design and the
+scene kinds. They are built here (truth_cases) and read from scripts/hostile/*.jsonl, one JSON
+object a line: {"cls", "label", "args", "expect_exit": [codes], "stderr_has"?: text,
+"setup"?: [[args], ...] run first in the same folder, "stdout"?: "closed" | "full",
+"special"?: {"path", "kind": "fifo" | "dir" | "file"}, "unchanged"?: path}. In args, OUT is a
+fresh output directory of the input's own, and paths are relative to the repository root.
 """
 
 import argparse
@@ -326,10 +336,196 @@ def cli_cases():
 FINITE_FAIL = re.compile(r"\b(NaN|nan|-?inf|Infinity)\b")
 
 
+DIR_COMMANDS = {
+    # A cheap invocation of each command that writes a directory; each claims OUT and then
+    # fails on its input, leaving OUT recorded as that command's.
+    "run": ["run", "/nonexistent.toml", "--out", "OUT"],
+    "sweep": ["sweep", "/nonexistent.toml", "--out", "OUT"],
+    "merge": ["merge", "/nonexistent-shard", "--out", "OUT"],
+    "balance": ["balance", "/nonexistent.urdf", "--support", "foot", "--out", "OUT"],
+    "two-axis": ["two-axis", "--tilt-deg", "nan", "--out", "OUT"],
+}
+
+
+def truth_cases():
+    """Output ownership, special files, pipes and exit codes, built from the commands."""
+    cases = []
+    quick = {
+        "run": ["run", "scenes/paper/fig6_example.toml", "--tail", "aerotail", "--out", "OUT"],
+        "balance": ["balance", "urdf/monopod_aerotail_2tails.urdf", "--support", "foot",
+                    "--duration-s", "0.2", "--tilt-deg", "0.5", "--out", "OUT"],
+        "design": ["design", "--body-mass", "0.02", "--height", "0.0812", "--tilt-deg", "30",
+                   "--max-torque", "0.02", "--no-3d", "--out", "OUT"],
+        "sweep": ["sweep", "/nonexistent.toml", "--out", "OUT"],
+        "merge": ["merge", "/nonexistent-shard", "--out", "OUT"],
+        "two-axis": ["two-axis", "--tilt-deg", "nan", "--out", "OUT"],
+        "paper": ["paper", "--out", "OUT"],
+    }
+    # Output ownership: a directory that one command claimed refuses every other command, at
+    # once, naming both.
+    owners = [(k, k, v) for k, v in DIR_COMMANDS.items()]
+    owners += [("design", "design (complete)", quick["design"]),
+               ("balance", "balance (complete)", quick["balance"]),
+               ("run", "run (complete)", quick["run"])]
+    for owner, name, setup in owners:
+        for intruder, args in quick.items():
+            if owner == intruder:
+                continue
+            cases.append({"cls": "truth ownership", "label": f"{intruder} into {name}'s --out",
+                          "setup": [setup], "args": args, "expect_exit": [1],
+                          "stderr_has": f"holds the output of `aerotail {owner}`"})
+    # The same command from other inputs, once complete: refused; from the same inputs: taken.
+    other = {
+        "run": ["run", "scenes/paper/fig6_example.toml", "--tail", "aerotail", "--engine",
+                "both", "--out", "OUT"],
+        "balance": ["balance", "urdf/monopod_aerotail_2tails.urdf", "--support", "foot",
+                    "--duration-s", "0.2", "--tilt-deg", "0.25", "--out", "OUT"],
+        "design": ["design", "--body-mass", "0.02", "--height", "0.0812", "--tilt-deg", "25",
+                   "--max-torque", "0.02", "--no-3d", "--out", "OUT"],
+    }
+    for name, args in other.items():
+        cases.append({"cls": "truth ownership", "label": f"{name} from other inputs",
+                      "setup": [quick[name]], "args": args, "expect_exit": [1],
+                      "stderr_has": "from other inputs"})
+        cases.append({"cls": "truth ownership", "label": f"{name} again from the same inputs",
+                      "setup": [quick[name]], "args": quick[name], "expect_exit": [0]})
+    # A record that is not a regular file, or not a record.
+    for kind in ["dir", "fifo", "file"]:
+        cases.append({"cls": "truth ownership", "label": f"a record that is a {kind}",
+                      "special": {"path": "OUT/.aerotail-output.json", "kind": kind},
+                      "args": quick["run"], "expect_exit": [1],
+                      "stderr_has": ".aerotail-output.json"})
+    # Output paths that are not regular files: never replaced.
+    for cmd in [["urdf"], ["graft", "tests/fixtures/real_robots/a1/a1.urdf", "--link", "trunk"],
+                ["urdf", "--tail-kind", "aerotail", "--tails", "2"]]:
+        name = " ".join(cmd[:1])
+        cases.append({"cls": "truth special files", "label": f"{name} -o /dev/full",
+                      "args": cmd + ["-o", "/dev/full"], "expect_exit": [1],
+                      "stderr_has": "No space left", "unchanged": "/dev/full"})
+        cases.append({"cls": "truth special files", "label": f"{name} -o /dev/null",
+                      "args": cmd + ["-o", "/dev/null"], "expect_exit": [0],
+                      "unchanged": "/dev/null"})
+        cases.append({"cls": "truth special files", "label": f"{name} -o -",
+                      "args": cmd + ["-o", "-"], "expect_exit": [0]})
+        cases.append({"cls": "truth special files", "label": f"{name} -o a directory",
+                      "special": {"path": "OUT/dir.urdf", "kind": "dir"},
+                      "args": cmd + ["-o", "OUT/dir.urdf"], "expect_exit": [1],
+                      "stderr_has": "is a directory"})
+        cases.append({"cls": "truth special files", "label": f"{name} -o /dev/stdout",
+                      "args": cmd + ["-o", "/dev/stdout"], "expect_exit": [0],
+                      "unchanged": "/dev/stdout"})
+        cases.append({"cls": "truth special files", "label": f"{name} -o FIFO with a reader",
+                      "special": {"path": "OUT/pipe", "kind": "fifo", "reader": True},
+                      "args": cmd + ["-o", "OUT/pipe"], "expect_exit": [0]})
+    # Standard output closed before the first line, or full: no panic; 0 and 1.
+    printing = [
+        quick["run"], quick["balance"], quick["design"],
+        ["inspect", "urdf/monopod_aerotail.urdf"], ["inspect", "urdf/monopod_aerotail.urdf", "--json"],
+        ["urdf"], ["graft", "tests/fixtures/real_robots/a1/a1.urdf", "--link", "trunk"],
+        ["bench", "scenes/rapier/example_pinned_aerotail.toml", "--runs", "1", "--steps", "10"],
+        ["sweep", "scenes/paper/fig6_example.toml", "--jobs", "1", "--out", "OUT"],
+        ["two-axis", "--tilts", "5", "--azimuths", "0", "--duration-s", "0.2", "--pushes-s",
+         "0.2", "--out", "OUT"],
+    ]
+    for args in printing:
+        label = " ".join(a for a in args if a != "OUT")[:70]
+        cases.append({"cls": "truth pipes", "label": f"{label} | head", "args": args,
+                      "stdout": "closed", "expect_exit": [0, 3]})
+        cases.append({"cls": "truth pipes", "label": f"{label} > /dev/full", "args": args,
+                      "stdout": "full", "expect_exit": [1], "stderr_has": "standard output"})
+    # Exit codes: usage is 2; a fall is 3.
+    for args in [["balance"], ["design", "--frob"], ["run"], ["graft"], ["sweep", "x"],
+                 ["bench"], ["inspect"], ["merge", "--out", "OUT"]]:
+        cases.append({"cls": "truth exit codes", "label": " ".join(args) + " (usage)",
+                      "args": args, "expect_exit": [2]})
+    cases.append({"cls": "truth exit codes", "label": "balance from 30 deg on a 1e-5 N m motor",
+                  "args": ["balance", "urdf/monopod_aerotail_2tails.urdf", "--support", "foot",
+                           "--tilt-deg", "30", "--max-torque", "1e-5", "--duration-s", "1",
+                           "--out", "OUT"], "expect_exit": [3]})
+    for path in sorted((ROOT / "scripts" / "hostile").glob("*.jsonl")):
+        for n, line in enumerate(path.read_text().splitlines(), 1):
+            if line.strip():
+                try:
+                    case = __import__("json").loads(line)
+                except ValueError as e:
+                    raise SystemExit(f"{path}:{n}: {e}")
+                cases.append(case)
+    return [(c["cls"], c["label"], c, None) for c in cases]
+
+
+def _fill(args, d):
+    return [str(d / "out") + a[3:] if a.startswith("OUT") else a for a in args]
+
+
+def run_truth(d, case, binary, timeout):
+    """Runs one truth case in folder d: its setup, its special file, the command; the outcome."""
+    cls, label = case["cls"], case["label"]
+    for setup in case.get("setup", []):
+        subprocess.run([binary] + _fill(setup, d), capture_output=True, timeout=timeout, cwd=ROOT)
+    special = case.get("special")
+    reader = None
+    if special:
+        p = Path(_fill([special["path"]], d)[0])
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if special["kind"] == "dir":
+            p.mkdir()
+        elif special["kind"] == "fifo":
+            os.mkfifo(p)
+            if special.get("reader"):
+                reader = subprocess.Popen(["cat", str(p)], stdout=subprocess.DEVNULL)
+        else:
+            p.write_text("not a record")
+    unchanged = case.get("unchanged")
+    before = os.stat(unchanged).st_mode if unchanged and os.path.exists(unchanged) else None
+    args = [binary] + _fill(case["args"], d)
+    mode = case.get("stdout")
+    try:
+        if mode == "closed":
+            child = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+            child.stdout.close()
+            _, err_bytes = child.communicate(timeout=timeout)
+            code = child.returncode
+        elif mode == "full":
+            with open("/dev/full", "w") as full:
+                p = subprocess.run(args, stdout=full, stderr=subprocess.PIPE, timeout=timeout, cwd=ROOT)
+            code, err_bytes = p.returncode, p.stderr
+        else:
+            p = subprocess.run(args, capture_output=True, timeout=timeout, cwd=ROOT)
+            code, err_bytes = p.returncode, p.stderr
+    except subprocess.TimeoutExpired:
+        return cls, label, "hang", ""
+    finally:
+        if reader:
+            reader.wait(timeout=timeout)
+    err = err_bytes.decode(errors="replace")
+    if unchanged and before is not None and os.stat(unchanged).st_mode != before:
+        return cls, label, f"replaced {unchanged}", ""
+    if code < 0:
+        return cls, label, f"signal {-code}", err[-300:]
+    if "panicked" in err:
+        return cls, label, "panic", err[-300:]
+    if code not in case["expect_exit"]:
+        return cls, label, f"exit {code}, expected {case['expect_exit']}", err.strip()[-300:]
+    want = case.get("stderr_has")
+    if want and want not in err:
+        return cls, label, f"stderr lacks `{want}`", err.strip()[-300:]
+    if code in (0, 3):
+        # Ran (balanced, or not: exit 3 says so on stdout); no non-finite number in its files.
+        for out in list((d / "out").glob("*.json")) + list((d / "out").glob("*.md")):
+            if FINITE_FAIL.search(re.sub(r'"error": ?"(\\.|[^"\\])*"', "", out.read_text(errors="replace"))):
+                return cls, label, "non-finite output with exit 0", out.name
+        return cls, label, "ok", ""
+    if code != 2 and len(err.strip()) < 10:
+        return cls, label, "error without a message", err
+    return cls, label, "refused", err.strip().splitlines()[-1][:200] if err.strip() else ""
+
+
 def run_one(i, cls, label, payload, engine, binary, timeout):
     d = OUT / f"{i:04d}"
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
+    if cls.startswith("truth"):
+        return run_truth(d, payload, binary, timeout)
     if cls == "sweep forged":
         try:
             p, why = run_forged(d, payload, binary, timeout)
@@ -399,8 +595,12 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--timeout", type=float, default=120.0)
     ap.add_argument("--verbose", action="store_true", help="print every refusal's message")
+    ap.add_argument("--only", default="", help="only the classes whose name starts with this")
     a = ap.parse_args()
-    cases = scene_cases() + sweep_cases() + forged_cases() + urdf_cases() + cli_cases()
+    cases = (scene_cases() + sweep_cases() + forged_cases() + urdf_cases() + cli_cases()
+             + truth_cases())
+    if a.only:
+        cases = [c for c in cases if c[0].startswith(a.only)]
     OUT.mkdir(parents=True, exist_ok=True)
     with cf.ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda x: run_one(x[0], *x[1], a.aerotail, a.timeout),
