@@ -510,3 +510,430 @@ fn a_run_on_a_table_motor_gives_its_electrical_energy() {
     let (e, m, c) = (nums[0], nums[1], nums[2]);
     assert!(c > 0.0 && (e - m - c).abs() < 2e-6, "{line}");
 }
+
+/// No `NaN` or `inf` token in a text: a number that is not one never reaches a file.
+fn assert_finite_text(what: &str, text: &str) {
+    for token in text.split(|c: char| !c.is_ascii_alphanumeric()) {
+        let t = token.to_ascii_lowercase();
+        assert!(
+            t != "nan" && t != "inf" && t != "infinity",
+            "`{token}` in {what}:\n{text}"
+        );
+    }
+}
+
+/// The files and lines of a design run, all finite.
+fn assert_finite_outputs(o: &std::process::Output, dir: &Path) {
+    assert_finite_text("stdout", &String::from_utf8_lossy(&o.stdout));
+    assert_finite_text("stderr", &String::from_utf8_lossy(&o.stderr));
+    for f in ["summary.json", "report.md", "candidates.csv"] {
+        assert_finite_text(f, &std::fs::read_to_string(dir.join(f)).unwrap());
+    }
+}
+
+/// Issue 32, item 4: the reference robot from 60° in contact on its knife-edge foot. The best
+/// wheel balances on the planar model but not in 3D: it is reported as failed, with why, and
+/// the verdict does not compare it (it used to: "the AeroTail: 0.518 J against the wheel's
+/// 1.753 J (3.38x)"). The AeroTail passes, so the answer is still a design (exit 0).
+#[test]
+fn design_judges_only_what_passed_its_3d_check() {
+    let dir = common::scratch("aerotail-design", "failed-3d");
+    let t = std::time::Instant::now();
+    let o = run(
+        &[
+            "design",
+            "--body-mass",
+            "0.02",
+            "--height",
+            "0.0812",
+            "--max-torque",
+            "0.025",
+            "--tilt-deg",
+            "60",
+            "--contact",
+        ],
+        &dir,
+    );
+    let said = String::from_utf8_lossy(&o.stdout);
+    println!("{said}({:.1} s)", t.elapsed().as_secs_f64());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = read_json(&dir.join("summary.json"));
+    let (a, w) = (&s["kinds"][0], &s["kinds"][1]);
+    assert_eq!(a["passed"], true, "{a}");
+    assert_eq!(a["check_3d"]["result"]["Ok"]["balanced"], true, "{a}");
+    assert_eq!(w["passed"], false, "{w}");
+    assert_eq!(w["check_3d"]["result"]["Ok"]["balanced"], false, "{w}");
+    let why = w["failed_3d"].as_str().unwrap();
+    assert!(
+        why.contains("NOT balanced") && why.contains("degrees from upright"),
+        "{why}"
+    );
+    let verdict = s["verdict"].as_str().unwrap();
+    assert_eq!(
+        verdict,
+        "the AeroTail: the reaction wheel's best design fails its 3D check"
+    );
+    assert!(said.contains(&format!("verdict: {verdict}")), "{said}");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("| rw (failed) |"), "{report}");
+    assert!(report.contains(&format!("Verdict: {verdict}.")), "{report}");
+    assert_finite_outputs(&o, &dir);
+}
+
+/// Issue 32, item 4: a robot too small for the physics (a milligram on a millimetre leg: both 3D
+/// checks used to blow up at their first step and write NaN into summary.json and report.md)
+/// is refused at input with the flag and its range named; so are a leg out of proportion to
+/// its body and a robot larger than the range.
+#[test]
+fn design_refuses_a_robot_outside_its_physical_range() {
+    let dir = common::scratch("aerotail-design", "range");
+    for (mass, height, needle) in [
+        (
+            "1e-6",
+            "0.001",
+            "--body-mass = 1e-6: expected a body mass in kg from 0.001 to 10000",
+        ),
+        (
+            "0.02",
+            "0.001",
+            "--height = 0.001: expected a leg in m from 0.01 to 100",
+        ),
+        ("1e5", "1", "--body-mass = 100000"),
+        ("0.02", "2", "--height = 2 with --body-mass = 0.02"),
+        ("100", "0.02", "--height = 0.02 with --body-mass = 100"),
+    ] {
+        let o = run(
+            &[
+                "design",
+                "--body-mass",
+                mass,
+                "--height",
+                height,
+                "--max-torque",
+                "1e-6",
+                "--tilt-deg",
+                "30",
+            ],
+            &dir,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{mass} {height}: {err}");
+        assert!(err.contains(needle), "`{needle}` not in {err}");
+        assert!(!dir.join("summary.json").exists());
+    }
+}
+
+/// Issue 32, item 12: `--gears` tries each ratio once, at most 16 of them, each from 0.1 to
+/// 1000, and only on a direct-drive motor (an ideal motor or a geared one ignored them).
+#[test]
+fn design_gears_are_distinct_bounded_and_apply_only_to_a_direct_drive_motor() {
+    let dir = common::scratch("aerotail-design", "gears");
+    let base = [
+        "design",
+        "--body-mass",
+        "0.02",
+        "--height",
+        "0.0812",
+        "--tilt-deg",
+        "30",
+        "--no-3d",
+    ];
+    let with = |extra: &[&str]| {
+        let mut a = base.to_vec();
+        a.extend(extra);
+        run(&a, &dir)
+    };
+    let o = with(&["--motor", "bitcraze-7x20", "--gears", "8,8,8.0,32,8"]);
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(3),
+        "{o:?}"
+    );
+    let s = read_json(&dir.join("summary.json"));
+    assert_eq!(s["gears"], serde_json::json!([8.0, 32.0]));
+    let csv = std::fs::read_to_string(dir.join("candidates.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "gear_ratio").unwrap();
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let mut gears: Vec<String> = rows
+        .records()
+        .map(|r| r.unwrap()[col].to_string())
+        .collect();
+    gears.sort();
+    gears.dedup();
+    assert_eq!(gears, ["32", "8"]);
+    let seventeen: Vec<String> = (1..=17).map(|i| i.to_string()).collect();
+    let seventeen = seventeen.join(",");
+    for (extra, needle) in [
+        (
+            vec!["--motor", "bitcraze-7x20", "--gears", seventeen.as_str()],
+            "--gears: 17 distinct ratios; expected at most 16",
+        ),
+        (
+            vec!["--motor", "bitcraze-7x20", "--gears", "1,2,1e4"],
+            "--gears = 10000: expected a gear ratio from 0.1 to 1000",
+        ),
+        (
+            vec!["--motor", "bitcraze-7x20", "--gears", "0.01"],
+            "--gears = 0.01",
+        ),
+        (
+            vec!["--max-torque", "0.02", "--gears", "2"],
+            "--gears with --max-torque",
+        ),
+        (
+            vec!["--motor", "cubemars-ak80-9", "--gears", "2"],
+            "--gears with --motor cubemars-ak80-9",
+        ),
+    ] {
+        let o = with(&extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {err}");
+        assert!(err.contains(needle), "`{needle}` not in {err}");
+    }
+    // The bound is in the flag's help.
+    let o = aerotail().args(["design", "--help"]).output().unwrap();
+    let help = String::from_utf8_lossy(&o.stdout);
+    assert!(help.contains("at most 16"), "{help}");
+}
+
+/// Issue 32, item 13: `design --help` promises `--list-motors`; it and `--list-materials` print
+/// the tables with their figures and sources and need no other flag; with a run's flag they
+/// are a usage error.
+#[test]
+fn design_lists_its_motors_and_materials() {
+    let o = aerotail()
+        .args(["design", "--list-motors"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for m in aerotail::design::MOTORS {
+        assert!(
+            said.contains(&format!("{}: {}", m.name, m.part)),
+            "{}: {said}",
+            m.name
+        );
+        assert!(said.contains(m.source.as_ref()), "{}: {said}", m.name);
+        assert!(
+            said.contains(&format!("stall {:.4} N m", m.stall_torque_nm())),
+            "{}: {said}",
+            m.name
+        );
+    }
+    let o = aerotail()
+        .args(["design", "--list-materials"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0));
+    for m in aerotail::design::MATERIALS {
+        assert!(
+            said.contains(&format!(
+                "{}: {}, {} kg/m^3",
+                m.name, m.description, m.density_kg_m3
+            )),
+            "{}: {said}",
+            m.name
+        );
+        assert!(said.contains(m.source), "{}: {said}", m.name);
+    }
+    let o = aerotail()
+        .args(["design", "--list-motors", "--list-materials"])
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && said.contains("bitcraze-7x20") && said.contains("balsa"));
+    let o = aerotail()
+        .args(["design", "--list-motors", "--tilt-deg", "30"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--list-motors") && err.contains("--tilt-deg"),
+        "{err}"
+    );
+    // A run still needs its flags.
+    let o = aerotail()
+        .args(["design", "--max-torque", "1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--tilt-deg") && err.contains("--out"), "{err}");
+}
+
+/// Issue 32, item 19: the flags of a URDF robot (`--support`, `--joint`, `--lenient-inertia`)
+/// are refused for the reference family, by name (they were ignored, exit 0).
+#[test]
+fn design_refuses_robot_only_flags_without_a_robot() {
+    let dir = common::scratch("aerotail-design", "robot-only");
+    for (extra, flag) in [
+        (vec!["--joint", "foo=1"], "--joint"),
+        (vec!["--support", "a,b"], "--support"),
+        (vec!["--lenient-inertia"], "--lenient-inertia"),
+    ] {
+        let mut a = vec![
+            "design",
+            "--body-mass",
+            "0.02",
+            "--height",
+            "0.0812",
+            "--max-torque",
+            "0.025",
+            "--tilt-deg",
+            "30",
+            "--no-3d",
+        ];
+        a.extend(extra);
+        let o = run(&a, &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{a:?}: {err}");
+        assert!(
+            err.contains(&format!("{flag} applies only with --robot")),
+            "{a:?}: {err}"
+        );
+        assert!(!dir.join("summary.json").exists());
+    }
+}
+
+/// A run's length is checked against the planar model's steps before anything runs: a day
+/// (8.6e8 steps) used to run every candidate into "too stiff", and a nanosecond into "an empty
+/// run"; both are refused at input with the flag and the bound named.
+#[test]
+fn design_refuses_a_duration_beyond_its_steps() {
+    let dir = common::scratch("aerotail-design", "steps");
+    for (d, needle) in [
+        (
+            "86400",
+            "--duration-s = 86400: 8.640e8 steps of the planar model",
+        ),
+        (
+            "1e-9",
+            "--duration-s = 1e-9: shorter than one step of the 3D check",
+        ),
+        (
+            "1e300",
+            "--duration-s = 1e300: expected a finite number > 0",
+        ),
+    ] {
+        let o = run(
+            &[
+                "design",
+                "--body-mass",
+                "0.02",
+                "--height",
+                "0.0812",
+                "--max-torque",
+                "0.025",
+                "--tilt-deg",
+                "30",
+                "--duration-s",
+                d,
+            ],
+            &dir,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{d}: {err}");
+        assert!(err.contains(needle), "`{needle}` not in {err}");
+    }
+}
+
+/// Issue 32, item 4: when no kind passes, the answer says so and the command exits 3. A gram on
+/// a centimetre leg, on its knife-edge foot in contact: the best AeroTail and the best wheel
+/// both balance on the planar model and both fall in 3D (the command used to exit 0 whenever a
+/// kind had a planar design, and compare them).
+#[test]
+fn design_exits_3_when_no_kind_passes_its_3d_check() {
+    let dir = common::scratch("aerotail-design", "none-passed");
+    let t = std::time::Instant::now();
+    let o = run(
+        &[
+            "design",
+            "--body-mass",
+            "0.001",
+            "--height",
+            "0.01",
+            "--max-torque",
+            "1e-4",
+            "--tilt-deg",
+            "30",
+            "--contact",
+        ],
+        &dir,
+    );
+    let (said, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    println!("{said}{err}({:.1} s)", t.elapsed().as_secs_f64());
+    assert_eq!(o.status.code(), Some(3), "{said}{err}");
+    let s = read_json(&dir.join("summary.json"));
+    for k in s["kinds"].as_array().unwrap() {
+        assert!(k["best"].is_object(), "{k}");
+        assert_eq!(k["passed"], false, "{k}");
+        assert!(
+            k["failed_3d"].as_str().unwrap().contains("NOT balanced"),
+            "{k}"
+        );
+    }
+    let verdict = "neither: the AeroTail's best design fails its 3D check, and the reaction \
+                   wheel's best design fails its 3D check";
+    assert_eq!(s["verdict"], verdict);
+    assert!(
+        err.contains(&format!("aerotail design: {verdict}")),
+        "{err}"
+    );
+    assert_finite_outputs(&o, &dir);
+}
+
+/// Issue 32, item 4: a 3D check that blows up fails its kind, with the blow-up's message: a
+/// gram on a 30 cm leg (ten times the family's) in contact, whose best AeroTail's 3D run gains
+/// energy no input supplied. With no wheel under the budget, no kind passes: exit 3.
+#[test]
+fn design_fails_a_kind_whose_3d_check_blows_up() {
+    let dir = common::scratch("aerotail-design", "blow-up");
+    let o = run(
+        &[
+            "design",
+            "--body-mass",
+            "0.001",
+            "--height",
+            "0.299",
+            "--max-torque",
+            "0.01",
+            "--tilt-deg",
+            "30",
+            "--contact",
+        ],
+        &dir,
+    );
+    let (said, err) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+    );
+    assert_eq!(o.status.code(), Some(3), "{said}{err}");
+    let s = read_json(&dir.join("summary.json"));
+    let a = &s["kinds"][0];
+    assert!(
+        a["best"].is_object() && a["check_3d"]["result"]["Err"].is_string(),
+        "{a}"
+    );
+    assert_eq!(a["passed"], false);
+    assert!(a["failed_3d"].as_str().unwrap().contains("blew up"), "{a}");
+    assert_eq!(
+        s["verdict"],
+        "neither: the AeroTail's best design fails its 3D check, and no reaction wheel works"
+    );
+    assert_finite_outputs(&o, &dir);
+}

@@ -314,8 +314,10 @@ fn real_main() -> Result<()> {
             Ok(())
         }
         Some(Command::Design(args)) => {
-            let s = cli::design::run(&args, &mut |line| println!("{line}"))?;
-            if s.kinds.iter().all(|k| k.best.is_none()) {
+            let Some(s) = cli::design::run(&args, &mut |line| println!("{line}"))? else {
+                return Ok(());
+            };
+            if !s.kinds.iter().any(|k| k.passed) {
                 eprintln!("aerotail design: {}", s.verdict);
                 for k in &s.kinds {
                     eprintln!("  {}: {}", k.kind.name(), k.answer);

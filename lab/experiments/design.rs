@@ -441,6 +441,20 @@ fn timing(request: &DesignRequest) -> (f64, f64) {
     (duration, 1e-4 * z.sqrt())
 }
 
+/// The most steps a candidate's planar run may take.
+pub const MAX_PLANAR_STEPS: f64 = 2e6;
+
+/// The steps of `request`'s runs, s: the planar model's (its largest: a light tail's drag may
+/// ask a smaller one) and the 3D check's.
+pub fn steps(request: &DesignRequest) -> (f64, f64) {
+    let planar = timing(request).1;
+    let three_d = match &*request.robot {
+        DesignRobot::Monopod(_) => 1e-3 * request.robot.size().sqrt(),
+        DesignRobot::Loaded(r) => r.options.dt_s,
+    };
+    (planar, three_d)
+}
+
 /// The step for a tail: at most half its drag time constant `It / (2 √(τ K))` at the robot's
 /// gravity torque (RK4 is stable to 2.8), so that a light tail does not blow the explicit
 /// scheme up.
@@ -477,7 +491,7 @@ fn planar_run(
     law.limits = motor.limits();
     let (duration, dt) = timing(request);
     let dt = step_for(&params, dt);
-    if duration / dt > 2e6 {
+    if duration / dt > MAX_PLANAR_STEPS {
         return Err(format!(
             "a step of {dt:.3e} s (the tail's drag time constant) over {duration} s: too stiff"
         ));
@@ -504,6 +518,9 @@ pub fn judge(
     free: &BalanceController,
     motor: &Motor,
 ) -> Result<Evaluation, String> {
+    if let Some(s) = run.iter().find(|s| !s.is_finite()) {
+        return Err(format!("the run went non-finite at t = {:.4} s", s.t));
+    }
     let m = Metrics::of(run).ok_or("an empty run")?;
     let mut copper = 0.0;
     for w in run.windows(2) {
@@ -512,7 +529,7 @@ pub fn judge(
             0.5 * (motor.copper_w(s.tau_motor) + motor.copper_w(next.tau_motor)) * (next.t - s.t);
     }
     let sat = super::saturation(run, free);
-    Ok(Evaluation {
+    let e = Evaluation {
         balanced: m.settle_time_s.is_some() && m.final_error_deg.abs() <= SETTLE_BAND_DEG,
         settle_time_s: m.settle_time_s,
         final_error_deg: m.final_error_deg,
@@ -522,7 +539,23 @@ pub fn judge(
         copper_j: copper,
         electrical_j: m.energy_abs_j + copper,
         saturation: sat,
-    })
+    };
+    let figures = [
+        e.final_error_deg,
+        e.peak_torque_nm,
+        e.peak_speed_rad_s,
+        e.mechanical_j,
+        e.copper_j,
+        e.electrical_j,
+    ];
+    if figures
+        .iter()
+        .chain(&e.settle_time_s)
+        .any(|x| !x.is_finite())
+    {
+        return Err("the run's figures are not finite (it diverged)".into());
+    }
+    Ok(e)
 }
 
 fn geometric(lo: f64, hi: f64, n: usize) -> impl Iterator<Item = f64> {
@@ -916,7 +949,11 @@ pub fn confirm_3d(request: &DesignRequest, c: &Candidate) -> Check3d {
             None,
         ),
     };
-    let rms = |p: &[Sample], r: &[Sample]| super::Comparison::of(p, r).map(|x| x.rms_theta1_deg);
+    let rms = |p: &[Sample], r: &[Sample]| {
+        super::Comparison::of(p, r)
+            .map(|x| x.rms_theta1_deg)
+            .filter(|x| x.is_finite())
+    };
     match (planar, run) {
         (Ok((p, free)), Ok(samples)) => Check3d {
             engine,
@@ -1096,6 +1133,39 @@ pub struct KindOutcome {
     pub feasible: usize,
     /// One sentence: the best design, or why there is none.
     pub answer: String,
+    /// The kind has a design that passed: its best balanced on the planar model and, when
+    /// checked in 3D, balanced there too with finite figures. Only such kinds are compared.
+    pub passed: bool,
+    /// Why its best design failed its 3D check (not balanced in 3D, or the run failed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub failed_3d: Option<String>,
+}
+
+impl KindOutcome {
+    /// Why the best design fails its own 3D check, if it does.
+    fn failure_3d(&self) -> Option<String> {
+        let c = self.check_3d.as_ref()?;
+        match &c.result {
+            Err(e) => Some(format!("its 3D check ({}) failed: {e}", c.engine)),
+            Ok(e) if !e.balanced => Some(format!(
+                "its 3D check ({}) is NOT balanced: it ends {:.1} degrees from upright",
+                c.engine, e.final_error_deg
+            )),
+            Ok(_) => None,
+        }
+    }
+
+    /// Why the kind has no design in the verdict: none, or its best failed in 3D.
+    fn why_out(&self) -> String {
+        let (name, own) = match self.kind {
+            Kind::Aerotail => ("AeroTail", "the AeroTail's"),
+            Kind::Rw => ("reaction wheel", "the reaction wheel's"),
+        };
+        match &self.failed_3d {
+            Some(_) => format!("{own} best design fails its 3D check"),
+            None => format!("no {name} works"),
+        }
+    }
 }
 
 /// The robot a design was for.
@@ -1145,7 +1215,7 @@ pub fn design(request: &DesignRequest, confirm: bool) -> (DesignSummary, Vec<Can
                 None => why_none(request, &candidates, kind),
                 Some(c) => answer_line(c),
             };
-            KindOutcome {
+            let mut k = KindOutcome {
                 kind,
                 check_3d: b
                     .as_ref()
@@ -1156,33 +1226,56 @@ pub fn design(request: &DesignRequest, confirm: bool) -> (DesignSummary, Vec<Can
                     .iter()
                     .filter(|c| c.kind == kind && c.feasible(request.budget_kg))
                     .count(),
+                passed: b.is_some(),
                 best: b,
                 answer,
+                failed_3d: None,
+            };
+            if let Some(why) = k.failure_3d() {
+                k.answer = format!("{}; FAILED: {why}", k.answer);
+                k.failed_3d = Some(why);
+                k.passed = false;
             }
+            k
         })
         .collect();
-    let verdict = match (&kinds[0].best, &kinds[1].best) {
+    fn passed(k: &KindOutcome) -> Option<&Candidate> {
+        k.best.as_ref().filter(|_| k.passed)
+    }
+    let (a, w) = (&kinds[0], &kinds[1]);
+    let verdict = match (passed(a), passed(w)) {
         (Some(a), Some(w)) => {
             let (ea, ew) = (a.electrical_j(), w.electrical_j());
+            let ratio = |x: f64, y: f64| {
+                let r = x / y;
+                if r.is_finite() {
+                    format!(" ({r:.2}x)")
+                } else {
+                    String::new()
+                }
+            };
             if ea <= ew {
                 format!(
-                    "the AeroTail: {:.3} J against the wheel's {:.3} J ({:.2}x)",
+                    "the AeroTail: {:.3} J against the wheel's {:.3} J{}",
                     ea,
                     ew,
-                    ew / ea
+                    ratio(ew, ea)
                 )
             } else {
                 format!(
-                    "the reaction wheel: {:.3} J against the AeroTail's {:.3} J ({:.2}x)",
+                    "the reaction wheel: {:.3} J against the AeroTail's {:.3} J{}",
                     ew,
                     ea,
-                    ea / ew
+                    ratio(ea, ew)
                 )
             }
         }
-        (Some(_), None) => "the AeroTail: no reaction wheel works".into(),
-        (None, Some(_)) => "the reaction wheel: no AeroTail works".into(),
-        (None, None) => "neither: no design within the budget recovers this robot".into(),
+        (Some(_), None) => format!("the AeroTail: {}", w.why_out()),
+        (None, Some(_)) => format!("the reaction wheel: {}", a.why_out()),
+        (None, None) if a.best.is_none() && w.best.is_none() => {
+            "neither: no design within the budget recovers this robot".into()
+        }
+        (None, None) => format!("neither: {}, and {}", a.why_out(), w.why_out()),
     };
     let summary = DesignSummary {
         robot: RobotSummary {
@@ -1216,7 +1309,7 @@ fn answer_line(c: &Candidate) -> String {
         e.mechanical_j,
         e.peak_torque_nm,
         e.peak_speed_rad_s,
-        e.settle_time_s.unwrap_or(f64::NAN),
+        e.settle_time_s.unwrap_or(0.0),
         c.added_mass_kg * 1e3,
         match &e.saturation {
             None => String::new(),

@@ -138,7 +138,7 @@ fn row(r: &mut String, k: &KindOutcome) {
         None => "not run".to_string(),
         Some(x) => match &x.result {
             Ok(e3) => format!(
-                "{}: {}, {:.3} J, {:.4} N·m, tilt RMS {:.3}° from planar{}",
+                "{}: {}, {:.3} J, {:.4} N·m{}{}",
                 x.engine,
                 if e3.balanced {
                     "balanced"
@@ -147,24 +147,27 @@ fn row(r: &mut String, k: &KindOutcome) {
                 },
                 e3.electrical_j,
                 e3.peak_torque_nm,
-                x.rms_tilt_deg.unwrap_or(f64::NAN),
+                x.rms_tilt_deg
+                    .map_or(String::new(), |v| format!(", tilt RMS {v:.3}° from planar")),
                 x.spin_only_rms_tilt_deg
                     .map_or(String::new(), |v| format!(" ({v:.3}° spin-only airspeed)"))
             ),
-            Err(err) => format!("{}: {err}", x.engine),
+            Err(err) => format!("{}: FAILED: {err}", x.engine),
         },
     };
     let _ = writeln!(
         r,
-        "| {} | {} (gear {}) | {:.4} | {:.4} | {:.4} | {:.0} | {:.2} | {:.2} | {} | {} |",
+        "| {}{} | {} (gear {}) | {:.4} | {:.4} | {:.4} | {:.0} | {} | {:.2} | {} | {} |",
         k.kind.name(),
+        if k.passed { "" } else { " (failed)" },
         c.geometry.describe(),
         c.gear_ratio,
         e.electrical_j,
         e.mechanical_j,
         e.peak_torque_nm,
         e.peak_speed_rad_s,
-        e.settle_time_s.unwrap_or(f64::NAN),
+        e.settle_time_s
+            .map_or("—".to_string(), |t| format!("{t:.2}")),
         c.added_mass_kg * 1e3,
         e.saturation.as_ref().map_or("no".to_string(), |x| format!(
             "{:.3} s, up to {:.4} N·m short",
