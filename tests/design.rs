@@ -937,3 +937,35 @@ fn design_fails_a_kind_whose_3d_check_blows_up() {
     );
     assert_finite_outputs(&o, &dir);
 }
+
+/// Issue 32, item 4: a run whose state went non-finite is judged an error, never a design with
+/// NaN figures (the milligram robot's 3D checks wrote NaN into summary.json and report.md).
+#[test]
+fn a_run_that_went_non_finite_is_an_error_not_a_judgement() {
+    use aerotail::control::{BalanceController, ControlModel};
+    use aerotail::planar::Sample;
+    use aerotail::urdf::{MonopodSpec, MonopodTail};
+    use aerotail_lab::experiments::design::{judge, Motor};
+    let params = MonopodSpec::reference(MonopodTail::Aerotail).robot_params();
+    let law = BalanceController::new(
+        aerotail::reference::REFERENCE_GAINS,
+        ControlModel::of(&params),
+    );
+    let motor = Motor::Ideal {
+        max_torque_nm: 0.025,
+    };
+    let mut run: Vec<Sample> = (0..10)
+        .map(|i| Sample {
+            t: i as f64 * 1e-3,
+            theta1: std::f64::consts::PI,
+            ..Default::default()
+        })
+        .collect();
+    assert!(judge(&run, &law, &motor).is_ok_and(|e| e.balanced));
+    run[3].theta1 = f64::NAN;
+    let e = judge(&run, &law, &motor).unwrap_err();
+    assert!(e.contains("non-finite at t = 0.0030 s"), "{e}");
+    run[3].theta1 = std::f64::consts::PI;
+    run[7].energy_abs = f64::INFINITY;
+    assert!(judge(&run, &law, &motor).is_err());
+}
