@@ -415,7 +415,8 @@ pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()>
             ))
         }
         Ok(_) => {
-            let text = read_text_bounded(&record, 1 << 20).map_err(|e| named("reading", &record, e))?;
+            let text =
+                read_text_bounded(&record, 1 << 20).map_err(|e| named("reading", &record, e))?;
             let then: Owner = serde_json::from_str(&text).map_err(|e| {
                 Error::new(
                     ErrorKind::InvalidData,

@@ -1062,9 +1062,15 @@ fn an_output_device_is_written_never_replaced() {
         let out = aerotail().args(args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
-        assert!(err.contains("/dev/full") && err.contains("No space left"), "{err}");
+        assert!(
+            err.contains("/dev/full") && err.contains("No space left"),
+            "{err}"
+        );
         let m = std::fs::symlink_metadata("/dev/full").unwrap();
-        assert!(m.file_type().is_char_device(), "{args:?} replaced /dev/full");
+        assert!(
+            m.file_type().is_char_device(),
+            "{args:?} replaced /dev/full"
+        );
     }
 }
 
@@ -1087,7 +1093,10 @@ fn an_output_fifo_is_streamed_and_dash_is_stdout() {
     };
     succeeds(aerotail().args(["urdf", "-o"]).arg(&fifo), "urdf -o FIFO");
     let got = reader.join().unwrap();
-    assert!(got.contains("<robot") && got.trim_end().ends_with("</robot>"), "{got}");
+    assert!(
+        got.contains("<robot") && got.trim_end().ends_with("</robot>"),
+        "{got}"
+    );
     let m = std::fs::symlink_metadata(&fifo).unwrap();
     assert!(m.file_type().is_fifo(), "the FIFO was replaced");
     let out = succeeds(aerotail().args(["urdf", "-o", "-"]), "urdf -o -");
@@ -1125,13 +1134,19 @@ fn an_output_directory_belongs_to_one_command_and_one_set_of_inputs() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("`aerotail run`") && err.contains("`aerotail design`"), "{err}");
+    assert!(
+        err.contains("`aerotail run`") && err.contains("`aerotail design`"),
+        "{err}"
+    );
     assert!(!out.join("summary.json").exists() && !out.join("report.md").exists());
     // The same command from other inputs: refused, naming what differs.
     let o = quick_run(&out, "both");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("other inputs") && err.contains("Both"), "{err}");
+    assert!(
+        err.contains("other inputs") && err.contains("Both"),
+        "{err}"
+    );
     assert!(!out.join("compare.json").exists());
     // The same inputs again: its own output, written over.
     assert!(quick_run(&out, "planar").status.success());
@@ -1149,19 +1164,35 @@ fn a_failed_run_leaves_no_earlier_verdict() {
         aerotail()
             .arg("balance")
             .arg(&robot)
-            .args(["--support", "foot", "--duration-s", "0.3", "--tilt-deg", "0.5"])
+            .args([
+                "--support",
+                "foot",
+                "--duration-s",
+                "0.3",
+                "--tilt-deg",
+                "0.5",
+            ])
             .arg("--out")
             .arg(&out)
             .output()
             .unwrap()
     };
     let o = balance();
-    assert!(o.status.code() == Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.code() == Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(out.join("summary.json").exists());
     // The robot's file breaks: the same inputs now fail.
     std::fs::write(&robot, "<robot name=\"broken\">").unwrap();
     let o = balance();
-    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(
         !out.join("summary.json").exists(),
         "a failed run left the earlier summary"
@@ -1172,13 +1203,28 @@ fn a_failed_run_leaves_no_earlier_verdict() {
     let o = aerotail()
         .arg("balance")
         .arg(&robot)
-        .args(["--support", "foot", "--duration-s", "0.2", "--tilt-deg", "0.5"])
+        .args([
+            "--support",
+            "foot",
+            "--duration-s",
+            "0.2",
+            "--tilt-deg",
+            "0.5",
+        ])
         .arg("--out")
         .arg(&out)
         .output()
         .unwrap();
-    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(read_json(&out.join(".aerotail-output.json"))["complete"], true);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(
+        read_json(&out.join(".aerotail-output.json"))["complete"],
+        true
+    );
 }
 
 /// Every command that prints ends quietly when its reader closes the pipe (no panic, exit 0),
@@ -1190,8 +1236,20 @@ fn a_closed_or_full_stdout_is_no_panic() {
     let commands: Vec<Vec<String>> = [
         &["inspect", "urdf/monopod_aerotail.urdf"][..],
         &["urdf"][..],
-        &["graft", "tests/fixtures/real_robots/a1/a1.urdf", "--link", "trunk"][..],
-        &["run", "scenes/paper/fig6_example.toml", "--tail", "aerotail", "--out", "OUT"][..],
+        &[
+            "graft",
+            "tests/fixtures/real_robots/a1/a1.urdf",
+            "--link",
+            "trunk",
+        ][..],
+        &[
+            "run",
+            "scenes/paper/fig6_example.toml",
+            "--tail",
+            "aerotail",
+            "--out",
+            "OUT",
+        ][..],
         &[
             "balance",
             "urdf/monopod_aerotail_2tails.urdf",
@@ -1218,7 +1276,14 @@ fn a_closed_or_full_stdout_is_no_panic() {
             "--out",
             "OUT",
         ][..],
-        &["bench", "scenes/rapier/example_pinned_aerotail.toml", "--runs", "1", "--steps", "10"][..],
+        &[
+            "bench",
+            "scenes/rapier/example_pinned_aerotail.toml",
+            "--runs",
+            "1",
+            "--steps",
+            "10",
+        ][..],
     ]
     .iter()
     .map(|a| a.iter().map(|s| s.to_string()).collect())
@@ -1248,7 +1313,10 @@ fn a_closed_or_full_stdout_is_no_panic() {
         assert_eq!(o.status.code(), Some(0), "{args:?} | head: {err}");
         // A full device: exit 1, named.
         if std::path::Path::new("/dev/full").exists() {
-            let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+            let full = std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .unwrap();
             let o = aerotail()
                 .args(&args)
                 .stdout(full)
@@ -1297,5 +1365,8 @@ fn run_of_a_falling_balance_scene_exits_3_and_bench_takes_it() {
         .unwrap();
     let said = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(said.lines().last().unwrap().starts_with("us_per_step="), "{said}");
+    assert!(
+        said.lines().last().unwrap().starts_with("us_per_step="),
+        "{said}"
+    );
 }

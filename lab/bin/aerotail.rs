@@ -251,7 +251,11 @@ impl Command {
             }
             Command::Merge { out, .. } => (std::mem::take(out), "merge"),
             Command::Balance(a) => (std::mem::take(&mut a.out), "balance"),
-            Command::Design(a) => (std::mem::take(&mut a.out), "design"),
+            Command::Design(a) => match a.out.take() {
+                Some(out) => (out, "design"),
+                // `--list-motors`, `--list-materials`: a table on stdout, no directory.
+                None => return None,
+            },
             Command::Bench { .. }
             | Command::Urdf(_)
             | Command::Graft(_)
@@ -268,7 +272,13 @@ fn claim_main_job() -> Result<Vec<PathBuf>> {
     let mut dirs = Vec::new();
     for args in [
         &["paper"][..],
-        &["paper", "--out", "out/paper-as-printed", "--set", "as-printed"][..],
+        &[
+            "paper",
+            "--out",
+            "out/paper-as-printed",
+            "--set",
+            "as-printed",
+        ][..],
         &["two-axis"][..],
     ] {
         let cli = Cli::try_parse_from(std::iter::once("aerotail").chain(args.iter().copied()))
@@ -463,8 +473,10 @@ fn run_command(command: Option<Command>) -> Result<i32> {
             })
         }
         Some(Command::Design(args)) => {
-            let s = cli::design::run(&args, say)?;
-            if s.kinds.iter().all(|k| k.best.is_none()) {
+            let Some(s) = cli::design::run(&args, say)? else {
+                return Ok(EXIT_OK);
+            };
+            if !s.kinds.iter().any(|k| k.passed) {
                 eprintln!("aerotail design: {}", s.verdict);
                 for k in &s.kinds {
                     eprintln!("  {}: {}", k.kind.name(), k.answer);
