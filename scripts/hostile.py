@@ -524,7 +524,7 @@ def run_one(i, cls, label, payload, engine, binary, timeout):
     d = OUT / f"{i:04d}"
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
-    if cls.startswith("truth"):
+    if isinstance(payload, dict):
         return run_truth(d, payload, binary, timeout)
     if cls == "sweep forged":
         try:
