@@ -1,16 +1,84 @@
 //! Reading input files with a bound on their size, and numbers written for messages.
+//!
+//! One rule for every file the project reads (a URDF, a scene, a mesh): it must be a regular
+//! file (a symlink to one is fine). A FIFO, a socket, a device or a directory is refused at
+//! once with what it is ([`check_regular`]): opening a FIFO with no writer blocks for ever,
+//! and a device such as `/dev/zero` never ends.
 
 use std::path::Path;
 
 /// The largest URDF read, bytes (64 MiB; the largest of 20+ real robots' files is under 1 MiB).
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
-/// Reads a whole file of at most `limit` bytes: a larger one (or an endless one, `/dev/zero`)
-/// is an error saying so, read no further than `limit + 1` bytes.
+/// What a path that is not a regular file is (`"a FIFO"`, `"a directory"`, ...), following
+/// symlinks; `None` for a regular file.
+pub fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
+    }
+    if t.is_dir() {
+        return Some("a directory");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_fifo() {
+            return Some("a FIFO");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+        if t.is_char_device() {
+            return Some("a character device");
+        }
+        if t.is_block_device() {
+            return Some("a block device");
+        }
+    }
+    Some("not a regular file")
+}
+
+/// Checks that `path` is a regular file (or a symlink to one) before it is opened: a FIFO,
+/// socket, device or directory is an [`std::io::ErrorKind::InvalidInput`] error saying what it
+/// is (`is a FIFO, not a regular file`), without opening it (a FIFO with no writer would
+/// block). A path that does not exist is the usual `NotFound`.
+pub fn check_regular(path: &Path) -> std::io::Result<()> {
+    let meta = std::fs::metadata(path)?;
+    match special_kind(&meta) {
+        None => Ok(()),
+        Some(what) => Err(not_regular(what)),
+    }
+}
+
+/// The error of [`check_regular`] for a path that is `what`.
+fn not_regular(what: &str) -> std::io::Error {
+    let text = if what.starts_with("not ") {
+        what.to_string()
+    } else {
+        format!("is {what}, not a regular file")
+    };
+    std::io::Error::new(std::io::ErrorKind::InvalidInput, text)
+}
+
+/// Opens a regular file for reading ([`check_regular`] first, and again on the opened file,
+/// in case the path changed in between).
+pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
+    check_regular(path)?;
+    let file = std::fs::File::open(path)?;
+    if let Some(what) = special_kind(&file.metadata()?) {
+        return Err(not_regular(what));
+    }
+    Ok(file)
+}
+
+/// Reads a whole regular file of at most `limit` bytes: a larger one is an error saying so,
+/// read no further than `limit + 1` bytes; a FIFO, device or directory is refused before it is
+/// opened ([`check_regular`]).
 pub fn read_bounded(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     use std::io::Read as _;
     let mut bytes = Vec::new();
-    std::fs::File::open(path)?
+    open_regular(path)?
         .take(limit + 1)
         .read_to_end(&mut bytes)?;
     if bytes.len() as u64 > limit {
@@ -36,6 +104,16 @@ pub fn short(x: f64) -> String {
         x.to_string()
     } else {
         format!("{x:e}")
+    }
+}
+
+/// A size for a message: `1.23 GB`, `456 MB`, `789 kB` (powers of 1000).
+pub fn human_bytes(b: u64) -> String {
+    let b = b as f64;
+    match b {
+        _ if b >= 1e9 => format!("{:.2} GB", b / 1e9),
+        _ if b >= 1e6 => format!("{:.0} MB", b / 1e6),
+        _ => format!("{:.0} kB", b / 1e3),
     }
 }
 

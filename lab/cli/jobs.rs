@@ -176,10 +176,17 @@ pub fn inspect(urdf: &Path, o: InspectOptions) -> Result<String> {
         },
         ..Default::default()
     };
-    let inspection = aerotail::urdf::load_file(urdf, &options)?.inspect();
+    let mut inspection = aerotail::urdf::load_file(urdf, &options)?.inspect();
     Ok(if o.json {
         serde_json::to_string_pretty(&inspection)? + "\n"
     } else {
+        // The table is the output; its warnings are diagnostics, for stderr (the JSON keeps
+        // them in its `warnings`).
+        use std::io::Write as _;
+        let mut err = std::io::stderr().lock();
+        for w in std::mem::take(&mut inspection.warnings) {
+            let _ = writeln!(err, "warning: {w}");
+        }
         inspection.to_string()
     })
 }

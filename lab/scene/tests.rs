@@ -203,18 +203,19 @@ fn refusals_blame_the_key_that_holds_the_value() {
     );
 }
 
-/// Every read is bounded: `/dev/zero` as a scene is refused after at most
-/// `files::MAX_SCENE_BYTES + 1` bytes (it was read to 2 GB).
+/// Every read is bounded: `/dev/zero` as a scene is refused (it was read to 2 GB), now before
+/// it is opened, as a device is not a regular file (`aerotail::files::check_regular`); a
+/// regular file over `files::MAX_SCENE_BYTES` is refused after a bounded read.
 #[cfg(unix)]
 #[test]
 fn an_endless_scene_is_refused_after_a_bounded_read() {
     let e = load(Path::new("/dev/zero")).unwrap_err().to_string();
     assert!(
-        e.contains("/dev/zero: cannot read") && e.contains("larger than"),
+        e.contains("/dev/zero: cannot read") && e.contains("is a character device"),
         "{e}"
     );
     let e = load_grid(Path::new("/dev/zero")).unwrap_err().to_string();
-    assert!(e.contains("larger than"), "{e}");
+    assert!(e.contains("is a character device"), "{e}");
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! | part | file |
 //! | --- | --- |
 //! | positions, attributes, `<origin>` | `xml.rs` |
+//! | `<robot version>`; the attributes read, a warning for the rest | `attributes.rs` |
 //! | `<link>`: `<inertial>`, `<collision>` | `links.rs` |
 //! | `<joint>` | `joints.rs` |
 //! | `<aerotail:inducer>` | `extension.rs` |
@@ -17,6 +18,7 @@ use std::collections::HashMap;
 
 use roxmltree::Node;
 
+use super::attributes::{check_version, unread_attributes};
 use super::error::{Location, UrdfError};
 use super::extension::{parse_inducer, InducerDesc};
 use super::joints::{read_joint, JointDesc};
@@ -61,13 +63,14 @@ impl UrdfDocument {
             });
         }
         let robot_name = cx.required(root, "name")?.to_string();
+        check_version(&cx, root)?;
         let mut out = Self {
             file: file.to_string(),
             robot_name,
             links: vec![],
             joints: vec![],
             inducers: vec![],
-            warnings: vec![],
+            warnings: unread_attributes(&cx, root),
             source: xml.to_string(),
         };
         check_extension_elements(&cx, root)?;
@@ -90,7 +93,7 @@ impl UrdfDocument {
             out.inducers.iter().map(|i| (i.name.as_str(), &i.at)),
             "inducer",
         )?;
-        KinematicTree::checked(&out.file, &out.links, &out.joints, &cx, root)?;
+        KinematicTree::checked(&out.links, &out.joints, &cx, root)?;
         Ok(out)
     }
 

@@ -157,6 +157,39 @@ pub enum UrdfError {
         /// What is wrong.
         message: String,
     },
+    /// The links and joints do not form one tree, at the element concerned: the second joint
+    /// of a link with two parents, a joint joining a link to itself, the second root link, a
+    /// link on a cycle, the `<robot>` of a robot with no links.
+    #[error("{at}: kinematic tree: {message}")]
+    TreeAt {
+        /// Where the element concerned is.
+        at: Location,
+        /// What is wrong.
+        message: String,
+    },
+    /// A multibody larger than the loader builds ([`crate::urdf::MAX_MULTIBODY_DOFS`]): rapier
+    /// holds a multibody in dense matrices that grow as its degrees of freedom squared (and as
+    /// its links times its degrees of freedom).
+    #[error(
+        "{file}: the robot's multibody would have {dofs} degrees of freedom in {links} links: \
+         rapier's dense matrices for it would take about {} ({} single-precision numbers: \
+         12 x links x dofs + 4 x dofs^2); at most {} degrees of freedom and {} are loaded \
+         (aerotail::urdf::MAX_MULTIBODY_DOFS, MAX_MULTIBODY_BYTES): split the robot or fix joints",
+        crate::files::human_bytes(*bytes),
+        format!("{:.2e}", (*bytes / 4) as f64),
+        crate::urdf::MAX_MULTIBODY_DOFS,
+        crate::files::human_bytes(crate::urdf::MAX_MULTIBODY_BYTES)
+    )]
+    MultibodyTooLarge {
+        /// The file.
+        file: String,
+        /// Degrees of freedom of the multibody (joints and base).
+        dofs: usize,
+        /// Links (rigid bodies) of the multibody.
+        links: usize,
+        /// The estimated size of its dense matrices, bytes.
+        bytes: u64,
+    },
     /// urdf-rs rejected a file that passed this loader's own checks.
     #[error("{file}: urdf-rs: {message}")]
     UrdfRs {

@@ -8,6 +8,7 @@
 //! | --- | --- | --- |
 //! | check the options | `loader/options.rs` | |
 //! | plan: the root, the links parents first, the groups of fused links | `loader/plan.rs` | [`plan::Plan`] |
+//! | bound the multibody: degrees of freedom and dense-matrix bytes | `loader/size.rs` | |
 //! | bodies: one per group, true mass properties, with its colliders | `loader/bodies.rs`, `loader/colliders.rs` | [`bodies::Bodies`] |
 //! | joints: multibody joints between the bodies | `loader/joints.rs` | [`LoadedJoint`]s |
 //! | base: ground, pin or ground collider; initial pose and `<dynamics>` | `loader/base.rs` | [`base::Base`] |
@@ -31,12 +32,14 @@ mod options;
 mod plan;
 mod report;
 mod robot;
+mod size;
 
 pub use colliders::collision_shapes;
 #[cfg(test)]
 pub(crate) use convert::mass_properties;
 pub use options::{BaseMode, InertiaCheck, LoadOptions, GRAVITY_M_S2};
 pub use robot::{LoadedBody, LoadedInducer, LoadedJoint, LoadedLink, LoadedRobot};
+pub use size::{multibody_bytes, MAX_MULTIBODY_BYTES, MAX_MULTIBODY_DOFS};
 
 /// Reads a URDF file and loads it (see [`load_str`]).
 pub fn load_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<LoadedRobot, UrdfError> {
@@ -117,11 +120,12 @@ fn build(
     let tree = document.tree();
     let file = document.file.as_str();
     let mut plan = plan::plan(&document, &tree, options)?;
+    size::check(file, &tree, &plan, options)?;
     let mut warnings = document.warnings.clone();
     let mut sets = bodies::insert(&document, &tree, &mut plan, dir, options, &mut warnings)?;
     let mut multibody_joints = rapier3d::prelude::MultibodyJointSet::new();
     let body_of_group = &sets.body_of_group;
-    let joints = joints::insert(file, &tree, &plan, body_of_group, &mut multibody_joints)?;
+    let joints = joints::insert(&tree, &plan, body_of_group, &mut multibody_joints)?;
     let links = report::links(&document, &plan, &sets);
     let bodies = report::bodies(&document, &plan, &sets);
     let root_link = document.links[plan.root].name.clone();

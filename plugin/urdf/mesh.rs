@@ -24,12 +24,12 @@ pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String
         match std::fs::metadata(&p) {
             Ok(m) if m.is_file() => return Some(p),
             Ok(m) if not_a_file.is_none() => {
-                let what = if m.is_dir() {
-                    "a directory"
-                } else {
-                    "not a regular file (a FIFO, socket or device)"
-                };
-                not_a_file = Some(format!("{} is {what}: expected a mesh file", p.display()));
+                // The project's one rule for the files it reads (`crate::files`).
+                let what = crate::files::special_kind(&m).unwrap_or("not a regular file");
+                not_a_file = Some(format!(
+                    "{} is {what}, not a regular file: expected a mesh file",
+                    p.display()
+                ));
             }
             _ => {}
         }
@@ -80,8 +80,17 @@ pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String
     Err(format!("file not found (tried {})", tried.join(", ")))
 }
 
-/// The largest mesh file read, bytes (256 MiB: a 5-million-triangle binary STL).
+/// The largest mesh file read, bytes (256 MiB: a 5-million-triangle binary STL). A binary STL
+/// is read as a stream of its triangles, the others whole.
 pub const MAX_MESH_BYTES: u64 = 256 << 20;
+
+/// The most points one convex hull is computed from, after the mesh's repeated vertices are
+/// merged and the points inside the polytope of its extreme points are dropped
+/// ([`hull_input`]): 100,000. parry's hull grows faster than linearly in its points when all
+/// are on the hull (points on a sphere: 50,000 in 0.7 s, 100,000 in 2.1 s, 200,000 in 6.7 s,
+/// 400,000 in 28 s); a larger mesh is refused with its counts: decimate it (a collision hull
+/// needs no more).
+pub const MAX_HULL_POINTS: usize = 100_000;
 
 /// OBJ face indices start at 1 (negative ones count back from the last vertex): a 0 is a
 /// malformed file, said with its line (the reader reported `face index out of bounds
@@ -108,14 +117,9 @@ fn check_obj_faces(bytes: &[u8]) -> Result<(), String> {
     Ok(())
 }
 
-/// Why points may have no convex hull: all in one place, on a line or in a plane.
-fn degenerate(v: &[Vector]) -> String {
-    let lo = v
-        .iter()
-        .fold(Vector::splat(Real::INFINITY), |a, b| a.min(*b));
-    let hi = v
-        .iter()
-        .fold(Vector::splat(Real::NEG_INFINITY), |a, b| a.max(*b));
+/// Why points whose box spans `lo..hi` may have no convex hull: all in one place, on a line or
+/// in a plane.
+fn degenerate(lo: Vector, hi: Vector) -> String {
     let e = hi - lo;
     let flat: Vec<&str> = [("x", e.x), ("y", e.y), ("z", e.z)]
         .iter()
@@ -130,6 +134,126 @@ fn degenerate(v: &[Vector]) -> String {
             flat.join(", ")
         )
     }
+}
+
+/// The box of `v`: its lowest and highest corner.
+fn bounds(v: &[Vector]) -> (Vector, Vector) {
+    let lo = v
+        .iter()
+        .fold(Vector::splat(Real::INFINITY), |a, b| a.min(*b));
+    let hi = v
+        .iter()
+        .fold(Vector::splat(Real::NEG_INFINITY), |a, b| a.max(*b));
+    (lo, hi)
+}
+
+/// Distinct vertices, in the order first seen (a mesh repeats each vertex in about six
+/// triangles; a binary STL in every triangle that has it).
+#[derive(Default)]
+struct Distinct {
+    seen: std::collections::HashSet<[u32; 3]>,
+    points: Vec<[f32; 3]>,
+}
+
+impl Distinct {
+    fn push(&mut self, v: [f32; 3]) {
+        // -0.0 and 0.0 are one point.
+        let key = v.map(|x| if x == 0.0 { 0 } else { x.to_bits() });
+        if self.seen.insert(key) {
+            self.points.push(v);
+        }
+    }
+}
+
+/// The points a convex hull of `points` (distinct) needs: the extreme points along 13
+/// directions (the axes, the face and the body diagonals) and the points outside the polytope
+/// they span by more than `tol` (Akl and Toussaint's filter), `tol` the larger of 1e-6 of the
+/// box's diagonal and 4 f32 roundings of the largest coordinate. A point dropped is inside
+/// the hull or within `tol` of it: a box tessellated into a million triangles is its 8
+/// corners, and the hull is the mesh's to within the precision of its coordinates.
+fn hull_input(points: Vec<Vector>) -> Vec<Vector> {
+    if points.len() < 64 {
+        return points;
+    }
+    type V = nalgebra::Vector3<f64>;
+    let f = |p: &Vector| V::new(p.x as f64, p.y as f64, p.z as f64);
+    let mut dirs = vec![];
+    for x in -1i8..=1 {
+        for y in -1i8..=1 {
+            for z in -1i8..=1 {
+                // One of each opposite pair.
+                if (x, y, z) > (0, 0, 0) {
+                    dirs.push(V::new(x as f64, y as f64, z as f64));
+                }
+            }
+        }
+    }
+    let mut extreme: Vec<usize> = vec![];
+    for d in &dirs {
+        let (mut lo, mut hi) = (0, 0);
+        let (mut lo_v, mut hi_v) = (f(&points[0]).dot(d), f(&points[0]).dot(d));
+        for (k, p) in points.iter().enumerate() {
+            let x = f(p).dot(d);
+            if x < lo_v {
+                (lo, lo_v) = (k, x);
+            }
+            if x > hi_v {
+                (hi, hi_v) = (k, x);
+            }
+        }
+        for k in [lo, hi] {
+            if !extreme.contains(&k) {
+                extreme.push(k);
+            }
+        }
+    }
+    let corners: Vec<Vector> = extreme.iter().map(|&k| points[k]).collect();
+    let Ok((v, faces)) = rapier3d::parry::transformation::try_convex_hull(&corners) else {
+        return points;
+    };
+    let v: Vec<V> = v.iter().map(f).collect();
+    if faces.len() < 4 || v.is_empty() {
+        return points;
+    }
+    let (lo, hi) = bounds(&points);
+    let big = [lo.abs().max_element(), hi.abs().max_element()]
+        .into_iter()
+        .fold(0.0f32, f32::max) as f64;
+    let tol = (1e-6 * f(&(hi - lo)).norm()).max(4.0 * f32::EPSILON as f64 * big);
+    let centre = v.iter().fold(V::zeros(), |a, b| a + b) / v.len() as f64;
+    // Each face's outward unit normal and offset.
+    let planes: Vec<(V, f64)> = faces
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|i| v[i as usize]);
+            let n = (b - a).cross(&(c - a));
+            let len = n.norm();
+            if len <= 0.0 || !len.is_finite() {
+                return None;
+            }
+            let n = n / len;
+            let n = if n.dot(&(centre - a)) > 0.0 { -n } else { n };
+            Some((n, n.dot(&a)))
+        })
+        .collect();
+    if planes.len() < 4 {
+        return points;
+    }
+    let mut keep = vec![false; points.len()];
+    for &k in &extreme {
+        keep[k] = true;
+    }
+    for (k, p) in points.iter().enumerate() {
+        let p = f(p);
+        if planes.iter().any(|(n, d)| n.dot(&p) - d > tol) {
+            keep[k] = true;
+        }
+    }
+    points
+        .into_iter()
+        .zip(keep)
+        .filter_map(|(p, k)| k.then_some(p))
+        .collect()
 }
 
 /// The result of reading a mesh file.
@@ -160,11 +284,19 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             ))
         }
     }
-    let bytes = crate::files::read_bounded(path, MAX_MESH_BYTES)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let meshes: Vec<Vec<[f32; 3]>> = match binary_stl(path, &bytes) {
+    if let Some(k) = scale.iter().position(|&x| x == 0.0) {
+        return Err(format!(
+            "{}: scale {:?} is 0 along {}: a flat mesh has no convex hull",
+            path.display(),
+            scale,
+            ["x", "y", "z"][k]
+        ));
+    }
+    let meshes: Vec<Vec<[f32; 3]>> = match binary_stl(path)? {
         Some(v) => vec![v],
         None => {
+            let bytes = crate::files::read_bounded(path, MAX_MESH_BYTES)
+                .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
             let loader = mesh_loader::Loader::default();
             let scene = if ext == "obj" {
                 check_obj_faces(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -174,43 +306,47 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
             } else {
                 loader.load_stl_from_slice(&bytes, path)
             };
-            scene
+            let meshes = scene
                 .map_err(|e| format!("{}: {e}", path.display()))?
-                .meshes
-                .into_iter()
-                .map(|m| m.vertices)
-                .collect()
+                .meshes;
+            drop(bytes);
+            let mut out = vec![];
+            for m in meshes {
+                let mut d = Distinct::default();
+                for (k, v) in m.vertices.into_iter().enumerate() {
+                    finite(path, k, v)?;
+                    d.push(v);
+                }
+                out.push(d.points);
+            }
+            out
         }
     };
-    if let Some(k) = scale.iter().position(|&x| x == 0.0) {
-        return Err(format!(
-            "{}: scale {:?} is 0 along {}: a flat mesh has no convex hull",
-            path.display(),
-            scale,
-            ["x", "y", "z"][k]
-        ));
-    }
     let s = Vector::new(scale[0] as Real, scale[1] as Real, scale[2] as Real);
     let mut out = vec![];
-    for mesh in &meshes {
-        if let Some(k) = mesh.iter().position(|v| v.iter().any(|x| !x.is_finite())) {
-            return Err(format!(
-                "{}: vertex {} is {:?}: expected finite coordinates",
-                path.display(),
-                k + 1,
-                mesh[k]
-            ));
-        }
-        let vertices: Vec<Vector> = mesh
-            .iter()
-            .map(|v| Vector::new(v[0], v[1], v[2]) * s)
-            .collect();
-        if vertices.len() < 4 {
+    for mesh in meshes {
+        if mesh.len() < 4 {
             continue;
         }
+        let vertices: Vec<Vector> = mesh
+            .into_iter()
+            .map(|v| Vector::new(v[0], v[1], v[2]) * s)
+            .collect();
+        let (lo, hi) = bounds(&vertices);
+        let distinct = vertices.len();
+        let vertices = hull_input(vertices);
+        if vertices.len() > MAX_HULL_POINTS {
+            return Err(format!(
+                "{}: {distinct} distinct vertices, {} of them on or near its convex hull: a \
+                 hull is computed from at most {MAX_HULL_POINTS} points \
+                 (aerotail::urdf::MAX_HULL_POINTS, urdf/README.md); decimate the collision mesh",
+                path.display(),
+                vertices.len()
+            ));
+        }
         let (shape, pose) = MeshConverter::ConvexHull
-            .convert(vertices.clone(), vec![])
-            .map_err(|e| format!("{}: {e} ({})", path.display(), degenerate(&vertices)))?;
+            .convert(vertices, vec![])
+            .map_err(|e| format!("{}: {e} ({})", path.display(), degenerate(lo, hi)))?;
         out.push(if pose == rapier3d::math::Pose::IDENTITY {
             shape
         } else {
@@ -226,26 +362,63 @@ pub(super) fn load(path: &Path, scale: [f64; 3]) -> Result<MeshShapes, String> {
     Ok(MeshShapes::Hulls(out))
 }
 
-/// The vertices of a binary STL, recognised by its size (`84 + 50 n` bytes for `n` triangles),
-/// so that a binary file whose 80-byte header starts with `solid` (common in exported meshes)
-/// is not mistaken for ASCII. `None` if the file is not binary STL.
-fn binary_stl(path: &Path, bytes: &[u8]) -> Option<Vec<[f32; 3]>> {
-    let ext = path.extension()?.to_string_lossy().to_ascii_lowercase();
-    if ext != "stl" {
-        return None;
+/// `Err` naming vertex `k` (0-based) of `path` if it is not finite.
+fn finite(path: &Path, k: usize, v: [f32; 3]) -> Result<(), String> {
+    if v.iter().all(|x| x.is_finite()) {
+        return Ok(());
     }
-    let n = u32::from_le_bytes(bytes.get(80..84)?.try_into().ok()?) as usize;
-    if bytes.len() != 84 + 50 * n {
-        return None;
+    Err(format!(
+        "{}: vertex {} is {:?}: expected finite coordinates",
+        path.display(),
+        k + 1,
+        v
+    ))
+}
+
+/// The distinct vertices of a binary STL, recognised by its size (`84 + 50 n` bytes for `n`
+/// triangles), so that a binary file whose 80-byte header starts with `solid` (common in
+/// exported meshes) is not mistaken for ASCII; read as a stream of triangles (memory in the
+/// distinct vertices, not the file: a 200 MB file took 6.9 GB read whole). `Ok(None)` if the
+/// file is not binary STL.
+fn binary_stl(path: &Path) -> Result<Option<Vec<[f32; 3]>>, String> {
+    use std::io::Read as _;
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if ext.as_deref() != Some("stl") {
+        return Ok(None);
     }
-    let f = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
-    let mut v = Vec::with_capacity(3 * n);
-    for t in 0..n {
-        let base = 84 + 50 * t + 12; // skip the facet normal
+    let cannot = |e: std::io::Error| format!("{}: cannot read: {e}", path.display());
+    let file = crate::files::open_regular(path).map_err(cannot)?;
+    let len = file.metadata().map_err(cannot)?.len();
+    if len > MAX_MESH_BYTES {
+        return Err(format!(
+            "{}: cannot read: {len} bytes, larger than {MAX_MESH_BYTES} bytes (the most a mesh \
+             may have, aerotail::urdf::MAX_MESH_BYTES)",
+            path.display()
+        ));
+    }
+    let mut r = std::io::BufReader::with_capacity(1 << 16, file);
+    let mut header = [0u8; 84];
+    if len < 84 {
+        return Ok(None);
+    }
+    r.read_exact(&mut header).map_err(cannot)?;
+    let n = u32::from_le_bytes([header[80], header[81], header[82], header[83]]) as u64;
+    if len != 84 + 50 * n {
+        return Ok(None);
+    }
+    let mut d = Distinct::default();
+    let mut t = [0u8; 50];
+    for i in 0..n as usize {
+        r.read_exact(&mut t).map_err(cannot)?;
+        let f = |o: usize| f32::from_le_bytes([t[o], t[o + 1], t[o + 2], t[o + 3]]);
         for k in 0..3 {
-            let o = base + 12 * k;
-            v.push([f(o), f(o + 4), f(o + 8)]);
+            let o = 12 + 12 * k; // after the facet normal
+            let v = [f(o), f(o + 4), f(o + 8)];
+            finite(path, 3 * i + k, v)?;
+            d.push(v);
         }
     }
-    Some(v)
+    Ok(Some(d.points))
 }

@@ -73,6 +73,7 @@
 // hot path, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+mod attributes;
 mod document;
 mod error;
 mod extension;
@@ -82,7 +83,7 @@ mod joints;
 mod links;
 mod loader;
 mod mesh;
-pub use mesh::MAX_MESH_BYTES;
+pub use mesh::{MAX_HULL_POINTS, MAX_MESH_BYTES};
 pub mod graft;
 mod planar;
 mod refit;
@@ -101,8 +102,8 @@ pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};
 use loader::mass_properties;
 pub use loader::{
     collision_shapes, load_document_in, load_file, load_str, load_str_in, mesh_dir, mesh_files,
-    BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink,
-    LoadedRobot, GRAVITY_M_S2,
+    multibody_bytes, BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint,
+    LoadedLink, LoadedRobot, GRAVITY_M_S2, MAX_MULTIBODY_BYTES, MAX_MULTIBODY_DOFS,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 pub use refit::{refit_tail, TailRefit};

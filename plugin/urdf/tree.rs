@@ -7,7 +7,7 @@ use std::collections::{HashMap, HashSet};
 use nalgebra::Isometry3;
 use roxmltree::Node;
 
-use super::error::UrdfError;
+use super::error::{Location, UrdfError};
 use super::joints::{JointDesc, JointKind};
 use super::links::LinkDesc;
 use super::xml::{urdf_children, Ctx};
@@ -51,44 +51,47 @@ impl<'a> KinematicTree<'a> {
     /// The tree of a document's `links` and `joints` (read from the `<joint>`s of `robot`),
     /// checked: every joint names two links of the file, different ones; no link is the
     /// child of two joints; exactly one root; no cycle; every link a non-fixed joint moves
-    /// has mass. Errors name `file`.
+    /// has mass. Errors name the element concerned in `cx`'s file ([`UrdfError::TreeAt`]).
     pub(super) fn checked(
-        file: &str,
         links: &'a [LinkDesc],
         joints: &'a [JointDesc],
         cx: &Ctx,
         robot: Node,
     ) -> Result<Self, UrdfError> {
-        let tree_err = |message: String| UrdfError::Tree {
-            file: file.to_string(),
+        let tree_err = |at: &Location, message: String| UrdfError::TreeAt {
+            at: at.clone(),
             message,
         };
         let mut tree = Self::unjoined(links);
         for (j, node) in joints.iter().zip(urdf_children(robot, "joint")) {
             let [p, c] = tree.ends(j, cx, node)?;
             if j.parent == j.child {
-                return Err(tree_err(format!(
-                    "joint `{}` joins link `{}` to itself",
-                    j.name, j.child
-                )));
+                return Err(tree_err(
+                    &j.at,
+                    format!("joint `{}` joins link `{}` to itself", j.name, j.child),
+                ));
             }
             if let Some((first, _)) = tree.parent[c].replace((j, p)) {
-                return Err(tree_err(format!(
-                    "link `{}` is the child of two joints, `{}` and `{}`",
-                    j.child, first.name, j.name
-                )));
+                return Err(tree_err(
+                    &j.at,
+                    format!(
+                        "link `{}` is the child of two joints, `{}` (line {}) and `{}`",
+                        j.child, first.name, first.at.line, j.name
+                    ),
+                ));
             }
             tree.children[p].push(j);
         }
-        tree.check_one_root().map_err(tree_err)?;
+        tree.check_one_root()
+            .map_err(|(at, m)| tree_err(&at.unwrap_or_else(|| cx.at_node(robot)), m))?;
         // Every link must be reached from the root (each has one parent, so a link that is
         // not is on a cycle of joints): one walk down the tree, O(n).
         let reached = tree.walk();
         if let Some(l) = links.iter().zip(&reached).find(|(_, &r)| !r) {
-            return Err(tree_err(format!(
-                "link `{}` is on a cycle of joints",
-                l.0.name
-            )));
+            return Err(tree_err(
+                &l.0.at,
+                format!("link `{}` is on a cycle of joints", l.0.name),
+            ));
         }
         tree.check_moved_have_mass(joints)?;
         Ok(tree)
@@ -133,8 +136,9 @@ impl<'a> KinematicTree<'a> {
         Ok(out)
     }
 
-    /// Exactly one link without a parent joint (the message of the tree error otherwise).
-    fn check_one_root(&self) -> Result<(), String> {
+    /// Exactly one link without a parent joint (otherwise the tree error's place, `None` for
+    /// the `<robot>`, and its message).
+    fn check_one_root(&self) -> Result<(), (Option<Location>, String)> {
         let roots: Vec<&LinkDesc> = self
             .links
             .iter()
@@ -143,14 +147,21 @@ impl<'a> KinematicTree<'a> {
             .map(|(l, _)| l)
             .collect();
         match roots.as_slice() {
-            [] if !self.links.is_empty() => Err("the joints form a cycle: no root link".into()),
-            [] => Err("the robot has no links".into()),
+            [] if !self.links.is_empty() => {
+                Err((None, "the joints form a cycle: no root link".into()))
+            }
+            [] => Err((None, "the robot has no links".into())),
             [_] => Ok(()),
             many => {
                 let names: Vec<&str> = many.iter().map(|l| l.name.as_str()).collect();
-                Err(format!(
-                    "several root links ({}): join them into one tree",
-                    names.join(", ")
+                Err((
+                    Some(many[1].at.clone()),
+                    format!(
+                        "several root links ({}): join them into one tree (the second root, \
+                         `{}`, is here)",
+                        names.join(", "),
+                        many[1].name
+                    ),
                 ))
             }
         }

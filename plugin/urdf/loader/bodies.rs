@@ -116,6 +116,7 @@ fn group_mass(
     warnings: &mut Vec<String>,
 ) -> Result<BodyMassProperties, UrdfError> {
     let mut own = BodyMassProperties::ZERO;
+    let mut implausible = vec![];
     for &l in &group.links {
         let link = &document.links[l];
         if let Some(i) = &link.inertial {
@@ -124,13 +125,25 @@ fn group_mass(
                 if options.inertia_check == InertiaCheck::Strict {
                     return Err(i.check_plausible(&link.at.file, &link.name).unwrap_err());
                 }
-                warnings.push(format!(
-                    "{}: link `{}`: implausible <inertial> ({e}); used as given (negative principal moments are clamped to 0)",
-                    link.at, link.name
-                ));
+                implausible.push((l, e));
             }
             own = own.add(&mp.transformed_na(&in_group[l]));
         }
+    }
+    let with_inertial = group
+        .links
+        .iter()
+        .filter(|&&l| document.links[l].inertial.is_some())
+        .count();
+    for (l, e) in implausible {
+        let group_name = &document.links[group.root].name;
+        warnings.push(lenient_warning(
+            &document.links[l],
+            e,
+            &own,
+            with_inertial,
+            group_name,
+        ));
     }
     if own.mass_kg > 0.0 && own.inertia_com_local_kg_m2 == rapier3d::glamx::DMat3::ZERO && !fixed {
         warnings.push(format!(
@@ -161,4 +174,97 @@ fn centred(
         in_group[l] = unshift * in_group[l];
     }
     (own.transformed_na(&unshift), shift)
+}
+
+/// `ixx=… ixy=… ixz=… iyy=… iyz=… izz=…` of a symmetric tensor, kg·m².
+fn entries(t: &[f64; 6]) -> String {
+    let names = ["ixx", "ixy", "ixz", "iyy", "iyz", "izz"];
+    let v: Vec<String> = names
+        .iter()
+        .zip(t)
+        .map(|(n, x)| format!("{n}={x:.4e}"))
+        .collect();
+    v.join(" ")
+}
+
+/// The six entries of `Q diag(max(λ, 0)) Qᵀ` for the symmetric tensor `t`: its negative principal
+/// moments raised to 0, as rapier is given them ([`BodyMassProperties::to_rapier`]); and the
+/// moments raised.
+fn raised_to_zero(t: &[f64; 6]) -> ([f64; 6], Vec<f64>) {
+    let [xx, xy, xz, yy, yz, zz] = *t;
+    let m = nalgebra::Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
+    let eigen = nalgebra::SymmetricEigen::new(m);
+    let raised: Vec<f64> = eigen
+        .eigenvalues
+        .iter()
+        .copied()
+        .filter(|&x| x < 0.0)
+        .collect();
+    let clamped = eigen.eigenvalues.map(|x| x.max(0.0));
+    let u = eigen.eigenvectors
+        * nalgebra::Matrix3::from_diagonal(&clamped)
+        * eigen.eigenvectors.transpose();
+    (
+        [
+            u[(0, 0)],
+            u[(0, 1)],
+            u[(0, 2)],
+            u[(1, 1)],
+            u[(1, 2)],
+            u[(2, 2)],
+        ],
+        raised,
+    )
+}
+
+/// The warning for `link`'s implausible `<inertial>` (`e`) loaded with [`InertiaCheck::Warn`]:
+/// the tensor as given, and what rapier is given instead. rapier takes the body's composite
+/// (`own`, of its `with_inertial` links with an `<inertial>`), its negative principal moments
+/// raised to 0; a tensor that only breaks the triangle inequality goes in unchanged.
+fn lenient_warning(
+    link: &crate::urdf::LinkDesc,
+    e: crate::rapier::InertiaError,
+    own: &BodyMassProperties,
+    with_inertial: usize,
+    group: &str,
+) -> String {
+    let i = link.inertial.expect("an implausible inertial is one");
+    let given = i.inertia_kg_m2;
+    let head = format!(
+        "{}: link `{}`: implausible <inertial> ({e}); as given {} kg m^2",
+        link.at,
+        link.name,
+        entries(&given)
+    );
+    let composite: Vec<f64> = own
+        .principal_near_identity_na()
+        .0
+        .into_iter()
+        .filter(|&x| x < 0.0)
+        .collect();
+    let short = |v: &[f64]| {
+        let s: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
+        s.join(", ")
+    };
+    if composite.is_empty() {
+        return format!(
+            "{head}; no principal moment of its body `{group}` is negative, so rapier is given \
+             the body's tensor unchanged"
+        );
+    }
+    if with_inertial == 1 {
+        let (used, raised) = raised_to_zero(&given);
+        return format!(
+            "{head}; its principal moment(s) {} kg m^2 raised to 0, rapier is given {} kg m^2 \
+             (in the <inertial>'s axes)",
+            short(&raised),
+            entries(&used)
+        );
+    }
+    format!(
+        "{head}; its body `{group}` (with {} other link(s) with an <inertial>) has the negative \
+         principal moment(s) {} kg m^2, which rapier is given raised to 0",
+        with_inertial - 1,
+        short(&composite)
+    )
 }

@@ -17,9 +17,8 @@ use crate::urdf::joints::{JointDesc, JointKind};
 use crate::urdf::tree::KinematicTree;
 
 /// Inserts the joints between the bodies of `plan` (`body_of_group`) into `multibody_joints`;
-/// returns every joint by name, fused ones included. Errors name `file`.
+/// returns every joint by name, fused ones included. Errors name the joint's element.
 pub(super) fn insert(
-    file: &str,
     tree: &KinematicTree,
     plan: &Plan,
     body_of_group: &[RigidBodyHandle],
@@ -42,8 +41,8 @@ pub(super) fn insert(
             multibody_joints.insert(parent, child, joint, true)
         };
         if !fused && handle.is_none() {
-            return Err(UrdfError::Tree {
-                file: file.to_string(),
+            return Err(UrdfError::TreeAt {
+                at: jd.at.clone(),
                 message: format!("rapier refused the multibody joint `{}`", jd.name),
             });
         }
