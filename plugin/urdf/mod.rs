@@ -36,8 +36,15 @@
 //!   [`crate::rapier::inertia`] (rapier's own diagonalisation permutes gram-scale axes);
 //!   a physically impossible tensor (indefinite, breaking the triangle inequality) is an error
 //!   naming the link and the line ([`UrdfError::ImplausibleInertia`]), or, with
-//!   [`InertiaCheck::Warn`] for real files typed by hand, taken as given with a warning in
-//!   [`LoadedRobot::warnings`];
+//!   [`InertiaCheck::Warn`] for real files typed by hand, loaded with a warning in
+//!   [`LoadedRobot::warnings`] giving the tensor as given and what rapier is given (negative
+//!   principal moments raised to 0);
+//! - `<robot version>` absent or 1.0, as urdfdom (anything else is an error naming the
+//!   attribute); an attribute not read on an element that is read is a warning naming it;
+//! - bounded: a mesh of at most [`MAX_MESH_BYTES`], a hull of at most [`MAX_HULL_POINTS`]
+//!   points (after merging repeated vertices and dropping inner points), a multibody of at
+//!   most [`MAX_MULTIBODY_DOFS`] degrees of freedom and [`MAX_MULTIBODY_BYTES`] of dense
+//!   matrices; a path that is a FIFO, device or directory is refused before it is opened;
 //! - colliders: box, cylinder, sphere, capsule, and STL/OBJ meshes as convex hulls
 //!   (`package://PKG/...`, `file://` and relative paths; a missing file is an error naming it;
 //!   COLLADA is skipped with a warning); massless, friction [`LoadOptions::friction`];

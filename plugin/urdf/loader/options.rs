@@ -74,9 +74,10 @@ pub enum InertiaCheck {
     /// Refuse it: [`UrdfError::ImplausibleInertia`].
     #[default]
     Strict,
-    /// Load it as given, with a warning in [`LoadedRobot::warnings`](crate::urdf::LoadedRobot::warnings) (negative principal moments
-    /// are clamped to 0). Some published robot descriptions need this: their tensors were
-    /// typed by hand or rounded.
+    /// Load it, with a warning in [`LoadedRobot::warnings`](crate::urdf::LoadedRobot::warnings)
+    /// giving the tensor as given and what rapier is given: the body's tensor unchanged, or
+    /// with its negative principal moments raised to 0 (the six entries used). Some published
+    /// robot descriptions need this: their tensors were typed by hand or rounded.
     Warn,
 }
 
