@@ -86,7 +86,7 @@ pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
 /// The most points one convex hull is computed from, after the mesh's repeated vertices are
 /// merged and the points inside the polytope of its extreme points are dropped
-/// ([`hull_input`]): 100,000. parry's hull grows faster than linearly in its points when all
+/// (`hull_input`): 100,000. parry's hull grows faster than linearly in its points when all
 /// are on the hull (points on a sphere: 50,000 in 0.7 s, 100,000 in 2.1 s, 200,000 in 6.7 s,
 /// 400,000 in 28 s); a larger mesh is refused with its counts: decimate it (a collision hull
 /// needs no more).
