@@ -15,10 +15,10 @@
 //! | engine | [`rapier`] (true inertias, exact contacts, multibody velocities), [`drag`] (the drag plugin: [`drag::DragInducerSet`]) | rapier |
 //! | robots | [`urdf`] (loading with the inducer extension, generating variants, planar parameters), [`reference`](mod@reference) (the paper's robot, once), [`robots`] (the monopod, two tails, the stand-alone tails in 3D) | rapier, URDF |
 //!
-//! [`files`], [`check`] and [`blowup`] are the small shared helpers (bounded reads of regular files only, input checks,
-//! the energy envelope of a run). The Bevy plugin is the crate `bevy_aerotail`; the paper's
-//! experiments, scene files, sweeps and reports are the lab (`aerotail-lab`, with the `aerotail`
-//! command), beside this crate in its repository.
+//! [`files`], [`check`] and [`blowup`] are the small shared helpers (bounded reads, of regular
+//! files only; input checks; the energy envelope of a run). The Bevy plugin is the crate
+//! `bevy_aerotail`; the paper's experiments, scene files, sweeps and reports are the lab
+//! (`aerotail-lab`, with the `aerotail` command), beside this crate in its repository.
 //!
 //! - [`model`]: the model the crate implements, its derivation, the paper's errata and the
 //!   parameters the paper leaves out.
