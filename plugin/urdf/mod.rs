@@ -36,8 +36,15 @@
 //!   [`crate::rapier::inertia`] (rapier's own diagonalisation permutes gram-scale axes);
 //!   a physically impossible tensor (indefinite, breaking the triangle inequality) is an error
 //!   naming the link and the line ([`UrdfError::ImplausibleInertia`]), or, with
-//!   [`InertiaCheck::Warn`] for real files typed by hand, taken as given with a warning in
-//!   [`LoadedRobot::warnings`];
+//!   [`InertiaCheck::Warn`] for real files typed by hand, loaded with a warning in
+//!   [`LoadedRobot::warnings`] giving the tensor as given and what rapier is given (negative
+//!   principal moments raised to 0);
+//! - `<robot version>` absent or 1.0, as urdfdom (anything else is an error naming the
+//!   attribute); an attribute not read on an element that is read is a warning naming it;
+//! - bounded: a mesh of at most [`MAX_MESH_BYTES`], a hull of at most [`MAX_HULL_POINTS`]
+//!   points (after merging repeated vertices and dropping inner points), a multibody of at
+//!   most [`MAX_MULTIBODY_DOFS`] degrees of freedom and [`MAX_MULTIBODY_BYTES`] of dense
+//!   matrices; a path that is a FIFO, device or directory is refused before it is opened;
 //! - colliders: box, cylinder, sphere, capsule, and STL/OBJ meshes as convex hulls
 //!   (`package://PKG/...`, `file://` and relative paths; a missing file is an error naming it;
 //!   COLLADA is skipped with a warning); massless, friction [`LoadOptions::friction`];
@@ -73,6 +80,7 @@
 // hot path, so their size does not matter.
 #![allow(clippy::result_large_err)]
 
+mod attributes;
 mod document;
 mod error;
 mod extension;
@@ -82,7 +90,7 @@ mod joints;
 mod links;
 mod loader;
 mod mesh;
-pub use mesh::MAX_MESH_BYTES;
+pub use mesh::{MAX_HULL_POINTS, MAX_MESH_BYTES};
 pub mod graft;
 mod planar;
 mod refit;
@@ -101,8 +109,8 @@ pub use links::{CollisionDesc, Geometry, Inertial, LinkDesc};
 use loader::mass_properties;
 pub use loader::{
     collision_shapes, load_document_in, load_file, load_str, load_str_in, mesh_dir, mesh_files,
-    BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint, LoadedLink,
-    LoadedRobot, GRAVITY_M_S2,
+    multibody_bytes, BaseMode, InertiaCheck, LoadOptions, LoadedBody, LoadedInducer, LoadedJoint,
+    LoadedLink, LoadedRobot, GRAVITY_M_S2, MAX_MULTIBODY_BYTES, MAX_MULTIBODY_DOFS,
 };
 pub use planar::{planar_from_urdf, PlanarFromUrdf};
 pub use refit::{refit_tail, TailRefit};
