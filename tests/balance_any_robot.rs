@@ -275,3 +275,234 @@ fn anymal_on_a_diagonal_balances_under_pushes_for_30_s() {
     );
     assert!(s.twin[0].rms_deg < 0.2, "{:?}", s.twin);
 }
+
+/// A grafted A1 (scenes/rapier/robots/a1_tail.urdf) on its diagonal, as `aerotail balance`
+/// runs it (the README's pose), into a fresh directory, with `extra` flags.
+fn balance_cli(extra: &[&str]) -> (std::process::Output, std::time::Duration, tempfile::TempDir) {
+    let out = tempfile::Builder::new()
+        .prefix("aerotail-balance-cli-")
+        .tempdir()
+        .unwrap();
+    let mut args: Vec<String> = [
+        "balance",
+        "scenes/rapier/robots/a1_tail.urdf",
+        "--support",
+        "FL_foot,RR_foot",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.push(out.path().join("run").display().to_string());
+    for (j, q) in a1_pose(&["FL", "RR"]) {
+        args.push("--joint".into());
+        args.push(format!("{j}={q}"));
+    }
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let t0 = std::time::Instant::now();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_aerotail"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(&args)
+        .output()
+        .unwrap();
+    (o, t0.elapsed(), out)
+}
+
+/// Issue 32 (items 7, 9, 10, 11, 16, 17): `aerotail balance` refuses a step count it cannot run
+/// (1 to 1e7 steps of `max(--duration-s, --pushes-s) / --dt-s`) at once, exit 1, naming the
+/// flags with short numbers, and writes nothing; it had exited 3 ("not balanced") with an empty
+/// trajectory, aborted on allocating 1e9 pushes, hung on `--pushes-s 1e300`, and refused 2e7
+/// steps only after a 94 s twin run. A bad flag's message names that flag alone.
+#[test]
+fn balance_refuses_bad_steps_and_flags_at_once_naming_the_flag() {
+    for (extra, says) in [
+        (&["--dt-s", "1e-9"][..], "--duration-s / --dt-s = 5 / 1e-9"),
+        (&["--dt-s", "1e-300"], "--duration-s / --dt-s = 5 / 1e-300"),
+        (
+            &["--duration-s", "1e300"],
+            "--duration-s / --dt-s = 1e300 / 0.001",
+        ),
+        (
+            &["--duration-s", "1e5"],
+            "--duration-s / --dt-s = 100000 / 0.001",
+        ),
+        (
+            &["--dt-s", "1e-6", "--duration-s", "20"],
+            "--duration-s / --dt-s = 20 / 1e-6",
+        ),
+        (
+            &["--pushes-s", "1e9"],
+            "--pushes-s / --dt-s = 1000000000 / 0.001",
+        ),
+        (
+            &["--duration-s", "2", "--pushes-s", "1e300"],
+            "--pushes-s / --dt-s = 1e300",
+        ),
+        (&["--pushes-s", "1e39"], "--pushes-s / --dt-s = 1e39"),
+        (
+            &["--pushes-s", "2"],
+            "--pushes-s = 2: expected a finite time > 2 s",
+        ),
+        (
+            &["--push-n-s", "1"],
+            "--push-n-s applies only with --pushes-s",
+        ),
+        (
+            &["--max-torque=-inf"],
+            "--max-torque = -inf: expected a finite number > 0 N m",
+        ),
+        (
+            &["--max-speed", "0"],
+            "--max-speed = 0: expected a finite number > 0 rad/s",
+        ),
+        (&["--tilt-deg", "95"], "--tilt-deg = 95"),
+        (
+            &["--dt-s", "0.5"],
+            "--dt-s = 0.5: expected a time step in (0, 0.1] s",
+        ),
+        (
+            &["--joint", "FL_thigh_joint=0.45"],
+            "--joint FL_thigh_joint is given twice (0.5 and 0.45)",
+        ),
+    ] {
+        let (o, took, dir) = balance_cli(extra);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+        assert!(
+            !err.contains("0000000000") && err.len() < 400,
+            "{extra:?}: {err}"
+        );
+        let flag = extra[0].split('=').next().unwrap();
+        for other in ["--push-n-s", "--max-torque", "--dt-s", "run.", "rapier."] {
+            if !says.contains(other) && other != flag {
+                assert!(!err.contains(other), "{extra:?} names {other}: {err}");
+            }
+        }
+        assert!(took.as_secs_f64() < 20.0, "{extra:?} took {took:?}");
+        assert!(!dir.path().join("run").exists(), "{extra:?} wrote output");
+    }
+}
+
+/// Issue 32 (item 3): a push the physics cannot take is refused naming `--push-n-s`, exit 1:
+/// 1e38 N·s (past single precision as a force over a step) had been dropped without a word, the
+/// run "balanced" and its trajectory that of no push. The bound is the robot's mass × 100 m/s
+/// (`aerotail::robots::balance::MAX_PUSH_SPEED_M_S`).
+#[test]
+fn balance_refuses_a_push_beyond_the_physical_bound() {
+    for j in ["1e38", "1e300", "1500"] {
+        let (o, _, dir) = balance_cli(&["--duration-s", "4", "--pushes-s", "4", "--push-n-s", j]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{j}: {err}");
+        assert!(
+            err.contains(&format!("--push-n-s = {j} N s")) && err.contains("100 m/s"),
+            "{j}: {err}"
+        );
+        assert!(!dir.path().join("run").exists(), "{j} wrote output");
+    }
+}
+
+/// Issue 32 (items 2, 3, 22): the runner itself (as `design --robot` and a scene use it)
+/// refuses a joint given twice (the positions had been summed, the limits shifted twice), a
+/// fall tilt at or below the start (the run "fell at t = 0"), and a push beyond the bound.
+#[test]
+fn the_runner_refuses_a_repeated_joint_a_low_fall_tilt_and_a_huge_push() {
+    let a1 = std::fs::read_to_string("scenes/rapier/robots/a1_tail.urdf").unwrap();
+    let line = Support::Line("FL_foot".into(), "RR_foot".into());
+    let err = |o: BalanceOptions| {
+        BalanceSim::from_urdf_str(&a1, "scenes/rapier/robots/a1_tail.urdf", line.clone(), o)
+            .err()
+            .expect("refused")
+            .to_string()
+    };
+    let mut joints = a1_pose(&["FL", "RR"]);
+    joints.push(("FL_thigh_joint".into(), 0.45));
+    let e = err(BalanceOptions {
+        joint_positions: joints,
+        ..Default::default()
+    });
+    assert!(
+        e.contains("--joint: `FL_thigh_joint` is given twice (0.5 and 0.45)"),
+        "{e}"
+    );
+    for fall in [5.0, 10.0] {
+        let e = err(BalanceOptions {
+            joint_positions: a1_pose(&["FL", "RR"]),
+            fall_tilt_deg: Some(fall),
+            ..Default::default()
+        });
+        assert!(
+            e.contains(&format!(
+                "fall_tilt_deg = {fall} is not above tilt_deg = 10"
+            )),
+            "{e}"
+        );
+    }
+    for impulse in [[1e38, 0.0, 0.0], [1e200, 1e200, 0.0], [2000.0, 0.0, 0.0]] {
+        let e = err(BalanceOptions {
+            joint_positions: a1_pose(&["FL", "RR"]),
+            pushes: vec![aerotail::robots::two_axis::Push3 {
+                time_s: 1.0,
+                impulse_n_s: impulse,
+            }],
+            ..Default::default()
+        });
+        assert!(
+            e.contains("pushes[0].impulse_n_s") && e.contains("100 m/s"),
+            "{e}"
+        );
+    }
+}
+
+/// Issue 32 (items 14, 15, 20), as `aerotail graft` runs: a tail size outside its physical
+/// range is refused naming its flag, exit 1, and nothing is written (`--half-length 1e-300` had
+/// exited 0 with a file the loader refused; `--tail-mass 1e300` had blamed "a1.urdf:590:13", a
+/// line of the generated text); an axis of huge or tiny components is scaled, then normalised.
+#[test]
+fn graft_refuses_unphysical_sizes_before_writing_and_scales_an_axis() {
+    let dir = tempfile::Builder::new()
+        .prefix("aerotail-graft-cli-")
+        .tempdir()
+        .unwrap();
+    let out = dir.path().join("a1_tail.urdf");
+    let graft = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_aerotail"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["graft", A1, "--link", "trunk", "-o"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (flag, v) in [
+        ("--half-length", "1e-300"),
+        ("--half-length", "1e300"),
+        ("--tail-mass", "1e300"),
+        ("--tail-mass", "1e-300"),
+        ("--mast", "1e300"),
+        ("--inducer-area", "1e300"),
+    ] {
+        let o = graft(&[flag, v]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{flag} {v}: {err}");
+        // The file is named, never a line of it (`a1.urdf:590:13`).
+        let line = err
+            .match_indices("a1.urdf:")
+            .any(|(i, m)| err[i + m.len()..].starts_with(|c: char| c.is_ascii_digit()));
+        assert!(
+            err.contains(&format!("{flag}: {v}: expected")) && !line,
+            "{flag} {v}: {err}"
+        );
+        assert!(!out.exists(), "{flag} {v} wrote the file");
+    }
+    for (axis, want) in [
+        ("1e300,1e300,0", "0.7071"),
+        ("1e-300,0,0", "[1.0, 0.0, 0.0]"),
+    ] {
+        let o = graft(&["--axis", axis]);
+        let said = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(0), "{axis}: {said}");
+        assert!(said.contains(want), "{axis}: {said}");
+        std::fs::remove_file(&out).unwrap();
+    }
+}

@@ -321,3 +321,95 @@ fn a_sharded_balance_sweep_merges_to_the_unsharded_bytes() {
         );
     }
 }
+
+/// Issue 32 (items 2, 3, 7, 10, 17, 22): the run's steps, its pushes and its fall tilt are
+/// refused on their keys before the robot runs, with short numbers: a step count past 1e7 from
+/// a tiny `dt_s` or a long `pushes_s`, a `pushes_s` that gives no push, a push beyond the robot's
+/// mass × 100 m/s (single precision's 1e38 was dropped without a word), a push impulse without
+/// pushes, a fall tilt at or below the start (which "fell at t = 0"), and a joint given twice
+/// (TOML refuses the second key).
+#[test]
+fn steps_pushes_and_fall_tilt_are_refused_on_their_keys() {
+    let good = a1_text(2.0, "");
+    let at = "tilt_deg = 10";
+    for (edit, key, says) in [
+        (
+            (at, "tilt_deg = 10\nfall_tilt_deg = 5"),
+            "balance.fall_tilt_deg",
+            "balance.tilt_deg = 10",
+        ),
+        (
+            (at, "tilt_deg = 10\nfall_tilt_deg = 10"),
+            "balance.fall_tilt_deg",
+            "above the start",
+        ),
+        (
+            ("dt_s = 1e-3", "dt_s = 1e-300"),
+            "balance.duration_s",
+            "1e-300",
+        ),
+        (
+            ("dt_s = 1e-3", "dt_s = 1e-9"),
+            "balance.duration_s",
+            "2.000e9",
+        ),
+        (
+            (at, "tilt_deg = 10\npushes_s = 1e300"),
+            "balance.pushes_s",
+            "recorded steps",
+        ),
+        (
+            (at, "tilt_deg = 10\npushes_s = 1e39"),
+            "balance.pushes_s",
+            "recorded steps",
+        ),
+        (
+            (at, "tilt_deg = 10\npushes_s = 2"),
+            "balance.pushes_s",
+            "> 2",
+        ),
+        (
+            (at, "tilt_deg = 10\npushes_s = 4\npush_n_s = 1e38"),
+            "balance.push_n_s",
+            "100 m/s",
+        ),
+        (
+            (at, "tilt_deg = 10\npushes_s = 4\npush_n_s = 1e300"),
+            "balance.push_n_s",
+            "100 m/s",
+        ),
+        (
+            (at, "tilt_deg = 10\npush_n_s = 1"),
+            "balance.push_n_s",
+            "balance.pushes_s",
+        ),
+        (
+            (
+                at,
+                "tilt_deg = 10\npushes = [{ time_s = 1.0, impulse_n_s = [1e38, 1e38, 0.0] }]",
+            ),
+            "balance.pushes[0].impulse_n_s",
+            "100 m/s",
+        ),
+    ] {
+        let text = good.replace(edit.0, edit.1);
+        assert_ne!(text, good, "{edit:?}");
+        let e = scene_error(&text);
+        assert!(
+            e.contains("bad_balance.toml")
+                && e.contains(&format!("key `{key}`"))
+                && e.contains(says)
+                && !e.contains("0000000000"),
+            "{edit:?}: {e}"
+        );
+    }
+    // A joint given twice: the second key is TOML's error, naming it.
+    let e = scene_error(&good.replace(
+        "FL_thigh_joint = 0.5",
+        "FL_thigh_joint = 0.45\nFL_thigh_joint = 0.45",
+    ));
+    assert!(
+        e.contains("FL_thigh_joint") && e.contains("duplicate"),
+        "{e}"
+    );
+}

@@ -121,35 +121,70 @@ impl BalanceArgs {
     }
 }
 
-/// Runs, writes the outputs, and says what happened (one line each).
-pub fn run(args: &BalanceArgs, say: &mut dyn FnMut(&str)) -> Result<balance::BalanceSummary> {
-    for (flag, v, ok) in [
-        ("--duration-s", args.duration_s, args.duration_s > 0.0),
-        (
-            "--pushes-s",
-            args.pushes_s.unwrap_or(1.0),
-            args.pushes_s.is_none_or(|p| p > 0.0),
-        ),
-        (
-            "--push-n-s",
-            args.push_n_s.unwrap_or(0.0),
-            args.push_n_s.is_none_or(|p| p >= 0.0),
-        ),
-        (
-            "--max-torque",
-            args.max_torque.unwrap_or(1.0),
-            args.max_torque.is_none_or(|p| p > 0.0),
-        ),
-        (
-            "--max-speed",
-            args.max_speed.unwrap_or(1.0),
-            args.max_speed.is_none_or(|p| p > 0.0),
-        ),
+/// Each flag's number, named by its flag, before anything is loaded or run: the motors'
+/// limits, the start, a joint given once, and the run's steps and pushes
+/// ([`BalanceRequest::check`]).
+pub fn check(args: &BalanceArgs) -> Result<()> {
+    use aerotail::files::short;
+    for (flag, v) in [
+        ("--max-torque", args.max_torque),
+        ("--max-speed", args.max_speed),
     ] {
-        if !(ok && v.is_finite()) {
-            anyhow::bail!("{flag} = {v}: expected a finite number > 0 (>= 0 for --push-n-s)");
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                let unit = if flag == "--max-torque" {
+                    "N m"
+                } else {
+                    "rad/s"
+                };
+                anyhow::bail!("{flag} = {}: expected a finite number > 0 {unit}", short(v));
+            }
         }
     }
+    let (t, line) = (args.tilt_deg, matches!(args.support, Support::Line(..)));
+    let tilt_ok = if line {
+        t.abs() < 90.0
+    } else {
+        (0.0..90.0).contains(&t)
+    };
+    if !tilt_ok {
+        anyhow::bail!(
+            "--tilt-deg = {}: expected {}",
+            short(t),
+            if line {
+                "a signed tilt in (-90, 90) degrees (a line of feet)"
+            } else {
+                "a tilt in [0, 90) degrees (a point foot)"
+            }
+        );
+    }
+    let a = args.azimuth_deg;
+    if !a.is_finite() || (line && a != 0.0) {
+        anyhow::bail!(
+            "--azimuth-deg = {}: expected {}",
+            short(a),
+            if line {
+                "0 (a line of feet tilts about the line: give a signed --tilt-deg)"
+            } else {
+                "a finite angle, degrees"
+            }
+        );
+    }
+    for (k, (name, q)) in args.joints.iter().enumerate() {
+        if let Some((_, first)) = args.joints[..k].iter().find(|(n, _)| n == name) {
+            anyhow::bail!(
+                "--joint {name} is given twice ({} and {}): expected each joint once",
+                short(*first),
+                short(*q)
+            );
+        }
+    }
+    args.request().check().map_err(anyhow::Error::msg)
+}
+
+/// Runs, writes the outputs, and says what happened (one line each).
+pub fn run(args: &BalanceArgs, say: &mut dyn FnMut(&str)) -> Result<balance::BalanceSummary> {
+    check(args)?;
     let out = balance::run(&args.request())?;
     let s = &out.summary;
     for w in &s.warnings {

@@ -166,6 +166,7 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
         spec = sized;
     }
     let g = graft(&doc, &spec)?;
+    check_loads(&doc, path, &g.document)?;
     for t in &g.tails {
         say(&format!(
             "{} tail `{}` on `{}` (joint `{}`), axis {:?}, axle at {:?} m",
@@ -179,6 +180,31 @@ pub fn run(args: &GraftArgs, say: &mut dyn FnMut(&str)) -> Result<String> {
         say(&format!("wrote {}", out.display()));
     }
     Ok(g.urdf)
+}
+
+/// The project's loader takes the grafted file wherever it takes the robot's (as `balance`
+/// loads it: inertias as given, rapier's floor on thin links): else nothing is written, and the
+/// error names the graft's flags, not a line of text the user did not write. A robot the
+/// loader refuses already is grafted as before (its file, its refusal).
+fn check_loads(doc: &UrdfDocument, robot: &Path, grafted: &UrdfDocument) -> Result<()> {
+    use aerotail::urdf::{load_document_in, mesh_dir, InertiaCheck, LoadOptions};
+    let options = LoadOptions {
+        inertia_check: InertiaCheck::Warn,
+        inertia_floor: Some(aerotail::rapier::multibody_rod::DEFAULT_MIN_INERTIA_RATIO),
+        ..LoadOptions::default()
+    };
+    let dir = mesh_dir(&robot.display().to_string());
+    if load_document_in(doc.clone(), &dir, &options).is_err() {
+        return Ok(());
+    }
+    if let Err(e) = load_document_in(grafted.clone(), &dir, &options) {
+        anyhow::bail!(
+            "{}: --tail-mass, --half-length, --inducer-area, --mast: the robot loads, and with \
+             these tails the loader refuses it ({e}): nothing written",
+            robot.display()
+        );
+    }
+    Ok(())
 }
 
 /// The graft keeps the robot's text, so its relative and `package://` mesh paths resolve from

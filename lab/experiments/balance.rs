@@ -39,6 +39,83 @@ pub struct BalanceRequest {
     pub push_n_s: Option<f64>,
 }
 
+/// The earliest `pushes_s` that gives a push: the first is at 1 s, the last at least 1 s before
+/// `pushes_s`. Pushes come every 2 s, and a run has at most
+/// [`aerotail::blowup::MAX_RECORDED_STEPS`] steps of at most 0.1 s, so a run has at most 5e5
+/// pushes (and at most one per step).
+pub const MIN_PUSHES_S: f64 = 2.0;
+
+/// What `aerotail balance` is: the label of an error about its flags.
+const COMMAND: &str = "aerotail balance";
+
+impl BalanceRequest {
+    /// The request's step and pushes, as `aerotail balance`'s flags name them (`--dt-s`,
+    /// `--duration-s`, `--pushes-s`, `--push-n-s`): checked before anything is loaded,
+    /// allocated or run. The run lasts `max(--duration-s, --pushes-s)` at `--dt-s`: 1 to
+    /// [`aerotail::blowup::MAX_RECORDED_STEPS`] steps.
+    pub fn check(&self) -> Result<(), String> {
+        use aerotail::files::short;
+        let dt = self.options.dt_s;
+        if !(dt.is_finite() && dt > 0.0 && dt <= 0.1) {
+            return Err(format!(
+                "--dt-s = {}: expected a time step in (0, 0.1] s",
+                short(dt)
+            ));
+        }
+        let d = self.duration_s;
+        if !(d.is_finite() && d > 0.0) {
+            return Err(format!(
+                "--duration-s = {}: expected a finite duration > 0 s",
+                short(d)
+            ));
+        }
+        if let Some(p) = self.pushes_s {
+            if !(p.is_finite() && p > MIN_PUSHES_S) {
+                return Err(format!(
+                    "--pushes-s = {}: expected a finite time > {MIN_PUSHES_S} s (pushes every 2 s \
+                     from 1 s to --pushes-s less 1 s: none before it)",
+                    short(p)
+                ));
+            }
+        }
+        if let Some(j) = self.push_n_s {
+            if self.pushes_s.is_none() {
+                return Err("--push-n-s applies only with --pushes-s".into());
+            }
+            if !(j.is_finite() && j >= 0.0) {
+                return Err(format!(
+                    "--push-n-s = {}: expected a finite impulse >= 0 N s",
+                    short(j)
+                ));
+            }
+        }
+        let (flag, length) = match self.pushes_s {
+            Some(p) if p > d => ("--pushes-s", p),
+            _ => ("--duration-s", d),
+        };
+        let steps = (length / dt).round();
+        let max = aerotail::blowup::MAX_RECORDED_STEPS as f64;
+        if !(1.0..=max).contains(&steps) {
+            return Err(format!(
+                "{flag} / --dt-s = {} / {} = {:.3e} steps: expected 1 to {max:.0e} steps (the \
+                 run records every step): at most {} s at this --dt-s",
+                short(length),
+                short(dt),
+                length / dt,
+                short(max * dt)
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn flag_error(message: String) -> MonopodError {
+    MonopodError::Structure {
+        file: COMMAND.into(),
+        message,
+    }
+}
+
 /// One axis against its planar twin.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TwinRow {
@@ -124,9 +201,16 @@ fn sim(r: &BalanceRequest, o: BalanceOptions) -> Result<BalanceSim, MonopodError
 
 /// Runs the request: the main run (tilt and pushes), then each axis's twin.
 pub fn run(r: &BalanceRequest) -> Result<BalanceOutcome, MonopodError> {
+    r.check().map_err(flag_error)?;
     let first = sim(r, r.options.clone())?;
     let mass = first.model().mass_kg;
     let push = r.push_n_s.unwrap_or(0.05 * mass);
+    if r.pushes_s.is_some() {
+        let why = aerotail::robots::balance::push_bound_error(push, mass, r.options.dt_s);
+        if let Some(why) = why {
+            return Err(flag_error(format!("--push-n-s = {why}")));
+        }
+    }
     let duration = r.pushes_s.map_or(r.duration_s, |p| r.duration_s.max(p));
     let mut o = r.options.clone();
     if let Some(p) = r.pushes_s {

@@ -49,22 +49,65 @@ impl Scene {
             0.0,
             true,
         )?;
+        let min_pushes = crate::experiments::balance::MIN_PUSHES_S;
         let pushes_s = b
             .pushes_s
-            .map(|p| c.num("balance.pushes_s", Some(p), 0.0, 0.0, true))
+            .map(|p| c.num("balance.pushes_s", Some(p), 0.0, min_pushes, true))
             .transpose()?;
         let push = b
             .push_n_s
             .map(|p| c.num("balance.push_n_s", Some(p), 0.0, 0.0, false))
             .transpose()?;
         let duration_s = pushes_s.map_or(duration, |p| duration.max(p));
-        steps(c, options.dt_s, duration_s)?;
+        let key = match pushes_s {
+            Some(p) if p > duration => "balance.pushes_s",
+            _ => "balance.duration_s",
+        };
+        steps(c, key, options.dt_s, duration_s)?;
         let load = |o: BalanceOptions| {
             BalanceSim::from_urdf_str(&urdf_xml, &urdf_file, support.clone(), o)
                 .map_err(|e| self.robot_error(balance_key(&e.to_string()), e))
         };
-        let sim = load(options.clone())?;
-        let push_n_s = push.unwrap_or(0.05 * sim.model().mass_kg);
+        // The explicit pushes are checked against the robot's mass below, on their keys.
+        let sim = load(BalanceOptions {
+            pushes: Vec::new(),
+            ..options.clone()
+        })?;
+        let mass = sim.model().mass_kg;
+        let push_n_s = push.unwrap_or(0.05 * mass);
+        let bound = |key: &str, j: f64| match aerotail::robots::balance::push_bound_error(
+            j,
+            mass,
+            options.dt_s,
+        ) {
+            Some(why) => Err(c.invalid(key, j, &why)),
+            None => Ok(()),
+        };
+        match (pushes_s, push) {
+            (Some(_), _) => bound("balance.push_n_s", push_n_s)?,
+            (None, Some(j)) => {
+                return Err(c.invalid(
+                    "balance.push_n_s",
+                    j,
+                    "nothing without balance.pushes_s (the random pushes' impulse)",
+                ))
+            }
+            (None, None) => {}
+        }
+        for (k, p) in b.pushes.iter().enumerate() {
+            let big = p.impulse_n_s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            let norm = if big > 0.0 {
+                big * p
+                    .impulse_n_s
+                    .iter()
+                    .map(|x| (x / big).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            } else {
+                0.0
+            };
+            bound(&format!("balance.pushes[{k}].impulse_n_s"), norm)?;
+        }
         if let Some(p) = pushes_s {
             options
                 .pushes
@@ -272,7 +315,7 @@ fn balance_options(
         },
         compensation: b.compensation.unwrap_or_default().compensation(),
         pushes: pushes(c, b)?,
-        fall_tilt_deg: limit("balance.fall_tilt_deg", b.fall_tilt_deg)?,
+        fall_tilt_deg: fall_tilt(c, b, tilt_deg)?,
         held: match b.held.unwrap_or_default() {
             HeldSection::Fused => HeldJoints::Fused,
             HeldSection::Pd => HeldJoints::STIFF_PD,
@@ -286,6 +329,26 @@ fn balance_options(
         joint_positions,
         ..d
     })
+}
+
+/// `balance.fall_tilt_deg`: > 0 and above the start's `balance.tilt_deg` (else the start is a
+/// fall).
+fn fall_tilt(c: &Checker, b: &BalanceSection, tilt_deg: f64) -> Result<Option<f64>, SceneError> {
+    let Some(v) = b.fall_tilt_deg else {
+        return Ok(None);
+    };
+    let v = c.num("balance.fall_tilt_deg", Some(v), 0.0, 0.0, true)?;
+    if v <= tilt_deg.abs() {
+        return Err(c.invalid(
+            "balance.fall_tilt_deg",
+            v,
+            &format!(
+                "a fall tilt above the start's balance.tilt_deg = {} degrees",
+                aerotail::files::short(tilt_deg)
+            ),
+        ));
+    }
+    Ok(Some(v))
 }
 
 /// `balance.pushes`, checked, in time order.
@@ -307,25 +370,29 @@ fn pushes(c: &Checker, b: &BalanceSection) -> Result<Vec<Push3>, SceneError> {
 }
 
 /// The run's steps: at least one, and at most what a run records, in 3D (`balance.dt_s`) and
-/// for the planar twin ([`BALANCE_PLANAR_DT_S`]).
-fn steps(c: &Checker, dt_s: f64, duration_s: f64) -> Result<(), SceneError> {
+/// for the planar twin ([`BALANCE_PLANAR_DT_S`]); `key` is the run's length's
+/// (`balance.duration_s`, or `balance.pushes_s` when it is longer).
+fn steps(c: &Checker, key: &str, dt_s: f64, duration_s: f64) -> Result<(), SceneError> {
+    use aerotail::files::short;
     let max = aerotail::blowup::MAX_RECORDED_STEPS as f64;
     if duration_s / dt_s < 0.5 {
         return Err(c.invalid(
-            "balance.duration_s",
+            key,
             duration_s,
-            &format!("at least one step of balance.dt_s = {dt_s} s"),
+            &format!("at least one step of balance.dt_s = {} s", short(dt_s)),
         ));
     }
     let planar = duration_s / BALANCE_PLANAR_DT_S;
     if duration_s / dt_s > max || planar > max {
         return Err(c.invalid(
-            "balance.duration_s",
+            key,
             duration_s,
             &format!(
-                "at most {max:.0e} recorded steps, in 3D (balance.dt_s = {dt_s} s) and for the \
-                 planar twin ({BALANCE_PLANAR_DT_S} s): at most {} s",
-                aerotail::files::short(max * dt_s.min(BALANCE_PLANAR_DT_S))
+                "at most {max:.0e} recorded steps, in 3D (balance.dt_s = {} s: {:.3e} steps) and \
+                 for the planar twin ({BALANCE_PLANAR_DT_S} s): at most {} s",
+                short(dt_s),
+                duration_s / dt_s,
+                short(max * dt_s.min(BALANCE_PLANAR_DT_S))
             ),
         ));
     }

@@ -536,7 +536,7 @@ impl BalanceSim {
     ) -> Result<Self, MonopodError> {
         let file = document.file.clone();
         let file = file.as_str();
-        check_options(&options, &support)?;
+        check_options(&options, &support, file)?;
         let tail_joints = find_tails(&document, &support, &options)?;
         for link in support.links() {
             let l = document.links.iter().find(|l| l.name == link);
@@ -660,6 +660,9 @@ impl BalanceSim {
             sums.spin_inertia_kg_m2,
         );
         let (mass, com) = (sums.mass_kg, sums.com_height_m);
+        for (k, p) in options.pushes.iter().enumerate() {
+            check_push(&file, k, p.impulse_n_s, mass, options.dt_s)?;
+        }
         let tail_mass: Vec<f64> = tails
             .iter()
             .map(|t| robot.masses.get(t.body).map_or(0.0, |m| m.mass_kg))
@@ -1100,7 +1103,7 @@ impl BalanceSim {
     }
 }
 
-fn check_options(o: &BalanceOptions, support: &Support) -> Result<(), MonopodError> {
+fn check_options(o: &BalanceOptions, support: &Support, file: &str) -> Result<(), MonopodError> {
     let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
     require("dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
     match support {
@@ -1136,6 +1139,18 @@ fn check_options(o: &BalanceOptions, support: &Support) -> Result<(), MonopodErr
     }
     if let Some(v) = o.fall_tilt_deg {
         require("fall_tilt_deg", v, v > 0.0, "a tilt > 0 degrees")?;
+        if v <= o.tilt_deg.abs() {
+            // The run would count its start as a fall.
+            return Err(structure(
+                file,
+                format!(
+                    "fall_tilt_deg = {} is not above tilt_deg = {}: expected a fall tilt above \
+                     the start's",
+                    crate::files::short(v),
+                    crate::files::short(o.tilt_deg)
+                ),
+            ));
+        }
     }
     if let Some(r) = o.inertia_floor {
         let ok = (0.0..=1.0).contains(&r);
@@ -1152,6 +1167,77 @@ fn check_options(o: &BalanceOptions, support: &Support) -> Result<(), MonopodErr
         require("held.damping_ratio", z, z >= 0.0, "a damping ratio >= 0")?;
     }
     Ok(())
+}
+
+/// The largest velocity a push may give the robot, `|J| / m`, m/s: Mach 0.3, below which the
+/// air the inducers work in is incompressible, as their drag model assumes (a 1000 N·s push
+/// moves Unitree A1's 13.9 kg at 72 m/s, and it falls). A push is also applied as the force
+/// `J / dt` over one step, which rapier holds as `f32`: at most `f32::MAX`.
+pub const MAX_PUSH_SPEED_M_S: f64 = 100.0;
+
+/// A push's impulse on a robot of `mass_kg` at the step `dt_s`: finite, giving at most
+/// [`MAX_PUSH_SPEED_M_S`], and a force `|J| / dt` within single precision.
+pub fn push_bound_error(impulse_n_s: f64, mass_kg: f64, dt_s: f64) -> Option<String> {
+    // Five significant digits, short.
+    let sig = |x: f64| crate::files::short(format!("{x:.4e}").parse().unwrap_or(x));
+    let j = impulse_n_s.abs();
+    let most = mass_kg * MAX_PUSH_SPEED_M_S;
+    if !j.is_finite() {
+        return Some(format!(
+            "{}: expected a finite impulse, N s",
+            crate::files::short(impulse_n_s)
+        ));
+    }
+    if j > most {
+        return Some(format!(
+            "{} N s would move the robot ({} kg) at {:.3e} m/s: expected at most its mass × \
+             {MAX_PUSH_SPEED_M_S} m/s = {} N s (Mach 0.3: the drag model's incompressible air)",
+            crate::files::short(impulse_n_s),
+            sig(mass_kg),
+            j / mass_kg,
+            sig(most)
+        ));
+    }
+    if j / dt_s > f32::MAX as f64 {
+        return Some(format!(
+            "{} N s over one step of {} s is a force of {:.3e} N: expected at most {:.3e} N \
+             (rapier's f32)",
+            crate::files::short(impulse_n_s),
+            crate::files::short(dt_s),
+            j / dt_s,
+            f32::MAX
+        ));
+    }
+    None
+}
+
+fn check_push(
+    file: &str,
+    k: usize,
+    impulse: [f64; 3],
+    mass_kg: f64,
+    dt_s: f64,
+) -> Result<(), MonopodError> {
+    let norm = match impulse.iter().find(|x| !x.is_finite()) {
+        Some(&x) => x,
+        None => {
+            // The norm of components beyond 1e154 overflows: scaled first.
+            let big = impulse.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+            if big > 0.0 {
+                big * impulse
+                    .iter()
+                    .map(|x| (x / big).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            } else {
+                0.0
+            }
+        }
+    };
+    match push_bound_error(norm, mass_kg, dt_s) {
+        Some(why) => Err(structure(file, format!("pushes[{k}].impulse_n_s: {why}"))),
+        None => Ok(()),
+    }
 }
 
 /// The tails' joints: the options' (checked), or every revolute or continuous joint whose child
@@ -1355,9 +1441,20 @@ fn pose_joints(
     positions: &[(String, f64)],
 ) -> Result<(), MonopodError> {
     let file = doc.file.clone();
-    for (name, q) in positions {
+    for (k, (name, q)) in positions.iter().enumerate() {
         let q = *q;
         require("joint_positions", q, true, "a finite position, rad or m")?;
+        if let Some((_, again)) = positions[..k].iter().find(|(n, _)| n == name) {
+            // Re-zeroing twice would add the positions (and shift the limits twice).
+            return Err(structure(
+                &file,
+                format!(
+                    "--joint: `{name}` is given twice ({} and {}): expected each joint once",
+                    crate::files::short(*again),
+                    crate::files::short(q)
+                ),
+            ));
+        }
         let j = doc
             .joints
             .iter_mut()

@@ -306,19 +306,41 @@ fn bad(doc: &UrdfDocument, flag: &'static str, message: String) -> UrdfError {
     }
 }
 
-fn positive(
-    doc: &UrdfDocument,
-    flag: &'static str,
-    value: f64,
-    unit: &str,
-) -> Result<(), UrdfError> {
-    if value.is_finite() && value > 0.0 {
+/// The physical range of each size a graft takes, checked before anything is written: a rod
+/// of 1 mg to 1 t ([`GraftSpec::tail_mass_kg`]), 5 mm to 10 m in half length (the rod is
+/// `2 r` = 3 mm thick, and a rod shorter than about its radius has no rigid body's inertia:
+/// `m l²/3` across must reach half of `m r²/2` along), faces of 1e-8 to 100 m², and a mast
+/// within 10 m of the link's origin. Within them every number of the grafted file is finite in
+/// single precision, as the loader requires.
+pub const GRAFT_RANGES: [(&str, f64, f64, &str); 4] = [
+    ("--tail-mass", 1e-6, 1e3, "kg"),
+    ("--half-length", 5e-3, 10.0, "m"),
+    ("--inducer-area", 1e-8, 100.0, "m^2"),
+    ("--mast", -10.0, 10.0, "m"),
+];
+
+/// `value` of `flag` within its [`GRAFT_RANGES`] row.
+fn in_range(doc: &UrdfDocument, flag: &'static str, value: f64) -> Result<(), UrdfError> {
+    let Some(&(_, lo, hi, unit)) = GRAFT_RANGES.iter().find(|r| r.0 == flag) else {
+        return Ok(());
+    };
+    if value.is_finite() && (lo..=hi).contains(&value) {
         Ok(())
     } else {
         Err(bad(
             doc,
             flag,
-            format!("{value}: expected a finite value > 0 {unit}"),
+            format!(
+                "{}: expected a finite {}, in [{}, {}] {unit} (a physical tail)",
+                crate::files::short(value),
+                if lo > 0.0 {
+                    format!("value > 0 {unit}")
+                } else {
+                    format!("length in {unit}")
+                },
+                crate::files::short(lo),
+                crate::files::short(hi)
+            ),
         ))
     }
 }
@@ -339,18 +361,22 @@ fn check(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Vec<Vector3<f64>>, Urdf
             ),
         ));
     }
-    positive(doc, "--tail-mass", spec.tail_mass_kg, "kg")?;
-    positive(doc, "--half-length", spec.half_length_m, "m")?;
-    positive(doc, "--inducer-area", spec.inducer_area_m2, "m^2")?;
-    if !spec.mast_m.is_finite() {
-        return Err(bad(
-            doc,
-            "--mast",
-            format!("{}: expected a finite length in m", spec.mast_m),
-        ));
-    }
+    in_range(doc, "--tail-mass", spec.tail_mass_kg)?;
+    in_range(doc, "--half-length", spec.half_length_m)?;
+    in_range(doc, "--inducer-area", spec.inducer_area_m2)?;
+    in_range(doc, "--mast", spec.mast_m)?;
     if spec.tails == GraftTails::Both {
-        positive(doc, "--mast (clearance)", spec.clearance(), "m")?;
+        let c = spec.clearance();
+        if !(c.is_finite() && c > 0.0 && c <= 100.0) {
+            return Err(bad(
+                doc,
+                "--mast (clearance)",
+                format!(
+                    "{}: expected a clearance > 0 and at most 100 m",
+                    crate::files::short(c)
+                ),
+            ));
+        }
     }
     let names = spec.tails.names();
     if spec.axes.len() > names.len() {
@@ -373,8 +399,16 @@ fn check(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Vec<Vector3<f64>>, Urdf
             None if *name == "pitch" => Vector3::y(),
             None => Vector3::x(),
         };
+        // Scaled by its largest component before it is normalised (as the loader reads an
+        // `<axis>`), so `1e-300,0,0` is `x` and `1e300,1e300,0` the diagonal.
+        let largest = a.amax();
+        let a = if largest.is_finite() && largest > 0.0 {
+            a / largest
+        } else {
+            a
+        };
         let n = a.norm();
-        if !(n.is_finite() && n > 1e-9) {
+        if !(n.is_finite() && n > 0.0) {
             return Err(bad(
                 doc,
                 "--axis",
@@ -510,8 +544,28 @@ pub fn graft(doc: &UrdfDocument, spec: &GraftSpec) -> Result<Graft, UrdfError> {
     out.push_str("\n  <!-- AeroTails grafted by `aerotail graft` -->\n");
     out.push_str(&added);
     out.push_str(&source[close..]);
-    // The graft must read back as a URDF with the new tails.
-    let document = UrdfDocument::parse(&out, &doc.file)?;
+    // The graft must read back as a URDF with the new tails, and each tail must have a rigid
+    // body's inertia, as the loader requires: else nothing is returned to be written. The
+    // sizes are checked above, so this is the backstop; its message names the grafted text,
+    // never a line of the user's file.
+    let not_loadable = |e: UrdfError| {
+        bad(
+            doc,
+            "--tail-mass, --half-length, --inducer-area, --mast",
+            format!(
+                "the grafted file would not load ({e}): expected sizes the loader takes \
+                 (aerotail::urdf::graft::GRAFT_RANGES)"
+            ),
+        )
+    };
+    let label = format!("{} (grafted text)", doc.file);
+    let mut document = UrdfDocument::parse(&out, &label).map_err(not_loadable)?;
+    for t in &tails {
+        if let Some(i) = document.link(&t.link).and_then(|l| l.inertial) {
+            i.check_plausible(&label, &t.link).map_err(not_loadable)?;
+        }
+    }
+    document.file = doc.file.clone();
     Ok(Graft {
         urdf: out,
         document,

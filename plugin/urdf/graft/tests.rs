@@ -416,3 +416,75 @@ fn auto_size_refuses_what_no_tail_can_hold() {
         assert!(e.contains("--tilt-deg"), "{e}");
     }
 }
+
+/// Issue 32 (item 14, 20): a size outside its physical range ([`GRAFT_RANGES`]) is refused at
+/// input naming its flag and the range, never a line of the generated text (`--tail-mass
+/// 1e300` had blamed "walker.urdf:40:13", a line the file does not have; `--half-length
+/// 1e-300` had been written, and the loader refused the file); every size within the ranges
+/// grafts a file the loader takes.
+#[test]
+fn sizes_outside_their_physical_range_are_refused_naming_the_flag() {
+    let d = doc(ROBOT);
+    let set = |flag: &str, v: f64| {
+        let mut s = spec(GraftTails::Both);
+        match flag {
+            "--tail-mass" => s.tail_mass_kg = v,
+            "--half-length" => s.half_length_m = v,
+            "--inducer-area" => s.inducer_area_m2 = v,
+            _ => s.mast_m = v,
+        }
+        s
+    };
+    for &(flag, lo, hi, unit) in &GRAFT_RANGES {
+        for v in [1e300, -1e300, 1e-300, lo * 0.5 - 1e-3 * lo.abs(), hi * 2.0] {
+            if (lo..=hi).contains(&v) {
+                continue;
+            }
+            let e = graft(&d, &set(flag, v)).unwrap_err().to_string();
+            // No `walker.urdf:LINE`: the user's file has no such line.
+            let line = e
+                .match_indices("walker.urdf:")
+                .any(|(i, m)| e[i + m.len()..].starts_with(|c: char| c.is_ascii_digit()));
+            assert!(
+                e.starts_with(&format!("walker.urdf: {flag}: "))
+                    && e.contains(&format!("] {unit}"))
+                    && !line
+                    && e.len() < 200,
+                "{flag} = {v:e}: {e}"
+            );
+        }
+        for v in [lo, hi] {
+            let g = graft(&d, &set(flag, v)).unwrap_or_else(|e| panic!("{flag} = {v}: {e}"));
+            let options = LoadOptions {
+                base: BaseMode::Fixed,
+                ..LoadOptions::default()
+            };
+            load_str(&g.urdf, "walker.urdf", &options)
+                .unwrap_or_else(|e| panic!("{flag} = {v}: the loader refuses the graft: {e}"));
+        }
+    }
+}
+
+/// Issue 32 (item 15): an axis is scaled by its largest component before it is normalised (as
+/// the loader reads `<axis>`), so `1e300,1e300,0` is the diagonal and `1e-300,0,0` is `x`;
+/// they had "no direction".
+#[test]
+fn a_huge_or_tiny_axis_is_scaled_before_it_is_normalised() {
+    for (given, want) in [
+        ([1e300, 1e300, 0.0], [0.5f64.sqrt(), 0.5f64.sqrt(), 0.0]),
+        ([1e-300, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        ([0.0, -1e-310, 0.0], [0.0, -1.0, 0.0]),
+    ] {
+        let g = graft(
+            &doc(ROBOT),
+            &GraftSpec {
+                axes: vec![Some(given)],
+                ..spec(GraftTails::Pitch)
+            },
+        )
+        .unwrap_or_else(|e| panic!("{given:?}: {e}"));
+        let a = g.tails[0].axis;
+        let off = (0..3).map(|i| (a[i] - want[i]).abs()).fold(0.0, f64::max);
+        assert!(off < 1e-12, "{given:?}: {a:?}");
+    }
+}
