@@ -102,7 +102,7 @@ impl BalanceRequest {
                 short(length),
                 short(dt),
                 length / dt,
-                short(max * dt)
+                short(format!("{:.4e}", max * dt).parse().unwrap_or(max * dt))
             ));
         }
         Ok(())
