@@ -43,10 +43,12 @@ pub struct BalanceArgs {
     /// The run's length, s.
     #[arg(long, default_value_t = 5.0)]
     pub duration_s: f64,
-    /// Random pushes every 2 s from 1 s to this time less 1 s (the run lasts at least this).
+    /// Random pushes every 2 s from 1 s to this time less 1 s (the run lasts at least this;
+    /// more than 2 s).
     #[arg(long)]
     pub pushes_s: Option<f64>,
-    /// Each push's impulse, N s (default: the robot's mass times 0.05 m/s).
+    /// Each push's impulse, N s (default: the robot's mass times 0.05 m/s; only with
+    /// --pushes-s; at most the robot's mass times 100 m/s).
     #[arg(long)]
     pub push_n_s: Option<f64>,
     /// A joint's start (and held) position, NAME=VALUE in rad (m for a slider); repeat it.
@@ -65,7 +67,7 @@ pub struct BalanceArgs {
     /// The motors' top speed, rad/s.
     #[arg(long)]
     pub max_speed: Option<f64>,
-    /// The time step, s.
+    /// The time step, s, in (0, 0.1]: the run is 1 to 1e7 steps.
     #[arg(long, default_value_t = 1e-3)]
     pub dt_s: f64,
     /// Load implausible `<inertial>` tensors as given (with a warning).
