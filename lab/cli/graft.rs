@@ -194,10 +194,11 @@ fn check_loads(doc: &UrdfDocument, robot: &Path, grafted: &UrdfDocument) -> Resu
         ..LoadOptions::default()
     };
     let dir = mesh_dir(&robot.display().to_string());
-    if load_document_in(doc.clone(), &dir, &options).is_err() {
-        return Ok(());
-    }
+    // One load when the graft loads; the robot's own only to tell whose refusal it is.
     if let Err(e) = load_document_in(grafted.clone(), &dir, &options) {
+        if load_document_in(doc.clone(), &dir, &options).is_err() {
+            return Ok(());
+        }
         anyhow::bail!(
             "{}: --tail-mass, --half-length, --inducer-area, --mast: the robot loads, and with \
              these tails the loader refuses it ({e}): nothing written",
