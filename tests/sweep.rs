@@ -496,3 +496,89 @@ fn tails_with_colliding_file_names_keep_both_figures() {
     assert_ne!(files[0], files[1]);
     assert!(files.iter().all(|f| f.exists()), "{files:?}");
 }
+
+/// A small planar sweep: two grid points of one tail, half a second each.
+fn small_scene(dir: &Path) -> PathBuf {
+    let f = dir.join("small.toml");
+    std::fs::write(
+        &f,
+        "name = \"small\"\n[tails.aerotail]\nkind = \"mass-drag\"\nmass_kg = 0.0001\n\
+         [run]\ncorrection_deg = 30\nduration_s = 0.5\ndt_s = 1e-3\n\
+         [grid]\n\"run.correction_deg\" = [10, 20]\n",
+    )
+    .unwrap();
+    f
+}
+
+/// `f` on a thread, given `seconds` to return: a read that hangs fails the test instead.
+fn within<T: Send + 'static>(seconds: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(seconds))
+        .unwrap_or_else(|_| panic!("still running after {seconds} s: it hangs"))
+}
+
+fn mkfifo(path: &Path) {
+    let ok = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok, "mkfifo {}", path.display());
+}
+
+/// A FIFO or a directory where a sweep keeps a file (`journal.jsonl`, `sweep.json`,
+/// `cases.csv`) is refused at once, naming the path and what it is: a resumed sweep, a merge
+/// reading a shard, and a merge writing into a directory. (A FIFO with no writer made the
+/// resume's read wait for ever.)
+#[test]
+fn special_files_in_a_sweep_directory_are_refused_at_once() {
+    let root = temp("special");
+    let scene = small_scene(&root);
+    let whole = root.join("whole");
+    sweep::run(&scene, &whole, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
+    let specials: [(&str, &str, fn(&Path)); 5] = [
+        ("journal.jsonl", "a FIFO", mkfifo),
+        ("journal.jsonl", "a directory", |p| {
+            std::fs::create_dir(p).unwrap()
+        }),
+        ("sweep.json", "a FIFO", mkfifo),
+        ("sweep.json", "a directory", |p| {
+            std::fs::create_dir(p).unwrap()
+        }),
+        ("cases.csv", "a FIFO", mkfifo),
+    ];
+    for (i, (file, what, make)) in specials.into_iter().enumerate() {
+        let d = root.join(format!("d{i}"));
+        copy_sweep(&whole, &d);
+        std::fs::remove_file(d.join(file)).unwrap();
+        make(&d.join(file));
+        let expect = |e: String| {
+            assert!(
+                e.contains(&d.join(file).display().to_string()) && e.contains(what),
+                "{file} as {what}: {e}"
+            );
+        };
+        // Resumed.
+        let (s, dd) = (scene.clone(), d.clone());
+        let e = within(30, move || {
+            sweep::run(&s, &dd, &opts(1, (0, 1)), &|_, _, _| {}).map(|_| ())
+        });
+        expect(e.unwrap_err().to_string());
+        // Merged from (what a merge reads: the manifest and the journal), and merged into.
+        if file != "cases.csv" {
+            let dd = d.clone();
+            let out = root.join(format!("merged{i}"));
+            let e = within(30, move || sweep::merge(&[dd], &out).map(|_| ()));
+            expect(e.unwrap_err().to_string());
+        }
+        let (w, dd) = (whole.clone(), d.clone());
+        let e = within(30, move || sweep::merge(&[w], &dd).map(|_| ()));
+        expect(e.unwrap_err().to_string());
+        // Nothing replaced it.
+        let kind = std::fs::symlink_metadata(d.join(file)).unwrap().file_type();
+        assert!(!kind.is_file(), "{file} as {what} was replaced");
+    }
+}

@@ -375,102 +375,243 @@ fn checked_rows(
     Ok(out)
 }
 
-/// Refuses a path that is a symbolic link: a sweep writes regular files in its directory only.
-fn refuse_symlink(path: &Path) -> Result<(), SweepError> {
-    match std::fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => Err(SweepError::Format {
-            path: path.to_path_buf(),
-            message: "is a symbolic link: a sweep writes only regular files in its directory"
-                .into(),
-        }),
-        _ => Ok(()),
+/// The files a sweep writes in its directory (and `merge` reads from a shard's).
+const SWEEP_FILES: [&str; 5] = [
+    "sweep.json",
+    "journal.jsonl",
+    "cases.csv",
+    "cases.json",
+    "summary.json",
+];
+
+/// Refuses a path that exists and is not a regular file (a symbolic link, a directory, a
+/// FIFO, a device, a socket), before anything opens it: a sweep reads and writes only regular
+/// files in its directory, and a FIFO with no writer would hang the read.
+fn refuse_special(path: &Path) -> Result<(), SweepError> {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let t = meta.file_type();
+    let what = if t.is_file() {
+        return Ok(());
+    } else if t.is_symlink() {
+        "a symbolic link"
+    } else if t.is_dir() {
+        "a directory"
+    } else {
+        special_kind(&t)
+    };
+    Err(SweepError::Format {
+        path: path.to_path_buf(),
+        message: format!(
+            "is {what}, not a regular file: a sweep reads and writes only regular files in its \
+             directory"
+        ),
+    })
+}
+
+#[cfg(unix)]
+fn special_kind(t: &std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt as _;
+    if t.is_fifo() {
+        "a FIFO (named pipe)"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "a special file"
     }
 }
 
-/// Every case of the scene at `path`, numbered, and the manifest of the sweep.
-fn jobs(path: &Path, opts: &SweepOptions) -> Result<(Vec<Job>, Manifest), SweepError> {
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::FileType) -> &'static str {
+    "a special file"
+}
+
+/// [`refuse_special`] on each file a sweep keeps in `dir` (before it reads or writes them).
+fn refuse_special_files(dir: &Path) -> Result<(), SweepError> {
+    SWEEP_FILES
+        .iter()
+        .try_for_each(|f| refuse_special(&dir.join(f)))
+}
+
+/// A sweep before it runs: its grid, where each point's cases start in the sweep's numbering,
+/// and its manifest. Planning makes every point once (a case's number and key depend on the
+/// points before it: an invalid point is one error row) but keeps only the keys; the cases are
+/// made again, one point at a time, when they run ([`Plan::cases`]).
+struct Plan {
+    grid: crate::scene::Grid,
+    /// `starts[p]`: the number of point `p`'s first case; `starts[points]` is the sweep's cases.
+    starts: Vec<usize>,
+    manifest: Manifest,
+    /// A case has no 3D robot (or is a `[design]` row).
+    no_3d: bool,
+    /// Every case is an invalid grid point: the first one's error.
+    all_invalid: Option<String>,
+    set_override: Option<ParamSet>,
+}
+
+/// Plans the sweep of the scene at `path` ([`Plan`]): the manifest's case keys and inputs.
+fn plan(path: &Path, opts: &SweepOptions) -> Result<Plan, SweepError> {
     let text = crate::scene::read_text(path)?;
-    let points = crate::scene::parse_grid(path, &text)?;
-    let mut jobs = Vec::new();
+    let grid = crate::scene::Grid::parse(path, &text)?;
     let mut set = opts.set;
-    for point in points {
-        let params: BTreeMap<String, f64> = point.values.iter().cloned().collect();
-        if let Some(designs) = point.scene.as_ref().ok().and_then(|s| s.design_cases()) {
-            push_designs(&mut jobs, designs.map_err(|e| e.to_string()), &params);
-            continue;
-        }
-        let cases = point.scene.and_then(|s| {
-            set.get_or_insert(s.param_set(opts.set));
-            let sweep = s
-                .content
-                .sweep
+    let mut starts = Vec::with_capacity(grid.len() + 1);
+    let mut case_keys = Vec::new();
+    let mut no_3d = false;
+    let (mut first_error, mut all_invalid) = (None, true);
+    // Each URDF (its text's hash and its file) once, with the hashes of the meshes it names.
+    let mut urdfs: BTreeMap<(String, String), Vec<String>> = BTreeMap::new();
+    for p in 0..grid.len() {
+        starts.push(case_keys.len());
+        for job in point_jobs(grid.point(p), case_keys.len(), opts.set, &mut set) {
+            if job.index == 0 {
+                first_error = job.case.as_ref().err().cloned();
+            }
+            all_invalid &= job.case.is_err() && job.design.is_none();
+            no_3d |= job.case.as_ref().is_ok_and(|c| c.rapier.is_none()) || job.design.is_some();
+            if let Some((xml, file)) = job
+                .case
                 .as_ref()
-                .map(|w| format!("sweep.{}", w.parameter.name()));
-            s.cases(opts.set)
-                .map(|cs| (cs, sweep))
-                .map_err(|e| e.to_string())
-        });
-        match cases {
-            Ok((cases, sweep)) => {
-                for case in cases {
-                    let mut params = params.clone();
-                    if let (Some(k), Some(v)) = (&sweep, case.sweep_value) {
-                        params.insert(k.clone(), v);
-                    }
-                    jobs.push(Job {
-                        index: jobs.len(),
-                        tail: case.tail_name.clone(),
-                        params,
-                        case: Ok(case),
-                        design: None,
-                    });
+                .ok()
+                .and_then(|c| c.rapier.as_ref()?.urdf())
+            {
+                let key = (fnv1a(xml), file.to_string());
+                if !urdfs.contains_key(&key) {
+                    let meshes = mesh_hashes(xml, file)?;
+                    urdfs.insert(key, meshes);
                 }
             }
-            Err(e) => jobs.push(Job {
-                index: jobs.len(),
-                tail: String::new(),
-                params,
-                case: Err(e),
-                design: None,
-            }),
+            case_keys.push(case_key(&job.tail, &job.params));
         }
     }
-    let mut urdfs: Vec<(&str, &str)> = jobs
-        .iter()
-        .filter_map(|j| j.case.as_ref().ok()?.rapier.as_ref()?.urdf())
-        .collect();
-    urdfs.sort_unstable();
-    urdfs.dedup();
-    // The meshes each URDF names are inputs too: a changed mesh is another sweep.
-    let mut meshes = Vec::new();
-    for (xml, file) in &urdfs {
-        let Ok(doc) = aerotail::urdf::UrdfDocument::parse(xml, file) else {
-            continue;
-        };
-        for m in aerotail::urdf::mesh_files(&doc, &aerotail::urdf::mesh_dir(file)) {
-            let bytes = aerotail::files::read_bounded(&m, aerotail::urdf::MAX_MESH_BYTES)
-                .map_err(io(&m, "read"))?;
-            meshes.push(format!("{}\0{}", m.display(), fnv1a_bytes(&bytes)));
-        }
-    }
+    starts.push(case_keys.len());
+    // The inputs: the scene, the crate, and each URDF and its meshes (a changed mesh is
+    // another sweep), in one order whatever the grid's.
     let mut parts = vec![text.as_str(), env!("CARGO_PKG_VERSION")];
-    parts.extend(urdfs.iter().map(|(xml, _)| *xml));
-    parts.extend(meshes.iter().map(String::as_str));
+    parts.extend(urdfs.keys().map(|(hash, _)| hash.as_str()));
+    parts.extend(urdfs.values().flatten().map(String::as_str));
     let manifest = Manifest {
         scene: path.display().to_string(),
         scene_hash: fnv1a(&text),
         inputs_hash: fnv1a_parts(&parts),
         set: set.unwrap_or_default(),
         engines: opts.engines,
-        cases: jobs.len(),
-        case_keys: jobs.iter().map(|j| case_key(&j.tail, &j.params)).collect(),
+        cases: case_keys.len(),
+        case_keys,
     };
-    Ok((jobs, manifest))
+    Ok(Plan {
+        grid,
+        starts,
+        manifest,
+        no_3d,
+        all_invalid: first_error.filter(|_| all_invalid),
+        set_override: opts.set,
+    })
+}
+
+/// `path\0hash` of each mesh a URDF names (a URDF that does not parse names none: its cases
+/// record the error).
+fn mesh_hashes(xml: &str, file: &str) -> Result<Vec<String>, SweepError> {
+    let Ok(doc) = aerotail::urdf::UrdfDocument::parse(xml, file) else {
+        return Ok(vec![]);
+    };
+    let mut out = Vec::new();
+    for m in aerotail::urdf::mesh_files(&doc, &aerotail::urdf::mesh_dir(file)) {
+        let bytes = aerotail::files::read_bounded(&m, aerotail::urdf::MAX_MESH_BYTES)
+            .map_err(io(&m, "read"))?;
+        out.push(format!("{}\0{}", m.display(), fnv1a_bytes(&bytes)));
+    }
+    Ok(out)
+}
+
+impl Plan {
+    /// The cases `wanted` picks, made point by point as the iterator is drawn: only the
+    /// points that hold one are made, and a point's other cases are dropped at once.
+    fn cases<'a>(
+        &'a self,
+        wanted: &'a (dyn Fn(usize) -> bool + Sync),
+    ) -> impl Iterator<Item = Job> + Send + 'a {
+        (0..self.grid.len())
+            .filter(move |&p| (self.starts[p]..self.starts[p + 1]).any(wanted))
+            .flat_map(move |p| {
+                let mut set = None;
+                point_jobs(
+                    self.grid.point(p),
+                    self.starts[p],
+                    self.set_override,
+                    &mut set,
+                )
+            })
+            .filter(move |j| wanted(j.index))
+    }
+}
+
+/// A grid point's cases, numbered from `first`: one per sweep value and tail, one per
+/// `[design]` kind, or the point's error as one row. `set` takes the first valid point's
+/// parameter set.
+fn point_jobs(
+    point: crate::scene::GridPoint,
+    first: usize,
+    set_override: Option<ParamSet>,
+    set: &mut Option<ParamSet>,
+) -> Vec<Job> {
+    let mut jobs = Vec::new();
+    let params: BTreeMap<String, f64> = point.values.iter().cloned().collect();
+    if let Some(designs) = point.scene.as_ref().ok().and_then(|s| s.design_cases()) {
+        push_designs(
+            &mut jobs,
+            first,
+            designs.map_err(|e| e.to_string()),
+            &params,
+        );
+        return jobs;
+    }
+    let cases = point.scene.and_then(|s| {
+        set.get_or_insert(s.param_set(set_override));
+        let sweep = s
+            .content
+            .sweep
+            .as_ref()
+            .map(|w| format!("sweep.{}", w.parameter.name()));
+        s.cases(set_override)
+            .map(|cs| (cs, sweep))
+            .map_err(|e| e.to_string())
+    });
+    match cases {
+        Ok((cases, sweep)) => {
+            for case in cases {
+                let mut params = params.clone();
+                if let (Some(k), Some(v)) = (&sweep, case.sweep_value) {
+                    params.insert(k.clone(), v);
+                }
+                jobs.push(Job {
+                    index: first + jobs.len(),
+                    tail: case.tail_name.clone(),
+                    params,
+                    case: Ok(case),
+                    design: None,
+                });
+            }
+        }
+        Err(e) => jobs.push(Job {
+            index: first,
+            tail: String::new(),
+            params,
+            case: Err(e),
+            design: None,
+        }),
+    }
+    jobs
 }
 
 /// A `[design]` grid point's rows (one per kind), or its error as one row.
 fn push_designs(
     jobs: &mut Vec<Job>,
+    first: usize,
     designs: Result<Vec<crate::scene::DesignCase>, String>,
     params: &BTreeMap<String, f64>,
 ) {
@@ -478,7 +619,7 @@ fn push_designs(
         Ok(ds) => {
             for d in ds {
                 jobs.push(Job {
-                    index: jobs.len(),
+                    index: first + jobs.len(),
                     tail: d.kind.clone(),
                     params: params.clone(),
                     case: Err(String::new()),
@@ -487,7 +628,7 @@ fn push_designs(
             }
         }
         Err(e) => jobs.push(Job {
-            index: jobs.len(),
+            index: first,
             tail: String::new(),
             params: params.clone(),
             case: Err(e),
@@ -604,10 +745,10 @@ pub fn run(
     if count == 0 || index >= count {
         return Err(SweepError::Shard { index, count });
     }
-    let (jobs, manifest) = jobs(scene, opts)?;
+    let plan = plan(scene, opts)?;
+    let manifest = &plan.manifest;
     // What can only give error rows is refused before anything runs, as `run` refuses it.
-    let no_3d = |j: &Job| j.case.as_ref().is_ok_and(|c| c.rapier.is_none()) || j.design.is_some();
-    if opts.engines == Engines::Rapier && jobs.iter().any(no_3d) {
+    if opts.engines == Engines::Rapier && plan.no_3d {
         return Err(SweepError::Format {
             path: scene.to_path_buf(),
             message: "--engine rapier, but a case has no 3D robot: add a [rapier] section \
@@ -615,32 +756,28 @@ pub fn run(
                 .into(),
         });
     }
-    if let Some(Err(e)) = jobs.first().map(|j| &j.case) {
-        if jobs.iter().all(|j| j.case.is_err() && j.design.is_none()) {
-            return Err(SweepError::Format {
-                path: scene.to_path_buf(),
-                message: format!("no case of the grid is a valid scene; the first: {e}"),
-            });
-        }
+    if let Some(e) = &plan.all_invalid {
+        return Err(SweepError::Format {
+            path: scene.to_path_buf(),
+            message: format!("no case of the grid is a valid scene; the first: {e}"),
+        });
     }
     crate::files::create_dir(dir).map_err(io(dir, "create"))?;
     let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("journal.jsonl");
-    if !holds_this_sweep(dir, &manifest)? {
-        write_json(&manifest_path, &manifest)?;
+    if !holds_this_sweep(dir, manifest)? {
+        write_json(&manifest_path, manifest)?;
     }
     let mut done = checked_rows(
         &journal_path,
-        read_journal(&journal_path, &manifest)?,
-        &manifest,
+        read_journal(&journal_path, manifest)?,
+        manifest,
     )?;
-    let mine: Vec<&Job> = jobs.iter().filter(|j| j.index % count == index).collect();
-    let pending: Vec<&Job> = mine
-        .iter()
-        .copied()
-        .filter(|j| !done.contains_key(&j.index))
-        .collect();
-    let resumed = mine.len() - pending.len();
+    let total = manifest.cases;
+    let mine = |i: usize| i % count == index;
+    let shard_cases = total.saturating_sub(index).div_ceil(count);
+    let resumed = done.keys().filter(|&&i| mine(i)).count();
+    let pending = shard_cases - resumed;
     let journal = Mutex::new(
         std::fs::OpenOptions::new()
             .create(true)
@@ -653,7 +790,7 @@ pub fn run(
     // More threads than cases only costs: at most one per pending case.
     let threads = match opts.jobs {
         0 => 0,
-        n => n.min(pending.len().max(1)),
+        n => n.min(pending.max(1)),
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -662,12 +799,16 @@ pub fn run(
             path: dir.to_path_buf(),
             message: format!("cannot start {} threads: {e}", opts.jobs),
         })?;
-    progress(resumed, mine.len(), 0.0);
+    progress(resumed, shard_cases, 0.0);
+    // The shard's pending cases are made as the threads take them: a case is held while it
+    // runs, not before.
+    let wanted = |i: usize| mine(i) && !done.contains_key(&i);
+    let cases = plan.cases(&wanted);
     let rows: Vec<Result<CaseRow, SweepError>> = pool.install(|| {
-        pending
-            .par_iter()
+        cases
+            .par_bridge()
             .map(|job| {
-                let row = run_job(job, opts.engines);
+                let row = run_job(&job, opts.engines);
                 let mut line = serde_json::to_string(&row).expect("rows serialise");
                 line.push('\n');
                 journal
@@ -676,7 +817,7 @@ pub fn run(
                     .write_all(line.as_bytes())
                     .map_err(io(&journal_path, "append to"))?;
                 let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
-                progress(n, mine.len(), start.elapsed().as_secs_f64());
+                progress(n, shard_cases, start.elapsed().as_secs_f64());
                 Ok(row)
             })
             .collect()
@@ -685,16 +826,13 @@ pub fn run(
         let r = r?;
         done.insert(r.index, r);
     }
-    let rows: Vec<CaseRow> = mine
-        .iter()
-        .filter_map(|j| done.get(&j.index).cloned())
-        .collect();
+    let rows: Vec<CaseRow> = done.values().filter(|r| mine(r.index)).cloned().collect();
     let summary = write_outputs(dir, &rows, done.values())?;
     Ok(SweepRun {
-        total: jobs.len(),
-        shard_cases: mine.len(),
+        total,
+        shard_cases,
         resumed,
-        ran: pending.len(),
+        ran: pending,
         seconds: start.elapsed().as_secs_f64(),
         rows,
         summary,
@@ -707,7 +845,7 @@ pub fn run(
 fn holds_this_sweep(dir: &Path, manifest: &Manifest) -> Result<bool, SweepError> {
     let manifest_path = dir.join("sweep.json");
     let journal_path = dir.join("journal.jsonl");
-    refuse_symlink(&journal_path)?;
+    refuse_special_files(dir)?;
     if manifest_path.exists() {
         let found = read_manifest(&manifest_path)?;
         if !same_sweep(&found, manifest) {
@@ -936,6 +1074,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
     let mut manifest: Option<(Manifest, &PathBuf)> = None;
     let mut rows: BTreeMap<usize, (CaseRow, &PathBuf)> = BTreeMap::new();
     for d in dirs {
+        // What a merge reads from each shard; the output's files are checked before writing.
+        refuse_special(&d.join("sweep.json"))?;
+        refuse_special(&d.join("journal.jsonl"))?;
         let m = read_manifest(&d.join("sweep.json"))?;
         if let Some((first, first_dir)) = &manifest {
             if !same_sweep(first, &m) {
@@ -951,7 +1092,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Vec<CaseRow>, SweepError> {
             manifest = Some((m.clone(), d));
         }
         let journal = d.join("journal.jsonl");
-        refuse_symlink(&journal)?;
         // Each journal checked as resume checks it; then across the directories.
         for r in checked_rows(&journal, read_journal(&journal, &m)?, &m)?.into_values() {
             match rows.get(&r.index) {

@@ -3,8 +3,7 @@
 use super::check::Checker;
 use super::{parse, read_text, Scene, SceneError, SweepParameter};
 use aerotail::planar::TailKind;
-use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// One point of a scene's `[grid]`: the values set there and the scene with them.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,27 +30,97 @@ pub fn load_grid(path: &Path) -> Result<Vec<GridPoint>, SceneError> {
 
 /// [`load_grid`] on text; `file` names it in errors and anchors relative paths.
 pub fn parse_grid(file: &Path, text: &str) -> Result<Vec<GridPoint>, SceneError> {
-    let base = parse(file, text)?;
-    let Some(grid) = base.content.grid.clone() else {
-        return Ok(vec![GridPoint {
-            values: vec![],
-            scene: Ok(base),
-        }]);
-    };
-    let c = Checker { file };
-    let mut points = 1usize;
-    for (key, values) in &grid {
-        check_key(&c, &base, key, values)?;
-        points = points.saturating_mul(values.len());
+    let grid = Grid::parse(file, text)?;
+    Ok((0..grid.len()).map(|p| grid.point(p)).collect())
+}
+
+/// A scene's `[grid]`, checked but not expanded: its points are made one at a time, from their
+/// number ([`Grid::point`]), so a sweep holds the points it runs, not the grid.
+#[derive(Clone, Debug)]
+pub struct Grid {
+    file: PathBuf,
+    /// The scene without a grid (its one point), or the grid's keys and the table they are
+    /// written into.
+    form: GridForm,
+    points: usize,
+}
+
+#[derive(Clone, Debug)]
+enum GridForm {
+    Single(Box<Scene>),
+    Product {
+        table: toml::Table,
+        keys: Vec<(String, Vec<f64>)>,
+    },
+}
+
+impl Grid {
+    /// Parses a scene and checks its `[grid]` (its keys, its values, its size) without making
+    /// a point; `file` names it in errors and anchors relative paths.
+    pub fn parse(file: &Path, text: &str) -> Result<Self, SceneError> {
+        let base = parse(file, text)?;
+        let Some(grid) = base.content.grid.clone() else {
+            return Ok(Self {
+                file: file.to_path_buf(),
+                form: GridForm::Single(Box::new(base)),
+                points: 1,
+            });
+        };
+        let c = Checker { file };
+        let mut points = 1usize;
+        for (key, values) in &grid {
+            check_key(&c, &base, key, values)?;
+            points = points.saturating_mul(values.len());
+        }
+        if points > MAX_GRID_POINTS {
+            return Err(c.invalid("grid", points, &format!("at most {MAX_GRID_POINTS} points")));
+        }
+        let table = base_table(file, text)?;
+        for (key, values) in &grid {
+            check_names_a_number(&c, file, &table, key, values[0])?;
+        }
+        Ok(Self {
+            file: file.to_path_buf(),
+            form: GridForm::Product {
+                table,
+                keys: grid.into_iter().collect(),
+            },
+            points,
+        })
     }
-    if points > MAX_GRID_POINTS {
-        return Err(c.invalid("grid", points, &format!("at most {MAX_GRID_POINTS} points")));
+
+    /// How many points the grid has (1 without a `[grid]`).
+    pub fn len(&self) -> usize {
+        self.points
     }
-    let table = base_table(file, text)?;
-    for (key, values) in &grid {
-        check_names_a_number(&c, file, &table, key, values[0])?;
+
+    /// Whether the grid has no point (never: a grid key has at least one value).
+    pub fn is_empty(&self) -> bool {
+        self.points == 0
     }
-    Ok(expand(file, &table, &grid, points))
+
+    /// Point `p` (`p < len()`): its values, the first key slowest, written into the scene's
+    /// table, and the scene they make (or why it is not one).
+    pub fn point(&self, p: usize) -> GridPoint {
+        match &self.form {
+            GridForm::Single(scene) => GridPoint {
+                values: vec![],
+                scene: Ok((**scene).clone()),
+            },
+            GridForm::Product { table, keys } => {
+                let values = point_values(keys, p);
+                let mut t = table.clone();
+                let scene = values
+                    .iter()
+                    .try_for_each(|(key, v)| set_dotted(&mut t, key, *v))
+                    .and_then(|()| {
+                        let text = toml::to_string(&t).map_err(|e| e.to_string())?;
+                        parse(&self.file, &text).map_err(|e| e.to_string())
+                    });
+                GridPoint { values, scene }
+            }
+        }
+    }
 }
 
 /// A grid key and its values: at least one value, all finite; a dotted key path of the
@@ -170,38 +239,13 @@ fn check_names_a_number(
     })
 }
 
-/// The grid's `points` points, the first key slowest: each point's values written into
-/// `table`, and the scene they make (or why it is not one).
-fn expand(
-    file: &Path,
-    table: &toml::Table,
-    grid: &BTreeMap<String, Vec<f64>>,
-    points: usize,
-) -> Vec<GridPoint> {
-    let keys: Vec<(&String, &Vec<f64>)> = grid.iter().collect();
-    let mut out = Vec::with_capacity(points);
-    for p in 0..points {
-        let values = point_values(&keys, p);
-        let mut t = table.clone();
-        let scene = values
-            .iter()
-            .try_for_each(|(key, v)| set_dotted(&mut t, key, *v))
-            .and_then(|()| {
-                let text = toml::to_string(&t).map_err(|e| e.to_string())?;
-                parse(file, &text).map_err(|e| e.to_string())
-            });
-        out.push(GridPoint { values, scene });
-    }
-    out
-}
-
 /// The values of grid point `p`: its index in mixed radix over the keys' value counts, the
 /// first key slowest.
-fn point_values(keys: &[(&String, &Vec<f64>)], p: usize) -> Vec<(String, f64)> {
+fn point_values(keys: &[(String, Vec<f64>)], p: usize) -> Vec<(String, f64)> {
     let mut rest = p;
     let mut values = vec![(String::new(), 0.0); keys.len()];
     for (k, (key, vals)) in keys.iter().enumerate().rev() {
-        values[k] = ((*key).clone(), vals[rest % vals.len()]);
+        values[k] = (key.clone(), vals[rest % vals.len()]);
         rest /= vals.len();
     }
     values

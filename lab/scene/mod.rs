@@ -23,7 +23,7 @@ mod two_axis;
 
 pub use case::{BalanceCase, Case, DesignCase, Drive, RapierCase, RapierSetup, TwoAxisCase};
 pub use error::SceneError;
-pub use grid::{load_grid, parse_grid, GridPoint, MAX_GRID_KEY_PARTS, MAX_GRID_POINTS};
+pub use grid::{load_grid, parse_grid, Grid, GridPoint, MAX_GRID_KEY_PARTS, MAX_GRID_POINTS};
 pub use read::{load, parse, read_text, Scene};
 pub use schema::*;
 pub use sets::ParamSet;
