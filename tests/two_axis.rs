@@ -310,3 +310,55 @@ fn upstream_rapier_friction_after_the_push_out_pivots_the_ball() {
     eprintln!("rapier's friction: foot moved {} mm", row.max_slip_mm);
     assert!(row.max_slip_mm > 0.3, "{row:?}");
 }
+
+/// The console table's settling time, yaw and slip are those of a law's balanced runs: where
+/// none balanced they read "—", not 0 (a run that fell from 45° had turned, and slid).
+#[test]
+fn the_table_shows_a_dash_where_no_run_balanced() {
+    use aerotail_lab::experiments::two_axis::TwoAxisSummary;
+    let (good, _) = run(
+        TwoAxisOptions {
+            azimuth_deg: 45.0,
+            ..Default::default()
+        },
+        3.0,
+    );
+    assert!(good.balanced && good.max_yaw_deg > 0.5, "{good:?}");
+    let summary = |row: RunRow| TwoAxisSummary {
+        inertia_kg_m2: [[1.0, 0.0], [0.0, 1.0]],
+        gravity_coefficient_nm: 1.0,
+        spin_inertia_kg_m2: [1.0; 2],
+        runs: vec![row],
+        twins: vec![],
+    };
+    let line = |row: RunRow| {
+        let table = aerotail_lab::report::two_axis_table(&summary(row));
+        let line = table
+            .lines()
+            .find(|l| l.trim_start().starts_with("test"))
+            .unwrap_or_else(|| panic!("no row for the law: {table}"))
+            .to_string();
+        (line, table)
+    };
+    // Balanced: its figures.
+    let (l, table) = line(good.clone());
+    assert!(l.contains("1/1"), "{table}");
+    let settle = format!("{:.2}", good.settle_time_s.unwrap());
+    let yaw = format!("{:.0}°", good.max_yaw_deg);
+    assert!(l.contains(&settle) && l.contains(&yaw), "{table}");
+    // The same run, fallen: no figure is shown as a zero.
+    let fell = RunRow {
+        balanced: false,
+        fell_at_s: Some(1.0),
+        settle_time_s: None,
+        ..good
+    };
+    let (l, table) = line(fell);
+    assert!(l.contains("0/1"), "{table}");
+    assert_eq!(l.matches('—').count(), 3, "{table}");
+    assert!(!l.contains("0.00") && !l.contains(" 0°"), "{table}");
+    assert!(
+        table.contains("balanced runs"),
+        "the table says what its figures are: {table}"
+    );
+}

@@ -427,7 +427,10 @@ fn row_md(r: &RunRow) -> String {
     )
 }
 
-/// The console table: each variant's balanced count over the azimuth sweep, and the twins.
+/// The console table: each variant's balanced count over the azimuth sweep, the largest
+/// settling time, yaw and contact slip of its balanced runs ("—" where none balanced: a run
+/// that fell or blew up has no settling time, and its yaw and slip are not the law's), and the
+/// twins.
 pub fn two_axis_table(s: &TwoAxisSummary) -> String {
     let mut out = String::new();
     let _ = writeln!(
@@ -447,23 +450,29 @@ pub fn two_axis_table(s: &TwoAxisSummary) -> String {
             .iter()
             .filter(|r| r.scenario == "tilt" && r.variant == v)
             .collect();
-        let ok = rows.iter().filter(|r| r.balanced).count();
-        let settle = rows
-            .iter()
-            .filter_map(|r| r.settle_time_s)
-            .fold(0.0, f64::max);
-        let yaw = rows.iter().map(|r| r.max_yaw_deg).fold(0.0, f64::max);
-        let slip = rows
-            .iter()
-            .map(|r| r.max_contact_slip_mm)
-            .fold(0.0, f64::max);
+        let balanced: Vec<&RunRow> = rows.iter().copied().filter(|r| r.balanced).collect();
+        // The largest over the balanced runs, right-aligned in `width`, or "—" when none
+        // balanced.
+        let most = |f: &dyn Fn(&RunRow) -> Option<f64>, width: usize, digits: usize, unit: &str| {
+            match balanced.iter().filter_map(|r| f(r)).reduce(f64::max) {
+                Some(x) => format!("{:>width$}{unit}", format!("{x:.digits$}")),
+                None => format!("{:>width$}{}", "—", " ".repeat(unit.chars().count())),
+            }
+        };
+        let settle = most(&|r| r.settle_time_s, 12, 2, "");
+        let yaw = most(&|r| Some(r.max_yaw_deg), 10, 0, "°");
+        let slip = most(&|r| Some(r.max_contact_slip_mm), 11, 4, "");
         let _ = writeln!(
             out,
-            "  {v:22} {:>6}/{:<2} {settle:>12.2} {yaw:>10.0}° {slip:>11.4}",
-            ok,
+            "  {v:22} {:>6}/{:<2} {settle} {yaw} {slip}",
+            balanced.len(),
             rows.len()
         );
     }
+    let _ = writeln!(
+        out,
+        "  (settle, max yaw and slip: the largest over a law's balanced runs; — where none did)"
+    );
     for w in &s.twins {
         let _ = writeln!(
             out,
