@@ -362,3 +362,44 @@ fn the_table_shows_a_dash_where_no_run_balanced() {
         "the table says what its figures are: {table}"
     );
 }
+
+/// The study's options come from `aerotail two-axis`'s flags: a bad one is refused naming the
+/// flag (`--duration-s`), not a field of the code (`duration_s`), before anything runs.
+#[test]
+fn a_bad_study_option_names_its_flag() {
+    use aerotail_lab::experiments::two_axis::{run as study, StudyOptions};
+    let bad = [
+        (
+            StudyOptions {
+                duration_s: f64::NAN,
+                ..Default::default()
+            },
+            "--duration-s",
+        ),
+        (
+            StudyOptions {
+                pushes_s: -1.0,
+                ..Default::default()
+            },
+            "--pushes-s",
+        ),
+        (
+            StudyOptions {
+                tilts_deg: vec![95.0],
+                ..Default::default()
+            },
+            "--tilts",
+        ),
+        (
+            StudyOptions {
+                azimuths_deg: vec![],
+                ..Default::default()
+            },
+            "--azimuths",
+        ),
+    ];
+    for (options, flag) in bad {
+        let e = study(&options).err().expect("refused").to_string();
+        assert!(e.contains(flag), "{flag}: {e}");
+    }
+}

@@ -357,28 +357,29 @@ impl Default for StudyOptions {
 }
 
 impl StudyOptions {
+    /// Each value in range, refused with the `aerotail two-axis` flag it comes from.
     fn check(&self) -> Result<(), MonopodError> {
-        let empty = |key: &str| MonopodError::Structure {
+        let empty = |flag: &str| MonopodError::Structure {
             file: "two-axis study".into(),
-            message: format!("`{key}` is empty: give at least one value"),
+            message: format!("`{flag}` is empty: give at least one value"),
         };
         if self.tilts_deg.is_empty() {
-            return Err(empty("tilts"));
+            return Err(empty("--tilts"));
         }
         if self.azimuths_deg.is_empty() {
-            return Err(empty("azimuths"));
+            return Err(empty("--azimuths"));
         }
         for &t in &self.tilts_deg {
             let ok = (0.0..90.0).contains(&t);
-            aerotail::check::require("tilts", t, ok, "a tilt in [0, 90) degrees")?;
+            aerotail::check::require("--tilts (--tilt-deg)", t, ok, "a tilt in [0, 90) degrees")?;
         }
         for &a in &self.azimuths_deg {
-            aerotail::check::require("azimuths", a, true, "a finite azimuth, degrees")?;
+            aerotail::check::require("--azimuths", a, true, "a finite azimuth, degrees")?;
         }
         let d = self.duration_s;
-        aerotail::check::require("duration_s", d, d > 0.0, "a duration > 0 s")?;
+        aerotail::check::require("--duration-s", d, d > 0.0, "a duration > 0 s")?;
         let p = self.pushes_s;
-        aerotail::check::require("pushes_s", p, p > 0.0, "a duration > 0 s")?;
+        aerotail::check::require("--pushes-s", p, p > 0.0, "a duration > 0 s")?;
         Ok(())
     }
 }
