@@ -582,3 +582,43 @@ fn special_files_in_a_sweep_directory_are_refused_at_once() {
         assert!(!kind.is_file(), "{file} as {what} was replaced");
     }
 }
+
+/// A sweep holds the cases it runs, not the grid: a grid of 200,000 points that are all
+/// invalid is refused, naming the first point's error, within a 1 GB address space (every
+/// case resolved at once took 6.4 kB a point: 1.3 GB here, 6.4 GB for a million).
+#[test]
+fn a_large_invalid_grid_is_refused_without_holding_it() {
+    let root = temp("large");
+    let masses: Vec<String> = (1..=200).map(|i| format!("-{i}e-4")).collect();
+    let tilts: Vec<String> = (0..1000)
+        .map(|i| format!("{}", 10.0 + 0.01 * i as f64))
+        .collect();
+    let f = root.join("large.toml");
+    std::fs::write(
+        &f,
+        format!(
+            "name = \"large\"\n[tails.aerotail]\nkind = \"mass-drag\"\nmass_kg = 0.0001\n\
+             [run]\ncorrection_deg = 30\nduration_s = 0.05\ndt_s = 1e-3\n[grid]\n\
+             \"tails.aerotail.mass_kg\" = [{}]\n\"run.correction_deg\" = [{}]\n",
+            masses.join(", "),
+            tilts.join(", ")
+        ),
+    )
+    .unwrap();
+    let out = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 1048576 && exec \"$0\" sweep \"$1\" --out \"$2\" --jobs 1")
+        .arg(env!("CARGO_BIN_EXE_aerotail"))
+        .arg(&f)
+        .arg(root.join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("no case of the grid is a valid scene")
+            && stderr.contains("tails.aerotail.mass_kg"),
+        "{stderr}"
+    );
+    assert!(!root.join("out/journal.jsonl").exists());
+}
