@@ -520,6 +520,9 @@ fn within<T: Send + 'static>(seconds: u64, f: impl FnOnce() -> T + Send + 'stati
         .unwrap_or_else(|_| panic!("still running after {seconds} s: it hangs"))
 }
 
+/// Puts a special file at a path.
+type MakeSpecial = fn(&Path);
+
 fn mkfifo(path: &Path) {
     let ok = std::process::Command::new("mkfifo")
         .arg(path)
@@ -539,7 +542,7 @@ fn special_files_in_a_sweep_directory_are_refused_at_once() {
     let scene = small_scene(&root);
     let whole = root.join("whole");
     sweep::run(&scene, &whole, &opts(1, (0, 1)), &|_, _, _| {}).unwrap();
-    let specials: [(&str, &str, fn(&Path)); 5] = [
+    let specials: [(&str, &str, MakeSpecial); 5] = [
         ("journal.jsonl", "a FIFO", mkfifo),
         ("journal.jsonl", "a directory", |p| {
             std::fs::create_dir(p).unwrap()

@@ -480,9 +480,8 @@ fn plan(path: &Path, opts: &SweepOptions) -> Result<Plan, SweepError> {
                 .and_then(|c| c.rapier.as_ref()?.urdf())
             {
                 let key = (fnv1a(xml), file.to_string());
-                if !urdfs.contains_key(&key) {
-                    let meshes = mesh_hashes(xml, file)?;
-                    urdfs.insert(key, meshes);
+                if let std::collections::btree_map::Entry::Vacant(e) = urdfs.entry(key) {
+                    e.insert(mesh_hashes(xml, file)?);
                 }
             }
             case_keys.push(case_key(&job.tail, &job.params));
