@@ -213,9 +213,10 @@ pub struct Manifest {
     pub scene: String,
     /// FNV-1a hash of the scene's text, hex.
     pub scene_hash: String,
-    /// FNV-1a hash of everything a case's result depends on, hex: the scene's text, the text
-    /// of every URDF its cases load, and the crate's version. A resumed sweep or a merge whose
-    /// inputs changed is refused.
+    /// FNV-1a hash of everything a case's result depends on, hex: the scene's text, the
+    /// crate's version, and the FNV-1a hash of every URDF its cases load (each once, whatever
+    /// the grid: a sweep does not hold a generated robot's text per point) and of its meshes.
+    /// A resumed sweep or a merge whose inputs changed is refused.
     pub inputs_hash: String,
     /// Each case's identity, by number: its tail and parameters ([`case_key`]). A journal row
     /// is taken only when its number is a case's and its key is that case's.
