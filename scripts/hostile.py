@@ -16,8 +16,10 @@ must hold: output ownership, special files, closed and full standard output, rep
 numbers beyond single precision, step counts and the messages of graft, balance, design and the
 scene kinds. They are built here (truth_cases) and read from scripts/hostile/*.jsonl, one JSON
 object a line: {"cls", "label", "args", "expect_exit": [codes], "stderr_has"?: text,
-"setup"?: [[args], ...] run first in the same folder, "stdout"?: "closed" | "full",
-"special"?: {"path", "kind": "fifo" | "dir" | "file"}, "unchanged"?: path}. In args, OUT is a
+"setup"?: [[args] or "shell line", ...] run first (in a shell line `aerotail` is the binary), "stdout"?: "closed" | "full",
+"special"?: {"path", "kind": "fifo" | "dir" | "file"}, "unchanged"?: path, "urdf_text"?: a
+URDF written to r.urdf and passed for the argument ROBOT, "urdf_chain"?: {"n", "type"}, a chain
+of n joints of that type passed the same way}. In args, OUT is a
 fresh output directory of the input's own, and paths are relative to the repository root.
 """
 
@@ -453,6 +455,17 @@ def truth_cases():
     return [(c["cls"], c["label"], c, None) for c in cases]
 
 
+def _chain(n, kind):
+    """A URDF of n joints of one kind in a chain of unit links."""
+    inertial = ('<inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" '
+                'iyz="0" izz="1e-4"/></inertial>')
+    parts = ['<robot name="chain">'] + [f'<link name="l{i}">{inertial}</link>' for i in range(n + 1)]
+    limit = '<limit lower="-1" upper="1" effort="1" velocity="1"/>' if kind in ("revolute", "prismatic") else ""
+    parts += [f'<joint name="j{i}" type="{kind}"><parent link="l{i}"/><child link="l{i + 1}"/>'
+              f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>{limit}</joint>' for i in range(n)]
+    return "\n".join(parts + ["</robot>"]) + "\n"
+
+
 def _fill(args, d):
     return [str(d / "out") + a[3:] if a.startswith("OUT") else a for a in args]
 
@@ -461,7 +474,14 @@ def run_truth(d, case, binary, timeout):
     """Runs one truth case in folder d: its setup, its special file, the command; the outcome."""
     cls, label = case["cls"], case["label"]
     for setup in case.get("setup", []):
-        subprocess.run([binary] + _fill(setup, d), capture_output=True, timeout=timeout, cwd=ROOT)
+        if isinstance(setup, str):
+            # A shell line: `aerotail` is the binary, OUT the input's output directory.
+            line = re.sub(r"\bOUT\b", str(d / "out"), setup)
+            line = re.sub(r"^aerotail\b", binary, line)
+            subprocess.run(line, shell=True, capture_output=True, timeout=timeout, cwd=ROOT)
+        else:
+            subprocess.run([binary] + _fill(setup, d), capture_output=True, timeout=timeout,
+                           cwd=ROOT)
     special = case.get("special")
     reader = None
     if special:
@@ -475,9 +495,16 @@ def run_truth(d, case, binary, timeout):
                 reader = subprocess.Popen(["cat", str(p)], stdout=subprocess.DEVNULL)
         else:
             p.write_text("not a record")
+    robot = None
+    if "urdf_text" in case:
+        robot = d / "r.urdf"
+        robot.write_text(case["urdf_text"], errors="surrogateescape")
+    elif "urdf_chain" in case:
+        robot = d / "r.urdf"
+        robot.write_text(_chain(case["urdf_chain"]["n"], case["urdf_chain"]["type"]))
     unchanged = case.get("unchanged")
     before = os.stat(unchanged).st_mode if unchanged and os.path.exists(unchanged) else None
-    args = [binary] + _fill(case["args"], d)
+    args = [binary] + [str(robot) if a == "ROBOT" and robot else a for a in _fill(case["args"], d)]
     mode = case.get("stdout")
     try:
         if mode == "closed":
