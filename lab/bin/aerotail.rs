@@ -251,11 +251,8 @@ impl Command {
             }
             Command::Merge { out, .. } => (std::mem::take(out), "merge"),
             Command::Balance(a) => (std::mem::take(&mut a.out), "balance"),
-            Command::Design(a) => match a.out.take() {
-                Some(out) => (out, "design"),
-                // `--list-motors`, `--list-materials`: a table on stdout, no directory.
-                None => return None,
-            },
+            // Without `--out` (`--list-motors`, `--list-materials`): a table, no directory.
+            Command::Design(a) => (a.out.take()?, "design"),
             Command::Bench { .. }
             | Command::Urdf(_)
             | Command::Graft(_)
