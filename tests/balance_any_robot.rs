@@ -208,6 +208,38 @@ fn a1_on_one_foot_balances_with_two_grafted_tails() {
     }
 }
 
+/// A1 on one foot as above, its roll tail's axis turned 30 degrees towards the pitch tail's
+/// (level, 60 degrees apart): the two-axis law on axes in general position (issue 33,
+/// `control::two_axis`) brings it back from 10 degrees towards 0 and 45 degrees as it does the
+/// orthogonal pair.
+#[test]
+fn a1_on_one_foot_balances_with_tail_axes_60_degrees_apart() {
+    let file = A1;
+    let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+    let roll60: [f64; 3] = std::array::from_fn(|k| c * A1_ROLL_AXIS[k] + s * A1_PITCH_AXIS[k]);
+    let g = grafted(file, "trunk", Both, &[A1_PITCH_AXIS, roll60], A1_TAIL);
+    let joints = a1_pose(&["FL"]);
+    let support = Support::Point("FL_foot".into());
+    for az in [0.0, 45.0] {
+        let options = BalanceOptions {
+            tilt_deg: 10.0,
+            azimuth_deg: az,
+            joint_positions: joints.clone(),
+            ..Default::default()
+        };
+        let sim = BalanceSim::from_urdf_str(&g.urdf, file, support.clone(), options).unwrap();
+        assert!((sim.model().axis_angle_deg - 60.0).abs() < 0.01);
+        let run = sim.run(4.0).unwrap();
+        let last = run.samples.last().unwrap();
+        eprintln!(
+            "A1 on one foot, axes 60 deg apart, from 10 deg at {az}: end {:.4} deg, energy {:?} J",
+            last.tilt_deg, last.energy_abs_j
+        );
+        assert!(run.fell_at_s.is_none());
+        assert!(last.tilt_deg < 0.1, "{}", last.tilt_deg);
+    }
+}
+
 /// ANYmal C (tests/fixtures/real_robots/anymal_c, BSD-3-Clause, 52 kg, implausible camera
 /// inertias loaded as given) on its LF-RH diagonal, the other legs in the SRDF standing pose,
 /// one grafted 1 kg tail (0.5 m half length, 0.06 m² faces) along the diagonal: `aerotail

@@ -28,6 +28,15 @@
 //!   rates exclude the spin about the leg's own axis (a tilted tail axis would read the yaw
 //!   rate as a tilt rate). Without it, on the world's `y` (pitch) and `x` (roll), which are the
 //!   tails' axes only until the body yaws.
+//!
+//! **Axes in general position.** Tail `j`'s reaction `−τ_j a_j` acts on axis `k` as
+//! `(a_k·a_j) τ_j`, and a tail axis tilted from level (across `u`) spends part of its torque
+//! on yaw. With `H` the axes' level projections `h = a − (a·u) u`, `M = HᵀH` and `J` the
+//! inertia block on `H`, the tilting body's `ω̇ = Hβ` gives `ë = Mβ`, and the law that makes
+//! `ë = α_in` is `τ = M⁻¹(Hᵀ(τg + d) − J M⁻¹ α_in)`; for level orthogonal axes `M = I` and it
+//! is the per-axis law above. Without the yaw compensation (an ablation) the law stays per
+//! axis. The yaw acceleration's coupling into the tilt through products of inertia across `u`
+//! (`HᵀJ₃u`) is left out, as it is for orthogonal axes: zero when the leg's axis is principal.
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 use rapier3d::glamx::{DMat2, DMat3, DVec2, DVec3};
@@ -157,6 +166,28 @@ impl TwoAxisReading {
     }
 }
 
+/// How far from orthonormal the tails' level axes may be before the law corrects for it: below
+/// this the correction is smaller than the law's own rounding.
+const ORTHONORMAL_TOLERANCE: f64 = 1e-12;
+
+/// The tails' axes' level projections `H` (their components across the leg's up axis `u`) and
+/// `M⁻¹` for `M = HᵀH`, when the axes are not level and orthogonal (`M ≠ I`); `None` for
+/// level orthogonal axes, and for axes so nearly parallel or vertical that `M` has no inverse
+/// (the robot's gate refuses those, [`crate::robots::balance`]).
+fn general_axes(r: &Read) -> Option<([Vector3<f64>; 2], Matrix2<f64>)> {
+    let h = r.axes.map(|a| a - r.up * a.dot(&r.up));
+    let m = Matrix2::new(
+        h[0].dot(&h[0]),
+        h[0].dot(&h[1]),
+        h[1].dot(&h[0]),
+        h[1].dot(&h[1]),
+    );
+    if (m - Matrix2::identity()).abs().max() <= ORTHONORMAL_TOLERANCE {
+        return None;
+    }
+    m.try_inverse().map(|m_inv| (h, m_inv))
+}
+
 /// The two-axis balance law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TwoAxisController {
@@ -243,7 +274,6 @@ impl TwoAxisController {
         let gravity = Vector3::z().cross(&r.up) * self.model.gravity_coefficient_nm;
         let axes = self.error_axes(r);
         let tau_g = Vector2::new(gravity.dot(&axes[0]), gravity.dot(&axes[1]));
-        let mut tau = tau_g - j * alpha_in;
         let mut d = Vector3::zeros();
         if self.compensation.gyroscopic {
             d += self.gyroscopic_of(r);
@@ -251,7 +281,12 @@ impl TwoAxisController {
         if self.compensation.euler {
             d += self.euler_of(r);
         }
-        tau += Vector2::new(d.dot(&r.axes[0]), d.dot(&r.axes[1]));
+        let d_on = |a: &[Vector3<f64>; 2]| Vector2::new(d.dot(&a[0]), d.dot(&a[1]));
+        let tau = match self.compensation.yaw.then(|| general_axes(r)).flatten() {
+            // Axes in general position (the module docs): `τ = M⁻¹(Hᵀ(τg + d) − J M⁻¹ α_in)`.
+            Some((h, m_inv)) => m_inv * (tau_g + d_on(&h) - j * (m_inv * alpha_in)),
+            None => tau_g - j * alpha_in + d_on(&r.axes),
+        };
         let w = r.motor_speed();
         [
             self.limits.apply(tau[0], w[0]),
@@ -378,5 +413,54 @@ mod tests {
         let h = 8.3e-8 * 300.0;
         assert!((with[1] - without[1] - 3.0 * h).abs() < 1e-15);
         assert!((with[0] - without[0]).abs() < 1e-18);
+    }
+
+    /// Axes in general position, `x` and `(cos 60°, sin 60°, 0)`, on a body at rest, upright
+    /// and tilted: the torques give the commanded acceleration through the body's own
+    /// dynamics, `Aᵀ J⁻¹ (τg − A τ) = α_in` (the per-axis law missed it by the axes' cosine).
+    #[test]
+    fn axes_sixty_degrees_apart_give_the_commanded_acceleration() {
+        let s60 = 60f64.to_radians();
+        let axes_leg = [DVec3::X, DVec3::new(s60.cos(), s60.sin(), 0.0)];
+        let j3 = DMat3::from_diagonal(DVec3::new(1.5e-4, 1.4e-4, 2e-6));
+        let jb = |a: DVec3, b: DVec3| a.dot(j3 * b);
+        let mut c = controller(Compensation::ALL);
+        c.model.inertia_foot_leg_frame_kg_m2 = j3;
+        c.model.inertia_kg_m2 = DMat2::from_cols_array(&[
+            jb(axes_leg[0], axes_leg[0]),
+            jb(axes_leg[1], axes_leg[0]),
+            jb(axes_leg[0], axes_leg[1]),
+            jb(axes_leg[1], axes_leg[1]),
+        ]);
+        for (tilt_axis, tilt) in [
+            (DVec3::Y, 0.0f64),
+            (DVec3::Y, 0.2),
+            (DVec3::new(1.0, 2.0, 0.0).normalize(), -0.4),
+            (DVec3::new(1.0, -1.0, 0.3).normalize(), 0.7),
+        ] {
+            let rot = DMat3::from_axis_angle(tilt_axis, tilt);
+            let axes = axes_leg.map(|a| rot * a);
+            let r = TwoAxisReading {
+                up: rot * DVec3::Z,
+                axes,
+                omega: DVec3::ZERO,
+                tail_spin: [0.0; 2],
+                leg_to_world: rot,
+            };
+            let tau = c.torques(&r);
+            let gravity = DVec3::Z.cross(r.up) * c.model.gravity_coefficient_nm;
+            let j_world = rot * j3 * rot.transpose();
+            let omega_dot = j_world.inverse() * (gravity - axes[0] * tau[0] - axes[1] * tau[1]);
+            let (e, de) = c.errors(&r);
+            let alpha_in = -e * c.gains.kp - de * c.gains.kd;
+            for k in 0..2 {
+                let got = omega_dot.dot(axes[k]);
+                assert!(
+                    (got - alpha_in[k]).abs() <= 1e-9 * alpha_in.length().max(1e-6),
+                    "tilt {tilt} about {tilt_axis:?}: axis {k}: {got} vs {}",
+                    alpha_in[k]
+                );
+            }
+        }
     }
 }

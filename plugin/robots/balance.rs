@@ -687,7 +687,30 @@ impl BalanceSim {
             .unzip();
         let (law, inertia, axis_angle_deg) = match &support {
             Support::Point(_) => {
-                let block = nalgebra::Matrix2::from_fn(|r, c| axes[r].dot(&(j3 * axes[c])));
+                // The law acts on the axes' level projections (control::two_axis: axes in
+                // general position); an axis more than 45 degrees from level, or two whose
+                // projections are closer than 45 degrees, leave it too little to act with.
+                let level: Vec<Vector3<f64>> = axes
+                    .iter()
+                    .map(|a| match a.dot(&up) {
+                        c if c.abs() > 1e-12 => a - up * c,
+                        _ => *a,
+                    })
+                    .collect();
+                for (name, a) in tail_joints.iter().zip(&axes) {
+                    let from_level = a.dot(&up).abs().min(1.0).asin().to_degrees();
+                    if from_level > 45.0 {
+                        return Err(structure(
+                            &file,
+                            format!(
+                                "the tail `{name}` turns about an axis {from_level:.1} degrees \
+                                 from level at upright: a tail balancing a point foot needs its \
+                                 axis within 45 degrees of level (across the support's up axis)"
+                            ),
+                        ));
+                    }
+                }
+                let block = nalgebra::Matrix2::from_fn(|r, c| level[r].dot(&(j3 * level[c])));
                 let r = *rot.to_rotation_matrix().matrix();
                 let model = TwoAxisModel {
                     inertia_kg_m2: block.into(),
@@ -701,13 +724,14 @@ impl BalanceSim {
                     limits: options.limits,
                     compensation: options.compensation,
                 });
-                let angle = axes[0].angle(&axes[1]).to_degrees();
+                let angle = level[0].angle(&level[1]).to_degrees();
                 if !(45.0..=135.0).contains(&angle) {
                     return Err(structure(
                         &file,
                         format!(
-                            "the tails `{}` and `{}` are {angle:.1} degrees apart: two tails on a \
-                             point foot need axes at least 45 degrees apart",
+                            "the tails `{}` and `{}` are {angle:.1} degrees apart (seen from \
+                             above): two tails on a point foot need axes at least 45 degrees \
+                             apart",
                             tail_joints[0], tail_joints[1]
                         ),
                     ));
