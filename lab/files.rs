@@ -453,6 +453,24 @@ pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()>
         Err(e) if e.kind() == ErrorKind::NotFound => {}
         Err(e) => return Err(named("reading", &record, e)),
     }
+    // A verdict's path that holds something other than a file (a FIFO, a directory, a device)
+    // is not an earlier run's output: refused, never removed.
+    for name in VERDICT_FILES {
+        let stale = dir.join(name);
+        if let Ok(m) = std::fs::symlink_metadata(&stale) {
+            let t = m.file_type();
+            if !(t.is_file() || t.is_symlink()) {
+                return Err(Error::new(
+                    ErrorKind::InvalidData,
+                    format!(
+                        "{}: {}, expected a regular file (a command writes only regular files in its directory)",
+                        stale.display(),
+                        file_kind(&t)
+                    ),
+                ));
+            }
+        }
+    }
     let json = serde_json::to_string_pretty(&now).map_err(Error::other)? + "\n";
     write_atomic(&record, json.as_bytes())?;
     for name in VERDICT_FILES {
@@ -755,5 +773,43 @@ mod tests {
         let e = create_dir(&f).unwrap_err().to_string();
         assert!(e.contains("is a file"), "{e}");
         create_dir(&d.join("a/b")).unwrap();
+    }
+
+    /// A directory is claimed by one command from one set of inputs: another command is
+    /// refused, and so are other inputs once the first run completed (not before: a failed
+    /// run does not lock it); the verdicts an earlier run left are removed, and a verdict's
+    /// path that is a FIFO or a directory is refused, never removed.
+    #[test]
+    fn a_directory_is_claimed_by_one_command_from_one_set_of_inputs() {
+        let d = dir("claim");
+        let out = d.path().join("out");
+        claim_dir(&out, "balance", "tilt 10").unwrap();
+        std::fs::write(out.join("summary.json"), "{\"balanced\": true}").unwrap();
+        // Not complete: the same command from other inputs takes it, and its verdict goes.
+        claim_dir(&out, "balance", "tilt 5").unwrap();
+        assert!(!out.join("summary.json").exists());
+        finish_dir(&out).unwrap();
+        let e = claim_dir(&out, "balance", "tilt 10")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("from other inputs") && e.contains("`tilt 5`"),
+            "{e}"
+        );
+        let e = claim_dir(&out, "sweep", "tilt 5").unwrap_err().to_string();
+        assert!(
+            e.contains("`aerotail balance`") && e.contains("`aerotail sweep`"),
+            "{e}"
+        );
+        claim_dir(&out, "balance", "tilt 5").unwrap();
+        std::fs::create_dir(out.join("report.md")).unwrap();
+        let e = claim_dir(&out, "balance", "tilt 5")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("report.md: a directory, expected a regular file"),
+            "{e}"
+        );
+        assert!(out.join("report.md").is_dir());
     }
 }

@@ -593,7 +593,8 @@ def run_one(i, cls, label, payload, engine, binary, timeout):
         return cls, label, f"signal {-p.returncode}", err[-300:]
     if "panicked" in err:
         return cls, label, "panic", err[-300:]
-    if p.returncode == 0:
+    if p.returncode in (0, 3):
+        # Ran: balanced (0) or not (3, the robot fell: README's exit codes).
         bad = []
         for out in list((d / "out").glob("*.csv")) + list((d / "out").glob("*.json")):
             text = out.read_text(errors="replace")

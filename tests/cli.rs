@@ -1370,3 +1370,42 @@ fn run_of_a_falling_balance_scene_exits_3_and_bench_takes_it() {
         "{said}"
     );
 }
+
+/// A fall tilt at or below the start's tilt is refused on its key, for the monopod and the
+/// two-tail robot as for `[balance]` (tests/balance_scene.rs): the run would begin as a fall.
+#[test]
+fn a_fall_tilt_below_the_start_is_refused_for_every_robot() {
+    let dir = temp("fall-tilt");
+    for (scene, key, start) in [
+        (
+            "scenes/rapier/example_contact_aerotail.toml",
+            "rapier.fall_tilt_deg",
+            "run.correction_deg",
+        ),
+        (
+            "scenes/rapier/two_axis_contact.toml",
+            "two_axis.fall_tilt_deg",
+            "two_axis.tilt_deg",
+        ),
+    ] {
+        let text = std::fs::read_to_string(scene).unwrap();
+        let table = key.split('.').next().unwrap();
+        let text = text.replacen(
+            &format!("[{table}]\n"),
+            &format!("[{table}]\nfall_tilt_deg = 1e-300\n"),
+            1,
+        );
+        let file = dir.join(format!("{table}.toml"));
+        std::fs::write(&file, text.replace("\"../../urdf/", "\"urdf/")).unwrap();
+        let out = aerotail()
+            .arg("run")
+            .arg(&file)
+            .args(["--engine", "rapier", "--out"])
+            .arg(dir.join(table))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{scene}: {err}");
+        assert!(err.contains(key) && err.contains(start), "{scene}: {err}");
+    }
+}

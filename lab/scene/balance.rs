@@ -315,7 +315,12 @@ fn balance_options(
         },
         compensation: b.compensation.unwrap_or_default().compensation(),
         pushes: pushes(c, b)?,
-        fall_tilt_deg: fall_tilt(c, b, tilt_deg)?,
+        fall_tilt_deg: c.fall_tilt(
+            "balance.fall_tilt_deg",
+            b.fall_tilt_deg,
+            "balance.tilt_deg",
+            tilt_deg,
+        )?,
         held: match b.held.unwrap_or_default() {
             HeldSection::Fused => HeldJoints::Fused,
             HeldSection::Pd => HeldJoints::STIFF_PD,
@@ -329,26 +334,6 @@ fn balance_options(
         joint_positions,
         ..d
     })
-}
-
-/// `balance.fall_tilt_deg`: > 0 and above the start's `balance.tilt_deg` (else the start is a
-/// fall).
-fn fall_tilt(c: &Checker, b: &BalanceSection, tilt_deg: f64) -> Result<Option<f64>, SceneError> {
-    let Some(v) = b.fall_tilt_deg else {
-        return Ok(None);
-    };
-    let v = c.num("balance.fall_tilt_deg", Some(v), 0.0, 0.0, true)?;
-    if v <= tilt_deg.abs() {
-        return Err(c.invalid(
-            "balance.fall_tilt_deg",
-            v,
-            &format!(
-                "a fall tilt above the start's balance.tilt_deg = {} degrees",
-                aerotail::files::short(tilt_deg)
-            ),
-        ));
-    }
-    Ok(Some(v))
 }
 
 /// `balance.pushes`, checked, in time order.

@@ -78,6 +78,32 @@ impl Checker<'_> {
         }
     }
 
+    /// A fall tilt at `key`: a finite number of degrees above the start's tilt (`start_key` =
+    /// `start_deg`); at or below it the run would begin as a fall.
+    pub(super) fn fall_tilt(
+        &self,
+        key: &str,
+        v: Option<f64>,
+        start_key: &str,
+        start_deg: f64,
+    ) -> Result<Option<f64>, SceneError> {
+        let Some(v) = v else {
+            return Ok(None);
+        };
+        let v = self.num(key, Some(v), 0.0, 0.0, true)?;
+        if v <= start_deg.abs() {
+            return Err(self.invalid(
+                key,
+                v,
+                &format!(
+                    "a fall tilt above the start's {start_key} = {} degrees",
+                    aerotail::files::short(start_deg)
+                ),
+            ));
+        }
+        Ok(Some(v))
+    }
+
     pub(super) fn num(
         &self,
         key: &str,

@@ -53,10 +53,12 @@ impl Scene {
                 limits: ctl.limits,
                 air: defaults.air,
                 pushes,
-                fall_tilt_deg: match r.fall_tilt_deg {
-                    None => None,
-                    Some(v) => Some(c.num("rapier.fall_tilt_deg", Some(v), v, 0.0, true)?),
-                },
+                fall_tilt_deg: c.fall_tilt(
+                    "rapier.fall_tilt_deg",
+                    r.fall_tilt_deg,
+                    "run.correction_deg",
+                    correction_deg,
+                )?,
                 spin_only_airspeed: r.airspeed == Some(AirspeedSection::SpinOnly),
                 ..defaults
             },

@@ -181,10 +181,12 @@ impl Scene {
             air: self.air(c)?,
             gust,
             pushes,
-            fall_tilt_deg: two
-                .fall_tilt_deg
-                .map(|v| c.num("two_axis.fall_tilt_deg", Some(v), 0.0, 0.0, true))
-                .transpose()?,
+            fall_tilt_deg: c.fall_tilt(
+                "two_axis.fall_tilt_deg",
+                two.fall_tilt_deg,
+                "two_axis.tilt_deg",
+                tilt_deg,
+            )?,
             ..defaults
         })
     }
