@@ -1284,6 +1284,15 @@ fn a_closed_or_full_stdout_is_no_panic() {
             "--steps",
             "10",
         ][..],
+        &[
+            "sweep",
+            "scenes/paper/fig6_example.toml",
+            "--jobs",
+            "1",
+            "--out",
+            "OUT",
+        ][..],
+        &["paper", "--out", "OUT"][..],
     ]
     .iter()
     .map(|a| a.iter().map(|s| s.to_string()).collect())
@@ -1408,4 +1417,52 @@ fn a_fall_tilt_below_the_start_is_refused_for_every_robot() {
         assert_eq!(out.status.code(), Some(1), "{scene}: {err}");
         assert!(err.contains(key) && err.contains(start), "{scene}: {err}");
     }
+}
+
+/// A blow-up is an error, not a fall (README: exit codes): `balance` of a robot whose two
+/// 1 mg tails carry 1 m² faces, at a 0.1 s step, exits 1 naming the blow-up, its rows kept.
+#[test]
+fn a_balance_blow_up_exits_1_not_3() {
+    let dir = temp("balance-blow-up");
+    let robot = dir.join("tiny.urdf");
+    succeeds(
+        aerotail()
+            .args([
+                "graft",
+                "urdf/monopod_rw.urdf",
+                "--link",
+                "body",
+                "--tails",
+                "both",
+                "--tail-mass",
+                "1e-6",
+                "--half-length",
+                "0.3",
+                "--inducer-area",
+                "1",
+                "-o",
+            ])
+            .arg(&robot),
+        "graft",
+    );
+    let out = aerotail()
+        .arg("balance")
+        .arg(&robot)
+        .args([
+            "--support",
+            "foot",
+            "--dt-s",
+            "0.1",
+            "--duration-s",
+            "2",
+            "--out",
+        ])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("blew up"), "{err}");
+    assert!(dir.join("out/trajectory.csv").exists());
+    assert_eq!(read_json(&dir.join("out/summary.json"))["balanced"], false);
 }
