@@ -25,8 +25,11 @@
 //! [`crate::control::two_axis`]). [`Support::Line`] is two links that touch at two points (two
 //! feet, e.g. a quadruped's diagonal pair): the robot turns about the line through them, and one
 //! tail balances it about that line (the planar law of [`crate::control::BalanceController`],
-//! exact there). A tail's axis must lie within 25° of the line; the component of its torque
-//! across the line is carried by the feet.
+//! exact there while the joints hold). A tail's axis must lie within 25° of the line; the
+//! component of its torque across the line is carried by the feet. On a point, the law takes
+//! `J` and `G` about the point that touches at upright: a ball foot of radius `ρ` rolls, and the
+//! law's over-compensation of `Mgρ sin α` stiffens the loop to `Kp + Mgρ/J` (docs/model.md §6,
+//! "The approximations of the 3D balancer").
 //!
 //! **Upright** is where the centre of mass is straight above the support (above the contact
 //! point, or above the line, the line level). The runner turns the whole robot (its zero joint
