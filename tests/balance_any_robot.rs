@@ -164,6 +164,21 @@ warnings {:?}",
     );
     assert!(run.fell_at_s.is_none());
     assert!(last.tilt_deg.abs() < 0.1, "{}", last.tilt_deg);
+    // The feet (issue 33): each step's normal forces on the two feet sum to the support's;
+    // settled, the tail idle, the weight splits as the centre of mass stands between them
+    // (0.514 of the way from FL to RR); neither foot lifted.
+    for x in &run.samples {
+        let sum = x.foot_normal_force_n[0] + x.foot_normal_force_n[1];
+        assert!((sum - x.normal_force_n).abs() <= 1e-9 * x.normal_force_n.max(1.0));
+    }
+    let f = m.com_along_line.unwrap();
+    assert!((0.0..=1.0).contains(&f), "{f}");
+    let [n0, n1] = last.foot_normal_force_n;
+    assert!(
+        (n1 / (n0 + n1) - f).abs() < 0.01,
+        "{n0} N, {n1} N against {f}"
+    );
+    assert_eq!(run.lift_off_s(), [None, None]);
 }
 
 /// A1's tails' axes in its trunk's frame for a stance on `FL_foot`: level at upright.

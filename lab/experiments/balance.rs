@@ -163,6 +163,11 @@ pub struct BalanceSummary {
     pub energy_j: Vec<f64>,
     /// Largest sliding of a support's material point at its contact, mm (0: rolling).
     pub max_slip_mm: f64,
+    /// Each support foot's least normal force over the run, N (after the contact formed), and
+    /// when it lifted off, s (`None`: it never did): the support's order, one foot on a point.
+    pub min_foot_normal_force_n: Vec<f64>,
+    /// See [`BalanceSummary::min_foot_normal_force_n`].
+    pub lift_off_s: Vec<Option<f64>>,
     /// The law's model.
     pub model: BalanceModel,
     /// How the other joints were held.
@@ -285,6 +290,19 @@ fn summarise(
             .collect(),
         energy_j: last.energy_abs_j[..n].to_vec(),
         max_slip_mm: 1e3 * last.contact_slip_m,
+        min_foot_normal_force_n: (0..model.support.len())
+            .map(|k| {
+                // From the first step that carried weight (the contact forms in the first).
+                let from = s.iter().position(|x| x.foot_normal_force_n[k] > 0.0);
+                from.map_or(0.0, |i| {
+                    s[i..]
+                        .iter()
+                        .map(|x| x.foot_normal_force_n[k])
+                        .fold(f64::INFINITY, f64::min)
+                })
+            })
+            .collect(),
+        lift_off_s: run.lift_off_s()[..model.support.len()].to_vec(),
         model,
         held: match o.held {
             HeldJoints::Pd {

@@ -28,6 +28,8 @@ struct TrajectoryRow {
     contact_slip_mm: Num,
     normal_force_n: Num,
     friction_ratio: Num,
+    normal_force_0_n: Num,
+    normal_force_1_n: Num,
 }
 
 impl From<&BalanceSample> for TrajectoryRow {
@@ -48,6 +50,8 @@ impl From<&BalanceSample> for TrajectoryRow {
             contact_slip_mm: Num(1e3 * s.contact_slip_m),
             normal_force_n: Num(s.normal_force_n),
             friction_ratio: Num(s.friction_ratio),
+            normal_force_0_n: Num(s.foot_normal_force_n[0]),
+            normal_force_1_n: Num(s.foot_normal_force_n[1]),
         }
     }
 }

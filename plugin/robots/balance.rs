@@ -276,6 +276,12 @@ pub struct BalanceModel {
     /// Each tail's centre's distance from the balanced axis through the pivot (the line, or
     /// the tail's own axis on a point), m: a mass `m` there adds `m r²` to `J`.
     pub tail_lever_m: Vec<f64>,
+    /// On a line, where the centre of mass projects onto it at upright, as the fraction of the
+    /// way from the first foot's contact to the second's: within [0, 1] the weight stands
+    /// between the feet (0.5 midway, each foot carrying half); outside, one foot carries more
+    /// than the weight and the other pulls, which a contact cannot (a warning says so).
+    /// `None` on a point.
+    pub com_along_line: Option<f64>,
 }
 
 /// One step's state (at its start) and what the step did. Per-tail arrays hold zeros for a
@@ -307,6 +313,10 @@ pub struct BalanceSample {
     pub contact_slip_m: f64,
     /// The ground's normal force on the support in the step, N.
     pub normal_force_n: f64,
+    /// The ground's normal force on each support foot in the step, N (a point: the first;
+    /// a line: the feet in the support's order). A foot that carried weight and then none has
+    /// lifted off ([`BalanceRun::lift_off_s`]).
+    pub foot_normal_force_n: [f64; 2],
     /// The ground's friction force over its normal force in the step.
     pub friction_ratio: f64,
 }
@@ -318,6 +328,30 @@ pub struct BalanceRun {
     pub samples: Vec<BalanceSample>,
     /// When the robot fell, s.
     pub fell_at_s: Option<f64>,
+}
+
+impl BalanceRun {
+    /// When each support foot first lifted off, s: the first step in which a foot that had
+    /// carried weight carries none (the feet in [`BalanceSample::foot_normal_force_n`]'s
+    /// order; `None` for a foot that never lifted, and for a point's absent second foot).
+    /// On a line the tail's torque across the line, `τ sin β`, is carried as the difference
+    /// of the feet's normal forces, `ΔN = τ sin β / L`: a foot lifts when it passes half the
+    /// weight's moment, `W L / 2` (docs/model.md §6).
+    pub fn lift_off_s(&self) -> [Option<f64>; 2] {
+        let mut carried = [false; 2];
+        let mut lifted = [None; 2];
+        for s in &self.samples {
+            for k in 0..2 {
+                let n = s.foot_normal_force_n[k];
+                if n > 0.0 {
+                    carried[k] = true;
+                } else if carried[k] && lifted[k].is_none() {
+                    lifted[k] = Some(s.t);
+                }
+            }
+        }
+        lifted
+    }
 }
 
 /// The law for a robot on its support, engine-free: what it reads (the root body's orientation
@@ -790,10 +824,25 @@ impl BalanceSim {
         let link = robot.links[&robot.root_link].pose_in_body;
         let start_root_link_pose =
             crate::rapier::inertia::pose_f64(robot.world.bodies[root].position()) * link;
-        let ground_height_m = contact_points(&robot, &feet)
-            .iter()
-            .map(|p| p.z)
-            .fold(f64::INFINITY, f64::min);
+        let contacts = contact_points(&robot, &feet);
+        let ground_height_m = contacts.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        let com_along_line = match (&support, contacts.as_slice()) {
+            (Support::Line(..), [p0, p1]) => {
+                let (_, c) = centre_of_mass(&robot);
+                let d = p1 - p0;
+                Some((c - p0).dot(&d) / d.norm_squared().max(f64::MIN_POSITIVE))
+            }
+            _ => None,
+        };
+        if let Some(f) = com_along_line.filter(|f| !(0.0..=1.0).contains(f)) {
+            warnings.push(format!(
+                "the centre of mass projects at {f:.3} of the way from `{}` to `{}` at upright: \
+                 outside the feet, so one foot would carry more than the weight and the other \
+                 pull, which a contact cannot; the robot tips over the nearer foot",
+                support.links()[0],
+                support.links()[1]
+            ));
+        }
         let model = BalanceModel {
             support: support.links().iter().map(|s| s.to_string()).collect(),
             tail_joints: tail_joints.clone(),
@@ -806,6 +855,7 @@ impl BalanceSim {
             axis_angle_deg,
             tail_height_m: tail_height,
             tail_lever_m: tail_lever,
+            com_along_line,
         };
         let fall = options
             .fall_tilt_deg
@@ -986,7 +1036,7 @@ impl BalanceSim {
             let v_after = v64(self.robot.world.bodies[self.root].linvel());
             self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
         }
-        let (normal, friction) = self.contact(dt);
+        let (normal, friction, foot_normal_force_n) = self.contact(dt);
         let aero = self.aero_torques();
         let sample = BalanceSample {
             t,
@@ -1000,6 +1050,7 @@ impl BalanceSim {
             asked_torque_nm: c.asked_nm,
             contact_slip_m: self.max_slip_m,
             normal_force_n: normal,
+            foot_normal_force_n,
             friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
         };
         let w2_end = self.law.motor_speeds(&self.reading());
@@ -1038,11 +1089,12 @@ impl BalanceSim {
         bodies[self.root].add_force(v32(push), true);
     }
 
-    /// The ground's forces on the support in the step, and each foot's sliding.
-    fn contact(&mut self, dt: f64) -> (f64, f64) {
-        let (mut normal, mut friction) = (0.0, 0.0);
+    /// The ground's forces on the support in the step (normal, friction, each foot's
+    /// normal), and each foot's sliding.
+    fn contact(&mut self, dt: f64) -> (f64, f64, [f64; 2]) {
+        let (mut normal, mut friction, mut feet) = (0.0, 0.0, [0.0; 2]);
         let ground = self.robot.ground_collider;
-        for f in &mut self.feet {
+        for (k, f) in self.feet.iter_mut().enumerate() {
             let q = v64(crate::rapier::contacts::lowest_point(
                 &self.robot.world,
                 f.collider,
@@ -1055,9 +1107,12 @@ impl BalanceSim {
                 let p = crate::rapier::contacts::pair_forces(&self.robot.world, f.collider, g, dt);
                 normal += p.normal_force_n;
                 friction += p.friction_force_n;
+                if let Some(n) = feet.get_mut(k) {
+                    *n += p.normal_force_n;
+                }
             }
         }
-        (normal, friction)
+        (normal, friction, feet)
     }
 
     fn aero_torques(&self) -> [f64; 2] {
@@ -1680,4 +1735,32 @@ fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, 
         parent: j.parent,
         axis_local: v64(root_rot.inverse() * v32(world)),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A foot lifts off at the first step it carries nothing after it carried weight; a foot
+    /// that never touched (the contact forming) or never let go has no lift-off.
+    #[test]
+    fn lift_off_is_the_first_weightless_step_after_contact() {
+        let at = |t: f64, n: [f64; 2]| BalanceSample {
+            t,
+            foot_normal_force_n: n,
+            ..Default::default()
+        };
+        let run = BalanceRun {
+            samples: vec![
+                at(0.0, [0.0, 0.0]),
+                at(0.1, [5.0, 5.0]),
+                at(0.2, [9.0, 1.0]),
+                at(0.3, [10.0, 0.0]),
+                at(0.4, [5.0, 5.0]),
+                at(0.5, [10.0, 0.0]),
+            ],
+            fell_at_s: None,
+        };
+        assert_eq!(run.lift_off_s(), [None, Some(0.3)]);
+    }
 }
