@@ -71,6 +71,12 @@ pub struct DesignArgs {
     /// recovers (default: a design never saturates).
     #[arg(long)]
     pub allow_saturation: bool,
+    /// Rank the designs by the electrical energy a regenerating driver draws,
+    /// `∫ (τ ω2 + i² R) dt` (braking returns its power to the supply). Default: by the draw of
+    /// a driver without regeneration, `∫ max(0, τ ω2 + i² R) dt`. Both are reported, with the
+    /// mechanical `∫ |τ ω2| dt`.
+    #[arg(long)]
+    pub regenerative: bool,
     /// A joint's start (and held) position for --robot, NAME=VALUE in rad; repeat it. With
     /// --robot only.
     #[arg(long = "joint", value_parser = super::balance::parse_joint)]
@@ -88,7 +94,7 @@ pub struct DesignArgs {
 }
 
 /// Every flag of a design run: the lists take none of them.
-const RUN_FLAGS: [&str; 17] = [
+const RUN_FLAGS: [&str; 18] = [
     "robot",
     "support",
     "body_mass",
@@ -104,6 +110,7 @@ const RUN_FLAGS: [&str; 17] = [
     "no_3d",
     "contact",
     "allow_saturation",
+    "regenerative",
     "joints",
     "lenient_inertia",
 ];
@@ -262,6 +269,7 @@ impl DesignArgs {
             max_half_length_m: self.max_half_length,
             contact_3d: self.contact,
             allow_saturation: self.allow_saturation,
+            regenerative: self.regenerative,
             ..DesignRequest::new(robot, tilt_deg, motor, budget)
         };
         if let Some(d) = self.duration_s {
@@ -378,7 +386,8 @@ pub fn run(args: &DesignArgs, say: &mut dyn FnMut(&str)) -> Result<Option<Design
         if let Some(c) = &k.check_3d {
             match &c.result {
                 Ok(e) => say(&format!(
-                    "  3D ({}): {}, {:.4} J electrical, peak {:.4} N m{}{}",
+                    "  3D ({}): {}, {:.4} J electrical without regeneration ({:.4} J \
+                     regenerating, {:.4} J mechanical), peak {:.4} N m{}{}",
                     c.engine,
                     if e.balanced {
                         "balanced"
@@ -386,6 +395,8 @@ pub fn run(args: &DesignArgs, say: &mut dyn FnMut(&str)) -> Result<Option<Design
                         "NOT balanced"
                     },
                     e.electrical_j,
+                    e.electrical_regen_j,
+                    e.mechanical_j,
                     e.peak_torque_nm,
                     c.rms_tilt_deg.map_or(String::new(), |x| format!(
                         ", tilt RMS {x:.4} deg from the planar run"

@@ -135,28 +135,20 @@ fn saturations(
     out
 }
 
-/// Each engine's mechanical work `∫|τ ω2| dt` and copper loss `∫ (τ/k)² R dt` (trapezoids over
-/// the recorded steps), J, when the case's law drives a DC motor of the table.
+/// Each engine's energies ([`aerotail::design::run_energy`]: the mechanical work `∫|τ ω2| dt`,
+/// the draw without regeneration `∫ max(0, τ ω2 + (τ/k)² R) dt` and with it
+/// `∫ (τ ω2 + (τ/k)² R) dt`, trapezoids over the recorded steps), J, when the case's law drives
+/// a DC motor of the table.
 fn electrical(
     case: &crate::scene::Case,
     planar: Option<&[aerotail::planar::Sample]>,
     rapier: Option<&aerotail::robots::monopod::MonopodRun>,
-) -> Vec<(&'static str, f64, f64)> {
+) -> Vec<(&'static str, aerotail::design::RunEnergy)> {
     let crate::scene::Drive::Balance(law) = case.drive else {
         return Vec::new();
     };
     let Some(dc) = law.limits.dc else {
         return Vec::new();
-    };
-    let of = |run: &[aerotail::planar::Sample]| {
-        let copper: f64 = run
-            .windows(2)
-            .map(|w| {
-                let loss = |s: &aerotail::planar::Sample| dc.copper_loss_w(s.tau_motor);
-                0.5 * (loss(&w[0]) + loss(&w[1])) * (w[1].t - w[0].t)
-            })
-            .sum();
-        (run.last().map_or(0.0, |s| s.energy_abs), copper)
     };
     let mut out = Vec::new();
     for (engine, run) in [
@@ -164,8 +156,7 @@ fn electrical(
         ("rapier", rapier.map(|r| r.samples.as_slice())),
     ] {
         if let Some(run) = run {
-            let (m, c) = of(run);
-            out.push((engine, m, c));
+            out.push((engine, aerotail::design::run_energy(Some(&dc), run)));
         }
     }
     out
@@ -201,8 +192,8 @@ struct Runs<'a> {
     blow_ups: Vec<(&'static str, aerotail::blowup::BlowUp)>,
     /// Where each engine's motor fell short of the law's torque (a limited motor).
     saturation: Vec<(&'static str, crate::experiments::Saturation)>,
-    /// Each engine's mechanical work and copper loss, J (a DC motor of the table).
-    electrical: Vec<(&'static str, f64, f64)>,
+    /// Each engine's energies, J (a DC motor of the table).
+    electrical: Vec<(&'static str, aerotail::design::RunEnergy)>,
 }
 
 impl<'a> Runs<'a> {
@@ -304,11 +295,11 @@ impl<'a> Runs<'a> {
                 say(&format!("the robot fell at t = {t:.3} s"));
             }
         }
-        for (engine, mech, copper) in &self.electrical {
+        for (engine, e) in &self.electrical {
             say(&format!(
-                "{engine}: electrical energy {:.6} J = mechanical {mech:.6} J + copper loss \
-                 {copper:.6} J",
-                mech + copper
+                "{engine}: electrical energy {:.6} J without regeneration, {:.6} J with a \
+                 regenerating driver; mechanical {:.6} J, copper loss {:.6} J",
+                e.electrical_j, e.electrical_regen_j, e.mechanical_j, e.copper_j
             ));
         }
         for (engine, x) in &self.saturation {

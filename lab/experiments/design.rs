@@ -1,5 +1,7 @@
 //! The design study (`aerotail design`): which AeroTail, and which reaction wheel of the same
-//! mass budget, recovers a robot from a tilt on a given motor for the least electrical energy.
+//! mass budget, recovers a robot from a tilt on a given motor for the least electrical energy:
+//! the supply's draw through a driver without regeneration (or, [`DesignRequest::regenerative`],
+//! through one that regenerates; [`aerotail::design::RunEnergy`]).
 //!
 //! Every candidate is a physical tail ([`aerotail::design`]): its mass comes from its geometry
 //! and materials and loads the robot (`J` and `G` grow with it, so the law asks more torque of
@@ -107,10 +109,9 @@ impl Motor {
         }
     }
 
-    /// Copper loss at a torque, W (0 for the ideal motor).
-    fn copper_w(&self, torque_nm: f64) -> f64 {
-        self.dc()
-            .map_or(0.0, |m| m.limit().copper_loss_w(torque_nm))
+    /// Its envelope at the output (none for the ideal motor: no copper loss).
+    fn dc_limit(&self) -> Option<aerotail::control::DcLimit> {
+        self.dc().map(|m| m.limit())
     }
 }
 
@@ -270,6 +271,10 @@ pub struct DesignRequest {
     /// motor's whole margin left; a saturating design recovers on no margin, and in 3D (the
     /// contact, the full airspeed) is often seen not to.
     pub allow_saturation: bool,
+    /// Rank by the draw of a regenerating driver, `∫ (τ ω2 + i² R) dt` (braking returns its
+    /// power to the supply). Default (`false`): by the draw of a driver without regeneration,
+    /// `∫ max(0, τ ω2 + i² R) dt`.
+    pub regenerative: bool,
 }
 
 impl DesignRequest {
@@ -289,6 +294,7 @@ impl DesignRequest {
             max_half_length_m: None,
             contact_3d: false,
             allow_saturation: false,
+            regenerative: false,
         }
     }
 }
@@ -373,6 +379,17 @@ impl Geometry {
 
 pub use super::Saturation;
 
+impl Evaluation {
+    /// The draw of a regenerating driver (`regenerative`) or of one without regeneration, J.
+    pub fn energy_j(&self, regenerative: bool) -> f64 {
+        if regenerative {
+            self.electrical_regen_j
+        } else {
+            self.electrical_j
+        }
+    }
+}
+
 /// One candidate's run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Evaluation {
@@ -386,12 +403,15 @@ pub struct Evaluation {
     pub peak_torque_nm: f64,
     /// Largest motor speed `|ω2|`, rad/s.
     pub peak_speed_rad_s: f64,
-    /// `∫ |τ ω2| dt`, J.
+    /// `∫ |τ ω2| dt` (the paper's mechanical figure), J.
     pub mechanical_j: f64,
     /// `∫ (τ/k)² R dt`, J.
     pub copper_j: f64,
-    /// Mechanical plus copper, J.
+    /// The supply's draw through a driver without regeneration, `∫ max(0, τ ω2 + (τ/k)² R) dt`,
+    /// J (the ideal motor: `∫ max(0, τ ω2) dt`).
     pub electrical_j: f64,
+    /// The supply's draw through a regenerating driver, `∫ (τ ω2 + (τ/k)² R) dt`, J.
+    pub electrical_regen_j: f64,
     /// Where the motor fell short, if it did.
     pub saturation: Option<Saturation>,
 }
@@ -411,6 +431,8 @@ pub struct Candidate {
     pub gear_ratio: f64,
     /// A run that saturates counts as feasible when it recovers ([`DesignRequest`]).
     pub saturation_allowed: bool,
+    /// Ranked by the regenerating driver's draw ([`DesignRequest::regenerative`]).
+    pub regenerative: bool,
     /// Its run, or why it could not run.
     pub result: Result<Evaluation, String>,
 }
@@ -426,11 +448,12 @@ impl Candidate {
                 .is_ok_and(|e| e.balanced && (self.saturation_allowed || e.saturation.is_none()))
     }
 
-    /// Its electrical energy (∞ when it did not run).
-    pub fn electrical_j(&self) -> f64 {
+    /// The electrical energy it is ranked by (∞ when it did not run): the draw without
+    /// regeneration, or with it when [`Candidate::regenerative`].
+    pub fn energy_j(&self) -> f64 {
         self.result
             .as_ref()
-            .map_or(f64::INFINITY, |e| e.electrical_j)
+            .map_or(f64::INFINITY, |e| e.energy_j(self.regenerative))
     }
 }
 
@@ -512,7 +535,8 @@ fn reading(s: &PlanarState) -> BodyReading {
     }
 }
 
-/// The metrics, the copper loss and the saturation of a run; `free` is the law without limits.
+/// The metrics, the energies ([`aerotail::design::run_energy`]) and the saturation of a run;
+/// `free` is the law without limits.
 pub fn judge(
     run: &[Sample],
     free: &BalanceController,
@@ -522,12 +546,7 @@ pub fn judge(
         return Err(format!("the run went non-finite at t = {:.4} s", s.t));
     }
     let m = Metrics::of(run).ok_or("an empty run")?;
-    let mut copper = 0.0;
-    for w in run.windows(2) {
-        let (s, next) = (&w[0], &w[1]);
-        copper +=
-            0.5 * (motor.copper_w(s.tau_motor) + motor.copper_w(next.tau_motor)) * (next.t - s.t);
-    }
+    let energy = aerotail::design::run_energy(motor.dc_limit().as_ref(), run);
     let sat = super::saturation(run, free);
     let e = Evaluation {
         balanced: m.settle_time_s.is_some() && m.final_error_deg.abs() <= SETTLE_BAND_DEG,
@@ -536,8 +555,9 @@ pub fn judge(
         peak_torque_nm: m.peak_torque_nm,
         peak_speed_rad_s: m.peak_speed_rad_s,
         mechanical_j: m.energy_abs_j,
-        copper_j: copper,
-        electrical_j: m.energy_abs_j + copper,
+        copper_j: energy.copper_j,
+        electrical_j: energy.electrical_j,
+        electrical_regen_j: energy.electrical_regen_j,
         saturation: sat,
     };
     let figures = [
@@ -547,6 +567,7 @@ pub fn judge(
         e.mechanical_j,
         e.copper_j,
         e.electrical_j,
+        e.electrical_regen_j,
     ];
     if figures
         .iter()
@@ -761,6 +782,7 @@ pub fn search_kind(request: &DesignRequest, kind: Kind) -> Vec<Candidate> {
             added_mass_kg: tail_mass + motor.mass_kg(),
             gear_ratio: motor.gear_ratio(),
             saturation_allowed: request.allow_saturation,
+            regenerative: request.regenerative,
             result: tail_of(request, motor, g).and_then(|t| evaluate(request, motor, t)),
         }
     };
@@ -774,7 +796,7 @@ pub fn search_kind(request: &DesignRequest, kind: Kind) -> Vec<Candidate> {
     let least = |m: &Motor, keep: &dyn Fn(&Candidate) -> bool| {
         all.iter()
             .filter(|c| c.gear_ratio == m.gear_ratio() && keep(c))
-            .min_by(|a, b| a.electrical_j().total_cmp(&b.electrical_j()))
+            .min_by(|a, b| a.energy_j().total_cmp(&b.energy_j()))
             .map(|c| c.geometry)
     };
     let mut seeds: Vec<(Geometry, &Motor)> = Vec::new();
@@ -808,7 +830,7 @@ pub fn best(candidates: &[Candidate], kind: Kind, budget_kg: f64) -> Option<&Can
     candidates
         .iter()
         .filter(|c| c.kind == kind && c.feasible(budget_kg))
-        .min_by(|a, b| a.electrical_j().total_cmp(&b.electrical_j()))
+        .min_by(|a, b| a.energy_j().total_cmp(&b.energy_j()))
 }
 
 /// The feasible candidates of `kind` that no lighter one beats on electrical energy, by mass.
@@ -821,8 +843,8 @@ pub fn pareto(candidates: &[Candidate], kind: Kind, budget_kg: f64) -> Vec<&Cand
     let mut front = Vec::new();
     let mut least = f64::INFINITY;
     for x in c {
-        if x.electrical_j() < least {
-            least = x.electrical_j();
+        if x.energy_j() < least {
+            least = x.energy_j();
             front.push(x);
         }
     }
@@ -858,7 +880,7 @@ pub fn why_none(request: &DesignRequest, candidates: &[Candidate], kind: Kind) -
     };
     let closest = runs()
         .filter(|(_, e)| e.balanced)
-        .min_by(|a, b| a.1.electrical_j.total_cmp(&b.1.electrical_j))
+        .min_by(|a, b| a.0.energy_j().total_cmp(&b.0.energy_j()))
         .or_else(|| {
             runs().min_by(|a, b| {
                 a.1.final_error_deg
@@ -1200,6 +1222,8 @@ pub struct DesignSummary {
     pub duration_s: f64,
     /// The AeroTail's answer, then the reaction wheel's.
     pub kinds: Vec<KindOutcome>,
+    /// Ranked by the regenerating driver's draw ([`DesignRequest::regenerative`]).
+    pub regenerative: bool,
     /// Which kind needs less electrical energy, or that neither works.
     pub verdict: String,
 }
@@ -1245,7 +1269,12 @@ pub fn design(request: &DesignRequest, confirm: bool) -> (DesignSummary, Vec<Can
     let (a, w) = (&kinds[0], &kinds[1]);
     let verdict = match (passed(a), passed(w)) {
         (Some(a), Some(w)) => {
-            let (ea, ew) = (a.electrical_j(), w.electrical_j());
+            let (ea, ew) = (a.energy_j(), w.energy_j());
+            let driver = if request.regenerative {
+                "drawn through a regenerating driver"
+            } else {
+                "drawn through a driver without regeneration"
+            };
             let ratio = |x: f64, y: f64| {
                 let r = x / y;
                 if r.is_finite() {
@@ -1256,14 +1285,14 @@ pub fn design(request: &DesignRequest, confirm: bool) -> (DesignSummary, Vec<Can
             };
             if ea <= ew {
                 format!(
-                    "the AeroTail: {:.3} J against the wheel's {:.3} J{}",
+                    "the AeroTail: {:.3} J against the wheel's {:.3} J{}, {driver}",
                     ea,
                     ew,
                     ratio(ew, ea)
                 )
             } else {
                 format!(
-                    "the reaction wheel: {:.3} J against the AeroTail's {:.3} J{}",
+                    "the reaction wheel: {:.3} J against the AeroTail's {:.3} J{}, {driver}",
                     ew,
                     ea,
                     ratio(ea, ew)
@@ -1289,6 +1318,7 @@ pub fn design(request: &DesignRequest, confirm: bool) -> (DesignSummary, Vec<Can
         gears: request.gears.clone(),
         budget_kg: request.budget_kg,
         couple_mass: request.couple_mass,
+        regenerative: request.regenerative,
         duration_s: timing(request).0,
         kinds,
         verdict,
@@ -1301,11 +1331,12 @@ fn answer_line(c: &Candidate) -> String {
         return String::new();
     };
     format!(
-        "{} (gear {}): {:.3} J electrical ({:.3} J mechanical), peak {:.4} N m and {:.0} rad/s, \
-         settled in {:.2} s, adds {:.2} g{}",
+        "{} (gear {}): {:.3} J electrical without regeneration ({:.3} J regenerating, {:.3} J \
+         mechanical), peak {:.4} N m and {:.0} rad/s, settled in {:.2} s, adds {:.2} g{}",
         c.geometry.describe(),
         c.gear_ratio,
         e.electrical_j,
+        e.electrical_regen_j,
         e.mechanical_j,
         e.peak_torque_nm,
         e.peak_speed_rad_s,
@@ -1344,7 +1375,7 @@ pub fn best_over_motors(
         if let Some(c) = best(&candidates, kind, r.budget_kg) {
             if found
                 .as_ref()
-                .is_none_or(|(_, f)| c.electrical_j() < f.electrical_j())
+                .is_none_or(|(_, f)| c.energy_j() < f.energy_j())
             {
                 found = Some((m.clone(), c.clone()));
             }
@@ -1370,18 +1401,40 @@ pub struct DesignRow {
     pub tail_mass_kg: f64,
     /// Tail and motor, kg.
     pub added_mass_kg: f64,
-    /// Electrical energy per recovery, J.
+    /// Electrical energy per recovery through a driver without regeneration,
+    /// `∫ max(0, τ ω2 + i² R) dt`, J.
     pub electrical_j: f64,
-    /// Mechanical, J.
+    /// ... through a regenerating driver, `∫ (τ ω2 + i² R) dt`, J.
+    pub electrical_regen_j: f64,
+    /// Mechanical, `∫ |τ ω2| dt`, J.
     pub mechanical_j: f64,
     /// Copper loss, J.
     pub copper_j: f64,
+    /// The design was ranked by the regenerating draw (`design.regenerative`).
+    pub regenerative: bool,
+    /// The 3D check's draw without regeneration, J (when it ran).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check_3d_electrical_j: Option<f64>,
+    /// The 3D check's draw through a regenerating driver, J (when it ran).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check_3d_electrical_regen_j: Option<f64>,
     /// How long the motor fell short, s.
     pub saturated_s: f64,
     /// The 3D check's tilt RMS from the planar run with the planar model's airspeed, degrees
     /// (the row's `rms_theta1_deg` is the full airspeed's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spin_only_rms_tilt_deg: Option<f64>,
+}
+
+impl DesignRow {
+    /// The electrical energy the row was ranked by, J.
+    pub fn energy_j(&self) -> f64 {
+        if self.regenerative {
+            self.electrical_regen_j
+        } else {
+            self.electrical_j
+        }
+    }
 }
 
 /// The request of a `[design]` row.
@@ -1404,6 +1457,7 @@ pub fn request_of(d: &crate::scene::DesignCase) -> DesignRequest {
         max_half_length_m: Some(d.max_half_length_m),
         contact_3d: d.contact_3d,
         allow_saturation: d.allow_saturation,
+        regenerative: d.regenerative,
         ..DesignRequest::new(robot, d.tilt_deg, motor, d.budget_kg)
     }
 }
@@ -1461,12 +1515,14 @@ pub fn sweep_row(
     row.planar = Some(engine(e));
     row.outcome = Outcome::Balanced;
     let mut spin_only = None;
+    let mut check_3d_energy = None;
     if d.check_3d {
         let check = confirm_3d(&request, &c);
         spin_only = check.spin_only_rms_tilt_deg;
         match &check.result {
             Ok(e3) => {
                 row.rapier = Some(engine(e3));
+                check_3d_energy = Some((e3.electrical_j, e3.electrical_regen_j));
                 row.rms_theta1_deg = check.rms_tilt_deg;
                 row.diff_energy_abs_j = Some(e3.mechanical_j - e.mechanical_j);
                 row.diff_peak_torque_nm = Some(e3.peak_torque_nm - e.peak_torque_nm);
@@ -1489,8 +1545,12 @@ pub fn sweep_row(
         tail_mass_kg: c.tail_mass_kg,
         added_mass_kg: c.added_mass_kg,
         electrical_j: e.electrical_j,
+        electrical_regen_j: e.electrical_regen_j,
         mechanical_j: e.mechanical_j,
         copper_j: e.copper_j,
+        regenerative: request.regenerative,
+        check_3d_electrical_j: check_3d_energy.map(|x| x.0),
+        check_3d_electrical_regen_j: check_3d_energy.map(|x| x.1),
         saturated_s: e.saturation.as_ref().map_or(0.0, |s| s.duration_s),
         spin_only_rms_tilt_deg: spin_only,
     });

@@ -17,6 +17,7 @@ struct CandidateRow<'a> {
     added_mass_kg: Num,
     balanced: bool,
     electrical_j: Option<Num>,
+    electrical_regen_j: Option<Num>,
     mechanical_j: Option<Num>,
     copper_j: Option<Num>,
     peak_torque_nm: Option<Num>,
@@ -38,6 +39,7 @@ impl<'a> From<&'a Candidate> for CandidateRow<'a> {
             added_mass_kg: Num(c.added_mass_kg),
             balanced: e.is_some_and(|e| e.balanced),
             electrical_j: num(&|e| e.electrical_j),
+            electrical_regen_j: num(&|e| e.electrical_regen_j),
             mechanical_j: num(&|e| e.mechanical_j),
             copper_j: num(&|e| e.copper_j),
             peak_torque_nm: num(&|e| e.peak_torque_nm),
@@ -107,11 +109,22 @@ pub fn report(s: &DesignSummary) -> String {
     );
     let _ = writeln!(
         r,
-        "| kind | best design | electrical J | mechanical J | peak N·m | peak rad/s | settle s | added g | saturates | 3D |"
+        "Electrical energy: the supply's draw through a driver without regeneration, \
+         `∫ max(0, τ ω2 + i² R) dt`, and through a regenerating one, `∫ (τ ω2 + i² R) dt`; \
+         mechanical: `∫ |τ ω2| dt`. Ranked by the draw {}.\n",
+        if s.regenerative {
+            "with regeneration"
+        } else {
+            "without regeneration"
+        }
     );
     let _ = writeln!(
         r,
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+        "| kind | best design | electrical J, no regeneration | electrical J, regenerating | mechanical J | peak N·m | peak rad/s | settle s | added g | saturates | 3D |"
+    );
+    let _ = writeln!(
+        r,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
     for k in &s.kinds {
         row(&mut r, k);
@@ -127,7 +140,7 @@ fn row(r: &mut String, k: &KindOutcome) {
     let Some(c) = &k.best else {
         let _ = writeln!(
             r,
-            "| {} | none: {} | | | | | | | | |",
+            "| {} | none: {} | | | | | | | | | |",
             k.kind.name(),
             k.answer
         );
@@ -138,7 +151,7 @@ fn row(r: &mut String, k: &KindOutcome) {
         None => "not run".to_string(),
         Some(x) => match &x.result {
             Ok(e3) => format!(
-                "{}: {}, {:.3} J, {:.4} N·m{}{}",
+                "{}: {}, {:.3} J ({:.3} J regenerating), {:.4} N·m{}{}",
                 x.engine,
                 if e3.balanced {
                     "balanced"
@@ -146,6 +159,7 @@ fn row(r: &mut String, k: &KindOutcome) {
                     "NOT balanced"
                 },
                 e3.electrical_j,
+                e3.electrical_regen_j,
                 e3.peak_torque_nm,
                 x.rms_tilt_deg
                     .map_or(String::new(), |v| format!(", tilt RMS {v:.3}° from planar")),
@@ -157,12 +171,13 @@ fn row(r: &mut String, k: &KindOutcome) {
     };
     let _ = writeln!(
         r,
-        "| {}{} | {} (gear {}) | {:.4} | {:.4} | {:.4} | {:.0} | {} | {:.2} | {} | {} |",
+        "| {}{} | {} (gear {}) | {:.4} | {:.4} | {:.4} | {:.4} | {:.0} | {} | {:.2} | {} | {} |",
         k.kind.name(),
         if k.passed { "" } else { " (failed)" },
         c.geometry.describe(),
         c.gear_ratio,
         e.electrical_j,
+        e.electrical_regen_j,
         e.mechanical_j,
         e.peak_torque_nm,
         e.peak_speed_rad_s,
@@ -181,7 +196,9 @@ fn figure(s: &DesignSummary, candidates: &[Candidate]) -> Figure {
     let mut series = Vec::new();
     for kind in [Kind::Aerotail, Kind::Rw] {
         let points = |cs: &mut dyn Iterator<Item = &Candidate>| -> Vec<(f64, f64)> {
-            cs.map(|c| (c.added_mass_kg * 1e3, c.electrical_j().log10()))
+            // (A regenerating draw at or below zero has no logarithm: left out.)
+            cs.map(|c| (c.added_mass_kg * 1e3, c.energy_j().log10()))
+                .filter(|p| p.1.is_finite())
                 .collect()
         };
         series.push(Series {
@@ -207,7 +224,14 @@ fn figure(s: &DesignSummary, candidates: &[Candidate]) -> Figure {
         panels: vec![Panel {
             title: s.verdict.clone(),
             x_label: "added mass, tail and motor (g)".into(),
-            y_label: "log10 electrical energy (J)".into(),
+            y_label: format!(
+                "log10 electrical energy (J), {}",
+                if s.regenerative {
+                    "a regenerating driver"
+                } else {
+                    "a driver without regeneration"
+                }
+            ),
             series,
         }],
         columns: 1,

@@ -22,13 +22,16 @@ struct Row<'a> {
     added_mass_kg: Num,
     added_mass_fraction: Num,
     electrical_j: Num,
+    electrical_regen_j: Num,
     mechanical_j: Num,
     copper_j: Num,
+    regenerative: bool,
     peak_torque_nm: Option<Num>,
     peak_speed_rad_s: Option<Num>,
     settle_time_s: Option<Num>,
     saturated_s: Num,
     rapier_electrical_check_j: Option<Num>,
+    rapier_electrical_regen_check_j: Option<Num>,
     rapier_rms_tilt_deg: Option<Num>,
     rapier_spin_only_rms_tilt_deg: Option<Num>,
 }
@@ -37,8 +40,9 @@ struct Row<'a> {
 /// crosses 1 (log-log interpolation between the sizes on both sides), per figure of merit.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Crossover {
-    /// `aerotail / rw` at each body mass where both have a design: electrical energy, peak
-    /// torque, added mass.
+    /// `aerotail / rw` at each body mass where both have a design: electrical energy (the
+    /// figure the designs were ranked by: the draw without regeneration unless
+    /// `design.regenerative`), peak torque, added mass.
     pub ratios: Vec<[f64; 4]>,
     /// Body mass, kg, where the electrical-energy ratio crosses 1, if it does.
     pub electrical_energy_kg: Option<f64>,
@@ -77,7 +81,7 @@ pub fn crossover(rows: &[CaseRow]) -> Option<Crossover> {
             let peak = |r: &CaseRow| r.planar.as_ref().map_or(f64::NAN, |p| p.peak_torque_nm);
             Some([
                 m,
-                a.1.electrical_j / w.1.electrical_j,
+                a.1.energy_j() / w.1.energy_j(),
                 peak(a.0) / peak(w.0),
                 a.1.added_mass_kg / w.1.added_mass_kg,
             ])
@@ -125,13 +129,16 @@ pub fn write_scaling(dir: &Path, rows: &[CaseRow]) -> anyhow::Result<Vec<PathBuf
             added_mass_kg: Num(x.added_mass_kg),
             added_mass_fraction: Num(x.added_mass_kg / x.robot_mass_kg),
             electrical_j: Num(x.electrical_j),
+            electrical_regen_j: Num(x.electrical_regen_j),
             mechanical_j: Num(x.mechanical_j),
             copper_j: Num(x.copper_j),
+            regenerative: x.regenerative,
             peak_torque_nm: p.map(|p| Num(p.peak_torque_nm)),
             peak_speed_rad_s: p.map(|p| Num(p.peak_speed_rad_s)),
             settle_time_s: p.and_then(|p| p.settle_time_s).map(Num),
             saturated_s: Num(x.saturated_s),
-            rapier_electrical_check_j: r.rapier.as_ref().map(|q| Num(q.energy_abs_j + x.copper_j)),
+            rapier_electrical_check_j: x.check_3d_electrical_j.map(Num),
+            rapier_electrical_regen_check_j: x.check_3d_electrical_regen_j.map(Num),
             rapier_rms_tilt_deg: r.rms_theta1_deg.map(Num),
             rapier_spin_only_rms_tilt_deg: x.spin_only_rms_tilt_deg.map(Num),
         })?;
@@ -211,9 +218,9 @@ fn figure(rows: &[CaseRow], cross: &Crossover) -> Figure {
         ),
         panels: vec![
             panel(
-                "electrical energy per recovery",
+                "electrical energy per recovery (the draw ranked by)",
                 "log10 energy (J)",
-                series(&|x| x.1.electrical_j),
+                series(&|x| x.1.energy_j()),
             ),
             panel("peak motor torque", "log10 torque (N m)", series(&peak)),
             panel(

@@ -172,6 +172,8 @@ pub struct DesignCase {
     pub contact_3d: bool,
     /// Count a saturating run that recovers as a design.
     pub allow_saturation: bool,
+    /// Rank by the regenerating driver's draw (`design.regenerative`).
+    pub regenerative: bool,
     /// Air.
     pub air: aerotail::aero::Air,
 }

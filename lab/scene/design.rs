@@ -126,6 +126,7 @@ fn cases(c: &Checker, d: &DesignSection, scene: &Scene) -> Result<Vec<DesignCase
                 check_3d: d.check_3d.unwrap_or(false) || d.contact_3d.unwrap_or(false),
                 contact_3d: d.contact_3d.unwrap_or(false),
                 allow_saturation: d.allow_saturation.unwrap_or(false),
+                regenerative: d.regenerative.unwrap_or(false),
                 air,
             })
         })

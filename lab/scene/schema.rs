@@ -483,4 +483,7 @@ pub struct DesignSection {
     /// Count a run whose motor falls short of the law's torque as a design when it still
     /// recovers. Default false.
     pub allow_saturation: Option<bool>,
+    /// Rank the designs by the draw of a regenerating driver, `∫ (τ ω2 + i² R) dt`. Default
+    /// false: by the draw of a driver without regeneration, `∫ max(0, τ ω2 + i² R) dt`.
+    pub regenerative: Option<bool>,
 }

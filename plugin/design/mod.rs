@@ -15,14 +15,22 @@
 //! | drag of both plates | `K = ρ_air C_D a (l⁴ − (l − s)⁴)/4` (eq. 12; `ρ_air C_D A l³` for `s ≪ l`) |
 //! | wheel (disc of radius `r`, thickness `t`) | `m = ρ π r² t`, `I = m r²/2` |
 //! | motor at the output (gear `N`) | `k = N k_t`, `I_rotor,out = N² I_rotor`, `ω_0 = V/k`, `τ_stall = min(k V/R, k i_max)` |
-//! | electrical energy | `∫ \|τ ω\| dt + ∫ (τ/k)² R dt` (mechanical work plus copper loss) |
+//! | mechanical work (the paper's) | `∫ \|τ ω2\| dt` |
+//! | supply power (`i = τ/k`) | `p = V_t i = τ ω2 + (τ/k)² R`, negative while the motor brakes hard enough |
+//! | electrical energy, a driver without regeneration | `∫ max(0, p) dt` (braking costs its copper loss, returns nothing) |
+//! | electrical energy, a regenerating driver | `∫ p dt` (braking returns `−p` to the supply) |
+//!
+//! [`run_energy`] gives the three figures of a run; at the output of a gear the torque, the
+//! speed and `k = N k_t` give the motor side's power exactly.
 //!
 //! The tables ([`MATERIALS`], [`MOTORS`]) give each figure's source.
 
+mod energy;
 mod geometry;
 mod materials;
 mod motors;
 
+pub use energy::{run_energy, supply_power_w, RunEnergy};
 pub use geometry::{AeroTailDesign, Rod, Sheet, WheelDesign};
 pub use materials::{material, Material, MATERIALS};
 pub use motors::{motor, DcMotor, MOTORS};
