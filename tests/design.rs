@@ -481,8 +481,12 @@ fn a_run_reports_its_motor_saturation() {
     assert!(!said.contains("fell short"), "{said}");
 }
 
-/// `aerotail run` with a DC motor of the table gives the electrical energy beside the
-/// mechanical: their difference is the copper loss, positive.
+/// `aerotail run` with a DC motor of the table gives three energies: the draw without
+/// regeneration, the draw with a regenerating driver and the mechanical work (with the copper
+/// loss). As the algebra of `p = τ ω2 + i² R` says: `regen ≤ draw ≤ mechanical + copper` and
+/// `draw ≥ 0`; `regen = ∫ τ ω2 dt + copper` (the run's own `energy_signed`); and this run brakes
+/// its tail, so the old figure (mechanical plus copper, braking counted as a cost) is more
+/// than the draw.
 #[test]
 fn a_run_on_a_table_motor_gives_its_electrical_energy() {
     let dir = common::scratch("aerotail-design", "electrical");
@@ -505,12 +509,243 @@ fn a_run_on_a_table_motor_gives_its_electrical_energy() {
         .lines()
         .find(|l| l.starts_with("planar: electrical energy"))
         .unwrap_or_else(|| panic!("{said}"));
+    assert!(
+        line.contains("without regeneration") && line.contains("regenerating driver"),
+        "{line}"
+    );
     let nums: Vec<f64> = line
         .split(' ')
         .filter_map(|w| w.parse::<f64>().ok())
         .collect();
-    let (e, m, c) = (nums[0], nums[1], nums[2]);
-    assert!(c > 0.0 && (e - m - c).abs() < 2e-6, "{line}");
+    let [draw, regen, mech, copper] = nums[..] else {
+        panic!("{line}")
+    };
+    // Printed to 1e-6 J.
+    let tol = 2e-6;
+    assert!(copper > 0.0 && draw >= 0.0, "{line}");
+    assert!(regen <= draw + tol && draw <= mech + copper + tol, "{line}");
+    assert!(draw < mech + copper - 1e-4, "no braking seen: {line}");
+    // The regenerating draw from the trajectory's own columns.
+    let csv = std::fs::read_to_string(dir.join("out/planar.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let signed = col("energy_signed");
+    let last: Vec<f64> = lines
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let e_signed = last[signed];
+    assert!(
+        (regen - (e_signed + copper)).abs() < 1e-3 * mech,
+        "{line}: ∫τω2 = {e_signed}"
+    );
+}
+
+/// A DC motor's supply power `p = τ ω2 + (τ/k)² R` on a synthetic run, integrated by
+/// [`aerotail::design::run_energy`].
+mod supply_energy {
+    use aerotail::control::DcLimit;
+    use aerotail::design::{run_energy, DcMotor};
+    use aerotail::planar::Sample;
+
+    fn dc(k: f64, r: f64) -> DcLimit {
+        DcLimit {
+            torque_constant_nm_a: k,
+            resistance_ohm: r,
+            voltage_v: 12.0,
+            max_current_a: 10.0,
+        }
+    }
+
+    /// Samples every `h` s on `[0, t_end]` of a torque and a speed; `energy_abs` is the run's
+    /// `∫ |τ ω2| dt` in closed form (`mech`).
+    fn series(
+        h: f64,
+        t_end: f64,
+        tau: impl Fn(f64) -> f64,
+        omega2: impl Fn(f64) -> f64,
+        mech: impl Fn(f64) -> f64,
+    ) -> Vec<Sample> {
+        let n = (t_end / h).round() as usize;
+        (0..=n)
+            .map(|i| {
+                let t = i as f64 * h;
+                Sample {
+                    t,
+                    tau_motor: tau(t),
+                    omega2: omega2(t),
+                    energy_abs: mech(t),
+                    ..Default::default()
+                }
+            })
+            .collect()
+    }
+
+    /// Braking at constant speed: ω2 = 500 rad/s, k = 0.01 N·m/A, R = 2 Ω, τ = −0.01 N·m for
+    /// 1 s. `τ ω2 = −5 W`, `i² R = 2 W`: the supply sees −3 W. A driver without regeneration
+    /// draws 0 J, a regenerating one −3 J (the old figure, `∫|τ ω2| + ∫ i² R`, was 7 J). Through
+    /// a 10:1 gear (`k_t` = 0.001 N·m/A at the motor, the output's figures as the table gives
+    /// them, `k = N k_t`) the motor side's `(τ/N)(N ω2)` and `i = (τ/N)/k_t` give the same.
+    #[test]
+    fn braking_at_constant_speed_draws_nothing_without_regeneration() {
+        let run = series(1e-3, 1.0, |_| -0.01, |_| 500.0, |t| 5.0 * t);
+        let geared = DcMotor {
+            torque_constant_nm_a: 0.001,
+            resistance_ohm: 2.0,
+            gear_ratio: 10.0,
+            ..aerotail::design::motor("bitcraze-7x20").unwrap().clone()
+        }
+        .limit();
+        for limit in [dc(0.01, 2.0), geared] {
+            let e = run_energy(Some(&limit), &run);
+            assert!(e.electrical_j.abs() < 1e-12, "{e:?}");
+            assert!((e.electrical_regen_j + 3.0).abs() < 1e-12, "{e:?}");
+            assert!((e.copper_j - 2.0).abs() < 1e-12, "{e:?}");
+            assert!((e.mechanical_j - 5.0).abs() < 1e-12, "{e:?}");
+        }
+    }
+
+    /// A free inertia `I` spun up from rest by `+τ` for `T` and stopped by `−τ` for `T`
+    /// (`ω2 = τ t/I`, then `τ (2T − t)/I`, back to rest at `2T`). With `a = τ²/I` and the copper
+    /// loss `c = (τ/k)² R`: the regenerating draw is `2 c T` (the kinetic energy comes back);
+    /// without regeneration the spin-up draws `a T²/2 + c T` and the stop `c²/(2a)` (the power
+    /// `c − a (2T − t)` is positive only for the last `c/a` s, here `c/a < T`); the mechanical
+    /// work is `a T²`.
+    #[test]
+    fn spin_up_and_stop_at_rest_in_closed_form() {
+        let (tau0, inertia, t1, k, r): (f64, f64, f64, f64, f64) = (0.01, 1e-5, 0.5, 0.01, 2.0);
+        let (a, c) = (tau0 * tau0 / inertia, (tau0 / k).powi(2) * r);
+        assert!(c / a < t1);
+        let h = 1e-4;
+        let up = series(h, t1, |_| tau0, |t| tau0 * t / inertia, |t| 0.5 * a * t * t);
+        let down = series(
+            h,
+            t1,
+            |_| -tau0,
+            |s| tau0 * (t1 - s) / inertia,
+            |s| a * t1 * t1 - 0.5 * a * (t1 - s).powi(2),
+        );
+        // The torque reverses at T: two samples there, the second with −τ.
+        let run: Vec<Sample> = up
+            .into_iter()
+            .chain(down.into_iter().map(|s| Sample { t: s.t + t1, ..s }))
+            .collect();
+        let e = run_energy(Some(&dc(k, r)), &run);
+        let draw = 0.5 * a * t1 * t1 + c * t1 + c * c / (2.0 * a);
+        let regen = 2.0 * c * t1;
+        // The trapezoids are exact on the linear pieces; the kink of max(0, p) costs O(a h²).
+        assert!(
+            (e.electrical_j - draw).abs() < a * h * h,
+            "{e:?} against {draw}"
+        );
+        assert!(
+            (e.electrical_regen_j - regen).abs() < 1e-9,
+            "{e:?} against {regen}"
+        );
+        assert!((e.copper_j - 2.0 * c * t1).abs() < 1e-9, "{e:?}");
+        assert!((e.mechanical_j - a * t1 * t1).abs() < 1e-12, "{e:?}");
+        // Numbers: 2.45 J without regeneration, 2 J with it, 2.5 J mechanical (the old
+        // figure: 4.5 J).
+        assert!((draw - 2.45).abs() < 1e-12 && (regen - 2.0).abs() < 1e-12);
+        // Without a motor model (an ideal torque source): no copper loss, the draw
+        // `∫ max(0, τ ω2) dt` is the spin-up's `a T²/2` and the regenerating draw 0.
+        let e = run_energy(None, &run);
+        assert_eq!(e.copper_j, 0.0);
+        assert!((e.electrical_j - 0.5 * a * t1 * t1).abs() < 1e-9, "{e:?}");
+        assert!(e.electrical_regen_j.abs() < 1e-9, "{e:?}");
+    }
+}
+
+/// `design --regenerative` ranks by the regenerating driver's draw and says so: the best of
+/// each kind has the least `electrical_regen_j` of the feasible candidates; without the flag
+/// the least `electrical_j`.
+#[test]
+fn design_ranks_by_the_draw_it_is_asked_for() {
+    let base = common::scratch("aerotail-design", "regenerative");
+    for regenerative in [false, true] {
+        let dir = base.join(if regenerative { "regen" } else { "plain" });
+        let mut args = vec![
+            "design",
+            "--body-mass",
+            "0.02",
+            "--height",
+            "0.0812",
+            "--tilt-deg",
+            "30",
+            "--motor",
+            "bitcraze-7x20",
+            "--gears",
+            "16,32",
+            "--no-3d",
+        ];
+        if regenerative {
+            args.push("--regenerative");
+        }
+        let o = run(&args, &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s = read_json(&dir.join("summary.json"));
+        assert_eq!(s["regenerative"], regenerative);
+        let verdict = s["verdict"].as_str().unwrap();
+        let driver = if regenerative {
+            "drawn through a regenerating driver"
+        } else {
+            "drawn through a driver without regeneration"
+        };
+        assert!(verdict.ends_with(driver), "{verdict}");
+        let field = if regenerative {
+            "electrical_regen_j"
+        } else {
+            "electrical_j"
+        };
+        let budget = s["budget_kg"].as_f64().unwrap();
+        let csv = std::fs::read_to_string(dir.join("candidates.csv")).unwrap();
+        let mut lines = csv.lines();
+        let head = lines.next().unwrap().to_string();
+        let cols: Vec<&str> = head.split(',').collect();
+        let at = |name: &str| cols.iter().position(|h| *h == name).unwrap();
+        for k in s["kinds"].as_array().unwrap() {
+            let kind = k["kind"].as_str().unwrap();
+            let best = &k["best"]["result"]["Ok"];
+            let (e, r) = (
+                best["electrical_j"].as_f64().unwrap(),
+                best["electrical_regen_j"].as_f64().unwrap(),
+            );
+            assert!(r <= e, "{kind}: {r} > {e}");
+            let least = csv_feasible(&csv, &at, kind, budget, field);
+            assert_eq!(best[field].as_f64().unwrap(), least, "{kind} by {field}");
+        }
+    }
+}
+
+/// The least `field` of the feasible (balanced, within `budget`, unsaturated) rows of `kind` in
+/// `candidates.csv` (the design's quoted column read as one field).
+fn csv_feasible(
+    csv: &str,
+    at: &dyn Fn(&str) -> usize,
+    kind: &str,
+    budget: f64,
+    field: &str,
+) -> f64 {
+    let mut least = f64::INFINITY;
+    for l in csv.lines().skip(1) {
+        // The design column is quoted and holds commas: split around it.
+        let (pre, rest) = l.split_once(",\"").unwrap();
+        let (_, post) = rest.split_once("\",").unwrap();
+        let mut row: Vec<&str> = vec![pre, ""];
+        row.extend(post.split(','));
+        let f = |name: &str| row[at(name)];
+        if f("kind") == kind
+            && f("balanced") == "true"
+            && f("added_mass_kg").parse::<f64>().unwrap() <= budget
+            && f("saturated_s").parse::<f64>().unwrap() == 0.0
+        {
+            least = least.min(f(field).parse::<f64>().unwrap());
+        }
+    }
+    least
 }
 
 /// No `NaN` or `inf` token in a text: a number that is not one never reaches a file.

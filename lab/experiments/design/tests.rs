@@ -96,10 +96,11 @@ fn a_short_motor_is_reported_saturated_by_how_much_and_when() {
     assert!(s.duration_s > 1.0);
 }
 
-/// Electrical energy is the mechanical work plus `∫ (τ/k)² R dt`, `k = N k_t` at the output;
-/// an ideal motor has no copper loss.
+/// The copper loss is `∫ (τ/k)² R dt`, `k = N k_t` at the output; the draws are the supply's
+/// `∫ (τ ω2 + i² R) dt` (regenerating) and `∫ max(0, τ ω2 + i² R) dt` (not), trapezoids on the
+/// samples; an ideal motor has no copper loss (its draws: `∫ τ ω2` and `∫ max(0, τ ω2)`).
 #[test]
-fn electrical_energy_is_mechanical_plus_copper_loss() {
+fn electrical_energy_is_the_supply_draw() {
     let m = motor("bitcraze-7x20").unwrap();
     let motor = Motor::Dc(m.clone()).geared(16.0);
     let r = request(motor.clone(), 20.0, 0.05);
@@ -108,18 +109,28 @@ fn electrical_energy_is_mechanical_plus_copper_loss() {
     let (run, free) = planar_run(&r, &motor, t).unwrap();
     let e = judge(&run, &free, &motor).unwrap();
     let k = 16.0 * m.torque_constant_nm_a;
-    let mut copper = 0.0;
-    for w in run.windows(2) {
-        let i = |s: &Sample| s.tau_motor / k;
-        copper +=
-            0.5 * (i(&w[0]).powi(2) + i(&w[1]).powi(2)) * m.resistance_ohm * (w[1].t - w[0].t);
-    }
+    let trapezoids = |p: &dyn Fn(&Sample) -> f64| -> f64 {
+        run.windows(2)
+            .map(|w| 0.5 * (p(&w[0]) + p(&w[1])) * (w[1].t - w[0].t))
+            .sum()
+    };
+    let loss = |s: &Sample| (s.tau_motor / k).powi(2) * m.resistance_ohm;
+    let copper = trapezoids(&|s| loss(s));
+    let power = |s: &Sample| s.tau_motor * s.omega2 + loss(s);
     assert!(copper > 0.0 && (e.copper_j - copper).abs() < 1e-12 * copper);
-    assert!((e.electrical_j - e.mechanical_j - copper).abs() < 1e-12);
+    let regen = trapezoids(&power);
+    let draw = trapezoids(&|s| power(s).max(0.0));
+    assert!((e.electrical_regen_j - regen).abs() < 1e-12 * draw);
+    assert!((e.electrical_j - draw).abs() < 1e-12 * draw);
+    assert!(e.electrical_regen_j <= e.electrical_j);
+    assert!(e.electrical_j <= e.mechanical_j + e.copper_j + 1e-12);
     let ideal = Motor::Ideal { max_torque_nm: 1.0 };
     let e = judge(&run, &free, &ideal).unwrap();
     assert_eq!(e.copper_j, 0.0);
-    assert_eq!(e.electrical_j, e.mechanical_j);
+    let signed = trapezoids(&|s| s.tau_motor * s.omega2);
+    let positive = trapezoids(&|s| (s.tau_motor * s.omega2).max(0.0));
+    assert!((e.electrical_regen_j - signed).abs() < 1e-12 * positive);
+    assert!((e.electrical_j - positive).abs() < 1e-12 * positive);
 }
 
 /// No design fits: an answer that says why, not an empty table.
@@ -163,7 +174,7 @@ fn the_best_designs_hold_in_3d() {
             "{}: 3D {} J vs planar {} J, RMS {:?} deg (spin-only {:?})",
             k.kind.name(),
             e.electrical_j,
-            k.best.as_ref().unwrap().electrical_j(),
+            k.best.as_ref().unwrap().energy_j(),
             c.rms_tilt_deg,
             c.spin_only_rms_tilt_deg
         );
