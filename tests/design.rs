@@ -44,7 +44,7 @@ const A1_POSE: [&str; 16] = [
 ];
 
 /// The reference robot from 90° on an ideal 0.025 N·m motor: both kinds answer, the AeroTail
-/// for far less energy, and each best design balances again in 3D, within 0.1° RMS of its
+/// for far less energy (mechanical, and drawn), and each best design balances again in 3D, within 0.1° RMS of its
 /// planar run with the planar airspeed (measured: 0.03° for the AeroTail, 0.06° for the wheel).
 #[test]
 fn design_answers_for_the_reference_robot() {
@@ -75,11 +75,23 @@ fn design_answers_for_the_reference_robot() {
     let s = read_json(&dir.join("summary.json"));
     let kinds = s["kinds"].as_array().unwrap();
     assert_eq!(kinds.len(), 2);
-    let energy =
-        |k: &serde_json::Value| k["best"]["result"]["Ok"]["electrical_j"].as_f64().unwrap();
-    let (a, w) = (energy(&kinds[0]), energy(&kinds[1]));
+    let energy = |k: &serde_json::Value, f: &str| k["best"]["result"]["Ok"][f].as_f64().unwrap();
+    // The paper's mechanical work (what `electrical_j` was on an ideal motor until issue 33):
+    // the wheel spends more than five times the AeroTail's.
+    let (a, w) = (
+        energy(&kinds[0], "mechanical_j"),
+        energy(&kinds[1], "mechanical_j"),
+    );
     println!("{said}");
     assert!(a * 5.0 < w, "AeroTail {a} J, wheel {w} J");
+    // The draw of a lossless motor without regeneration, `∫ max(0, τ ω2) dt`: the wheel's
+    // braking is no longer a cost, and it still draws more than three times the AeroTail's
+    // (measured 3.44).
+    let (a, w) = (
+        energy(&kinds[0], "electrical_j"),
+        energy(&kinds[1], "electrical_j"),
+    );
+    assert!(a * 3.0 < w, "AeroTail {a} J, wheel {w} J");
     for k in kinds {
         let c = &k["check_3d"];
         assert_eq!(c["result"]["Ok"]["balanced"], true, "{c}");

@@ -39,7 +39,8 @@ pub struct DesignArgs {
     /// A motor of the table (`aerotail design --list-motors` prints it)...
     #[arg(long, conflicts_with = "max_torque")]
     pub motor: Option<String>,
-    /// ...or an ideal motor of this peak torque, N m (no mass, no loss, no speed limit).
+    /// ...or an ideal motor of this peak torque, N m (no mass, no loss, no speed limit: its
+    /// supply sees `τ ω2`, so it draws `∫ max(0, τ ω2) dt` without regeneration).
     #[arg(long)]
     pub max_torque: Option<f64>,
     /// Output directory: summary.json, report.md, candidates.csv, pareto.png.

@@ -47,7 +47,8 @@ pub const REFERENCE_HEIGHT_M: f64 = aerotail::reference::LEG_LENGTH_M;
 pub enum Motor {
     /// A DC motor of the table (or given): its envelope, copper loss, mass and rotor.
     Dc(DcMotor),
-    /// An ideal torque source limited to `max_torque_nm` (no mass, no loss, no speed limit).
+    /// An ideal torque source limited to `max_torque_nm` (no mass, no loss, no speed limit): its
+    /// supply sees `τ ω2` (the draws are `∫ max(0, τ ω2) dt` and `∫ τ ω2 dt`).
     Ideal {
         /// Peak torque, N·m.
         max_torque_nm: f64,

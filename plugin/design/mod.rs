@@ -1,5 +1,6 @@
 //! Physical tails and motors: what a tail weighs and how it turns from its geometry and
-//! materials, and what a DC motor can give and what it costs in electrical energy.
+//! materials, and what a DC motor can give and what it costs in electrical energy (the supply's
+//! draw, without and with regeneration: [`run_energy`]).
 //!
 //! Everything here is a formula (no engine). A design becomes the planar model's
 //! [`TailParams`](crate::planar::TailParams) ([`AeroTailDesign::tail_params`],
