@@ -1221,3 +1221,57 @@ fn a_run_that_went_non_finite_is_an_error_not_a_judgement() {
     run[7].energy_abs = f64::INFINITY;
     assert!(judge(&run, &law, &motor).is_err());
 }
+
+/// `design.regenerative` in a `[design]` scene ranks the row's design by the regenerating draw:
+/// the row and `designs.csv` carry both draws and the ranking, and the row's regenerating draw
+/// is at most its draw without regeneration.
+#[test]
+fn a_design_scene_ranks_by_the_regenerating_draw_when_asked() {
+    let dir = common::scratch("aerotail-design", "regenerative-scene");
+    let mut said = Vec::new();
+    for regenerative in [false, true] {
+        let scene = dir.join(format!("regen_{regenerative}.toml"));
+        std::fs::write(
+            &scene,
+            format!(
+                "[design]\nbody_mass_kg = 0.02\ntilt_deg = 30\nmotor = \"bitcraze-7x20\"\n\
+                 kinds = [\"rw\"]\nregenerative = {regenerative}\n\
+                 [grid]\n\"design.tilt_deg\" = [30]\n"
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out_{regenerative}"));
+        let o = aerotail()
+            .arg("sweep")
+            .arg(&scene)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rows: Vec<serde_json::Value> =
+            serde_json::from_str(&std::fs::read_to_string(out.join("cases.json")).unwrap())
+                .unwrap();
+        let d = &rows[0]["design"];
+        assert_eq!(d["regenerative"], regenerative, "{d}");
+        let (e, r) = (
+            d["electrical_j"].as_f64().unwrap(),
+            d["electrical_regen_j"].as_f64().unwrap(),
+        );
+        assert!(r <= e, "{d}");
+        let csv = std::fs::read_to_string(out.join("designs.csv")).unwrap();
+        let head = csv.lines().next().unwrap();
+        assert!(
+            head.contains(",electrical_j,electrical_regen_j,mechanical_j,copper_j,regenerative,"),
+            "{head}"
+        );
+        said.push((e, r));
+    }
+    // Ranked by the regenerating draw, the best wheel draws no more with regeneration than
+    // the one ranked without it, and no less without regeneration (measured: the same wheel
+    // both ways here, 0.739 J and 0.497 J; `design_ranks_by_the_draw_it_is_asked_for` checks
+    // each ranking against every candidate).
+    println!("{said:?}");
+    let ((e0, r0), (e1, r1)) = (said[0], said[1]);
+    assert!(r1 <= r0 && e1 >= e0, "{said:?}");
+}
