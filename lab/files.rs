@@ -395,7 +395,22 @@ struct Owner {
 /// fails part way leaves no `summary.json` or report claiming success.
 pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()> {
     use std::io::{Error, ErrorKind};
-    create_dir(dir).map_err(|e| named("creating", dir, e))?;
+    match std::fs::metadata(dir) {
+        // Nothing there yet: nothing to refuse or clear, and nothing is created for an input
+        // the command may still refuse (the record comes with its output, [`finish_dir`]).
+        Err(e) if e.kind() == ErrorKind::NotFound => return Ok(()),
+        Ok(m) if !m.is_dir() => {
+            return Err(named(
+                "creating",
+                dir,
+                Error::new(
+                    ErrorKind::AlreadyExists,
+                    "is a file: expected a directory (or a path that does not exist yet)",
+                ),
+            ))
+        }
+        _ => {}
+    }
     let record = dir.join(OWNER_FILE);
     let now = Owner {
         command: command.to_owned(),
@@ -482,16 +497,21 @@ pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()>
     Ok(())
 }
 
-/// Records that the command that claimed `dir` ([`claim_dir`]) ran to its end, balanced or
-/// not: only then does the directory refuse the same command from other inputs.
-pub fn finish_dir(dir: &Path) -> std::io::Result<()> {
-    let record = dir.join(OWNER_FILE);
-    let text = read_text_bounded(&record, 1 << 20).map_err(|e| named("reading", &record, e))?;
-    let mut owner: Owner = serde_json::from_str(&text)
-        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
-    owner.complete = true;
+/// Records in `dir`, once the command that claimed it ([`claim_dir`]) has run, that it is
+/// `command`'s output from `inputs`, and whether the command ran to its end (`complete`,
+/// balanced or not: only then does the directory refuse the same command from other inputs).
+/// A directory the command never made is left alone.
+pub fn finish_dir(dir: &Path, command: &str, inputs: &str, complete: bool) -> std::io::Result<()> {
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let owner = Owner {
+        command: command.to_owned(),
+        inputs: inputs.to_owned(),
+        complete,
+    };
     let json = serde_json::to_string_pretty(&owner).map_err(std::io::Error::other)? + "\n";
-    write_atomic(&record, json.as_bytes())
+    write_atomic(&dir.join(OWNER_FILE), json.as_bytes())
 }
 
 /// The parts of two `Debug` renderings of a command's arguments that differ: `then` → `now`,
@@ -784,11 +804,14 @@ mod tests {
         let d = dir("claim");
         let out = d.path().join("out");
         claim_dir(&out, "balance", "tilt 10").unwrap();
+        assert!(!out.exists(), "nothing is made before the command makes it");
+        std::fs::create_dir(&out).unwrap();
+        finish_dir(&out, "balance", "tilt 10", false).unwrap();
         std::fs::write(out.join("summary.json"), "{\"balanced\": true}").unwrap();
         // Not complete: the same command from other inputs takes it, and its verdict goes.
         claim_dir(&out, "balance", "tilt 5").unwrap();
         assert!(!out.join("summary.json").exists());
-        finish_dir(&out).unwrap();
+        finish_dir(&out, "balance", "tilt 5", true).unwrap();
         let e = claim_dir(&out, "balance", "tilt 10")
             .unwrap_err()
             .to_string();

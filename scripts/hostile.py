@@ -338,17 +338,6 @@ def cli_cases():
 FINITE_FAIL = re.compile(r"\b(NaN|nan|-?inf|Infinity)\b")
 
 
-DIR_COMMANDS = {
-    # A cheap invocation of each command that writes a directory; each claims OUT and then
-    # fails on its input, leaving OUT recorded as that command's.
-    "run": ["run", "/nonexistent.toml", "--out", "OUT"],
-    "sweep": ["sweep", "/nonexistent.toml", "--out", "OUT"],
-    "merge": ["merge", "/nonexistent-shard", "--out", "OUT"],
-    "balance": ["balance", "/nonexistent.urdf", "--support", "foot", "--out", "OUT"],
-    "two-axis": ["two-axis", "--tilt-deg", "nan", "--out", "OUT"],
-}
-
-
 def truth_cases():
     """Output ownership, special files, pipes and exit codes, built from the commands."""
     cases = []
@@ -363,19 +352,31 @@ def truth_cases():
         "two-axis": ["two-axis", "--tilt-deg", "nan", "--out", "OUT"],
         "paper": ["paper", "--out", "OUT"],
     }
-    # Output ownership: a directory that one command claimed refuses every other command, at
+    # Output ownership: a directory that one command wrote refuses every other command, at
     # once, naming both.
-    owners = [(k, k, v) for k, v in DIR_COMMANDS.items()]
-    owners += [("design", "design (complete)", quick["design"]),
-               ("balance", "balance (complete)", quick["balance"]),
-               ("run", "run (complete)", quick["run"])]
-    for owner, name, setup in owners:
+    owners = [
+        ("run", quick["run"]),
+        ("balance", quick["balance"]),
+        ("design", quick["design"]),
+        ("sweep", ["sweep", "scenes/paper/fig6_example.toml", "--jobs", "1", "--out", "OUT"]),
+        ("two-axis", ["two-axis", "--tilts", "5", "--azimuths", "0", "--duration-s", "0.2",
+                      "--pushes-s", "0.2", "--out", "OUT"]),
+        ("paper", ["paper", "--out", "OUT"]),
+    ]
+    for owner, setup in owners:
         for intruder, args in quick.items():
             if owner == intruder:
                 continue
-            cases.append({"cls": "truth ownership", "label": f"{intruder} into {name}'s --out",
+            cases.append({"cls": "truth ownership", "label": f"{intruder} into {owner}'s --out",
                           "setup": [setup], "args": args, "expect_exit": [1],
                           "stderr_has": f"holds the output of `aerotail {owner}`"})
+    # A command refused on its input makes no directory, so it claims none.
+    for name, args in [("run", ["run", "/nonexistent.toml", "--out", "OUT"]),
+                       ("balance", ["balance", "/nonexistent.urdf", "--support", "foot",
+                                    "--out", "OUT"]),
+                       ("two-axis", ["two-axis", "--tilt-deg", "nan", "--out", "OUT"])]:
+        cases.append({"cls": "truth ownership", "label": f"run after a refused {name}",
+                      "setup": [args], "args": quick["run"], "expect_exit": [0]})
     # The same command from other inputs, once complete: refused; from the same inputs: taken.
     other = {
         "run": ["run", "scenes/paper/fig6_example.toml", "--tail", "aerotail", "--engine",

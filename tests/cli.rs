@@ -1011,7 +1011,7 @@ fn balance_writes_its_summary_trajectory_and_figure() {
     );
     fails_with(
         &with(&["--support", "foot", "--tilt-deg", "nan"]),
-        &["tilt_deg"],
+        &["--tilt-deg"],
     );
     fails_with(
         &with(&["--support", "foot", "--duration-s", "0"]),

@@ -262,9 +262,9 @@ impl Command {
     }
 }
 
-/// Claims each directory the main job writes, as the command that writes the same files
-/// would (`out/paper` is `aerotail paper`'s, `out/two_axis` is `aerotail two-axis`'s).
-fn claim_main_job() -> Result<Vec<PathBuf>> {
+/// The directories the main job writes, each as the command that writes the same files would
+/// claim it (`out/paper` is `aerotail paper`'s, `out/two_axis` is `aerotail two-axis`'s).
+fn main_job_dirs() -> Result<Vec<(PathBuf, &'static str, String)>> {
     use anyhow::Context as _;
     let mut dirs = Vec::new();
     for args in [
@@ -280,14 +280,9 @@ fn claim_main_job() -> Result<Vec<PathBuf>> {
     ] {
         let cli = Cli::try_parse_from(std::iter::once("aerotail").chain(args.iter().copied()))
             .context("the main job's own command line")?;
-        if let Some((dir, name, inputs)) = cli.command.as_ref().and_then(Command::output_dir) {
-            aerotail_lab::files::claim_dir(&dir, name, &inputs)?;
-            dirs.push(dir);
-        }
+        dirs.extend(cli.command.as_ref().and_then(Command::output_dir));
     }
-    let rapier = PathBuf::from("out/rapier");
-    aerotail_lab::files::claim_dir(&rapier, "main job", "")?;
-    dirs.push(rapier);
+    dirs.push((PathBuf::from("out/rapier"), "main job", String::new()));
     Ok(dirs)
 }
 
@@ -353,19 +348,25 @@ fn sweep(scene: &Path, out: &Path, opts: &SweepOptions) -> Result<()> {
 
 fn real_main() -> Result<i32> {
     let command = Cli::parse().command;
-    let claimed: Vec<PathBuf> = match command.as_ref().and_then(Command::output_dir) {
-        Some((dir, name, inputs)) => {
-            aerotail_lab::files::claim_dir(&dir, name, &inputs)?;
-            vec![dir]
-        }
-        None if command.is_none() => claim_main_job()?,
+    let claimed = match command.as_ref().and_then(Command::output_dir) {
+        Some(claim) => vec![claim],
+        None if command.is_none() => main_job_dirs()?,
         None => Vec::new(),
     };
-    let code = run_command(command)?;
-    for dir in claimed {
-        aerotail_lab::files::finish_dir(&dir)?;
+    for (dir, name, inputs) in &claimed {
+        aerotail_lab::files::claim_dir(dir, name, inputs)?;
     }
-    Ok(code)
+    let result = run_command(command);
+    // Whatever the command made is its output: complete when it ran to its end (balanced or
+    // not), so that other inputs are refused there; not when it failed, so that a mistyped
+    // flag does not lock the directory.
+    for (dir, name, inputs) in &claimed {
+        let recorded = aerotail_lab::files::finish_dir(dir, name, inputs, result.is_ok());
+        if result.is_ok() {
+            recorded?;
+        }
+    }
+    result
 }
 
 /// Runs the parsed command: its exit code (0 or 3), or its error.
