@@ -424,7 +424,7 @@ pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()>
                 format!(
                     "{}: {}, expected a regular file (the record of the command that wrote {})",
                     record.display(),
-                    file_kind(&m.file_type()),
+                    aerotail::files::special_kind(&m.file_type()).unwrap_or("a regular file"),
                     dir.display()
                 ),
             ))
@@ -480,7 +480,7 @@ pub fn claim_dir(dir: &Path, command: &str, inputs: &str) -> std::io::Result<()>
                     format!(
                         "{}: {}, expected a regular file (a command writes only regular files in its directory)",
                         stale.display(),
-                        file_kind(&t)
+                        aerotail::files::special_kind(&t).unwrap_or("a regular file")
                     ),
                 ));
             }
@@ -542,35 +542,6 @@ fn inputs_difference(then: &str, now: &str) -> String {
         shown.push(format!("then `{}`, now `{}`", cut(then), cut(now)));
     }
     shown.join("; ")
-}
-
-/// What a file that is not a regular file is, for a message.
-pub fn file_kind(t: &std::fs::FileType) -> &'static str {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt as _;
-        if t.is_fifo() {
-            return "a FIFO";
-        }
-        if t.is_char_device() {
-            return "a character device";
-        }
-        if t.is_block_device() {
-            return "a block device";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    if t.is_dir() {
-        "a directory"
-    } else if t.is_symlink() {
-        "a symlink"
-    } else if t.is_file() {
-        "a regular file"
-    } else {
-        "not a regular file"
-    }
 }
 
 /// Where an output path named by a flag (`-o FILE`) sends its bytes ([`output_sink`]).

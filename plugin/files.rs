@@ -10,15 +10,18 @@ use std::path::Path;
 /// The largest URDF read, bytes (64 MiB; the largest of 20+ real robots' files is under 1 MiB).
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
 
-/// What a path that is not a regular file is (`"a FIFO"`, `"a directory"`, ...), following
-/// symlinks; `None` for a regular file.
-pub fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
-    let t = meta.file_type();
+/// What a file that is not a regular file is (`"a FIFO"`, `"a directory"`, `"a symbolic
+/// link"` for a type read without following links, ...); `None` for a regular file. The one
+/// wording for every message about a file the project reads or writes.
+pub fn special_kind(t: &std::fs::FileType) -> Option<&'static str> {
     if t.is_file() {
         return None;
     }
     if t.is_dir() {
         return Some("a directory");
+    }
+    if t.is_symlink() {
+        return Some("a symbolic link");
     }
     #[cfg(unix)]
     {
@@ -45,7 +48,7 @@ pub fn special_kind(meta: &std::fs::Metadata) -> Option<&'static str> {
 /// block). A path that does not exist is the usual `NotFound`.
 pub fn check_regular(path: &Path) -> std::io::Result<()> {
     let meta = std::fs::metadata(path)?;
-    match special_kind(&meta) {
+    match special_kind(&meta.file_type()) {
         None => Ok(()),
         Some(what) => Err(not_regular(what)),
     }
@@ -66,7 +69,7 @@ fn not_regular(what: &str) -> std::io::Error {
 pub fn open_regular(path: &Path) -> std::io::Result<std::fs::File> {
     check_regular(path)?;
     let file = std::fs::File::open(path)?;
-    if let Some(what) = special_kind(&file.metadata()?) {
+    if let Some(what) = special_kind(&file.metadata()?.file_type()) {
         return Err(not_regular(what));
     }
     Ok(file)

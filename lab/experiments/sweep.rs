@@ -392,15 +392,8 @@ fn refuse_special(path: &Path) -> Result<(), SweepError> {
     let Ok(meta) = std::fs::symlink_metadata(path) else {
         return Ok(());
     };
-    let t = meta.file_type();
-    let what = if t.is_file() {
+    let Some(what) = aerotail::files::special_kind(&meta.file_type()) else {
         return Ok(());
-    } else if t.is_symlink() {
-        "a symbolic link"
-    } else if t.is_dir() {
-        "a directory"
-    } else {
-        special_kind(&t)
     };
     Err(SweepError::Format {
         path: path.to_path_buf(),
@@ -409,27 +402,6 @@ fn refuse_special(path: &Path) -> Result<(), SweepError> {
              directory"
         ),
     })
-}
-
-#[cfg(unix)]
-fn special_kind(t: &std::fs::FileType) -> &'static str {
-    use std::os::unix::fs::FileTypeExt as _;
-    if t.is_fifo() {
-        "a FIFO (named pipe)"
-    } else if t.is_char_device() {
-        "a character device"
-    } else if t.is_block_device() {
-        "a block device"
-    } else if t.is_socket() {
-        "a socket"
-    } else {
-        "a special file"
-    }
-}
-
-#[cfg(not(unix))]
-fn special_kind(_: &std::fs::FileType) -> &'static str {
-    "a special file"
 }
 
 /// [`refuse_special`] on each file a sweep keeps in `dir` (before it reads or writes them).

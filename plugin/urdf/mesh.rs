@@ -25,7 +25,8 @@ pub(super) fn resolve(filename: &str, urdf_dir: &Path) -> Result<PathBuf, String
             Ok(m) if m.is_file() => return Some(p),
             Ok(m) if not_a_file.is_none() => {
                 // The project's one rule for the files it reads (`crate::files`).
-                let what = crate::files::special_kind(&m).unwrap_or("not a regular file");
+                let what =
+                    crate::files::special_kind(&m.file_type()).unwrap_or("not a regular file");
                 not_a_file = Some(format!(
                     "{} is {what}, not a regular file: expected a mesh file",
                     p.display()
