@@ -95,17 +95,7 @@ impl Scene {
             (None, None) => {}
         }
         for (k, p) in b.pushes.iter().enumerate() {
-            let big = p.impulse_n_s.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            let norm = if big > 0.0 {
-                big * p
-                    .impulse_n_s
-                    .iter()
-                    .map(|x| (x / big).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            } else {
-                0.0
-            };
+            let norm = aerotail::robots::balance::impulse_norm(p.impulse_n_s);
             bound(&format!("balance.pushes[{k}].impulse_n_s"), norm)?;
         }
         if let Some(p) = pushes_s {

@@ -1293,6 +1293,25 @@ pub fn push_bound_error(impulse_n_s: f64, mass_kg: f64, dt_s: f64) -> Option<Str
     None
 }
 
+/// An impulse's length, N·s, without overflow (components beyond 1e154 square to infinity:
+/// scaled by the largest first); a non-finite component is returned as it is, for the bound's
+/// message to name.
+pub fn impulse_norm(impulse: [f64; 3]) -> f64 {
+    if let Some(&x) = impulse.iter().find(|x| !x.is_finite()) {
+        return x;
+    }
+    let big = impulse.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    if big > 0.0 {
+        big * impulse
+            .iter()
+            .map(|x| (x / big).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    } else {
+        0.0
+    }
+}
+
 fn check_push(
     file: &str,
     k: usize,
@@ -1300,23 +1319,7 @@ fn check_push(
     mass_kg: f64,
     dt_s: f64,
 ) -> Result<(), MonopodError> {
-    let norm = match impulse.iter().find(|x| !x.is_finite()) {
-        Some(&x) => x,
-        None => {
-            // The norm of components beyond 1e154 overflows: scaled first.
-            let big = impulse.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-            if big > 0.0 {
-                big * impulse
-                    .iter()
-                    .map(|x| (x / big).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            } else {
-                0.0
-            }
-        }
-    };
-    match push_bound_error(norm, mass_kg, dt_s) {
+    match push_bound_error(impulse_norm(impulse), mass_kg, dt_s) {
         Some(why) => Err(structure(file, format!("pushes[{k}].impulse_n_s: {why}"))),
         None => Ok(()),
     }
