@@ -1021,6 +1021,21 @@ fn balance_writes_its_summary_trajectory_and_figure() {
 
 // Issue 32: every command tells the truth about its output.
 
+/// A quick `design` (the reference robot from 30° on an ideal 0.02 N·m motor, planar only),
+/// its `--out` to follow.
+const QUICK_DESIGN: [&str; 10] = [
+    "design",
+    "--body-mass",
+    "0.02",
+    "--height",
+    "0.0812",
+    "--tilt-deg",
+    "30",
+    "--max-torque",
+    "0.02",
+    "--no-3d",
+];
+
 /// A quick `run` (the planar example, one tail) into `out`.
 fn quick_run(out: &Path, engine: &str) -> std::process::Output {
     aerotail()
@@ -1116,19 +1131,8 @@ fn an_output_directory_belongs_to_one_command_and_one_set_of_inputs() {
     assert_eq!(record["complete"], true);
     // Another command: refused before it writes anything.
     let o = aerotail()
-        .args([
-            "design",
-            "--body-mass",
-            "0.02",
-            "--height",
-            "0.0812",
-            "--tilt-deg",
-            "30",
-            "--max-torque",
-            "0.02",
-            "--no-3d",
-            "--out",
-        ])
+        .args(QUICK_DESIGN)
+        .arg("--out")
         .arg(&out)
         .output()
         .unwrap();
@@ -1262,20 +1266,7 @@ fn a_closed_or_full_stdout_is_no_panic() {
             "--out",
             "OUT",
         ][..],
-        &[
-            "design",
-            "--body-mass",
-            "0.02",
-            "--height",
-            "0.0812",
-            "--tilt-deg",
-            "30",
-            "--max-torque",
-            "0.02",
-            "--no-3d",
-            "--out",
-            "OUT",
-        ][..],
+        &[QUICK_DESIGN.as_slice(), &["--out", "OUT"]].concat()[..],
         &[
             "bench",
             "scenes/rapier/example_pinned_aerotail.toml",
