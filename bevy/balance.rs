@@ -111,6 +111,7 @@ impl TailBalancer {
                 body_inertia_kg_m2: self.body_inertia_kg_m2,
                 gravity_coefficient_nm: self.gravity_coefficient_nm,
                 equations: self.equations,
+                geared_rotor: None,
             },
         );
         c.target_rad = self.target_rad;

@@ -28,7 +28,9 @@
 use aerotail::aero::{Air, DragCoefficients};
 use aerotail::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use aerotail::design::{material, AeroTailDesign, DcMotor, Rod, Sheet, WheelDesign};
-use aerotail::planar::{Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailParams};
+use aerotail::planar::{
+    GearedRotor, Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailParams,
+};
 use aerotail::robots::balance::{BalanceOptions, BalanceSim, Support};
 use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::{refit_tail, MonopodSpec, MonopodTail, TailRefit, UrdfDocument};
@@ -734,7 +736,8 @@ fn tail_of(request: &DesignRequest, motor: &Motor, g: &Geometry) -> Result<TailP
         if let Geometry::Aerotail(a) = g {
             tail.mass_kg = aerotail::reference::AEROTAIL_MASS_KG * request.robot.size().powi(3);
             tail.rotor_mass_kg = 0.0;
-            tail.rotor_inertia_kg_m2 = motor.map_or(0.0, DcMotor::rotor_inertia_out_kg_m2);
+            tail.rotor_inertia_kg_m2 = 0.0;
+            tail.geared_rotor = motor.map_or(GearedRotor::NONE, DcMotor::geared_rotor);
             tail.half_length_m = a.half_length_m;
         }
     }

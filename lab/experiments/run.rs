@@ -90,6 +90,7 @@ pub fn massless_twin(case: &Case) -> Option<Case> {
     p.tail.kind = TailKind::Aerotail;
     p.tail.mass_kg = 0.0;
     p.tail.rotor_inertia_kg_m2 = 0.0;
+    p.tail.geared_rotor = aerotail::planar::GearedRotor::NONE;
     let model = PlanarModel::new(p).ok()?;
     let drive = match case.drive {
         Drive::Balance(mut b) => {

@@ -191,6 +191,7 @@ impl Scene {
             // The planar twin is the massless ideal of the same geometry.
             params.tail.mass_kg = 0.0;
             params.tail.rotor_inertia_kg_m2 = 0.0;
+            params.tail.geared_rotor = aerotail::planar::GearedRotor::NONE;
         }
         Ok((params, (xml, file)))
     }
@@ -238,11 +239,15 @@ fn monopod_spec(t: &TailSection, p: &RobotParams) -> MonopodSpec {
             MonopodTail::Aerotail
         },
         // The whole tail: its rod, and the plates, wheel and motor rotor that turn with it
-        // (their mass and moment from the materials and the motor's entry).
+        // (their mass and moment from the materials and the motor's entry). A geared rotor is
+        // lumped into the tail link as `N² I`: the 3D robot has no rotor of its own yet, so
+        // its body feels the rotor as the tail's (docs/model.md §7, "The DC motor").
         tail_mass_kg: (t.kind != TailKind::Aerotail).then_some(p.tail.carried_mass_kg()),
         tail_inertia_kg_m2: (t.kind != TailKind::Aerotail
-            && (p.tail.rotor_mass_kg != 0.0 || p.tail.rotor_inertia_kg_m2 != 0.0))
-            .then_some(p.tail.inertia_kg_m2()),
+            && (p.tail.rotor_mass_kg != 0.0
+                || p.tail.rotor_inertia_kg_m2 != 0.0
+                || p.tail.geared_rotor.inertia_kg_m2 != 0.0))
+            .then_some(p.tail.spin_inertia_kg_m2()),
         body_mass_kg: p.body_mass_kg,
         leg_length_m: 2.0 * p.leg_half_length_m,
         leg_mass_kg: p.leg_mass_kg,

@@ -29,11 +29,11 @@ impl Scene {
         };
         let air = self.air(c)?;
         let mut tail = self.tail_params(c, name, t, value, body_mass, air)?;
-        // The motor of the table: its mass joins the body, its rotor turns with the tail.
+        // The motor of the table: its mass joins the body, its rotor turns behind its gear.
         let motor = self.motor(c)?;
-        tail.rotor_inertia_kg_m2 += motor
-            .as_ref()
-            .map_or(0.0, aerotail::design::DcMotor::rotor_inertia_out_kg_m2);
+        if let Some(m) = &motor {
+            tail.geared_rotor = m.geared_rotor();
+        }
         let motor_mass = motor.as_ref().map_or(0.0, |m| m.mass_kg);
         self.robot_params(c, set, body_mass + motor_mass, tail)
     }
@@ -149,6 +149,7 @@ impl Scene {
             )? + plates_inertia
                 + disc_inertia,
             drag,
+            geared_rotor: aerotail::planar::GearedRotor::NONE,
         })
     }
 

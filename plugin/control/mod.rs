@@ -2,7 +2,8 @@
 //!
 //! The law is the paper's PD on the body with gravity and mass compensation (a computed-torque
 //! law): it makes `θ̈1 = α_in` exactly, for any tail, because the body only feels the motor's
-//! reaction (`Jb θ̈1 = τg,1 − τ_motor`).
+//! reaction (`Jb θ̈1 = τg,1 − τ_motor`). A geared motor rotor adds a reaction of its own,
+//! which the law cancels too ([`GearedRotorLaw`]).
 //!
 //! | quantity | formula | unit |
 //! | --- | --- | --- |
@@ -16,7 +17,8 @@
 //! state, or from an IMU-like reading of a rapier body) and the model constants.
 
 pub mod two_axis;
-use crate::planar::{EquationSet, RobotParams};
+use crate::aero::RotaryDrag;
+use crate::planar::{EquationSet, GearedRotor, RobotParams, TailKind};
 pub use two_axis::{Compensation, TwoAxisController, TwoAxisModel, TwoAxisReading};
 
 /// PD gains.
@@ -123,7 +125,8 @@ pub struct BodyReading {
     pub theta1: f64,
     /// Leg angular velocity, rad/s.
     pub omega1: f64,
-    /// Motor shaft speed `ω2`, rad/s (used by the speed limit only).
+    /// Motor shaft speed `ω2`, rad/s (used by the speed limit, and with `ω1` for the tail's
+    /// drag by a geared rotor's law).
     pub motor_speed: f64,
 }
 
@@ -136,15 +139,53 @@ pub struct ControlModel {
     pub gravity_coefficient_nm: f64,
     /// Which sign convention of gravity the model uses.
     pub equations: EquationSet,
+    /// A motor rotor behind a gear, whose own reaction on the body the law cancels (`None`:
+    /// none, or direct drive, where the body feels `−τ` alone).
+    pub geared_rotor: Option<GearedRotorLaw>,
+}
+
+/// What the law needs to know of a geared rotor (see [`GearedRotor`]): the body feels
+/// `−τ + (N − 1) I ψ̈`, and `ψ̈` depends on the tail's acceleration, hence on its inertia
+/// and drag. Solving the two rows of the mass matrix for `θ̈1 = α_in` gives
+/// `τ = [D (τg − Jb' α_in) + c² α_in − c τ_aero(φ̇)] / (D − c)`, with `Jb' = Jb + (N−1)² I`,
+/// `D = It + N² I`, `c = N (N−1) I` (`τ = τg − Jb α_in` when `N = 1`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GearedRotorLaw {
+    /// The rotor.
+    pub rotor: GearedRotor,
+    /// `D = It + N² I`, the tail's spin inertia with the body held, kg·m².
+    pub tail_spin_inertia_kg_m2: f64,
+    /// The tail's drag `τ_aero(φ̇)`.
+    pub drag: RotaryDrag,
+}
+
+impl GearedRotorLaw {
+    /// The law's torque for the gravity torque `tau_g`, body inertia `jb`, commanded
+    /// acceleration `alpha` and tail speed `tail_speed`, N·m.
+    #[inline]
+    pub fn motor_torque(&self, tau_g: f64, jb: f64, alpha: f64, tail_speed: f64) -> f64 {
+        let (d, c) = (self.tail_spin_inertia_kg_m2, self.rotor.coupling_kg_m2());
+        let jb = jb + self.rotor.body_inertia_kg_m2();
+        (d * (tau_g - jb * alpha) + c * c * alpha - c * self.drag.torque(tail_speed)) / (d - c)
+    }
 }
 
 impl ControlModel {
     /// The constants of a robot (built from the masses of the tail being used).
     pub fn of(params: &RobotParams) -> Self {
+        let t = &params.tail;
+        let geared = params.equations == EquationSet::Corrected
+            && t.kind != TailKind::Aerotail
+            && t.geared_rotor.is_coupled();
         Self {
             body_inertia_kg_m2: params.body_inertia_kg_m2(),
             gravity_coefficient_nm: params.gravity_coefficient_nm(),
             equations: params.equations,
+            geared_rotor: geared.then(|| GearedRotorLaw {
+                rotor: t.geared_rotor,
+                tail_spin_inertia_kg_m2: params.tail_inertia_kg_m2(),
+                drag: t.drag,
+            }),
         }
     }
 
@@ -202,8 +243,19 @@ impl BalanceController {
     /// [`Self::motor_torque`] with `sin θ1` already computed (the planar engine shares it with its dynamics).
     #[inline]
     pub fn motor_torque_with_sin(&self, r: &BodyReading, sin_theta1: f64) -> f64 {
-        let tau = self.model.gravity_torque_nm(sin_theta1)
-            - self.model.body_inertia_kg_m2 * self.commanded_acceleration(r);
+        let (tau_g, alpha) = (
+            self.model.gravity_torque_nm(sin_theta1),
+            self.commanded_acceleration(r),
+        );
+        let tau = match &self.model.geared_rotor {
+            None => tau_g - self.model.body_inertia_kg_m2 * alpha,
+            Some(g) => g.motor_torque(
+                tau_g,
+                self.model.body_inertia_kg_m2,
+                alpha,
+                r.motor_speed + r.omega1,
+            ),
+        };
         self.limits.apply(tau, r.motor_speed)
     }
 }

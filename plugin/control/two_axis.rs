@@ -347,6 +347,7 @@ mod tests {
                 body_inertia_kg_m2: 1.4e-4,
                 gravity_coefficient_nm: 0.0327,
                 equations: EquationSet::Corrected,
+                geared_rotor: None,
             },
         );
         for (tilt, rate) in [(0.3f64, -0.5), (-1.2, 2.0), (0.01, 0.0)] {

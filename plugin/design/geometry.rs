@@ -3,7 +3,7 @@
 use super::{DcMotor, DesignError, Material};
 use crate::aero::{Air, DragCoefficients, Inducer, RotaryDrag, TipInducer};
 use crate::check::require;
-use crate::planar::{TailKind, TailParams};
+use crate::planar::{GearedRotor, TailKind, TailParams};
 use std::f64::consts::PI;
 
 /// A tail rod's section.
@@ -183,7 +183,7 @@ impl AeroTailDesign {
         Ok(())
     }
 
-    /// The planar model's tail, with `motor`'s rotor (at the output) turning with it. The
+    /// The planar model's tail, with `motor`'s rotor behind its gear ([`GearedRotor`]). The
     /// plates are exact there: the planar model needs only the mass carried at the axle and
     /// the moment about it, so the rod is the rod (`mass_kg`, `I = m l²/3`) and the plates and
     /// rotor are `rotor_mass_kg` and `rotor_inertia_kg_m2`.
@@ -200,9 +200,9 @@ impl AeroTailDesign {
             mass_kg: rod,
             half_length_m: l,
             rotor_mass_kg: self.plates_mass_kg(),
-            rotor_inertia_kg_m2: self.inertia_kg_m2() - rod * l * l / 3.0
-                + motor.map_or(0.0, DcMotor::rotor_inertia_out_kg_m2),
+            rotor_inertia_kg_m2: self.inertia_kg_m2() - rod * l * l / 3.0,
             drag: self.drag(air),
+            geared_rotor: motor.map_or(GearedRotor::NONE, DcMotor::geared_rotor),
         })
     }
 }
@@ -249,8 +249,8 @@ impl WheelDesign {
         Ok(())
     }
 
-    /// The planar model's tail: a reaction wheel (no drag) whose disc and `motor`'s rotor turn
-    /// on the axle (`rotor_mass_kg`, `rotor_inertia_kg_m2`; no rod).
+    /// The planar model's tail: a reaction wheel (no drag) whose disc turns on the axle
+    /// (`rotor_mass_kg`, `rotor_inertia_kg_m2`; no rod), `motor`'s rotor behind its gear.
     pub fn tail_params(&self, motor: Option<&DcMotor>) -> Result<TailParams, DesignError> {
         self.validate()?;
         Ok(TailParams {
@@ -258,9 +258,9 @@ impl WheelDesign {
             mass_kg: 0.0,
             half_length_m: self.radius_m,
             rotor_mass_kg: self.mass_kg(),
-            rotor_inertia_kg_m2: self.inertia_kg_m2()
-                + motor.map_or(0.0, DcMotor::rotor_inertia_out_kg_m2),
+            rotor_inertia_kg_m2: self.inertia_kg_m2(),
             drag: RotaryDrag::default(),
+            geared_rotor: motor.map_or(GearedRotor::NONE, DcMotor::geared_rotor),
         })
     }
 }

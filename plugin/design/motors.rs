@@ -3,6 +3,7 @@
 use super::DesignError;
 use crate::check::require;
 use crate::control::DcLimit;
+use crate::planar::GearedRotor;
 use std::borrow::Cow;
 
 /// A brushed or brushless DC motor by its datasheet figures at one winding and supply voltage,
@@ -43,11 +44,18 @@ impl DcMotor {
         }
     }
 
-    /// The rotor's inertia seen at the output, kg·m²: `N² I`. It turns with the tail (exact for
-    /// direct drive; through a gear the body's own rate counts `N²` times instead of once,
-    /// small while the tail turns much faster than the body).
+    /// The rotor's inertia seen at the output with the body held, kg·m²: `N² I`. What the
+    /// tail's spin feels; the body feels the rotor through [`Self::geared_rotor`].
     pub fn rotor_inertia_out_kg_m2(&self) -> f64 {
-        self.gear_ratio * self.gear_ratio * self.rotor_inertia_kg_m2
+        self.geared_rotor().spin_inertia_kg_m2()
+    }
+
+    /// The rotor behind its gear, for the planar model: momentum `I (ω1 + N ω2)`.
+    pub fn geared_rotor(&self) -> GearedRotor {
+        GearedRotor {
+            inertia_kg_m2: self.rotor_inertia_kg_m2,
+            ratio: self.gear_ratio,
+        }
     }
 
     /// Stall torque at the output, N·m: `min(k V/R, k i_max)`.

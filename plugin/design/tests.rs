@@ -73,8 +73,15 @@ fn the_planar_tail_has_the_designs_mass_and_moment() {
     let p = t.tail_params(Some(motor), Air::default()).unwrap();
     p.validate().unwrap();
     assert!((p.carried_mass_kg() - t.mass_kg()).abs() < 1e-15);
+    // The tail's own moment, and the motor's rotor behind its gear (direct drive here).
+    assert!((p.inertia_kg_m2() - t.inertia_kg_m2()).abs() < 1e-18);
+    assert_eq!(p.geared_rotor, motor.geared_rotor());
     let it = t.inertia_kg_m2() + motor.rotor_inertia_kg_m2;
-    assert!((p.inertia_kg_m2() - it).abs() < 1e-18);
+    assert!((p.spin_inertia_kg_m2() - it).abs() < 1e-18);
+    let geared = super::motor("cubemars-ak80-9").unwrap();
+    let p = t.tail_params(Some(geared), Air::default()).unwrap();
+    assert_eq!(p.geared_rotor.ratio, 9.0);
+    assert!((p.spin_inertia_kg_m2() - t.inertia_kg_m2() - 81.0 * 579e-7).abs() < 1e-15);
     let w = WheelDesign::of_mass(0.01, 10.0, material("aluminium").unwrap());
     assert!(
         (w.mass_kg() - 0.01).abs() < 1e-15 && (w.radius_m / w.thickness_m - 10.0).abs() < 1e-12

@@ -1,6 +1,6 @@
 //! Equations of motion, integrators and the simulation loop.
 
-use super::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};
+use super::{EquationSet, GearedRotor, PlanarError, RobotParams, TailKind, TailParams};
 use crate::blowup::{
     energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
 };
@@ -101,7 +101,10 @@ impl Sample {
 pub struct PlanarModel {
     params: RobotParams,
     jb: f64,
+    /// The tail's spin inertia with the body held (`It + N² I`).
     it: f64,
+    /// The geared rotor as the equations use it ([`GearedRotor::NONE`] for the printed ones).
+    rotor: GearedRotor,
     /// `true` when the body is held fixed (the stand-alone tail tests: motor fixed to the world).
     body_fixed: bool,
 }
@@ -124,6 +127,7 @@ impl PlanarModel {
         Ok(Self {
             jb: params.body_inertia_kg_m2(),
             it: params.tail_inertia_kg_m2(),
+            rotor: Self::rotor_of(&params),
             params,
             body_fixed: false,
         })
@@ -144,9 +148,23 @@ impl PlanarModel {
         Ok(Self {
             jb: f64::INFINITY,
             it: params.tail_inertia_kg_m2(),
+            rotor: Self::rotor_of(&params),
             params,
             body_fixed: true,
         })
+    }
+
+    /// The geared rotor the equations carry: the tail's, in the corrected equations only.
+    fn rotor_of(params: &RobotParams) -> GearedRotor {
+        match params.equations {
+            EquationSet::Corrected => params.tail.geared_rotor,
+            EquationSet::AsPrinted => GearedRotor::NONE,
+        }
+    }
+
+    /// The geared rotor the equations carry ([`GearedRotor::NONE`] when there is none).
+    pub fn geared_rotor(&self) -> &GearedRotor {
+        &self.rotor
     }
 
     /// The parameters.
@@ -174,11 +192,24 @@ impl PlanarModel {
         self.params.tail.drag.torque(tail_speed)
     }
 
-    /// Mechanical energy `½ Jb ω1² + ½ It φ̇² + U(θ1)`, J (corrected equations, robot mode).
+    /// Mechanical energy `½ Jb ω1² + ½ It φ̇² + ½ I ψ̇² + U(θ1)`, J (corrected equations,
+    /// robot mode; `ψ̇ = ω1 + N ω2` the geared rotor's rate, its `N² I` counted in `It` here).
     pub fn mechanical_energy_j(&self, s: &PlanarState) -> f64 {
         0.5 * self.jb * s.omega1 * s.omega1
             + 0.5 * self.it * s.tail_speed * s.tail_speed
+            + self.rotor_cross_energy_j(s.omega1, s.tail_speed)
             + self.params.potential_energy_j(s.theta1)
+    }
+
+    /// What a geared rotor adds to `½ Jb ω1² + ½ (It + N² I) φ̇²`, J:
+    /// `½ (N − 1)² I ω1² − N (N − 1) I ω1 φ̇` (zero for direct drive).
+    #[inline]
+    fn rotor_cross_energy_j(&self, omega1: f64, tail_speed: f64) -> f64 {
+        if self.body_fixed || !self.rotor.is_coupled() {
+            return 0.0;
+        }
+        0.5 * self.rotor.body_inertia_kg_m2() * omega1 * omega1
+            - self.rotor.coupling_kg_m2() * omega1 * tail_speed
     }
 
     /// The massless tail's speed for motor torque `tau` and the tail speed in `s` otherwise.
@@ -204,15 +235,29 @@ impl PlanarModel {
     #[inline]
     fn rates(&self, s: &PlanarState, sin_theta1: f64, tau: f64) -> Rates {
         let tail_speed = self.tail_speed_for(s, tau);
-        let d_omega1 = if self.body_fixed {
-            0.0
+        let (d_omega1, d_tail_speed) = if self.is_massless_tail() {
+            let body = (self.gravity_torque(sin_theta1) - tau) / self.jb;
+            (if self.body_fixed { 0.0 } else { body }, 0.0)
+        } else if self.body_fixed {
+            (0.0, (tau - self.aero_torque(tail_speed)) / self.it)
+        } else if self.rotor.is_coupled() {
+            // [[Jb + (N−1)² I, −c], [−c, It + N² I]] (ω̇1, φ̈) = (τg − τ, τ − τ_aero).
+            let (jb, it, c) = (
+                self.jb + self.rotor.body_inertia_kg_m2(),
+                self.it,
+                self.rotor.coupling_kg_m2(),
+            );
+            let (r1, r2) = (
+                self.gravity_torque(sin_theta1) - tau,
+                tau - self.aero_torque(tail_speed),
+            );
+            let det = jb * it - c * c;
+            ((it * r1 + c * r2) / det, (c * r1 + jb * r2) / det)
         } else {
-            (self.gravity_torque(sin_theta1) - tau) / self.jb
-        };
-        let d_tail_speed = if self.is_massless_tail() {
-            0.0
-        } else {
-            (tau - self.aero_torque(tail_speed)) / self.it
+            (
+                (self.gravity_torque(sin_theta1) - tau) / self.jb,
+                (tau - self.aero_torque(tail_speed)) / self.it,
+            )
         };
         let motor_speed = tail_speed - s.omega1;
         let power = tau * motor_speed;
@@ -518,6 +563,7 @@ impl PlanarModel {
         if self.body_fixed {
             return tail;
         }
+        let tail = tail + self.rotor_cross_energy_j(omega1, tail_speed);
         let u = self.params.gravity_coefficient_nm() * theta1.cos();
         let u = match self.params.equations {
             EquationSet::Corrected => -u,

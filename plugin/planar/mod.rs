@@ -17,6 +17,13 @@
 //! The mass matrix `[[Jb + It, It], [It, It]]` is constant, so there is no Coriolis term; the
 //! two rows above are its difference and second row. The massless AeroTail makes it singular:
 //! its limit is taken exactly, as an algebraic constraint, never with a tiny mass.
+//!
+//! A motor's rotor of inertia `I` behind a gear of ratio `N` ([`GearedRotor`]) turns at
+//! `ψ̇ = ω1 + N ω2`. It adds `½ I ψ̇²` to the kinetic energy, so the mass matrix in `(θ1, φ)`
+//! becomes `[[Jb + (N−1)² I, −N(N−1) I], [−N(N−1) I, It + N² I]]` (with `τ` the motor torque
+//! at the tail's side, `N k_t i`). The body then feels `−τ + (N − 1) I ψ̈`, not `−τ`: the
+//! rotor's reaction is its own term. With `N = 1` the coupling vanishes and the rotor is part
+//! of `It`, as before.
 
 mod dynamics;
 mod params;
@@ -24,4 +31,4 @@ mod params;
 mod tests;
 
 pub use dynamics::{Integrator, PlanarModel, PlanarState, RunError, Sample};
-pub use params::{EquationSet, PlanarError, RobotParams, TailKind, TailParams};
+pub use params::{EquationSet, GearedRotor, PlanarError, RobotParams, TailKind, TailParams};

@@ -70,6 +70,64 @@ pub struct TailParams {
     pub rotor_inertia_kg_m2: f64,
     /// The inducers' drag torque `τ_aero = K φ̇|φ̇|` (zero for [`TailKind::Rw`]).
     pub drag: RotaryDrag,
+    /// A motor's rotor behind a gear ([`GearedRotor::NONE`]: none, or one already counted in
+    /// `rotor_inertia_kg_m2` because it turns with the tail).
+    pub geared_rotor: GearedRotor,
+}
+
+/// A motor's rotor geared to the tail: inertia `I` about its own shaft (parallel to the
+/// tail's axle, in the body), turning at `ψ̇ = ω1 + N ω2` when the tail turns at `ω2`
+/// relative to the body (`N` the gear ratio, motor to tail). Its angular momentum is
+/// `I (ω1 + N ω2)`, not the `N² I (ω1 + ω2)` of a rotor lumped into the tail: through a
+/// gear the body's own rate counts once, and the rotor's reaction on the body is its own
+/// term (docs/model.md §7, "The DC motor"). Direct drive (`N = 1`) is exactly a rotor that turns with the
+/// tail. The motor torque `τ` of the model is the one at the tail's side, `N k_t i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GearedRotor {
+    /// `I`, the rotor's inertia about its shaft, kg·m².
+    pub inertia_kg_m2: f64,
+    /// `N`, the gear ratio (motor turns per tail turn), > 0.
+    pub ratio: f64,
+}
+
+impl GearedRotor {
+    /// No geared rotor.
+    pub const NONE: GearedRotor = GearedRotor {
+        inertia_kg_m2: 0.0,
+        ratio: 1.0,
+    };
+
+    /// `N² I`: what the rotor adds to the tail's spin while the body is held, kg·m².
+    pub fn spin_inertia_kg_m2(&self) -> f64 {
+        self.ratio * self.ratio * self.inertia_kg_m2
+    }
+
+    /// `(N − 1)² I`: what it adds to the body's inertia, kg·m².
+    pub fn body_inertia_kg_m2(&self) -> f64 {
+        (self.ratio - 1.0) * (self.ratio - 1.0) * self.inertia_kg_m2
+    }
+
+    /// `c = N (N − 1) I`: the coupling between the body's and the tail's accelerations,
+    /// kg·m² (the mass matrix in `(θ1, φ)` is `[[Jb + (N−1)² I, −c], [−c, It + N² I]]`).
+    pub fn coupling_kg_m2(&self) -> f64 {
+        self.ratio * (self.ratio - 1.0) * self.inertia_kg_m2
+    }
+
+    /// The rotor's absolute rate `ψ̇ = N φ̇ − (N − 1) ω1 = ω1 + N ω2`, rad/s.
+    pub fn rate_rad_s(&self, omega1: f64, tail_speed: f64) -> f64 {
+        self.ratio * tail_speed - (self.ratio - 1.0) * omega1
+    }
+
+    /// Whether it changes anything beyond the tail's spin inertia (a gear other than 1).
+    pub fn is_coupled(&self) -> bool {
+        self.coupling_kg_m2() != 0.0
+    }
+}
+
+impl Default for GearedRotor {
+    fn default() -> Self {
+        Self::NONE
+    }
 }
 
 /// The double-rod robot of the paper (docs/model.md §1).
@@ -115,6 +173,15 @@ impl TailParams {
         }
     }
 
+    /// `It + N² I`: the tail's spin inertia with the body held, its geared rotor's included,
+    /// kg·m² (0 for the massless AeroTail).
+    pub fn spin_inertia_kg_m2(&self) -> f64 {
+        match self.kind {
+            TailKind::Aerotail => 0.0,
+            _ => self.inertia_kg_m2() + self.geared_rotor.spin_inertia_kg_m2(),
+        }
+    }
+
     /// Mass carried at the body by the tail and rotor, kg.
     pub fn carried_mass_kg(&self) -> f64 {
         match self.kind {
@@ -149,6 +216,18 @@ impl TailParams {
             self.rotor_inertia_kg_m2 >= 0.0,
             "a finite inertia >= 0 kg m^2",
         )?;
+        require(
+            "tail.geared_rotor.inertia_kg_m2",
+            self.geared_rotor.inertia_kg_m2,
+            self.geared_rotor.inertia_kg_m2 >= 0.0,
+            "a finite inertia >= 0 kg m^2",
+        )?;
+        require(
+            "tail.geared_rotor.ratio",
+            self.geared_rotor.ratio,
+            self.geared_rotor.ratio > 0.0,
+            "a finite gear ratio > 0",
+        )?;
         for (field, k) in [
             ("tail drag coefficient (front)", self.drag.k_positive),
             ("tail drag coefficient (back)", self.drag.k_negative),
@@ -159,12 +238,16 @@ impl TailParams {
             TailKind::Rw if !self.drag.is_zero() => Err(PlanarError::Inconsistent(
                 "an rw tail has no drag inducers: use kind = \"mass-drag\" for a tail with mass and drag".into(),
             )),
-            TailKind::Rw if self.inertia_kg_m2() <= 0.0 => Err(PlanarError::Inconsistent(
+            TailKind::Rw if self.spin_inertia_kg_m2() <= 0.0 => Err(PlanarError::Inconsistent(
                 "an rw tail needs mass or rotor inertia (tail.mass_kg > 0)".into(),
             )),
-            TailKind::Aerotail if self.mass_kg != 0.0 || self.rotor_inertia_kg_m2 != 0.0 => {
+            TailKind::Aerotail
+                if self.mass_kg != 0.0
+                    || self.rotor_inertia_kg_m2 != 0.0
+                    || self.geared_rotor.inertia_kg_m2 != 0.0 =>
+            {
                 Err(PlanarError::Inconsistent(
-                    "the aerotail is the massless limit: tail.mass_kg and tail.rotor_inertia_kg_m2 must be 0 \
+                    "the aerotail is the massless limit: tail.mass_kg and tail.rotor_inertia_kg_m2 (and a geared rotor's) must be 0 \
                      (use kind = \"mass-drag\" for a tail with mass and drag)"
                         .into(),
                 ))
@@ -177,7 +260,7 @@ impl TailParams {
                     self.kind.name()
                 )))
             }
-            TailKind::MassDrag if self.inertia_kg_m2() <= 0.0 => Err(PlanarError::Inconsistent(
+            TailKind::MassDrag if self.spin_inertia_kg_m2() <= 0.0 => Err(PlanarError::Inconsistent(
                 "a mass-drag tail needs mass or rotor inertia > 0 (the massless one is kind = \"aerotail\")".into(),
             )),
             _ => Ok(()),
@@ -254,10 +337,11 @@ impl RobotParams {
         }
     }
 
-    /// The tail's inertia about its pin as the equations use it, kg·m² (eq. (5) has no rotor).
+    /// The tail's inertia about its pin as the equations use it, with the body held (a geared
+    /// rotor's `N² I` included), kg·m² (eq. (5) has no rotor).
     pub fn tail_inertia_kg_m2(&self) -> f64 {
         match self.equations {
-            EquationSet::Corrected => self.tail.inertia_kg_m2(),
+            EquationSet::Corrected => self.tail.spin_inertia_kg_m2(),
             EquationSet::AsPrinted => match self.tail.kind {
                 TailKind::Aerotail => 0.0,
                 _ => self.tail.mass_kg * self.tail.half_length_m * self.tail.half_length_m / 3.0,

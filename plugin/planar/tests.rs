@@ -25,6 +25,7 @@ fn tail(kind: TailKind, mass: f64) -> TailParams {
         } else {
             table1_drag()
         },
+        geared_rotor: GearedRotor::NONE,
     }
 }
 
@@ -342,4 +343,190 @@ proptest::proptest! {
             proptest::prop_assert!(drift < 1e-6, "drift {drift} at t = {}", s.t);
         }
     }
+}
+
+/// A geared rotor of the CubeMars AK80-9's size: `I` 5.79e-5 kg·m² behind a 9:1 gear.
+fn ak80_rotor() -> GearedRotor {
+    GearedRotor {
+        inertia_kg_m2: 579e-7,
+        ratio: 9.0,
+    }
+}
+
+/// A geared motor, no tail, no gravity, the body free on its pivot, a constant current: the
+/// body feels the stator's `−k_t i`, not the output's `−N k_t i` (the rotor takes the rest),
+/// and the rotor's momentum `I ψ̇` is `k_t i t`; the total `Jb ω1 + I ψ̇` stays 0.
+#[test]
+fn a_geared_motor_without_a_tail_turns_the_body_by_the_stators_torque_alone() {
+    let rotor = ak80_rotor();
+    let mut t = tail(TailKind::Rw, 0.0);
+    t.geared_rotor = rotor;
+    let mut p = robot(t);
+    p.gravity_m_s2 = 0.0;
+    p.body_mass_kg = 2.0;
+    let model = PlanarModel::new(p).unwrap();
+    let (kt, i) = (0.095, 0.5);
+    let tau = rotor.ratio * kt * i;
+    let jb = model.body_inertia_kg_m2();
+    let run = model
+        .simulate(
+            PlanarState::at_rest(PI),
+            1.0,
+            1e-3,
+            Integrator::Rk4,
+            |_, _| tau,
+        )
+        .unwrap();
+    for s in run.iter().step_by(100) {
+        let want = -kt * i * s.t / jb;
+        assert!(
+            (s.omega1 - want).abs() <= 1e-9 * want.abs().max(1e-9),
+            "t {}: body rate {} against -k_t i t / Jb = {want}",
+            s.t,
+            s.omega1
+        );
+        let psi = rotor.rate_rad_s(s.omega1, s.tail_speed);
+        let h = rotor.inertia_kg_m2 * psi;
+        assert!(
+            (h - kt * i * s.t).abs() <= 1e-9 * (kt * i * s.t).max(1e-12),
+            "t {}: rotor momentum {h} against k_t i t",
+            s.t
+        );
+        assert!((jb * s.omega1 + h).abs() < 1e-12, "total momentum");
+    }
+    // Lumped as `N² I` turning with the tail, the body would turn N times faster.
+    let lumped = -tau / jb;
+    let last = run.last().unwrap();
+    assert!((last.omega1 / lumped - 1.0 / rotor.ratio).abs() < 1e-9);
+}
+
+/// Through a spin-up and a stop of a geared reaction wheel in zero gravity, the angular
+/// momentum `Jb ω1 + It φ̇ + I ψ̇` (about the pivot) stays 0, and the energy the motor put in
+/// is the kinetic energy with the rotor's `½ I ψ̇²`.
+#[test]
+fn a_geared_wheel_keeps_the_robots_momentum_and_energy_through_a_spin_up() {
+    let rotor = ak80_rotor();
+    let mut t = tail(TailKind::Rw, 0.05);
+    t.geared_rotor = rotor;
+    let mut p = robot(t);
+    p.gravity_m_s2 = 0.0;
+    p.body_mass_kg = 2.0;
+    let model = PlanarModel::new(p).unwrap();
+    let it = model.tail_inertia_kg_m2() - rotor.spin_inertia_kg_m2();
+    let jb = model.body_inertia_kg_m2();
+    let torque = |t: f64| if t < 0.5 { 0.4 } else { -0.4 };
+    let mut s = PlanarState::at_rest(PI);
+    let dt = 1e-4;
+    for k in 0..10_000 {
+        let tau = torque(k as f64 * dt);
+        s = model.step(&s, dt, Integrator::Rk4, |_, _| tau);
+        let h = jb * s.omega1
+            + it * s.tail_speed
+            + rotor.inertia_kg_m2 * rotor.rate_rad_s(s.omega1, s.tail_speed);
+        assert!(h.abs() < 1e-12, "step {k}: momentum {h}");
+        let kinetic = model.mechanical_energy_j(&s) - model.params().potential_energy_j(s.theta1);
+        let by_parts = 0.5 * jb * s.omega1 * s.omega1
+            + 0.5 * it * s.tail_speed * s.tail_speed
+            + 0.5 * rotor.inertia_kg_m2 * rotor.rate_rad_s(s.omega1, s.tail_speed).powi(2);
+        assert!((kinetic - by_parts).abs() <= 1e-12 * by_parts.max(1e-12));
+        assert!(
+            (kinetic - s.energy_signed).abs() <= 1e-7 * s.energy_abs.max(1e-12),
+            "step {k}: kinetic {kinetic} J against the motor's {} J",
+            s.energy_signed
+        );
+    }
+}
+
+/// The computed-torque law cancels a geared rotor's own reaction: with the AK80-9's rotor on
+/// a dragged tail, the body's trajectory is the one without any rotor (both `θ̈1 = α_in`),
+/// while the law that ignores the rotor's term departs from it.
+#[test]
+fn the_law_gives_the_same_body_trajectory_with_a_geared_rotor() {
+    let mut bare = tail(TailKind::MassDrag, 0.010);
+    bare.rotor_inertia_kg_m2 = 2.5e-7;
+    let mut geared = bare;
+    geared.geared_rotor = GearedRotor {
+        inertia_kg_m2: 2e-8,
+        ratio: 9.0,
+    };
+    let mut p = robot(bare);
+    p.body_mass_kg = 0.2;
+    let (a, b) = (
+        PlanarModel::new(p).unwrap(),
+        PlanarModel::new(RobotParams { tail: geared, ..p }).unwrap(),
+    );
+    let (ra, rb) = (
+        balance(&a, 10.0, 2.0, 1e-4, Integrator::Rk4),
+        balance(&b, 10.0, 2.0, 1e-4, Integrator::Rk4),
+    );
+    let worst = ra
+        .iter()
+        .zip(&rb)
+        .map(|(x, y)| (x.theta1 - y.theta1).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "largest body departure: {worst} rad");
+    // The rotor matters: the same law with the rotor's term left out is off.
+    let mut naive = ControlModel::of(b.params());
+    naive.geared_rotor = None;
+    let ctl = BalanceController::new(
+        PdGains {
+            kp: 16.34,
+            kd: 3.99,
+        },
+        naive,
+    );
+    let rn = b
+        .simulate(
+            PlanarState::at_rest(PI - 10f64.to_radians()),
+            2.0,
+            1e-4,
+            Integrator::Rk4,
+            |s, _| {
+                ctl.motor_torque(&BodyReading {
+                    theta1: s.theta1,
+                    omega1: s.omega1,
+                    motor_speed: s.motor_speed(),
+                })
+            },
+        )
+        .unwrap();
+    let off = ra
+        .iter()
+        .zip(&rn)
+        .map(|(x, y)| (x.theta1 - y.theta1).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        off > 1e3 * worst.max(1e-12),
+        "the rotor's term changes nothing: {off} rad"
+    );
+}
+
+/// The passive pendulum with a geared wheel keeps its energy, `½ I ψ̇²` included.
+#[test]
+fn passive_pendulum_with_a_geared_rotor_keeps_its_energy() {
+    let mut t = tail(TailKind::Rw, 0.010);
+    t.geared_rotor = GearedRotor {
+        inertia_kg_m2: 1e-7,
+        ratio: 5.0,
+    };
+    let model = PlanarModel::new(robot(t)).unwrap();
+    let start = PlanarState {
+        theta1: 2.0,
+        omega1: 0.5,
+        tail_speed: 30.0,
+        ..Default::default()
+    };
+    let e0 = model.mechanical_energy_j(&start);
+    let run = model
+        .simulate(start, 2.0, 1e-4, Integrator::Rk4, |_, _| 0.0)
+        .unwrap();
+    let mut s = start;
+    let mut worst: f64 = 0.0;
+    for _ in 0..20_000 {
+        s = model.step(&s, 1e-4, Integrator::Rk4, |_, _| 0.0);
+        worst = worst.max((model.mechanical_energy_j(&s) - e0).abs() / e0.abs());
+    }
+    assert!(worst < 1e-9, "relative energy drift {worst}");
+    // Coupled through the rotor, the tail's speed is not constant as it is without one.
+    assert!(run.iter().any(|x| (x.tail_speed - 30.0).abs() > 1e-3));
 }

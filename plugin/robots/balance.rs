@@ -801,6 +801,7 @@ impl BalanceSim {
                         body_inertia_kg_m2: jd,
                         gravity_coefficient_nm: g,
                         equations: EquationSet::Corrected,
+                        geared_rotor: None,
                     },
                 );
                 let law = LawKind::Line {

@@ -1070,6 +1070,7 @@ impl TwinAxis<'_> {
             rotor_mass_kg: 0.0,
             rotor_inertia_kg_m2: 0.0,
             drag,
+            geared_rotor: crate::planar::GearedRotor::NONE,
         };
         self.params_of(file, tail)
     }

@@ -306,6 +306,7 @@ impl MonopodSpec {
                     - self.tail_mass() * self.tail_half_length_m.powi(2) / 3.0)
                     .max(0.0),
                 drag,
+                geared_rotor: crate::planar::GearedRotor::NONE,
             },
             equations: EquationSet::Corrected,
         }

@@ -26,7 +26,7 @@ use super::joints::{vector, JointDesc, JointKind};
 use super::loader::{LoadedRobot, GRAVITY_M_S2};
 use super::tree::KinematicTree;
 use crate::aero::{Air, RotaryDrag, TipInducer};
-use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
+use crate::planar::{EquationSet, GearedRotor, RobotParams, TailKind, TailParams};
 
 /// Relative tolerance of the structural checks (the generated files are exact to ~1e-16).
 const TOL: f64 = 1e-9;
@@ -106,6 +106,7 @@ pub fn planar_from_urdf(doc: &UrdfDocument, air: Air) -> Result<PlanarFromUrdf, 
             rotor_mass_kg: 0.0,
             rotor_inertia_kg_m2: 0.0,
             drag,
+            geared_rotor: GearedRotor::NONE,
         },
         equations: EquationSet::Corrected,
     };
