@@ -403,3 +403,51 @@ fn a_bad_study_option_names_its_flag() {
         assert!(e.contains(flag), "{flag}: {e}");
     }
 }
+
+/// The three energies of a run, per tail: the supply's draw through a regenerating driver is
+/// the signed work plus the copper loss, so it equals the signed work on ideal motors; the draw
+/// without regeneration lies between it and the mechanical work plus the loss, and never falls.
+#[test]
+fn the_runs_three_energies_bound_each_other() {
+    use aerotail::control::MotorLimits;
+    let motor = aerotail::design::motor("faulhaber-1524-006sr").unwrap();
+    for dc in [None, Some(motor.limit())] {
+        let (_, r) = run(
+            TwoAxisOptions {
+                limits: MotorLimits {
+                    dc,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+            2.0,
+        );
+        let mut last_drawn = [0.0f64; 2];
+        for s in &r.samples {
+            for i in 0..2 {
+                let (mech, signed) = (s.energy_abs_j[i], s.energy_signed_j[i]);
+                let (drawn, regen) = (s.energy_drawn_j[i], s.energy_regen_j[i]);
+                let copper = regen - signed;
+                match dc {
+                    None => assert!(copper.abs() <= 1e-12 * mech.max(1e-12), "{s:?}"),
+                    Some(_) => assert!(copper >= -1e-12, "{s:?}"),
+                }
+                assert!(drawn + 1e-12 >= regen && drawn + 1e-12 >= 0.0, "{s:?}");
+                assert!(drawn <= mech + copper + 1e-12, "{s:?}");
+                assert!(drawn + 1e-15 >= last_drawn[i], "{s:?}");
+                last_drawn[i] = drawn;
+            }
+        }
+        let last = r.samples.last().unwrap();
+        assert!(
+            last.energy_drawn_j[0] > 0.0,
+            "the pitch tail worked: {last:?}"
+        );
+        if dc.is_some() {
+            assert!(
+                last.energy_regen_j[0] > last.energy_signed_j[0],
+                "copper loss"
+            );
+        }
+    }
+}

@@ -67,6 +67,11 @@ pub struct BalanceArgs {
     /// The motors' top speed, rad/s.
     #[arg(long)]
     pub max_speed: Option<f64>,
+    /// A DC motor of the table (`aerotail design --list-motors`) on every tail: its
+    /// torque-speed envelope limits the law and its winding counts in the electrical
+    /// energies (the robot's file keeps its own masses: the motor's are not added).
+    #[arg(long)]
+    pub motor: Option<String>,
     /// The time step, s, in (0, 0.1]: the run is 1 to 1e7 steps.
     #[arg(long, default_value_t = 1e-3)]
     pub dt_s: f64,
@@ -101,7 +106,11 @@ impl BalanceArgs {
                 limits: MotorLimits {
                     max_torque_nm: self.max_torque,
                     max_speed_rad_s: self.max_speed,
-                    dc: None,
+                    dc: self
+                        .motor
+                        .as_deref()
+                        .and_then(|name| aerotail::design::motor(name).ok())
+                        .map(aerotail::design::DcMotor::limit),
                 },
                 held: match self.held {
                     HeldArg::Pd => HeldJoints::STIFF_PD,
@@ -142,6 +151,9 @@ pub fn check(args: &BalanceArgs) -> Result<()> {
                 anyhow::bail!("{flag} = {}: expected a finite number > 0 {unit}", short(v));
             }
         }
+    }
+    if let Some(name) = &args.motor {
+        aerotail::design::motor(name).map_err(|e| anyhow::anyhow!("--motor: {e}"))?;
     }
     let (t, line) = (args.tilt_deg, matches!(args.support, Support::Line(..)));
     let tilt_ok = if line {
@@ -198,13 +210,21 @@ pub fn run(args: &BalanceArgs, say: &mut dyn FnMut(&str)) -> Result<balance::Bal
         m.mass_kg, m.com_height_m, m.gravity_coefficient_nm, m.inertia_kg_m2, m.spin_inertia_kg_m2
     ));
     say(&format!(
-        "{}: final tilt {:.3} deg, max {:.3} deg, settle {}, peak torque {:?} N m, energy {:?} J, slip {:.3} mm",
-        if s.balanced { "balanced" } else { "NOT balanced" },
+        "{}: final tilt {:.3} deg, max {:.3} deg, settle {}, peak torque {:?} N m, energy {:?} J \
+         mechanical, {:?} J electrical without regeneration, {:?} J regenerating, slip {:.3} mm",
+        if s.balanced {
+            "balanced"
+        } else {
+            "NOT balanced"
+        },
         s.final_tilt_deg,
         s.max_tilt_deg,
-        s.settle_time_s.map_or("never".into(), |t| format!("{t:.3} s")),
+        s.settle_time_s
+            .map_or("never".into(), |t| format!("{t:.3} s")),
         s.peak_torque_nm,
         s.energy_j,
+        s.electrical_j,
+        s.electrical_regen_j,
         s.max_slip_mm
     ));
     for t in &s.twin {

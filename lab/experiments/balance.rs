@@ -159,8 +159,13 @@ pub struct BalanceSummary {
     pub peak_torque_nm: Vec<f64>,
     /// Peak |spin| per tail, rad/s.
     pub peak_tail_speed_rad_s: Vec<f64>,
-    /// Motor energy `∫|τ ω2| dt` per tail, J.
+    /// Motor energy `∫|τ ω2| dt` per tail, J (the paper's mechanical work).
     pub energy_j: Vec<f64>,
+    /// The supply's draw per tail through a driver without regeneration,
+    /// `∫ max(0, τ ω2 + i² R) dt`, J (`R` of `--motor`; without one, an ideal torque source).
+    pub electrical_j: Vec<f64>,
+    /// The draw per tail through a regenerating driver, `∫ (τ ω2 + i² R) dt`, J.
+    pub electrical_regen_j: Vec<f64>,
     /// Largest sliding of a support's material point at its contact, mm (0: rolling).
     pub max_slip_mm: f64,
     /// Each support foot's least normal force over the run, N (after the contact formed), and
@@ -289,6 +294,8 @@ fn summarise(
             .map(|i| peak(&|x| x.tail_speed_rad_s[i].abs()))
             .collect(),
         energy_j: last.energy_abs_j[..n].to_vec(),
+        electrical_j: last.energy_drawn_j[..n].to_vec(),
+        electrical_regen_j: last.energy_regen_j[..n].to_vec(),
         max_slip_mm: 1e3 * last.contact_slip_m,
         min_foot_normal_force_n: (0..model.support.len())
             .map(|k| {

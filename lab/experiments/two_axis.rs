@@ -83,8 +83,13 @@ pub struct RunRow {
     pub peak_torque_nm: [f64; 2],
     /// Peak |tail speed| per tail, rad/s.
     pub peak_tail_speed_rad_s: [f64; 2],
-    /// Motor energy `∫|τ ω2| dt` per tail, J.
+    /// Motor energy `∫|τ ω2| dt` per tail, J (the paper's mechanical work).
     pub energy_abs_j: [f64; 2],
+    /// The draw per tail through a driver without regeneration, `∫ max(0, τ ω2 + i² R) dt`,
+    /// J (an ideal torque source without a DC motor: `R` = 0).
+    pub energy_drawn_j: [f64; 2],
+    /// The draw per tail through a regenerating driver, `∫ (τ ω2 + i² R) dt`, J.
+    pub energy_regen_j: [f64; 2],
     /// Largest foot displacement from its start, mm: the foot link's origin, the ball's bottom
     /// when upright (pure rolling from a tilt `θ` moves it `r (θ − sin θ)`).
     pub max_slip_mm: f64,
@@ -140,6 +145,8 @@ impl RunRow {
             peak_torque_nm: [0, 1].map(|i| peak(&|x| x.torque_nm[i].abs())),
             peak_tail_speed_rad_s: [0, 1].map(|i| peak(&|x| x.tail_speed_rad_s[i].abs())),
             energy_abs_j: last.energy_abs_j,
+            energy_drawn_j: last.energy_drawn_j,
+            energy_regen_j: last.energy_regen_j,
             max_slip_mm: 1e3 * peak(&|x| x.slip_m[0].hypot(x.slip_m[1])),
             max_contact_slip_mm: 1e3 * peak(&|x| x.contact_slip_m[0].hypot(x.contact_slip_m[1])),
             yaw_momentum_gain: last.yaw_momentum_gain,

@@ -30,6 +30,10 @@ struct TrajectoryRow {
     friction_ratio: Num,
     normal_force_0_n: Num,
     normal_force_1_n: Num,
+    electrical_0_j: Num,
+    electrical_1_j: Num,
+    electrical_regen_0_j: Num,
+    electrical_regen_1_j: Num,
 }
 
 impl From<&BalanceSample> for TrajectoryRow {
@@ -52,6 +56,10 @@ impl From<&BalanceSample> for TrajectoryRow {
             friction_ratio: Num(s.friction_ratio),
             normal_force_0_n: Num(s.foot_normal_force_n[0]),
             normal_force_1_n: Num(s.foot_normal_force_n[1]),
+            electrical_0_j: Num(s.energy_drawn_j[0]),
+            electrical_1_j: Num(s.energy_drawn_j[1]),
+            electrical_regen_0_j: Num(s.energy_regen_j[0]),
+            electrical_regen_1_j: Num(s.energy_regen_j[1]),
         }
     }
 }

@@ -225,6 +225,10 @@ struct RunsCsvRow<'a> {
     max_yaw_deg: Num,
     error: &'a str,
     end_s: Num,
+    electrical_pitch_j: Num,
+    electrical_roll_j: Num,
+    electrical_regen_pitch_j: Num,
+    electrical_regen_roll_j: Num,
 }
 
 impl<'a> From<&'a RunRow> for RunsCsvRow<'a> {
@@ -253,6 +257,10 @@ impl<'a> From<&'a RunRow> for RunsCsvRow<'a> {
             max_yaw_deg: Num(r.max_yaw_deg),
             error: r.error.as_deref().unwrap_or_default(),
             end_s: Num(r.end_s),
+            electrical_pitch_j: Num(r.energy_drawn_j[0]),
+            electrical_roll_j: Num(r.energy_drawn_j[1]),
+            electrical_regen_pitch_j: Num(r.energy_regen_j[0]),
+            electrical_regen_roll_j: Num(r.energy_regen_j[1]),
         }
     }
 }

@@ -31,23 +31,68 @@ pub fn supply_power_w(dc: Option<&DcLimit>, torque_nm: f64, omega2_rad_s: f64) -
     torque_nm * omega2_rad_s + dc.map_or(0.0, |m| m.copper_loss_w(torque_nm))
 }
 
-/// A run's [`RunEnergy`] from its samples: trapezoids over the recorded steps of the copper
-/// loss, of the supply power `p = τ ω2 + (τ/k)² R` and of `max(0, p)` (clipped at each sample);
-/// the mechanical work is the last sample's `energy_abs`. `dc: None`: an ideal torque source
-/// (no copper loss).
+/// A run's [`RunEnergy`] accumulated step by step, for a runner that holds each torque over
+/// its step: trapezoids on the powers at the step's two ends (`|τ ω2|`, the copper loss, the
+/// supply power `p` and `max(0, p)`, each clipped at the ends). The 3D runners and
+/// [`run_energy`] share it, so every run counts the three figures one way.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyMeter {
+    dc: Option<DcLimit>,
+    energy: RunEnergy,
+    signed_j: f64,
+}
+
+impl EnergyMeter {
+    /// A meter at zero for a motor with envelope `dc` (`None`: an ideal torque source, no
+    /// copper loss).
+    pub fn new(dc: Option<DcLimit>) -> Self {
+        Self {
+            dc,
+            ..Default::default()
+        }
+    }
+
+    /// Adds a step of `dt` s from torque `tau_a` at speed `omega2_a` to `tau_b` at `omega2_b`
+    /// (N·m, rad/s).
+    #[inline]
+    pub fn add(&mut self, (tau_a, omega2_a): (f64, f64), (tau_b, omega2_b): (f64, f64), dt: f64) {
+        let dc = self.dc.as_ref();
+        let h = 0.5 * dt;
+        let copper = |tau: f64| dc.map_or(0.0, |m| m.copper_loss_w(tau));
+        let (pa, pb) = (
+            supply_power_w(dc, tau_a, omega2_a),
+            supply_power_w(dc, tau_b, omega2_b),
+        );
+        let e = &mut self.energy;
+        e.mechanical_j += h * ((tau_a * omega2_a).abs() + (tau_b * omega2_b).abs());
+        e.copper_j += h * (copper(tau_a) + copper(tau_b));
+        e.electrical_regen_j += h * (pa + pb);
+        e.electrical_j += h * (pa.max(0.0) + pb.max(0.0));
+        self.signed_j += h * (tau_a * omega2_a + tau_b * omega2_b);
+    }
+
+    /// The three figures so far.
+    pub fn energy(&self) -> RunEnergy {
+        self.energy
+    }
+
+    /// The signed work `∫ τ ω2 dt` so far, J.
+    pub fn signed_j(&self) -> f64 {
+        self.signed_j
+    }
+}
+
+/// A run's [`RunEnergy`] from its samples: [`EnergyMeter`] over the recorded steps, at each
+/// sample's torque and speed; the mechanical work is the last sample's `energy_abs` (the run's
+/// own accumulation). `dc: None`: an ideal torque source (no copper loss).
 pub fn run_energy(dc: Option<&DcLimit>, run: &[Sample]) -> RunEnergy {
-    let mut e = RunEnergy {
-        mechanical_j: run.last().map_or(0.0, |s| s.energy_abs),
-        ..Default::default()
-    };
-    let copper = |s: &Sample| dc.map_or(0.0, |m| m.copper_loss_w(s.tau_motor));
-    let power = |s: &Sample| supply_power_w(dc, s.tau_motor, s.omega2);
+    let mut meter = EnergyMeter::new(dc.copied());
     for w in run.windows(2) {
         let (a, b) = (&w[0], &w[1]);
-        let h = 0.5 * (b.t - a.t);
-        e.copper_j += h * (copper(a) + copper(b));
-        e.electrical_regen_j += h * (power(a) + power(b));
-        e.electrical_j += h * (power(a).max(0.0) + power(b).max(0.0));
+        meter.add((a.tau_motor, a.omega2), (b.tau_motor, b.omega2), b.t - a.t);
     }
-    e
+    RunEnergy {
+        mechanical_j: run.last().map_or(0.0, |s| s.energy_abs),
+        ..meter.energy()
+    }
 }

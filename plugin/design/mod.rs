@@ -31,7 +31,7 @@ mod geometry;
 mod materials;
 mod motors;
 
-pub use energy::{run_energy, supply_power_w, RunEnergy};
+pub use energy::{run_energy, supply_power_w, EnergyMeter, RunEnergy};
 pub use geometry::{AeroTailDesign, Rod, Sheet, WheelDesign};
 pub use materials::{material, Material, MATERIALS};
 pub use motors::{motor, DcMotor, MOTORS};

@@ -81,6 +81,7 @@ use crate::control::{
     BalanceController, BodyReading, Compensation, ControlModel, MotorLimits, PdGains,
     TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
+use crate::design::EnergyMeter;
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
 use crate::rapier::inertia::isometry_of;
@@ -299,8 +300,14 @@ pub struct BalanceSample {
     pub torque_nm: [f64; 2],
     /// Tails' absolute spins about their axes, rad/s.
     pub tail_speed_rad_s: [f64; 2],
-    /// Motor energy so far `∫|τ ω2| dt`, J.
+    /// Motor energy so far `∫|τ ω2| dt`, J (the paper's mechanical work).
     pub energy_abs_j: [f64; 2],
+    /// The supply's draw so far through a driver without regeneration,
+    /// `∫ max(0, τ ω2 + i² R) dt`, J (`R` of [`MotorLimits::dc`]; without one, an ideal
+    /// torque source's `∫ max(0, τ ω2) dt`).
+    pub energy_drawn_j: [f64; 2],
+    /// The draw so far through a regenerating driver, `∫ (τ ω2 + i² R) dt`, J.
+    pub energy_regen_j: [f64; 2],
     /// Each motor's angle so far, rad.
     pub motor_angle_rad: [f64; 2],
     /// The drag torque on each tail about its axle, N·m.
@@ -533,7 +540,7 @@ pub struct BalanceSim {
     feet: Vec<Foot>,
     options: BalanceOptions,
     steps: u64,
-    energy_abs: [f64; 2],
+    meters: [EnergyMeter; 2],
     motor_angle: [f64; 2],
     next_push: usize,
     push_work: f64,
@@ -872,7 +879,7 @@ impl BalanceSim {
             tails,
             feet,
             steps: 0,
-            energy_abs: [0.0; 2],
+            meters: [EnergyMeter::new(options.limits.dc); 2],
             motor_angle: [0.0; 2],
             next_push: 0,
             push_work: 0.0,
@@ -1045,7 +1052,9 @@ impl BalanceSim {
             error_deg: c.error_rad.map(f64::to_degrees),
             torque_nm: tau,
             tail_speed_rad_s: c.tail_spin_rad_s,
-            energy_abs_j: self.energy_abs,
+            energy_abs_j: self.meters.map(|m| m.energy().mechanical_j),
+            energy_drawn_j: self.meters.map(|m| m.energy().electrical_j),
+            energy_regen_j: self.meters.map(|m| m.energy().electrical_regen_j),
             motor_angle_rad: self.motor_angle,
             aero_torque_nm: aero,
             asked_torque_nm: c.asked_nm,
@@ -1056,7 +1065,7 @@ impl BalanceSim {
         };
         let w2_end = self.law.motor_speeds(&self.reading());
         for i in 0..self.tails.len() {
-            self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
+            self.meters[i].add((tau[i], w2[i]), (tau[i], w2_end[i]), dt);
             self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
         }
         self.steps += 1;
@@ -1162,7 +1171,12 @@ impl BalanceSim {
                     .chain(&s.tail_speed_rad_s)
                     .all(|x| x.is_finite());
             let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = self.energy_abs.iter().sum::<f64>() + self.push_work;
+            let supplied = self
+                .meters
+                .iter()
+                .map(|m| m.energy().mechanical_j)
+                .sum::<f64>()
+                + self.push_work;
             if !finite || energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
                 return Err(structure(
                     &self.robot.document.file,

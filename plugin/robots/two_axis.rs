@@ -19,6 +19,7 @@ use crate::check::require;
 use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
+use crate::design::EnergyMeter;
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
@@ -156,6 +157,12 @@ pub struct TwoAxisSample {
     pub energy_abs_j: [f64; 2],
     /// Signed motor work so far `∫ τ ω2 dt` per tail, J.
     pub energy_signed_j: [f64; 2],
+    /// The supply's draw so far through a driver without regeneration per tail,
+    /// `∫ max(0, τ ω2 + i² R) dt`, J (`R` of [`MotorLimits::dc`]; without one, an ideal
+    /// torque source's `∫ max(0, τ ω2) dt`).
+    pub energy_drawn_j: [f64; 2],
+    /// The draw so far through a regenerating driver per tail, `∫ (τ ω2 + i² R) dt`, J.
+    pub energy_regen_j: [f64; 2],
     /// Each motor's angle so far (the tail relative to the body, `∫ ω2 dt` from 0), rad.
     pub motor_angle_rad: [f64; 2],
     /// The drag torque on each tail about its axle in the step, N·m (the inducers' torques
@@ -305,8 +312,7 @@ pub struct TwoAxisSim {
     yaw_rad: f64,
     options: TwoAxisOptions,
     steps: u64,
-    energy_abs: [f64; 2],
-    energy_signed: [f64; 2],
+    meters: [EnergyMeter; 2],
     motor_angle: [f64; 2],
     next_push: usize,
     push_work: f64,
@@ -373,8 +379,7 @@ impl TwoAxisSim {
             heading_last: (x.y as f64).atan2(x.x as f64),
             yaw_rad: 0.0,
             steps: 0,
-            energy_abs: [0.0; 2],
-            energy_signed: [0.0; 2],
+            meters: [EnergyMeter::new(o.limits.dc); 2],
             motor_angle: [0.0; 2],
             next_push: 0,
             push_work: 0.0,
@@ -562,8 +567,10 @@ impl TwoAxisSim {
             yaw_deg: yaw.to_degrees(),
             torque_nm: tau,
             tail_speed_rad_s: r.tail_spin,
-            energy_abs_j: self.energy_abs,
-            energy_signed_j: self.energy_signed,
+            energy_abs_j: self.meters.map(|m| m.energy().mechanical_j),
+            energy_signed_j: self.meters.map(|m| m.signed_j()),
+            energy_drawn_j: self.meters.map(|m| m.energy().electrical_j),
+            energy_regen_j: self.meters.map(|m| m.energy().electrical_regen_j),
             motor_angle_rad: self.motor_angle,
             aero_torque_nm: aero,
             slip_m: [foot.x as f64, foot.y as f64],
@@ -692,8 +699,7 @@ impl TwoAxisSim {
     fn integrate_motors(&mut self, tau: [f64; 2], w2: [f64; 2], dt: f64) {
         let w2_end = self.reading().motor_speed();
         for i in 0..2 {
-            self.energy_abs[i] += 0.5 * ((tau[i] * w2[i]).abs() + (tau[i] * w2_end[i]).abs()) * dt;
-            self.energy_signed[i] += 0.5 * tau[i] * (w2[i] + w2_end[i]) * dt;
+            self.meters[i].add((tau[i], w2[i]), (tau[i], w2_end[i]), dt);
             self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
         }
     }
@@ -730,7 +736,12 @@ impl TwoAxisSim {
                     .chain(&s.tail_speed_rad_s)
                     .all(|x| x.is_finite());
             let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = self.energy_abs.iter().sum::<f64>() + self.push_work;
+            let supplied = self
+                .meters
+                .iter()
+                .map(|m| m.energy().mechanical_j)
+                .sum::<f64>()
+                + self.push_work;
             let in_still_air = self.options.gust.is_none();
             if !finite
                 || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j))
