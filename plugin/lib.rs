@@ -71,6 +71,7 @@ pub mod planar;
 pub mod rapier;
 pub mod reference;
 pub mod robots;
+pub mod rotor;
 pub mod urdf;
 
 /// The crate README's example, compiled and run as a doc test.

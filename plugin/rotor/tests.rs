@@ -1,0 +1,322 @@
+//! The rotor against closed forms and invariants.
+
+use super::*;
+use crate::aero::RotaryDrag;
+use nalgebra::Vector3;
+
+/// A world without gravity, stepping at `dt` s.
+fn world(dt: f64) -> PhysicsWorld {
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::ZERO;
+    w.integration_parameters.dt = dt as Real;
+    w
+}
+
+/// A carrier: a ball of `mass` kg and radius `r` m (isotropic, so rapier's own gyroscopic
+/// term is zero whatever it does).
+fn ball(w: &mut PhysicsWorld, body: RigidBodyBuilder, mass: f64, r: f64) -> RigidBodyHandle {
+    let h = w.insert_body(body);
+    let c = ColliderBuilder::ball(r as Real).mass(mass as Real).build();
+    w.insert_collider(c, Some(h));
+    w.bodies[h].recompute_mass_properties_from_colliders(&w.colliders);
+    h
+}
+
+/// One face of the paper's size at `lever` m on the rotor's `x`, its normal along the
+/// direction a positive spin moves it (`+y`).
+fn face_at(lever: f64) -> RotorFace {
+    RotorFace {
+        inducer: Inducer::TABLE_I,
+        pose: Isometry3::from_parts(
+            Translation3::new(lever, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -std::f64::consts::FRAC_PI_2),
+        ),
+    }
+}
+
+fn step(w: &mut PhysicsWorld, rotors: &mut RotorSet, n: usize) {
+    for _ in 0..n {
+        rotors.step_world(w);
+    }
+}
+
+/// On a fixed carrier, a face-driven rotor under a constant motor torque spins up along
+/// `√(u/K) tanh(t √(uK)/J_s)` to the terminal speed `√(u/K)`, `K = ½ ρ C_D A l³`; at a game
+/// step (1/60 s) the linearly implicit spin stays stable and lands on the terminal speed.
+#[test]
+fn a_rotor_spins_up_along_tanh_to_its_terminal_speed() {
+    let (lever, js, u) = (0.05, 2.5e-7, 0.01);
+    let air = Air::default();
+    let k = Inducer::TABLE_I.rotary_coefficient(lever, 2.0, air);
+    let w_inf = (u / k).sqrt();
+    let drag = RotaryDrag {
+        k_positive: k,
+        k_negative: k,
+    };
+    for (dt, tol_path) in [(1e-4, 2e-3), (1.0 / 60.0, f64::INFINITY)] {
+        let mut w = world(dt);
+        let carrier = ball(&mut w, RigidBodyBuilder::fixed(), 1.0, 0.01);
+        let mut rotors = RotorSet::new();
+        let spec = RotorSpec {
+            axis: Vector3::z(),
+            centre_m: Vector3::zeros(),
+            mass_kg: 0.01,
+            spin_inertia_kg_m2: js,
+            transverse_inertia_kg_m2: 0.5 * js,
+            faces: vec![face_at(lever)],
+        };
+        let h = rotors
+            .insert(
+                carrier,
+                spec,
+                &mut w.bodies,
+                &w.colliders,
+                &w.multibody_joints,
+            )
+            .unwrap();
+        rotors.set_motor_torque(h, u).unwrap();
+        let steps = (2.0 / dt).round() as usize;
+        let mut worst: f64 = 0.0;
+        for i in 1..=steps {
+            step(&mut w, &mut rotors, 1);
+            let s = rotors.get(h).unwrap().spin_rad_s();
+            let want = drag.spin_up_speed(u, js, i as f64 * dt);
+            worst = worst.max((s - want).abs() / w_inf);
+        }
+        let s = rotors.get(h).unwrap().spin_rad_s();
+        assert!(
+            (s - w_inf).abs() < 1e-9 * w_inf,
+            "dt {dt}: terminal {s} against sqrt(u/K) = {w_inf}"
+        );
+        assert!(worst < tol_path, "dt {dt}: departure from tanh {worst}");
+        let last = rotors.get(h).unwrap().last_step();
+        assert!((last.drag_torque_nm + u).abs() < 1e-6 * u, "{last:?}");
+    }
+}
+
+/// In free space a reaction wheel spun up by its motor turns its carrier the other way: the
+/// total angular momentum `I_b ω + J_s s a` stays zero, so `ω = −J_s s / I_b` at every step,
+/// and the motor speed is `s − ω`.
+#[test]
+fn a_wheel_in_free_space_keeps_the_total_momentum_at_zero() {
+    let dt = 1.0 / 60.0;
+    let mut w = world(dt);
+    let (m, r) = (1.0, 0.1);
+    let carrier = ball(&mut w, RigidBodyBuilder::dynamic(), m, r);
+    let mut rotors = RotorSet::new();
+    let (js, mw) = (1e-4, 0.2);
+    let h = rotors
+        .insert(
+            carrier,
+            RotorSpec::wheel(Vector3::z(), Vector3::zeros(), mw, js),
+            &mut w.bodies,
+            &w.colliders,
+            &w.multibody_joints,
+        )
+        .unwrap();
+    // The carrier holds the rotor's mass and transverse moment, not its axial one.
+    let ib = 0.4 * m * r * r;
+    let got = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
+    assert!((got.mass_kg - (m + mw)).abs() < 1e-6);
+    let i = got.inertia_com_local_kg_m2;
+    assert!((i.z_axis.z - ib).abs() < 1e-6 * ib, "{i:?}");
+    assert!((i.x_axis.x - ib - 0.5 * js).abs() < 1e-6 * ib, "{i:?}");
+    // The balance below holds with the moment rapier integrates (its f32 principal axes).
+    let ib = i.z_axis.z;
+    for k in 0..240 {
+        rotors
+            .set_motor_torque(h, if k < 120 { 0.02 } else { -0.01 })
+            .unwrap();
+        step(&mut w, &mut rotors, 1);
+        let s = rotors.get(h).unwrap().spin_rad_s();
+        let omega = w.bodies[carrier].angvel().z as f64;
+        // rapier's f32 rate: the same torque impulses on the bare ball (no rotor) leave its
+        // rate 6.6e-6 above their sum over I after 60 steps, so 2e-5 of the momentum.
+        assert!(
+            (ib * omega + js * s).abs() < 2e-5 * js * s.abs().max(1.0),
+            "step {k}: I_b w + J_s s = {}",
+            ib * omega + js * s
+        );
+    }
+    // Spun up by 0.02 N m for 2 s, slowed by 0.01 N m for 2 s: s = (0.04 − 0.02)/J_s.
+    let s = rotors.get(h).unwrap().spin_rad_s();
+    assert!((s - 0.02 / js).abs() < 1e-6 * s, "{s}");
+}
+
+/// Torque-free in space, a carrier tumbling about an axis across a fast-spinning wheel keeps
+/// the system's angular momentum vector (`I_b ω + J_s s a`, world frame) at the game step: the
+/// wheel nutates the carrier and nothing is lost. This is what rapier's multibody does not do
+/// with the wheel as a link (`upstream_rapier_multibody_loses_the_angular_momentum_of_a_
+/// spinning_link`), and why the tails become rotors.
+#[test]
+fn a_spinning_wheel_on_a_tumbling_carrier_keeps_the_angular_momentum() {
+    for dt in [1.0 / 60.0, 1e-3] {
+        let mut w = world(dt);
+        let (m, r) = (1.0, 0.1);
+        let carrier = ball(
+            &mut w,
+            RigidBodyBuilder::dynamic().angvel(AngVector::new(1.0, 0.0, 0.0)),
+            m,
+            r,
+        );
+        let mut rotors = RotorSet::new();
+        let js = 1e-4;
+        // No transverse moment: the carrier stays a ball, whose own rotation rapier
+        // integrates exactly (rapier leaves out the gyroscopic term of an unequal body).
+        let spec = RotorSpec {
+            transverse_inertia_kg_m2: 0.0,
+            ..RotorSpec::wheel(Vector3::z(), Vector3::zeros(), 0.0, js)
+        };
+        let h = rotors
+            .insert(
+                carrier,
+                spec,
+                &mut w.bodies,
+                &w.colliders,
+                &w.multibody_joints,
+            )
+            .unwrap();
+        // J_s s / I = 4 rad/s: the two-tail robot's tails at 600 rad/s on its body.
+        rotors.set_state(h, 160.0, 0.0).unwrap();
+        let total = |w: &PhysicsWorld, rotors: &RotorSet| {
+            let rb = &w.bodies[carrier];
+            let body = isometry_of(rb.position());
+            world_inertia(rb, &body) * v64(rb.angvel()) + rotors.momentum_world(&w.bodies)
+        };
+        let (h0, e0) = (total(&w, &rotors), {
+            let rb = &w.bodies[carrier];
+            let om = v64(rb.angvel());
+            0.5 * om.dot(&(world_inertia(rb, &isometry_of(rb.position())) * om))
+        });
+        let steps = (3.0 / dt).round() as usize;
+        let mut worst: f64 = 0.0;
+        let mut turned: f64 = 0.0;
+        for _ in 0..steps {
+            step(&mut w, &mut rotors, 1);
+            worst = worst.max((total(&w, &rotors) - h0).norm() / h0.norm());
+            turned = turned.max((v64(w.bodies[carrier].angvel()) - Vector3::x()).norm());
+        }
+        let rb = &w.bodies[carrier];
+        let om = v64(rb.angvel());
+        let e = 0.5 * om.dot(&(world_inertia(rb, &isometry_of(rb.position())) * om));
+        // Measured: 1.4e-4 of the momentum at 1/60 s and 6.8e-6 at 1 ms over the 3 s (rapier's
+        // multibody with the wheel as a link: 0.86 % a second at 1 ms and four sub-steps), and
+        // the carrier's energy within 1.1e-7 and 5.2e-6 (rapier's f32 rates).
+        let bound = if dt > 1e-2 { 1e-3 } else { 1e-4 };
+        assert!(worst < bound, "dt {dt}: momentum drift {worst}");
+        assert!(
+            (e - e0).abs() < 2e-5 * e0,
+            "dt {dt}: the carrier's energy went {e0} -> {e}"
+        );
+        assert!(turned > 0.1, "the wheel nutates the carrier: {turned}");
+        let s = rotors.get(h).unwrap().spin_rad_s();
+        assert!((s - 160.0).abs() < 1e-9, "no torque on the wheel: {s}");
+    }
+}
+
+/// Bad specs are refused naming the field; a multibody link and an unknown body are refused
+/// as carriers; removing a rotor gives its mass back.
+#[test]
+fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
+    let mut w = world(1e-3);
+    let carrier = ball(&mut w, RigidBodyBuilder::dynamic(), 1.0, 0.1);
+    let mut rotors = RotorSet::new();
+    let good = RotorSpec::wheel(Vector3::z(), Vector3::zeros(), 0.1, 1e-4);
+    for (spec, field) in [
+        (
+            RotorSpec {
+                axis: Vector3::zeros(),
+                ..good.clone()
+            },
+            "axis",
+        ),
+        (
+            RotorSpec {
+                spin_inertia_kg_m2: 0.0,
+                ..good.clone()
+            },
+            "spin_inertia_kg_m2",
+        ),
+        (
+            RotorSpec {
+                mass_kg: f64::NAN,
+                ..good.clone()
+            },
+            "mass_kg",
+        ),
+    ] {
+        let e = rotors
+            .insert(
+                carrier,
+                spec,
+                &mut w.bodies,
+                &w.colliders,
+                &w.multibody_joints,
+            )
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{e}");
+    }
+    let before = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
+    let h = rotors
+        .insert(
+            carrier,
+            good.clone(),
+            &mut w.bodies,
+            &w.colliders,
+            &w.multibody_joints,
+        )
+        .unwrap();
+    assert!(rotors.set_motor_torque(h, f64::INFINITY).is_err());
+    rotors.remove(h, &mut w.bodies, &w.colliders).unwrap();
+    let after = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
+    assert!((after.mass_kg - before.mass_kg).abs() < 1e-6);
+    assert!(matches!(
+        rotors.remove(h, &mut w.bodies, &w.colliders),
+        Err(RotorError::NoRotor(_))
+    ));
+    // A link of a multibody.
+    let root = ball(&mut w, RigidBodyBuilder::dynamic(), 1.0, 0.1);
+    let link = ball(&mut w, RigidBodyBuilder::dynamic(), 1.0, 0.1);
+    let joint = RevoluteJointBuilder::new(Vector::Z).build();
+    w.insert_multibody_joint(root, link, joint);
+    let e = rotors
+        .insert(link, good, &mut w.bodies, &w.colliders, &w.multibody_joints)
+        .unwrap_err();
+    assert!(matches!(e, RotorError::MultibodyCarrier(_)), "{e}");
+}
+
+/// Upstream: rapier 0.36's implicit gyroscopic correction (on by default) adds energy to a
+/// ball whose rate is turned from outside, as a rotor's gyroscopic impulse turns its carrier's:
+/// turned by 4 mrad a step at 1 ms, its `|ω|` grows 8e-4 over 2000 steps with the correction
+/// and 3e-7 without (an isotropic body has no gyroscopic term at all). [`RotorSet::insert`]
+/// therefore turns the correction off on a carrier and integrates the carrier's own
+/// `ω × I ω` with the rotor's term. When this fails, upstream keeps the energy and the
+/// workaround can go.
+#[test]
+fn upstream_rapier_gyroscopic_correction_adds_energy_to_a_turned_ball() {
+    let grow = |gyro: bool| {
+        let mut w = world(1e-3);
+        let carrier = ball(
+            &mut w,
+            RigidBodyBuilder::dynamic()
+                .angvel(AngVector::new(1.0, 0.0, 0.0))
+                .gyroscopic_forces_enabled(gyro),
+            1.0,
+            0.1,
+        );
+        for _ in 0..2000 {
+            let om = v64(w.bodies[carrier].angvel());
+            let turned = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 4e-3) * om;
+            w.bodies[carrier].set_angvel(v_to(turned), true);
+            w.step();
+        }
+        v64(w.bodies[carrier].angvel()).norm() - 1.0
+    };
+    let (with, without) = (grow(true), grow(false));
+    assert!(without.abs() < 1e-6, "without the correction: {without}");
+    assert!(
+        with > 5e-4,
+        "with it: {with} (upstream fixed: drop the workaround)"
+    );
+}
