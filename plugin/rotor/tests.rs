@@ -320,3 +320,72 @@ fn upstream_rapier_gyroscopic_correction_adds_energy_to_a_turned_ball() {
         "with it: {with} (upstream fixed: drop the workaround)"
     );
 }
+
+/// The upstream multibody test's robot with its tail as a rotor
+/// (`upstream_rapier_multibody_loses_the_angular_momentum_of_a_spinning_link`): the tipped
+/// 20 g leg, its 0.1 g tail spun by 1 mN·m for 50 ms to about 600 rad/s, the leg pushed about
+/// `y` for 20 ms, then nothing. The multibody drifts by 3.7 % of the tail's spin momentum over
+/// the second at one sub-step and 0.86 % at four; the rotor keeps it to 9.1e-5 and 9.7e-5
+/// (the same at both: the rotor's step does not sub-step, and this is rapier's f32 rates).
+#[test]
+fn the_upstream_spinning_tail_as_a_rotor_keeps_its_momentum() {
+    for substeps in [1, 4] {
+        let mut w = world(1e-3);
+        w.integration_parameters.num_solver_iterations = substeps;
+        let leg = w.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(Vector::new(0.0, 0.0, 0.08))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    0.02,
+                    Vector::new(1.3e-4, 1.3e-4, 2e-6),
+                ))
+                .can_sleep(false),
+        );
+        let mut rotors = RotorSet::new();
+        // The rod along the tail's y: 8.3e-8 about its axle x, 1e-10 along it, 8.3e-8 across.
+        let h = rotors
+            .insert(
+                leg,
+                RotorSpec {
+                    axis: Vector3::x(),
+                    centre_m: Vector3::new(0.0, 0.0, 0.08),
+                    mass_kg: 1e-4,
+                    spin_inertia_kg_m2: 8.3e-8,
+                    transverse_inertia_kg_m2: 0.5 * (1e-10 + 8.3e-8),
+                    faces: Vec::new(),
+                },
+                &mut w.bodies,
+                &w.colliders,
+                &w.multibody_joints,
+            )
+            .unwrap();
+        let total = |w: &PhysicsWorld, rotors: &RotorSet| {
+            let rb = &w.bodies[leg];
+            world_inertia(rb, &isometry_of(rb.position())) * v64(rb.angvel())
+                + rotors.momentum_world(&w.bodies)
+        };
+        let (mut reference, mut drift) = (None, 0.0f64);
+        for step in 0..1000 {
+            rotors
+                .set_motor_torque(h, if step < 50 { 1e-3 } else { 0.0 })
+                .unwrap();
+            if step < 20 {
+                w.bodies[leg].reset_torques(true);
+                w.bodies[leg].add_torque(Vector::new(0.0, 2e-3, 0.0), true);
+            } else {
+                w.bodies[leg].reset_torques(true);
+            }
+            rotors.step_world(&mut w);
+            if step >= 20 {
+                let l = total(&w, &rotors);
+                let l0 = *reference.get_or_insert(l);
+                let spin = 8.3e-8 * rotors.get(h).unwrap().spin_rad_s().abs();
+                drift = drift.max((l - l0).norm() / spin.max(1e-12));
+            }
+        }
+        let s = rotors.get(h).unwrap().spin_rad_s();
+        assert!((s - 1e-3 * 0.05 / 8.3e-8).abs() < 1.0, "spun to {s} rad/s");
+        assert!(drift < 2e-4, "{substeps} sub-steps: drift {drift}");
+    }
+}
