@@ -108,9 +108,17 @@ impl MotorLimits {
         }
         if let Some(dc) = &self.dc {
             let (lo, hi) = dc.torque_range(motor_speed);
-            // So far past no-load that even `+V` drives more than `i_max` backwards (lo > hi),
-            // the current is no longer the driver's to limit: the motor gives what `+V` gives.
-            tau = if lo > hi { hi } else { tau.clamp(lo, hi) };
+            // So far past no-load that even the supply's voltage along the spin (`+V` turning
+            // forwards, `−V` backwards) drives more than `i_max` against it (lo > hi), the
+            // current is no longer the driver's to limit: the motor gives what that voltage
+            // gives, the same both ways.
+            tau = if lo <= hi {
+                tau.clamp(lo, hi)
+            } else if motor_speed > 0.0 {
+                hi
+            } else {
+                lo
+            };
         }
         tau
     }
@@ -249,6 +257,17 @@ mod tests {
         // At no-load speed it cannot push the shaft faster, only brake.
         assert!(l.apply(1.0, 1000.0).abs() < 1e-15);
         assert!(l.apply(1.0, 1500.0) < 0.0);
+        // Past no-load by 2.5 times, even `+V` drives 7.5 A backwards (beyond the 3 A cap): the
+        // motor gives its −0.075 N·m whatever is asked, and turning backwards the same mirrored.
+        for ask in [-1.0, 0.0, 1.0] {
+            assert!((l.apply(ask, 2500.0) + 0.075).abs() < 1e-15);
+            assert!((l.apply(ask, -2500.0) - 0.075).abs() < 1e-15);
+        }
+        for w in [-2500.0, -1500.0, -500.0, 0.0, 500.0, 1500.0, 2500.0] {
+            for ask in [-1.0, -0.01, 0.0, 0.02, 1.0] {
+                assert_eq!(l.apply(ask, w), -l.apply(-ask, -w), "{ask} at {w}");
+            }
+        }
         // i²R of 0.02 N·m: (2 A)² × 2 Ω.
         assert!((dc.copper_loss_w(0.02) - 8.0).abs() < 1e-12);
     }
