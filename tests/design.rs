@@ -140,6 +140,101 @@ fn design_answers_for_a_grafted_robot() {
     }
 }
 
+/// A bar on two feet 0.2 m apart, 0.3 m under its 2 kg body, and one grafted tail 20° off
+/// the line between them (0.05 kg, half length 0.2 m, 0.015 m² faces), written in `dir`.
+fn bar_20_degrees_off_its_line(dir: &Path) -> std::path::PathBuf {
+    let base = r#"<robot name="bar">
+  <link name="body">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="2"/>
+      <inertia ixx="0.0133333" iyy="0.0133333" izz="0.0133333" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+  <link name="foot_0"><collision><geometry><sphere radius="0.001"/></geometry></collision></link>
+  <link name="foot_1"><collision><geometry><sphere radius="0.001"/></geometry></collision></link>
+  <joint name="body_to_foot_0" type="fixed">
+    <parent link="body"/><child link="foot_0"/><origin xyz="-0.1 0 -0.3" rpy="0 0 0"/>
+  </joint>
+  <joint name="body_to_foot_1" type="fixed">
+    <parent link="body"/><child link="foot_1"/><origin xyz="0.1 0 -0.3" rpy="0 0 0"/>
+  </joint>
+</robot>
+"#;
+    let doc = aerotail::urdf::UrdfDocument::parse(base, "bar.urdf").unwrap();
+    let (s, c) = 20f64.to_radians().sin_cos();
+    let spec = aerotail::urdf::GraftSpec {
+        link: "body".into(),
+        tails: aerotail::urdf::GraftTails::Pitch,
+        axes: vec![Some([c, s, 0.0])],
+        tail_mass_kg: 0.05,
+        half_length_m: 0.2,
+        inducer_area_m2: 0.015,
+        mast_m: 0.0,
+        clearance_m: None,
+    };
+    let path = dir.join("bar.urdf");
+    std::fs::write(&path, aerotail::urdf::graft(&doc, &spec).unwrap().urdf).unwrap();
+    path
+}
+
+/// The design search on a line whose tail is 20° off it: the planar twin is the tail through
+/// its share `cos 20°` (issue 33, item 3), on the motor through the same gear, and reported in
+/// the tail's units, so each kind's best design and its 3D check agree on the tail's peak
+/// torque and speed and on the energies. The twin that gave its tail the line's torque had its
+/// torque and speeds 6 % under the 3D tail's. Measured on the maxon DCX 22 L through gear 16 or
+/// 32: peak torque to 4e-8 (the start's `G sin 5° / cos 20°`), peak speed within 0.4 %, the
+/// mechanical energy 0.5 %, the draw 1.3 % (AeroTail) and 0.4 % (wheel).
+#[test]
+fn design_on_a_line_sees_a_tail_off_it_through_its_share() {
+    let (robot, dir) = (
+        common::scratch("aerotail-design", "bar-robot"),
+        common::scratch("aerotail-design", "bar"),
+    );
+    let urdf = bar_20_degrees_off_its_line(&robot);
+    let urdf = urdf.to_str().unwrap();
+    let args = [
+        "design",
+        "--robot",
+        urdf,
+        "--support",
+        "foot_0,foot_1",
+        "--tilt-deg",
+        "5",
+        "--motor",
+        "maxon-dcx22l-9v",
+        "--gears",
+        "16,32",
+    ];
+    let o = run(&args, &dir);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    println!("{said}");
+    let s = read_json(&dir.join("summary.json"));
+    for k in s["kinds"].as_array().unwrap() {
+        let planar = &k["best"]["result"]["Ok"];
+        let c = &k["check_3d"]["result"]["Ok"];
+        assert_eq!(c["balanced"], true, "{k}");
+        assert!(c["saturation"].is_null(), "{c}");
+        let near = |field: &str, tol: f64| {
+            let (p, r) = (planar[field].as_f64().unwrap(), c[field].as_f64().unwrap());
+            assert!(
+                (r / p - 1.0).abs() < tol,
+                "{}: {field} planar {p}, 3D {r}",
+                k["kind"]
+            );
+        };
+        near("peak_torque_nm", 1e-4);
+        near("peak_speed_rad_s", 0.01);
+        near("mechanical_j", 0.01);
+        near("electrical_j", 0.03);
+    }
+}
+
 /// An unfeasible request: a sentence that says why, exit status 3; bad flags name themselves.
 #[test]
 fn design_refuses_clearly() {

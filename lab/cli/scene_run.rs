@@ -123,7 +123,9 @@ fn saturations(
         None | Some(crate::scene::RapierSetup::Monopod(_))
     );
     let mut out = Vec::new();
-    if let Some(x) = planar.and_then(|p| crate::experiments::saturation(p, &free)) {
+    // The planar run is in the tail's units: the law asks the tail its torque over the share.
+    let share = case.share.0;
+    if let Some(x) = planar.and_then(|p| crate::experiments::saturation_shared(p, &free, share)) {
         out.push(("planar", x));
     }
     if let Some(x) = rapier
@@ -147,7 +149,13 @@ fn electrical(
     let crate::scene::Drive::Balance(law) = case.drive else {
         return Vec::new();
     };
-    let Some(dc) = law.limits.dc else {
+    // Both runs are in the tail's units, so the motor is the tail's: a `[balance]` robot's own
+    // (its planar drive's is the motor through the tail's share of the line).
+    let dc = match case.rapier.as_ref() {
+        Some(crate::scene::RapierSetup::Balance(b)) => b.options.limits.dc,
+        _ => law.limits.dc,
+    };
+    let Some(dc) = dc else {
         return Vec::new();
     };
     let mut out = Vec::new();

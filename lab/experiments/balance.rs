@@ -125,7 +125,9 @@ pub struct TwinRow {
     pub tilt_deg: f64,
     /// RMS of the 3D error on the axis less the twin's `θ1 − π`, degrees.
     pub rms_deg: f64,
-    /// Peak |torque| (3D, twin), N·m.
+    /// Peak |torque| of the tail's motor (3D, twin), N·m: the twin's in the tail's units, its
+    /// torque on the axis over the tail's share of it
+    /// ([`aerotail::robots::balance::TailShare::to_tail`]).
     pub peak_torque_nm: [f64; 2],
     /// Motor energy (3D, twin), J.
     pub energy_j: [f64; 2],
@@ -352,11 +354,17 @@ pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, MonopodError> {
     let s = sim(r, o.clone())?;
     let gains = s.gains();
     let params = s.planar_twin(i, TailKind::MassDrag)?;
+    let share = s.twin_share(i);
     let joint = s.model().tail_joints[i].clone();
     let duration = r.duration_s.min(TWIN_DURATION_S);
     let run = s.run(duration)?;
     let e0 = run.samples[0].error_deg[i].to_radians();
-    let planar = planar_twin_run(params, gains, e0, duration)?;
+    // The twin's motor is the 3D motor through the share (its limits on the line's torque).
+    let limits = share.limits(o.limits);
+    let planar: Vec<_> = planar_twin_run(params, gains, limits, e0, duration)?
+        .iter()
+        .map(|x| share.to_tail(x))
+        .collect();
     let n = run.samples.len().max(1) as f64;
     let rms = (run
         .samples

@@ -6,8 +6,9 @@
 //! Every candidate is a physical tail ([`aerotail::design`]): its mass comes from its geometry
 //! and materials and loads the robot (`J` and `G` grow with it, so the law asks more torque of
 //! a heavier tail), and the motor's mass and rotor come with it. Each runs on the exact planar
-//! model with the computed-torque law clamped to the motor's torque-speed envelope; the best
-//! of each kind is run again in 3D.
+//! model with the computed-torque law clamped to the motor's torque-speed envelope (on a URDF
+//! robot's line, the line's twin: the tail through its share of the line, its figures read back
+//! in the tail's units, [`DesignRobot::share`]); the best of each kind is run again in 3D.
 //!
 //! | searched | AeroTail | reaction wheel |
 //! | --- | --- | --- |
@@ -29,7 +30,7 @@ use aerotail::aero::{Air, DragCoefficients};
 use aerotail::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use aerotail::design::{material, AeroTailDesign, DcMotor, Rod, Sheet, WheelDesign};
 use aerotail::planar::{Integrator, PlanarModel, PlanarState, RobotParams, Sample, TailParams};
-use aerotail::robots::balance::{BalanceOptions, BalanceSim, Support};
+use aerotail::robots::balance::{BalanceOptions, BalanceSim, Support, TailShare};
 use aerotail::robots::monopod::{MonopodOptions, MonopodSim};
 use aerotail::urdf::{refit_tail, MonopodSpec, MonopodTail, TailRefit, UrdfDocument};
 use rayon::prelude::*;
@@ -220,7 +221,20 @@ impl DesignRobot {
         }
     }
 
-    /// The planar robot with `tail` on it and `motor_mass_kg` at its axle.
+    /// The tail's share of its torque on the axis the planar robot balances
+    /// ([`TailShare`]): 1 for the monopod; a loaded robot's on its line (`a·d`), whose planar
+    /// robot ([`Self::with_tail`]) is the tail through a gear of that ratio.
+    pub fn share(&self) -> TailShare {
+        match self {
+            DesignRobot::Monopod(_) => TailShare::ONE,
+            DesignRobot::Loaded(r) => r.sim.twin_share(0),
+        }
+    }
+
+    /// The planar robot with `tail` on it and `motor_mass_kg` at its axle: a loaded robot's
+    /// twin on its line, `tail` seen through [`Self::share`] (run it on the share's limits of
+    /// the motor's, [`TailShare::limits`], and read it in the tail's units,
+    /// [`TailShare::to_tail`]).
     pub fn with_tail(&self, tail: TailParams, motor_mass_kg: f64) -> Result<RobotParams, String> {
         match self {
             DesignRobot::Monopod(s) => {
@@ -499,20 +513,26 @@ pub fn evaluate(
     tail: TailParams,
 ) -> Result<Evaluation, String> {
     let (run, free) = planar_run(request, motor, tail)?;
-    judge(&run, &free, motor)
+    judge_shared(&run, &free, request.robot.share(), motor)
 }
 
-/// The planar run of `tail` on `motor`, and the law without the motor's limits.
+/// The planar run of `tail` on `motor`, in the tail's units, and the law without the motor's
+/// limits. On a loaded robot's line the planar robot is the twin of the tail through its share
+/// ([`DesignRobot::share`]): it runs on the share's limits of the motor's (the DC envelope on
+/// the twin's torque and speed is the motor's on the tail's), and its samples are turned back
+/// into the tail's torque and speeds ([`TailShare::to_tail`]); the law's torque is the line's,
+/// the tail's times the share.
 fn planar_run(
     request: &DesignRequest,
     motor: &Motor,
     tail: TailParams,
 ) -> Result<(Vec<Sample>, BalanceController), String> {
     let params = request.robot.with_tail(tail, motor.mass_kg())?;
+    let share = request.robot.share();
     let model = PlanarModel::new(params).map_err(|e| e.to_string())?;
     let mut law = BalanceController::new(request.robot.gains(), ControlModel::of(&params));
     let free = law;
-    law.limits = motor.limits();
+    law.limits = share.limits(motor.limits());
     let (duration, dt) = timing(request);
     let dt = step_for(&params, dt);
     if duration / dt > MAX_PLANAR_STEPS {
@@ -522,9 +542,14 @@ fn planar_run(
     }
     let start = PlanarState::at_rest(PI - request.tilt_deg.to_radians());
     let torque = |s: &PlanarState, sin: f64| law.motor_torque_with_sin(&reading(s), sin);
-    let run = model
+    let mut run = model
         .simulate(start, duration, dt, Integrator::Rk4, torque)
         .map_err(|e| e.to_string())?;
+    if share != TailShare::ONE {
+        for s in &mut run {
+            *s = share.to_tail(s);
+        }
+    }
     Ok((run, free))
 }
 
@@ -543,12 +568,24 @@ pub fn judge(
     free: &BalanceController,
     motor: &Motor,
 ) -> Result<Evaluation, String> {
+    judge_shared(run, free, TailShare::ONE, motor)
+}
+
+/// [`judge`] of a run in the units of a tail whose torque on the law's axis is `share` times
+/// its own ([`DesignRobot::share`]): the law's torque is the tail's times the share, so the
+/// tail was short of it where its torque differs from `free`'s over the share.
+pub fn judge_shared(
+    run: &[Sample],
+    free: &BalanceController,
+    share: TailShare,
+    motor: &Motor,
+) -> Result<Evaluation, String> {
     if let Some(s) = run.iter().find(|s| !s.is_finite()) {
         return Err(format!("the run went non-finite at t = {:.4} s", s.t));
     }
     let m = Metrics::of(run).ok_or("an empty run")?;
     let energy = aerotail::design::run_energy(motor.dc_limit().as_ref(), run);
-    let sat = super::saturation(run, free);
+    let sat = super::saturation_shared(run, free, share.0);
     let e = Evaluation {
         balanced: m.settle_time_s.is_some() && m.final_error_deg.abs() <= SETTLE_BAND_DEG,
         settle_time_s: m.settle_time_s,
@@ -982,7 +1019,7 @@ pub fn confirm_3d(request: &DesignRequest, c: &Candidate) -> Check3d {
             engine,
             rms_tilt_deg: rms(&p, &samples),
             spin_only_rms_tilt_deg: spin_only.and_then(|r| r.ok()).and_then(|r| rms(&p, &r)),
-            result: judge(&samples, &free, &motor).map(|mut e| {
+            result: judge_shared(&samples, &free, request.robot.share(), &motor).map(|mut e| {
                 if let Some(sat) = own_saturation {
                     e.saturation = sat;
                 }

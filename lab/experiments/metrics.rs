@@ -95,6 +95,17 @@ pub fn saturation(
     run: &[Sample],
     free: &aerotail::control::BalanceController,
 ) -> Option<Saturation> {
+    saturation_shared(run, free, 1.0)
+}
+
+/// [`saturation`] of a run in the units of a tail whose torque on the law's axis is `share`
+/// times its own (a tail off a line of feet, [`aerotail::robots::balance::TailShare`]): the
+/// tail is asked `free`'s torque over the share.
+pub fn saturation_shared(
+    run: &[Sample],
+    free: &aerotail::control::BalanceController,
+    share: f64,
+) -> Option<Saturation> {
     let mut sat = None;
     for w in run.windows(2) {
         let (s, next) = (&w[0], &w[1]);
@@ -102,7 +113,7 @@ pub fn saturation(
             theta1: s.theta1,
             omega1: s.omega1,
             motor_speed: s.omega2,
-        });
+        }) / share;
         Saturation::note(&mut sat, s.t, next.t - s.t, asked, s.tau_motor);
     }
     sat

@@ -18,5 +18,5 @@ pub mod two_axis;
 
 pub use crate::scene::ParamSet;
 pub use compare::{interpolate, Comparison, RelativeDifference};
-pub use metrics::{saturation, Metrics, Saturation, SETTLE_BAND_DEG};
+pub use metrics::{saturation, saturation_shared, Metrics, Saturation, SETTLE_BAND_DEG};
 pub use run::{massless_twin, run_planar, run_rapier, run_two_axis};

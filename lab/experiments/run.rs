@@ -108,13 +108,34 @@ pub fn massless_twin(case: &Case) -> Option<Case> {
 }
 
 /// Runs it on the planar model, recording every step; a blow-up is an error that keeps the
-/// samples before it ([`aerotail::planar::RunError`]).
+/// samples before it ([`aerotail::planar::RunError`]). The samples are in the tail's units: a
+/// `[balance]` line's twin ([`Case::share`]) is read back through the share
+/// ([`aerotail::robots::balance::TailShare::to_tail`]: the tail's torque is the twin's over the
+/// share, its speeds the twin's times it).
 pub fn run_planar(case: &Case) -> Result<Vec<Sample>, aerotail::planar::RunError> {
-    case.model.simulate(
+    let to_tail = |run: &mut Vec<Sample>| {
+        if case.share != aerotail::robots::balance::TailShare::ONE {
+            for s in run.iter_mut() {
+                *s = case.share.to_tail(s);
+            }
+        }
+    };
+    let run = case.model.simulate(
         case.initial,
         case.duration_s,
         case.dt_s,
         case.integrator,
         |s, sin| case.drive.torque(s, sin),
-    )
+    );
+    match run {
+        Ok(mut run) => {
+            to_tail(&mut run);
+            Ok(run)
+        }
+        Err(aerotail::planar::RunError::Diverged(mut d)) => {
+            to_tail(&mut d.partial);
+            Err(aerotail::planar::RunError::Diverged(d))
+        }
+        Err(e) => Err(e),
+    }
 }

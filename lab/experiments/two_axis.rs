@@ -242,10 +242,11 @@ pub fn random_pushes(duration_s: f64, impulse_n_s: f64, seed: u64) -> Vec<Push3>
 }
 
 /// A planar twin's run from rest at `θ1 = π + e0_rad` for `duration_s`, under the paper's law
-/// with `gains` (RK4 at 1e-4 s), as every 3D robot's twin is run.
+/// with `gains` and the twin's motor `limits` (RK4 at 1e-4 s), as every 3D robot's twin is run.
 pub fn planar_twin_run(
     params: aerotail::planar::RobotParams,
     gains: aerotail::control::PdGains,
+    limits: aerotail::control::MotorLimits,
     e0_rad: f64,
     duration_s: f64,
 ) -> Result<Vec<Sample>, MonopodError> {
@@ -254,7 +255,8 @@ pub fn planar_twin_run(
         message: e,
     };
     let model = PlanarModel::new(params).map_err(|e| twin_error(e.to_string()))?;
-    let ctl = BalanceController::new(gains, ControlModel::of(model.params()));
+    let mut ctl = BalanceController::new(gains, ControlModel::of(model.params()));
+    ctl.limits = limits;
     model
         .simulate(
             PlanarState::at_rest(std::f64::consts::PI + e0_rad),
@@ -292,7 +294,7 @@ fn twin_in(
     let params = s.planar_twin(axis, TailKind::MassDrag)?;
     let run = s.run(duration_s)?;
     let e0 = run.samples[0].error_deg[axis].to_radians();
-    let planar = planar_twin_run(params, gains, e0, duration_s)?;
+    let planar = planar_twin_run(params, gains, Default::default(), e0, duration_s)?;
     let n = run.samples.len() as f64;
     let rms = (run
         .samples

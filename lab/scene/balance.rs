@@ -112,8 +112,10 @@ impl Scene {
             .map_err(|e| self.robot_error("balance.urdf", e))?;
         let model = PlanarModel::new(params).map_err(|e| self.robot_error("balance.urdf", e))?;
         c.resolvable_step("controller", BALANCE_PLANAR_DT_S, &model, Some(gains))?;
+        // The twin's tail is the tail through its share of the line, and so is its motor.
+        let share = sim.twin_share(twin_axis);
         let mut law = BalanceController::new(gains, ControlModel::of(model.params()));
-        law.limits = options.limits;
+        law.limits = share.limits(options.limits);
         Ok(Case {
             tail_name,
             tail_kind: TailKind::MassDrag,
@@ -133,6 +135,7 @@ impl Scene {
                 pushes_s,
                 push_n_s,
             })),
+            share,
         })
     }
 

@@ -2,7 +2,7 @@
 
 use aerotail::control::{BalanceController, BodyReading};
 use aerotail::planar::{Integrator, PlanarModel, PlanarState, TailKind};
-use aerotail::robots::balance::{BalanceOptions, Support};
+use aerotail::robots::balance::{BalanceOptions, Support, TailShare};
 use aerotail::robots::monopod::MonopodOptions;
 use aerotail::robots::standalone::StandaloneScene;
 use aerotail::robots::two_axis::TwoAxisOptions;
@@ -57,6 +57,11 @@ pub struct Case {
     pub integrator: Integrator,
     /// The 3D robot and the rapier settings, when the scene has a `[rapier]` section or a URDF.
     pub rapier: Option<RapierSetup>,
+    /// The tail's share of its torque on the planar model's axis: a `[balance]` line's tail's
+    /// `a·d` ([`TailShare`]), 1 for every other case. The planar model is then the tail's twin
+    /// through a gear of that ratio (its drive's limits are the share's of the motor's), and
+    /// its run is read in the tail's units ([`crate::experiments::run_planar`]).
+    pub share: TailShare,
 }
 
 /// What the 3D engine runs for a case.

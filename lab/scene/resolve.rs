@@ -171,6 +171,7 @@ impl Scene {
             dt_s,
             integrator: self.run_section().integrator.unwrap_or_default(),
             rapier,
+            share: aerotail::robots::balance::TailShare::ONE,
         })
     }
 

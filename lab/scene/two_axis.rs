@@ -52,6 +52,7 @@ impl Scene {
             dt_s,
             integrator: self.run_section().integrator.unwrap_or_default(),
             rapier: Some(RapierSetup::TwoAxis(robot)),
+            share: aerotail::robots::balance::TailShare::ONE,
         })
     }
 

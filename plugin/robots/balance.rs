@@ -25,8 +25,10 @@
 //! [`crate::control::two_axis`]). [`Support::Line`] is two links that touch at two points (two
 //! feet, e.g. a quadruped's diagonal pair): the robot turns about the line through them, and one
 //! tail balances it about that line (the planar law of [`crate::control::BalanceController`],
-//! exact there while the joints hold). A tail's axis must lie within 25° of the line; the
-//! component of its torque across the line is carried by the feet. On a point, the law takes
+//! exact there while the joints hold). A tail's axis must lie within 25° of the line; the law
+//! gives it the line's torque over its share `a·d` of it, the component across the line is
+//! carried by the feet, and the line's planar twin sees the tail through that share
+//! ([`TailShare`]: an ideal gear). On a point, the law takes
 //! `J` and `G` about the point that touches at upright: a ball foot of radius `ρ` rolls, and the
 //! law's over-compensation of `Mgρ sin α` stiffens the loop to `Kp + Mgρ/J` (docs/model.md §6,
 //! "The approximations of the 3D balancer").
@@ -82,7 +84,7 @@ use crate::control::{
     TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
 use crate::drag::{DragInducerSet, InducerHandle};
-use crate::planar::{EquationSet, RobotParams, TailKind, TailParams};
+use crate::planar::{EquationSet, RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::monopod::{
     check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, MonopodError,
@@ -385,6 +387,90 @@ pub enum LawKind {
         /// The motor's limits.
         limits: MotorLimits,
     },
+}
+
+/// A tail's share `s = a·d` of its torque on the line it balances (tail axis `a`, line
+/// direction `d`), as the planar twin takes it: 1 on a point support and for a tail on its
+/// own axis.
+///
+/// The 3D law gives the tail `τ_t = τ_line / s`, the line sees `s τ_t = τ_line`, and the tail's
+/// spin `ω` turns the body about the line by `s ω`: the share is an ideal gear of ratio `s`
+/// between the 3D tail and the line. So the twin's tail turns at `ω' = ω / s` and takes
+/// `τ_line`; with the spin inertia `It' = s² It` and the drag `K' = |s|³ K` (each face's,
+/// swapped when `s < 0`: `ω'` then turns the other way), multiplying the 3D tail's
+/// `It ω̇ = τ_t − K ω|ω|` by `s` gives the twin's `It' ω̇' = τ_line − K' ω'|ω'|` exactly, and the
+/// body's `J θ̈ = G sin θ − τ_line` is the same in both. The power is the same, `τ_line ω' =
+/// τ_t ω`; the motor's speed is `ω₂' = ω₂ / s`; a DC motor of constant `k` is one of `|s| k`
+/// with the same `R`, `V` and `i_max` (the same current, envelope and copper loss). A massless
+/// twin ([`TailKind::Aerotail`]) needs only `K'`.
+///
+/// Back in the 3D tail's units ([`Self::to_tail`]): tail torque `τ_line / s`, tail and motor
+/// speeds `s ω'`, `s ω₂'`; the energies are the twin's.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct TailShare(pub f64);
+
+impl TailShare {
+    /// A tail on the axis it balances: the twin is the tail.
+    pub const ONE: Self = Self(1.0);
+
+    /// `It' = s² It`, kg·m².
+    pub fn spin_inertia_kg_m2(self, it: f64) -> f64 {
+        self.0 * self.0 * it
+    }
+
+    /// `K' = |s|³ K`, each face's (swapped when `s < 0`).
+    pub fn drag(self, d: RotaryDrag) -> RotaryDrag {
+        let c = self.0.abs().powi(3);
+        let (front, back) = if self.0 < 0.0 {
+            (d.k_negative, d.k_positive)
+        } else {
+            (d.k_positive, d.k_negative)
+        };
+        RotaryDrag {
+            k_positive: c * front,
+            k_negative: c * back,
+        }
+    }
+
+    /// The twin's tail of a 3D tail: its mass kept (it is carried in `J` and `G`), its half
+    /// length times `|s|` and its rotor's inertia times `s²` (`It' = s² It`), its drag `K'`.
+    pub fn tail(self, t: TailParams) -> TailParams {
+        TailParams {
+            half_length_m: self.0.abs() * t.half_length_m,
+            rotor_inertia_kg_m2: self.spin_inertia_kg_m2(t.rotor_inertia_kg_m2),
+            drag: self.drag(t.drag),
+            ..t
+        }
+    }
+
+    /// The twin's motor limits of the 3D motor's: peak torque times `|s|`, peak speed over
+    /// `|s|`, a DC motor's `k` times `|s|` (its `R`, `V`, `i_max` kept).
+    pub fn limits(self, l: MotorLimits) -> MotorLimits {
+        let s = self.0.abs();
+        MotorLimits {
+            max_torque_nm: l.max_torque_nm.map(|t| s * t),
+            max_speed_rad_s: l.max_speed_rad_s.map(|w| w / s),
+            dc: l.dc.map(|dc| crate::control::DcLimit {
+                torque_constant_nm_a: s * dc.torque_constant_nm_a,
+                ..dc
+            }),
+        }
+    }
+
+    /// A twin's sample in the 3D tail's units: the motor's angle and speed and the tail's speed
+    /// times `s`, the motor's and the drag's torques over `s`; the body's angle and rate and
+    /// the energies as they are.
+    pub fn to_tail(self, x: &Sample) -> Sample {
+        let s = self.0;
+        Sample {
+            theta2: s * x.theta2,
+            omega2: s * x.omega2,
+            tail_speed: s * x.tail_speed,
+            tau_motor: x.tau_motor / s,
+            tau_aero: x.tau_aero / s,
+            ..*x
+        }
+    }
 }
 
 /// What the law reads.
@@ -942,8 +1028,13 @@ impl BalanceSim {
     }
 
     /// The planar twin of tail `i`'s axis: `J` on that axis about the support, `G`, the tail's
-    /// `It`, mass and drag (see [`crate::robots::two_axis::TwoAxisSim::planar_twin`]). On a
-    /// line it is exact while the joints hold; on a point, on an axis with the other tail idle.
+    /// `It`, mass and drag (see [`crate::robots::two_axis::TwoAxisSim::planar_twin`]), the tail
+    /// seen through its share of the axis ([`Self::twin_share`]). On a line it is exact while
+    /// the joints hold, in the share's sense ([`TailShare`]): its tail takes the line's torque
+    /// `τ_line` and turns at `ω / s`, so the 3D tail's torque is the twin's over `s` and its
+    /// speeds are the twin's times `s` ([`TailShare::to_tail`]; its motor's limits are
+    /// [`TailShare::limits`] of the 3D motor's). On a point it is exact on an axis with the
+    /// other tail idle.
     pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
         let i = i.min(self.tails.len() - 1);
         let twin = TwinAxis {
@@ -952,15 +1043,28 @@ impl BalanceSim {
             gravity_coefficient_nm: self.model.gravity_coefficient_nm,
             spin_inertia_kg_m2: self.model.spin_inertia_kg_m2[i],
             tail_mass_kg: self.model.tail_mass_kg[i],
+            share: self.twin_share(i),
         };
         twin.params(&self.robot.document.file, kind, self.tail_drag(i)?)
+    }
+
+    /// Tail `i`'s share of its torque on the axis its twin balances: on a line the law's
+    /// `a·d` (its axis on the line's direction), on a point 1 (each twin is a tail on its own
+    /// axis).
+    pub fn twin_share(&self, _i: usize) -> TailShare {
+        match self.law.kind {
+            LawKind::Line { share, .. } => TailShare(share),
+            LawKind::Point(_) => TailShare::ONE,
+        }
     }
 
     /// The planar robot of tail `i`'s axis with that tail replaced by `tail` (at the same
     /// axle) and `extra_mass_kg` more at the axle (a motor's): `J` and `G` lose the old tail's
     /// point mass and gain the new ones' ([`BalanceModel::tail_lever_m`],
     /// [`BalanceModel::tail_height_m`]), and the twin is fitted to them as in
-    /// [`Self::planar_twin`]. What a design tool searches over.
+    /// [`Self::planar_twin`], `tail` seen through the share ([`TailShare::tail`]: run it on
+    /// [`TailShare::limits`] of the motor's, and read its samples in the 3D tail's units
+    /// through [`TailShare::to_tail`]). What a design tool searches over.
     pub fn retailed_twin(
         &self,
         i: usize,
@@ -978,6 +1082,7 @@ impl BalanceSim {
             gravity_coefficient_nm: m.gravity_coefficient_nm + gravity * dm * h,
             spin_inertia_kg_m2: tail.inertia_kg_m2(),
             tail_mass_kg: tail.carried_mass_kg(),
+            share: self.twin_share(i),
         };
         twin.params_of(&self.robot.document.file, tail)
     }
@@ -1739,6 +1844,9 @@ fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, 
         axis_local: v64(root_rot.inverse() * v32(world)),
     })
 }
+
+#[cfg(test)]
+mod closed_forms;
 
 #[cfg(test)]
 mod tests {

@@ -23,6 +23,7 @@ use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
+use crate::robots::balance::TailShare;
 use crate::robots::monopod::{
     check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, FootSample,
     MonopodError, MonopodRun,
@@ -472,6 +473,7 @@ impl TwoAxisSim {
             gravity_coefficient_nm: m.gravity_coefficient_nm,
             spin_inertia_kg_m2: m.spin_inertia_kg_m2[i],
             tail_mass_kg: self.tail_mass_kg(i),
+            share: TailShare::ONE,
         };
         twin.params(&self.robot.document.file, kind, self.tail_drag(i)?)
     }
@@ -1027,7 +1029,8 @@ pub(crate) fn rotary_drag(
 }
 
 /// One axis of a 3D robot, as its planar twin needs it: `J` about the support on the axis,
-/// `G`, the tail's `It` and mass.
+/// `G`, the tail's `It` and mass, and the tail's share of its torque on the axis
+/// ([`TailShare`]: the twin's tail is the 3D tail through an ideal gear of that ratio).
 pub(crate) struct TwinAxis<'a> {
     /// The tail's joint (named in errors).
     pub joint: &'a str,
@@ -1039,14 +1042,17 @@ pub(crate) struct TwinAxis<'a> {
     pub spin_inertia_kg_m2: f64,
     /// The tail's mass, kg.
     pub tail_mass_kg: f64,
+    /// The tail's share `a·d` of its torque on the axis (1: the tail turns about it).
+    pub share: TailShare,
 }
 
 impl TwinAxis<'_> {
     /// The one-tail reference robot's leg, with the body's mass and pitch inertia set so that
     /// the twin's `J` about the foot and `G` are these, and this tail (its mass, `It` and
-    /// `drag`). `kind` `aerotail` gives the massless ideal of the same faces (the tail's mass
-    /// goes to the body, so `J` and `G` stay). The planar model needs only `J`, `G`, `It` and
-    /// the drag, so the leg's split is free.
+    /// `drag`, through the share as [`Self::params_of`] takes it). `kind` `aerotail` gives the
+    /// massless ideal of the same faces (the tail's mass goes to the body, so `J` and `G`
+    /// stay). The planar model needs only `J`, `G`, `It` and the drag, so the leg's split is
+    /// free.
     pub fn params(
         &self,
         file: &str,
@@ -1074,8 +1080,11 @@ impl TwinAxis<'_> {
         self.params_of(file, tail)
     }
 
-    /// The twin of `J` and `G` with `tail` (any tail: its carried mass is in `J` and `G`).
+    /// The twin of `J` and `G` with `tail` (any tail: its carried mass is in `J` and `G`), the
+    /// tail seen through the share ([`TailShare::tail`]: `It' = s² It`, `K' = |s|³ K`), so that
+    /// the twin's tail takes the axis's torque and turns at the 3D tail's speed over `s`.
     pub fn params_of(&self, file: &str, tail: TailParams) -> Result<RobotParams, MonopodError> {
+        let tail = self.share.tail(tail);
         let (j, g) = (self.inertia_kg_m2, self.gravity_coefficient_nm);
         let twin_error = |message: String| MonopodError::Structure {
             file: file.to_string(),

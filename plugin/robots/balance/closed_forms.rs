@@ -1,0 +1,271 @@
+//! The balancer against closed forms (issue 33): a tail off its line of feet (the share).
+
+use super::*;
+use crate::control::DcLimit;
+use crate::planar::{Integrator, PlanarModel, PlanarState};
+use crate::urdf::{graft, GraftSpec, GraftTails};
+use std::f64::consts::PI;
+
+/// A bar on two feet: a 2 kg body (a 0.2 m cube's inertia) whose feet, spheres of 1 mm, sit
+/// `length_m` apart along `x` and 0.3 m below it, and one grafted tail on the body's origin
+/// about `(cos β, sin β, 0)` (0.05 kg, half length 0.2 m, two faces of 0.015 m² at the
+/// reference `C_D`). The body carries no collider, and the tail none: only the feet touch.
+fn bar_on_two_feet(length_m: f64, beta_deg: f64) -> String {
+    let half = length_m / 2.0;
+    let base = format!(
+        r#"<robot name="bar">
+  <link name="body">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="2"/>
+      <inertia ixx="0.0133333" iyy="0.0133333" izz="0.0133333" ixy="0" ixz="0" iyz="0"/>
+    </inertial>
+  </link>
+  <link name="foot_0">
+    <collision><geometry><sphere radius="0.001"/></geometry></collision>
+  </link>
+  <link name="foot_1">
+    <collision><geometry><sphere radius="0.001"/></geometry></collision>
+  </link>
+  <joint name="body_to_foot_0" type="fixed">
+    <parent link="body"/><child link="foot_0"/><origin xyz="{x0} 0 -0.3" rpy="0 0 0"/>
+  </joint>
+  <joint name="body_to_foot_1" type="fixed">
+    <parent link="body"/><child link="foot_1"/><origin xyz="{half} 0 -0.3" rpy="0 0 0"/>
+  </joint>
+</robot>
+"#,
+        x0 = -half
+    );
+    let doc = UrdfDocument::parse(&base, "bar.urdf").unwrap();
+    let (s, c) = beta_deg.to_radians().sin_cos();
+    let spec = GraftSpec {
+        link: "body".into(),
+        tails: GraftTails::Pitch,
+        axes: vec![Some([c, s, 0.0])],
+        tail_mass_kg: 0.05,
+        half_length_m: 0.2,
+        inducer_area_m2: 0.015,
+        mast_m: 0.0,
+        clearance_m: None,
+    };
+    graft(&doc, &spec).unwrap().urdf
+}
+
+/// The bar on its feet (`foot_0` first), tilted `tilt_deg` about the line, with stiff gains
+/// (`Kp` 100 s⁻², `Kd` 20 s⁻¹: critically damped at 10 rad/s) and the line law's target set
+/// to the start's tilt, so that it holds the robot there: at rest on target the law's torque
+/// on the line is gravity's moment there, `τ_line = G sin θ0`, constant.
+fn held_bar(length_m: f64, beta_deg: f64, tilt_deg: f64) -> BalanceSim {
+    let xml = bar_on_two_feet(length_m, beta_deg);
+    let o = BalanceOptions {
+        tilt_deg,
+        gains: PdGains {
+            kp: 100.0,
+            kd: 20.0,
+        },
+        ..Default::default()
+    };
+    let support = Support::Line("foot_0".into(), "foot_1".into());
+    let mut sim = BalanceSim::from_urdf_str(&xml, "bar.urdf", support, o).unwrap();
+    hold_at(&mut sim, tilt_deg);
+    sim
+}
+
+/// Sets the line law's target to `tilt_deg` about the line.
+fn hold_at(sim: &mut BalanceSim, tilt_deg: f64) {
+    match &mut sim.law.kind {
+        LawKind::Line { controller, .. } => controller.target_rad = PI + tilt_deg.to_radians(),
+        LawKind::Point(_) => panic!("a line support"),
+    }
+}
+
+/// The drag of the bar's tail in closed form: two lumped faces at the lever `l`,
+/// `K = 2 · ½ ρ C_D A l³`.
+fn bar_tail_drag() -> f64 {
+    let air = Air::default();
+    air.density_kg_m3 * crate::reference::INDUCER.cd.front * 0.015 * 0.2f64.powi(3)
+}
+
+/// A tail 20° off its line under a constant line torque spins up to `ω∞ = √(τ_line / (K cos
+/// 20°))`: the law gives it `τ_line / cos 20°`. In 3D (the bar held at 5° on its feet, 1 s, the
+/// tail's `t_c = It / √(τ K)` = 0.05 s) and in the line's planar twin (the same held law, RK4 at
+/// 1e-4 s), whose tail is the tail through the gear `s = cos 20°` (`It' = s² It`,
+/// `K' = s³ K`): it turns at `ω∞ / s` and is read back at `s ω'`. The twin that gave its tail
+/// `τ_line` with the tail's own `It` and `K` (before issue 33) spun at `√(τ_line / K)`, 3.1 %
+/// slow. Measured: the twin 43.6995 rad/s read back (its own 46.504), the closed form 43.6995;
+/// in 3D 43.606 rad/s, the closed form of its own line torque to 1e-5 (0.5253 N·m, 0.43 % under
+/// `G sin 5°` = 0.5276 N·m: the 1 mm feet roll, `ρ/h` = 0.33 %, and the law settles 0.005°
+/// short of 5°), 0.22 % under the closed form of `G sin 5°`.
+#[test]
+fn a_tail_off_its_line_spins_up_to_the_share_s_terminal_speed() {
+    let (beta, tilt) = (20.0f64, 5.0f64);
+    let sim = held_bar(0.2, beta, tilt);
+    let m = sim.model().clone();
+    let s = sim.twin_share(0).0;
+    assert!((s - beta.to_radians().cos()).abs() < 1e-6, "share {s}");
+    assert!(
+        (m.axis_angle_deg - beta).abs() < 1e-4,
+        "{}",
+        m.axis_angle_deg
+    );
+    let k = bar_tail_drag();
+    let drag = sim.tail_drag(0).unwrap();
+    assert!((drag.k_positive / k - 1.0).abs() < 1e-6 && drag.k_negative == drag.k_positive);
+    let tau_line = m.gravity_coefficient_nm * tilt.to_radians().sin();
+    let w_inf = (tau_line / (k * s)).sqrt();
+
+    // The twin, held by the same law.
+    let params = sim.planar_twin(0, TailKind::MassDrag).unwrap();
+    assert!((params.tail.drag.k_positive / (s.powi(3) * drag.k_positive) - 1.0).abs() < 1e-12);
+    let it = m.spin_inertia_kg_m2[0];
+    assert!((params.tail.inertia_kg_m2() / (s * s * it) - 1.0).abs() < 1e-9);
+    let LawKind::Line { controller, .. } = sim.law.kind else {
+        unreachable!()
+    };
+    let twin = PlanarModel::new(params).unwrap();
+    let held = |st: &PlanarState, sin: f64| {
+        controller.motor_torque_with_sin(
+            &crate::control::BodyReading {
+                theta1: st.theta1,
+                omega1: st.omega1,
+                motor_speed: st.motor_speed(),
+            },
+            sin,
+        )
+    };
+    let start = PlanarState::at_rest(PI + tilt.to_radians());
+    let run = twin
+        .simulate(start, 1.0, 1e-4, Integrator::Rk4, held)
+        .unwrap();
+    let own = run.last().unwrap();
+    let back = sim.twin_share(0).to_tail(own);
+    // The twin's torque is the line's, and read back the tail's.
+    assert!(
+        (own.tau_motor / tau_line - 1.0).abs() < 1e-9,
+        "{}",
+        own.tau_motor
+    );
+    assert!((back.tau_motor / (tau_line / s) - 1.0).abs() < 1e-9);
+    assert!(
+        (own.tail_speed / (w_inf / s) - 1.0).abs() < 1e-6,
+        "{} vs {}",
+        own.tail_speed,
+        w_inf / s
+    );
+    assert!((back.tail_speed / w_inf - 1.0).abs() < 1e-6);
+    // The massless twin of the same faces: only K' matters.
+    let ideal = sim.planar_twin(0, TailKind::Aerotail).unwrap();
+    let ideal = PlanarModel::new(ideal).unwrap();
+    let run_ideal = ideal
+        .simulate(start, 0.2, 1e-4, Integrator::Rk4, held)
+        .unwrap();
+    let back_ideal = sim.twin_share(0).to_tail(run_ideal.last().unwrap());
+    assert!((back_ideal.tail_speed / w_inf - 1.0).abs() < 1e-6);
+
+    // In 3D.
+    let run = sim.run(1.0).unwrap();
+    assert!(run.fell_at_s.is_none());
+    let last = run.samples.last().unwrap();
+    let w3 = last.tail_speed_rad_s[0];
+    let line = last.torque_nm[0] * s;
+    let from_line = (line / (k * s)).sqrt();
+    eprintln!(
+        "3D {w3:.4} rad/s ({from_line:.4} from its line torque), twin {:.4} (its own {:.4}), \
+         closed form {w_inf:.4}; 3D line torque {line:.5} against G sin θ0 = {tau_line:.5} N m, \
+         tilt {:.4} deg",
+        back.tail_speed, own.tail_speed, last.tilt_deg
+    );
+    // The law holds the robot where its line torque is gravity's moment: the 1 mm feet roll
+    // sideways, so that is `G (1 − ρ/h) sin θ`, 0.33 % under the model's, and the law settles
+    // short of its target by what its `Kp` gives back.
+    assert!((line / tau_line - 1.0).abs() < 1e-2, "{line} vs {tau_line}");
+    assert!(
+        (w3 / from_line - 1.0).abs() < 1e-3,
+        "3D {w3} vs {from_line}"
+    );
+    assert!((w3 / w_inf - 1.0).abs() < 5e-3, "3D {w3} vs {w_inf}");
+}
+
+/// The twin's motor is the motor through the share: for either sign of the share, its limits
+/// applied to the line's torque `s τ` at the twin's speed `ω2 / s` give `s` times the motor's
+/// own on `τ` at `ω2` (a torque cap, a speed cap, a DC envelope through its back-EMF and
+/// current limit), with the same current; and its drag at `ω / s` is `s` times the tail's at
+/// `ω` (the faces swapped when `s < 0`).
+#[test]
+fn the_twin_s_motor_and_drag_are_the_tail_s_through_the_share() {
+    let dc = DcLimit {
+        torque_constant_nm_a: 0.01,
+        resistance_ohm: 2.0,
+        voltage_v: 10.0,
+        max_current_a: 3.0,
+    };
+    let motors = [
+        MotorLimits {
+            max_torque_nm: Some(0.02),
+            max_speed_rad_s: Some(400.0),
+            dc: None,
+        },
+        MotorLimits {
+            dc: Some(dc),
+            ..Default::default()
+        },
+    ];
+    let drag = RotaryDrag {
+        k_positive: 2e-6,
+        k_negative: 5e-6,
+    };
+    for s in [0.9063, -0.9063, 1.0, -1.0] {
+        let share = TailShare(s);
+        for l in motors {
+            let twin = share.limits(l);
+            for tau in [-0.05, -0.02, -0.001, 0.0, 0.004, 0.015, 0.06] {
+                for w2 in [
+                    -1500.0, -600.0, -100.0, 0.0, 80.0, 399.0, 401.0, 900.0, 2500.0,
+                ] {
+                    let tail = l.apply(tau, w2);
+                    let line = twin.apply(s * tau, w2 / s);
+                    assert!(
+                        (line - s * tail).abs() <= 1e-12,
+                        "s {s}, {l:?}: τ {tau} at {w2}: twin {line}, tail {tail}"
+                    );
+                    if let (Some(d), Some(t)) = (l.dc, twin.dc) {
+                        let (i, i_twin) = (d.current_a(tail), t.current_a(line));
+                        assert!((i_twin.abs() - i.abs()).abs() <= 1e-12);
+                        let copper = d.copper_loss_w(tail);
+                        assert!((t.copper_loss_w(line) - copper).abs() <= 1e-12 * copper.max(1.0));
+                    }
+                }
+            }
+        }
+        let twin = share.drag(drag);
+        for w in [-300.0, -1.0, 0.5, 250.0] {
+            let (tail, line) = (drag.torque(w), twin.torque(w / s));
+            assert!(
+                (line - s * tail).abs() <= 1e-12 * tail.abs(),
+                "s {s}, ω {w}"
+            );
+        }
+        let x = Sample {
+            t: 0.5,
+            theta1: 3.0,
+            omega1: 0.1,
+            theta2: 2.0,
+            omega2: 30.0,
+            tail_speed: 30.1,
+            tau_motor: 0.01,
+            tau_aero: 0.008,
+            energy_abs: 0.2,
+            energy_signed: 0.1,
+        };
+        let y = share.to_tail(&x);
+        assert_eq!((y.t, y.theta1, y.omega1), (x.t, x.theta1, x.omega1));
+        assert_eq!(
+            (y.energy_abs, y.energy_signed),
+            (x.energy_abs, x.energy_signed)
+        );
+        // The power is the twin's: τ ω2 is kept.
+        assert!((y.tau_motor * y.omega2 - x.tau_motor * x.omega2).abs() < 1e-15);
+        assert!((y.tail_speed - s * x.tail_speed).abs() < 1e-15);
+    }
+}
