@@ -336,9 +336,12 @@ impl BalanceRun {
     /// When each support foot first lifted off, s: the first step in which a foot that had
     /// carried weight carries none (the feet in [`BalanceSample::foot_normal_force_n`]'s
     /// order; `None` for a foot that never lifted, and for a point's absent second foot).
-    /// On a line the tail's torque across the line, `τ sin β`, is carried as the difference
-    /// of the feet's normal forces, `ΔN = τ sin β / L`: a foot lifts when it passes half the
-    /// weight's moment, `W L / 2` (docs/model.md §6).
+    /// On a line the tail's torque across the line, `τ sin β cos θ` at a tilt `θ`, is carried
+    /// as the difference of the feet's normal forces, `N₀ − N₁ = 2 τ sin β cos θ / L`: a foot
+    /// lifts when it passes half the weight's moment, `W L / 2` (docs/model.md §6). Each step's
+    /// force is rapier's split of the load between the feet, which swings from step to step
+    /// about the statics' (more the faster the tail spins): a foot left with a third of its
+    /// share can read zero in a step and is then reported lifted.
     pub fn lift_off_s(&self) -> [Option<f64>; 2] {
         let mut carried = [false; 2];
         let mut lifted = [None; 2];

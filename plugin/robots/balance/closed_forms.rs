@@ -1,4 +1,5 @@
-//! The balancer against closed forms (issue 33): a tail off its line of feet (the share).
+//! The balancer against closed forms (issue 33): a tail off its line of feet (the share), and the
+//! feet's normal forces and a foot's lift-off.
 
 use super::*;
 use crate::control::DcLimit;
@@ -268,4 +269,123 @@ fn the_twin_s_motor_and_drag_are_the_tail_s_through_the_share() {
         assert!((y.tau_motor * y.omega2 - x.tau_motor * x.omega2).abs() < 1e-15);
         assert!((y.tail_speed - s * x.tail_speed).abs() < 1e-15);
     }
+}
+
+/// The feet, `L` apart along the line `d` (first foot to second) with the centre of mass
+/// midway, carry the part of the tail's torque across the line as a difference of their
+/// normal forces. The body is still and takes the motor's reaction `−τ a`; its moment about the
+/// level axis `n = z × d` is balanced by the normal forces alone (gravity's is about the line,
+/// friction's about `z`), so `(L/2)(N₀ − N₁) = τ a·n`: with `a` at `β` from the line, tilted
+/// `θ` about it, `a·n = sin β cos θ` (the rest of the off-line part, `τ sin β sin θ`, is about
+/// `z`, a friction couple), and
+///
+/// `N₀,₁ = W/2 ± τ sin β cos θ / L`:
+///
+/// the first foot gains when the tail's torque has a positive component along `n` (its
+/// reaction on the body presses that foot; the brief's `W/2 ∓ τ sin β / L` is the same with
+/// `τ` the reaction, at upright). The second foot's force reaches zero, and it lifts off, where
+/// `τ sin β cos θ = W L / 2`.
+///
+/// The bar with its tail 24° off the line and its feet 0.1 m apart (`W` = 20.11 N, `W L / 2`
+/// = 1.0055 N·m, the lift-off's closed form at 24.1°), held by the law at 4°, 8° and 12° for
+/// 1.5 s each. Measured (mean of the last 0.5 s, closed form in brackets): `N₀` 11.9226 N
+/// (11.9226), 13.7539 (13.7536), 15.5135 (15.5127); `N₁` 8.1880 (8.1879), 6.3570 (6.3569),
+/// 4.5978 (4.5978). The line through the three `N₁` has slope −10.0002 /m (`−1/L` = −10) and
+/// reaches zero at `τ a·n` = 1.00552 N·m.
+///
+/// The tolerance: at rest the contacts are rigid (rapier's velocity constraint holds the body
+/// still; the 1000 Hz softness sinks a foot by `g/ω²` ≈ 0.25 µm, which moves the weight's split
+/// by `h Δδ / L²` ≈ 1e-5 of it), so the mean normal forces are the statics'; 0.25 % of the
+/// weight is the bound. What is not rigid is each step's split: rapier's solver passes load
+/// back and forth between the two feet from step to step (the sum stays within 0.1 % of `W`,
+/// the split swings by 0.11, 0.13 and 0.43 N at the three holds, more the faster the tail
+/// spins), so the forces are means, and the lift-off is where their line reaches zero, not a
+/// step seen weightless. Nearer lift-off the swing grows until a step reads zero on a foot
+/// that still carries weight: held at 16° (not in the test) the second foot's mean is 2.96 N
+/// (closed form 2.95) but its steps swing by 5.4 N, and [`BalanceRun::lift_off_s`], the first
+/// weightless step, reports a lift-off at 0.018 s; at 20° the steps swing by half the weight
+/// and the means leave the closed form (`N₀` 17.19 N against 18.93).
+#[test]
+fn the_feet_carry_the_tail_s_torque_across_the_line() {
+    let (beta, length) = (24.0f64, 0.1);
+    let sb = beta.to_radians().sin();
+    let mut rows = Vec::new();
+    for tilt in [4.0f64, 8.0, 12.0] {
+        let mut sim = held_bar(length, beta, tilt);
+        let m = sim.model().clone();
+        let w = m.mass_kg * sim.robot.world.gravity.length() as f64;
+        let p = contact_points(&sim.robot, &sim.feet);
+        let l = (p[1] - p[0]).norm();
+        assert!((l - length).abs() < 1e-6, "{l}");
+        assert!((m.com_along_line.unwrap() - 0.5).abs() < 1e-9);
+        let steps = (1.5 / sim.options.dt_s).round() as usize;
+        let mut run = BalanceRun {
+            samples: Vec::with_capacity(steps),
+            fell_at_s: None,
+        };
+        for _ in 0..steps {
+            run.samples.push(sim.step().unwrap());
+        }
+        // `a·n` now, `n = z × d`.
+        let c = sim.law.command(&sim.reading());
+        let d = sim.reading().root_rotation * sim.law.line_local;
+        let an = c.axes[0].dot(DVec3::Z.cross(d));
+        let theta = c.tilt_rad;
+        assert!((an - sb * theta.cos()).abs() < 1e-4, "a·n {an} at {theta}");
+        let last = &run.samples[steps - 500..];
+        let mean = |f: &dyn Fn(&BalanceSample) -> f64| last.iter().map(f).sum::<f64>() / 500.0;
+        let n = [0, 1].map(|k| mean(&|x| x.foot_normal_force_n[k]));
+        let tau = mean(&|x| x.torque_nm[0]);
+        let want = [w / 2.0 + tau * an / l, w / 2.0 - tau * an / l];
+        let swing = last
+            .iter()
+            .map(|x| (x.foot_normal_force_n[1] - n[1]).abs())
+            .fold(0.0, f64::max);
+        let sum = last
+            .iter()
+            .map(|x| (x.normal_force_n / w - 1.0).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "held at {:.3} deg: τ {tau:.5} N m, a·n {an:.5}: N0 {:.4} N (closed form {:.4}), \
+             N1 {:.4} N ({:.4}) of W {w:.4} N; N1 swings by {swing:.3} N, the sum by {:.3} %; \
+             lift-off reported {:?}",
+            theta.to_degrees(),
+            n[0],
+            want[0],
+            n[1],
+            want[1],
+            100.0 * sum,
+            run.lift_off_s()
+        );
+        assert!(tau > 0.0 && an > 0.0);
+        assert_eq!(run.lift_off_s(), [None, None]);
+        for k in 0..2 {
+            assert!(
+                (n[k] - want[k]).abs() < 2.5e-3 * w,
+                "at {tilt} deg foot {k}: {} N against {} N",
+                n[k],
+                want[k]
+            );
+        }
+        rows.push((tau * an, n[1], w, l));
+    }
+    // The second foot's mean force against the tail's moment across the line: a straight line
+    // of slope −1/L that reaches zero at W L / 2.
+    let k = rows.len() as f64;
+    let (mx, my) = (
+        rows.iter().map(|r| r.0).sum::<f64>() / k,
+        rows.iter().map(|r| r.1).sum::<f64>() / k,
+    );
+    let slope = rows.iter().map(|r| (r.0 - mx) * (r.1 - my)).sum::<f64>()
+        / rows.iter().map(|r| (r.0 - mx).powi(2)).sum::<f64>();
+    let zero = mx - my / slope;
+    let (w, l) = (rows[0].2, rows[0].3);
+    eprintln!(
+        "N1 = {my:.4} + {slope:.4} (τ a·n − {mx:.4}): zero at τ a·n = {zero:.5} N m against \
+         W L / 2 = {:.5} N m, slope against −1/L = {:.3}",
+        w * l / 2.0,
+        -1.0 / l
+    );
+    assert!((slope * l + 1.0).abs() < 0.01, "slope {slope}");
+    assert!((zero / (w * l / 2.0) - 1.0).abs() < 0.01, "{zero}");
 }
