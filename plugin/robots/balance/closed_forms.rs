@@ -1,10 +1,10 @@
-//! The balancer against closed forms (issue 33): a tail off its line of feet (the share), and the
-//! feet's normal forces and a foot's lift-off.
+//! The balancer against closed forms (issue 33): a tail off its line of feet (the share), the
+//! feet's normal forces and a foot's lift-off, and a rolling ball foot.
 
 use super::*;
 use crate::control::DcLimit;
 use crate::planar::{Integrator, PlanarModel, PlanarState};
-use crate::urdf::{graft, GraftSpec, GraftTails};
+use crate::urdf::{graft, GraftSpec, GraftTails, MonopodSpec};
 use std::f64::consts::PI;
 
 /// A bar on two feet: a 2 kg body (a 0.2 m cube's inertia) whose feet, spheres of 1 mm, sit
@@ -388,4 +388,91 @@ fn the_feet_carry_the_tail_s_torque_across_the_line() {
     );
     assert!((slope * l + 1.0).abs() < 0.01, "slope {slope}");
     assert!((zero / (w * l / 2.0) - 1.0).abs() < 0.01, "{zero}");
+}
+
+/// The tilt's zero crossings (linearly interpolated) and its extremes between them, of a
+/// signal sampled at `t`.
+fn crossings_and_extremes(t: &[f64], e: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let (mut zeros, mut peaks) = (Vec::new(), Vec::new());
+    let mut peak = 0.0f64;
+    for k in 1..e.len() {
+        if e[k].abs() > peak.abs() {
+            peak = e[k];
+        }
+        if e[k - 1] != 0.0 && e[k - 1].signum() != e[k].signum() {
+            zeros.push(t[k - 1] + (t[k] - t[k - 1]) * e[k - 1] / (e[k - 1] - e[k]));
+            peaks.push(peak);
+            peak = 0.0;
+        }
+    }
+    (zeros, peaks)
+}
+
+/// A ball foot of radius `ρ` rolls, and the law (which pins the point that touches at upright)
+/// over-compensates gravity by `Mgρ sin α`: linearised, the error obeys
+/// `θ̈ = −(Kp + Mgρ/J) θ − Kd θ̇` (the rolling pendulum's `J θ̈ = Mg(h − ρ) θ − τ` under the law's
+/// `τ = Mgh θ + J (Kp θ + Kd θ̇)`; to first order the inertia about the rolling contact is `J`).
+/// Both loops decay at `Kd/2`; they differ in frequency, `√(K − Kd²/4)`. The two-tail monopod on
+/// a ball of `ρ = h/4` (`h` = 79.8 mm, so `Mgρ/J = G/(4J)`), from 3° in pitch, 4 s at 1 ms with
+/// the reference gains: the tilt's zero crossings give its frequency, its swings' ratio its decay.
+/// Measured: `J` = 1.402e-4 kg·m², `Mgρ/J` = 29.60 s⁻² against `Kp` = 16.34 s⁻²; the frequency
+/// 6.4778 rad/s, against 6.4776 for the stiffened loop and 3.5157 for the pinned one; the decay
+/// 2.02 /s against `Kd/2` = 2.00. The bound, 1 % on the frequency and 5 % on the decay, leaves
+/// room for what the linear loop leaves out (the 3° start, the body's drag faces, the tails'
+/// mass); the pinned loop is 46 % off.
+#[test]
+fn a_rolling_ball_foot_stiffens_the_loop() {
+    let base = MonopodSpec::reference_two_tails(None);
+    let load = |spec: &MonopodSpec, tilt_deg: f64| {
+        let o = BalanceOptions {
+            tilt_deg,
+            ..Default::default()
+        };
+        let xml = spec.to_urdf_string().unwrap();
+        BalanceSim::from_urdf_str(&xml, "two_tails.urdf", Support::Point("foot".into()), o).unwrap()
+    };
+    // The pivot is the point that touches at upright, the ball's centre a radius above it: the
+    // centre of mass's height over it does not depend on the radius.
+    let h = load(&base, 3.0).model().com_height_m;
+    let rho = h / 4.0;
+    let spec = MonopodSpec {
+        foot_radius_m: rho,
+        ..base
+    };
+    let sim = load(&spec, 3.0);
+    let m = sim.model().clone();
+    assert!(
+        (m.com_height_m - h).abs() < 1e-9,
+        "{} vs {h}",
+        m.com_height_m
+    );
+    let g = sim.robot().world.gravity.length() as f64;
+    let j = m.inertia_kg_m2[0][0];
+    let gains = sim.gains();
+    let stiffening = m.mass_kg * g * rho / j;
+    let freq = |k: f64| (k - gains.kd * gains.kd / 4.0).sqrt();
+    let (pinned, rolling) = (freq(gains.kp), freq(gains.kp + stiffening));
+    let run = sim.run(4.0).unwrap();
+    assert!(run.fell_at_s.is_none());
+    let t: Vec<f64> = run.samples.iter().map(|x| x.t).collect();
+    let e: Vec<f64> = run.samples.iter().map(|x| x.error_deg[0]).collect();
+    let (zeros, peaks) = crossings_and_extremes(&t, &e);
+    assert!(zeros.len() >= 4, "zero crossings {zeros:?}");
+    // The first four crossings (past them the swing is under 0.01°).
+    let half = (zeros[3] - zeros[0]) / 3.0;
+    let measured = PI / half;
+    // Each swing between crossings against the one before: e^{−σ π/ω}.
+    let decay = (peaks[1].abs() / peaks[3].abs()).ln() / (2.0 * half);
+    eprintln!(
+        "h {h:.5} m, ρ {rho:.5} m, J {j:.4e} kg m², M g ρ / J {stiffening:.3} s⁻²: frequency \
+         {measured:.4} rad/s against {rolling:.4} (stiffened) and {pinned:.4} (pinned); decay \
+         {decay:.3} /s against Kd/2 = {:.3}; crossings {zeros:.4?}, swings {peaks:.4?} deg",
+        gains.kd / 2.0
+    );
+    assert!((measured - rolling).abs() < (measured - pinned).abs());
+    assert!(
+        (measured / rolling - 1.0).abs() < 0.01,
+        "{measured} vs {rolling}"
+    );
+    assert!((decay / (gains.kd / 2.0) - 1.0).abs() < 0.05, "{decay}");
 }
