@@ -183,41 +183,15 @@ fn bar_20_degrees_off_its_line(dir: &Path) -> std::path::PathBuf {
 /// the tail's units, so each kind's best design and its 3D check agree on the tail's peak
 /// torque and speed and on the energies. The twin that gave its tail the line's torque had its
 /// torque and speeds 6 % under the 3D tail's. Measured on the maxon DCX 22 L through gear 16 or
-/// 32: peak torque to 4e-8 (the start's `G sin 5° / cos 20°`), peak speed within 0.4 %, the
-/// mechanical energy 0.5 %, the draw 1.3 % (AeroTail) and 0.4 % (wheel).
+/// 32 before the planar model carried the geared rotor as its own term: peak torque to 4e-8
+/// (the start's `G sin 5° / cos 20°`), peak speed within 0.4 %, the mechanical energy 0.5 %,
+/// the draw 1.3 % (AeroTail) and 0.4 % (wheel). On an ideal torque source (no rotor) that
+/// agreement is the share's alone, and it is what this test holds; a geared motor's rotor is
+/// the 3D robot's lumped `N² I` against the planar model's rotor, which
+/// `design_on_a_line_with_a_geared_rotor_asks_more_in_the_plane` measures.
 #[test]
 fn design_on_a_line_sees_a_tail_off_it_through_its_share() {
-    let (robot, dir) = (
-        common::scratch("aerotail-design", "bar-robot"),
-        common::scratch("aerotail-design", "bar"),
-    );
-    let urdf = bar_20_degrees_off_its_line(&robot);
-    let urdf = urdf.to_str().unwrap();
-    let args = [
-        "design",
-        "--robot",
-        urdf,
-        "--support",
-        "foot_0,foot_1",
-        "--tilt-deg",
-        "5",
-        "--motor",
-        "maxon-dcx22l-9v",
-        "--gears",
-        "16,32",
-    ];
-    let o = run(&args, &dir);
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{said}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    println!("{said}");
-    let s = read_json(&dir.join("summary.json"));
-    for k in s["kinds"].as_array().unwrap() {
-        let planar = &k["best"]["result"]["Ok"];
-        let c = &k["check_3d"]["result"]["Ok"];
+    design_on_the_bar("bar", &["--max-torque", "2"], |k, planar, c| {
         assert_eq!(c["balanced"], true, "{k}");
         assert!(c["saturation"].is_null(), "{c}");
         let near = |field: &str, tol: f64| {
@@ -232,6 +206,70 @@ fn design_on_a_line_sees_a_tail_off_it_through_its_share() {
         near("peak_speed_rad_s", 0.01);
         near("mechanical_j", 0.01);
         near("electrical_j", 0.03);
+    });
+}
+
+/// The same bar on the maxon DCX 22 L through gear 16 or 32: the planar model's rotor turns at
+/// `ω1 + N ω2` and its reaction on the body is less than the motor's torque, so the law asks
+/// more torque than the 3D check, whose robot lumps the rotor into the tail as `N² I` and feels
+/// all of it (plugin/docs/model.md §7). Measured: the AeroTail's peak 1.193 N m in the plane
+/// against 1.118 N m in 3D (+6.7 %), the wheel's 1.291 against 1.254 N m (+2.9 %). Both still
+/// balance in 3D without saturating.
+#[test]
+fn design_on_a_line_with_a_geared_rotor_asks_more_in_the_plane() {
+    design_on_the_bar(
+        "bar-geared",
+        &["--motor", "maxon-dcx22l-9v", "--gears", "16,32"],
+        |k, planar, c| {
+            assert_eq!(c["balanced"], true, "{k}");
+            assert!(c["saturation"].is_null(), "{c}");
+            let (p, r) = (
+                planar["peak_torque_nm"].as_f64().unwrap(),
+                c["peak_torque_nm"].as_f64().unwrap(),
+            );
+            assert!(p > r * 1.001, "{}: planar {p}, 3D {r}", k["kind"]);
+        },
+    );
+}
+
+/// Designs a tail for the bar 20° off its line from 5° with `motor` (flags), and checks each
+/// kind's planar best and 3D check with `check(kind, planar, 3D)`.
+fn design_on_the_bar(
+    name: &str,
+    motor: &[&str],
+    check: impl Fn(&serde_json::Value, &serde_json::Value, &serde_json::Value),
+) {
+    let (robot, dir) = (
+        common::scratch("aerotail-design", &format!("{name}-robot")),
+        common::scratch("aerotail-design", name),
+    );
+    let urdf = bar_20_degrees_off_its_line(&robot);
+    let urdf = urdf.to_str().unwrap();
+    let mut args = vec![
+        "design",
+        "--robot",
+        urdf,
+        "--support",
+        "foot_0,foot_1",
+        "--tilt-deg",
+        "5",
+    ];
+    args.extend(motor);
+    let o = run(&args, &dir);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    println!("{said}");
+    let s = read_json(&dir.join("summary.json"));
+    for k in s["kinds"].as_array().unwrap() {
+        check(
+            k,
+            &k["best"]["result"]["Ok"],
+            &k["check_3d"]["result"]["Ok"],
+        );
     }
 }
 

@@ -109,10 +109,12 @@ pub fn saturation_shared(
     let mut sat = None;
     for w in run.windows(2) {
         let (s, next) = (&w[0], &w[1]);
+        // The law reads the twin's motor speed (the tail's over the share): a geared rotor's
+        // law uses it for the tail's drag.
         let asked = free.motor_torque(&aerotail::control::BodyReading {
             theta1: s.theta1,
             omega1: s.omega1,
-            motor_speed: s.omega2,
+            motor_speed: s.omega2 / share,
         }) / share;
         Saturation::note(&mut sat, s.t, next.t - s.t, asked, s.tau_motor);
     }
