@@ -16,7 +16,7 @@ use bevy_rapier3d::plugin::{
     PhysicsSet, RapierConfiguration, RapierContextEntityLink, SimulationToRenderTime, TimestepMode,
 };
 use bevy_rapier3d::prelude::RapierRigidBodyHandle;
-use bevy_rapier3d::rapier::dynamics::RigidBodyHandle;
+use bevy_rapier3d::rapier::dynamics::{MultibodyJointSet, RigidBodyHandle};
 use bevy_rapier3d::rapier::math::Pose;
 
 use super::step::frame_dt;
@@ -97,8 +97,11 @@ pub struct DragInducer {
 }
 
 impl Default for DragInducer {
+    /// The paper's face, [`Inducer::paper_face`] (5 cm², `C_D` = 2 both sides, lumped), so that
+    /// `DragInducer::default()` and Bevy's reflection make a face that has drag; set the area
+    /// with [`DragInducer::new`] for any other.
     fn default() -> Self {
-        Self::from_inducer(Inducer::default())
+        Self::from_inducer(Inducer::paper_face())
     }
 }
 
@@ -301,11 +304,10 @@ struct Entry {
     handle: InducerHandle,
 }
 
-/// The drag set of one rapier context, and the step in flight.
+/// The drag set of one rapier context (which also holds the step in flight).
 #[derive(Default)]
 struct ContextDrag {
     set: DragInducerSet,
-    in_flight_dt: Option<f32>,
 }
 
 /// The per-context drag sets and the inducer entities entered in them.
@@ -545,25 +547,17 @@ fn apply_drag(
     let (mut bodies_n, mut inducers_n, mut newton, mut unconverged, mut non_finite) =
         (0, 0, 0, 0, 0);
     for (&context, drag) in backend.contexts.iter_mut() {
-        drag.in_flight_dt = None;
         let Ok((mut bodies, colliders, config, sim_to_render)) = contexts.get_mut(context) else {
             continue;
         };
         let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
             continue;
         };
+        // The set's step contract, first half: new bodies' mass properties (rapier computes
+        // them only at its step), then the drag of the step at the set's time.
         let bodies = &mut bodies.bodies;
-        // A body inserted this frame has no mass properties until rapier's first step.
-        for e in backend.entries.values().filter(|e| e.context == context) {
-            if let Some(rb) = bodies.get_mut(e.rigid_body) {
-                if rb.is_dynamic() && rb.mass() == 0.0 {
-                    rb.recompute_mass_properties_from_colliders(&colliders.colliders);
-                }
-            }
-        }
-        match drag.set.apply(bodies, dt, config.gravity, drag.set.time_s) {
+        match (drag.set).begin_step(bodies, &colliders.colliders, dt, config.gravity) {
             Ok(report) => {
-                drag.in_flight_dt = Some(dt);
                 bodies_n += report.bodies;
                 inducers_n += report.inducers;
                 newton = newton.max(report.max_newton_iterations);
@@ -586,24 +580,18 @@ fn finish_drag(
     mut contexts: Query<(&mut RapierRigidBodySet, Option<&RapierContextJoints>)>,
 ) {
     let mut stepped = false;
+    let no_joints = MultibodyJointSet::new();
     for (&context, drag) in backend.contexts.iter_mut() {
-        let Some(dt) = drag.in_flight_dt else {
+        let Ok((mut bodies, joints)) = contexts.get_mut(context) else {
             continue;
         };
-        if let Ok((mut bodies, joints)) = contexts.get_mut(context) {
-            drag.set.finish(&mut bodies.bodies);
-            // Multibody links' velocities to the end of the step, as `step_world` does (the next
-            // step's drag, and the balancer, read them).
-            if let Some(joints) = joints {
-                aerotail::rapier::sync_multibody_link_velocities(
-                    &mut bodies.bodies,
-                    &joints.multibody_joints,
-                );
-            }
+        // The second half: the drag out of the user forces, multibody links' velocities to the
+        // end of the step (the next step's drag, and the balancer, read them), the time on.
+        let joints = joints.map_or(&no_joints, |j| &j.multibody_joints);
+        if drag.set.end_step(&mut bodies.bodies, joints).is_some() {
+            stats.time_s = stats.time_s.max(drag.set.time_s);
+            stepped = true;
         }
-        drag.set.time_s += dt as f64;
-        stats.time_s = stats.time_s.max(drag.set.time_s);
-        stepped = true;
     }
     stats.steps += u64::from(stepped);
 }

@@ -2,24 +2,20 @@
 //! and a paddle driven by a motor torque settles where drag balances it, √(τ/k).
 //! Run with `cargo run --release --example rapier_drag`.
 
-use aerotail::{aero::Inducer, drag::DragInducerSet};
+use aerotail::drag::{DragInducerSet, InducerBuilder};
 use rapier3d::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut world = PhysicsWorld::new(); // gravity −y, 1/60 s steps
-    let mut drag = DragInducerSet::new(); // still sea-level air, C_D = 2 faces by default
+    let mut drag = DragInducerSet::new(); // still sea-level air
 
     // A 20 cm square plate, 2 mm thick, falling from 200 m.
     let body = RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 200.0, 0.0));
     let shape = ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0);
     let (plate, _) = world.insert(body, shape);
-    let face = Inducer {
-        area_m2: 0.04,
-        ..Inducer::default()
-    };
-    // The face normal is the inducer frame's +z: turn it onto the plate's y.
-    let face_up = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
-    drag.add(plate, face_up, face)?;
+    // A 0.04 m² face, C_D = 2 whichever side leads, its normal along the plate's y.
+    let face = InducerBuilder::new(0.04).cd(2.0, 2.0).normal(Vector::Y);
+    drag.insert_with_parent(face, plate)?;
 
     // A paddle on a vertical axle fixed to the world: a 5 cm² blade at each end of a 10 cm arm,
     // driven by 0.01 N·m. Fast rotation lets rapier spin it beyond π/4 rad per step.
@@ -30,7 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     world.insert_impulse_joint(hub, paddle, RevoluteJointBuilder::new(Vector::Y));
     world.bodies[paddle].add_torque(Vector::Y * 0.01, true); // the motor: a user torque
     for x in [0.1, -0.1] {
-        drag.add(paddle, Pose::translation(x, 0.0, 0.0), Inducer::default())?;
+        let blade = InducerBuilder::paper_face().origin(Vector::new(x, 0.0, 0.0));
+        drag.insert_with_parent(blade, paddle)?;
     }
 
     for _ in 0..600 {

@@ -35,10 +35,10 @@
 //!     ColliderBuilder::cuboid(0.1, 0.001, 0.1).density(500.0),
 //! );
 //! let mut drag = DragInducerSet::new(); // sea-level air, no wind
-//! // The inducer frame is relative to the body; its +z is the face normal (here: world up).
-//! let face_up = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
 //! let area = 0.04;
-//! drag.add(plate, face_up, Inducer { area_m2: area, ..Default::default() })?; // C_D = 2
+//! // C_D = 2 with either side leading; the face normal in the body's frame (here: world up).
+//! let face = InducerBuilder::new(area).cd(2.0, 2.0).normal(Vector::Y);
+//! drag.insert_with_parent(face, plate)?;
 //! for _ in 0..300 {
 //!     drag.step_world(&mut world)?; // apply drag, world.step(), take the drag out again
 //! }
@@ -85,6 +85,8 @@ pub mod prelude {
         Air, DragCoefficients, FlatPlateLift, GustWind, Inducer, NoWind, RotaryDrag, UniformWind,
         WindField,
     };
-    pub use crate::drag::{DragError, DragInducerSet, InducerHandle, InducerTelemetry};
+    pub use crate::drag::{
+        ApplyReport, DragError, DragInducerSet, InducerBuilder, InducerHandle, InducerTelemetry,
+    };
     pub use crate::rapier::{exact_contacts, ContactSettings};
 }

@@ -29,7 +29,7 @@ pub const AEROTAIL_MASS_KG: f64 = 1e-4;
 /// Reaction-wheel tail mass of the paper's scenario tests, kg.
 pub const RW_MASS_KG: f64 = 0.010;
 /// Each of the two drag inducers (Table I): 5 cm², a semi-circle prism with `C_D = 2` on both
-/// faces, lumped at the tail's tip. It is also [`Inducer::default`].
+/// faces, lumped at the tail's tip. It is also [`Inducer::paper_face`].
 pub const INDUCER: Inducer = Inducer::TABLE_I;
 /// Foot radius, m: the knife edge's (one tail) or the ball's (two tails).
 pub const FOOT_RADIUS_M: f64 = 0.001;

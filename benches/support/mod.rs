@@ -47,7 +47,7 @@ pub fn scene(n: usize, strip: bool) -> (PhysicsWorld, DragInducerSet) {
         world.bodies[h].recompute_mass_properties_from_colliders(&world.colliders);
         let face = Inducer {
             area_m2: 0.04,
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         drag.add(
             h,

@@ -23,7 +23,7 @@ use support::{app, rapier_body};
 
 /// Table I ([`aerotail::reference`]): the 10 g tail (`l2` = 5 cm, `IR` = 2.5e-7 kg·m²) on an
 /// axle about `y`, 0.01 N·m as the user's own `ExternalForce` torque, a 5 cm² `C_D` = 2 face
-/// ([`Inducer::TABLE_I`], the default) at each tip as child entities.
+/// ([`Inducer::TABLE_I`], `DragInducer::default()`) at each tip as child entities.
 fn spawn_standalone_tail(app: &mut App) -> Entity {
     let (m, l, ir) = (
         RW_MASS_KG as f32,

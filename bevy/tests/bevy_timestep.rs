@@ -23,7 +23,7 @@ const AREA_M2: f64 = 0.01;
 
 /// `√(2 m g / (ρ C_D A))`, m/s.
 fn terminal_speed() -> f64 {
-    let inducer = aerotail::aero::Inducer::default();
+    let inducer = aerotail::aero::Inducer::paper_face();
     let rho = aerotail::aero::AIR_DENSITY_SEA_LEVEL;
     (2.0 * MASS_KG as f64 * G as f64 / (rho * inducer.cd.front * AREA_M2)).sqrt()
 }

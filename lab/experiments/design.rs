@@ -1080,7 +1080,7 @@ fn loaded_3d(
         Geometry::Wheel(w) => (
             w.mass_kg(),
             w.inertia_kg_m2() + rotor,
-            aerotail::aero::Inducer::default(),
+            aerotail::aero::Inducer::paper_face(),
             w.radius_m,
         ),
     };

@@ -110,13 +110,18 @@ pub struct Inducer {
     pub cd: DragCoefficients,
     /// Length along local `x` for strip integration, m; `None` lumps the drag at the origin.
     pub span_m: Option<f64>,
-    /// Number of Gauss–Legendre strips when `span_m` is set (1..=8). Default 4.
+    /// Number of Gauss–Legendre strips when `span_m` is set (1..=8); usually
+    /// [`Inducer::DEFAULT_SPAN_SAMPLES`].
     pub span_samples: usize,
 }
 
 impl Inducer {
+    /// The strips of a span unless told otherwise (Gauss–Legendre, exact for a rotation's
+    /// `l³` and `l⁴` drag terms).
+    pub const DEFAULT_SPAN_SAMPLES: usize = 4;
+
     /// The paper's inducer (Table I): 5 cm², a semi-circle prism with `C_D = 2` on both faces,
-    /// lumped (4 strips if a span is set).
+    /// lumped (4 strips if a span is set). Also [`Inducer::paper_face`].
     pub const TABLE_I: Inducer = Inducer {
         area_m2: 5e-4,
         cd: DragCoefficients {
@@ -124,14 +129,29 @@ impl Inducer {
             back: 2.0,
         },
         span_m: None,
-        span_samples: 4,
+        span_samples: Self::DEFAULT_SPAN_SAMPLES,
     };
-}
 
-impl Default for Inducer {
-    /// [`Inducer::TABLE_I`]: 5 cm², `C_D = 2.0`, lumped.
-    fn default() -> Self {
+    /// The paper's face ([`Inducer::TABLE_I`]): 5 cm², `C_D = 2.0` on both sides, lumped.
+    ///
+    /// `Inducer` has no `Default`: a face's area and coefficients are what makes its drag, and
+    /// no value of them is neutral for every use (a zero area or `C_D` is a face without drag,
+    /// which a struct update `..Default::default()` would hand out silently). Name the face
+    /// instead: this one, [`Inducer::lumped`], or
+    /// [`InducerBuilder`](crate::drag::InducerBuilder).
+    pub const fn paper_face() -> Self {
         Self::TABLE_I
+    }
+
+    /// A face of `area_m2` (m²) with the coefficients `cd`, lumped at its origin (checked by
+    /// [`validate`](Self::validate) and when attached).
+    pub const fn lumped(area_m2: f64, cd: DragCoefficients) -> Self {
+        Self {
+            area_m2,
+            cd,
+            span_m: None,
+            span_samples: Self::DEFAULT_SPAN_SAMPLES,
+        }
     }
 }
 
@@ -377,7 +397,7 @@ mod tests {
     fn derivative_matches_finite_difference() {
         let ind = Inducer {
             span_m: Some(0.02),
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         let air = Air::default();
         let v = Vector3::new(0.3, -0.2, 1.7);
@@ -416,7 +436,7 @@ mod tests {
         let ind = Inducer {
             area_m2: a * (l0 - l1),
             span_m: Some(l0 - l1),
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         let air = Air::default();
         let k = ind.rotary_coefficient(0.5 * (l0 + l1), 2.0, air);
@@ -429,7 +449,7 @@ mod tests {
 
     #[test]
     fn lumped_rotary_coefficient_is_equation_13() {
-        let k = Inducer::default().rotary_coefficient(0.05, 2.0, Air::default());
+        let k = Inducer::paper_face().rotary_coefficient(0.05, 2.0, Air::default());
         assert_relative_eq!(
             k,
             0.5 * 1.225 * 2.0 * 5e-4 * 0.05f64.powi(3),
@@ -441,7 +461,7 @@ mod tests {
     fn bad_inducers_are_rejected_naming_the_field() {
         let bad = Inducer {
             area_m2: -1.0,
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         assert!(bad.validate().unwrap_err().to_string().contains("area_m2"));
         let nan = Inducer {
@@ -449,7 +469,7 @@ mod tests {
                 front: f64::NAN,
                 back: 1.0,
             },
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         assert!(nan.validate().unwrap_err().to_string().contains("cd_front"));
         assert!(Air::new(-1.0).is_err());

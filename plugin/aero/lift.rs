@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn lift_is_sin_two_alpha_across_the_flow_and_does_no_work() {
-        let face = Inducer::default();
+        let face = Inducer::paper_face();
         let air = Air::default();
         let lift = FlatPlateLift::default();
         // 10 m/s at 30° below the plate's leading edge: the −z side leads, lift pushes +z.
@@ -111,7 +111,7 @@ mod tests {
     fn lift_derivative_matches_finite_difference() {
         let face = Inducer {
             span_m: Some(0.04),
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         let (air, lift) = (Air::default(), FlatPlateLift { cl_max: 0.8 });
         let v = Vector3::new(3.0, -1.0, 1.5);

@@ -132,7 +132,7 @@ mod tests {
                 front: 2.0,
                 back: 1.0,
             },
-            ..Inducer::default()
+            ..Inducer::paper_face()
         };
         let l = 0.05;
         let ahead = RotaryDrag::from_inducers(&[TipInducer::facing(face, l, 1.0)], Air::default());
@@ -147,7 +147,7 @@ mod tests {
     #[test]
     fn two_table_one_inducers_give_k_and_terminal_speed() {
         let tip = TipInducer {
-            inducer: Inducer::default(),
+            inducer: Inducer::paper_face(),
             lever_m: 0.05,
         };
         let drag = RotaryDrag::from_inducers(&[tip, tip], Air::default());

@@ -41,8 +41,11 @@
 //! force and torque, adds the drag, and records what it wrote; [`DragInducerSet::finish`] (after
 //! the step) restores the recorded user values bit for bit if nothing changed them, and otherwise
 //! subtracts the drag. Between steps a body carries only the user's own forces, so a controller
-//! may `reset_torques` and `add_torque` freely. [`DragInducerSet::step_world`] does all three
-//! for a `PhysicsWorld`.
+//! may `reset_torques` and `add_torque` freely. The whole order of a step, with the mass
+//! properties of new bodies and the multibody velocity sync, is the set's
+//! [step contract](DragInducerSet#the-step-contract): [`DragInducerSet::begin_step`], the
+//! physics step, [`DragInducerSet::end_step`]; [`DragInducerSet::step_world`] is all of it for a
+//! `PhysicsWorld`, and the Bevy plugin calls the same two around bevy_rapier's step.
 //!
 //! # What the per-body solve assumes
 //!
@@ -73,7 +76,7 @@
 //!   (test `newton_and_closed_form_agree_on_a_lumped_face`).
 //! - A dynamic body whose mass properties still read zero (rapier 0.36 computes them when a
 //!   collider is attached) degenerates to the explicit force for that step
-//!   ([`DragInducerSet::step_world`] recomputes them for bodies new since its last call).
+//!   ([`DragInducerSet::begin_step`] computes them for bodies new to the set first).
 //! - rapier caps rotation at π/4 rad per step unless the body allows fast rotation
 //!   (`RigidBodyBuilder::allow_fast_rotation`): a fast tail needs it, or rapier clamps its speed
 //!   below the drag balance.
@@ -87,8 +90,7 @@
 //! # Example
 //!
 //! ```
-//! use aerotail::aero::Inducer;
-//! use aerotail::drag::DragInducerSet;
+//! use aerotail::drag::{DragInducerSet, InducerBuilder};
 //! use rapier3d::prelude::*;
 //!
 //! let mut world = PhysicsWorld::new();
@@ -97,10 +99,10 @@
 //!     ColliderBuilder::cuboid(0.1, 0.005, 0.1).density(100.0),
 //! );
 //! let mut drag = DragInducerSet::new();
-//! // Face normal (+z of the inducer frame) along the body's y: the plate falls face first.
-//! let frame = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
 //! let area = 0.04;
-//! drag.add(plate, frame, Inducer { area_m2: area, ..Default::default() }).unwrap();
+//! // Face normal along the body's y: the plate falls face first.
+//! let face = InducerBuilder::new(area).cd(2.0, 2.0).normal(Vector::Y);
+//! drag.insert_with_parent(face, plate).unwrap();
 //! for _ in 0..600 {
 //!     drag.step_world(&mut world).unwrap();
 //! }
@@ -110,6 +112,7 @@
 //! ```
 
 mod attached;
+mod builder;
 mod frame;
 mod gather;
 mod lumped;
@@ -119,6 +122,7 @@ mod telemetry;
 #[cfg(test)]
 mod tests;
 
+pub use builder::InducerBuilder;
 pub use set::{
     Atmosphere, AttachedInducer, DragError, DragInducerSet, InducerHandle, PARALLEL_MIN_BODIES,
 };

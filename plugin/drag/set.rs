@@ -3,13 +3,15 @@
 use std::collections::HashMap;
 
 use rapier3d::data::{Arena, Index};
-use rapier3d::dynamics::{RigidBodyHandle, RigidBodySet};
+use rapier3d::dynamics::{MultibodyJointSet, RigidBodyHandle, RigidBodySet};
+use rapier3d::geometry::ColliderSet;
 use rapier3d::glamx::DVec3;
 use rapier3d::math::{Pose, Vector};
 use rapier3d::pipeline::PhysicsWorld;
 
 pub use super::attached::AttachedInducer;
 use super::attached::Slot;
+use super::builder::{check_lift, checked_frame, InducerBuilder};
 use super::frame::LocalFrame;
 use super::gather::{
     halves, solve_group, GroupOutput, History, Outcome, Scratch, StepInputs, Telemetry,
@@ -37,6 +39,14 @@ pub enum DragError {
     /// The inducer frame is not finite.
     #[error("invalid frame_local: expected a finite pose (translation in m, unit rotation)")]
     Frame,
+    /// An [`InducerBuilder`] field that has no default was not set.
+    #[error("inducer {field} is not set: expected {expected}")]
+    Unset {
+        /// The field's name.
+        field: &'static str,
+        /// What was expected.
+        expected: &'static str,
+    },
     /// A step parameter is non-finite or out of range.
     #[error("invalid {field} = {}: expected {expected}", crate::files::short(*value))]
     Step {
@@ -96,6 +106,8 @@ struct BodyGroup {
     members: SmallVec<[u32; 2]>,
     /// The only inducer, when it is a lumped drag face (the closed-form fast path).
     lumped: Option<LumpedFace>,
+    /// Its body was found removed from the `RigidBodySet` in this `apply`: its inducers are
+    /// dropped at the end of it.
     missing: bool,
     /// The last step's twist and force acceleration, for the constraint estimate.
     history: Option<History>,
@@ -103,36 +115,61 @@ struct BodyGroup {
 
 /// Drag inducers attached to rapier rigid bodies, with the air they move through.
 ///
-/// Call [`apply`](Self::apply) right before `PhysicsPipeline::step` and
-/// [`finish`](Self::finish) right after it (or [`step_world`](Self::step_world) for a
-/// `PhysicsWorld`). `apply` adds each body's drag to its user force and torque; `finish` puts the
-/// user's own force and torque back exactly as they were (bit for bit), so forces you add or reset
-/// between steps are never disturbed. See the [module docs](super) for the integration scheme.
+/// The set owns its inducers, as rapier's `ColliderSet` owns colliders:
+/// [`insert_with_parent`](Self::insert_with_parent) puts one (an [`InducerBuilder`]) on a body
+/// and returns its [`InducerHandle`]; [`remove`](Self::remove) takes it off by that handle. A
+/// body removed from the `RigidBodySet` (`bodies.remove(..)`) takes its inducers with it: the
+/// next step finds it gone, drops them and reports them
+/// ([`ApplyReport::newly_missing`], [`ApplyReport::dropped_inducers`]).
+///
+/// # The step contract
+///
+/// Each physics step with drag is, in this order:
+///
+/// 1. your own forces and torques for the step (a motor, a controller), set on the bodies;
+/// 2. [`begin_step`](Self::begin_step): the mass properties of bodies new to the set are
+///    computed from their colliders if rapier has not yet (it does at its first step), then
+///    [`apply`](Self::apply) at [`time_s`](Self::time_s) adds each body's drag to its user force
+///    and torque;
+/// 3. the physics step (`PhysicsPipeline::step`, `PhysicsWorld::step`, bevy_rapier's
+///    `StepSimulation`), with the same `dt` and gravity;
+/// 4. [`end_step`](Self::end_step): [`finish`](Self::finish) puts the user's own force and
+///    torque back exactly as they were (bit for bit), then
+///    [`sync_multibody_link_velocities`](crate::rapier::sync_multibody_link_velocities) brings
+///    multibody links' velocities to the end of the step, and `time_s` advances by `dt`.
+///
+/// [`step_world`](Self::step_world) is all of it for a `PhysicsWorld`; the Bevy plugin calls
+/// `begin_step` and `end_step` around bevy_rapier's step. `apply` and `finish` stay public for a
+/// caller that keeps its own time and mass properties. See the [module docs](super) for the
+/// integration scheme.
+///
+/// The air goes in through checked setters only ([`set_density`](Self::set_density),
+/// [`with_atmosphere`](Self::with_atmosphere)); [`atmosphere`](Self::atmosphere),
+/// [`air`](Self::air) and [`wind`](Self::wind) read it.
 #[derive(Debug, Default)]
 pub struct DragInducerSet {
-    /// The air and the wind.
-    pub atmosphere: Atmosphere,
+    /// The air and the wind (checked when set).
+    atmosphere: Atmosphere,
     /// Integration scheme and Newton options. Default [`SolveOptions::default`].
     pub options: SolveOptions,
-    /// Simulation time used by [`step_world`](Self::step_world), s; advanced by each call.
+    /// Simulation time used by [`begin_step`](Self::begin_step) and
+    /// [`step_world`](Self::step_world) (the wind's time), s; advanced by each
+    /// [`end_step`](Self::end_step).
     pub time_s: f64,
     slots: Arena<Slot>,
     groups: Vec<BodyGroup>,
     group_of: HashMap<RigidBodyHandle, u32>,
-    missing: Vec<RigidBodyHandle>,
     scratch: Scratch,
     outputs: Vec<GroupOutput>,
     /// The bodies carrying drag from an `apply` that `finish` has not taken out yet.
     pending: Vec<(RigidBodyHandle, Pending)>,
-    /// Bodies that got their first inducer since the last `step_world` (whose mass properties
-    /// rapier may not have computed yet).
+    /// Bodies that got their first inducer and whose mass properties have not been seen
+    /// non-zero yet (rapier computes them at its first step; `begin_step` does it first).
     new_bodies: Vec<RigidBodyHandle>,
+    /// The `dt` of the step between `begin_step` and `end_step`, s.
+    in_flight_dt: Option<f32>,
     /// An inducer was removed since the last compaction of `groups`.
     removed_since_compaction: bool,
-}
-
-fn pose_is_valid(p: &Pose) -> bool {
-    p.translation.is_finite() && p.rotation.is_finite() && p.rotation.length_squared() > 0.5
 }
 
 impl DragInducerSet {
@@ -150,6 +187,26 @@ impl DragInducerSet {
         })
     }
 
+    /// The air and the wind the inducers move through.
+    pub fn atmosphere(&self) -> &Atmosphere {
+        &self.atmosphere
+    }
+
+    /// The air (its density, checked when set).
+    pub fn air(&self) -> Air {
+        self.atmosphere.air
+    }
+
+    /// The air density, kg/m³.
+    pub fn density_kg_m3(&self) -> f64 {
+        self.atmosphere.air.density_kg_m3
+    }
+
+    /// The wind field (m/s, world frame).
+    pub fn wind(&self) -> &dyn WindField {
+        self.atmosphere.wind.as_ref()
+    }
+
     /// Sets the air density, kg/m³, checked to be finite and non-negative.
     pub fn set_density(&mut self, density_kg_m3: f64) -> Result<(), DragError> {
         self.atmosphere.air = Air::new(density_kg_m3)?;
@@ -161,26 +218,33 @@ impl DragInducerSet {
         self.atmosphere.wind = wind;
     }
 
-    /// Attaches `inducer` to `body`, its frame at `frame_local` relative to the body's pose (not
-    /// its centre of mass; the frame's `+z` is the face normal). Checks the inducer.
-    pub fn add(
+    /// Builds `inducer` and puts it on the rigid body `parent`, as rapier's
+    /// `ColliderSet::insert_with_parent` puts a collider: returns its handle, or the builder's
+    /// first bad field ([`InducerBuilder::build`]). The set owns the inducer until
+    /// [`remove`](Self::remove), or until `parent` is removed from the `RigidBodySet` (the next
+    /// step drops it then; see [`ApplyReport::dropped_inducers`]).
+    pub fn insert_with_parent(
         &mut self,
-        body: RigidBodyHandle,
-        frame_local: Pose,
-        inducer: Inducer,
+        inducer: InducerBuilder,
+        parent: RigidBodyHandle,
     ) -> Result<InducerHandle, DragError> {
-        inducer.validate()?;
-        if !pose_is_valid(&frame_local) {
-            return Err(DragError::Frame);
+        self.insert(inducer.build(parent)?)
+    }
+
+    /// Puts an inducer on its body ([`AttachedInducer::body`]), checking its face, lift and
+    /// frame (the frame's rotation is normalised). As
+    /// [`insert_with_parent`](Self::insert_with_parent) otherwise.
+    pub fn insert(&mut self, attached: AttachedInducer) -> Result<InducerHandle, DragError> {
+        attached.inducer.validate()?;
+        if let Some(lift) = attached.lift {
+            check_lift(lift)?;
         }
-        let mut frame_local = frame_local;
-        frame_local.rotation = frame_local.rotation.normalize();
+        let frame_local = checked_frame(attached.frame_local)?;
+        let body = attached.body;
         let handle = self.slots.insert(Slot {
             attached: AttachedInducer {
-                body,
                 frame_local,
-                inducer,
-                lift: None,
+                ..attached
             },
             telemetry: InducerTelemetry::default(),
             frame: LocalFrame::of(&frame_local),
@@ -207,6 +271,24 @@ impl DragInducerSet {
         Ok(InducerHandle(handle))
     }
 
+    /// Attaches `inducer` to `body`, its frame at `frame_local` relative to the body's pose (not
+    /// its centre of mass; the frame's `+z` is the face normal), without lift. Checks the
+    /// inducer. The same as [`insert_with_parent`](Self::insert_with_parent) with
+    /// `InducerBuilder::from_inducer(inducer).frame(frame_local)`.
+    pub fn add(
+        &mut self,
+        body: RigidBodyHandle,
+        frame_local: Pose,
+        inducer: Inducer,
+    ) -> Result<InducerHandle, DragError> {
+        self.insert(AttachedInducer {
+            body,
+            frame_local,
+            inducer,
+            lift: None,
+        })
+    }
+
     /// Detaches an inducer. Its drag leaves the body at the next [`finish`](Self::finish) (or
     /// the next [`apply`](Self::apply) if the step is not in flight).
     pub fn remove(&mut self, handle: InducerHandle) -> Option<AttachedInducer> {
@@ -228,13 +310,7 @@ impl DragInducerSet {
         lift: Option<FlatPlateLift>,
     ) -> Result<(), DragError> {
         if let Some(l) = lift {
-            if !l.cl_max.is_finite() || l.cl_max < 0.0 {
-                return Err(DragError::Inducer(InducerError::Invalid {
-                    field: "cl_max",
-                    value: l.cl_max,
-                    expected: "a finite lift coefficient >= 0",
-                }));
-            }
+            check_lift(l)?;
         }
         let slot = (self.slots.get_mut(handle.0)).ok_or(DragError::UnknownInducer)?;
         slot.attached.lift = lift;
@@ -282,10 +358,14 @@ impl DragInducerSet {
         self.len() == 0
     }
 
-    /// Bodies that carried inducers and were found removed from the `RigidBodySet`, each listed
-    /// once, in the order they were found. Their inducers are skipped.
-    pub fn missing_bodies(&self) -> &[RigidBodyHandle] {
-        &self.missing
+    /// The handles of the inducers on `body`, in the order they were inserted.
+    pub fn inducers_on(&self, body: RigidBodyHandle) -> impl Iterator<Item = InducerHandle> + '_ {
+        let members = match self.group_of.get(&body) {
+            Some(&g) => &self.groups[g as usize].members[..],
+            None => &[],
+        };
+        (members.iter())
+            .filter_map(|&m| self.slots.get_unknown_gen(m).map(|(_, i)| InducerHandle(i)))
     }
 
     /// Applies the drag of the coming step to every body carrying inducers: call right before
@@ -296,10 +376,12 @@ impl DragInducerSet {
     /// gravity (times its gravity scale), enter the implicit solve as the known forces of the
     /// step. Call [`finish`](Self::finish) after the step.
     ///
-    /// The solve reads the body's mass properties as rapier holds them (rapier 0.36 updates
-    /// them when a collider is attached). A dynamic body whose mass still reads zero gets an
-    /// explicit drag step; [`step_world`](Self::step_world) recomputes the mass properties of
-    /// such a body when it gets its first inducer.
+    /// The solve reads the body's mass properties as rapier holds them (rapier 0.36 computes
+    /// them at its step). A dynamic body whose mass still reads zero gets an explicit drag
+    /// step; [`begin_step`](Self::begin_step) computes the mass properties of such a body first.
+    ///
+    /// Bodies found removed from `bodies` lose their inducers here: they are dropped from the
+    /// set and listed in [`ApplyReport::newly_missing`] and [`ApplyReport::dropped_inducers`].
     pub fn apply(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -330,6 +412,9 @@ impl DragInducerSet {
         }
         // A step still in flight (finish not called): take its drag out first.
         self.finish(bodies);
+        // Bodies new to the set keep their place on the list only while their mass reads zero.
+        (self.new_bodies)
+            .retain(|&b| (bodies.get(b)).is_some_and(|rb| rb.is_dynamic() && rb.mass() == 0.0));
         if std::mem::take(&mut self.removed_since_compaction) {
             self.drop_empty_groups();
         }
@@ -344,7 +429,7 @@ impl DragInducerSet {
             dt: dt_s as f64,
             time_s,
         };
-        let (slots, groups, missing) = (&mut self.slots, &mut self.groups, &mut self.missing);
+        let (slots, groups) = (&mut self.slots, &mut self.groups);
         let pending = &mut self.pending;
         let closed_form = self.options.integration == Integration::BackwardEuler;
         let fast = |g: &BodyGroup| closed_form && g.lumped.is_some();
@@ -389,7 +474,7 @@ impl DragInducerSet {
                 };
                 let Some(rb) = bodies.get(group.body) else {
                     *telemetry = InducerTelemetry::default();
-                    mark_missing(group, missing, &mut report);
+                    mark_missing(group, &mut report);
                     continue;
                 };
                 match super::lumped::solve(rb, &mut group.history, &face, &inputs, telemetry) {
@@ -412,7 +497,11 @@ impl DragInducerSet {
                     &mut self.scratch,
                 ),
             };
-            commit(group, out, slots, missing, bodies, pending, &mut report);
+            commit(group, out, slots, bodies, pending, &mut report);
+        }
+        drop(solved_ahead);
+        if !report.newly_missing.is_empty() {
+            self.drop_missing(&mut report);
         }
         Ok(report)
     }
@@ -442,29 +531,78 @@ impl DragInducerSet {
         self.pending.clear();
     }
 
-    /// One step of a `PhysicsWorld` with drag: [`apply`](Self::apply) at
-    /// [`time_s`](Self::time_s), `world.step()`, [`finish`](Self::finish),
-    /// [`sync_multibody_link_velocities`](crate::rapier::sync_multibody_link_velocities) (so that the next
-    /// step's drag on a multibody link sees its end-of-step velocity), then advances `time_s`.
+    /// Step 2 of the [step contract](Self#the-step-contract): call right before the physics
+    /// step, with its `dt_s` (s) and `gravity` (m/s²), after setting your own forces for it.
     ///
-    /// Bodies that got their first inducer since the last call get their mass properties
-    /// recomputed first if they read zero (see [`apply`](Self::apply)); the others are not
-    /// visited.
+    /// Bodies new to the set whose mass still reads zero (rapier computes mass properties at
+    /// its first step, after this) get them from `colliders` first, so their first step's drag
+    /// is implicit too (a body whose mass stays zero is retried each step); then
+    /// [`apply`](Self::apply) at [`time_s`](Self::time_s). A step begun and not ended has its drag
+    /// taken out first. Errors, for a bad `dt_s`, `gravity` or `time_s`, leave the bodies as
+    /// they were.
+    pub fn begin_step(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        colliders: &ColliderSet,
+        dt_s: f32,
+        gravity: Vector,
+    ) -> Result<ApplyReport, DragError> {
+        self.new_bodies.retain(|&body| match bodies.get_mut(body) {
+            Some(rb) if rb.is_dynamic() && rb.mass() == 0.0 => {
+                rb.recompute_mass_properties_from_colliders(colliders);
+                rb.mass() == 0.0
+            }
+            _ => false,
+        });
+        self.in_flight_dt = None;
+        let report = self.apply(bodies, dt_s, gravity, self.time_s)?;
+        self.in_flight_dt = Some(dt_s);
+        Ok(report)
+    }
+
+    /// Step 4 of the [step contract](Self#the-step-contract): call right after the physics
+    /// step. [`finish`](Self::finish) takes the drag back out of the user forces,
+    /// [`sync_multibody_link_velocities`](crate::rapier::sync_multibody_link_velocities) brings
+    /// multibody links to their end-of-step velocities (so that the next step's drag, and
+    /// anything else reading them, sees them), and [`time_s`](Self::time_s) advances by the
+    /// step's `dt`. Returns that `dt` (s), or `None` (and does nothing) when no step was begun.
+    pub fn end_step(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        multibody_joints: &MultibodyJointSet,
+    ) -> Option<f32> {
+        let dt = self.in_flight_dt.take()?;
+        self.finish(bodies);
+        crate::rapier::sync_multibody_link_velocities(bodies, multibody_joints);
+        self.time_s += dt as f64;
+        Some(dt)
+    }
+
+    /// One step of a `PhysicsWorld` with drag: the whole [step contract](Self#the-step-contract),
+    /// [`begin_step`](Self::begin_step) with the world's `dt` and gravity, `world.step()`,
+    /// [`end_step`](Self::end_step).
     pub fn step_world(&mut self, world: &mut PhysicsWorld) -> Result<ApplyReport, DragError> {
-        let dt = world.integration_parameters.dt;
-        for body in self.new_bodies.drain(..) {
-            if let Some(rb) = world.bodies.get_mut(body) {
-                if rb.is_dynamic() && rb.mass() == 0.0 {
-                    rb.recompute_mass_properties_from_colliders(&world.colliders);
+        let (dt, gravity) = (world.integration_parameters.dt, world.gravity);
+        let report = self.begin_step(&mut world.bodies, &world.colliders, dt, gravity)?;
+        world.step();
+        self.end_step(&mut world.bodies, &world.multibody_joints);
+        Ok(report)
+    }
+
+    /// Drops the inducers of the bodies this `apply` found removed from the `RigidBodySet`,
+    /// listing their handles in the report, and forgets those bodies.
+    fn drop_missing(&mut self, report: &mut ApplyReport) {
+        for group in self.groups.iter_mut().filter(|g| g.missing) {
+            for m in group.members.drain(..) {
+                if let Some((_, index)) = self.slots.get_unknown_gen(m) {
+                    self.slots.remove(index);
+                    report.dropped_inducers.push(InducerHandle(index));
                 }
             }
         }
-        let report = self.apply(&mut world.bodies, dt, world.gravity, self.time_s)?;
-        world.step();
-        self.finish(&mut world.bodies);
-        crate::rapier::sync_multibody_link_velocities(&mut world.bodies, &world.multibody_joints);
-        self.time_s += dt as f64;
-        Ok(report)
+        self.new_bodies
+            .retain(|b| !report.newly_missing.contains(b));
+        self.drop_empty_groups();
     }
 
     /// Forgets bodies whose inducers were all removed (after their drag was taken out).
@@ -484,16 +622,12 @@ impl DragInducerSet {
     }
 }
 
-/// Records a body found missing from the set (once).
-fn mark_missing(
-    group: &mut BodyGroup,
-    missing: &mut Vec<RigidBodyHandle>,
-    report: &mut ApplyReport,
-) {
+/// Records a body found missing from the `RigidBodySet` (its inducers are dropped after the
+/// pass, [`DragInducerSet::drop_missing`]).
+fn mark_missing(group: &mut BodyGroup, report: &mut ApplyReport) {
     group.history = None;
     if !group.missing {
         group.missing = true;
-        missing.push(group.body);
         report.newly_missing.push(group.body);
     }
 }
@@ -504,7 +638,6 @@ fn commit(
     group: &mut BodyGroup,
     out: GroupOutput,
     slots: &mut Arena<Slot>,
-    missing: &mut Vec<RigidBodyHandle>,
     bodies: &mut RigidBodySet,
     pending: &mut Vec<(RigidBodyHandle, Pending)>,
     report: &mut ApplyReport,
@@ -528,7 +661,7 @@ fn commit(
         }
     }
     let solved = match out.outcome {
-        Outcome::Missing => return mark_missing(group, missing, report),
+        Outcome::Missing => return mark_missing(group, report),
         Outcome::Inactive => return,
         Outcome::NonFinite => {
             report.non_finite += 1;

@@ -3,6 +3,8 @@
 use rapier3d::dynamics::RigidBodyHandle;
 use rapier3d::glamx::DVec3;
 
+use super::InducerHandle;
+
 /// One inducer's state in the last step (at the end-of-step velocity the drag was solved for).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct InducerTelemetry {
@@ -27,9 +29,12 @@ pub struct ApplyReport {
     pub bodies: usize,
     /// Inducers applied.
     pub inducers: usize,
-    /// Bodies found missing from the `RigidBodySet` for the first time in this step: their
-    /// inducers are skipped from now on (see [`DragInducerSet::missing_bodies`](super::DragInducerSet::missing_bodies)).
+    /// Bodies found removed from the `RigidBodySet` in this step (`bodies.remove(..)` since the
+    /// last step), each reported once: the set has dropped their inducers.
     pub newly_missing: Vec<RigidBodyHandle>,
+    /// The inducers of [`newly_missing`](Self::newly_missing)'s bodies, dropped from the set in
+    /// this step (their handles no longer resolve).
+    pub dropped_inducers: Vec<InducerHandle>,
     /// Most Newton iterations any body needed (0 when every body took the closed form).
     pub max_newton_iterations: u32,
     /// Bodies whose Newton solve stopped before the tolerance (their drag is still applied: it

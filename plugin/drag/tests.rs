@@ -25,7 +25,7 @@ fn free_body(
         )
         .0;
     let faces = [
-        (Pose::IDENTITY, Inducer::default()),
+        (Pose::IDENTITY, Inducer::paper_face()),
         (
             Pose::new(Vector::new(0.03, 0.01, 0.0), Vector::new(0.0, 1.2, 0.0)),
             Inducer {
@@ -42,7 +42,7 @@ fn free_body(
             Pose::new(Vector::new(-0.04, 0.0, 0.02), Vector::new(1.0, 0.0, 0.3)),
             Inducer {
                 area_m2: 1e-3,
-                ..Default::default()
+                ..Inducer::paper_face()
             },
         ),
     ];
@@ -103,7 +103,7 @@ fn falling_plate_reaches_terminal_speed_at_game_step() {
             frame,
             Inducer {
                 area_m2: area,
-                ..Default::default()
+                ..Inducer::paper_face()
             },
         )
         .unwrap();
@@ -291,7 +291,7 @@ fn newton_and_closed_form_agree_on_a_lumped_face() {
         for _ in 0..halves {
             let face = Inducer {
                 area_m2: 0.02 / halves as f64,
-                ..Default::default()
+                ..Inducer::paper_face()
             };
             drag.add(b, frame, face).unwrap();
         }
@@ -310,25 +310,57 @@ fn newton_and_closed_form_agree_on_a_lumped_face() {
     );
 }
 
+/// A body removed from rapier's own set (`bodies.remove(..)`, as a rapier user removes one)
+/// takes its inducers with it: the next step drops them from the drag set and reports the body
+/// and the inducers once; the other bodies' drag goes on (a plate still reaches its terminal
+/// speed).
 #[test]
-fn removed_body_is_skipped_and_reported_once() {
+fn a_body_removed_from_rapier_drops_its_inducers_on_the_next_step() {
     let mut world = PhysicsWorld::new();
+    world.integration_parameters.dt = 1.0 / 60.0;
     let mut drag = DragInducerSet::new();
     let a = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
-    let b = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
+    let on_a: Vec<InducerHandle> = drag.inducers_on(a).collect();
+    assert_eq!(on_a.len(), 3);
+    let (plate, _) = world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
+    );
+    let area = 0.04;
+    let face = InducerBuilder::new(area).cd(2.0, 2.0).normal(Vector::Y);
+    let on_plate = drag.insert_with_parent(face, plate).unwrap();
     drag.step_world(&mut world).unwrap();
-    world.remove_body_with_colliders(a, true);
+    let w = &mut world;
+    let removed = w.bodies.remove(
+        a,
+        &mut w.islands,
+        &mut w.colliders,
+        &mut w.impulse_joints,
+        &mut w.multibody_joints,
+        &mut w.soft_bodies,
+        true,
+    );
+    assert!(removed.is_some());
     let r1 = drag.step_world(&mut world).unwrap();
-    let r2 = drag.step_world(&mut world).unwrap();
     assert_eq!(r1.newly_missing, vec![a]);
-    assert!(r2.newly_missing.is_empty());
-    assert_eq!(drag.missing_bodies(), &[a]);
-    assert_eq!(r2.bodies, 1);
-    assert!(drag
-        .iter()
-        .filter(|(_, i, _)| i.body == a)
-        .all(|(_, _, t)| !t.active));
-    assert!(world.bodies[b].linvel().is_finite());
+    assert_eq!(r1.dropped_inducers, on_a);
+    assert_eq!((r1.bodies, r1.inducers), (1, 1));
+    assert_eq!(drag.len(), 1);
+    assert!(on_a.iter().all(|&h| drag.get(h).is_none()));
+    assert!(on_a.iter().all(|&h| drag.remove(h).is_none()));
+    assert_eq!(drag.inducers_on(a).count(), 0);
+    for _ in 0..600 {
+        let r = drag.step_world(&mut world).unwrap();
+        assert!(r.newly_missing.is_empty() && r.dropped_inducers.is_empty());
+    }
+    let m = world.bodies[plate].mass() as f64;
+    let terminal = (2.0 * m * 9.81 / (1.225 * 2.0 * area)).sqrt();
+    let v = world.bodies[plate].linvel().y as f64;
+    assert!(
+        (v + terminal).abs() < 1e-3 * terminal,
+        "v {v}, terminal {terminal}"
+    );
+    assert!(drag.telemetry(on_plate).unwrap().active);
 }
 
 #[test]
@@ -339,7 +371,7 @@ fn removing_an_inducer_takes_its_drag_out() {
         RigidBodyBuilder::dynamic().linvel(Vector::Z * 10.0),
         ColliderBuilder::ball(0.1),
     );
-    let h = drag.add(b, Pose::IDENTITY, Inducer::default()).unwrap();
+    let h = drag.add(b, Pose::IDENTITY, Inducer::paper_face()).unwrap();
     drag.apply(&mut world.bodies, 1.0 / 60.0, world.gravity, 0.0)
         .unwrap();
     assert!(world.bodies[b].user_force().z < 0.0);
@@ -361,14 +393,14 @@ fn bad_input_is_an_error_never_a_panic() {
         (
             Inducer {
                 area_m2: -1.0,
-                ..Default::default()
+                ..Inducer::paper_face()
             },
             "area_m2",
         ),
         (
             Inducer {
                 area_m2: f64::INFINITY,
-                ..Default::default()
+                ..Inducer::paper_face()
             },
             "area_m2",
         ),
@@ -378,7 +410,7 @@ fn bad_input_is_an_error_never_a_panic() {
                     front: f64::NAN,
                     back: 1.0,
                 },
-                ..Default::default()
+                ..Inducer::paper_face()
             },
             "cd_front",
         ),
@@ -388,14 +420,14 @@ fn bad_input_is_an_error_never_a_panic() {
                     front: 1.0,
                     back: -2.0,
                 },
-                ..Default::default()
+                ..Inducer::paper_face()
             },
             "cd_back",
         ),
         (
             Inducer {
                 span_m: Some(0.0),
-                ..Default::default()
+                ..Inducer::paper_face()
             },
             "span_m",
         ),
@@ -407,15 +439,17 @@ fn bad_input_is_an_error_never_a_panic() {
     let mut bad_frame = Pose::IDENTITY;
     bad_frame.translation.x = f32::NAN;
     assert_eq!(
-        drag.add(body, bad_frame, Inducer::default()),
+        drag.add(body, bad_frame, Inducer::paper_face()),
         Err(DragError::Frame)
     );
+    // A refused density leaves the air as it was.
     assert!(drag
         .set_density(-1.0)
         .unwrap_err()
         .to_string()
         .contains("density"));
     assert!(drag.set_density(f64::NAN).is_err());
+    assert_eq!(drag.density_kg_m3(), crate::aero::AIR_DENSITY_SEA_LEVEL);
     assert!(drag.is_empty());
     let mut bodies = RigidBodySet::new();
     for dt in [0.0, -1.0, f32::NAN] {
@@ -500,7 +534,7 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
                 frame,
                 Inducer {
                     area_m2: 0.01,
-                    ..Default::default()
+                    ..Inducer::paper_face()
                 },
             )
             .unwrap();
@@ -538,7 +572,7 @@ fn flat_plate_lift_turns_the_flow_and_never_adds_energy() {
         .add(
             RigidBodyHandle::from_raw_parts(0, 0),
             Pose::IDENTITY,
-            Inducer::default(),
+            Inducer::paper_face(),
         )
         .unwrap();
     let bad = crate::aero::FlatPlateLift { cl_max: f64::NAN };
@@ -571,7 +605,7 @@ fn parallel_and_serial_solves_are_bit_identical() {
                 let face = Inducer {
                     area_m2: 1e-3,
                     span_m: (i % 3 != 0).then_some(0.05),
-                    ..Default::default()
+                    ..Inducer::paper_face()
                 };
                 drag.add(
                     h,
@@ -609,7 +643,7 @@ fn a_resting_body_with_an_inducer_falls_asleep_and_wind_wakes_it() {
         ColliderBuilder::cuboid(0.1, 0.1, 0.1),
     );
     let mut drag = DragInducerSet::new();
-    drag.add(b, Pose::IDENTITY, Inducer::default()).unwrap();
+    drag.add(b, Pose::IDENTITY, Inducer::paper_face()).unwrap();
     for _ in 0..600 {
         drag.step_world(&mut world).unwrap();
     }
@@ -699,7 +733,7 @@ fn a_new_body_is_braked_implicitly_from_its_first_step() {
             .insert_with_parent(collider, b, &mut world.bodies);
         let face = Inducer {
             area_m2: 0.04,
-            ..Default::default()
+            ..Inducer::paper_face()
         };
         let h = drag.add(b, Pose::IDENTITY, face).unwrap();
         (b, h)
@@ -755,7 +789,7 @@ fn a_varying_wind_is_sampled_at_each_face() {
         let face = Pose::translation(1.0, 0.0, 0.0);
         faces.push((
             x as f64 + 1.0,
-            drag.add(b, face, Inducer::default()).unwrap(),
+            drag.add(b, face, Inducer::paper_face()).unwrap(),
         ));
     }
     drag.step_world(&mut world).unwrap();
@@ -803,7 +837,7 @@ proptest! {
             (Pose::new(Vector::new(0.05, 0.0, 0.0), Vector::new(0.0, 1.2, 0.0)), 1.0),
             (Pose::new(Vector::new(0.0, -0.03, 0.02), Vector::new(0.7, 0.0, 0.4)), 0.3),
         ] {
-            drag.add(b, frame, Inducer { area_m2: area * k, ..Default::default() }).unwrap();
+            drag.add(b, frame, Inducer { area_m2: area * k, ..Inducer::paper_face() }).unwrap();
         }
         let mut e = world.bodies[b].kinetic_energy() as f64;
         for _ in 0..4 {
@@ -846,7 +880,7 @@ proptest! {
             let mut drag = DragInducerSet::new();
             let frame = Pose::new(Vector::from_array(at), Vector::from_array(rot));
             for _ in 0..halves {
-                let face = Inducer { area_m2: 10f64.powf(area_log) / halves as f64, ..Default::default() };
+                let face = Inducer { area_m2: 10f64.powf(area_log) / halves as f64, ..Inducer::paper_face() };
                 drag.add(b, frame, face).unwrap();
             }
             let report = drag
@@ -871,4 +905,251 @@ proptest! {
             "{:?} vs {:?}", t0, t1
         );
     }
+}
+
+/// Inserting returns a handle that reads the inducer back; removing by that handle returns it
+/// and takes its drag off the body (the body then falls exactly as one that never had drag);
+/// a removed handle stays dead, also after its slot is reused.
+#[test]
+fn inducer_handles_round_trip_through_insert_and_remove() {
+    let mut world = PhysicsWorld::new();
+    world.integration_parameters.dt = 1.0 / 60.0;
+    let ball = |world: &mut PhysicsWorld, x: f32| {
+        let body = RigidBodyBuilder::dynamic().translation(Vector::new(x, 100.0, 0.0));
+        world
+            .insert(body, ColliderBuilder::ball(0.05).density(100.0))
+            .0
+    };
+    let (b, bare) = (ball(&mut world, 0.0), ball(&mut world, 1.0));
+    let mut drag = DragInducerSet::new();
+    let lift = crate::aero::FlatPlateLift { cl_max: 0.8 };
+    let strip = InducerBuilder::new(2e-3)
+        .cd(2.3, 1.2)
+        .span(0.05)
+        .span_samples(3)
+        .lift(lift)
+        .origin(Vector::new(0.03, 0.0, 0.0))
+        .normal(Vector::new(0.0, 2.0, 0.0));
+    let h1 = drag.insert_with_parent(strip, b).unwrap();
+    let h2 = (drag.insert_with_parent(InducerBuilder::paper_face(), b)).unwrap();
+    assert_ne!(h1, h2);
+    assert_eq!(
+        (drag.len(), drag.inducers_on(b).collect::<Vec<_>>()),
+        (2, vec![h1, h2])
+    );
+    let got = *drag.get(h1).unwrap();
+    assert_eq!(got.body, b);
+    assert_eq!(got.lift, Some(lift));
+    assert_eq!(got.inducer.area_m2, 2e-3);
+    assert_eq!((got.inducer.cd.front, got.inducer.cd.back), (2.3, 1.2));
+    assert_eq!(
+        (got.inducer.span_m, got.inducer.span_samples),
+        (Some(0.05), 3)
+    );
+    assert_eq!(got.frame_local.translation, Vector::new(0.03, 0.0, 0.0));
+    // The normal, given as a non-unit vector, is the frame's +z.
+    assert!((got.frame_local.rotation * Vector::Z - Vector::Y).length() < 1e-6);
+    assert_eq!(drag.get(h2).unwrap().inducer, Inducer::paper_face());
+    // Drag acts while they are on (the body falls slower than the bare one)...
+    for _ in 0..60 {
+        drag.step_world(&mut world).unwrap();
+    }
+    assert!(world.bodies[b].linvel().y > world.bodies[bare].linvel().y + 0.01);
+    // ...and not at all once both are removed by their handles.
+    assert_eq!(drag.remove(h1), Some(got));
+    assert!(drag.remove(h2).is_some());
+    assert!(drag.remove(h1).is_none() && drag.get(h2).is_none());
+    assert!(drag.telemetry(h1).is_none() && drag.is_empty());
+    assert_eq!(drag.inducers_on(b).count(), 0);
+    let v0 = world.bodies[b].linvel().y;
+    let bare0 = world.bodies[bare].linvel().y;
+    for _ in 0..60 {
+        drag.step_world(&mut world).unwrap();
+    }
+    assert_eq!(world.bodies[b].user_force(), Vector::ZERO);
+    let (dv, dv_bare) = (
+        world.bodies[b].linvel().y - v0,
+        world.bodies[bare].linvel().y - bare0,
+    );
+    assert!(
+        (dv - dv_bare).abs() < 1e-5,
+        "Δv {dv} vs free fall {dv_bare}"
+    );
+    assert!((dv as f64 + 9.81).abs() < 1e-4, "Δv over 1 s {dv}");
+    // A new inducer may reuse the slot, never the handle.
+    let h3 = drag
+        .insert_with_parent(InducerBuilder::paper_face(), b)
+        .unwrap();
+    assert!(h3 != h1 && h3 != h2);
+    assert!(drag.get(h1).is_none() && drag.get(h2).is_none() && drag.get(h3).is_some());
+}
+
+/// Every bad field of the builder is an error naming it and what was expected, and nothing is
+/// inserted.
+#[test]
+fn builder_errors_name_the_field_and_what_was_expected() {
+    let mut world = PhysicsWorld::new();
+    let (body, _) = world.insert(RigidBodyBuilder::dynamic(), ColliderBuilder::ball(0.1));
+    let mut drag = DragInducerSet::new();
+    let plate = InducerBuilder::new(0.01).cd(2.0, 2.0);
+    let mut nan_frame = Pose::IDENTITY;
+    nan_frame.translation.y = f32::NAN;
+    let cases = [
+        (
+            InducerBuilder::new(0.01),
+            "inducer cd is not set: expected the drag coefficients, .cd(front, back)",
+        ),
+        (
+            InducerBuilder::new(-1.0).cd(2.0, 2.0),
+            "invalid area_m2 = -1: expected a finite area >= 0 m^2",
+        ),
+        (
+            InducerBuilder::new(f64::NAN).cd(2.0, 2.0),
+            "invalid area_m2 = NaN: expected a finite area >= 0 m^2",
+        ),
+        (
+            InducerBuilder::new(0.01).cd(f64::INFINITY, 2.0),
+            "invalid cd_front = inf: expected a finite drag coefficient >= 0",
+        ),
+        (
+            InducerBuilder::new(0.01).cd(2.0, -0.5),
+            "invalid cd_back = -0.5: expected a finite drag coefficient >= 0",
+        ),
+        (
+            plate.span(0.0),
+            "invalid span_m = 0: expected a finite span > 0 m",
+        ),
+        (
+            plate.span(0.1).span_samples(9),
+            "invalid span_samples = 9: expected between 1 and 8 strips",
+        ),
+        (
+            plate.span_samples(3),
+            "inducer span_m is not set: expected a span, .span(m), for span_samples to divide",
+        ),
+        (
+            plate.lift(crate::aero::FlatPlateLift { cl_max: -1.0 }),
+            "invalid cl_max = -1: expected a finite lift coefficient >= 0",
+        ),
+        (
+            plate.normal(Vector::ZERO),
+            "invalid normal = 0: expected a finite, non-zero face normal in the body's frame",
+        ),
+        (
+            plate.normal(Vector::new(f32::NAN, 1.0, 0.0)),
+            "expected a finite, non-zero face normal",
+        ),
+        (
+            plate.frame(nan_frame),
+            "invalid frame_local: expected a finite pose",
+        ),
+    ];
+    for (builder, message) in cases {
+        let e = drag.insert_with_parent(builder, body).unwrap_err();
+        assert!(
+            e.to_string().contains(message),
+            "{e:?}: {e}, not {message:?}"
+        );
+        assert_eq!(builder.build(body).unwrap_err().to_string(), e.to_string());
+    }
+    assert!(drag.is_empty());
+    // The same builder with the field set right goes in; `frame` after `normal` wins.
+    let frame = Pose::translation(0.0, 0.1, 0.0);
+    let h = drag
+        .insert_with_parent(plate.normal(Vector::X).frame(frame), body)
+        .unwrap();
+    assert_eq!(drag.get(h).unwrap().frame_local, frame);
+}
+
+/// A plate on a falling body, put there with the builder, reaches the terminal speed
+/// `√(2mg/(ρ C_D A))` with the coefficient of the side that leads and the density set on the
+/// set: face up (moving against its normal, `back` leads) and face down (`front` leads).
+#[test]
+fn a_built_plate_falls_at_its_terminal_speed_with_its_leading_sides_cd() {
+    let (front, back, density) = (1.2, 2.3, 1.0);
+    for (normal, cd) in [(Vector::Y, back), (-Vector::Y, front)] {
+        let mut world = PhysicsWorld::new();
+        world.integration_parameters.dt = 1.0 / 60.0;
+        let (plate, _) = world.insert(
+            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
+            ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
+        );
+        let mut drag = DragInducerSet::new();
+        drag.set_density(density).unwrap();
+        assert_eq!(drag.air().density_kg_m3, density);
+        let area = 0.04;
+        let face = InducerBuilder::new(area).cd(front, back).normal(normal);
+        let h = drag.insert_with_parent(face, plate).unwrap();
+        for _ in 0..900 {
+            drag.step_world(&mut world).unwrap();
+        }
+        let m = world.bodies[plate].mass() as f64;
+        let terminal = (2.0 * m * 9.81 / (density * cd * area)).sqrt();
+        let v = world.bodies[plate].linvel().y as f64;
+        assert!(
+            (v + terminal).abs() < 1e-3 * terminal,
+            "normal {normal:?}: v {v}, terminal {terminal}"
+        );
+        let t = drag.telemetry(h).unwrap();
+        assert!((t.force_world.y - m * 9.81).abs() < 1e-3 * m * 9.81);
+        let dt = world.integration_parameters.dt as f64;
+        assert!(
+            (drag.time_s - 900.0 * dt).abs() < 1e-9,
+            "time {}",
+            drag.time_s
+        );
+    }
+}
+
+/// The step contract by hand: `begin_step`, the physics step, `end_step` is `step_world` bit
+/// for bit, on a body whose mass rapier has not computed yet (inserted into the sets
+/// directly); `end_step` without a step begun does nothing.
+#[test]
+fn begin_and_end_step_are_step_world() {
+    let run = |by_hand: bool, steps: usize| {
+        let mut world = PhysicsWorld::new();
+        let b = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .linvel(Vector::new(1.0, 2.0, 30.0))
+                .angvel(Vector::new(0.0, 5.0, 0.0)),
+        );
+        // A collider that gets its density after it is attached: rapier updates the body's
+        // mass only at its next step.
+        let collider = ColliderBuilder::cuboid(0.1, 0.1, 0.0005).density(0.0);
+        let c = (world.colliders).insert_with_parent(collider, b, &mut world.bodies);
+        world.colliders[c].set_density(10.0);
+        assert_eq!(
+            world.bodies[b].mass(),
+            0.0,
+            "rapier computes the mass at its step"
+        );
+        let mut drag = DragInducerSet::new();
+        let face = InducerBuilder::new(0.04).cd(2.0, 2.0).span(0.2);
+        drag.insert_with_parent(face, b).unwrap();
+        for _ in 0..steps {
+            if by_hand {
+                let (dt, g) = (world.integration_parameters.dt, world.gravity);
+                drag.begin_step(&mut world.bodies, &world.colliders, dt, g)
+                    .unwrap();
+                world.step();
+                assert_eq!(
+                    drag.end_step(&mut world.bodies, &world.multibody_joints),
+                    Some(dt)
+                );
+                assert_eq!(
+                    drag.end_step(&mut world.bodies, &world.multibody_joints),
+                    None
+                );
+            } else {
+                drag.step_world(&mut world).unwrap();
+            }
+        }
+        let rb = &world.bodies[b];
+        (rb.linvel(), rb.angvel(), *rb.position(), drag.time_s)
+    };
+    assert_eq!(run(true, 30), run(false, 30));
+    // The first step's drag was implicit (the mass was there): the plate is braked, not thrown
+    // back by an explicit force of its start speed (Δv = c v² dt / m, some 1,800 m/s here).
+    let first = run(true, 1).0.z;
+    assert!(first > 0.0 && first < 30.0, "{first}");
 }

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 fn table1_drag() -> RotaryDrag {
     let tip = TipInducer {
-        inducer: Inducer::default(),
+        inducer: Inducer::paper_face(),
         lever_m: 0.05,
     };
     RotaryDrag::from_inducers(&[tip, tip], Air::default())

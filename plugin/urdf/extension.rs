@@ -100,7 +100,7 @@ pub(super) fn parse_inducer(cx: &Ctx, n: Node, link: &str) -> Result<InducerDesc
         Some(_) => Some(cx.number(n, "span", None, any, "a finite length, m")?),
     };
     let span_samples = match n.attribute("span_samples") {
-        None => Inducer::default().span_samples,
+        None => Inducer::DEFAULT_SPAN_SAMPLES,
         Some(s) => s
             .trim()
             .parse::<usize>()

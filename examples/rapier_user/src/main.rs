@@ -1,7 +1,7 @@
 //! The README's "Using the drag in a rapier project", as a user's program: a plate falls to its
 //! terminal speed √(2mg/(ρ C_D A)), and the program exits with an error if it does not.
 
-use aerotail::{aero::Inducer, drag::DragInducerSet};
+use aerotail::drag::{DragInducerSet, InducerBuilder};
 use rapier3d::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -12,21 +12,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     // Still sea-level air (1.225 kg/m³).
     let mut drag = DragInducerSet::new();
-    // The inducer frame is relative to the body's pose; its +z is the face normal.
-    let face_up = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
-    let face = Inducer {
-        area_m2: 0.04,
-        ..Default::default() // C_D = 2
-    };
-    drag.add(plate, face_up, face)?;
+    // A 0.04 m² face with C_D = 2 whichever side leads; its normal, in the body's frame, is y
+    // (the builder's frame is relative to the body's pose, and its +z is the face normal).
+    let (area, cd) = (0.04, 2.0);
+    let face = InducerBuilder::new(area).cd(cd, cd).normal(Vector::Y);
+    // Like rapier's `ColliderSet::insert_with_parent`: the set owns the inducer, by handle.
+    let handle = drag.insert_with_parent(face, plate)?;
     for _ in 0..600 {
         drag.step_world(&mut world)?; // apply drag, world.step(), take the drag out again
     }
 
     let mass = world.bodies[plate].mass() as f64;
-    let terminal = (2.0 * mass * 9.81 / (1.225 * 2.0 * 0.04)).sqrt();
+    let terminal = (2.0 * mass * 9.81 / (drag.density_kg_m3() * cd * area)).sqrt();
     let speed = -world.bodies[plate].linvel().y as f64;
-    println!("plate after 10 s: {speed:.4} m/s; √(2mg/(ρ C_D A)) = {terminal:.4} m/s");
+    let drag_force = drag.telemetry(handle).map_or(0.0, |t| t.force_world.y);
+    println!(
+        "plate after 10 s: {speed:.4} m/s; √(2mg/(ρ C_D A)) = {terminal:.4} m/s; \
+         drag {drag_force:.4} N against the weight {:.4} N",
+        mass * 9.81
+    );
     if (speed - terminal).abs() > 1e-3 * terminal {
         return Err(format!("expected the terminal speed {terminal} m/s, got {speed} m/s").into());
     }
