@@ -553,8 +553,9 @@ fn apply_drag(
         let Some(dt) = frame_dt(&mode, &time, config, sim_to_render) else {
             continue;
         };
-        // The set's step contract, first half: new bodies' mass properties (rapier computes
-        // them only at its step), then the drag of the step at the set's time.
+        // The set's step contract, first half: the mass properties of new bodies that still
+        // read zero (rapier may update them only at its step), then the drag of the step at the
+        // set's time.
         let bodies = &mut bodies.bodies;
         match (drag.set).begin_step(bodies, &colliders.colliders, dt, config.gravity) {
             Ok(report) => {

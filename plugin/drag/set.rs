@@ -127,8 +127,9 @@ struct BodyGroup {
 /// Each physics step with drag is, in this order:
 ///
 /// 1. your own forces and torques for the step (a motor, a controller), set on the bodies;
-/// 2. [`begin_step`](Self::begin_step): the mass properties of bodies new to the set are
-///    computed from their colliders if rapier has not yet (it does at its first step), then
+/// 2. [`begin_step`](Self::begin_step): bodies new to the set whose mass still reads zero get
+///    their mass properties from their colliders (rapier folds a collider's mass in when it is
+///    attached, but a change after that only at its next step), then
 ///    [`apply`](Self::apply) at [`time_s`](Self::time_s) adds each body's drag to its user force
 ///    and torque;
 /// 3. the physics step (`PhysicsPipeline::step`, `PhysicsWorld::step`, bevy_rapier's
@@ -164,7 +165,7 @@ pub struct DragInducerSet {
     /// The bodies carrying drag from an `apply` that `finish` has not taken out yet.
     pending: Vec<(RigidBodyHandle, Pending)>,
     /// Bodies that got their first inducer and whose mass properties have not been seen
-    /// non-zero yet (rapier computes them at its first step; `begin_step` does it first).
+    /// non-zero yet (rapier may update them only at its next step; `begin_step` does it first).
     new_bodies: Vec<RigidBodyHandle>,
     /// The `dt` of the step between `begin_step` and `end_step`, s.
     in_flight_dt: Option<f32>,
@@ -376,8 +377,8 @@ impl DragInducerSet {
     /// gravity (times its gravity scale), enter the implicit solve as the known forces of the
     /// step. Call [`finish`](Self::finish) after the step.
     ///
-    /// The solve reads the body's mass properties as rapier holds them (rapier 0.36 computes
-    /// them at its step). A dynamic body whose mass still reads zero gets an explicit drag
+    /// The solve reads the body's mass properties as rapier holds them (rapier 0.36 folds a
+    /// collider in when it is attached, and later changes at its step). A dynamic body whose mass still reads zero gets an explicit drag
     /// step; [`begin_step`](Self::begin_step) computes the mass properties of such a body first.
     ///
     /// Bodies found removed from `bodies` lose their inducers here: they are dropped from the
@@ -534,8 +535,9 @@ impl DragInducerSet {
     /// Step 2 of the [step contract](Self#the-step-contract): call right before the physics
     /// step, with its `dt_s` (s) and `gravity` (m/s²), after setting your own forces for it.
     ///
-    /// Bodies new to the set whose mass still reads zero (rapier computes mass properties at
-    /// its first step, after this) get them from `colliders` first, so their first step's drag
+    /// Bodies new to the set whose mass still reads zero (a collider whose density or mass was
+    /// set after it was attached: rapier updates the body only at its next step, after this) get
+    /// their mass properties from `colliders` first, so their first step's drag
     /// is implicit too (a body whose mass stays zero is retried each step); then
     /// [`apply`](Self::apply) at [`time_s`](Self::time_s). A step begun and not ended has its drag
     /// taken out first. Errors, for a bad `dt_s`, `gravity` or `time_s`, leave the bodies as
