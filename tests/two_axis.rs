@@ -424,7 +424,7 @@ fn the_runs_three_energies_bound_each_other() {
         );
         let mut last_drawn = [0.0f64; 2];
         for s in &r.samples {
-            for i in 0..2 {
+            for (i, last) in last_drawn.iter_mut().enumerate() {
                 let (mech, signed) = (s.energy_abs_j[i], s.energy_signed_j[i]);
                 let (drawn, regen) = (s.energy_drawn_j[i], s.energy_regen_j[i]);
                 let copper = regen - signed;
@@ -434,8 +434,8 @@ fn the_runs_three_energies_bound_each_other() {
                 }
                 assert!(drawn + 1e-12 >= regen && drawn + 1e-12 >= 0.0, "{s:?}");
                 assert!(drawn <= mech + copper + 1e-12, "{s:?}");
-                assert!(drawn + 1e-15 >= last_drawn[i], "{s:?}");
-                last_drawn[i] = drawn;
+                assert!(drawn + 1e-15 >= *last, "{s:?}");
+                *last = drawn;
             }
         }
         let last = r.samples.last().unwrap();

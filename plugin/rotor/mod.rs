@@ -309,7 +309,8 @@ impl Rotor {
     }
 }
 
-/// The rotors of a world, stepped with it ([`Self::apply`] before each physics step).
+/// The rotors of a world, stepped with it ([`Self::begin_step`], the physics step,
+/// [`Self::end_step`]; or [`Self::step_world`]).
 #[derive(Clone, Debug, Default)]
 pub struct RotorSet {
     rotors: Vec<Option<Rotor>>,
