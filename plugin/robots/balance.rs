@@ -340,31 +340,47 @@ pub struct BalanceRun {
 }
 
 impl BalanceRun {
-    /// When each support foot first lifted off, s: the first step in which a foot that had
-    /// carried weight carries none (the feet in [`BalanceSample::foot_normal_force_n`]'s
-    /// order; `None` for a foot that never lifted, and for a point's absent second foot).
-    /// On a line the tail's torque across the line, `τ sin β cos θ` at a tilt `θ`, is carried
-    /// as the difference of the feet's normal forces, `N₀ − N₁ = 2 τ sin β cos θ / L`: a foot
-    /// lifts when it passes half the weight's moment, `W L / 2` (docs/model.md §6). Each step's
-    /// force is rapier's split of the load between the feet, which swings from step to step
-    /// about the statics' (more the faster the tail spins): a foot left with a third of its
-    /// share can read zero in a step and is then reported lifted.
+    /// When each support foot first lifted off, s: the start of the first spell of at least
+    /// [`LIFT_OFF_SPELL_S`] in which a foot that had carried weight carries none (the feet in
+    /// [`BalanceSample::foot_normal_force_n`]'s order; `None` for a foot that never lifted,
+    /// and for a point's absent second foot). On a line the tail's torque across the line,
+    /// `τ sin β cos θ` at a tilt `θ`, is carried as the difference of the feet's normal
+    /// forces, `N₀ − N₁ = 2 τ sin β cos θ / L`: a foot lifts when it passes half the weight's
+    /// moment, `W L / 2` (docs/model.md §6). Each step's force is rapier's split of the load
+    /// between the feet, which swings from step to step about the statics' (more the faster
+    /// the tail spins): a foot left with a third of its share can read zero for a step, which
+    /// is not a lift-off, hence the spell.
     pub fn lift_off_s(&self) -> [Option<f64>; 2] {
         let mut carried = [false; 2];
+        let mut since: [Option<f64>; 2] = [None; 2];
         let mut lifted = [None; 2];
+        let mut last_t = None;
         for s in &self.samples {
+            let step = last_t.map_or(0.0, |t| s.t - t);
+            last_t = Some(s.t);
             for k in 0..2 {
-                let n = s.foot_normal_force_n[k];
-                if n > 0.0 {
+                if s.foot_normal_force_n[k] > 0.0 {
                     carried[k] = true;
+                    since[k] = None;
                 } else if carried[k] && lifted[k].is_none() {
-                    lifted[k] = Some(s.t);
+                    let start = *since[k].get_or_insert(s.t);
+                    // The spell covers the zero steps so far, each as long as the last.
+                    if s.t - start + step >= LIFT_OFF_SPELL_S - 1e-12 {
+                        lifted[k] = Some(start);
+                    }
                 }
             }
         }
         lifted
     }
 }
+
+/// How long a foot must carry nothing to have lifted off, s ([`BalanceRun::lift_off_s`]):
+/// ten steps at the default 1 ms. rapier's split of a line's load between its feet can leave
+/// a loaded foot weightless for a step (the two-foot bar held at 16°, its foot's mean 2.96 N
+/// against the statics' 2.95 N, read zero in a single step); a foot in the air stays there
+/// for the tail's time scale, tens of milliseconds at least.
+pub const LIFT_OFF_SPELL_S: f64 = 0.01;
 
 /// The law for a robot on its support, engine-free: what it reads (the root body's orientation
 /// and angular velocity, the tails' angular velocities) and the torques it gives. The rapier
@@ -1875,10 +1891,11 @@ mod closed_forms;
 mod tests {
     use super::*;
 
-    /// A foot lifts off at the first step it carries nothing after it carried weight; a foot
-    /// that never touched (the contact forming) or never let go has no lift-off.
+    /// A foot lifts off where it starts to carry nothing for [`LIFT_OFF_SPELL_S`] after it
+    /// carried weight; a foot that never touched (the contact forming), never let go, or read
+    /// zero for a step alone has no lift-off.
     #[test]
-    fn lift_off_is_the_first_weightless_step_after_contact() {
+    fn lift_off_is_the_first_weightless_spell_after_contact() {
         let at = |t: f64, n: [f64; 2]| BalanceSample {
             t,
             foot_normal_force_n: n,
@@ -1896,5 +1913,21 @@ mod tests {
             fell_at_s: None,
         };
         assert_eq!(run.lift_off_s(), [None, Some(0.3)]);
+        // At 1 ms: one weightless step is a swing of the split, ten are a lift-off.
+        let ms = |zeros: std::ops::Range<usize>| BalanceRun {
+            samples: (0..100)
+                .map(|i| {
+                    at(
+                        i as f64 * 1e-3,
+                        [5.0, if zeros.contains(&i) { 0.0 } else { 5.0 }],
+                    )
+                })
+                .collect(),
+            fell_at_s: None,
+        };
+        assert_eq!(ms(40..41).lift_off_s(), [None, None]);
+        assert_eq!(ms(40..49).lift_off_s(), [None, None]);
+        let lifted = ms(40..50).lift_off_s();
+        assert!(lifted[0].is_none() && (lifted[1].unwrap() - 0.040).abs() < 1e-12);
     }
 }

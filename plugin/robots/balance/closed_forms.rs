@@ -287,8 +287,8 @@ fn the_twin_s_motor_and_drag_are_the_tail_s_through_the_share() {
 /// `τ sin β cos θ = W L / 2`.
 ///
 /// The bar with its tail 24° off the line and its feet 0.1 m apart (`W` = 20.11 N, `W L / 2`
-/// = 1.0055 N·m, the lift-off's closed form at 24.1°), held by the law at 4°, 8° and 12° for
-/// 1.5 s each. Measured (mean of the last 0.5 s, closed form in brackets): `N₀` 11.9226 N
+/// = 1.0055 N·m, the lift-off's closed form at 24.1°), held by the law at 4°, 8°, 12° and 16°
+/// for 1.5 s each. Measured (mean of the last 0.5 s, closed form in brackets): `N₀` 11.9226 N
 /// (11.9226), 13.7539 (13.7536), 15.5135 (15.5127); `N₁` 8.1880 (8.1879), 6.3570 (6.3569),
 /// 4.5978 (4.5978). The line through the three `N₁` has slope −10.0002 /m (`−1/L` = −10) and
 /// reaches zero at `τ a·n` = 1.00552 N·m.
@@ -301,16 +301,17 @@ fn the_twin_s_motor_and_drag_are_the_tail_s_through_the_share() {
 /// the split swings by 0.11, 0.13 and 0.43 N at the three holds, more the faster the tail
 /// spins), so the forces are means, and the lift-off is where their line reaches zero, not a
 /// step seen weightless. Nearer lift-off the swing grows until a step reads zero on a foot
-/// that still carries weight: held at 16° (not in the test) the second foot's mean is 2.96 N
-/// (closed form 2.95) but its steps swing by 5.4 N, and [`BalanceRun::lift_off_s`], the first
-/// weightless step, reports a lift-off at 0.018 s; at 20° the steps swing by half the weight
-/// and the means leave the closed form (`N₀` 17.19 N against 18.93).
+/// that still carries weight: held at 16° the second foot's mean is 2.965 N (closed form
+/// 2.948) but its steps swing by 5.4 N, and a lift-off taken as the first weightless step was
+/// reported at 0.018 s; [`BalanceRun::lift_off_s`] asks for a spell of
+/// [`super::LIFT_OFF_SPELL_S`] and reports none; at 20° the steps swing by half the weight and the means leave
+/// the closed form (`N₀` 17.19 N against 18.93).
 #[test]
 fn the_feet_carry_the_tail_s_torque_across_the_line() {
     let (beta, length) = (24.0f64, 0.1);
     let sb = beta.to_radians().sin();
     let mut rows = Vec::new();
-    for tilt in [4.0f64, 8.0, 12.0] {
+    for tilt in [4.0f64, 8.0, 12.0, 16.0] {
         let mut sim = held_bar(length, beta, tilt);
         let m = sim.model().clone();
         let w = m.mass_kg * sim.robot.world.gravity.length() as f64;
@@ -367,7 +368,11 @@ fn the_feet_carry_the_tail_s_torque_across_the_line() {
                 want[k]
             );
         }
-        rows.push((tau * an, n[1], w, l));
+        // The line is fitted to the three holds whose steps swing by under 0.5 N; at 16° the
+        // split swings by a quarter of the weight (the means still hold, and no lift-off).
+        if tilt < 15.0 {
+            rows.push((tau * an, n[1], w, l));
+        }
     }
     // The second foot's mean force against the tail's moment across the line: a straight line
     // of slope −1/L that reaches zero at W L / 2.
