@@ -553,3 +553,55 @@ fn graft_refuses_unphysical_sizes_before_writing_and_scales_an_axis() {
         std::fs::remove_file(&out).unwrap();
     }
 }
+
+/// `aerotail balance --motor NAME` counts that motor's winding. In every step whose supply
+/// power stays positive (the draws without and with regeneration grow alike), the regenerating
+/// draw grows by the mechanical work plus the copper loss `(τ/k)² R dt` of the step's torque,
+/// with the AK10-9's `k = 9 × 0.198` N·m/A and `R = 0.195` Ω. An unknown name is refused naming
+/// the flag.
+#[test]
+fn balance_counts_the_named_motors_winding() {
+    let (o, _, dir) = balance_cli(&["--motor", "cubemars-ak10-9-v2", "--duration-s", "1"]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 3)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(dir.path().join("run").join("trajectory.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (t, tau, mech, drawn, regen) = (
+        col("t_s"),
+        col("torque_0_nm"),
+        col("energy_0_j"),
+        col("electrical_0_j"),
+        col("electrical_regen_0_j"),
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let (k, r) = (9.0 * 0.198, 0.195);
+    let mut checked = 0;
+    for w in rows.windows(2) {
+        let d = |c: usize| w[1][c] - w[0][c];
+        let copper = (w[0][tau] / k).powi(2) * r * (w[1][t] - w[0][t]);
+        if copper > 0.0 && d(mech) > 0.0 && (d(drawn) - d(regen)).abs() <= 1e-12 * d(regen) {
+            let got = d(regen) - d(mech);
+            assert!(
+                (got - copper).abs() <= 1e-6 * copper + 1e-12,
+                "at {} s: the draw less the work {got} J against the copper loss {copper} J",
+                w[0][t]
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked} steps with positive power");
+    let (o, _, _) = balance_cli(&["--motor", "no-such-motor"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--motor: unknown motor `no-such-motor`"));
+}

@@ -24,6 +24,18 @@ fn run(args: &[&str], out: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// [`run`], which must succeed; its standard output is printed (`--nocapture` shows it).
+fn run_ok(args: &[&str], out: &Path) {
+    let o = run(args, out);
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{said}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    println!("{said}");
+}
+
 const A1_POSE: [&str; 16] = [
     "--joint",
     "FL_thigh_joint=0.5",
@@ -121,14 +133,7 @@ fn design_answers_for_a_grafted_robot() {
         "cubemars-ak80-9",
     ];
     args.extend(A1_POSE);
-    let o = run(&args, &dir);
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{said}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    println!("{said}");
+    run_ok(&args, &dir);
     let s = read_json(&dir.join("summary.json"));
     assert!((s["robot"]["bare_mass_kg"].as_f64().unwrap() - 13.741).abs() < 1e-3);
     for k in s["kinds"].as_array().unwrap() {
@@ -255,14 +260,7 @@ fn design_on_the_bar(
         "5",
     ];
     args.extend(motor);
-    let o = run(&args, &dir);
-    let said = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{said}{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    println!("{said}");
+    run_ok(&args, &dir);
     let s = read_json(&dir.join("summary.json"));
     for k in s["kinds"].as_array().unwrap() {
         check(

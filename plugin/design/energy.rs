@@ -76,6 +76,12 @@ impl EnergyMeter {
         self.energy
     }
 
+    /// The mechanical work `∫ |τ ω2| dt` of several motors so far, J (what a runner's energy
+    /// check counts as supplied).
+    pub fn mechanical_sum(meters: &[EnergyMeter]) -> f64 {
+        meters.iter().map(|m| m.energy.mechanical_j).sum()
+    }
+
     /// The signed work `∫ τ ω2 dt` so far, J.
     pub fn signed_j(&self) -> f64 {
         self.signed_j

@@ -86,14 +86,19 @@ fn drag_never_adds_energy_up_to_a_thirtieth_of_a_second() {
     }
 }
 
+/// A 20 cm square plate of 32 g (4 mm of density 200) at rest 500 m up, with its collider.
+fn falling_plate(world: &mut PhysicsWorld) -> (RigidBodyHandle, ColliderHandle) {
+    world.insert(
+        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
+        ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
+    )
+}
+
 #[test]
 fn falling_plate_reaches_terminal_speed_at_game_step() {
     let mut world = PhysicsWorld::new();
     world.integration_parameters.dt = 1.0 / 60.0;
-    let (plate, _) = world.insert(
-        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
-        ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
-    );
+    let (plate, _) = falling_plate(&mut world);
     let mut drag = DragInducerSet::new();
     let area = 0.04;
     let frame = Pose::rotation(Vector::new(-std::f32::consts::FRAC_PI_2, 0.0, 0.0));
@@ -322,10 +327,7 @@ fn a_body_removed_from_rapier_drops_its_inducers_on_the_next_step() {
     let a = free_body(&mut world, &mut drag, Vector::X, Vector::Y);
     let on_a: Vec<InducerHandle> = drag.inducers_on(a).collect();
     assert_eq!(on_a.len(), 3);
-    let (plate, _) = world.insert(
-        RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
-        ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
-    );
+    let (plate, _) = falling_plate(&mut world);
     let area = 0.04;
     let face = InducerBuilder::new(area).cd(2.0, 2.0).normal(Vector::Y);
     let on_plate = drag.insert_with_parent(face, plate).unwrap();
@@ -1070,10 +1072,7 @@ fn a_built_plate_falls_at_its_terminal_speed_with_its_leading_sides_cd() {
     for (normal, cd) in [(Vector::Y, back), (-Vector::Y, front)] {
         let mut world = PhysicsWorld::new();
         world.integration_parameters.dt = 1.0 / 60.0;
-        let (plate, _) = world.insert(
-            RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 500.0, 0.0)),
-            ColliderBuilder::cuboid(0.1, 0.002, 0.1).density(200.0),
-        );
+        let (plate, _) = falling_plate(&mut world);
         let mut drag = DragInducerSet::new();
         drag.set_density(density).unwrap();
         assert_eq!(drag.air().density_kg_m3, density);

@@ -58,12 +58,26 @@ fn balance_result(
     dt: f64,
     integrator: Integrator,
 ) -> Result<Vec<Sample>, crate::planar::RunError> {
+    let law = ControlModel::of(model.params());
+    balance_by(model, law, correction_deg, duration, dt, integrator)
+}
+
+/// [`balance_result`] with the law's model `law` (the robot's own, or one that leaves
+/// something out).
+fn balance_by(
+    model: &PlanarModel,
+    law: ControlModel,
+    correction_deg: f64,
+    duration: f64,
+    dt: f64,
+    integrator: Integrator,
+) -> Result<Vec<Sample>, crate::planar::RunError> {
     let ctl = BalanceController::new(
         PdGains {
             kp: 16.34,
             kd: 3.99,
         },
-        ControlModel::of(model.params()),
+        law,
     );
     let start = PlanarState::at_rest(PI - correction_deg.to_radians());
     model.simulate(start, duration, dt, integrator, |s, _| {
@@ -353,18 +367,23 @@ fn ak80_rotor() -> GearedRotor {
     }
 }
 
+/// A 2 kg robot in zero gravity with a wheel of `mass` kg (0: none) on [`ak80_rotor`].
+fn geared_wheel_in_zero_gravity(mass: f64) -> (PlanarModel, GearedRotor) {
+    let rotor = ak80_rotor();
+    let mut t = tail(TailKind::Rw, mass);
+    t.geared_rotor = rotor;
+    let mut p = robot(t);
+    p.gravity_m_s2 = 0.0;
+    p.body_mass_kg = 2.0;
+    (PlanarModel::new(p).unwrap(), rotor)
+}
+
 /// A geared motor, no tail, no gravity, the body free on its pivot, a constant current: the
 /// body feels the stator's `−k_t i`, not the output's `−N k_t i` (the rotor takes the rest),
 /// and the rotor's momentum `I ψ̇` is `k_t i t`; the total `Jb ω1 + I ψ̇` stays 0.
 #[test]
 fn a_geared_motor_without_a_tail_turns_the_body_by_the_stators_torque_alone() {
-    let rotor = ak80_rotor();
-    let mut t = tail(TailKind::Rw, 0.0);
-    t.geared_rotor = rotor;
-    let mut p = robot(t);
-    p.gravity_m_s2 = 0.0;
-    p.body_mass_kg = 2.0;
-    let model = PlanarModel::new(p).unwrap();
+    let (model, rotor) = geared_wheel_in_zero_gravity(0.0);
     let (kt, i) = (0.095, 0.5);
     let tau = rotor.ratio * kt * i;
     let jb = model.body_inertia_kg_m2();
@@ -405,13 +424,7 @@ fn a_geared_motor_without_a_tail_turns_the_body_by_the_stators_torque_alone() {
 /// is the kinetic energy with the rotor's `½ I ψ̇²`.
 #[test]
 fn a_geared_wheel_keeps_the_robots_momentum_and_energy_through_a_spin_up() {
-    let rotor = ak80_rotor();
-    let mut t = tail(TailKind::Rw, 0.05);
-    t.geared_rotor = rotor;
-    let mut p = robot(t);
-    p.gravity_m_s2 = 0.0;
-    p.body_mass_kg = 2.0;
-    let model = PlanarModel::new(p).unwrap();
+    let (model, rotor) = geared_wheel_in_zero_gravity(0.05);
     let it = model.tail_inertia_kg_m2() - rotor.spin_inertia_kg_m2();
     let jb = model.body_inertia_kg_m2();
     let torque = |t: f64| if t < 0.5 { 0.4 } else { -0.4 };
@@ -468,28 +481,7 @@ fn the_law_gives_the_same_body_trajectory_with_a_geared_rotor() {
     // The rotor matters: the same law with the rotor's term left out is off.
     let mut naive = ControlModel::of(b.params());
     naive.geared_rotor = None;
-    let ctl = BalanceController::new(
-        PdGains {
-            kp: 16.34,
-            kd: 3.99,
-        },
-        naive,
-    );
-    let rn = b
-        .simulate(
-            PlanarState::at_rest(PI - 10f64.to_radians()),
-            2.0,
-            1e-4,
-            Integrator::Rk4,
-            |s, _| {
-                ctl.motor_torque(&BodyReading {
-                    theta1: s.theta1,
-                    omega1: s.omega1,
-                    motor_speed: s.motor_speed(),
-                })
-            },
-        )
-        .unwrap();
+    let rn = balance_by(&b, naive, 10.0, 2.0, 1e-4, Integrator::Rk4).unwrap();
     let off = ra
         .iter()
         .zip(&rn)

@@ -1300,12 +1300,7 @@ impl BalanceSim {
                     .chain(&s.tail_speed_rad_s)
                     .all(|x| x.is_finite());
             let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = self
-                .meters
-                .iter()
-                .map(|m| m.energy().mechanical_j)
-                .sum::<f64>()
-                + self.push_work;
+            let supplied = EnergyMeter::mechanical_sum(&self.meters) + self.push_work;
             if !finite || energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
                 return Err(structure(
                     &self.robot.document.file,

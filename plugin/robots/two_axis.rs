@@ -738,12 +738,7 @@ impl TwoAxisSim {
                     .chain(&s.tail_speed_rad_s)
                     .all(|x| x.is_finite());
             let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = self
-                .meters
-                .iter()
-                .map(|m| m.energy().mechanical_j)
-                .sum::<f64>()
-                + self.push_work;
+            let supplied = EnergyMeter::mechanical_sum(&self.meters) + self.push_work;
             let in_still_air = self.options.gust.is_none();
             if !finite
                 || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j))

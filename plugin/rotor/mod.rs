@@ -271,16 +271,23 @@ impl Rotor {
 
     /// The rotor's angular momentum about its axle, world frame: `J_s s a`, kg·m²/s.
     pub fn momentum_world(&self, bodies: &RigidBodySet) -> Option<Vector3<f64>> {
-        let rb = bodies.get(self.carrier)?;
-        let a = isometry_of(rb.position()).rotation * self.axis;
+        let (a, _) = self.axle_world(bodies)?;
         Some(a * (self.spec.spin_inertia_kg_m2 * self.spin_rad_s))
     }
 
     /// The motor's speed `s − a · ω`, rad/s.
     pub fn motor_speed_rad_s(&self, bodies: &RigidBodySet) -> Option<f64> {
+        let (a, omega) = self.axle_world(bodies)?;
+        Some(self.spin_rad_s - a.dot(&omega))
+    }
+
+    /// The axle in the world and the carrier's angular velocity (`None`: the carrier is gone).
+    fn axle_world(&self, bodies: &RigidBodySet) -> Option<(Vector3<f64>, Vector3<f64>)> {
         let rb = bodies.get(self.carrier)?;
-        let a = isometry_of(rb.position()).rotation * self.axis;
-        Some(self.spin_rad_s - a.dot(&v64(rb.angvel())))
+        Some((
+            isometry_of(rb.position()).rotation * self.axis,
+            v64(rb.angvel()),
+        ))
     }
 
     /// The rotor's spin kinetic energy `½ J_s s²`, J (its share carried by the carrier is in
@@ -406,6 +413,14 @@ impl RotorSet {
         self.rotors.get(h.0).and_then(Option::as_ref)
     }
 
+    /// The rotor of `h`, to change.
+    fn rotor_mut(&mut self, h: RotorHandle) -> Result<&mut Rotor, RotorError> {
+        self.rotors
+            .get_mut(h.0)
+            .and_then(Option::as_mut)
+            .ok_or(RotorError::NoRotor(h))
+    }
+
     /// Every rotor with its handle.
     pub fn iter(&self) -> impl Iterator<Item = (RotorHandle, &Rotor)> {
         self.rotors
@@ -416,11 +431,7 @@ impl RotorSet {
 
     /// Sets the motor torque `u` (N·m) on the rotor for the next steps.
     pub fn set_motor_torque(&mut self, h: RotorHandle, torque_nm: f64) -> Result<(), RotorError> {
-        let r = self
-            .rotors
-            .get_mut(h.0)
-            .and_then(Option::as_mut)
-            .ok_or(RotorError::NoRotor(h))?;
+        let r = self.rotor_mut(h)?;
         require(
             "motor torque (N m)",
             torque_nm,
@@ -438,11 +449,7 @@ impl RotorSet {
         spin_rad_s: f64,
         angle_rad: f64,
     ) -> Result<(), RotorError> {
-        let r = self
-            .rotors
-            .get_mut(h.0)
-            .and_then(Option::as_mut)
-            .ok_or(RotorError::NoRotor(h))?;
+        let r = self.rotor_mut(h)?;
         require(
             "spin (rad/s)",
             spin_rad_s,

@@ -34,6 +34,31 @@ fn face_at(lever: f64) -> RotorFace {
     }
 }
 
+/// Puts `spec` on `carrier` (a good spec: the insert must succeed).
+fn put(
+    w: &mut PhysicsWorld,
+    rotors: &mut RotorSet,
+    carrier: RigidBodyHandle,
+    spec: RotorSpec,
+) -> RotorHandle {
+    rotors
+        .insert(
+            carrier,
+            spec,
+            &mut w.bodies,
+            &w.colliders,
+            &w.multibody_joints,
+        )
+        .unwrap()
+}
+
+/// The angular momentum of `carrier` and its rotors about the carrier's centre of mass, world.
+fn total_momentum(w: &PhysicsWorld, rotors: &RotorSet, carrier: RigidBodyHandle) -> Vector3<f64> {
+    let rb = &w.bodies[carrier];
+    world_inertia(rb, &isometry_of(rb.position())) * v64(rb.angvel())
+        + rotors.momentum_world(&w.bodies)
+}
+
 fn step(w: &mut PhysicsWorld, rotors: &mut RotorSet, n: usize) {
     for _ in 0..n {
         rotors.step_world(w);
@@ -65,15 +90,7 @@ fn a_rotor_spins_up_along_tanh_to_its_terminal_speed() {
             transverse_inertia_kg_m2: 0.5 * js,
             faces: vec![face_at(lever)],
         };
-        let h = rotors
-            .insert(
-                carrier,
-                spec,
-                &mut w.bodies,
-                &w.colliders,
-                &w.multibody_joints,
-            )
-            .unwrap();
+        let h = put(&mut w, &mut rotors, carrier, spec);
         rotors.set_motor_torque(h, u).unwrap();
         let steps = (2.0 / dt).round() as usize;
         let mut worst: f64 = 0.0;
@@ -167,27 +184,16 @@ fn a_spinning_wheel_on_a_tumbling_carrier_keeps_the_angular_momentum() {
             transverse_inertia_kg_m2: 0.0,
             ..RotorSpec::wheel(Vector3::z(), Vector3::zeros(), 0.0, js)
         };
-        let h = rotors
-            .insert(
-                carrier,
-                spec,
-                &mut w.bodies,
-                &w.colliders,
-                &w.multibody_joints,
-            )
-            .unwrap();
+        let h = put(&mut w, &mut rotors, carrier, spec);
         // J_s s / I = 4 rad/s: the two-tail robot's tails at 600 rad/s on its body.
         rotors.set_state(h, 160.0, 0.0).unwrap();
-        let total = |w: &PhysicsWorld, rotors: &RotorSet| {
-            let rb = &w.bodies[carrier];
-            let body = isometry_of(rb.position());
-            world_inertia(rb, &body) * v64(rb.angvel()) + rotors.momentum_world(&w.bodies)
-        };
-        let (h0, e0) = (total(&w, &rotors), {
+        let total = |w: &PhysicsWorld, rotors: &RotorSet| total_momentum(w, rotors, carrier);
+        let energy = |w: &PhysicsWorld| {
             let rb = &w.bodies[carrier];
             let om = v64(rb.angvel());
             0.5 * om.dot(&(world_inertia(rb, &isometry_of(rb.position())) * om))
-        });
+        };
+        let (h0, e0) = (total(&w, &rotors), energy(&w));
         let steps = (3.0 / dt).round() as usize;
         let mut worst: f64 = 0.0;
         let mut turned: f64 = 0.0;
@@ -196,9 +202,7 @@ fn a_spinning_wheel_on_a_tumbling_carrier_keeps_the_angular_momentum() {
             worst = worst.max((total(&w, &rotors) - h0).norm() / h0.norm());
             turned = turned.max((v64(w.bodies[carrier].angvel()) - Vector3::x()).norm());
         }
-        let rb = &w.bodies[carrier];
-        let om = v64(rb.angvel());
-        let e = 0.5 * om.dot(&(world_inertia(rb, &isometry_of(rb.position())) * om));
+        let e = energy(&w);
         // Measured: 1.4e-4 of the momentum at 1/60 s and 6.8e-6 at 1 ms over the 3 s (rapier's
         // multibody with the wheel as a link: 0.86 % a second at 1 ms and four sub-steps), and
         // the carrier's energy within 1.1e-7 and 5.2e-6 (rapier's f32 rates).
@@ -258,15 +262,7 @@ fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
         assert!(e.contains(field), "{e}");
     }
     let before = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
-    let h = rotors
-        .insert(
-            carrier,
-            good.clone(),
-            &mut w.bodies,
-            &w.colliders,
-            &w.multibody_joints,
-        )
-        .unwrap();
+    let h = put(&mut w, &mut rotors, carrier, good.clone());
     assert!(rotors.set_motor_torque(h, f64::INFINITY).is_err());
     rotors.remove(h, &mut w.bodies, &w.colliders).unwrap();
     let after = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
@@ -344,27 +340,20 @@ fn the_upstream_spinning_tail_as_a_rotor_keeps_its_momentum() {
         );
         let mut rotors = RotorSet::new();
         // The rod along the tail's y: 8.3e-8 about its axle x, 1e-10 along it, 8.3e-8 across.
-        let h = rotors
-            .insert(
-                leg,
-                RotorSpec {
-                    axis: Vector3::x(),
-                    centre_m: Vector3::new(0.0, 0.0, 0.08),
-                    mass_kg: 1e-4,
-                    spin_inertia_kg_m2: 8.3e-8,
-                    transverse_inertia_kg_m2: 0.5 * (1e-10 + 8.3e-8),
-                    faces: Vec::new(),
-                },
-                &mut w.bodies,
-                &w.colliders,
-                &w.multibody_joints,
-            )
-            .unwrap();
-        let total = |w: &PhysicsWorld, rotors: &RotorSet| {
-            let rb = &w.bodies[leg];
-            world_inertia(rb, &isometry_of(rb.position())) * v64(rb.angvel())
-                + rotors.momentum_world(&w.bodies)
-        };
+        let h = put(
+            &mut w,
+            &mut rotors,
+            leg,
+            RotorSpec {
+                axis: Vector3::x(),
+                centre_m: Vector3::new(0.0, 0.0, 0.08),
+                mass_kg: 1e-4,
+                spin_inertia_kg_m2: 8.3e-8,
+                transverse_inertia_kg_m2: 0.5 * (1e-10 + 8.3e-8),
+                faces: Vec::new(),
+            },
+        );
+        let total = |w: &PhysicsWorld, rotors: &RotorSet| total_momentum(w, rotors, leg);
         let (mut reference, mut drift) = (None, 0.0f64);
         for step in 0..1000 {
             rotors
