@@ -256,21 +256,27 @@ impl<'a> Runs<'a> {
             (Engines::Planar, _, _) => None,
             (_, _, Some(view)) => Some(view),
             (_, Some((run, t)), _) => Some(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
-            _ => Some(
-                match crate::experiments::run_rapier(case).with_context(|| {
-                    format!(
-                        "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
-                        path.display()
-                    )
-                })? {
-                    Ok(r) => r,
-                    Err(aerotail::robots::monopod::MonopodError::BlowUp(d)) => {
-                        blow_ups.push(("rapier.csv", d.blow_up));
-                        d.partial
+            _ => Some({
+                let ran = match crate::experiments::run_monopod_to_failure(case) {
+                    Some(ran) => ran,
+                    None => crate::experiments::run_rapier(case)
+                        .with_context(|| {
+                            format!(
+                                "{}: no 3D robot: add a [rapier] section (or a tail `urdf`)",
+                                path.display()
+                            )
+                        })?
+                        .map(|r| (r, None)),
+                };
+                match ran {
+                    Ok((r, None)) => r,
+                    Ok((r, Some(aerotail::robots::monopod::MonopodError::BlowUp(b)))) => {
+                        blow_ups.push(("rapier.csv", *b));
+                        r
                     }
-                    Err(e) => return Err(e).with_context(|| context("3D")),
-                },
-            ),
+                    Ok((_, Some(e))) | Err(e) => return Err(e).with_context(|| context("3D")),
+                }
+            }),
         };
         let saturation = saturations(case, planar.as_deref(), rapier.as_ref());
         let electrical = electrical(case, planar.as_deref(), rapier.as_ref());

@@ -19,4 +19,4 @@ pub mod two_axis;
 pub use crate::scene::ParamSet;
 pub use compare::{interpolate, Comparison, RelativeDifference};
 pub use metrics::{saturation, saturation_shared, Metrics, Saturation, SETTLE_BAND_DEG};
-pub use run::{massless_twin, run_planar, run_rapier, run_two_axis};
+pub use run::{massless_twin, run_monopod_to_failure, run_planar, run_rapier, run_two_axis};

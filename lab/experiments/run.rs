@@ -39,9 +39,24 @@ pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
             Ok((run, None)) => Ok(run.as_planar(t.twin_axis, t.options.azimuth_deg)),
             Ok((_, Some(e))) | Err(e) => Err(e),
         }),
+        RapierSetup::Monopod(_) | RapierSetup::Standalone(_) => {
+            Some(match run_monopod_to_failure(case)? {
+                Ok((run, None)) => Ok(run),
+                Ok((_, Some(e))) | Err(e) => Err(e),
+            })
+        }
+    }
+}
+
+/// Runs a `[rapier]` monopod or stand-alone tail case in 3D; `None` for any other case. A run
+/// that blows up keeps its samples up to the step before, and the error comes back beside them.
+pub fn run_monopod_to_failure(
+    case: &Case,
+) -> Option<Result<(MonopodRun, Option<MonopodError>), MonopodError>> {
+    match case.rapier.as_ref()? {
         RapierSetup::Monopod(r) => Some(
             MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
-                .and_then(|sim| sim.run(case.duration_s)),
+                .map(|sim| sim.run_to_failure(case.duration_s)),
         ),
         RapierSetup::Standalone(sc) => {
             let theta1 = case.initial.theta1;
@@ -66,17 +81,16 @@ pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
             };
             Some(
                 match sc.simulate(aerotail::drag::Integration::BackwardEuler) {
-                    Ok(run) => Ok(convert(&run)),
-                    Err(standalone3d::StandaloneError::BlowUp(d)) => {
-                        Err(MonopodError::BlowUp(Box::new(aerotail::blowup::Diverged {
-                            partial: convert(&d.partial),
-                            blow_up: d.blow_up,
-                        })))
-                    }
+                    Ok(run) => Ok((convert(&run), None)),
+                    Err(standalone3d::StandaloneError::BlowUp(d)) => Ok((
+                        convert(&d.partial),
+                        Some(MonopodError::BlowUp(Box::new(d.blow_up))),
+                    )),
                     Err(e) => Err(MonopodError::from(e)),
                 },
             )
         }
+        _ => None,
     }
 }
 

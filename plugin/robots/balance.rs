@@ -77,19 +77,18 @@ use rapier3d::glamx::{DMat3, DPose3, DQuat, DVec3};
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag};
-use crate::blowup::{energy_out_of_envelope, initial_capacity};
 use crate::check::require;
 use crate::control::{
     BalanceController, BodyReading, Compensation, ControlModel, MotorLimits, PdGains,
     TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
-use crate::design::EnergyMeter;
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{EquationSet, RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::monopod::{
-    check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, MonopodError,
+    check_solver_iterations, divergence, mechanical_energy_j, MonopodError,
 };
+use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
 use crate::robots::two_axis::{
     mass_sums, rotary_drag, sin_cos_deg, v64, v64_to as v32, Push3, TwinAxis,
@@ -649,14 +648,8 @@ pub struct BalanceSim {
     tails: Vec<Tail>,
     feet: Vec<Foot>,
     options: BalanceOptions,
-    steps: u64,
-    meters: [EnergyMeter; 2],
-    motor_angle: [f64; 2],
-    next_push: usize,
-    push_work: f64,
-    energy_start_j: f64,
-    energy_slack_j: f64,
-    fall_tilt_rad: f64,
+    /// The runner's state: step, pushes, motor meter, energy check, fall limit.
+    core: RunCore,
     inducers: Vec<InducerHandle>,
     max_slip_m: f64,
     warnings: Vec<String>,
@@ -978,7 +971,20 @@ impl BalanceSim {
         let fall = options
             .fall_tilt_deg
             .unwrap_or(80.0f64.max(options.tilt_deg.abs() + 10.0));
-        let mut sim = Self {
+        let pushes = options.pushes.iter().map(|p| PushAt {
+            time_s: p.time_s,
+            impulse_n_s: p.impulse_n_s.into(),
+        });
+        let core = RunCore {
+            dt_s: options.dt_s,
+            solver_iterations: options.solver_iterations,
+            steps: 0,
+            pushes: Pushes::new(pushes.collect()),
+            meters: MotorMeters::new(tails.len(), options.limits.dc),
+            check: EnergyCheck::new(&robot.world, pivot, true),
+            fall_tilt_rad: fall.to_radians(),
+        };
+        Ok(Self {
             drag,
             law,
             start_root_link_pose,
@@ -988,24 +994,13 @@ impl BalanceSim {
             root,
             tails,
             feet,
-            steps: 0,
-            meters: [EnergyMeter::new(options.limits.dc); 2],
-            motor_angle: [0.0; 2],
-            next_push: 0,
-            push_work: 0.0,
-            energy_start_j: 0.0,
-            energy_slack_j: 0.0,
-            fall_tilt_rad: fall.to_radians(),
+            core,
             inducers,
             max_slip_m: 0.0,
             warnings,
             options,
             robot,
-        };
-        sim.energy_start_j = sim.mechanical_energy_j();
-        let g = sim.robot.world.gravity.length() as f64;
-        sim.energy_slack_j = sim.model.mass_kg * g * sim.model.com_height_m.max(0.1) + 1e-12;
-        Ok(sim)
+        })
     }
 
     /// The law's model.
@@ -1161,71 +1156,7 @@ impl BalanceSim {
 
     /// One step; returns the sample of the state at its start.
     pub fn step(&mut self) -> Result<BalanceSample, MonopodError> {
-        let dt = self.options.dt_s;
-        let t = self.steps as f64 * dt;
-        let c = self.law.command(&self.reading());
-        let (tau, w2) = (c.torque_nm, c.motor_speed_rad_s);
-        let push = self.due_push(t, dt);
-        self.actuate(tau, push);
-        let v_before = v64(self.robot.world.bodies[self.root].linvel());
-        self.drag.step_world(&mut self.robot.world)?;
-        if push != Vector3::zeros() {
-            let v_after = v64(self.robot.world.bodies[self.root].linvel());
-            self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
-        }
-        let (normal, friction, foot_normal_force_n) = self.contact(dt);
-        let aero = self.aero_torques();
-        let sample = BalanceSample {
-            t,
-            tilt_deg: c.tilt_rad.to_degrees(),
-            error_deg: c.error_rad.map(f64::to_degrees),
-            torque_nm: tau,
-            tail_speed_rad_s: c.tail_spin_rad_s,
-            energy_abs_j: self.meters.map(|m| m.energy().mechanical_j),
-            energy_drawn_j: self.meters.map(|m| m.energy().electrical_j),
-            energy_regen_j: self.meters.map(|m| m.energy().electrical_regen_j),
-            motor_angle_rad: self.motor_angle,
-            aero_torque_nm: aero,
-            asked_torque_nm: c.asked_nm,
-            contact_slip_m: self.max_slip_m,
-            normal_force_n: normal,
-            foot_normal_force_n,
-            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
-        };
-        let w2_end = self.law.motor_speeds(&self.reading());
-        for i in 0..self.tails.len() {
-            self.meters[i].add((tau[i], w2[i]), (tau[i], w2_end[i]), dt);
-            self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
-        }
-        self.steps += 1;
-        Ok(sample)
-    }
-
-    fn due_push(&mut self, t: f64, dt: f64) -> Vector3<f64> {
-        match self.options.pushes.get(self.next_push) {
-            Some(p) if p.time_s <= t + 0.5 * dt => {
-                self.next_push += 1;
-                Vector3::from(p.impulse_n_s) / dt
-            }
-            _ => Vector3::zeros(),
-        }
-    }
-
-    /// `+τ a` on each tail, `−τ a` on the body it is mounted on, the push on the root.
-    fn actuate(&mut self, tau: [f64; 2], push: Vector3<f64>) {
-        let rot = self.rotation();
-        let bodies = &mut self.robot.world.bodies;
-        for t in &self.tails {
-            bodies[t.body].reset_torques(true);
-            bodies[t.parent].reset_torques(true);
-        }
-        bodies[self.root].reset_forces(true);
-        for (i, t) in self.tails.iter().enumerate() {
-            let torque = v32(rot * t.axis_local * tau[i]);
-            bodies[t.body].add_torque(torque, true);
-            bodies[t.parent].add_torque(-torque, true);
-        }
-        bodies[self.root].add_force(v32(push), true);
+        runner::step(self)
     }
 
     /// The ground's forces on the support in the step (normal, friction, each foot's
@@ -1270,7 +1201,7 @@ impl BalanceSim {
     }
 
     /// Runs for `duration_s`, stopping at a fall. A non-finite state, or an energy gain beyond
-    /// what the motors and pushes supplied, is an error naming the step.
+    /// what the motors and pushes supplied, is [`MonopodError::BlowUp`].
     pub fn run(self, duration_s: f64) -> Result<BalanceRun, MonopodError> {
         let (run, error) = self.run_to_failure(duration_s);
         match error {
@@ -1281,46 +1212,127 @@ impl BalanceSim {
 
     /// As [`Self::run`], but a run that blows up keeps its samples up to the step before.
     pub fn run_to_failure(mut self, duration_s: f64) -> (BalanceRun, Option<MonopodError>) {
-        let mut run = BalanceRun {
-            samples: Vec::new(),
-            fell_at_s: None,
+        let (run, error) = runner::run_to_failure(&mut self, duration_s);
+        let run = BalanceRun {
+            samples: run.samples,
+            fell_at_s: run.fell_at_s,
         };
-        let error = self.run_into(duration_s, &mut run).err();
         (run, error)
     }
+}
 
-    fn run_into(&mut self, duration_s: f64, run: &mut BalanceRun) -> Result<(), MonopodError> {
-        let steps = recorded_steps(duration_s, self.options.dt_s)?;
-        run.samples.reserve(initial_capacity(steps));
-        for _ in 0..steps {
-            let s = self.step()?;
-            let finite = s.tilt_deg.is_finite()
-                && s.torque_nm
-                    .iter()
-                    .chain(&s.tail_speed_rad_s)
-                    .all(|x| x.is_finite());
-            let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = EnergyMeter::mechanical_sum(&self.meters) + self.push_work;
-            if !finite || energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
-                return Err(structure(
-                    &self.robot.document.file,
-                    format!(
-                        "the balance run blew up at step {} (t = {:.4} s): {}; use a smaller \
-                         dt_s",
-                        self.steps,
-                        s.t,
-                        divergence(finite, gain, supplied, "the motors and pushes")
-                    ),
-                ));
-            }
-            let fell = s.tilt_deg.abs().to_radians() > self.fall_tilt_rad;
-            run.samples.push(s);
-            if fell {
-                run.fell_at_s = Some(s.t);
-                break;
-            }
+impl runner::Command for BalanceCommand {
+    fn torque_nm(&self) -> [f64; 2] {
+        self.torque_nm
+    }
+
+    fn motor_speed_rad_s(&self) -> [f64; 2] {
+        self.motor_speed_rad_s
+    }
+}
+
+impl Rig for BalanceSim {
+    type Command = BalanceCommand;
+    type Sample = BalanceSample;
+
+    fn core(&self) -> &RunCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut RunCore {
+        &mut self.core
+    }
+
+    fn world_and_drag(&mut self) -> (&mut rapier3d::pipeline::PhysicsWorld, &mut DragInducerSet) {
+        (&mut self.robot.world, &mut self.drag)
+    }
+
+    fn command(&mut self) -> BalanceCommand {
+        self.law.command(&self.reading())
+    }
+
+    /// `+τ a` on each tail, `−τ a` on the body it is mounted on, the push on the root.
+    fn actuate(&mut self, c: &BalanceCommand, push: Vector3<f64>) {
+        let rot = self.rotation();
+        let bodies = &mut self.robot.world.bodies;
+        for t in &self.tails {
+            bodies[t.body].reset_torques(true);
+            bodies[t.parent].reset_torques(true);
         }
-        Ok(())
+        bodies[self.root].reset_forces(true);
+        for (i, t) in self.tails.iter().enumerate() {
+            let torque = v32(rot * t.axis_local * c.torque_nm[i]);
+            bodies[t.body].add_torque(torque, true);
+            bodies[t.parent].add_torque(-torque, true);
+        }
+        bodies[self.root].add_force(v32(push), true);
+    }
+
+    fn pushed_body(&self) -> RigidBodyHandle {
+        self.root
+    }
+
+    fn sample(&mut self, c: &BalanceCommand, t: f64) -> BalanceSample {
+        let (normal, friction, foot_normal_force_n) = self.contact(self.core.dt_s);
+        let aero = self.aero_torques();
+        let m = self.core.meters.meters();
+        BalanceSample {
+            t,
+            tilt_deg: c.tilt_rad.to_degrees(),
+            error_deg: c.error_rad.map(f64::to_degrees),
+            torque_nm: c.torque_nm,
+            tail_speed_rad_s: c.tail_spin_rad_s,
+            energy_abs_j: m.map(|m| m.energy().mechanical_j),
+            energy_drawn_j: m.map(|m| m.energy().electrical_j),
+            energy_regen_j: m.map(|m| m.energy().electrical_regen_j),
+            motor_angle_rad: self.core.meters.angle_rad(),
+            aero_torque_nm: aero,
+            asked_torque_nm: c.asked_nm,
+            contact_slip_m: self.max_slip_m,
+            normal_force_n: normal,
+            foot_normal_force_n,
+            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
+        }
+    }
+
+    fn motor_speeds(&self) -> [f64; 2] {
+        self.law.motor_speeds(&self.reading())
+    }
+
+    fn time_s(s: &BalanceSample) -> f64 {
+        s.t
+    }
+
+    fn tilt_rad(s: &BalanceSample) -> f64 {
+        s.tilt_deg.abs().to_radians()
+    }
+
+    fn finite(s: &BalanceSample) -> bool {
+        s.tilt_deg.is_finite()
+            && s.torque_nm
+                .iter()
+                .chain(&s.tail_speed_rad_s)
+                .all(|x| x.is_finite())
+    }
+
+    fn blow_up_text(
+        &self,
+        _: &BalanceSample,
+        gain: Option<f64>,
+        supplied: f64,
+    ) -> (String, String) {
+        let what = match gain {
+            Some(g) => divergence(true, g, supplied, "the motors and pushes"),
+            None => divergence(false, 0.0, supplied, ""),
+        };
+        let cause = format!(
+            "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
+             iterations on {}: use a smaller dt_s",
+            self.core.dt_s * 1e3,
+            self.core.solver_iterations,
+            self.robot.document.file
+        );
+        (what, cause)
     }
 }
 

@@ -35,13 +35,12 @@
 //! with 4; pinned at 1 ms: θ1 within 0.06° RMS), at a quarter of the cost.
 
 use crate::aero::Air;
-use crate::blowup::{
-    energy_out_of_envelope, initial_capacity, BlowUp, Diverged, MAX_RECORDED_STEPS,
-};
+use crate::blowup::{BlowUp, MAX_RECORDED_STEPS};
 use crate::check::{require, Invalid};
 use crate::control::{BalanceController, BodyReading, ControlModel, MotorLimits, PdGains};
 use crate::drag::{DragError, DragInducerSet, InducerHandle};
 use crate::planar::{RobotParams, Sample};
+use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot, UrdfError};
 use rapier3d::prelude::*;
@@ -53,9 +52,11 @@ pub enum MonopodError {
     /// and `step` returns this type on the hot path).
     #[error(transparent)]
     Urdf(Box<UrdfError>),
-    /// The run blew up (non-finite, or out of the energy envelope); the run before it is kept.
+    /// The run blew up (non-finite, or out of the energy envelope of [`crate::blowup`]): the
+    /// step, its time, what left the envelope and the likely cause. The runs' `run_to_failure`
+    /// keep the samples before it.
     #[error(transparent)]
-    BlowUp(Box<Diverged<MonopodRun>>),
+    BlowUp(Box<BlowUp>),
     /// More steps than a run may record in memory.
     #[error(
         "run.duration_s / rapier.dt_s = {duration_s} / {dt_s} = {steps:.3e} steps: expected at \
@@ -107,7 +108,14 @@ pub(crate) fn recorded_steps(duration_s: f64, dt_s: f64) -> Result<usize, Monopo
     let d = duration_s;
     require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
     let steps = (d / dt_s).round();
-    if steps > MAX_RECORDED_STEPS as f64 || steps < 1.0 {
+    if steps < 1.0 {
+        return Err(MonopodError::Option {
+            field: "run.duration_s",
+            value: d,
+            expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
+        });
+    }
+    if steps > MAX_RECORDED_STEPS as f64 {
         return Err(MonopodError::TooManySteps {
             steps,
             duration_s: d,
@@ -270,17 +278,8 @@ pub struct MonopodSim {
     /// The foot (the root link's origin) in the leg's body frame.
     foot_in_body: Vector,
     options: MonopodOptions,
-    steps: u64,
-    theta2: f64,
-    energy_abs: f64,
-    energy_signed: f64,
-    next_push: usize,
-    fall_tilt_rad: f64,
-    /// `∫ |F_push| |v| dt` so far, J (the pushes' largest possible work).
-    push_work: f64,
-    /// Mechanical energy at the start, J, and the envelope's slack (module [`crate::blowup`]).
-    energy_start_j: f64,
-    energy_slack_j: f64,
+    /// The runner's state: step, pushes, motor meter, energy check, fall limit.
+    core: RunCore,
 }
 
 impl From<Invalid> for MonopodError {
@@ -443,6 +442,20 @@ impl MonopodSim {
         let foot_in_body = setup::foot_in_body(&robot);
         let foot_start = robot.world.bodies[leg].position() * foot_in_body;
         let controller = controller_of(o, &derived.params, urdf_limits);
+        let pushes = o.pushes.iter().map(|p| PushAt {
+            time_s: p.time_s,
+            impulse_n_s: nalgebra::Vector3::new(p.impulse_n_s, 0.0, 0.0),
+        });
+        let f = crate::robots::two_axis::v64(foot_start);
+        let core = RunCore {
+            dt_s: o.dt_s,
+            solver_iterations: o.solver_iterations,
+            steps: 0,
+            pushes: Pushes::new(pushes.collect()),
+            meters: MotorMeters::new(1, controller.limits.dc),
+            check: EnergyCheck::new(&robot.world, f, true),
+            fall_tilt_rad: fall_tilt_deg(o).to_radians(),
+        };
         Ok(Self {
             robot,
             drag,
@@ -455,78 +468,14 @@ impl MonopodSim {
             foot,
             foot_start,
             foot_in_body,
-            fall_tilt_rad: fall_tilt_deg(o).to_radians(),
             options,
-            steps: 0,
-            theta2: 0.0,
-            energy_abs: 0.0,
-            energy_signed: 0.0,
-            next_push: 0,
-            push_work: 0.0,
-            energy_start_j: 0.0,
-            energy_slack_j: 0.0,
-        }
-        .with_energy_envelope())
-    }
-
-    /// Records the starting energy and the slack: the robot's weight lifted over twice its size
-    /// (the largest distance from the foot to a body's centre of mass), plus 5 cm.
-    fn with_energy_envelope(mut self) -> Self {
-        let w = &self.robot.world;
-        let foot = w.bodies[self.leg].position() * self.foot_in_body;
-        let (mut mass, mut size) = (0.0f64, 0.0f64);
-        for (_, b) in w.bodies.iter().filter(|(_, b)| b.is_dynamic()) {
-            mass += b.mass() as f64;
-            size = size.max((b.center_of_mass() - foot).length() as f64);
-        }
-        self.energy_start_j = self.mechanical_energy_j();
-        self.energy_slack_j = mass * (w.gravity.length() as f64) * (2.0 * size + 0.05) + 1e-12;
-        self
+            core,
+        })
     }
 
     /// Kinetic plus gravitational energy of every dynamic body, J.
     pub fn mechanical_energy_j(&self) -> f64 {
         mechanical_energy_j(&self.robot.world)
-    }
-
-    /// The blow-up at the step just taken, if its state left the envelope of [`crate::blowup`].
-    fn blow_up(&self, s: &Sample) -> Option<BlowUp> {
-        let gain = self.mechanical_energy_j() - self.energy_start_j;
-        let supplied = self.energy_abs + self.push_work;
-        let finite = s.is_finite();
-        if finite && !energy_out_of_envelope(gain, supplied, self.energy_slack_j) {
-            return None;
-        }
-        let what = if finite {
-            format!(
-                "the mechanical energy rose {gain:.4e} J above its start, while the motor and the \
-                 pushes supplied {supplied:.4e} J (theta1 rate {} rad/s, tail speed {} rad/s)",
-                crate::files::short((s.omega1 * 10.0).round() / 10.0),
-                crate::files::short((s.tail_speed * 10.0).round() / 10.0)
-            )
-        } else {
-            format!(
-                "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
-                 torque = {})",
-                crate::files::short(s.theta1),
-                crate::files::short(s.omega1),
-                crate::files::short(s.tail_speed),
-                crate::files::short(s.tau_motor)
-            )
-        };
-        Some(BlowUp {
-            engine: "rapier",
-            step: self.steps.saturating_sub(1) as usize,
-            t_s: s.t,
-            what,
-            cause: format!(
-                "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
-                 iterations: use a smaller rapier.dt_s or more rapier.solver_iterations (or \
-                 smaller motor torques, gains or pushes)",
-                self.options.dt_s * 1e3,
-                self.options.solver_iterations
-            ),
-        })
     }
 
     /// Reads and loads a URDF file.
@@ -566,7 +515,7 @@ impl MonopodSim {
 
     /// Simulation time, s.
     pub fn time_s(&self) -> f64 {
-        self.steps as f64 * self.options.dt_s
+        self.core.time_s()
     }
 
     fn axis_world(&self) -> Vector {
@@ -614,137 +563,183 @@ impl MonopodSim {
 
     /// One step; returns the sample of the state at the step's start, and the foot after the step.
     pub fn step(&mut self) -> Result<(Sample, FootSample), MonopodError> {
-        let dt = self.options.dt_s;
-        let t = self.time_s();
+        runner::step(self)
+    }
+
+    /// Runs for `duration_s`, stopping early at a fall. A state gone non-finite or out of the
+    /// energy envelope of [`crate::blowup`] is [`MonopodError::BlowUp`]: a solver blow-up is never
+    /// reported as a fall. More than [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused
+    /// before anything is allocated.
+    pub fn run(self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
+        match self.run_to_failure(duration_s) {
+            (_, Some(e)) => Err(e),
+            (run, None) => Ok(run),
+        }
+    }
+
+    /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
+    /// error comes back beside them.
+    pub fn run_to_failure(mut self, duration_s: f64) -> (MonopodRun, Option<MonopodError>) {
+        let (run, error) = runner::run_to_failure(&mut self, duration_s);
+        let (samples, foot) = run.samples.into_iter().unzip();
+        let run = MonopodRun {
+            samples,
+            foot,
+            fell_at_s: run.fell_at_s,
+        };
+        (run, error)
+    }
+}
+
+/// The monopod's command: the motor torque and the reading it came from.
+pub struct MonopodCommand {
+    theta1: f64,
+    omega1: f64,
+    tail_speed: f64,
+    tau: f64,
+    axis: Vector,
+}
+
+impl runner::Command for MonopodCommand {
+    fn torque_nm(&self) -> [f64; 2] {
+        [self.tau, 0.0]
+    }
+
+    fn motor_speed_rad_s(&self) -> [f64; 2] {
+        [self.tail_speed - self.omega1, 0.0]
+    }
+}
+
+impl Rig for MonopodSim {
+    type Command = MonopodCommand;
+    type Sample = (Sample, FootSample);
+
+    fn core(&self) -> &RunCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut RunCore {
+        &mut self.core
+    }
+
+    fn world_and_drag(&mut self) -> (&mut rapier3d::pipeline::PhysicsWorld, &mut DragInducerSet) {
+        (&mut self.robot.world, &mut self.drag)
+    }
+
+    fn command(&mut self) -> MonopodCommand {
         let (theta1, omega1, tail_speed) = self.reading();
-        let omega2 = tail_speed - omega1;
         let tau = self.controller.motor_torque(&BodyReading {
             theta1,
             omega1,
-            motor_speed: omega2,
+            motor_speed: tail_speed - omega1,
         });
-        let axis = self.axis_world();
-        let push = match self.options.pushes.get(self.next_push) {
-            Some(p) if p.time_s <= t + 0.5 * dt => {
-                self.next_push += 1;
-                p.impulse_n_s / dt
-            }
-            _ => 0.0,
-        };
-        {
-            let bodies = &mut self.robot.world.bodies;
-            let tail = &mut bodies[self.tail];
-            tail.reset_torques(true);
-            tail.add_torque(axis * tau as Real, true);
-            let body = &mut bodies[self.body];
-            body.reset_torques(true);
-            body.add_torque(-axis * tau as Real, true);
-            body.reset_forces(true);
-            if push != 0.0 {
-                body.add_force(Vector::X * push as Real, true);
-            }
+        MonopodCommand {
+            theta1,
+            omega1,
+            tail_speed,
+            tau,
+            axis: self.axis_world(),
         }
+    }
+
+    fn actuate(&mut self, c: &MonopodCommand, force: nalgebra::Vector3<f64>) {
+        let (axis, tau) = (c.axis, c.tau);
+        let bodies = &mut self.robot.world.bodies;
+        let tail = &mut bodies[self.tail];
+        tail.reset_torques(true);
+        tail.add_torque(axis * tau as Real, true);
+        let body = &mut bodies[self.body];
+        body.reset_torques(true);
+        body.add_torque(-axis * tau as Real, true);
+        body.reset_forces(true);
+        if force.x != 0.0 {
+            body.add_force(Vector::X * force.x as Real, true);
+        }
+    }
+
+    fn pushed_body(&self) -> RigidBodyHandle {
+        self.body
+    }
+
+    fn before_physics(&mut self, _: &MonopodCommand) {
         if self.options.spin_only_airspeed {
             // The air moves with the tail's axle (its centre of mass) this step.
             let v = self.robot.world.bodies[self.tail].linvel();
             self.drag
                 .set_wind(Box::new(crate::aero::UniformWind(v.as_dvec3())));
         }
-        let speed_before = self.robot.world.bodies[self.body].linvel().length() as f64;
-        self.drag.step_world(&mut self.robot.world)?;
-        if push != 0.0 {
-            let speed_after = self.robot.world.bodies[self.body].linvel().length() as f64;
-            self.push_work += push.abs() * 0.5 * (speed_before + speed_after) * dt;
-        }
+    }
+
+    fn sample(&mut self, c: &MonopodCommand, t: f64) -> (Sample, FootSample) {
+        let axis = crate::robots::two_axis::v64(c.axis);
         let tau_aero: f64 = -self
             .tail_inducers
             .iter()
             .filter_map(|&h| self.drag.telemetry(h))
-            .map(|tm| {
-                nalgebra::Vector3::from(tm.torque_com_world).dot(&nalgebra::Vector3::new(
-                    axis.x as f64,
-                    axis.y as f64,
-                    axis.z as f64,
-                ))
-            })
+            .map(|tm| nalgebra::Vector3::from(tm.torque_com_world).dot(&axis))
             .sum::<f64>();
+        let meter = &self.core.meters.meters()[0];
         let sample = Sample {
             t,
-            theta1,
-            omega1,
-            theta2: self.theta2,
-            omega2,
-            tail_speed,
-            tau_motor: tau,
+            theta1: c.theta1,
+            omega1: c.omega1,
+            theta2: self.core.meters.angle_rad()[0],
+            omega2: c.tail_speed - c.omega1,
+            tail_speed: c.tail_speed,
+            tau_motor: c.tau,
             tau_aero,
-            energy_abs: self.energy_abs,
-            energy_signed: self.energy_signed,
+            energy_abs: meter.energy().mechanical_j,
+            energy_signed: meter.signed_j(),
         };
-        let (_, omega1_end, tail_speed_end) = self.reading();
-        let omega2_end = tail_speed_end - omega1_end;
-        let mean = 0.5 * (omega2 + omega2_end);
-        self.theta2 += mean * dt;
-        self.energy_abs += 0.5 * ((tau * omega2).abs() + (tau * omega2_end).abs()) * dt;
-        self.energy_signed += tau * mean * dt;
-        self.steps += 1;
-        Ok((sample, self.foot_sample()))
+        (sample, self.foot_sample())
     }
 
-    /// Runs for `duration_s`, stopping early at a fall. A state gone non-finite or out of the
-    /// energy envelope of [`crate::blowup`] is [`MonopodError::BlowUp`], which keeps the run up to
-    /// the step before: a solver blow-up is never reported as a fall. More than
-    /// [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused before anything is allocated.
-    pub fn run(mut self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
-        require(
-            "run.duration_s",
-            duration_s,
-            duration_s > 0.0,
-            "a duration > 0 s",
-        )?;
-        let steps_f = (duration_s / self.options.dt_s).round();
-        if steps_f > MAX_RECORDED_STEPS as f64 {
-            return Err(MonopodError::TooManySteps {
-                steps: steps_f,
-                duration_s,
-                dt_s: self.options.dt_s,
-            });
-        }
-        let steps = steps_f as usize;
-        if steps == 0 {
-            return Err(MonopodError::Option {
-                field: "run.duration_s",
-                value: duration_s,
-                expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
-            });
-        }
-        let mut samples = Vec::with_capacity(initial_capacity(steps));
-        let mut foot = Vec::with_capacity(initial_capacity(steps));
-        let mut fell_at_s = None;
-        for _ in 0..steps {
-            let (s, f) = self.step()?;
-            if let Some(blow_up) = self.blow_up(&s) {
-                return Err(MonopodError::BlowUp(Box::new(Diverged {
-                    blow_up,
-                    partial: MonopodRun {
-                        samples,
-                        foot,
-                        fell_at_s: None,
-                    },
-                })));
-            }
-            if (s.theta1 - std::f64::consts::PI).abs() > self.fall_tilt_rad {
-                fell_at_s = Some(s.t);
-                samples.push(s);
-                foot.push(f);
-                break;
-            }
-            samples.push(s);
-            foot.push(f);
-        }
-        Ok(MonopodRun {
-            samples,
-            foot,
-            fell_at_s,
-        })
+    fn motor_speeds(&self) -> [f64; 2] {
+        let (_, omega1, tail_speed) = self.reading();
+        [tail_speed - omega1, 0.0]
+    }
+
+    fn time_s((s, _): &(Sample, FootSample)) -> f64 {
+        s.t
+    }
+
+    fn tilt_rad((s, _): &(Sample, FootSample)) -> f64 {
+        (s.theta1 - std::f64::consts::PI).abs()
+    }
+
+    fn finite((s, _): &(Sample, FootSample)) -> bool {
+        s.is_finite()
+    }
+
+    fn blow_up_text(
+        &self,
+        (s, _): &(Sample, FootSample),
+        gain: Option<f64>,
+        supplied: f64,
+    ) -> (String, String) {
+        let what = match gain {
+            Some(gain) => format!(
+                "the mechanical energy rose {gain:.4e} J above its start, while the motor and the \
+                 pushes supplied {supplied:.4e} J (theta1 rate {} rad/s, tail speed {} rad/s)",
+                crate::files::short((s.omega1 * 10.0).round() / 10.0),
+                crate::files::short((s.tail_speed * 10.0).round() / 10.0)
+            ),
+            None => format!(
+                "the state went non-finite (theta1 = {}, omega1 = {}, tail speed = {}, motor \
+                 torque = {})",
+                crate::files::short(s.theta1),
+                crate::files::short(s.omega1),
+                crate::files::short(s.tail_speed),
+                crate::files::short(s.tau_motor)
+            ),
+        };
+        let cause = format!(
+            "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
+             iterations: use a smaller rapier.dt_s or more rapier.solver_iterations (or \
+             smaller motor torques, gains or pushes)",
+            self.core.dt_s * 1e3,
+            self.core.solver_iterations
+        );
+        (what, cause)
     }
 }

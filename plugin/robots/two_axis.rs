@@ -14,21 +14,19 @@ use rapier3d::glamx::DVec3;
 use rapier3d::prelude::*;
 
 use crate::aero::{Air, RotaryDrag, TipInducer, WindField};
-use crate::blowup::{energy_out_of_envelope, initial_capacity};
 use crate::check::require;
 use crate::control::{
     Compensation, MotorLimits, PdGains, TwoAxisController, TwoAxisModel, TwoAxisReading,
 };
-use crate::design::EnergyMeter;
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::balance::TailShare;
 use crate::robots::monopod::{
-    check_solver_iterations, divergence, mechanical_energy_j, recorded_steps, FootSample,
-    MonopodError, MonopodRun,
+    check_solver_iterations, divergence, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
 };
+use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot};
 
@@ -312,14 +310,8 @@ pub struct TwoAxisSim {
     heading_last: f64,
     yaw_rad: f64,
     options: TwoAxisOptions,
-    steps: u64,
-    meters: [EnergyMeter; 2],
-    motor_angle: [f64; 2],
-    next_push: usize,
-    push_work: f64,
-    energy_start_j: f64,
-    energy_slack_j: f64,
-    fall_tilt_rad: f64,
+    /// The runner's state: step, pushes, motor meter, energy check, fall limit.
+    core: RunCore,
     inducers: Vec<InducerHandle>,
     foot: Option<ColliderHandle>,
     /// The foot's lowest point now (after the last step), world.
@@ -329,6 +321,8 @@ pub struct TwoAxisSim {
     contact_slip: Vector3<f64>,
     yaw_momentum_gain: f64,
     yaw_torque_impulse: f64,
+    /// The yaw budget's anchor and momentum at the current step's start.
+    budget_start: (Option<Vector3<f64>>, Option<f64>),
 }
 
 pub(crate) fn v64(v: Vector) -> Vector3<f64> {
@@ -362,7 +356,20 @@ impl TwoAxisSim {
         let model = model_of(&robot, &tails, foot_start, &leg_pose, &axes_local);
         let fall = o.fall_tilt_deg.unwrap_or(80.0f64.max(o.tilt_deg + 10.0));
         let x = leg_pose.rotation * Vector::X;
-        let sim = Self {
+        let pushes = o.pushes.iter().map(|p| PushAt {
+            time_s: p.time_s,
+            impulse_n_s: p.impulse_n_s.into(),
+        });
+        let core = RunCore {
+            dt_s: o.dt_s,
+            solver_iterations: o.solver_iterations,
+            steps: 0,
+            pushes: Pushes::new(pushes.collect()),
+            meters: MotorMeters::new(2, o.limits.dc),
+            check: EnergyCheck::new(&robot.world, v64(foot_start), o.gust.is_none()),
+            fall_tilt_rad: fall.to_radians(),
+        };
+        Ok(Self {
             controller: TwoAxisController {
                 gains: o.gains,
                 model,
@@ -379,14 +386,7 @@ impl TwoAxisSim {
             foot_start,
             heading_last: (x.y as f64).atan2(x.x as f64),
             yaw_rad: 0.0,
-            steps: 0,
-            meters: [EnergyMeter::new(o.limits.dc); 2],
-            motor_angle: [0.0; 2],
-            next_push: 0,
-            push_work: 0.0,
-            energy_start_j: 0.0,
-            energy_slack_j: 0.0,
-            fall_tilt_rad: fall.to_radians(),
+            core,
             inducers,
             foot_point,
             coms: Vec::new(),
@@ -394,24 +394,9 @@ impl TwoAxisSim {
             contact_slip: Vector3::zeros(),
             yaw_momentum_gain: 0.0,
             yaw_torque_impulse: 0.0,
+            budget_start: (None, None),
             options,
-        };
-        Ok(sim.with_energy_envelope())
-    }
-
-    /// Records the starting energy and the slack: the robot's weight lifted over half a metre
-    /// (twice its size).
-    fn with_energy_envelope(mut self) -> Self {
-        self.energy_start_j = self.mechanical_energy_j();
-        let mass: f64 = self
-            .robot
-            .bodies
-            .iter()
-            .map(|b| self.robot.world.bodies[b.body].mass() as f64)
-            .sum();
-        let g = self.robot.world.gravity.length() as f64;
-        self.energy_slack_j = mass * g * 0.5 + 1e-12;
-        self
+        })
     }
 
     /// Reads the file and loads it (see [`Self::from_urdf_str`]).
@@ -532,96 +517,28 @@ impl TwoAxisSim {
 
     /// One step; returns the sample of the state at its start.
     pub fn step(&mut self) -> Result<TwoAxisSample, MonopodError> {
-        let dt = self.options.dt_s;
-        let t = self.steps as f64 * dt;
-        let r = self.reading();
-        let tau = self.controller.torques(&r);
-        let (e, _) = self.controller.errors(&r);
-        let w2 = r.motor_speed();
-        let push = self.due_push(t, dt);
-        let axes: [Vector3<f64>; 2] = r.axes.map(Into::into);
-        self.actuate(&axes, tau, push);
-        let v_before = v64(self.robot.world.bodies[self.body].linvel());
-        // The budget's reference: the vertical through the contact point at the step's start
-        // (the foot's lowest point after the last step: nothing has moved since).
-        let anchor = self.foot_point;
-        let momentum_before = self.start_yaw_budget(anchor);
-        self.drag.step_world(&mut self.robot.world)?;
-        let (aero, torque_z) = self.drag_torques(&axes, anchor);
-        if let (Some(a), Some(before)) = (anchor, momentum_before) {
-            self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
-            self.yaw_torque_impulse += torque_z * dt;
+        runner::step(self)
+    }
+
+    /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
+    /// gain beyond what the motors and pushes supplied, is [`MonopodError::BlowUp`].
+    pub fn run(self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
+        let (run, error) = self.run_to_failure(duration_s);
+        match error {
+            Some(e) => Err(e),
+            None => Ok(run),
         }
-        if push != Vector3::zeros() {
-            let v_after = v64(self.robot.world.bodies[self.body].linvel());
-            self.push_work += push.norm() * 0.5 * (v_before.norm() + v_after.norm()) * dt;
-        }
-        let foot = self.foot_slip();
-        let yaw = self.advance_yaw();
-        let tilt_deg = r.tilt_rad().to_degrees();
-        let lean_deg = lean_deg(&r, tilt_deg);
-        let (foot_m, forces) = self.foot_contact(dt);
-        let sample = TwoAxisSample {
-            t,
-            tilt_deg,
-            lean_deg,
-            error_deg: [e[0].to_degrees(), e[1].to_degrees()],
-            yaw_deg: yaw.to_degrees(),
-            torque_nm: tau,
-            tail_speed_rad_s: r.tail_spin,
-            energy_abs_j: self.meters.map(|m| m.energy().mechanical_j),
-            energy_signed_j: self.meters.map(|m| m.signed_j()),
-            energy_drawn_j: self.meters.map(|m| m.energy().electrical_j),
-            energy_regen_j: self.meters.map(|m| m.energy().electrical_regen_j),
-            motor_angle_rad: self.motor_angle,
-            aero_torque_nm: aero,
-            slip_m: [foot.x as f64, foot.y as f64],
-            foot_m: foot_m.into(),
-            normal_force_n: forces.normal_force_n,
-            friction_ratio: forces.friction_ratio(),
-            contact_points: forces.points,
-            contact_slip_m: [self.contact_slip.x, self.contact_slip.y],
-            yaw_momentum_gain: self.yaw_momentum_gain,
-            yaw_torque_impulse: self.yaw_torque_impulse,
+    }
+
+    /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
+    /// error comes back beside them (a study's row can show how the robot got there).
+    pub fn run_to_failure(mut self, duration_s: f64) -> (TwoAxisRun, Option<MonopodError>) {
+        let (run, error) = runner::run_to_failure(&mut self, duration_s);
+        let run = TwoAxisRun {
+            samples: run.samples,
+            fell_at_s: run.fell_at_s,
         };
-        self.integrate_motors(tau, w2, dt);
-        self.steps += 1;
-        Ok(sample)
-    }
-
-    /// The push due at `t` (the next one within half a step), as a force over the step, N;
-    /// zero when none is due.
-    fn due_push(&mut self, t: f64, dt: f64) -> Vector3<f64> {
-        match self.options.pushes.get(self.next_push) {
-            Some(p) if p.time_s <= t + 0.5 * dt => {
-                self.next_push += 1;
-                Vector3::from(p.impulse_n_s) / dt
-            }
-            _ => Vector3::zeros(),
-        }
-    }
-
-    /// The ideal actuators: `+τ a` on each tail and `−τ a` on the body, about the world axes
-    /// `axes`, and the push on the body.
-    fn actuate(&mut self, axes: &[Vector3<f64>; 2], tau: [f64; 2], push: Vector3<f64>) {
-        let bodies = &mut self.robot.world.bodies;
-        let mut on_body = Vector::ZERO;
-        for i in 0..2 {
-            let a = axes[i];
-            let torque = Vector::new(a.x as Real, a.y as Real, a.z as Real) * tau[i] as Real;
-            let tail = &mut bodies[self.tails[i]];
-            tail.reset_torques(true);
-            tail.add_torque(torque, true);
-            on_body -= torque;
-        }
-        let body = &mut bodies[self.body];
-        body.reset_torques(true);
-        body.add_torque(on_body, true);
-        body.reset_forces(true);
-        body.add_force(
-            Vector::new(push.x as Real, push.y as Real, push.z as Real),
-            true,
-        );
+        (run, error)
     }
 
     /// Records each body's centre of mass at the step's start, and returns the angular momentum
@@ -695,72 +612,165 @@ impl TwoAxisSim {
             _ => (Vector3::zeros(), PairForces::default()),
         }
     }
+}
 
-    /// Each motor's energy, work and angle over the step (trapezoids between the motor speeds
-    /// `w2` at its start and now, under the torques `tau`).
-    fn integrate_motors(&mut self, tau: [f64; 2], w2: [f64; 2], dt: f64) {
-        let w2_end = self.reading().motor_speed();
+/// The two-axis law's command at a step's start, with the reading it came from.
+pub struct TwoAxisCommand {
+    reading: TwoAxisReading,
+    tau: [f64; 2],
+    errors: [f64; 2],
+}
+
+impl runner::Command for TwoAxisCommand {
+    fn torque_nm(&self) -> [f64; 2] {
+        self.tau
+    }
+
+    fn motor_speed_rad_s(&self) -> [f64; 2] {
+        self.reading.motor_speed()
+    }
+}
+
+impl Rig for TwoAxisSim {
+    type Command = TwoAxisCommand;
+    type Sample = TwoAxisSample;
+
+    fn core(&self) -> &RunCore {
+        &self.core
+    }
+
+    fn core_mut(&mut self) -> &mut RunCore {
+        &mut self.core
+    }
+
+    fn world_and_drag(&mut self) -> (&mut rapier3d::pipeline::PhysicsWorld, &mut DragInducerSet) {
+        (&mut self.robot.world, &mut self.drag)
+    }
+
+    fn command(&mut self) -> TwoAxisCommand {
+        let reading = self.reading();
+        let tau = self.controller.torques(&reading);
+        let (e, _) = self.controller.errors(&reading);
+        let errors = [e[0], e[1]];
+        TwoAxisCommand {
+            reading,
+            tau,
+            errors,
+        }
+    }
+
+    /// The ideal actuators: `+τ a` on each tail and `−τ a` on the body, about the world axes,
+    /// and the push on the body.
+    fn actuate(&mut self, c: &TwoAxisCommand, push: Vector3<f64>) {
+        let bodies = &mut self.robot.world.bodies;
+        let mut on_body = Vector::ZERO;
         for i in 0..2 {
-            self.meters[i].add((tau[i], w2[i]), (tau[i], w2_end[i]), dt);
-            self.motor_angle[i] += 0.5 * (w2[i] + w2_end[i]) * dt;
+            let a: Vector3<f64> = c.reading.axes[i].into();
+            let torque = Vector::new(a.x as Real, a.y as Real, a.z as Real) * c.tau[i] as Real;
+            let tail = &mut bodies[self.tails[i]];
+            tail.reset_torques(true);
+            tail.add_torque(torque, true);
+            on_body -= torque;
+        }
+        let body = &mut bodies[self.body];
+        body.reset_torques(true);
+        body.add_torque(on_body, true);
+        body.reset_forces(true);
+        body.add_force(
+            Vector::new(push.x as Real, push.y as Real, push.z as Real),
+            true,
+        );
+    }
+
+    fn pushed_body(&self) -> RigidBodyHandle {
+        self.body
+    }
+
+    fn before_physics(&mut self, _: &TwoAxisCommand) {
+        // The budget's reference: the vertical through the contact point at the step's start
+        // (the foot's lowest point after the last step: nothing has moved since).
+        let anchor = self.foot_point;
+        self.budget_start = (anchor, self.start_yaw_budget(anchor));
+    }
+
+    fn sample(&mut self, c: &TwoAxisCommand, t: f64) -> TwoAxisSample {
+        let dt = self.core.dt_s;
+        let r = &c.reading;
+        let axes: [Vector3<f64>; 2] = r.axes.map(Into::into);
+        let (anchor, momentum_before) = self.budget_start;
+        let (aero, torque_z) = self.drag_torques(&axes, anchor);
+        if let (Some(a), Some(before)) = (anchor, momentum_before) {
+            self.yaw_momentum_gain += self.yaw_momentum_about(a) - before;
+            self.yaw_torque_impulse += torque_z * dt;
+        }
+        let foot = self.foot_slip();
+        let yaw = self.advance_yaw();
+        let tilt_deg = r.tilt_rad().to_degrees();
+        let lean_deg = lean_deg(r, tilt_deg);
+        let (foot_m, forces) = self.foot_contact(dt);
+        let m = self.core.meters.meters();
+        TwoAxisSample {
+            t,
+            tilt_deg,
+            lean_deg,
+            error_deg: [c.errors[0].to_degrees(), c.errors[1].to_degrees()],
+            yaw_deg: yaw.to_degrees(),
+            torque_nm: c.tau,
+            tail_speed_rad_s: r.tail_spin,
+            energy_abs_j: m.map(|m| m.energy().mechanical_j),
+            energy_signed_j: m.map(|m| m.signed_j()),
+            energy_drawn_j: m.map(|m| m.energy().electrical_j),
+            energy_regen_j: m.map(|m| m.energy().electrical_regen_j),
+            motor_angle_rad: self.core.meters.angle_rad(),
+            aero_torque_nm: aero,
+            slip_m: [foot.x as f64, foot.y as f64],
+            foot_m: foot_m.into(),
+            normal_force_n: forces.normal_force_n,
+            friction_ratio: forces.friction_ratio(),
+            contact_points: forces.points,
+            contact_slip_m: [self.contact_slip.x, self.contact_slip.y],
+            yaw_momentum_gain: self.yaw_momentum_gain,
+            yaw_torque_impulse: self.yaw_torque_impulse,
         }
     }
 
-    /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
-    /// gain beyond what the motors and pushes supplied, is an error naming the step.
-    pub fn run(self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
-        let (run, error) = self.run_to_failure(duration_s);
-        match error {
-            Some(e) => Err(e),
-            None => Ok(run),
-        }
+    fn motor_speeds(&self) -> [f64; 2] {
+        self.reading().motor_speed()
     }
 
-    /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
-    /// error comes back beside them (a study's row can show how the robot got there).
-    pub fn run_to_failure(mut self, duration_s: f64) -> (TwoAxisRun, Option<MonopodError>) {
-        let mut run = TwoAxisRun {
-            samples: Vec::new(),
-            fell_at_s: None,
+    fn time_s(s: &TwoAxisSample) -> f64 {
+        s.t
+    }
+
+    fn tilt_rad(s: &TwoAxisSample) -> f64 {
+        s.tilt_deg.to_radians()
+    }
+
+    fn finite(s: &TwoAxisSample) -> bool {
+        s.tilt_deg.is_finite()
+            && s.torque_nm
+                .iter()
+                .chain(&s.tail_speed_rad_s)
+                .all(|x| x.is_finite())
+    }
+
+    fn blow_up_text(
+        &self,
+        _: &TwoAxisSample,
+        gain: Option<f64>,
+        supplied: f64,
+    ) -> (String, String) {
+        let what = match gain {
+            Some(g) => divergence(true, g, supplied, "the motors and pushes"),
+            None => divergence(false, 0.0, supplied, ""),
         };
-        let error = self.run_into(duration_s, &mut run).err();
-        (run, error)
-    }
-
-    fn run_into(&mut self, duration_s: f64, run: &mut TwoAxisRun) -> Result<(), MonopodError> {
-        let steps = recorded_steps(duration_s, self.options.dt_s)?;
-        run.samples.reserve(initial_capacity(steps));
-        for _ in 0..steps {
-            let s = self.step()?;
-            let finite = s.tilt_deg.is_finite()
-                && s.torque_nm
-                    .iter()
-                    .chain(&s.tail_speed_rad_s)
-                    .all(|x| x.is_finite());
-            let gain = self.mechanical_energy_j() - self.energy_start_j;
-            let supplied = EnergyMeter::mechanical_sum(&self.meters) + self.push_work;
-            let in_still_air = self.options.gust.is_none();
-            if !finite
-                || (in_still_air && energy_out_of_envelope(gain, supplied, self.energy_slack_j))
-            {
-                return Err(MonopodError::Structure {
-                    file: "two-axis run".into(),
-                    message: format!(
-                        "blew up at step {} (t = {:.4} s): {}; use a smaller rapier.dt_s",
-                        self.steps,
-                        s.t,
-                        divergence(finite, gain, supplied, "the motors")
-                    ),
-                });
-            }
-            let fell = s.tilt_deg.to_radians() > self.fall_tilt_rad;
-            run.samples.push(s);
-            if fell {
-                run.fell_at_s = Some(s.t);
-                break;
-            }
-        }
-        Ok(())
+        let cause = format!(
+            "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
+             iterations: use a smaller rapier.dt_s or more rapier.solver_iterations",
+            self.core.dt_s * 1e3,
+            self.core.solver_iterations
+        );
+        (what, cause)
     }
 }
 
