@@ -15,5 +15,7 @@ pub mod runner;
 mod setup;
 pub mod standalone;
 #[cfg(test)]
+mod tests_runner;
+#[cfg(test)]
 mod tests_tail;
 pub mod two_axis;
