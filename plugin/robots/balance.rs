@@ -629,10 +629,40 @@ struct Tail {
 
 /// A support contact: the collider whose lowest point touches the ground.
 #[derive(Clone, Copy, Debug)]
-struct Foot {
-    collider: ColliderHandle,
-    body: RigidBodyHandle,
-    slip: Vector3<f64>,
+pub(crate) struct Foot {
+    pub(crate) collider: ColliderHandle,
+    pub(crate) body: RigidBodyHandle,
+    /// The sliding of its lowest material point so far, world.
+    pub(crate) slip: Vector3<f64>,
+}
+
+/// The ground's forces on the feet in the step just taken (normal, friction, each foot's
+/// normal; zeros without a `ground`), and each foot's sliding: its lowest point's horizontal
+/// velocity over the step, accumulated, the largest in `max_slip_m`.
+pub(crate) fn support_contact(
+    world: &rapier3d::pipeline::PhysicsWorld,
+    feet: &mut [Foot],
+    ground: Option<ColliderHandle>,
+    dt: f64,
+    max_slip_m: &mut f64,
+) -> (f64, f64, [f64; 2]) {
+    let (mut normal, mut friction, mut each) = (0.0, 0.0, [0.0; 2]);
+    for (k, f) in feet.iter_mut().enumerate() {
+        let q = v64(crate::rapier::contacts::lowest_point(world, f.collider));
+        let rb = &world.bodies[f.body];
+        let v = v64(rb.linvel()) + v64(rb.angvel()).cross(&(q - v64(rb.center_of_mass())));
+        f.slip += Vector3::new(v.x, v.y, 0.0) * dt;
+        *max_slip_m = max_slip_m.max(f.slip.norm());
+        if let Some(g) = ground {
+            let p = crate::rapier::contacts::pair_forces(world, f.collider, g, dt);
+            normal += p.normal_force_n;
+            friction += p.friction_force_n;
+            if let Some(n) = each.get_mut(k) {
+                *n += p.normal_force_n;
+            }
+        }
+    }
+    (normal, friction, each)
 }
 
 /// Any robot with tails on its support, ready to step.
@@ -1162,27 +1192,14 @@ impl BalanceSim {
     /// The ground's forces on the support in the step (normal, friction, each foot's
     /// normal), and each foot's sliding.
     fn contact(&mut self, dt: f64) -> (f64, f64, [f64; 2]) {
-        let (mut normal, mut friction, mut feet) = (0.0, 0.0, [0.0; 2]);
         let ground = self.robot.ground_collider;
-        for (k, f) in self.feet.iter_mut().enumerate() {
-            let q = v64(crate::rapier::contacts::lowest_point(
-                &self.robot.world,
-                f.collider,
-            ));
-            let rb = &self.robot.world.bodies[f.body];
-            let v = v64(rb.linvel()) + v64(rb.angvel()).cross(&(q - v64(rb.center_of_mass())));
-            f.slip += Vector3::new(v.x, v.y, 0.0) * dt;
-            self.max_slip_m = self.max_slip_m.max(f.slip.norm());
-            if let Some(g) = ground {
-                let p = crate::rapier::contacts::pair_forces(&self.robot.world, f.collider, g, dt);
-                normal += p.normal_force_n;
-                friction += p.friction_force_n;
-                if let Some(n) = feet.get_mut(k) {
-                    *n += p.normal_force_n;
-                }
-            }
-        }
-        (normal, friction, feet)
+        support_contact(
+            &self.robot.world,
+            &mut self.feet,
+            ground,
+            dt,
+            &mut self.max_slip_m,
+        )
     }
 
     fn aero_torques(&self) -> [f64; 2] {

@@ -19,3 +19,4 @@ mod tests_runner;
 #[cfg(test)]
 mod tests_tail;
 pub mod two_axis;
+pub mod world;

@@ -167,6 +167,13 @@ impl EnergyCheck {
         }
     }
 
+    /// The same check with `energy_j` more at the start (a state the world's bodies do not
+    /// hold, e.g. rotors' spins).
+    pub fn plus_start_j(mut self, energy_j: f64) -> Self {
+        self.start_j += energy_j;
+        self
+    }
+
     /// The slack, J.
     pub fn slack_j(&self) -> f64 {
         self.slack_j
@@ -235,6 +242,17 @@ pub trait Rig {
     fn pushed_body(&self) -> RigidBodyHandle;
     /// Anything the rig records or sets just before rapier's step (e.g. a momentum budget).
     fn before_physics(&mut self, _command: &Self::Command) {}
+    /// rapier's step with the drag (and whatever else the rig steps with it).
+    fn physics(&mut self) -> Result<(), MonopodError> {
+        let (world, drag) = self.world_and_drag();
+        drag.step_world(world)?;
+        Ok(())
+    }
+    /// The mechanical energy now, J: every dynamic body's kinetic and gravitational energy
+    /// (and whatever else the rig's state holds).
+    fn energy_j(&mut self) -> f64 {
+        crate::rapier::energy::mechanical_energy_j(self.world_and_drag().0)
+    }
     /// The step's sample, after rapier's step; `t` is the step's start. The meters still hold
     /// the energies at the step's start.
     fn sample(&mut self, command: &Self::Command, t: f64) -> Self::Sample;
@@ -289,8 +307,7 @@ pub fn step<R: Rig>(rig: &mut R) -> Result<R::Sample, MonopodError> {
     let pushed = rig.pushed_body();
     let v_before = velocity(rig, pushed);
     rig.before_physics(&command);
-    let (world, drag) = rig.world_and_drag();
-    drag.step_world(world)?;
+    rig.physics()?;
     let v_after = velocity(rig, pushed);
     rig.core_mut().pushes.add_work(force, v_before, v_after, dt);
     let sample = rig.sample(&command, t);
@@ -308,7 +325,7 @@ pub fn step<R: Rig>(rig: &mut R) -> Result<R::Sample, MonopodError> {
 pub fn blow_up<R: Rig>(rig: &mut R, sample: &R::Sample) -> Option<BlowUp> {
     let supplied = rig.core().meters.mechanical_j() + rig.core().pushes.work_j();
     let gain = if R::finite(sample) {
-        let energy = crate::rapier::energy::mechanical_energy_j(rig.world_and_drag().0);
+        let energy = rig.energy_j();
         Some(rig.core().check.exceeded(energy, supplied)?)
     } else {
         None

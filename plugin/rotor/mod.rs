@@ -604,7 +604,7 @@ fn additional(rb: &RigidBody) -> Option<MassProperties> {
 }
 
 /// The carrier's inertia about its centre of mass in world axes, kg·m².
-fn world_inertia(rb: &RigidBody, body: &Isometry3<f64>) -> Matrix3<f64> {
+pub(crate) fn world_inertia(rb: &RigidBody, body: &Isometry3<f64>) -> Matrix3<f64> {
     let m = crate::rapier::inertia::BodyMassProperties::of_body(rb).inertia_com_local_kg_m2;
     let local = Matrix3::new(
         m.x_axis.x, m.y_axis.x, m.z_axis.x, m.x_axis.y, m.y_axis.y, m.z_axis.y, m.x_axis.z,

@@ -1,0 +1,329 @@
+//! A robot built by hand in a rapier world, no URDF: a capsule character on a ball foot with two
+//! AeroTails added as rotors, and a box on two ball feet with one.
+
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::pipeline::PhysicsWorld;
+use rapier3d::prelude::*;
+
+use super::*;
+use crate::aero::Inducer;
+use crate::rotor::RotorFace;
+
+const FOOT_R: f64 = 0.005;
+const TAIL_HEIGHT: f64 = 0.08;
+
+/// The paper's AeroTail as a rotor about `axis` (body frame) at `centre`: a 0.1 g rod of
+/// half-length 5 cm with a Table I face at each end, its normal along its travel.
+fn aerotail(axis: Vector3<f64>, centre: Vector3<f64>) -> RotorSpec {
+    let (m, l) = (
+        crate::reference::AEROTAIL_MASS_KG,
+        crate::reference::TAIL_HALF_LENGTH_M,
+    );
+    let js = m * (2.0 * l) * (2.0 * l) / 12.0;
+    let face = |x: f64, turn: f64| RotorFace {
+        inducer: Inducer::TABLE_I,
+        pose: Isometry3::from_parts(
+            Translation3::new(x, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), turn)
+                * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -FRAC_PI_2),
+        ),
+    };
+    RotorSpec {
+        axis,
+        centre_m: centre,
+        mass_kg: m,
+        spin_inertia_kg_m2: js,
+        transverse_inertia_kg_m2: 0.5 * js,
+        faces: vec![face(l, 0.0), face(-l, std::f64::consts::PI)],
+    }
+}
+
+/// A world at 1 ms with a ground (top at z = 0, friction 1), and its ground collider.
+fn world_with_ground() -> (PhysicsWorld, ColliderHandle) {
+    let mut w = PhysicsWorld::new();
+    w.integration_parameters.dt = 1e-3;
+    w.gravity = Vector::new(0.0, 0.0, -9.81);
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    let g = w.insert_collider(
+        ColliderBuilder::cuboid(5.0, 5.0, 0.1)
+            .translation(Vector::new(0.0, 0.0, -0.1))
+            .friction(1.0)
+            .build(),
+        Some(ground),
+    );
+    (w, g)
+}
+
+/// A 21 g capsule standing on a 5 mm ball foot, tilted `tilt_deg` about `x` through the foot's
+/// contact point; returns the world, the body, the foot and the ground.
+fn character(
+    tilt_deg: f64,
+) -> (
+    PhysicsWorld,
+    RigidBodyHandle,
+    ColliderHandle,
+    ColliderHandle,
+) {
+    let (mut w, ground) = world_with_ground();
+    let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt_deg.to_radians());
+    let q = tilt.quaternion();
+    let centre = tilt * Vector3::new(0.0, 0.0, FOOT_R);
+    let body = w.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(
+                centre.x as Real,
+                centre.y as Real,
+                FOOT_R as Real,
+            ))
+            .rotation(
+                rapier3d::glamx::Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
+                    .to_scaled_axis(),
+            ),
+    );
+    let foot = w.insert_collider(
+        ColliderBuilder::ball(FOOT_R as Real)
+            .mass(1e-3)
+            .friction(1.0)
+            .build(),
+        Some(body),
+    );
+    w.insert_collider(
+        ColliderBuilder::capsule_z(0.035, 0.008)
+            .translation(Vector::new(0.0, 0.0, 0.045))
+            .mass(0.020)
+            .build(),
+        Some(body),
+    );
+    (w, body, foot, ground)
+}
+
+fn character_rig(tilt_deg: f64, pushes: Vec<PushAt>) -> WorldRig {
+    character_rig_with(tilt_deg, pushes, Some(ContactSettings::EXACT))
+}
+
+fn character_rig_with(
+    tilt_deg: f64,
+    pushes: Vec<PushAt>,
+    contact: Option<ContactSettings>,
+) -> WorldRig {
+    let (w, body, foot, ground) = character(tilt_deg);
+    let top = Vector3::new(0.0, 0.0, TAIL_HEIGHT);
+    WorldRig::new(
+        w,
+        DragInducerSet::new(),
+        body,
+        WorldSupport::Point(foot),
+        vec![aerotail(Vector3::y(), top), aerotail(Vector3::x(), top)],
+        WorldRigOptions {
+            pushes,
+            ground: Some(ground),
+            contact,
+            ..Default::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_capsule_character_on_a_ball_foot_balances_from_10_degrees() {
+    let rig = character_rig(10.0, Vec::new());
+    assert!((rig.tilt_deg() - 10.0).abs() < 1e-3, "{}", rig.tilt_deg());
+    let run = rig.run(3.0).unwrap();
+    assert!(run.fell_at_s.is_none());
+    let last = run.samples.last().unwrap();
+    let peak = run
+        .samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()));
+    let settle = run
+        .samples
+        .iter()
+        .rposition(|s| s.tilt_deg.abs() > 1.0)
+        .map_or(0.0, |k| run.samples[k].t);
+    let speed = run.samples.iter().fold(0.0f64, |m, s| {
+        m.max(s.tail_speed_rad_s[0].abs().max(s.tail_speed_rad_s[1].abs()))
+    });
+    eprintln!(
+        "character from 10 deg: peak {peak:.4} deg, settled in 1 deg at {settle:.3} s, end {:.4} \
+         deg, peak tail speed {speed:.1} rad/s, slip {:.2e} m, normal {:.4} N",
+        last.tilt_deg, last.contact_slip_m, last.normal_force_n
+    );
+    assert!(peak < 10.0 + 1e-3, "{peak}");
+    assert!(settle < 2.0, "{settle}");
+    assert!(last.tilt_deg.abs() < 0.2, "{}", last.tilt_deg);
+    // The ground carries the robot's weight (21 g and two 0.1 g tails).
+    let weight = (0.021 + 2e-4) * 9.81;
+    assert!(
+        (last.normal_force_n / weight - 1.0).abs() < 0.02,
+        "{}",
+        last.normal_force_n
+    );
+}
+
+#[test]
+fn the_character_recovers_from_pushes() {
+    // Two 0.5 mN s pushes, sideways and forwards: each tips the 21 g character by a few degrees.
+    let pushes = vec![
+        PushAt {
+            time_s: 1.0,
+            impulse_n_s: Vector3::new(0.0, 5e-4, 0.0),
+        },
+        PushAt {
+            time_s: 2.5,
+            impulse_n_s: Vector3::new(5e-4, 0.0, 0.0),
+        },
+    ];
+    let run = character_rig(0.0, pushes).run(5.0).unwrap();
+    assert!(run.fell_at_s.is_none());
+    let after = |t0: f64| {
+        run.samples
+            .iter()
+            .filter(|s| s.t >= t0 && s.t < t0 + 1.5)
+            .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()))
+    };
+    let last = run.samples.last().unwrap();
+    eprintln!(
+        "pushed character: peak {:.3} deg after the first, {:.3} after the second, end {:.4}",
+        after(1.0),
+        after(2.5),
+        last.tilt_deg
+    );
+    assert!(after(1.0) > 1.0 && after(2.5) > 1.0, "the pushes tipped it");
+    assert!(last.tilt_deg.abs() < 0.3, "{}", last.tilt_deg);
+}
+
+#[test]
+fn a_box_on_two_ball_feet_balances_on_its_line_with_one_tail() {
+    let (mut w, ground) = world_with_ground();
+    // Two 5 mm balls 6 cm apart along x; a 20 g box above them, tilted 10° about the line.
+    let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 10f64.to_radians());
+    let q = tilt.quaternion();
+    let lift = tilt * Vector3::new(0.0, 0.0, FOOT_R);
+    let body = w.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(lift.x as Real, lift.y as Real, FOOT_R as Real))
+            .rotation(
+                rapier3d::glamx::Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
+                    .to_scaled_axis(),
+            ),
+    );
+    let foot = |w: &mut PhysicsWorld, x: f64| {
+        w.insert_collider(
+            ColliderBuilder::ball(FOOT_R as Real)
+                .translation(Vector::new(x as Real, 0.0, 0.0))
+                .mass(1e-3)
+                .friction(1.0)
+                .build(),
+            Some(body),
+        )
+    };
+    let (a, b) = (foot(&mut w, -0.03), foot(&mut w, 0.03));
+    w.insert_collider(
+        ColliderBuilder::cuboid(0.03, 0.01, 0.02)
+            .translation(Vector::new(0.0, 0.0, 0.04))
+            .mass(0.020)
+            .build(),
+        Some(body),
+    );
+    let rig = WorldRig::new(
+        w,
+        DragInducerSet::new(),
+        body,
+        WorldSupport::Line(a, b),
+        vec![aerotail(Vector3::x(), Vector3::new(0.0, 0.0, TAIL_HEIGHT))],
+        WorldRigOptions {
+            ground: Some(ground),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        (rig.tilt_deg().abs() - 10.0).abs() < 1e-3,
+        "{}",
+        rig.tilt_deg()
+    );
+    let run = rig.run(3.0).unwrap();
+    assert!(run.fell_at_s.is_none());
+    let last = run.samples.last().unwrap();
+    let peak = run
+        .samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()));
+    eprintln!(
+        "box on a line from 10 deg: peak {peak:.4}, end {:.4} deg, feet {:?} N",
+        last.tilt_deg, last.foot_normal_force_n
+    );
+    assert!(peak < 10.0 + 1e-3, "{peak}");
+    assert!(last.tilt_deg.abs() < 0.2, "{}", last.tilt_deg);
+    // Each foot carries half the weight: the centre of mass is midway.
+    let weight = (0.022 + 1e-4) * 9.81;
+    for n in last.foot_normal_force_n {
+        assert!((n / (0.5 * weight) - 1.0).abs() < 0.05, "{n}");
+    }
+}
+
+#[test]
+fn bad_rigs_are_refused_naming_what_is_wrong() {
+    let top = Vector3::new(0.0, 0.0, TAIL_HEIGHT);
+    let two = || vec![aerotail(Vector3::y(), top), aerotail(Vector3::x(), top)];
+    let err = |w: PhysicsWorld, body, support, tails: Vec<RotorSpec>| {
+        WorldRig::new(
+            w,
+            DragInducerSet::new(),
+            body,
+            support,
+            tails,
+            Default::default(),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default()
+    };
+    let (w, body, foot, _) = character(10.0);
+    let one = vec![aerotail(Vector3::y(), top)];
+    assert!(err(w, body, WorldSupport::Point(foot), one).contains("tails: 1 given: expected 2"));
+    let (mut w, body, foot, _) = character(10.0);
+    w.gravity = Vector::new(0.0, -9.81, 0.0);
+    assert!(err(w, body, WorldSupport::Point(foot), two()).contains("world.gravity"));
+    let (w, body, _, ground) = character(10.0);
+    let e = err(w, body, WorldSupport::Point(ground), two());
+    assert!(e.contains("is not attached to the body"), "{e}");
+    let (w, body, foot, _) = character(10.0);
+    let parallel = vec![aerotail(Vector3::y(), top), aerotail(Vector3::y(), top)];
+    let e = err(w, body, WorldSupport::Point(foot), parallel);
+    assert!(e.contains("degrees apart"), "{e}");
+    let (w, body, foot, _) = character(10.0);
+    let upright_axis = vec![aerotail(Vector3::z(), top), aerotail(Vector3::x(), top)];
+    let e = err(w, body, WorldSupport::Point(foot), upright_axis);
+    assert!(e.contains("tails[0]") && e.contains("from level"), "{e}");
+    let (w, body, foot, _) = character(10.0);
+    let mut bad = two();
+    bad[0].mass_kg = -1.0;
+    let e = err(w, body, WorldSupport::Point(foot), bad);
+    assert!(e.contains("tails:") && e.contains("mass"), "{e}");
+}
+
+/// Upstream: rapier 0.36's default contacts recycle the contact point, so a ball foot acts as
+/// a point fixed on the ball: gravity's lever is `h + r`, and the character, on the law of the
+/// true lever `h`, stands still off upright. With [`ContactSettings::EXACT`] (the rig's
+/// default) it returns to upright. Drop the default once rapier's contacts roll.
+#[test]
+fn upstream_rapier_recycled_contacts_leave_a_ball_foot_off_upright() {
+    let end = |contact| {
+        let run = character_rig_with(10.0, Vec::new(), contact)
+            .run(3.0)
+            .unwrap();
+        run.samples.last().unwrap().tilt_deg.abs()
+    };
+    let (rapier, exact) = (
+        end(Some(ContactSettings::RAPIER)),
+        end(None::<ContactSettings>),
+    );
+    let defaulted = end(Some(ContactSettings::EXACT));
+    eprintln!("after 3 s from 10 deg: {rapier:.4} deg on rapier's contacts, {defaulted:.4} exact");
+    assert!(rapier > 0.5, "{rapier}");
+    assert_eq!(rapier, exact, "None keeps the world's (rapier's) settings");
+    assert!(defaulted < 0.1, "{defaulted}");
+}
