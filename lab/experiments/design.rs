@@ -39,7 +39,11 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
 
+use super::row::{CaseRow, EngineResult, Outcome};
 use super::{Metrics, SETTLE_BAND_DEG};
+
+// A `[design]` row's design, here beside the study that makes it ([`super::row`] holds it).
+pub use super::row::DesignRow;
 
 /// The reference robot's axle height (its leg), m: the unit of "size".
 pub const REFERENCE_HEIGHT_M: f64 = aerotail::reference::LEG_LENGTH_M;
@@ -1425,59 +1429,6 @@ pub fn best_over_motors(
     found
 }
 
-/// A `[design]` sweep row's design, beside the row's planar (and 3D) metrics.
-#[derive(Clone, Debug, PartialEq, Serialize, serde::Deserialize)]
-pub struct DesignRow {
-    /// The body's mass, kg.
-    pub body_mass_kg: f64,
-    /// The robot's bare mass (body and leg), kg.
-    pub robot_mass_kg: f64,
-    /// The motor (table name, or the ideal motor's).
-    pub motor: String,
-    /// Its gear.
-    pub gear_ratio: f64,
-    /// The design, in words.
-    pub design: String,
-    /// The tail's mass, kg.
-    pub tail_mass_kg: f64,
-    /// Tail and motor, kg.
-    pub added_mass_kg: f64,
-    /// Electrical energy per recovery through a driver without regeneration,
-    /// `∫ max(0, τ ω2 + i² R) dt`, J.
-    pub electrical_j: f64,
-    /// ... through a regenerating driver, `∫ (τ ω2 + i² R) dt`, J.
-    pub electrical_regen_j: f64,
-    /// Mechanical, `∫ |τ ω2| dt`, J.
-    pub mechanical_j: f64,
-    /// Copper loss, J.
-    pub copper_j: f64,
-    /// The design was ranked by the regenerating draw (`design.regenerative`).
-    pub regenerative: bool,
-    /// The 3D check's draw without regeneration, J (when it ran).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check_3d_electrical_j: Option<f64>,
-    /// The 3D check's draw through a regenerating driver, J (when it ran).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub check_3d_electrical_regen_j: Option<f64>,
-    /// How long the motor fell short, s.
-    pub saturated_s: f64,
-    /// The 3D check's tilt RMS from the planar run with the planar model's airspeed, degrees
-    /// (the row's `rms_theta1_deg` is the full airspeed's).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub spin_only_rms_tilt_deg: Option<f64>,
-}
-
-impl DesignRow {
-    /// The electrical energy the row was ranked by, J.
-    pub fn energy_j(&self) -> f64 {
-        if self.regenerative {
-            self.electrical_regen_j
-        } else {
-            self.electrical_j
-        }
-    }
-}
-
 /// The request of a `[design]` row.
 pub fn request_of(d: &crate::scene::DesignCase) -> DesignRequest {
     let motor = match (&d.motor, d.max_torque_nm) {
@@ -1509,8 +1460,7 @@ pub fn sweep_row(
     index: usize,
     params: &std::collections::BTreeMap<String, f64>,
     d: &crate::scene::DesignCase,
-) -> super::sweep::CaseRow {
-    use super::sweep::{CaseRow, EngineResult, Outcome};
+) -> CaseRow {
     let kind = if d.kind == "rw" {
         Kind::Rw
     } else {

@@ -1,6 +1,6 @@
 //! The experiments: the paper's on the planar model ([`paper`]), the same in 3D against it
-//! ([`three_d`]), the two-tail robot ([`two_axis`]), sweeps of any scene ([`sweep`]), and the
-//! runners and metrics they share.
+//! ([`three_d`]), the two-tail robot ([`two_axis`]), sweeps of any scene ([`sweep`]) and their
+//! rows ([`row`]), and the runners and metrics they share.
 //!
 //! The paper's experiments are the scene files of `scenes/paper/` (built into the binary, so
 //! the reproduction needs no files at run time); [`paper::run`] runs them all for one parameter
@@ -11,6 +11,7 @@ mod compare;
 pub mod design;
 mod metrics;
 pub mod paper;
+pub mod row;
 mod run;
 pub mod sweep;
 pub mod three_d;
