@@ -155,14 +155,22 @@ pub struct SweepOptions {
     pub shard: (usize, usize),
 }
 
-/// One case to run: its number, its parameters, and the case (or why the grid point is invalid).
+/// One case to run: its number, its tail, its parameters, and what runs ([`JobKind`]).
 struct Job {
     index: usize,
     tail: String,
     params: BTreeMap<String, f64>,
-    case: Result<Case, String>,
-    /// A `[design]` row's design, run instead of `case` (which then holds no case).
-    design: Option<crate::scene::DesignCase>,
+    kind: JobKind,
+}
+
+/// What a sweep's job runs.
+enum JobKind {
+    /// A case of the scene, on the sweep's engines.
+    Case(Box<Case>),
+    /// A `[design]` row: the design study of one kind ([`super::design::sweep_row`]).
+    Design(crate::scene::DesignCase),
+    /// A grid point that is not a valid scene: nothing runs, its row holds this error.
+    Invalid(String),
 }
 
 fn fnv1a(text: &str) -> String {
@@ -329,16 +337,22 @@ fn plan(path: &Path, opts: &SweepOptions) -> Result<Plan, SweepError> {
         starts.push(case_keys.len());
         for job in point_jobs(grid.point(p), case_keys.len(), opts.set, &mut set) {
             if job.index == 0 {
-                first_error = job.case.as_ref().err().cloned();
+                first_error = match &job.kind {
+                    JobKind::Invalid(e) => Some(e.clone()),
+                    JobKind::Case(_) | JobKind::Design(_) => None,
+                };
             }
-            all_invalid &= job.case.is_err() && job.design.is_none();
-            no_3d |= job.case.as_ref().is_ok_and(|c| c.rapier.is_none()) || job.design.is_some();
-            if let Some((xml, file)) = job
-                .case
-                .as_ref()
-                .ok()
-                .and_then(|c| c.rapier.as_ref()?.urdf())
-            {
+            all_invalid &= matches!(job.kind, JobKind::Invalid(_));
+            no_3d |= match &job.kind {
+                JobKind::Case(c) => c.rapier.is_none(),
+                JobKind::Design(_) => true,
+                JobKind::Invalid(_) => false,
+            };
+            let case = match &job.kind {
+                JobKind::Case(c) => Some(c),
+                JobKind::Design(_) | JobKind::Invalid(_) => None,
+            };
+            if let Some((xml, file)) = case.and_then(|c| c.rapier.as_ref()?.urdf()) {
                 let key = (fnv1a(xml), file.to_string());
                 if let std::collections::btree_map::Entry::Vacant(e) = urdfs.entry(key) {
                     e.insert(mesh_hashes(xml, file)?);
@@ -451,8 +465,7 @@ fn point_jobs(
                     index: first + jobs.len(),
                     tail: case.tail_name.clone(),
                     params,
-                    case: Ok(case),
-                    design: None,
+                    kind: JobKind::Case(Box::new(case)),
                 });
             }
         }
@@ -460,8 +473,7 @@ fn point_jobs(
             index: first,
             tail: String::new(),
             params,
-            case: Err(e),
-            design: None,
+            kind: JobKind::Invalid(e),
         }),
     }
     jobs
@@ -481,8 +493,7 @@ fn push_designs(
                     index: first + jobs.len(),
                     tail: d.kind.clone(),
                     params: params.clone(),
-                    case: Err(String::new()),
-                    design: Some(d),
+                    kind: JobKind::Design(d),
                 });
             }
         }
@@ -490,24 +501,21 @@ fn push_designs(
             index: first,
             tail: String::new(),
             params: params.clone(),
-            case: Err(e),
-            design: None,
+            kind: JobKind::Invalid(e),
         }),
     }
 }
 
 /// Runs one case on the chosen engines.
 fn run_job(job: &Job, engines: Engines) -> CaseRow {
-    if let Some(d) = &job.design {
-        return super::design::sweep_row(job.index, &job.params, d);
-    }
     let mut row = CaseRow::new(job.index, &job.tail, &job.params);
-    let case = match &job.case {
-        Ok(c) => c,
-        Err(e) => {
+    let case = match &job.kind {
+        JobKind::Design(d) => return super::design::sweep_row(job.index, &job.params, d),
+        JobKind::Invalid(e) => {
             row.error = Some(e.clone());
             return row;
         }
+        JobKind::Case(c) => c,
     };
     let planar = match engines {
         Engines::Rapier => None,
