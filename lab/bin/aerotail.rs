@@ -1,10 +1,9 @@
 //! The `aerotail` command line: it parses the arguments, calls the lab ([`aerotail_lab::cli`]) and
 //! prints. The paper's reproduction, scene runs, sweeps, URDF variants and inspection.
 
-use aerotail_lab::cli;
-use aerotail_lab::experiments::sweep::{Engines, SweepOptions};
+use aerotail_lab::cli::{self, EnginesArg, ParamSetArg};
+use aerotail_lab::experiments::sweep::SweepOptions;
 use aerotail_lab::experiments::two_axis::StudyOptions;
-use aerotail_lab::experiments::ParamSet;
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -28,8 +27,8 @@ enum Command {
         #[arg(long, default_value = "out/paper")]
         out: PathBuf,
         /// Parameter set.
-        #[arg(long, value_enum, default_value_t = ParamSet::Reference)]
-        set: ParamSet,
+        #[arg(long, value_enum, default_value_t = ParamSetArg::Reference)]
+        set: ParamSetArg,
     },
     /// Two AeroTails balancing pitch and roll on a point foot in 3D contact: the azimuth sweep
     /// with and without each compensation, pushes, side gusts, each axis against its planar twin.
@@ -63,14 +62,14 @@ enum Command {
         /// The scene (TOML).
         scene: PathBuf,
         /// Which engine runs it.
-        #[arg(long, value_enum, default_value_t = Engines::Planar)]
-        engine: Engines,
+        #[arg(long, value_enum, default_value_t = EnginesArg::Planar)]
+        engine: EnginesArg,
         /// Output directory.
         #[arg(long, default_value = "out/run")]
         out: PathBuf,
         /// Parameter set overriding the scene's.
         #[arg(long, value_enum)]
-        set: Option<ParamSet>,
+        set: Option<ParamSetArg>,
         /// Which tail of the scene to run, when it names several.
         #[arg(long)]
         tail: Option<String>,
@@ -90,11 +89,11 @@ enum Command {
         #[arg(long, value_parser = parse_shard, default_value = "0/1")]
         shard: (usize, usize),
         /// Engines (default: both, planar alone for cases without a 3D robot).
-        #[arg(long, value_enum, default_value_t = Engines::Both)]
-        engine: Engines,
+        #[arg(long, value_enum, default_value_t = EnginesArg::Both)]
+        engine: EnginesArg,
         /// Parameter set overriding the scene's.
         #[arg(long, value_enum)]
-        set: Option<ParamSet>,
+        set: Option<ParamSetArg>,
     },
     /// Merge sweep shards' directories into one, byte for byte the unsharded output.
     Merge {
@@ -386,8 +385,8 @@ fn run_command(command: Option<Command>) -> Result<i32> {
             &scene,
             &out,
             &SweepOptions {
-                engines: engine,
-                set,
+                engines: engine.into(),
+                set: set.map(Into::into),
                 jobs,
                 shard,
             },
@@ -419,7 +418,7 @@ fn run_command(command: Option<Command>) -> Result<i32> {
             };
             done(cli::two_axis(&out, &study, trajectories, say))
         }
-        Some(Command::Paper { out, set }) => done(cli::paper(&out, set, say)),
+        Some(Command::Paper { out, set }) => done(cli::paper(&out, set.into(), say)),
         Some(Command::Run {
             scene,
             engine,
@@ -427,7 +426,14 @@ fn run_command(command: Option<Command>) -> Result<i32> {
             set,
             tail,
         }) => Ok(
-            match cli::run_scene(&scene, engine, &out, set, tail.as_deref(), say)? {
+            match cli::run_scene(
+                &scene,
+                engine.into(),
+                &out,
+                set.map(Into::into),
+                tail.as_deref(),
+                say,
+            )? {
                 true => EXIT_OK,
                 false => EXIT_NOT_BALANCED,
             },

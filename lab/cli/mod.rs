@@ -10,6 +10,7 @@ pub mod graft;
 mod jobs;
 mod scene_run;
 pub mod urdf;
+mod values;
 
 pub use balance::BalanceArgs;
 pub use bench::{bench, median_us_per_step, BenchResult};
@@ -18,3 +19,4 @@ pub use graft::GraftArgs;
 pub use jobs::{inspect, main_job, merge, paper, run_sets, sweep, two_axis, InspectOptions};
 pub use scene_run::{pick_case, run_scene};
 pub use urdf::UrdfArgs;
+pub use values::{EnginesArg, ParamSetArg};

@@ -26,7 +26,7 @@ use crate::scene::{Case, ParamSet, SceneError};
 pub use super::row::{CaseRow, EngineResult, Outcome};
 
 /// Which engines a sweep (or `aerotail run`) runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Engines {
     /// The planar model only.

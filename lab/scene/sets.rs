@@ -4,17 +4,7 @@ use aerotail::control::PdGains;
 use aerotail::planar::EquationSet;
 
 /// A parameter set: the paper's missing leg length and gains, fitted to its own constraints.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    PartialEq,
-    Eq,
-    Default,
-    serde::Serialize,
-    serde::Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ParamSet {
     /// Corrected equations, `l1` = 4.06 cm, `Kp` = 16.34 1/s², `Kd` = 3.99 1/s (default).
