@@ -12,11 +12,8 @@ use aerotail::robots::balance::{
 };
 use aerotail::robots::monopod::MonopodError;
 
-use super::interpolate;
 use super::two_axis::{planar_twin_run, random_pushes};
-
-/// Settled: the tilt stays within this, degrees (as the two-axis study's).
-pub const SETTLE_DEG: f64 = 1.0;
+use super::{interpolate, SETTLE_BAND_DEG};
 
 /// The longest twin comparison, s (the twins are runs from the tilt without pushes).
 pub const TWIN_DURATION_S: f64 = 5.0;
@@ -147,11 +144,11 @@ pub struct BalanceSummary {
     pub support_kind: &'static str,
     /// The support's links.
     pub support: Vec<String>,
-    /// Did not fall, no error, and ended within ±[`SETTLE_DEG`].
+    /// Did not fall, no error, and ended within ±[`SETTLE_BAND_DEG`].
     pub balanced: bool,
     /// When it fell, s.
     pub fell_at_s: Option<f64>,
-    /// The first time after which the tilt stayed within ±[`SETTLE_DEG`], s (`None`: never).
+    /// The first time after which the tilt stayed within ±[`SETTLE_BAND_DEG`], s (`None`: never).
     pub settle_time_s: Option<f64>,
     /// Tilt at the end, degrees.
     pub final_tilt_deg: f64,
@@ -271,14 +268,15 @@ fn summarise(
     let n = model.tail_joints.len();
     let last = s.last().copied().unwrap_or_default();
     let peak = |f: &dyn Fn(&BalanceSample) -> f64| s.iter().map(f).fold(0.0, f64::max);
-    let outside = s.iter().rposition(|x| x.tilt_deg.abs() > SETTLE_DEG);
+    let outside = s.iter().rposition(|x| x.tilt_deg.abs() > SETTLE_BAND_DEG);
     let settle = match outside {
         None if s.is_empty() => None,
         None => Some(0.0),
         Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
         Some(_) => None,
     };
-    let balanced = error.is_none() && run.fell_at_s.is_none() && last.tilt_deg.abs() <= SETTLE_DEG;
+    let balanced =
+        error.is_none() && run.fell_at_s.is_none() && last.tilt_deg.abs() <= SETTLE_BAND_DEG;
     BalanceSummary {
         urdf: r.urdf.display().to_string(),
         support_kind: match r.support {

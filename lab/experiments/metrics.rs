@@ -3,7 +3,12 @@
 use aerotail::planar::Sample;
 use std::f64::consts::PI;
 
-/// Band around upright inside which the robot counts as balanced, degrees.
+/// The settle band, degrees: the paper's ±1° around upright. A run has settled when its tilt
+/// from upright (`θ1 − π` on the planar model, the 3D body's tilt in the two-axis study and
+/// `aerotail balance`) stays within ±this band to the end; its settle time is its last exit
+/// from the band, and it counts as balanced when it ends inside it (and did not fall). Every
+/// lab judgement of "settled" or "balanced" uses this one band: [`Metrics`], the sweep's rows,
+/// the design search, the two-axis study and the balance runs.
 pub const SETTLE_BAND_DEG: f64 = 1.0;
 
 /// What a run is judged by. SI units; degrees only where the name says so.

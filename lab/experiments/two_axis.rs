@@ -11,7 +11,7 @@ use aerotail::robots::monopod::MonopodError;
 use aerotail::robots::two_axis::{Gust, Push3, TwoAxisOptions, TwoAxisRun, TwoAxisSim};
 use aerotail::urdf::MonopodSpec;
 
-use super::interpolate;
+use super::{interpolate, SETTLE_BAND_DEG};
 
 /// The two-tail robot's URDF as checked in (`urdf/monopod_aerotail_2tails.urdf`).
 pub const TWO_TAIL_URDF: &str = include_str!("../../urdf/monopod_aerotail_2tails.urdf");
@@ -54,9 +54,6 @@ pub const VARIANTS: [(&str, Compensation); 6] = [
 pub const PUSH_IMPULSES_N_S: [f64; 2] = [5e-4, 1e-3];
 /// The side gusts' peak winds along `+y`, m/s (one-minus-cosine gusts of 1 s from t = 1 s).
 pub const GUST_PEAKS_M_S: [f64; 4] = [1.0, 2.0, 3.0, 4.0];
-
-/// Settled: the tilt stays within this band, degrees (the paper's ±1°).
-pub const SETTLE_DEG: f64 = 1.0;
 
 /// What one run did.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -124,14 +121,14 @@ impl RunRow {
         let peak = |f: &dyn Fn(&aerotail::robots::two_axis::TwoAxisSample) -> f64| {
             s.iter().map(f).fold(0.0, f64::max)
         };
-        let outside = s.iter().rposition(|x| x.tilt_deg > SETTLE_DEG);
+        let outside = s.iter().rposition(|x| x.tilt_deg > SETTLE_BAND_DEG);
         let settle_time_s = match outside {
             None if s.is_empty() => None,
             None => Some(0.0),
             Some(i) if i + 1 < s.len() => Some(s[i + 1].t),
             Some(_) => None,
         };
-        let balanced = run.fell_at_s.is_none() && last.tilt_deg <= SETTLE_DEG;
+        let balanced = run.fell_at_s.is_none() && last.tilt_deg <= SETTLE_BAND_DEG;
         Self {
             variant: variant.into(),
             scenario: scenario.into(),

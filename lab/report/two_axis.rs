@@ -6,7 +6,8 @@ use std::path::Path;
 
 use super::paper::ReportError;
 use super::plot::{write_png, Figure, Panel, Series, SeriesStyle};
-use crate::experiments::two_axis::{RunRow, TwinRow, TwoAxisRuns, TwoAxisSummary, SETTLE_DEG};
+use crate::experiments::two_axis::{RunRow, TwinRow, TwoAxisRuns, TwoAxisSummary};
+use crate::experiments::SETTLE_BAND_DEG;
 use crate::files::{file_safe, num, number, CsvTable, Num};
 use aerotail::robots::two_axis::TwoAxisRun;
 use serde::Serialize;
@@ -498,7 +499,7 @@ fn markdown(s: &TwoAxisSummary) -> String {
         md,
         "# Two AeroTails balancing pitch and roll on a point foot (3D contact)\n"
     );
-    let _ = writeln!(md, "The robot of `aerotail urdf --tail-kind aerotail --tails 2` (`urdf/monopod_aerotail_2tails.urdf`): the reference monopod with a pitch tail about `y` at the body and a roll tail about `x` on a massless mast 11 cm above it, 0.1 g each with two 5 cm² inducers, on a 1 mm ball foot standing free on a ground with friction 1; the body (a 1.5 cm, 20 g sphere) has drag faces of `C_D` 0.47. rapier at 1 ms with four sub-steps and the crate's exact contacts (`aerotail::rapier::ContactSettings::EXACT`); `max_contact_slip_mm` in `runs.csv` is the sliding of the ball's material point at the contact (0 for rolling), and `yaw_momentum_gain_kg_m2_s` beside `yaw_torque_impulse_n_m_s` is the yaw's angular-momentum budget about the vertical through the contact (equal when it closes). The law (`aerotail::control::two_axis`) runs the paper's computed-torque PD on each tail's axis with the reference gains; its model from the loaded bodies: `J` = [[{:.4e}, {:.1e}], [{:.1e}, {:.4e}]] kg·m² about the foot, `G` = {:.4} N·m, `It` = {:.3e} kg·m² per tail. Settled means within ±{SETTLE_DEG}° to the end.\n", j[0][0], j[0][1], j[1][0], j[1][1], s.gravity_coefficient_nm, s.spin_inertia_kg_m2[0]);
+    let _ = writeln!(md, "The robot of `aerotail urdf --tail-kind aerotail --tails 2` (`urdf/monopod_aerotail_2tails.urdf`): the reference monopod with a pitch tail about `y` at the body and a roll tail about `x` on a massless mast 11 cm above it, 0.1 g each with two 5 cm² inducers, on a 1 mm ball foot standing free on a ground with friction 1; the body (a 1.5 cm, 20 g sphere) has drag faces of `C_D` 0.47. rapier at 1 ms with four sub-steps and the crate's exact contacts (`aerotail::rapier::ContactSettings::EXACT`); `max_contact_slip_mm` in `runs.csv` is the sliding of the ball's material point at the contact (0 for rolling), and `yaw_momentum_gain_kg_m2_s` beside `yaw_torque_impulse_n_m_s` is the yaw's angular-momentum budget about the vertical through the contact (equal when it closes). The law (`aerotail::control::two_axis`) runs the paper's computed-torque PD on each tail's axis with the reference gains; its model from the loaded bodies: `J` = [[{:.4e}, {:.1e}], [{:.1e}, {:.4e}]] kg·m² about the foot, `G` = {:.4} N·m, `It` = {:.3e} kg·m² per tail. Settled means within ±{SETTLE_BAND_DEG}° to the end.\n", j[0][0], j[0][1], j[1][0], j[1][1], s.gravity_coefficient_nm, s.spin_inertia_kg_m2[0]);
     let _ = writeln!(
         md,
         "![the azimuth sweep from above](tilt_paths.png)\n\n![each tail's torque](torques.png)\n"
