@@ -18,12 +18,15 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::{run_planar, run_rapier, Comparison, Metrics, SETTLE_BAND_DEG};
+use super::{run_planar, run_rapier, Comparison, Metrics};
 use crate::files::{header, num, write_atomic, CsvTable, Num};
 use crate::scene::{Case, ParamSet, SceneError};
 
+// A sweep's rows, here where the sweep's users look for them ([`super::row`] holds them).
+pub use super::row::{CaseRow, EngineResult, Outcome};
+
 /// Which engines a sweep (or `aerotail run`) runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Engines {
     /// The planar model only.
@@ -90,122 +93,6 @@ fn io(path: &Path, operation: &'static str) -> impl FnOnce(std::io::Error) -> Sw
     }
 }
 
-/// The headline metrics of one engine's run of a case.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct EngineResult {
-    /// Largest `|τ_motor|`, N·m.
-    pub peak_torque_nm: f64,
-    /// Largest motor shaft speed, rad/s.
-    pub peak_speed_rad_s: f64,
-    /// Largest tail speed, rad/s.
-    pub peak_tail_speed_rad_s: f64,
-    /// `∫|τ ω2| dt`, J.
-    pub energy_abs_j: f64,
-    /// Last exit from ±1° around upright, s; `None` if outside at the end.
-    pub settle_time_s: Option<f64>,
-    /// `θ1 − π` at the end, degrees.
-    pub final_error_deg: f64,
-    /// When the 3D robot fell, s.
-    pub fell_at_s: Option<f64>,
-}
-
-impl EngineResult {
-    fn of(m: &Metrics, fell_at_s: Option<f64>) -> Self {
-        Self {
-            peak_torque_nm: m.peak_torque_nm,
-            peak_speed_rad_s: m.peak_speed_rad_s,
-            peak_tail_speed_rad_s: m.peak_tail_speed_rad_s,
-            energy_abs_j: m.energy_abs_j,
-            settle_time_s: m.settle_time_s,
-            final_error_deg: m.final_error_deg,
-            fell_at_s,
-        }
-    }
-
-    /// Settled within ±1° and did not fall.
-    pub fn balanced(&self) -> bool {
-        self.fell_at_s.is_none()
-            && self.settle_time_s.is_some()
-            && self.final_error_deg.abs() <= SETTLE_BAND_DEG
-    }
-}
-
-/// How a case ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Outcome {
-    /// Every engine run settled within ±1° of upright.
-    Balanced,
-    /// It did not settle by the end (and did not fall).
-    Unsettled,
-    /// The 3D robot fell.
-    Fell,
-    /// A run failed (blew up, or the case is invalid): see `error`.
-    Error,
-    /// A `[design]` row with no design within its budget: `error` says why.
-    Unfeasible,
-}
-
-impl Outcome {
-    /// Its name in `cases.csv` and `cases.json`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Outcome::Balanced => "balanced",
-            Outcome::Unsettled => "unsettled",
-            Outcome::Fell => "fell",
-            Outcome::Error => "error",
-            Outcome::Unfeasible => "unfeasible",
-        }
-    }
-}
-
-/// One case of a sweep: its parameters, each engine's metrics, and their differences.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CaseRow {
-    /// The case's number in the scene's order.
-    pub index: usize,
-    /// The tail's name.
-    pub tail: String,
-    /// The varied parameters: grid keys, and `sweep.PARAMETER` for a `[sweep]`.
-    pub params: BTreeMap<String, f64>,
-    /// How it ended.
-    pub outcome: Outcome,
-    /// The planar run.
-    pub planar: Option<EngineResult>,
-    /// The 3D run.
-    pub rapier: Option<EngineResult>,
-    /// RMS of `θ1,3D − θ1,planar`, degrees.
-    pub rms_theta1_deg: Option<f64>,
-    /// 3D − planar energy `∫|τω2|dt`, J.
-    pub diff_energy_abs_j: Option<f64>,
-    /// 3D − planar peak torque, N·m.
-    pub diff_peak_torque_nm: Option<f64>,
-    /// Why the case failed.
-    pub error: Option<String>,
-    /// A `[design]` row's best design (absent in every other sweep's rows).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub design: Option<super::design::DesignRow>,
-}
-
-impl CaseRow {
-    /// A row of case `index` that has not run yet: no results, an `error` outcome.
-    pub fn new(index: usize, tail: &str, params: &BTreeMap<String, f64>) -> Self {
-        Self {
-            index,
-            tail: tail.to_string(),
-            params: params.clone(),
-            outcome: Outcome::Error,
-            planar: None,
-            rapier: None,
-            rms_theta1_deg: None,
-            diff_energy_abs_j: None,
-            diff_peak_torque_nm: None,
-            error: None,
-            design: None,
-        }
-    }
-}
-
 /// What a sweep is, written to `DIR/sweep.json`: a directory holds one sweep.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -268,14 +155,22 @@ pub struct SweepOptions {
     pub shard: (usize, usize),
 }
 
-/// One case to run: its number, its parameters, and the case (or why the grid point is invalid).
+/// One case to run: its number, its tail, its parameters, and what runs ([`JobKind`]).
 struct Job {
     index: usize,
     tail: String,
     params: BTreeMap<String, f64>,
-    case: Result<Case, String>,
-    /// A `[design]` row's design, run instead of `case` (which then holds no case).
-    design: Option<crate::scene::DesignCase>,
+    kind: JobKind,
+}
+
+/// What a sweep's job runs.
+enum JobKind {
+    /// A case of the scene, on the sweep's engines.
+    Case(Box<Case>),
+    /// A `[design]` row: the design study of one kind ([`super::design::sweep_row`]).
+    Design(crate::scene::DesignCase),
+    /// A grid point that is not a valid scene: nothing runs, its row holds this error.
+    Invalid(String),
 }
 
 fn fnv1a(text: &str) -> String {
@@ -442,16 +337,22 @@ fn plan(path: &Path, opts: &SweepOptions) -> Result<Plan, SweepError> {
         starts.push(case_keys.len());
         for job in point_jobs(grid.point(p), case_keys.len(), opts.set, &mut set) {
             if job.index == 0 {
-                first_error = job.case.as_ref().err().cloned();
+                first_error = match &job.kind {
+                    JobKind::Invalid(e) => Some(e.clone()),
+                    JobKind::Case(_) | JobKind::Design(_) => None,
+                };
             }
-            all_invalid &= job.case.is_err() && job.design.is_none();
-            no_3d |= job.case.as_ref().is_ok_and(|c| c.rapier.is_none()) || job.design.is_some();
-            if let Some((xml, file)) = job
-                .case
-                .as_ref()
-                .ok()
-                .and_then(|c| c.rapier.as_ref()?.urdf())
-            {
+            all_invalid &= matches!(job.kind, JobKind::Invalid(_));
+            no_3d |= match &job.kind {
+                JobKind::Case(c) => c.rapier.is_none(),
+                JobKind::Design(_) => true,
+                JobKind::Invalid(_) => false,
+            };
+            let case = match &job.kind {
+                JobKind::Case(c) => Some(c),
+                JobKind::Design(_) | JobKind::Invalid(_) => None,
+            };
+            if let Some((xml, file)) = case.and_then(|c| c.rapier.as_ref()?.urdf()) {
                 let key = (fnv1a(xml), file.to_string());
                 if let std::collections::btree_map::Entry::Vacant(e) = urdfs.entry(key) {
                     e.insert(mesh_hashes(xml, file)?);
@@ -564,8 +465,7 @@ fn point_jobs(
                     index: first + jobs.len(),
                     tail: case.tail_name.clone(),
                     params,
-                    case: Ok(case),
-                    design: None,
+                    kind: JobKind::Case(Box::new(case)),
                 });
             }
         }
@@ -573,8 +473,7 @@ fn point_jobs(
             index: first,
             tail: String::new(),
             params,
-            case: Err(e),
-            design: None,
+            kind: JobKind::Invalid(e),
         }),
     }
     jobs
@@ -594,8 +493,7 @@ fn push_designs(
                     index: first + jobs.len(),
                     tail: d.kind.clone(),
                     params: params.clone(),
-                    case: Err(String::new()),
-                    design: Some(d),
+                    kind: JobKind::Design(d),
                 });
             }
         }
@@ -603,24 +501,21 @@ fn push_designs(
             index: first,
             tail: String::new(),
             params: params.clone(),
-            case: Err(e),
-            design: None,
+            kind: JobKind::Invalid(e),
         }),
     }
 }
 
 /// Runs one case on the chosen engines.
 fn run_job(job: &Job, engines: Engines) -> CaseRow {
-    if let Some(d) = &job.design {
-        return super::design::sweep_row(job.index, &job.params, d);
-    }
     let mut row = CaseRow::new(job.index, &job.tail, &job.params);
-    let case = match &job.case {
-        Ok(c) => c,
-        Err(e) => {
+    let case = match &job.kind {
+        JobKind::Design(d) => return super::design::sweep_row(job.index, &job.params, d),
+        JobKind::Invalid(e) => {
             row.error = Some(e.clone());
             return row;
         }
+        JobKind::Case(c) => c,
     };
     let planar = match engines {
         Engines::Rapier => None,
