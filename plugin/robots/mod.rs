@@ -11,6 +11,7 @@
 
 pub mod balance;
 pub mod monopod;
+pub mod rotor_tails;
 pub mod runner;
 mod setup;
 pub mod standalone;

@@ -819,7 +819,7 @@ fn check_options(o: &TwoAxisOptions) -> Result<(), MonopodError> {
 }
 
 /// How the URDF is loaded: standing on its foot in contact, tilted as the options say.
-fn load_options(o: &TwoAxisOptions) -> LoadOptions {
+pub(crate) fn load_options(o: &TwoAxisOptions) -> LoadOptions {
     // Tilt the leg's axis towards the azimuth: u = (sin α cos ψ, sin α sin ψ, cos α), as
     // R = Ry(pitch) Rx(roll) with roll = asin(−u_y), pitch = atan2(u_x, u_z).
     // Exact on the axes: at azimuth 90° the pitch must be 0, not cos(π/2) = 6e-17 (a seed

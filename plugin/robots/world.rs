@@ -62,9 +62,12 @@ use crate::robots::balance::{
     LawKind,
 };
 use crate::robots::monopod::{divergence, MonopodError};
+use crate::robots::rotor_tails::take_tails;
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::two_axis::v64;
+use crate::robots::two_axis::{TwoAxisOptions, TAIL_JOINTS};
 use crate::rotor::{RotorHandle, RotorSet, RotorSpec};
+use crate::urdf::LoadOptions;
 
 /// The support of a robot built in a rapier world.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,6 +99,10 @@ pub struct WorldRigOptions {
     /// as a point fixed on the ball, and gravity's lever is `h + r`, not `h` (a capsule on a
     /// 5 mm ball then stood still 0.88° off upright). `None` keeps the world's.
     pub contact: Option<ContactSettings>,
+    /// The body-fixed point the law takes as its pivot, in the body's frame (a point support).
+    /// Default `None`: the ball's centre, the fixed point of a rolling ball. A URDF robot's
+    /// runner takes its foot link's origin (the ball's lowest point at upright).
+    pub pivot_m: Option<Vector3<f64>>,
 }
 
 impl Default for WorldRigOptions {
@@ -108,6 +115,7 @@ impl Default for WorldRigOptions {
             fall_tilt_deg: None,
             ground: None,
             contact: Some(ContactSettings::EXACT),
+            pivot_m: None,
         }
     }
 }
@@ -150,13 +158,25 @@ fn ball_centre(
              be the body's own"
         )));
     }
-    if col.shape().as_ball().is_none() {
-        return Err(rig_error(format!(
+    // From the body's pose and the collider's place on it: a collider's world position is
+    // only brought up to date by rapier's step (the loader moves fused links' colliders).
+    let on_body = col.position_wrt_parent().copied().unwrap_or(Pose::IDENTITY);
+    let pose = *world.bodies[body].position() * on_body;
+    let centre = match (col.shape().as_ball(), col.shape().as_compound()) {
+        (Some(_), _) => Some(pose.translation),
+        // A fused link's collider: a compound of one ball.
+        (None, Some(compound)) => match compound.shapes() {
+            [(sub, shape)] if shape.as_ball().is_some() => Some((pose * *sub).translation),
+            _ => None,
+        },
+        _ => None,
+    };
+    centre.map(v64).ok_or_else(|| {
+        rig_error(format!(
             "{field}: the collider {c:?} is not a ball: expected a ball foot (its centre is the \
              pivot)"
-        )));
-    }
-    Ok(v64(col.position().translation))
+        ))
+    })
 }
 
 impl WorldRig {
@@ -242,7 +262,10 @@ impl WorldRig {
         };
         let com_b = inv * (com - rb_pose.translation.vector);
         let (pivot_b, line_b, feet) = match support {
-            WorldSupport::Point(c) => (centre(c, "support")?, Vector3::zeros(), vec![c]),
+            WorldSupport::Point(c) => {
+                let centre = centre(c, "support")?;
+                (options.pivot_m.unwrap_or(centre), Vector3::zeros(), vec![c])
+            }
             WorldSupport::Line(c0, c1) => {
                 let (p0, p1) = (centre(c0, "support.0")?, centre(c1, "support.1")?);
                 let e = p1 - p0;
@@ -369,6 +392,86 @@ impl WorldRig {
             max_slip_m: 0.0,
             core,
         })
+    }
+
+    /// The two-tail robot of a URDF (the joints [`TAIL_JOINTS`]) with its tails as rotors
+    /// ([`super::rotor_tails`]): one rigid body on its ball foot, loaded at the options' tilt
+    /// and azimuth, run by the two-axis law on the model of its live mass properties. The
+    /// options' step, sub-steps, friction, contact, gains, limits, compensations, pushes and
+    /// fall limit are used; a gust is refused (the rotors' faces see still air).
+    pub fn two_tails_as_rotors(
+        xml: &str,
+        file: &str,
+        options: &TwoAxisOptions,
+    ) -> Result<Self, MonopodError> {
+        if options.gust.is_some() {
+            return Err(rig_error(
+                "gust: the rotors' faces see still air: expected no gust".into(),
+            ));
+        }
+        let mut document = crate::urdf::UrdfDocument::parse(xml, file)?;
+        let joints: Vec<String> = TAIL_JOINTS.iter().map(|s| s.to_string()).collect();
+        let taken = take_tails(&mut document, &joints)?;
+        let load = LoadOptions {
+            foot_apart: false,
+            fuse_fixed_links: true,
+            ..crate::robots::two_axis::load_options(options)
+        };
+        let mut robot =
+            crate::urdf::load_document_in(document, &crate::urdf::mesh_dir(file), &load)?;
+        robot.world.integration_parameters.dt = options.dt_s as Real;
+        robot.world.integration_parameters.num_solver_iterations = options.solver_iterations;
+        let body = robot
+            .body(&robot.root_link)
+            .ok_or_else(|| rig_error(format!("no body for the root link `{}`", robot.root_link)))?;
+        let mut specs = Vec::with_capacity(taken.len());
+        for t in &taken {
+            let (carrier, spec) = t.rotor_on(&robot)?;
+            if carrier != body {
+                return Err(rig_error(format!(
+                    "the tail `{}` is mounted on `{}`, which a joint moves against the root: \
+                     expected it fixed to the root",
+                    t.joint, t.parent_link
+                )));
+            }
+            specs.push(spec);
+        }
+        let foot = crate::robots::setup::foot_collider(&robot)
+            .ok_or_else(|| rig_error("the root link has no collider to stand on".into()))?;
+        let (drag, _) =
+            crate::robots::setup::drag_on(&robot, options.air, Box::new(crate::aero::NoWind))?;
+        let pushes = options.pushes.iter().map(|p| PushAt {
+            time_s: p.time_s,
+            impulse_n_s: p.impulse_n_s.into(),
+        });
+        let rig_options = WorldRigOptions {
+            gains: options.gains,
+            limits: options.limits,
+            compensation: options.compensation,
+            pushes: pushes.collect(),
+            fall_tilt_deg: Some(
+                options
+                    .fall_tilt_deg
+                    .unwrap_or(80.0f64.max(options.tilt_deg + 10.0)),
+            ),
+            ground: robot.ground_collider,
+            contact: Some(options.contact),
+            // As the multibody runner's model: about the foot link's origin.
+            pivot_m: Some(v64(crate::robots::setup::foot_in_body(&robot))),
+        };
+        Self::new(
+            robot.world,
+            drag,
+            body,
+            WorldSupport::Point(foot),
+            specs,
+            rig_options,
+        )
+    }
+
+    /// The robot's body (the rotors' carrier).
+    pub fn body(&self) -> RigidBodyHandle {
+        self.body
     }
 
     /// The world.

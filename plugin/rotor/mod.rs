@@ -231,6 +231,12 @@ pub struct RotorStep {
     pub motor_speed_rad_s: f64,
     /// The motor torque over the step, N·m.
     pub motor_torque_nm: f64,
+    /// The faces' drag force at the step's start, world, N.
+    pub drag_force_n: Vector3<f64>,
+    /// The faces' drag moment about the rotor's centre at the step's start, world, N·m.
+    pub drag_moment_nm: Vector3<f64>,
+    /// The rotor's centre at the step's start, world, m.
+    pub centre_m: Vector3<f64>,
 }
 
 impl Rotor {
@@ -486,27 +492,48 @@ impl RotorSet {
             let spun = body * r.spun();
             let c = spun.translation.vector;
             let motor_speed = r.spin_rad_s - a.dot(&omega);
-            let omega_rotor = omega + a * motor_speed;
-            let (mut force, mut moment, mut d_axial) = (Vector3::zeros(), Vector3::zeros(), 0.0);
-            for f in &r.spec.faces {
-                let pose = spun * f.pose;
-                let p = pose.translation.vector;
-                let v = v_com + omega.cross(&(p - com)) + (a * motor_speed).cross(&(p - c));
-                let inv = pose.rotation.inverse();
-                let w = f.inducer.wrench(inv * v, inv * omega_rotor, air);
-                let fw = pose.rotation * w.force;
-                force += fw;
-                moment += (p - c).cross(&fw) + pose.rotation * w.torque;
-                // ∂τ_a/∂s: the twist of the face's origin per unit spin is (a × (p − c), a).
-                let (g_lin, g_ang) = (inv * a.cross(&(p - c)), inv * a);
-                let g = Vector6::new(g_lin.x, g_lin.y, g_lin.z, g_ang.x, g_ang.y, g_ang.z);
-                d_axial += (g.transpose() * w.jacobian * g)[(0, 0)];
-            }
+            // The faces' force, moment about the centre and `∂τ_a/∂s` at a motor speed.
+            let faces_at = |motor_speed: f64| {
+                let omega_rotor = omega + a * motor_speed;
+                let (mut force, mut moment, mut d_axial) =
+                    (Vector3::zeros(), Vector3::zeros(), 0.0);
+                for f in &r.spec.faces {
+                    let pose = spun * f.pose;
+                    let p = pose.translation.vector;
+                    let v = v_com + omega.cross(&(p - com)) + (a * motor_speed).cross(&(p - c));
+                    let inv = pose.rotation.inverse();
+                    let w = f.inducer.wrench(inv * v, inv * omega_rotor, air);
+                    let fw = pose.rotation * w.force;
+                    force += fw;
+                    moment += (p - c).cross(&fw) + pose.rotation * w.torque;
+                    // ∂τ_a/∂s: the twist of the face's origin per unit spin is (a × (p − c), a).
+                    let (g_lin, g_ang) = (inv * a.cross(&(p - c)), inv * a);
+                    let g = Vector6::new(g_lin.x, g_lin.y, g_lin.z, g_ang.x, g_ang.y, g_ang.z);
+                    d_axial += (g.transpose() * w.jacobian * g)[(0, 0)];
+                }
+                (force, moment, d_axial)
+            };
+            let (force, moment, d_axial) = faces_at(motor_speed);
             let axial = moment.dot(&a);
             let u = r.motor_torque_nm;
             let js = r.spec.spin_inertia_kg_m2;
             let s0 = r.spin_rad_s;
-            let s1 = s0 + dt * (u + axial) / (js - dt * d_axial.min(0.0));
+            let s1 = match r.spec.faces.is_empty() {
+                true => s0 + dt * u / js,
+                false => {
+                    // The drag about the axle as `c − K s|s|` through two spins: the spin then
+                    // follows `J_s ṡ = u + c − K s|s|` exactly over the step (module docs).
+                    let step = if s0 < 0.0 { -1.0 } else { 1.0 } * (0.25 * s0.abs()).max(1.0);
+                    let axial_p = faces_at(motor_speed + step).1.dot(&a);
+                    let sp = s0 + step;
+                    let k = (axial - axial_p) / (sp * sp.abs() - s0 * s0.abs());
+                    if k.is_finite() && k > 0.0 {
+                        spin_under_quadratic_drag(s0, u + axial + k * s0 * s0.abs(), k, js, dt)
+                    } else {
+                        s0 + dt * (u + axial) / (js - dt * d_axial.min(0.0))
+                    }
+                }
+            };
             let inertia = world_inertia(rb, &body);
             let applied = (moment - a * axial - a * u) * dt;
             let kick = gyroscopic_kick(&inertia, omega, a * (js * s0), 0.5 * dt);
@@ -516,6 +543,9 @@ impl RotorSet {
                 drag_torque_nm: axial,
                 motor_speed_rad_s: motor_speed,
                 motor_torque_nm: u,
+                drag_force_n: force,
+                drag_moment_nm: moment,
+                centre_m: c,
             };
             r.spin_rad_s = s1;
         }
@@ -591,6 +621,53 @@ fn gyroscopic_kick(
 /// Fixed-point passes of [`gyroscopic_kick`] (under 0.1 a pass at the steps it is meant for:
 /// eight leave 1e-8 of the kick).
 const FIXED_POINT_ITERATIONS: usize = 8;
+
+/// The spin after `dt` s of `J ṡ = b − K s|s|` from `s0` (`K > 0`, `J > 0`), exactly: the spin
+/// moves monotonically towards `sign(b) √(|b|/K)` without crossing it, along `tanh` or `coth`
+/// where it speeds up or slows down within its sign, along `tan` where the drag and `b` both
+/// slow it, through zero and on in the other sign.
+pub fn spin_under_quadratic_drag(s0: f64, b: f64, k: f64, j: f64, dt: f64) -> f64 {
+    let (mut s, mut t) = (s0, dt);
+    // At most one pass through zero.
+    for _ in 0..2 {
+        // Mirror the negative side: −s follows J ṡ = −b − K s|s| too.
+        let flip = s < 0.0 || (s == 0.0 && b < 0.0);
+        let (x, c) = if flip { (-s, -b) } else { (s, b) };
+        if c > 0.0 {
+            let v = (c / k).sqrt();
+            let rate = k * v / j;
+            let y = if x < v {
+                v * ((x / v).atanh() + rate * t).tanh()
+            } else if x > v {
+                v / ((v / x).atanh() + rate * t).tanh()
+            } else {
+                v
+            };
+            return if flip { -y } else { y };
+        }
+        if c == 0.0 {
+            let y = x / (1.0 + k * x * t / j);
+            return if flip { -y } else { y };
+        }
+        // Both slow it: x = w tan(atan(x0/w) − K w t / J), zero at t0.
+        let w = (-c / k).sqrt();
+        let rate = k * w / j;
+        let phase = (x / w).atan();
+        let t0 = phase / rate;
+        if t0 >= t {
+            let y = w * (phase - rate * t).tan();
+            return if flip { -y } else { y };
+        }
+        t -= t0;
+        s = 0.0;
+        // From rest, b pulls it the other way: the next pass is the `c > 0` branch of the
+        // other side (with s = 0 the sign of b picks it).
+        if b == 0.0 {
+            return 0.0;
+        }
+    }
+    s
+}
 
 /// The carrier's additional mass properties as they stand (none: zero); `None` for an
 /// additional mass alone, which rapier spreads over the colliders' inertia and a rotor's

@@ -378,3 +378,40 @@ fn the_upstream_spinning_tail_as_a_rotor_keeps_its_momentum() {
         assert!(drift < 2e-4, "{substeps} sub-steps: drift {drift}");
     }
 }
+
+/// The exact spin of `J ṡ = b − K s|s|` against RK4 at a fine step: spin-up along `tanh`,
+/// spin-down from above the terminal speed along `coth`, a reversal through zero along `tan`
+/// and on, and no drive.
+#[test]
+fn the_spin_under_quadratic_drag_is_the_closed_form() {
+    let (j, k) = (8.3e-8, 9.2e-8);
+    let rk4 = |s0: f64, b: f64, t: f64| {
+        let f = |s: f64| (b - k * s * s.abs()) / j;
+        let n = 200_000;
+        let h = t / n as f64;
+        let mut s = s0;
+        for _ in 0..n {
+            let (k1, k2) = (f(s), f(s + 0.5 * h * f(s)));
+            let k3 = f(s + 0.5 * h * k2);
+            let k4 = f(s + h * k3);
+            s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        s
+    };
+    for (s0, b) in [
+        (0.0, 1e-3),
+        (300.0, 1e-3),
+        (-50.0, 1e-3),
+        (200.0, -4e-3),
+        (150.0, 0.0),
+    ] {
+        for t in [1e-4, 1e-3, 1.0 / 60.0] {
+            let exact = spin_under_quadratic_drag(s0, b, k, j, t);
+            let reference = rk4(s0, b, t);
+            assert!(
+                (exact - reference).abs() < 1e-6 * reference.abs().max(1.0),
+                "s0 {s0} b {b} t {t}: {exact} vs {reference}"
+            );
+        }
+    }
+}

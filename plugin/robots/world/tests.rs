@@ -327,3 +327,87 @@ fn upstream_rapier_recycled_contacts_leave_a_ball_foot_off_upright() {
     assert_eq!(rapier, exact, "None keeps the world's (rapier's) settings");
     assert!(defaulted < 0.1, "{defaulted}");
 }
+
+/// The yaw at the end of `seconds` s of `step`s, degrees, unwrapped from the body's heading.
+fn yaw_after(mut step: impl FnMut() -> rapier3d::glamx::Quat, steps: usize) -> f64 {
+    let heading = |q: rapier3d::glamx::Quat| {
+        let x = q * Vector::X;
+        (x.y as f64).atan2(x.x as f64)
+    };
+    let (mut last, mut yaw) = (None::<f64>, 0.0);
+    for _ in 0..steps {
+        let h = heading(step());
+        if let Some(l) = last {
+            yaw += (h - l + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+        }
+        last = Some(h);
+    }
+    yaw.to_degrees()
+}
+
+/// The two-tail robot with its tails as rotors is one rigid body and follows the multibody
+/// runner's tilt (the same law on the same model); its yaw, the small residual of the tails'
+/// opposing drag, still depends on the step at first order, as the multibody's does, and the
+/// two converge apart. Measured (`cargo test --release -p aerotail --lib as_rotors --
+/// --nocapture`), final yaw from 30° after 4 s at 1 / 0.25 / 0.1 ms × 4 sub-steps: azimuth 30°,
+/// rotors 222.0 / 169.9 / 157.9°, multibody 221.8 / 187.9 / 176.2°; azimuth 60°, rotors
+/// 235.6 / 148.7 / 131.9°, multibody 120.4 / 150.4 / 154.5°. Holding the law's torque over
+/// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
+/// is the physics step's, not the law's sampling. Holding the law's torque over
+/// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
+/// is the physics step's, not the law's sampling.
+#[test]
+fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
+    use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
+    let xml = crate::urdf::MonopodSpec::reference_two_tails(None)
+        .to_urdf_string()
+        .unwrap();
+    for azimuth_deg in [30.0, 60.0] {
+        let mut line = format!("azimuth {azimuth_deg}:");
+        for (dt_s, solver_iterations) in [(1e-3, 4), (2.5e-4, 4), (1e-4, 4)] {
+            let o = TwoAxisOptions {
+                azimuth_deg,
+                dt_s,
+                solver_iterations,
+                ..Default::default()
+            };
+            let steps = (4.0 / dt_s).round() as usize;
+            let mut rig = WorldRig::two_tails_as_rotors(&xml, "two_tails.urdf", &o).unwrap();
+            let dynamic = rig
+                .world()
+                .bodies
+                .iter()
+                .filter(|(_, b)| b.is_dynamic())
+                .count();
+            assert_eq!(dynamic, 1, "one rigid body");
+            let body = rig.body();
+            let mut tilts = Vec::with_capacity(steps);
+            let rotor = yaw_after(
+                || {
+                    tilts.push(rig.step().unwrap().tilt_deg);
+                    rig.world().bodies[body].position().rotation
+                },
+                steps,
+            );
+            let mut sim = TwoAxisSim::from_urdf_str(&xml, "two_tails.urdf", o.clone()).unwrap();
+            let (mut multibody, mut sq) = (0.0, 0.0);
+            for t in &tilts {
+                let s = sim.step().unwrap();
+                multibody = s.yaw_deg;
+                sq += (s.tilt_deg - t).powi(2);
+            }
+            let rms = (sq / steps as f64).sqrt();
+            line += &format!(
+                "  [{:.2} ms: rotors {rotor:.1} deg, multibody {multibody:.1} deg, tilt {rms:.3} \
+                 deg RMS apart]",
+                dt_s * 1e3
+            );
+            // At 1 ms the two yaw differently (the multibody 120° at azimuth 60°, the rotors
+            // 236°), and the yaw bends the tilt's path: 0.6° RMS apart; below, 0.06–0.19°.
+            assert!(rms < if dt_s < 1e-3 { 0.25 } else { 1.0 }, "{rms}");
+            assert!(rotor > 90.0 && multibody > 90.0, "both yaw the same way");
+        }
+        eprintln!("{line}");
+    }
+}
