@@ -354,9 +354,15 @@ fn yaw_after(mut step: impl FnMut() -> rapier3d::glamx::Quat, steps: usize) -> f
 /// rotors 222.0 / 169.9 / 157.9°, multibody 221.8 / 187.9 / 176.2°; azimuth 60°, rotors
 /// 235.6 / 148.7 / 131.9°, multibody 120.4 / 150.4 / 154.5°. Holding the law's torque over
 /// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
-/// is the physics step's, not the law's sampling. Holding the law's torque over
+/// is the physics step's, not the law's sampling; and it is the outer step's, not rapier's
+/// sub-steps' (at 1 ms: 226.7° with 1 sub-step, 222.0° with 4, 223.0° with 16). Applying the
+/// motor's reaction along the mid-step axle moved the figures by up to 40° at 1 ms without
+/// making them converge faster. Holding the law's torque over
 /// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
-/// is the physics step's, not the law's sampling.
+/// is the physics step's, not the law's sampling; and it is the outer step's, not rapier's
+/// sub-steps' (at 1 ms: 226.7° with 1 sub-step, 222.0° with 4, 223.0° with 16). Applying the
+/// motor's reaction along the mid-step axle moved the figures by up to 40° at 1 ms without
+/// making them converge faster.
 #[test]
 fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
     use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
