@@ -85,9 +85,7 @@ use crate::control::{
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{EquationSet, RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::inertia::isometry_of;
-use crate::robots::monopod::{
-    check_solver_iterations, divergence, mechanical_energy_j, MonopodError,
-};
+use crate::robots::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
 use crate::robots::two_axis::{
@@ -625,6 +623,39 @@ struct Tail {
     body: RigidBodyHandle,
     parent: RigidBodyHandle,
     axis_local: Vector3<f64>,
+}
+
+impl BalanceSample {
+    /// The sample of a step that started at `t` under the command `c`, with the meters at the
+    /// step's start, each tail's drag about its axle `aero`, the ground's forces `(normal,
+    /// friction, each foot's normal)` and the feet's largest slip so far.
+    pub(crate) fn of(
+        c: &BalanceCommand,
+        t: f64,
+        meters: &crate::robots::runner::MotorMeters,
+        aero: [f64; 2],
+        (normal, friction, foot_normal_force_n): (f64, f64, [f64; 2]),
+        max_slip_m: f64,
+    ) -> Self {
+        let m = meters.meters();
+        Self {
+            t,
+            tilt_deg: c.tilt_rad.to_degrees(),
+            error_deg: c.error_rad.map(f64::to_degrees),
+            torque_nm: c.torque_nm,
+            tail_speed_rad_s: c.tail_spin_rad_s,
+            energy_abs_j: m.map(|m| m.energy().mechanical_j),
+            energy_drawn_j: m.map(|m| m.energy().electrical_j),
+            energy_regen_j: m.map(|m| m.energy().electrical_regen_j),
+            motor_angle_rad: meters.angle_rad(),
+            aero_torque_nm: aero,
+            asked_torque_nm: c.asked_nm,
+            contact_slip_m: max_slip_m,
+            normal_force_n: normal,
+            foot_normal_force_n,
+            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
+        }
+    }
 }
 
 /// A support contact: the collider whose lowest point touches the ground.
@@ -1290,26 +1321,9 @@ impl Rig for BalanceSim {
     }
 
     fn sample(&mut self, c: &BalanceCommand, t: f64) -> BalanceSample {
-        let (normal, friction, foot_normal_force_n) = self.contact(self.core.dt_s);
+        let contact = self.contact(self.core.dt_s);
         let aero = self.aero_torques();
-        let m = self.core.meters.meters();
-        BalanceSample {
-            t,
-            tilt_deg: c.tilt_rad.to_degrees(),
-            error_deg: c.error_rad.map(f64::to_degrees),
-            torque_nm: c.torque_nm,
-            tail_speed_rad_s: c.tail_spin_rad_s,
-            energy_abs_j: m.map(|m| m.energy().mechanical_j),
-            energy_drawn_j: m.map(|m| m.energy().electrical_j),
-            energy_regen_j: m.map(|m| m.energy().electrical_regen_j),
-            motor_angle_rad: self.core.meters.angle_rad(),
-            aero_torque_nm: aero,
-            asked_torque_nm: c.asked_nm,
-            contact_slip_m: self.max_slip_m,
-            normal_force_n: normal,
-            foot_normal_force_n,
-            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
-        }
+        BalanceSample::of(c, t, &self.core.meters, aero, contact, self.max_slip_m)
     }
 
     fn motor_speeds(&self) -> [f64; 2] {
@@ -1325,11 +1339,7 @@ impl Rig for BalanceSim {
     }
 
     fn finite(s: &BalanceSample) -> bool {
-        s.tilt_deg.is_finite()
-            && s.torque_nm
-                .iter()
-                .chain(&s.tail_speed_rad_s)
-                .all(|x| x.is_finite())
+        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
     }
 
     fn blow_up_text(
@@ -1338,18 +1348,12 @@ impl Rig for BalanceSim {
         gain: Option<f64>,
         supplied: f64,
     ) -> (String, String) {
-        let what = match gain {
-            Some(g) => divergence(true, g, supplied, "the motors and pushes"),
-            None => divergence(false, 0.0, supplied, ""),
-        };
-        let cause = format!(
-            "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
-             iterations on {}: use a smaller dt_s",
-            self.core.dt_s * 1e3,
-            self.core.solver_iterations,
-            self.robot.document.file
-        );
-        (what, cause)
+        runner::solver_blow_up_text(
+            &self.core,
+            gain,
+            supplied,
+            &format!("use a smaller dt_s (on {})", self.robot.document.file),
+        )
     }
 }
 

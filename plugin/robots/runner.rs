@@ -274,6 +274,36 @@ pub trait Rig {
     ) -> (String, String);
 }
 
+/// Whether a two-motor sample's tilt, torques and tail speeds are all finite.
+pub fn finite_state(tilt_deg: f64, torque_nm: &[f64; 2], tail_speed_rad_s: &[f64; 2]) -> bool {
+    tilt_deg.is_finite()
+        && torque_nm
+            .iter()
+            .chain(tail_speed_rad_s)
+            .all(|x| x.is_finite())
+}
+
+/// A solver blow-up's text: what left the envelope (`gain_j` `None`: a non-finite state)
+/// against what the motors and pushes supplied, and the cause at `core`'s step with `advice`.
+pub fn solver_blow_up_text(
+    core: &RunCore,
+    gain_j: Option<f64>,
+    supplied_j: f64,
+    advice: &str,
+) -> (String, String) {
+    let what = match gain_j {
+        Some(g) => crate::robots::monopod::divergence(true, g, supplied_j, "the motors and pushes"),
+        None => crate::robots::monopod::divergence(false, 0.0, supplied_j, ""),
+    };
+    let cause = format!(
+        "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver iterations: \
+         {advice}",
+        core.dt_s * 1e3,
+        core.solver_iterations
+    );
+    (what, cause)
+}
+
 /// A finished run: its samples, and when it fell.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Run<S> {

@@ -24,7 +24,7 @@ use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::balance::TailShare;
 use crate::robots::monopod::{
-    check_solver_iterations, divergence, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
+    check_solver_iterations, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
 };
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
@@ -747,11 +747,7 @@ impl Rig for TwoAxisSim {
     }
 
     fn finite(s: &TwoAxisSample) -> bool {
-        s.tilt_deg.is_finite()
-            && s.torque_nm
-                .iter()
-                .chain(&s.tail_speed_rad_s)
-                .all(|x| x.is_finite())
+        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
     }
 
     fn blow_up_text(
@@ -760,17 +756,12 @@ impl Rig for TwoAxisSim {
         gain: Option<f64>,
         supplied: f64,
     ) -> (String, String) {
-        let what = match gain {
-            Some(g) => divergence(true, g, supplied, "the motors and pushes"),
-            None => divergence(false, 0.0, supplied, ""),
-        };
-        let cause = format!(
-            "rapier's contact and joint solver diverged at dt {:.3} ms with {} solver \
-             iterations: use a smaller rapier.dt_s or more rapier.solver_iterations",
-            self.core.dt_s * 1e3,
-            self.core.solver_iterations
-        );
-        (what, cause)
+        runner::solver_blow_up_text(
+            &self.core,
+            gain,
+            supplied,
+            "use a smaller rapier.dt_s or more rapier.solver_iterations",
+        )
     }
 }
 

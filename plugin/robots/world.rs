@@ -61,7 +61,7 @@ use crate::robots::balance::{
     support_contact, BalanceCommand, BalanceLaw, BalanceReading, BalanceRun, BalanceSample, Foot,
     LawKind,
 };
-use crate::robots::monopod::{divergence, MonopodError};
+use crate::robots::monopod::MonopodError;
 use crate::robots::rotor_tails::take_tails;
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::two_axis::v64;
@@ -598,7 +598,7 @@ impl Rig for WorldRig {
     }
 
     fn sample(&mut self, c: &BalanceCommand, t: f64) -> BalanceSample {
-        let (normal, friction, foot_normal_force_n) = support_contact(
+        let contact = support_contact(
             &self.world,
             &mut self.feet,
             self.ground,
@@ -612,24 +612,7 @@ impl Rig for WorldRig {
                 .get(h)
                 .map_or(0.0, |r| r.last_step().drag_torque_nm);
         }
-        let m = self.core.meters.meters();
-        BalanceSample {
-            t,
-            tilt_deg: c.tilt_rad.to_degrees(),
-            error_deg: c.error_rad.map(f64::to_degrees),
-            torque_nm: c.torque_nm,
-            tail_speed_rad_s: c.tail_spin_rad_s,
-            energy_abs_j: m.map(|m| m.energy().mechanical_j),
-            energy_drawn_j: m.map(|m| m.energy().electrical_j),
-            energy_regen_j: m.map(|m| m.energy().electrical_regen_j),
-            motor_angle_rad: self.core.meters.angle_rad(),
-            aero_torque_nm: aero,
-            asked_torque_nm: c.asked_nm,
-            contact_slip_m: self.max_slip_m,
-            normal_force_n: normal,
-            foot_normal_force_n,
-            friction_ratio: if normal > 0.0 { friction / normal } else { 0.0 },
-        }
+        BalanceSample::of(c, t, &self.core.meters, aero, contact, self.max_slip_m)
     }
 
     fn motor_speeds(&self) -> [f64; 2] {
@@ -645,11 +628,7 @@ impl Rig for WorldRig {
     }
 
     fn finite(s: &BalanceSample) -> bool {
-        s.tilt_deg.is_finite()
-            && s.torque_nm
-                .iter()
-                .chain(&s.tail_speed_rad_s)
-                .all(|x| x.is_finite())
+        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
     }
 
     fn blow_up_text(
@@ -658,17 +637,12 @@ impl Rig for WorldRig {
         gain: Option<f64>,
         supplied: f64,
     ) -> (String, String) {
-        let what = match gain {
-            Some(g) => divergence(true, g, supplied, "the motors and pushes"),
-            None => divergence(false, 0.0, supplied, ""),
-        };
-        let cause = format!(
-            "rapier's solver diverged at dt {:.3} ms with {} solver iterations: use a smaller \
-             world.integration_parameters.dt",
-            self.core.dt_s * 1e3,
-            self.core.solver_iterations
-        );
-        (what, cause)
+        runner::solver_blow_up_text(
+            &self.core,
+            gain,
+            supplied,
+            "use a smaller world.integration_parameters.dt",
+        )
     }
 }
 
