@@ -625,6 +625,20 @@ struct Tail {
     axis_local: Vector3<f64>,
 }
 
+impl crate::robots::runner::RunSample for BalanceSample {
+    fn time_s(&self) -> f64 {
+        self.t
+    }
+
+    fn tilt_rad(&self) -> f64 {
+        self.tilt_deg.abs().to_radians()
+    }
+
+    fn finite(&self) -> bool {
+        crate::robots::runner::finite_state(self.tilt_deg, &self.torque_nm, &self.tail_speed_rad_s)
+    }
+}
+
 impl BalanceSample {
     /// The sample of a step that started at `t` under the command `c`, with the meters at the
     /// step's start, each tail's drag about its axle `aero`, the ground's forces `(normal,
@@ -1328,18 +1342,6 @@ impl Rig for BalanceSim {
 
     fn motor_speeds(&self) -> [f64; 2] {
         self.law.motor_speeds(&self.reading())
-    }
-
-    fn time_s(s: &BalanceSample) -> f64 {
-        s.t
-    }
-
-    fn tilt_rad(s: &BalanceSample) -> f64 {
-        s.tilt_deg.abs().to_radians()
-    }
-
-    fn finite(s: &BalanceSample) -> bool {
-        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
     }
 
     fn blow_up_text(

@@ -699,18 +699,6 @@ impl Rig for MonopodSim {
         [tail_speed - omega1, 0.0]
     }
 
-    fn time_s((s, _): &(Sample, FootSample)) -> f64 {
-        s.t
-    }
-
-    fn tilt_rad((s, _): &(Sample, FootSample)) -> f64 {
-        (s.theta1 - std::f64::consts::PI).abs()
-    }
-
-    fn finite((s, _): &(Sample, FootSample)) -> bool {
-        s.is_finite()
-    }
-
     fn blow_up_text(
         &self,
         (s, _): &(Sample, FootSample),
@@ -741,5 +729,19 @@ impl Rig for MonopodSim {
             self.core.solver_iterations
         );
         (what, cause)
+    }
+}
+
+impl runner::RunSample for (Sample, FootSample) {
+    fn time_s(&self) -> f64 {
+        self.0.t
+    }
+
+    fn tilt_rad(&self) -> f64 {
+        (self.0.theta1 - std::f64::consts::PI).abs()
+    }
+
+    fn finite(&self) -> bool {
+        self.0.is_finite()
     }
 }

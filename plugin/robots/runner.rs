@@ -221,12 +221,22 @@ pub trait Command {
     fn motor_speed_rad_s(&self) -> [f64; 2];
 }
 
+/// What the runner reads of a step's sample.
+pub trait RunSample {
+    /// The time of the step's start, s.
+    fn time_s(&self) -> f64;
+    /// The tilt from upright, rad (against the fall limit).
+    fn tilt_rad(&self) -> f64;
+    /// Whether every recorded value is finite.
+    fn finite(&self) -> bool;
+}
+
 /// A robot the runner can step: its world, its law and its sample.
 pub trait Rig {
     /// What the law commands at a step's start.
     type Command: Command;
     /// One step's record.
-    type Sample: Copy;
+    type Sample: Copy + RunSample;
 
     /// The runner's state.
     fn core(&self) -> &RunCore;
@@ -258,12 +268,6 @@ pub trait Rig {
     fn sample(&mut self, command: &Self::Command, t: f64) -> Self::Sample;
     /// The motor speeds now, rad/s.
     fn motor_speeds(&self) -> [f64; 2];
-    /// The sample's time (its step's start), s.
-    fn time_s(sample: &Self::Sample) -> f64;
-    /// The sample's tilt from upright, rad (against the fall limit).
-    fn tilt_rad(sample: &Self::Sample) -> f64;
-    /// Whether every recorded value of the sample is finite.
-    fn finite(sample: &Self::Sample) -> bool;
     /// The blow-up's description: what left the envelope (`gain_j` is `None` for a non-finite
     /// state), and the likely cause with what to change.
     fn blow_up_text(
@@ -354,7 +358,7 @@ pub fn step<R: Rig>(rig: &mut R) -> Result<R::Sample, MonopodError> {
 /// the envelope.
 pub fn blow_up<R: Rig>(rig: &mut R, sample: &R::Sample) -> Option<BlowUp> {
     let supplied = rig.core().meters.mechanical_j() + rig.core().pushes.work_j();
-    let gain = if R::finite(sample) {
+    let gain = if sample.finite() {
         let energy = rig.energy_j();
         Some(rig.core().check.exceeded(energy, supplied)?)
     } else {
@@ -364,7 +368,7 @@ pub fn blow_up<R: Rig>(rig: &mut R, sample: &R::Sample) -> Option<BlowUp> {
     Some(BlowUp {
         engine: "rapier",
         step: rig.core().steps.saturating_sub(1) as usize,
-        t_s: R::time_s(sample),
+        t_s: sample.time_s(),
         what,
         cause,
     })
@@ -384,10 +388,10 @@ pub fn run_into<R: Rig>(
         if let Some(b) = blow_up(rig, &s) {
             return Err(MonopodError::BlowUp(Box::new(b)));
         }
-        let fell = R::tilt_rad(&s) > rig.core().fall_tilt_rad;
+        let fell = s.tilt_rad() > rig.core().fall_tilt_rad;
         run.samples.push(s);
         if fell {
-            run.fell_at_s = Some(R::time_s(&s));
+            run.fell_at_s = Some(s.time_s());
             break;
         }
     }

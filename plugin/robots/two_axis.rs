@@ -738,18 +738,6 @@ impl Rig for TwoAxisSim {
         self.reading().motor_speed()
     }
 
-    fn time_s(s: &TwoAxisSample) -> f64 {
-        s.t
-    }
-
-    fn tilt_rad(s: &TwoAxisSample) -> f64 {
-        s.tilt_deg.to_radians()
-    }
-
-    fn finite(s: &TwoAxisSample) -> bool {
-        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
-    }
-
     fn blow_up_text(
         &self,
         _: &TwoAxisSample,
@@ -762,6 +750,20 @@ impl Rig for TwoAxisSim {
             supplied,
             "use a smaller rapier.dt_s or more rapier.solver_iterations",
         )
+    }
+}
+
+impl runner::RunSample for TwoAxisSample {
+    fn time_s(&self) -> f64 {
+        self.t
+    }
+
+    fn tilt_rad(&self) -> f64 {
+        self.tilt_deg.to_radians()
+    }
+
+    fn finite(&self) -> bool {
+        runner::finite_state(self.tilt_deg, &self.torque_nm, &self.tail_speed_rad_s)
     }
 }
 

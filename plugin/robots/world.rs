@@ -619,18 +619,6 @@ impl Rig for WorldRig {
         self.law.motor_speeds(&self.reading())
     }
 
-    fn time_s(s: &BalanceSample) -> f64 {
-        s.t
-    }
-
-    fn tilt_rad(s: &BalanceSample) -> f64 {
-        s.tilt_deg.abs().to_radians()
-    }
-
-    fn finite(s: &BalanceSample) -> bool {
-        runner::finite_state(s.tilt_deg, &s.torque_nm, &s.tail_speed_rad_s)
-    }
-
     fn blow_up_text(
         &self,
         _: &BalanceSample,
