@@ -2,7 +2,7 @@
 //! (`aerotail::robots::two_axis`, `aerotail_lab::experiments::two_axis`).
 
 use aerotail::control::Compensation;
-use aerotail::robots::monopod::MonopodError;
+use aerotail::robots::monopod::RobotError;
 use aerotail::robots::two_axis::{TwoAxisOptions, TwoAxisRun, TwoAxisSim};
 use aerotail_lab::experiments::two_axis::{twin_of, two_tail_spec, RunRow, TWO_TAIL_URDF};
 
@@ -212,7 +212,7 @@ fn bad_input_names_the_key_or_the_joint() {
         ),
     ] {
         match TwoAxisSim::from_urdf_str(TWO_TAIL_URDF, FILE, o) {
-            Err(MonopodError::Option { field: f, .. }) => assert_eq!(f, field),
+            Err(RobotError::Option { field: f, .. }) => assert_eq!(f, field),
             Err(e) => panic!("{field}: {e}"),
             Ok(_) => panic!("{field} accepted"),
         }

@@ -191,11 +191,11 @@ struct Runs<'a> {
         &'a crate::scene::TwoAxisCase,
     )>,
     /// The two-tail robot's failure, its rows kept.
-    two_axis_failed: Option<aerotail::robots::monopod::MonopodError>,
+    two_axis_failed: Option<aerotail::robots::monopod::RobotError>,
     /// A `[balance]` robot's run as `aerotail balance` reports it.
     balance: Option<crate::experiments::balance::BalanceOutcome>,
     /// Its failure, its rows kept.
-    balance_failed: Option<aerotail::robots::monopod::MonopodError>,
+    balance_failed: Option<aerotail::robots::monopod::RobotError>,
     /// Blow-ups, by the file that keeps the rows before them.
     blow_ups: Vec<(&'static str, aerotail::blowup::BlowUp)>,
     /// Where each engine's motor fell short of the law's torque (a limited motor).
@@ -270,7 +270,7 @@ impl<'a> Runs<'a> {
                 };
                 match ran {
                     Ok((r, None)) => r,
-                    Ok((r, Some(aerotail::robots::monopod::MonopodError::BlowUp(b)))) => {
+                    Ok((r, Some(aerotail::robots::monopod::RobotError::BlowUp(b)))) => {
                         blow_ups.push(("rapier.csv", *b));
                         r
                     }

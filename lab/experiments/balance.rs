@@ -10,7 +10,7 @@ use aerotail::planar::TailKind;
 use aerotail::robots::balance::{
     BalanceModel, BalanceOptions, BalanceRun, BalanceSample, BalanceSim, HeldJoints, Support,
 };
-use aerotail::robots::monopod::MonopodError;
+use aerotail::robots::monopod::RobotError;
 
 use super::two_axis::{planar_twin_run, random_pushes};
 use super::{interpolate, SETTLE_BAND_DEG};
@@ -106,8 +106,8 @@ impl BalanceRequest {
     }
 }
 
-fn flag_error(message: String) -> MonopodError {
-    MonopodError::Structure {
+fn flag_error(message: String) -> RobotError {
+    RobotError::Structure {
         file: COMMAND.into(),
         message,
     }
@@ -204,12 +204,12 @@ pub struct BalanceOutcome {
     pub run: BalanceRun,
 }
 
-fn sim(r: &BalanceRequest, o: BalanceOptions) -> Result<BalanceSim, MonopodError> {
+fn sim(r: &BalanceRequest, o: BalanceOptions) -> Result<BalanceSim, RobotError> {
     BalanceSim::from_urdf_file(&r.urdf, r.support.clone(), o)
 }
 
 /// Runs the request: the main run (tilt and pushes), then each axis's twin.
-pub fn run(r: &BalanceRequest) -> Result<BalanceOutcome, MonopodError> {
+pub fn run(r: &BalanceRequest) -> Result<BalanceOutcome, RobotError> {
     r.check().map_err(flag_error)?;
     let first = sim(r, r.options.clone())?;
     let mass = first.model().mass_kg;
@@ -257,7 +257,7 @@ fn summarise(
     r: &BalanceRequest,
     o: &BalanceOptions,
     run: &BalanceRun,
-    error: Option<MonopodError>,
+    error: Option<RobotError>,
     model: BalanceModel,
     warnings: Vec<String>,
     twin: Vec<TwinRow>,
@@ -335,7 +335,7 @@ fn summarise(
 /// Tail `i`'s axis alone against its planar twin: a 3D run tilted on that axis only (a point's
 /// azimuth turned to it; a line's run as asked), without pushes, for at most
 /// [`TWIN_DURATION_S`].
-pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, MonopodError> {
+pub fn twin_of(r: &BalanceRequest, i: usize) -> Result<TwinRow, RobotError> {
     let mut o = r.options.clone();
     o.pushes.clear();
     if let Support::Point(_) = r.support {
@@ -526,12 +526,12 @@ pub struct CaseRun {
     /// The run.
     pub run: BalanceRun,
     /// Why it stopped early, or `None`.
-    pub error: Option<MonopodError>,
+    pub error: Option<RobotError>,
 }
 
 /// Runs a `[balance]` case's robot for the case's duration; `None` for any other case. A run
 /// that blows up keeps its samples up to the step before, and the error comes back beside them.
-pub fn run_case(case: &crate::scene::Case) -> Option<Result<CaseRun, MonopodError>> {
+pub fn run_case(case: &crate::scene::Case) -> Option<Result<CaseRun, RobotError>> {
     let crate::scene::RapierSetup::Balance(b) = case.rapier.as_ref()? else {
         return None;
     };
@@ -564,7 +564,7 @@ pub fn case_outcome(
     b: &crate::scene::BalanceCase,
     duration_s: f64,
     r: CaseRun,
-) -> (BalanceOutcome, Option<MonopodError>) {
+) -> (BalanceOutcome, Option<RobotError>) {
     let request = BalanceRequest {
         urdf: PathBuf::from(&b.urdf_file),
         support: b.support.clone(),

@@ -4,7 +4,7 @@
 use crate::scene::{Case, Drive, RapierSetup};
 use aerotail::control::ControlModel;
 use aerotail::planar::{PlanarModel, Sample, TailKind};
-use aerotail::robots::monopod::{MonopodError, MonopodRun, MonopodSim};
+use aerotail::robots::monopod::{RobotError, MonopodRun, MonopodSim};
 use aerotail::robots::standalone as standalone3d;
 use aerotail::robots::two_axis::{TwoAxisRun, TwoAxisSim};
 
@@ -12,7 +12,7 @@ use aerotail::robots::two_axis::{TwoAxisRun, TwoAxisSim};
 /// samples up to the step before, and the error comes back beside them.
 pub fn run_two_axis(
     case: &Case,
-) -> Option<Result<(TwoAxisRun, Option<MonopodError>), MonopodError>> {
+) -> Option<Result<(TwoAxisRun, Option<RobotError>), RobotError>> {
     let RapierSetup::TwoAxis(t) = case.rapier.as_ref()? else {
         return None;
     };
@@ -26,7 +26,7 @@ pub fn run_two_axis(
 /// in the planar model's columns, seen from its twin axis's tail ([`TwoAxisRun::as_planar`]),
 /// and a `[balance]` case seen from its twin axis's tail
 /// ([`super::balance::as_planar`]); a run of either that blows up is its error.
-pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
+pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, RobotError>> {
     match case.rapier.as_ref()? {
         RapierSetup::Balance(b) => Some(match super::balance::run_case(case)? {
             Ok(r) => match r.error {
@@ -52,7 +52,7 @@ pub fn run_rapier(case: &Case) -> Option<Result<MonopodRun, MonopodError>> {
 /// that blows up keeps its samples up to the step before, and the error comes back beside them.
 pub fn run_monopod_to_failure(
     case: &Case,
-) -> Option<Result<(MonopodRun, Option<MonopodError>), MonopodError>> {
+) -> Option<Result<(MonopodRun, Option<RobotError>), RobotError>> {
     match case.rapier.as_ref()? {
         RapierSetup::Monopod(r) => Some(
             MonopodSim::from_urdf_str(&r.urdf_xml, &r.urdf_file, r.options.clone())
@@ -84,9 +84,9 @@ pub fn run_monopod_to_failure(
                     Ok(run) => Ok((convert(&run), None)),
                     Err(standalone3d::StandaloneError::BlowUp(d)) => Ok((
                         convert(&d.partial),
-                        Some(MonopodError::BlowUp(Box::new(d.blow_up))),
+                        Some(RobotError::BlowUp(Box::new(d.blow_up))),
                     )),
-                    Err(e) => Err(MonopodError::from(e)),
+                    Err(e) => Err(RobotError::from(e)),
                 },
             )
         }

@@ -569,7 +569,7 @@ fn run_job(job: &Job, engines: Engines) -> CaseRow {
 fn run_rapier_if(
     case: &Case,
     engines: Engines,
-) -> Option<Result<aerotail::robots::monopod::MonopodRun, aerotail::robots::monopod::MonopodError>>
+) -> Option<Result<aerotail::robots::monopod::MonopodRun, aerotail::robots::monopod::RobotError>>
 {
     match engines {
         Engines::Planar => None,

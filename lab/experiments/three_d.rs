@@ -8,7 +8,7 @@ use super::paper::{summarise_tests, CaseResult, Test1, Test2, Test3, Test4};
 use super::{Comparison, Metrics};
 use crate::scene::{self, Case, RapierSetup, SceneError};
 use aerotail::planar::Sample;
-use aerotail::robots::monopod::{MonopodError, MonopodRun};
+use aerotail::robots::monopod::{RobotError, MonopodRun};
 use aerotail::urdf::BaseMode;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -26,7 +26,7 @@ pub enum ThreeDError {
         /// The scene file.
         scene: String,
         /// The cause.
-        source: MonopodError,
+        source: RobotError,
     },
     /// A planar run blew up or was refused.
     #[error("{scene}: {source}")]

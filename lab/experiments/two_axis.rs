@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use aerotail::control::{BalanceController, BodyReading, Compensation, ControlModel};
 use aerotail::planar::{Integrator, PlanarModel, PlanarState, Sample, TailKind};
-use aerotail::robots::monopod::MonopodError;
+use aerotail::robots::monopod::RobotError;
 use aerotail::robots::two_axis::{Gust, Push3, TwoAxisOptions, TwoAxisRun, TwoAxisSim};
 use aerotail::urdf::MonopodSpec;
 
@@ -200,7 +200,7 @@ pub struct TwoAxisRuns {
     pub runs: Vec<(RunRow, TwoAxisRun)>,
 }
 
-fn sim(o: TwoAxisOptions) -> Result<TwoAxisSim, MonopodError> {
+fn sim(o: TwoAxisOptions) -> Result<TwoAxisSim, RobotError> {
     TwoAxisSim::from_urdf_str(TWO_TAIL_URDF, "urdf/monopod_aerotail_2tails.urdf", o)
 }
 
@@ -211,7 +211,7 @@ pub fn twin_of(
     axis: usize,
     tilt_deg: f64,
     duration_s: f64,
-) -> Result<TwinRow, MonopodError> {
+) -> Result<TwinRow, RobotError> {
     let xml = spec.to_urdf_string()?;
     let mut row = twin_in(&xml, axis, tilt_deg, duration_s)?;
     row.roll_tail_height_m = spec.roll_tail_height();
@@ -253,8 +253,8 @@ pub fn planar_twin_run(
     limits: aerotail::control::MotorLimits,
     e0_rad: f64,
     duration_s: f64,
-) -> Result<Vec<Sample>, MonopodError> {
-    let twin_error = |e: String| MonopodError::Structure {
+) -> Result<Vec<Sample>, RobotError> {
+    let twin_error = |e: String| RobotError::Structure {
         file: "planar twin".into(),
         message: e,
     };
@@ -286,7 +286,7 @@ fn twin_in(
     axis: usize,
     tilt_deg: f64,
     duration_s: f64,
-) -> Result<TwinRow, MonopodError> {
+) -> Result<TwinRow, RobotError> {
     // Azimuth 0 tips the top towards +x: a pitch about +y. Azimuth 90 towards +y: a roll about −x.
     let o = TwoAxisOptions {
         tilt_deg,
@@ -364,8 +364,8 @@ impl Default for StudyOptions {
 
 impl StudyOptions {
     /// Each value in range, refused with the `aerotail two-axis` flag it comes from.
-    fn check(&self) -> Result<(), MonopodError> {
-        let empty = |flag: &str| MonopodError::Structure {
+    fn check(&self) -> Result<(), RobotError> {
+        let empty = |flag: &str| RobotError::Structure {
             file: "two-axis study".into(),
             message: format!("`{flag}` is empty: give at least one value"),
         };
@@ -394,7 +394,7 @@ impl StudyOptions {
 /// variant, larger tilts, `pushes_s` of random pushes and a side gust (full law, upright
 /// start), and both planar twins. Runs go in parallel; the result does not depend on the
 /// thread count.
-pub fn run(study: &StudyOptions) -> Result<(TwoAxisSummary, TwoAxisRuns), MonopodError> {
+pub fn run(study: &StudyOptions) -> Result<(TwoAxisSummary, TwoAxisRuns), RobotError> {
     study.check()?;
     let (duration_s, pushes_s) = (study.duration_s, study.pushes_s);
     let tilt_deg = study.tilts_deg[0];
@@ -471,7 +471,7 @@ pub fn run(study: &StudyOptions) -> Result<(TwoAxisSummary, TwoAxisRuns), Monopo
             }
             Ok((row, r))
         })
-        .collect::<Result<_, MonopodError>>()?;
+        .collect::<Result<_, RobotError>>()?;
     // Each axis against its planar twin; the roll axis also with its tail lower and higher,
     // which shows where the roll axis's difference comes from.
     let twin_jobs = [

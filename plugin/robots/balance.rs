@@ -85,7 +85,7 @@ use crate::control::{
 use crate::drag::{DragInducerSet, InducerHandle};
 use crate::planar::{EquationSet, RobotParams, Sample, TailKind, TailParams};
 use crate::rapier::inertia::isometry_of;
-use crate::robots::monopod::{check_solver_iterations, mechanical_energy_j, MonopodError};
+use crate::robots::monopod::{check_solver_iterations, mechanical_energy_j, RobotError};
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
 use crate::robots::two_axis::{
@@ -730,8 +730,8 @@ pub struct BalanceSim {
     warnings: Vec<String>,
 }
 
-fn structure(file: &str, message: String) -> MonopodError {
-    MonopodError::Structure {
+fn structure(file: &str, message: String) -> RobotError {
+    RobotError::Structure {
         file: file.to_string(),
         message,
     }
@@ -745,7 +745,7 @@ impl BalanceSim {
         file: &str,
         support: Support,
         options: BalanceOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         Self::from_document(UrdfDocument::parse(xml, file)?, support, options)
     }
 
@@ -755,7 +755,7 @@ impl BalanceSim {
         mut document: UrdfDocument,
         support: Support,
         options: BalanceOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let file = document.file.clone();
         let file = file.as_str();
         check_options(&options, &support, file)?;
@@ -790,7 +790,7 @@ impl BalanceSim {
             }
         }
         let dir = urdf::mesh_dir(file);
-        let load = |o: &LoadOptions| -> Result<LoadedRobot, MonopodError> {
+        let load = |o: &LoadOptions| -> Result<LoadedRobot, RobotError> {
             let mut r = urdf::load_document_in(document.clone(), &dir, o)?;
             r.world.integration_parameters.dt = options.dt_s as Real;
             r.world.integration_parameters.num_solver_iterations = options.solver_iterations;
@@ -823,7 +823,7 @@ impl BalanceSim {
         path: &std::path::Path,
         support: Support,
         options: BalanceOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
             |source| urdf::UrdfError::Io {
                 path: path.display().to_string(),
@@ -840,7 +840,7 @@ impl BalanceSim {
         options: BalanceOptions,
         tail_joints: Vec<String>,
         frame: Upright,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let (up_local, line_local) = (frame.up, frame.line);
         let file = robot.document.file.clone();
         let root = setup::root_body(&robot, &file)?;
@@ -1119,7 +1119,7 @@ impl BalanceSim {
     }
 
     /// Tail `i`'s drag about its axle, as the planar model's `k ω|ω|`.
-    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, MonopodError> {
+    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, RobotError> {
         let i = i.min(self.tails.len() - 1);
         rotary_drag(
             &self.robot,
@@ -1137,7 +1137,7 @@ impl BalanceSim {
     /// speeds are the twin's times `s` ([`TailShare::to_tail`]; its motor's limits are
     /// [`TailShare::limits`] of the 3D motor's). On a point it is exact on an axis with the
     /// other tail idle.
-    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
+    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, RobotError> {
         let i = i.min(self.tails.len() - 1);
         let twin = TwinAxis {
             joint: &self.model.tail_joints[i],
@@ -1172,7 +1172,7 @@ impl BalanceSim {
         i: usize,
         tail: TailParams,
         extra_mass_kg: f64,
-    ) -> Result<RobotParams, MonopodError> {
+    ) -> Result<RobotParams, RobotError> {
         let i = i.min(self.tails.len() - 1);
         let m = &self.model;
         let gravity = self.robot.world.gravity.length() as f64;
@@ -1230,7 +1230,7 @@ impl BalanceSim {
     }
 
     /// One step; returns the sample of the state at its start.
-    pub fn step(&mut self) -> Result<BalanceSample, MonopodError> {
+    pub fn step(&mut self) -> Result<BalanceSample, RobotError> {
         runner::step(self)
     }
 
@@ -1263,8 +1263,8 @@ impl BalanceSim {
     }
 
     /// Runs for `duration_s`, stopping at a fall. A non-finite state, or an energy gain beyond
-    /// what the motors and pushes supplied, is [`MonopodError::BlowUp`].
-    pub fn run(self, duration_s: f64) -> Result<BalanceRun, MonopodError> {
+    /// what the motors and pushes supplied, is [`RobotError::BlowUp`].
+    pub fn run(self, duration_s: f64) -> Result<BalanceRun, RobotError> {
         let (run, error) = self.run_to_failure(duration_s);
         match error {
             Some(e) => Err(e),
@@ -1273,7 +1273,7 @@ impl BalanceSim {
     }
 
     /// As [`Self::run`], but a run that blows up keeps its samples up to the step before.
-    pub fn run_to_failure(mut self, duration_s: f64) -> (BalanceRun, Option<MonopodError>) {
+    pub fn run_to_failure(mut self, duration_s: f64) -> (BalanceRun, Option<RobotError>) {
         let (run, error) = runner::run_to_failure(&mut self, duration_s);
         let run = BalanceRun {
             samples: run.samples,
@@ -1359,7 +1359,7 @@ impl Rig for BalanceSim {
     }
 }
 
-fn check_options(o: &BalanceOptions, support: &Support, file: &str) -> Result<(), MonopodError> {
+fn check_options(o: &BalanceOptions, support: &Support, file: &str) -> Result<(), RobotError> {
     let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
     require("dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
     match support {
@@ -1492,7 +1492,7 @@ fn check_push(
     impulse: [f64; 3],
     mass_kg: f64,
     dt_s: f64,
-) -> Result<(), MonopodError> {
+) -> Result<(), RobotError> {
     match push_bound_error(impulse_norm(impulse), mass_kg, dt_s) {
         Some(why) => Err(structure(file, format!("pushes[{k}].impulse_n_s: {why}"))),
         None => Ok(()),
@@ -1505,7 +1505,7 @@ fn find_tails(
     doc: &UrdfDocument,
     support: &Support,
     o: &BalanceOptions,
-) -> Result<Vec<String>, MonopodError> {
+) -> Result<Vec<String>, RobotError> {
     let turns = |k: JointKind| matches!(k, JointKind::Revolute | JointKind::Continuous);
     let names: Vec<String> = match &o.tail_joints {
         Some(names) => {
@@ -1554,7 +1554,7 @@ fn find_tails(
 }
 
 /// The colliders of the support's links, each foot's lowest.
-fn support_feet(robot: &LoadedRobot, support: &Support) -> Result<Vec<Foot>, MonopodError> {
+fn support_feet(robot: &LoadedRobot, support: &Support) -> Result<Vec<Foot>, RobotError> {
     let mut feet = Vec::new();
     for link in support.links() {
         let l = robot.links.get(link).ok_or_else(|| {
@@ -1624,7 +1624,7 @@ fn centre_of_mass(robot: &LoadedRobot) -> (f64, Vector3<f64>) {
 /// vector from the support to the centre of mass when the support's contacts are the shapes'
 /// support points along it (a fixed point, found by iteration), and for a line the direction
 /// from the first contact to the second.
-fn upright_in_root(robot: &LoadedRobot, support: &Support) -> Result<Upright, MonopodError> {
+fn upright_in_root(robot: &LoadedRobot, support: &Support) -> Result<Upright, RobotError> {
     let file = &robot.document.file;
     let feet = support_feet(robot, support)?;
     let root = robot.bodies[0].body;
@@ -1698,7 +1698,7 @@ fn pose_joints(
     doc: &mut UrdfDocument,
     tails: &[String],
     positions: &[(String, f64)],
-) -> Result<(), MonopodError> {
+) -> Result<(), RobotError> {
     let file = doc.file.clone();
     for (k, (name, q)) in positions.iter().enumerate() {
         let q = *q;
@@ -1809,7 +1809,7 @@ fn ground_the_support(
     robot: &mut LoadedRobot,
     feet: &[Foot],
     support: &Support,
-) -> Result<Vec<String>, MonopodError> {
+) -> Result<Vec<String>, RobotError> {
     let file = robot.document.file.clone();
     let ground = robot
         .ground_collider
@@ -1897,7 +1897,7 @@ fn hold_joints(robot: &mut LoadedRobot, tails: &[String], frequency_hz: f64, dam
 }
 
 /// A tail: its joint's child body, the parent body, and its axis in the root's frame.
-fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, MonopodError> {
+fn tail_of(robot: &LoadedRobot, name: &str, root_rot: Rotation) -> Result<Tail, RobotError> {
     let file = &robot.document.file;
     let j = robot
         .joints

@@ -21,3 +21,5 @@ mod tests_runner;
 mod tests_tail;
 pub mod two_axis;
 pub mod world;
+
+pub use monopod::RobotError;

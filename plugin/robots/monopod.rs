@@ -45,9 +45,14 @@ use crate::robots::setup;
 use crate::urdf::{self, BaseMode, LoadOptions, LoadedRobot, UrdfError};
 use rapier3d::prelude::*;
 
-/// Error building or running the 3D monopod.
+/// The former name of [`RobotError`] (every 3D robot's error, not the monopod's alone).
+#[deprecated(since = "0.2.0", note = "renamed `RobotError`")]
+pub type MonopodError = RobotError;
+
+/// Error building or running a 3D robot: the monopod, the two-tail robot, a robot on its
+/// support or one from a rapier world.
 #[derive(Debug, thiserror::Error)]
-pub enum MonopodError {
+pub enum RobotError {
     /// The URDF could not be loaded, or is not a monopod (boxed: errors carry file positions,
     /// and `step` returns this type on the hot path).
     #[error(transparent)]
@@ -104,19 +109,19 @@ pub fn mechanical_energy_j(world: &PhysicsWorld) -> f64 {
 
 /// The steps a 3D run of `duration_s` at `dt_s` records: a duration > 0 s, and at most
 /// [`MAX_RECORDED_STEPS`] steps.
-pub(crate) fn recorded_steps(duration_s: f64, dt_s: f64) -> Result<usize, MonopodError> {
+pub(crate) fn recorded_steps(duration_s: f64, dt_s: f64) -> Result<usize, RobotError> {
     let d = duration_s;
     require("run.duration_s", d, d > 0.0, "a duration > 0 s")?;
     let steps = (d / dt_s).round();
     if steps < 1.0 {
-        return Err(MonopodError::Option {
+        return Err(RobotError::Option {
             field: "run.duration_s",
             value: d,
             expected: "at least one rapier step (duration_s >= rapier.dt_s / 2)",
         });
     }
     if steps > MAX_RECORDED_STEPS as f64 {
-        return Err(MonopodError::TooManySteps {
+        return Err(RobotError::TooManySteps {
             steps,
             duration_s: d,
             dt_s,
@@ -139,7 +144,7 @@ pub(crate) fn divergence(finite: bool, gain_j: f64, supplied_j: f64, inputs: &st
 pub const MAX_SOLVER_ITERATIONS: usize = 1000;
 
 /// `rapier.solver_iterations`: 1 to [`MAX_SOLVER_ITERATIONS`] sub-steps.
-pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
+pub(crate) fn check_solver_iterations(n: usize) -> Result<(), RobotError> {
     let ok = (1..=MAX_SOLVER_ITERATIONS).contains(&n);
     Ok(require(
         "rapier.solver_iterations",
@@ -149,18 +154,18 @@ pub(crate) fn check_solver_iterations(n: usize) -> Result<(), MonopodError> {
     )?)
 }
 
-impl From<setup::Missing> for MonopodError {
+impl From<setup::Missing> for RobotError {
     fn from(e: setup::Missing) -> Self {
-        MonopodError::Structure {
+        RobotError::Structure {
             file: e.file,
             message: e.message,
         }
     }
 }
 
-impl From<UrdfError> for MonopodError {
+impl From<UrdfError> for RobotError {
     fn from(e: UrdfError) -> Self {
-        MonopodError::Urdf(Box::new(e))
+        RobotError::Urdf(Box::new(e))
     }
 }
 
@@ -282,9 +287,9 @@ pub struct MonopodSim {
     core: RunCore,
 }
 
-impl From<Invalid> for MonopodError {
+impl From<Invalid> for RobotError {
     fn from(e: Invalid) -> Self {
-        MonopodError::Option {
+        RobotError::Option {
             field: e.field,
             value: e.value,
             expected: e.expected,
@@ -293,7 +298,7 @@ impl From<Invalid> for MonopodError {
 }
 
 /// Checks the options of a monopod run (`file` names the URDF in the error for a fixed base).
-fn check_options(o: &MonopodOptions, file: &str) -> Result<(), MonopodError> {
+fn check_options(o: &MonopodOptions, file: &str) -> Result<(), RobotError> {
     require(
         "rapier.dt_s",
         o.dt_s,
@@ -374,7 +379,7 @@ fn tail_hinge(
     robot: &LoadedRobot,
     name: &str,
     file: &str,
-) -> Result<(RigidBodyHandle, RigidBodyHandle, MotorLimits), MonopodError> {
+) -> Result<(RigidBodyHandle, RigidBodyHandle, MotorLimits), RobotError> {
     let tail_joint = robot.joints.get(name).ok_or_else(|| {
         setup::structure(file, format!("no joint `{name}` among the loaded joints"))
     })?;
@@ -424,7 +429,7 @@ impl MonopodSim {
         xml: &str,
         file: &str,
         options: MonopodOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         check_options(&options, file)?;
         let o = &options;
         let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
@@ -482,7 +487,7 @@ impl MonopodSim {
     pub fn from_urdf_file(
         path: &std::path::Path,
         options: MonopodOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
             |source| UrdfError::Io {
                 path: path.display().to_string(),
@@ -562,15 +567,15 @@ impl MonopodSim {
     }
 
     /// One step; returns the sample of the state at the step's start, and the foot after the step.
-    pub fn step(&mut self) -> Result<(Sample, FootSample), MonopodError> {
+    pub fn step(&mut self) -> Result<(Sample, FootSample), RobotError> {
         runner::step(self)
     }
 
     /// Runs for `duration_s`, stopping early at a fall. A state gone non-finite or out of the
-    /// energy envelope of [`crate::blowup`] is [`MonopodError::BlowUp`]: a solver blow-up is never
+    /// energy envelope of [`crate::blowup`] is [`RobotError::BlowUp`]: a solver blow-up is never
     /// reported as a fall. More than [`crate::blowup::MAX_RECORDED_STEPS`] steps are refused
     /// before anything is allocated.
-    pub fn run(self, duration_s: f64) -> Result<MonopodRun, MonopodError> {
+    pub fn run(self, duration_s: f64) -> Result<MonopodRun, RobotError> {
         match self.run_to_failure(duration_s) {
             (_, Some(e)) => Err(e),
             (run, None) => Ok(run),
@@ -579,7 +584,7 @@ impl MonopodSim {
 
     /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
     /// error comes back beside them.
-    pub fn run_to_failure(mut self, duration_s: f64) -> (MonopodRun, Option<MonopodError>) {
+    pub fn run_to_failure(mut self, duration_s: f64) -> (MonopodRun, Option<RobotError>) {
         let (run, error) = runner::run_to_failure(&mut self, duration_s);
         let (samples, foot) = run.samples.into_iter().unzip();
         let run = MonopodRun {

@@ -20,7 +20,7 @@ use rapier3d::prelude::RigidBodyHandle;
 
 use crate::aero::Inducer;
 use crate::rapier::inertia::na_isometry;
-use crate::robots::monopod::MonopodError;
+use crate::robots::monopod::RobotError;
 use crate::rotor::{RotorFace, RotorSpec};
 use crate::urdf::{JointKind, LoadedRobot, UrdfDocument};
 
@@ -47,8 +47,8 @@ pub struct TakenTail {
     pub limits: (Option<f64>, Option<f64>),
 }
 
-fn structure(file: &str, message: String) -> MonopodError {
-    MonopodError::Structure {
+fn structure(file: &str, message: String) -> RobotError {
+    RobotError::Structure {
         file: file.to_string(),
         message,
     }
@@ -58,7 +58,7 @@ fn structure(file: &str, message: String) -> MonopodError {
 pub fn take_tails(
     document: &mut UrdfDocument,
     joints: &[String],
-) -> Result<Vec<TakenTail>, MonopodError> {
+) -> Result<Vec<TakenTail>, RobotError> {
     let file = document.file.clone();
     let mut taken = Vec::with_capacity(joints.len());
     for name in joints {
@@ -154,7 +154,7 @@ impl TakenTail {
     pub fn rotor_on(
         &self,
         robot: &LoadedRobot,
-    ) -> Result<(RigidBodyHandle, RotorSpec), MonopodError> {
+    ) -> Result<(RigidBodyHandle, RotorSpec), RobotError> {
         let link = robot.links.get(&self.parent_link).ok_or_else(|| {
             structure(
                 &robot.document.file,

@@ -31,7 +31,7 @@ use crate::blowup::{energy_out_of_envelope, initial_capacity, BlowUp};
 use crate::control::DcLimit;
 use crate::design::EnergyMeter;
 use crate::drag::DragInducerSet;
-use crate::robots::monopod::{recorded_steps, MonopodError};
+use crate::robots::monopod::{recorded_steps, RobotError};
 
 /// A push: an impulse `impulse_n_s` (N·s, world) at `time_s`, delivered as a force over the step
 /// that starts within half a step of it.
@@ -253,7 +253,7 @@ pub trait Rig {
     /// Anything the rig records or sets just before rapier's step (e.g. a momentum budget).
     fn before_physics(&mut self, _command: &Self::Command) {}
     /// rapier's step with the drag (and whatever else the rig steps with it).
-    fn physics(&mut self) -> Result<(), MonopodError> {
+    fn physics(&mut self) -> Result<(), RobotError> {
         let (world, drag) = self.world_and_drag();
         drag.step_world(world)?;
         Ok(())
@@ -333,7 +333,7 @@ fn velocity<R: Rig>(rig: &mut R, body: RigidBodyHandle) -> Vector3<f64> {
 
 /// One step of `rig`: the law's command, the push, rapier's step with the drag, the sample of
 /// the state at the step's start, the motor meters.
-pub fn step<R: Rig>(rig: &mut R) -> Result<R::Sample, MonopodError> {
+pub fn step<R: Rig>(rig: &mut R) -> Result<R::Sample, RobotError> {
     let (dt, t) = (rig.core().dt_s, rig.core().time_s());
     let command = rig.command();
     let force = rig.core_mut().pushes.due(t, dt);
@@ -380,13 +380,13 @@ pub fn run_into<R: Rig>(
     rig: &mut R,
     duration_s: f64,
     run: &mut Run<R::Sample>,
-) -> Result<(), MonopodError> {
+) -> Result<(), RobotError> {
     let steps = recorded_steps(duration_s, rig.core().dt_s)?;
     run.samples.reserve(initial_capacity(steps));
     for _ in 0..steps {
         let s = step(rig)?;
         if let Some(b) = blow_up(rig, &s) {
-            return Err(MonopodError::BlowUp(Box::new(b)));
+            return Err(RobotError::BlowUp(Box::new(b)));
         }
         let fell = s.tilt_rad() > rig.core().fall_tilt_rad;
         run.samples.push(s);
@@ -403,7 +403,7 @@ pub fn run_into<R: Rig>(
 pub fn run_to_failure<R: Rig>(
     rig: &mut R,
     duration_s: f64,
-) -> (Run<R::Sample>, Option<MonopodError>) {
+) -> (Run<R::Sample>, Option<RobotError>) {
     let mut run = Run::default();
     let error = run_into(rig, duration_s, &mut run).err();
     (run, error)

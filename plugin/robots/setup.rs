@@ -10,7 +10,7 @@ use crate::drag::{DragError, DragInducerSet, InducerHandle};
 use crate::urdf::{self, LoadOptions, LoadedRobot, UrdfError};
 
 /// A joint or link the robot needs that the URDF lacks (it becomes
-/// [`MonopodError::Structure`](crate::robots::monopod::MonopodError::Structure)).
+/// [`RobotError::Structure`](crate::robots::monopod::RobotError::Structure)).
 #[derive(Debug)]
 pub(crate) struct Missing {
     /// The URDF file.

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use crate::aero::Air;
 use crate::control::{BodyReading, MotorLimits};
 use crate::planar::{Integrator, PlanarModel, PlanarState};
-use crate::robots::monopod::{MonopodError, MonopodOptions, MonopodSim};
+use crate::robots::monopod::{RobotError, MonopodOptions, MonopodSim};
 use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use crate::urdf::{BaseMode, MonopodSpec, MonopodTail};
 
@@ -205,7 +205,7 @@ fn a_coarse_contact_step_is_a_blow_up_not_a_fall() {
         ..Default::default()
     };
     let (run, error) = monopod(MonopodTail::Aerotail, options).run_to_failure(1.0);
-    let Some(MonopodError::BlowUp(b)) = error else {
+    let Some(RobotError::BlowUp(b)) = error else {
         panic!("{error:?}");
     };
     eprintln!("{b}");

@@ -24,7 +24,7 @@ use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::balance::TailShare;
 use crate::robots::monopod::{
-    check_solver_iterations, mechanical_energy_j, FootSample, MonopodError, MonopodRun,
+    check_solver_iterations, mechanical_energy_j, FootSample, RobotError, MonopodRun,
 };
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;
@@ -336,7 +336,7 @@ impl TwoAxisSim {
         xml: &str,
         file: &str,
         options: TwoAxisOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         check_options(&options)?;
         let o = &options;
         let robot = setup::load_robot(xml, file, &load_options(o), o.dt_s, o.solver_iterations)?;
@@ -403,7 +403,7 @@ impl TwoAxisSim {
     pub fn from_urdf_file(
         path: &std::path::Path,
         options: TwoAxisOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let xml = crate::files::read_text_bounded(path, crate::files::MAX_URDF_BYTES).map_err(
             |source| urdf::UrdfError::Io {
                 path: path.display().to_string(),
@@ -441,7 +441,7 @@ impl TwoAxisSim {
     ///
     /// An inducer whose normal is not along its travel is an error naming it: its drag is not a
     /// rotary `k ω|ω|`.
-    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, MonopodError> {
+    pub fn tail_drag(&self, i: usize) -> Result<RotaryDrag, RobotError> {
         let i = i.min(1);
         rotary_drag(&self.robot, TAIL_JOINTS[i], self.tails[i], self.options.air)
     }
@@ -454,7 +454,7 @@ impl TwoAxisSim {
     ///
     /// The planar model needs only `J`, `G`, `It` and the drag, so the leg's split is free:
     /// on an axis, one tail alone obeys the twin's equations.
-    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, MonopodError> {
+    pub fn planar_twin(&self, i: usize, kind: TailKind) -> Result<RobotParams, RobotError> {
         let i = i.min(1);
         let m = self.controller.model;
         let twin = TwinAxis {
@@ -516,13 +516,13 @@ impl TwoAxisSim {
     }
 
     /// One step; returns the sample of the state at its start.
-    pub fn step(&mut self) -> Result<TwoAxisSample, MonopodError> {
+    pub fn step(&mut self) -> Result<TwoAxisSample, RobotError> {
         runner::step(self)
     }
 
     /// Runs for `duration_s`, stopping at a fall. A non-finite state, or (in still air) an energy
-    /// gain beyond what the motors and pushes supplied, is [`MonopodError::BlowUp`].
-    pub fn run(self, duration_s: f64) -> Result<TwoAxisRun, MonopodError> {
+    /// gain beyond what the motors and pushes supplied, is [`RobotError::BlowUp`].
+    pub fn run(self, duration_s: f64) -> Result<TwoAxisRun, RobotError> {
         let (run, error) = self.run_to_failure(duration_s);
         match error {
             Some(e) => Err(e),
@@ -532,7 +532,7 @@ impl TwoAxisSim {
 
     /// As [`Self::run`], but a run that blows up keeps its samples up to the step before: the
     /// error comes back beside them (a study's row can show how the robot got there).
-    pub fn run_to_failure(mut self, duration_s: f64) -> (TwoAxisRun, Option<MonopodError>) {
+    pub fn run_to_failure(mut self, duration_s: f64) -> (TwoAxisRun, Option<RobotError>) {
         let (run, error) = runner::run_to_failure(&mut self, duration_s);
         let run = TwoAxisRun {
             samples: run.samples,
@@ -768,7 +768,7 @@ impl runner::RunSample for TwoAxisSample {
 }
 
 /// Checks the options of a two-axis run.
-fn check_options(o: &TwoAxisOptions) -> Result<(), MonopodError> {
+fn check_options(o: &TwoAxisOptions) -> Result<(), RobotError> {
     let dt_ok = o.dt_s > 0.0 && o.dt_s <= 0.1;
     require("rapier.dt_s", o.dt_s, dt_ok, "a time step in (0, 0.1] s")?;
     let tilt_ok = (0.0..90.0).contains(&o.tilt_deg);
@@ -837,7 +837,7 @@ pub(crate) fn load_options(o: &TwoAxisOptions) -> LoadOptions {
 fn tail_joints(
     robot: &LoadedRobot,
     file: &str,
-) -> Result<(RigidBodyHandle, [RigidBodyHandle; 2]), MonopodError> {
+) -> Result<(RigidBodyHandle, [RigidBodyHandle; 2]), RobotError> {
     let mut tails = [RigidBodyHandle::invalid(); 2];
     let mut body = RigidBodyHandle::invalid();
     for (i, name) in TAIL_JOINTS.iter().enumerate() {
@@ -998,9 +998,9 @@ pub(crate) fn rotary_drag(
     joint: &str,
     tail: RigidBodyHandle,
     air: Air,
-) -> Result<RotaryDrag, MonopodError> {
+) -> Result<RotaryDrag, RobotError> {
     let name = joint;
-    let structure = |message: String| MonopodError::Structure {
+    let structure = |message: String| RobotError::Structure {
         file: robot.document.file.clone(),
         message,
     };
@@ -1067,10 +1067,10 @@ impl TwinAxis<'_> {
         file: &str,
         kind: TailKind,
         drag: RotaryDrag,
-    ) -> Result<RobotParams, MonopodError> {
+    ) -> Result<RobotParams, RobotError> {
         let (it, m2) = (self.spin_inertia_kg_m2, self.tail_mass_kg);
         if m2 <= 0.0 || it <= 0.0 {
-            return Err(MonopodError::Structure {
+            return Err(RobotError::Structure {
                 file: file.to_string(),
                 message: format!(
                 "the `{}` tail has mass {m2} kg and It = {it} kg m^2: a planar twin needs both > 0",
@@ -1093,10 +1093,10 @@ impl TwinAxis<'_> {
     /// The twin of `J` and `G` with `tail` (any tail: its carried mass is in `J` and `G`), the
     /// tail seen through the share ([`TailShare::tail`]: `It' = s² It`, `K' = |s|³ K`), so that
     /// the twin's tail takes the axis's torque and turns at the 3D tail's speed over `s`.
-    pub fn params_of(&self, file: &str, tail: TailParams) -> Result<RobotParams, MonopodError> {
+    pub fn params_of(&self, file: &str, tail: TailParams) -> Result<RobotParams, RobotError> {
         let tail = self.share.tail(tail);
         let (j, g) = (self.inertia_kg_m2, self.gravity_coefficient_nm);
-        let twin_error = |message: String| MonopodError::Structure {
+        let twin_error = |message: String| RobotError::Structure {
             file: file.to_string(),
             message,
         };

@@ -16,7 +16,7 @@
 //!     WorldRigOptions::default(),
 //! )?;
 //! let run = rig.run(3.0)?;
-//! # Ok::<(), aerotail::robots::monopod::MonopodError>(())
+//! # Ok::<(), aerotail::robots::monopod::RobotError>(())
 //! ```
 //!
 //! # The robot
@@ -61,7 +61,7 @@ use crate::robots::balance::{
     support_contact, BalanceCommand, BalanceLaw, BalanceReading, BalanceRun, BalanceSample, Foot,
     LawKind,
 };
-use crate::robots::monopod::MonopodError;
+use crate::robots::monopod::RobotError;
 use crate::robots::rotor_tails::take_tails;
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::two_axis::v64;
@@ -134,8 +134,8 @@ pub struct WorldRig {
     core: RunCore,
 }
 
-fn rig_error(message: String) -> MonopodError {
-    MonopodError::Structure {
+fn rig_error(message: String) -> RobotError {
+    RobotError::Structure {
         file: "the rapier world".into(),
         message,
     }
@@ -147,7 +147,7 @@ fn ball_centre(
     body: RigidBodyHandle,
     c: ColliderHandle,
     field: &str,
-) -> Result<Vector3<f64>, MonopodError> {
+) -> Result<Vector3<f64>, RobotError> {
     let col = world
         .colliders
         .get(c)
@@ -191,7 +191,7 @@ impl WorldRig {
         support: WorldSupport,
         tails: Vec<RotorSpec>,
         options: WorldRigOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         let g = -(world.gravity.z as f64);
         let (gx, gy) = (world.gravity.x as f64, world.gravity.y as f64);
         if !(g > 0.0 && gx == 0.0 && gy == 0.0) {
@@ -257,7 +257,7 @@ impl WorldRig {
         let inertia = inv.to_rotation_matrix().matrix()
             * crate::rotor::world_inertia(rb, &rb_pose)
             * rb_pose.rotation.to_rotation_matrix().matrix();
-        let centre = |c, field| -> Result<Vector3<f64>, MonopodError> {
+        let centre = |c, field| -> Result<Vector3<f64>, RobotError> {
             Ok(inv * (ball_centre(&world, body, c, field)? - rb_pose.translation.vector))
         };
         let com_b = inv * (com - rb_pose.translation.vector);
@@ -403,7 +403,7 @@ impl WorldRig {
         xml: &str,
         file: &str,
         options: &TwoAxisOptions,
-    ) -> Result<Self, MonopodError> {
+    ) -> Result<Self, RobotError> {
         if options.gust.is_some() {
             return Err(rig_error(
                 "gust: the rotors' faces see still air: expected no gust".into(),
@@ -522,12 +522,12 @@ impl WorldRig {
     }
 
     /// One step; the sample of the state at its start.
-    pub fn step(&mut self) -> Result<BalanceSample, MonopodError> {
+    pub fn step(&mut self) -> Result<BalanceSample, RobotError> {
         runner::step(self)
     }
 
-    /// Runs for `duration_s`, stopping at a fall; a blow-up is [`MonopodError::BlowUp`].
-    pub fn run(mut self, duration_s: f64) -> Result<BalanceRun, MonopodError> {
+    /// Runs for `duration_s`, stopping at a fall; a blow-up is [`RobotError::BlowUp`].
+    pub fn run(mut self, duration_s: f64) -> Result<BalanceRun, RobotError> {
         match runner::run_to_failure(&mut self, duration_s) {
             (_, Some(e)) => Err(e),
             (run, None) => Ok(BalanceRun {
@@ -580,7 +580,7 @@ impl Rig for WorldRig {
         self.body
     }
 
-    fn physics(&mut self) -> Result<(), MonopodError> {
+    fn physics(&mut self) -> Result<(), RobotError> {
         let w = &mut self.world;
         let (dt, gravity) = (w.integration_parameters.dt, w.gravity);
         self.drag
