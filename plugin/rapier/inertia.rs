@@ -241,12 +241,12 @@ impl BodyMassProperties {
     }
 
     /// The centre of mass as nalgebra computes with it (an exact copy).
-    fn com(&self) -> Vector3<f64> {
+    pub(crate) fn com(&self) -> Vector3<f64> {
         self.com_local_m.into()
     }
 
     /// The inertia tensor as nalgebra computes with it (an exact copy).
-    fn inertia(&self) -> Matrix3<f64> {
+    pub(crate) fn inertia(&self) -> Matrix3<f64> {
         self.inertia_com_local_kg_m2.into()
     }
 

@@ -235,7 +235,7 @@ impl WorldRig {
                     body,
                     spec,
                     &mut world.bodies,
-                    &world.colliders,
+                    &mut world.colliders,
                     &world.multibody_joints,
                 )
                 .map_err(|e| rig_error(format!("tails: {e}")))?;

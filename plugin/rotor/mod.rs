@@ -42,6 +42,7 @@ use rapier3d::prelude::*;
 use crate::aero::{Air, Inducer, InducerError};
 use crate::check::require;
 use crate::rapier::inertia::isometry_of;
+use crate::rapier::BodyMassProperties;
 
 /// Why a rotor was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -82,6 +83,9 @@ pub enum RotorError {
     /// No rotor has this handle.
     #[error("no rotor {0:?} in the set")]
     NoRotor(RotorHandle),
+    /// The carrier's mass properties with the rotor's could not be set.
+    #[error("the rotor's carrier {0:?}: {1}")]
+    Inertia(RigidBodyHandle, String),
 }
 
 impl From<crate::check::Invalid> for RotorError {
@@ -183,20 +187,26 @@ impl RotorSpec {
 
     /// The mass properties the carrier gets, in its frame: the mass at the centre and
     /// `I_t (1 − a aᵀ)` about it (the moment about the axle is the rotor's own state).
-    fn carried(&self, axis: &Vector3<f64>) -> MassProperties {
-        let it = self.transverse_inertia_kg_m2;
-        let m = (Matrix3::identity() - axis * axis.transpose()) * it;
-        let c = self.centre_m;
-        MassProperties::with_inertia_matrix(
-            Vector::new(c.x as Real, c.y as Real, c.z as Real),
-            self.mass_kg as Real,
-            rapier3d::math::Matrix::from_cols(
-                Vector::new(m[(0, 0)] as Real, m[(1, 0)] as Real, m[(2, 0)] as Real),
-                Vector::new(m[(0, 1)] as Real, m[(1, 1)] as Real, m[(2, 1)] as Real),
-                Vector::new(m[(0, 2)] as Real, m[(1, 2)] as Real, m[(2, 2)] as Real),
-            ),
-        )
+    fn carried(&self, axis: &Vector3<f64>) -> BodyMassProperties {
+        let m = (Matrix3::identity() - axis * axis.transpose()) * self.transverse_inertia_kg_m2;
+        BodyMassProperties::of_na(self.mass_kg, self.centre_m, m)
     }
+}
+
+/// `a − b`: the mass distribution `a` without its part `b` (same frame), by the parallel-axis
+/// theorem about the frame's origin.
+fn without(a: &BodyMassProperties, b: &BodyMassProperties) -> BodyMassProperties {
+    let about_origin = |p: &BodyMassProperties| {
+        let c = p.com();
+        p.inertia() + (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * p.mass_kg
+    };
+    let m = a.mass_kg - b.mass_kg;
+    if m <= 0.0 {
+        return BodyMassProperties::ZERO;
+    }
+    let c = (a.com() * a.mass_kg - b.com() * b.mass_kg) / m;
+    let j = about_origin(a) - about_origin(b);
+    BodyMassProperties::of_na(m, c, j - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m)
 }
 
 /// A rotor's handle in its [`RotorSet`].
@@ -353,7 +363,7 @@ impl RotorSet {
         carrier: RigidBodyHandle,
         spec: RotorSpec,
         bodies: &mut RigidBodySet,
-        colliders: &ColliderSet,
+        colliders: &mut ColliderSet,
         multibodies: &MultibodyJointSet,
     ) -> Result<RotorHandle, RotorError> {
         spec.validate()?;
@@ -368,10 +378,16 @@ impl RotorSet {
             UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
         });
         let frame = Isometry3::from_parts(Translation3::from(spec.centre_m), turn);
-        let mut extra = additional(rb).ok_or(RotorError::AdditionalMass(carrier))?;
-        extra += spec.carried(&axis);
-        rb.set_additional_mass_properties(extra, true);
-        rb.recompute_mass_properties_from_colliders(colliders);
+        let extra = additional(rb).ok_or(RotorError::AdditionalMass(carrier))?;
+        // In f64, through the plugin's true mass properties: rapier's own sum re-diagonalises
+        // in f32 and puts moments below about 1e-5 kg·m² on the wrong axes
+        // (`crate::rapier::inertia`); the carrier's colliders' masses are folded in once.
+        let total = BodyMassProperties::from_rapier(&extra).add(&spec.carried(&axis));
+        crate::rapier::set_body_mass_properties(bodies, colliders, carrier, &total)
+            .map_err(|e| RotorError::Inertia(carrier, e.to_string()))?;
+        let rb = bodies
+            .get_mut(carrier)
+            .ok_or(RotorError::NoCarrier(carrier))?;
         // Upstream: rapier's implicit gyroscopic correction adds energy to a body whose rate
         // is turned from outside (`upstream_rapier_gyroscopic_correction_adds_energy_to_a_
         // turned_ball`); the rotor's step integrates the carrier's `ω × I ω` instead.
@@ -394,7 +410,7 @@ impl RotorSet {
         &mut self,
         h: RotorHandle,
         bodies: &mut RigidBodySet,
-        colliders: &ColliderSet,
+        colliders: &mut ColliderSet,
     ) -> Result<Rotor, RotorError> {
         let r = self
             .rotors
@@ -402,13 +418,15 @@ impl RotorSet {
             .and_then(Option::take)
             .ok_or(RotorError::NoRotor(h))?;
         let others = self.rotors.iter().flatten().any(|o| o.carrier == r.carrier);
-        if let Some(rb) = bodies.get_mut(r.carrier) {
-            let mut extra = additional(rb).unwrap_or_default();
-            extra -= r.spec.carried(&r.axis);
-            rb.set_additional_mass_properties(extra, true);
-            rb.recompute_mass_properties_from_colliders(colliders);
+        if let Some(rb) = bodies.get(r.carrier) {
+            let extra = BodyMassProperties::from_rapier(&additional(rb).unwrap_or_default());
+            let rest = without(&extra, &r.spec.carried(&r.axis));
+            crate::rapier::set_body_mass_properties(bodies, colliders, r.carrier, &rest)
+                .map_err(|e| RotorError::Inertia(r.carrier, e.to_string()))?;
             if !others {
-                rb.enable_gyroscopic_forces(true);
+                if let Some(rb) = bodies.get_mut(r.carrier) {
+                    rb.enable_gyroscopic_forces(true);
+                }
             }
         }
         Ok(r)

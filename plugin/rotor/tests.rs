@@ -46,7 +46,7 @@ fn put(
             carrier,
             spec,
             &mut w.bodies,
-            &w.colliders,
+            &mut w.colliders,
             &w.multibody_joints,
         )
         .unwrap()
@@ -127,7 +127,7 @@ fn a_wheel_in_free_space_keeps_the_total_momentum_at_zero() {
             carrier,
             RotorSpec::wheel(Vector3::z(), Vector3::zeros(), mw, js),
             &mut w.bodies,
-            &w.colliders,
+            &mut w.colliders,
             &w.multibody_joints,
         )
         .unwrap();
@@ -254,7 +254,7 @@ fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
                 carrier,
                 spec,
                 &mut w.bodies,
-                &w.colliders,
+                &mut w.colliders,
                 &w.multibody_joints,
             )
             .unwrap_err()
@@ -264,11 +264,11 @@ fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
     let before = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
     let h = put(&mut w, &mut rotors, carrier, good.clone());
     assert!(rotors.set_motor_torque(h, f64::INFINITY).is_err());
-    rotors.remove(h, &mut w.bodies, &w.colliders).unwrap();
+    rotors.remove(h, &mut w.bodies, &mut w.colliders).unwrap();
     let after = crate::rapier::inertia::BodyMassProperties::of_body(&w.bodies[carrier]);
     assert!((after.mass_kg - before.mass_kg).abs() < 1e-6);
     assert!(matches!(
-        rotors.remove(h, &mut w.bodies, &w.colliders),
+        rotors.remove(h, &mut w.bodies, &mut w.colliders),
         Err(RotorError::NoRotor(_))
     ));
     // A link of a multibody.
@@ -277,7 +277,7 @@ fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
     let joint = RevoluteJointBuilder::new(Vector::Z).build();
     w.insert_multibody_joint(root, link, joint);
     let e = rotors
-        .insert(link, good, &mut w.bodies, &w.colliders, &w.multibody_joints)
+        .insert(link, good, &mut w.bodies, &mut w.colliders, &w.multibody_joints)
         .unwrap_err();
     assert!(matches!(e, RotorError::MultibodyCarrier(_)), "{e}");
 }

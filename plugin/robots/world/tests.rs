@@ -417,3 +417,19 @@ fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
         eprintln!("{line}");
     }
 }
+
+#[test]
+fn dbg_same_model() {
+    use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
+    let xml = crate::urdf::MonopodSpec::reference_two_tails(None).to_urdf_string().unwrap();
+    for dt_s in [1e-3, 1e-4] {
+        let o = TwoAxisOptions { azimuth_deg: 30.0, dt_s, ..Default::default() };
+        let mut rig = WorldRig::two_tails_as_rotors(&xml, "t.urdf", &o).unwrap();
+        let sim = TwoAxisSim::from_urdf_str(&xml, "t.urdf", o.clone()).unwrap();
+        if let LawKind::Point(c) = &mut rig.law.kind { eprintln!("DBG rig {:?}", c.model); c.model = sim.controller().model; }
+        let body = rig.body();
+        let steps = (4.0 / dt_s).round() as usize;
+        let yaw = yaw_after(|| { rig.step().unwrap(); rig.world().bodies[body].position().rotation }, steps);
+        eprintln!("DBG dt {dt_s}: rotor with the multibody's model: yaw {yaw:.1}");
+    }
+}
