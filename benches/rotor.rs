@@ -49,7 +49,13 @@ fn rotors() -> (PhysicsWorld, RotorSet) {
             faces: vec![face],
         };
         let h = set
-            .insert(b, spec, &mut w.bodies, &mut w.colliders, &w.multibody_joints)
+            .insert(
+                b,
+                spec,
+                &mut w.bodies,
+                &mut w.colliders,
+                &w.multibody_joints,
+            )
             .unwrap();
         set.set_state(h, 500.0, 0.0).unwrap();
         set.set_motor_torque(h, 0.01).unwrap();

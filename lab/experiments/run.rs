@@ -4,15 +4,13 @@
 use crate::scene::{Case, Drive, RapierSetup};
 use aerotail::control::ControlModel;
 use aerotail::planar::{PlanarModel, Sample, TailKind};
-use aerotail::robots::monopod::{RobotError, MonopodRun, MonopodSim};
+use aerotail::robots::monopod::{MonopodRun, MonopodSim, RobotError};
 use aerotail::robots::standalone as standalone3d;
 use aerotail::robots::two_axis::{TwoAxisRun, TwoAxisSim};
 
 /// Runs a `[two_axis]` case in 3D; `None` for any other case. A run that blows up keeps its
 /// samples up to the step before, and the error comes back beside them.
-pub fn run_two_axis(
-    case: &Case,
-) -> Option<Result<(TwoAxisRun, Option<RobotError>), RobotError>> {
+pub fn run_two_axis(case: &Case) -> Option<Result<(TwoAxisRun, Option<RobotError>), RobotError>> {
     let RapierSetup::TwoAxis(t) = case.rapier.as_ref()? else {
         return None;
     };

@@ -569,8 +569,7 @@ fn run_job(job: &Job, engines: Engines) -> CaseRow {
 fn run_rapier_if(
     case: &Case,
     engines: Engines,
-) -> Option<Result<aerotail::robots::monopod::MonopodRun, aerotail::robots::monopod::RobotError>>
-{
+) -> Option<Result<aerotail::robots::monopod::MonopodRun, aerotail::robots::monopod::RobotError>> {
     match engines {
         Engines::Planar => None,
         _ => run_rapier(case),

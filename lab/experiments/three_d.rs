@@ -8,7 +8,7 @@ use super::paper::{summarise_tests, CaseResult, Test1, Test2, Test3, Test4};
 use super::{Comparison, Metrics};
 use crate::scene::{self, Case, RapierSetup, SceneError};
 use aerotail::planar::Sample;
-use aerotail::robots::monopod::{RobotError, MonopodRun};
+use aerotail::robots::monopod::{MonopodRun, RobotError};
 use aerotail::urdf::BaseMode;
 use rayon::prelude::*;
 use serde::Serialize;

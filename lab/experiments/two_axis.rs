@@ -281,12 +281,7 @@ pub fn planar_twin_run(
         .map_err(|e| twin_error(e.to_string()))
 }
 
-fn twin_in(
-    xml: &str,
-    axis: usize,
-    tilt_deg: f64,
-    duration_s: f64,
-) -> Result<TwinRow, RobotError> {
+fn twin_in(xml: &str, axis: usize, tilt_deg: f64, duration_s: f64) -> Result<TwinRow, RobotError> {
     // Azimuth 0 tips the top towards +x: a pitch about +y. Azimuth 90 towards +y: a roll about −x.
     let o = TwoAxisOptions {
         tilt_deg,

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use crate::aero::Air;
 use crate::control::{BodyReading, MotorLimits};
 use crate::planar::{Integrator, PlanarModel, PlanarState};
-use crate::robots::monopod::{RobotError, MonopodOptions, MonopodSim};
+use crate::robots::monopod::{MonopodOptions, MonopodSim, RobotError};
 use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
 use crate::urdf::{BaseMode, MonopodSpec, MonopodTail};
 

@@ -24,7 +24,7 @@ use crate::rapier::contacts::{lowest_point, pair_forces, PairForces};
 use crate::rapier::inertia::isometry_of;
 use crate::robots::balance::TailShare;
 use crate::robots::monopod::{
-    check_solver_iterations, mechanical_energy_j, FootSample, RobotError, MonopodRun,
+    check_solver_iterations, mechanical_energy_j, FootSample, MonopodRun, RobotError,
 };
 use crate::robots::runner::{self, EnergyCheck, MotorMeters, PushAt, Pushes, Rig, RunCore};
 use crate::robots::setup;

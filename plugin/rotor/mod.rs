@@ -206,7 +206,11 @@ fn without(a: &BodyMassProperties, b: &BodyMassProperties) -> BodyMassProperties
     }
     let c = (a.com() * a.mass_kg - b.com() * b.mass_kg) / m;
     let j = about_origin(a) - about_origin(b);
-    BodyMassProperties::of_na(m, c, j - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m)
+    BodyMassProperties::of_na(
+        m,
+        c,
+        j - (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * m,
+    )
 }
 
 /// A rotor's handle in its [`RotorSet`].

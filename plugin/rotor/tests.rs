@@ -277,7 +277,13 @@ fn bad_rotors_are_refused_and_removal_restores_the_carrier() {
     let joint = RevoluteJointBuilder::new(Vector::Z).build();
     w.insert_multibody_joint(root, link, joint);
     let e = rotors
-        .insert(link, good, &mut w.bodies, &mut w.colliders, &w.multibody_joints)
+        .insert(
+            link,
+            good,
+            &mut w.bodies,
+            &mut w.colliders,
+            &w.multibody_joints,
+        )
         .unwrap_err();
     assert!(matches!(e, RotorError::MultibodyCarrier(_)), "{e}");
 }
@@ -414,4 +420,34 @@ fn the_spin_under_quadratic_drag_is_the_closed_form() {
             );
         }
     }
+}
+
+/// A rotor on a gram-scale carrier keeps the carrier's moments on their axes: the rotor's mass
+/// and moment are added in f64 (rapier's f32 sum would sort moments below 1e-5 kg·m² onto
+/// `x, y, z`, turning a thin upright leg's `diag(5.5e-7, 5.5e-7, 2e-9)` into one lying down),
+/// and taking the rotor off gives the leg back.
+#[test]
+fn a_rotor_on_a_gram_scale_carrier_keeps_its_moments_on_their_axes() {
+    use crate::rapier::BodyMassProperties;
+    use rapier3d::glamx::{DMat3, DVec3};
+    let mut w = world(1e-3);
+    let leg = w.insert_body(RigidBodyBuilder::dynamic());
+    let own = BodyMassProperties::new(
+        1e-3,
+        DVec3::new(0.0, 0.0, 0.04),
+        DMat3::from_diagonal(DVec3::new(5.5e-7, 5.5e-7, 2e-9)),
+    )
+    .unwrap();
+    crate::rapier::set_body_mass_properties(&mut w.bodies, &mut w.colliders, leg, &own).unwrap();
+    let mut rotors = RotorSet::new();
+    let spec = RotorSpec::wheel(Vector3::y(), Vector3::new(0.0, 0.0, 0.08), 1e-4, 8.3e-8);
+    let h = put(&mut w, &mut rotors, leg, spec.clone());
+    let expected = own.add(&spec.carried(&Vector3::y()));
+    let got = BodyMassProperties::of_body(&w.bodies[leg]);
+    let (e, g) = (expected.inertia(), got.inertia());
+    assert!((e - g).abs().max() < 1e-12, "{e} vs {g}");
+    assert!(g[(2, 2)] < 1e-7, "the leg's axis stays upright: {g}");
+    rotors.remove(h, &mut w.bodies, &mut w.colliders).unwrap();
+    let back = BodyMassProperties::of_body(&w.bodies[leg]).inertia();
+    assert!((back - own.inertia()).abs().max() < 1e-12, "{back}");
 }

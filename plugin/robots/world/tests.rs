@@ -347,22 +347,16 @@ fn yaw_after(mut step: impl FnMut() -> rapier3d::glamx::Quat, steps: usize) -> f
 }
 
 /// The two-tail robot with its tails as rotors is one rigid body and follows the multibody
-/// runner's tilt (the same law on the same model); its yaw, the small residual of the tails'
-/// opposing drag, still depends on the step at first order, as the multibody's does, and the
-/// two converge apart. Measured (`cargo test --release -p aerotail --lib as_rotors --
-/// --nocapture`), final yaw from 30° after 4 s at 1 / 0.25 / 0.1 ms × 4 sub-steps: azimuth 30°,
-/// rotors 222.0 / 169.9 / 157.9°, multibody 221.8 / 187.9 / 176.2°; azimuth 60°, rotors
-/// 235.6 / 148.7 / 131.9°, multibody 120.4 / 150.4 / 154.5°. Holding the law's torque over
-/// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
-/// is the physics step's, not the law's sampling; and it is the outer step's, not rapier's
-/// sub-steps' (at 1 ms: 226.7° with 1 sub-step, 222.0° with 4, 223.0° with 16). Applying the
-/// motor's reaction along the mid-step axle moved the figures by up to 40° at 1 ms without
-/// making them converge faster. Holding the law's torque over
-/// 1 ms while the physics steps at 0.1 ms gives 158.1° (at azimuth 30°): the step dependence
-/// is the physics step's, not the law's sampling; and it is the outer step's, not rapier's
-/// sub-steps' (at 1 ms: 226.7° with 1 sub-step, 222.0° with 4, 223.0° with 16). Applying the
-/// motor's reaction along the mid-step axle moved the figures by up to 40° at 1 ms without
-/// making them converge faster.
+/// runner's tilt (the same law on the same model). Its yaw, the small residual of the tails'
+/// opposing drag, depends on the step less than the multibody's but still at 1 ms. Measured
+/// (`cargo test --release -p aerotail --lib as_rotors -- --nocapture`), final yaw from 30°
+/// after 4 s at 1 / 0.25 / 0.1 ms × 4 sub-steps: azimuth 30°, rotors 194.9 / 185.0 / 182.5°,
+/// multibody 221.8 / 187.9 / 176.2°; azimuth 60°, rotors 321.8 / 199.8 / 174.5°, multibody
+/// 120.4 / 150.4 / 154.5°. Holding the law's torque over 1 ms while the physics steps at
+/// 0.1 ms changed the yaw by 0.2° (before the rotor set's inertia fix): the step dependence is
+/// the physics step's, not the law's sampling; nor rapier's sub-steps' (1, 4 and 16 alike at
+/// 1 ms). Applying the motor's reaction along the mid-step axle moved the 1 ms figures (165°,
+/// 352°) without bringing them closer.
 #[test]
 fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
     use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
@@ -415,21 +409,5 @@ fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
             assert!(rotor > 90.0 && multibody > 90.0, "both yaw the same way");
         }
         eprintln!("{line}");
-    }
-}
-
-#[test]
-fn dbg_same_model() {
-    use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
-    let xml = crate::urdf::MonopodSpec::reference_two_tails(None).to_urdf_string().unwrap();
-    for dt_s in [1e-3, 1e-4] {
-        let o = TwoAxisOptions { azimuth_deg: 30.0, dt_s, ..Default::default() };
-        let mut rig = WorldRig::two_tails_as_rotors(&xml, "t.urdf", &o).unwrap();
-        let sim = TwoAxisSim::from_urdf_str(&xml, "t.urdf", o.clone()).unwrap();
-        if let LawKind::Point(c) = &mut rig.law.kind { eprintln!("DBG rig {:?}", c.model); c.model = sim.controller().model; }
-        let body = rig.body();
-        let steps = (4.0 / dt_s).round() as usize;
-        let yaw = yaw_after(|| { rig.step().unwrap(); rig.world().bodies[body].position().rotation }, steps);
-        eprintln!("DBG dt {dt_s}: rotor with the multibody's model: yaw {yaw:.1}");
     }
 }
