@@ -352,11 +352,12 @@ fn yaw_after(mut step: impl FnMut() -> rapier3d::glamx::Quat, steps: usize) -> f
 /// (`cargo test --release -p aerotail --lib as_rotors -- --nocapture`), final yaw from 30°
 /// after 4 s at 1 / 0.25 / 0.1 ms × 4 sub-steps: azimuth 30°, rotors 194.9 / 185.0 / 182.5°,
 /// multibody 221.8 / 187.9 / 176.2°; azimuth 60°, rotors 321.8 / 199.8 / 174.5°, multibody
-/// 120.4 / 150.4 / 154.5°. Holding the law's torque over 1 ms while the physics steps at
-/// 0.1 ms changed the yaw by 0.2° (before the rotor set's inertia fix): the step dependence is
-/// the physics step's, not the law's sampling; nor rapier's sub-steps' (1, 4 and 16 alike at
-/// 1 ms). Applying the motor's reaction along the mid-step axle moved the 1 ms figures (165°,
-/// 352°) without bringing them closer.
+/// 120.4 / 150.4 / 154.5° (the rotors at 0.5 ms: 242.7°). Holding the law's torque over 1 ms
+/// while the physics steps at 0.1 ms gives 180.9° and 177.1°: the step dependence is the
+/// physics step's, not the law's sampling; nor rapier's sub-steps' (azimuth 60° at 1 ms: 326.8°
+/// with 1, 322.3° with 16). Applying the motor's reaction along the mid-step axle moved the
+/// 1 ms figures (165°, 352°) without bringing them closer; averaging the faces' drag over the
+/// angle swept in a step changed nothing (321.7°).
 #[test]
 fn the_two_tail_robot_as_rotors_is_one_body_and_follows_the_multibody_tilt() {
     use crate::robots::two_axis::{TwoAxisOptions, TwoAxisSim};
