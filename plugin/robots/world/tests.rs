@@ -57,20 +57,13 @@ fn world_with_ground() -> (PhysicsWorld, ColliderHandle) {
 }
 
 /// A 21 g capsule standing on a 5 mm ball foot, tilted `tilt_deg` about `x` through the foot's
-/// contact point; returns the world, the body, the foot and the ground.
-fn character(
-    tilt_deg: f64,
-) -> (
-    PhysicsWorld,
-    RigidBodyHandle,
-    ColliderHandle,
-    ColliderHandle,
-) {
-    let (mut w, ground) = world_with_ground();
+/// A dynamic body of `w` whose frame sits at a 5 mm ball's centre, tilted `tilt_deg` about `x`
+/// through the ball's contact with the ground (`z = 0`).
+fn body_tilted_on_its_foot(w: &mut PhysicsWorld, tilt_deg: f64) -> RigidBodyHandle {
     let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), tilt_deg.to_radians());
     let q = tilt.quaternion();
     let centre = tilt * Vector3::new(0.0, 0.0, FOOT_R);
-    let body = w.insert_body(
+    w.insert_body(
         RigidBodyBuilder::dynamic()
             .translation(Vector::new(
                 centre.x as Real,
@@ -81,7 +74,27 @@ fn character(
                 rapier3d::glamx::Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
                     .to_scaled_axis(),
             ),
-    );
+    )
+}
+
+/// The largest tilt of a run, degrees.
+fn peak_tilt_deg(run: &BalanceRun) -> f64 {
+    run.samples
+        .iter()
+        .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()))
+}
+
+/// contact point; returns the world, the body, the foot and the ground.
+fn character(
+    tilt_deg: f64,
+) -> (
+    PhysicsWorld,
+    RigidBodyHandle,
+    ColliderHandle,
+    ColliderHandle,
+) {
+    let (mut w, ground) = world_with_ground();
+    let body = body_tilted_on_its_foot(&mut w, tilt_deg);
     let foot = w.insert_collider(
         ColliderBuilder::ball(FOOT_R as Real)
             .mass(1e-3)
@@ -133,10 +146,7 @@ fn a_capsule_character_on_a_ball_foot_balances_from_10_degrees() {
     let run = rig.run(3.0).unwrap();
     assert!(run.fell_at_s.is_none());
     let last = run.samples.last().unwrap();
-    let peak = run
-        .samples
-        .iter()
-        .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()));
+    let peak = peak_tilt_deg(&run);
     let settle = run
         .samples
         .iter()
@@ -198,17 +208,7 @@ fn the_character_recovers_from_pushes() {
 fn a_box_on_two_ball_feet_balances_on_its_line_with_one_tail() {
     let (mut w, ground) = world_with_ground();
     // Two 5 mm balls 6 cm apart along x; a 20 g box above them, tilted 10° about the line.
-    let tilt = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), 10f64.to_radians());
-    let q = tilt.quaternion();
-    let lift = tilt * Vector3::new(0.0, 0.0, FOOT_R);
-    let body = w.insert_body(
-        RigidBodyBuilder::dynamic()
-            .translation(Vector::new(lift.x as Real, lift.y as Real, FOOT_R as Real))
-            .rotation(
-                rapier3d::glamx::Quat::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32)
-                    .to_scaled_axis(),
-            ),
-    );
+    let body = body_tilted_on_its_foot(&mut w, 10.0);
     let foot = |w: &mut PhysicsWorld, x: f64| {
         w.insert_collider(
             ColliderBuilder::ball(FOOT_R as Real)
@@ -247,10 +247,7 @@ fn a_box_on_two_ball_feet_balances_on_its_line_with_one_tail() {
     let run = rig.run(3.0).unwrap();
     assert!(run.fell_at_s.is_none());
     let last = run.samples.last().unwrap();
-    let peak = run
-        .samples
-        .iter()
-        .fold(0.0f64, |m, s| m.max(s.tilt_deg.abs()));
+    let peak = peak_tilt_deg(&run);
     eprintln!(
         "box on a line from 10 deg: peak {peak:.4}, end {:.4} deg, feet {:?} N",
         last.tilt_deg, last.foot_normal_force_n
